@@ -1,0 +1,84 @@
+"""famsec_core: interfaces, data model, plugin system and engine of famsec.
+
+Quick use::
+
+    import famsec_core as fc
+    task = fc.create("task", "vip-escort", network="original", p_trans=0.8)
+    solver = fc.create("solver", "value-iteration")
+    xq = fc.create("factor", "x_Q")            # a kind picks its default implementation
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .components import (
+    COMPONENT_KINDS,
+    Component,
+    Factor,
+    Features,
+    Interpreter,
+    Policy,
+    Solver,
+    Surrogate,
+    SurrogatePrediction,
+    Task,
+)
+from .errors import (
+    DuplicateComponentError,
+    EvidenceError,
+    FamsecError,
+    ParameterError,
+    PluginError,
+    StoreError,
+    UnknownComponentError,
+)
+from .evidence import (
+    Evidence,
+    GaussianPredictionEvidence,
+    HistoryEvidence,
+    HistoryRecord,
+    Interpretation,
+    InterpretationEvidence,
+    OutcomeEvidence,
+    SolverQualityEvidence,
+    Transition,
+    TransitionEvidence,
+    TransitionModel,
+)
+from .hookspecs import hookimpl
+from .params import Param, ParamSpec
+from .plugins import get_registry, load_registry, reset_registry
+from .registry import Registry
+from .tabular import TabularMDP
+from .values import (
+    FACTOR_KINDS,
+    EpisodeRecord,
+    FactorResult,
+    Interval,
+    RewardDistribution,
+    RewardRange,
+    SelfConfidenceReport,
+    VerbalScale,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "COMPONENT_KINDS", "FACTOR_KINDS", "Component", "Task", "Policy", "Solver", "Surrogate",
+    "SurrogatePrediction", "Factor", "Interpreter", "Features", "TabularMDP",
+    "Param", "ParamSpec", "RewardRange", "RewardDistribution", "EpisodeRecord", "Interval",
+    "VerbalScale", "FactorResult", "SelfConfidenceReport",
+    "Evidence", "SolverQualityEvidence", "OutcomeEvidence", "Transition", "TransitionModel",
+    "TransitionEvidence", "GaussianPredictionEvidence", "HistoryRecord", "HistoryEvidence",
+    "Interpretation", "InterpretationEvidence",
+    "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
+    "DuplicateComponentError", "PluginError", "StoreError",
+    "hookimpl", "Registry", "get_registry", "load_registry", "reset_registry", "create",
+    "__version__",
+]
+
+
+def create(kind: str, name: str, **params: Any) -> Any:
+    """Instantiate an installed component by kind and name (factors also by kind)."""
+    return get_registry().create(kind, name, **params)

@@ -1,0 +1,297 @@
+"""The component interfaces: Task, Solver -> Policy, Surrogate, Factor, Interpreter.
+
+Each is an ``abc.ABC``, so a subclass that misses a method fails when constructed. All
+share :class:`Component`: a ``name``, a one-line ``summary`` and a declared
+:class:`~famsec_core.params.ParamSpec`; the constructor validates keyword parameters
+against it, and :meth:`Component.config` gives the canonical configuration that keys
+cached results.
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Hashable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import attrs
+import numpy as np
+
+from .params import ParamSpec
+from .values import FACTOR_KINDS, EpisodeRecord, FactorResult, RewardDistribution, frozen_array
+
+if TYPE_CHECKING:
+    from .evidence import Evidence, Interpretation
+    from .tabular import TabularMDP
+
+__all__ = [
+    "COMPONENT_KINDS",
+    "Component",
+    "Features",
+    "Task",
+    "Policy",
+    "Solver",
+    "SurrogatePrediction",
+    "Surrogate",
+    "Factor",
+    "Interpreter",
+]
+
+#: Component kinds, each with its own registration hook ``famsec_register_<kind>s``.
+COMPONENT_KINDS = ("task", "solver", "surrogate", "factor", "interpreter")
+
+State = Hashable
+
+
+class Component(abc.ABC):
+    """Base of every pluggable component.
+
+    Subclasses set ``name`` (unique within their kind), ``summary`` and ``params``.
+    ``Component(**values)`` validates the values (unknown names, types and ranges) and
+    stores the resolved mapping, defaults filled in, as ``self.options``.
+    """
+
+    kind: ClassVar[str]
+    name: ClassVar[str]
+    summary: ClassVar[str] = ""
+    params: ClassVar[ParamSpec] = ParamSpec()
+    #: Bumped by a component's author whenever its results change for the same
+    #: parameters; part of every cache key.
+    version: ClassVar[str] = "1"
+
+    def __init__(self, **values: Any) -> None:
+        self.options: Mapping[str, Any] = self.params.resolve(values, owner=self.label())
+
+    @classmethod
+    def label(cls) -> str:
+        return f"{cls.kind} {getattr(cls, 'name', cls.__name__)!r}"
+
+    def config(self) -> dict[str, Any]:
+        """Canonical JSON-able configuration: kind, name, version and parameters."""
+        return {"kind": self.kind, "name": self.name, "version": self.version,
+                "params": self.params.to_json(self.options)}
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # A component is rebuilt from its options, so it pickles to worker processes.
+        return (_rebuild, (type(self), dict(self.options)))
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.params.to_json(self.options).items())
+        return f"{type(self).__name__}({args})"
+
+
+def _rebuild(cls: type[Component], options: dict[str, Any]) -> Component:
+    return cls(**options)
+
+
+@attrs.frozen
+class Features:
+    """A task's feature vector with one name per entry (surrogate inputs)."""
+
+    names: tuple[str, ...] = attrs.field(converter=tuple)
+    values: np.ndarray = attrs.field(converter=frozen_array,
+                                     eq=attrs.cmp_using(eq=np.array_equal))
+
+    def __attrs_post_init__(self) -> None:
+        if len(self.names) != self.values.shape[0] or self.values.ndim != 1:
+            raise ValueError(f"{len(self.names)} feature names for values of shape "
+                             f"{self.values.shape}")
+
+    def as_dict(self) -> dict[str, float]:
+        return dict(zip(self.names, self.values.tolist(), strict=True))
+
+
+class Task(Component):
+    """A sequential decision problem with a fixed action set ``0 .. n_actions - 1``.
+
+    Implement :meth:`initial_state`, :meth:`step`, :meth:`is_terminal` and the
+    properties ``n_actions``, ``discount`` and ``max_steps``. Override :meth:`tabular`
+    to export a finite MDP for compiled solvers, :meth:`features` for surrogates, and
+    :meth:`outcome` to label how an episode ended.
+
+    Randomness: ``step`` receives a ``numpy.random.Generator``. Drawing a transition
+    with a single ``rng.random()`` and inverse CDF over the row order of the tabular
+    export (see :mod:`famsec_core.tabular`) lets generic and compiled solver paths give
+    identical trajectories.
+    """
+
+    kind = "task"
+
+    @property
+    @abc.abstractmethod
+    def n_actions(self) -> int:
+        """Number of actions; actions are the integers ``0 .. n_actions - 1``."""
+
+    @property
+    @abc.abstractmethod
+    def discount(self) -> float:
+        """The discount factor in (0, 1) solvers plan with."""
+
+    @property
+    @abc.abstractmethod
+    def max_steps(self) -> int:
+        """Episode length limit (an episode that reaches it is a timeout)."""
+
+    @abc.abstractmethod
+    def initial_state(self) -> State:
+        """The state every episode starts from."""
+
+    @abc.abstractmethod
+    def step(self, state: State, action: int, rng: np.random.Generator
+             ) -> tuple[State, float, bool]:
+        """Sample ``(next_state, reward, terminal)`` for taking ``action`` in ``state``."""
+
+    @abc.abstractmethod
+    def is_terminal(self, state: State) -> bool:
+        """Whether ``state`` ends the episode."""
+
+    def tabular(self) -> TabularMDP | None:
+        """The finite MDP, or None if this task has no tabular export."""
+        return None
+
+    def features(self) -> Features:
+        """Named features that describe the task to a surrogate."""
+        raise NotImplementedError(f"{self.label()} defines no features")
+
+    def outcome(self, state: State, steps: int) -> str:
+        """Label of an episode that ended in ``state`` after ``steps`` steps."""
+        return "terminal" if self.is_terminal(state) else "timeout"
+
+
+class Policy(abc.ABC):
+    """Picks an action for a state; may plan online (MCTS) using ``rng``."""
+
+    @abc.abstractmethod
+    def act(self, state: State, rng: np.random.Generator) -> int:
+        """The action to take in ``state``."""
+
+    def reset(self) -> None:  # noqa: B027 - optional hook
+        """Forget per-episode memory (called before each episode)."""
+
+    def last_decision(self) -> Mapping[str, Any] | None:
+        """Statistics of the most recent :meth:`act` call (e.g. root Q values), if any."""
+        return None
+
+
+class Solver(Component):
+    """Turns a task into a policy: ``solve(task, seed) -> Policy``.
+
+    Episode-batch extension point: a solver that can simulate whole episodes itself
+    (compiled code, no Python call per step) overrides :meth:`run_episodes`; the
+    simulation engine calls it first and falls back to stepping the policy in Python
+    when it returns None.
+    """
+
+    kind = "solver"
+
+    @abc.abstractmethod
+    def solve(self, task: Task, seed: int) -> Policy:
+        """Prepare a policy for ``task`` (value iteration solves here; MCTS plans later)."""
+
+    def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
+                     max_steps: int, record: bool) -> Sequence[EpisodeRecord] | None:
+        """Simulate one episode per seed, or return None to let the engine step it.
+
+        Episode ``i`` must draw all its randomness from
+        ``numpy.random.default_rng(seeds[i])`` so results do not depend on batching.
+        ``record`` asks for per-step states, actions, rewards and decision statistics.
+        """
+        return None
+
+
+@attrs.frozen
+class SurrogatePrediction:
+    """A surrogate's prediction of the trusted solver's reward distribution.
+
+    ``mean`` and ``std`` are the predicted distribution; ``mean_sd`` and ``std_sd`` the
+    surrogate's own uncertainty about each; ``in_domain`` is False where the query lies
+    outside the training domain, with ``reasons`` saying why.
+    """
+
+    mean: np.ndarray = attrs.field(converter=frozen_array, eq=attrs.cmp_using(eq=np.array_equal))
+    std: np.ndarray = attrs.field(converter=frozen_array, eq=attrs.cmp_using(eq=np.array_equal))
+    mean_sd: np.ndarray = attrs.field(converter=frozen_array,
+                                      eq=attrs.cmp_using(eq=np.array_equal))
+    std_sd: np.ndarray = attrs.field(converter=frozen_array,
+                                     eq=attrs.cmp_using(eq=np.array_equal))
+    in_domain: np.ndarray = attrs.field(converter=lambda v: frozen_array(v, bool),
+                                        eq=attrs.cmp_using(eq=np.array_equal))
+    reasons: tuple[str, ...] = ()
+
+    def distribution(self, i: int = 0) -> RewardDistribution:
+        """The i-th prediction as a summary-only RewardDistribution."""
+        return RewardDistribution.gaussian(
+            float(self.mean[i]), float(self.std[i]),
+            provenance={"surrogate": True, "mean_sd": float(self.mean_sd[i]),
+                        "std_sd": float(self.std_sd[i]), "in_domain": bool(self.in_domain[i])})
+
+
+class Surrogate(Component):
+    """Learns inputs -> the trusted solver's reward (mean, std), with its own uncertainty.
+
+    Inputs are task features plus any varied solver parameters, named by
+    ``feature_names``. ``save`` and ``load`` must not use pickle.
+    """
+
+    kind = "surrogate"
+
+    @abc.abstractmethod
+    def fit(self, X: np.ndarray, mean: np.ndarray, std: np.ndarray,
+            feature_names: Sequence[str], metadata: Mapping[str, Any] | None = None
+            ) -> Surrogate:
+        """Fit to ``X`` (n x d) and the trusted solver's per-task mean and std."""
+
+    @abc.abstractmethod
+    def predict(self, X: np.ndarray) -> SurrogatePrediction:
+        """Predict for each row of ``X``."""
+
+    @abc.abstractmethod
+    def save(self, path: str) -> None:
+        """Write the fitted model and its metadata (no pickle)."""
+
+    @classmethod
+    @abc.abstractmethod
+    def load(cls, path: str) -> Surrogate:
+        """Read a model written by :meth:`save`; refuse foreign or tampered files."""
+
+
+class Factor(Component):
+    """One implementation of a FaMSeC factor kind (x_I, x_M, x_Q, x_O or x_P).
+
+    ``factor_kind`` is what it measures; ``name`` which implementation it is (``goa`` and
+    ``upm-lpm`` are both x_O). ``evidence`` names the evidence class it consumes; set
+    ``default = True`` on the implementation a bare kind should pick.
+    """
+
+    kind = "factor"
+    factor_kind: ClassVar[str]
+    evidence: ClassVar[type[Evidence]]
+    default: ClassVar[bool] = False
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        fk = cls.__dict__.get("factor_kind")
+        if fk is not None and fk not in FACTOR_KINDS:
+            raise TypeError(f"{cls.__name__}.factor_kind = {fk!r}; expected one of {FACTOR_KINDS}")
+
+    def assess(self, evidence: Evidence) -> FactorResult:
+        """Check the evidence type, then :meth:`compute`."""
+        from .errors import EvidenceError
+
+        if not isinstance(evidence, self.evidence):
+            raise EvidenceError(f"{self.label()} needs {self.evidence.__name__} evidence, got "
+                                f"{type(evidence).__name__}")
+        return self.compute(evidence)
+
+    @abc.abstractmethod
+    def compute(self, evidence: Any) -> FactorResult:
+        """Turn the evidence into a FactorResult with value, label and drill-down."""
+
+
+class Interpreter(Component):
+    """Maps a user's command to a distribution over candidate mission profiles (for x_I)."""
+
+    kind = "interpreter"
+
+    @abc.abstractmethod
+    def interpret(self, command: str) -> Interpretation:
+        """Interpret ``command``; never raises on an unknown command (low confidence)."""

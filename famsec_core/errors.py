@@ -1,0 +1,45 @@
+"""The exceptions famsec raises: one base class, so callers can catch them all."""
+
+from __future__ import annotations
+
+__all__ = [
+    "FamsecError",
+    "ParameterError",
+    "EvidenceError",
+    "UnknownComponentError",
+    "DuplicateComponentError",
+    "PluginError",
+    "StoreError",
+]
+
+
+class FamsecError(ValueError):
+    """Base class of every error famsec raises on bad input or bad configuration.
+
+    The message always names the offending value and what is allowed; the CLI prints
+    it as one line.
+    """
+
+
+class ParameterError(FamsecError):
+    """A component parameter is unknown, unparsable or outside its allowed range."""
+
+
+class EvidenceError(FamsecError):
+    """The evidence handed to a factor is malformed (NaN rewards, empty samples, ...)."""
+
+
+class UnknownComponentError(FamsecError, LookupError):
+    """No component of that kind has that name."""
+
+
+class DuplicateComponentError(FamsecError):
+    """Two plugins registered components of the same kind under one name."""
+
+
+class PluginError(FamsecError):
+    """A plugin failed to import, to register, or implements an unknown hook."""
+
+
+class StoreError(FamsecError):
+    """The result store or a history file is unusable (corrupt, newer schema, ...)."""

@@ -1,0 +1,168 @@
+"""Evidence: what each factor kind consumes.
+
+| kind | evidence class |
+|---|---|
+| x_Q | :class:`SolverQualityEvidence` (candidate and trusted distributions, reward range) |
+| x_O | :class:`OutcomeEvidence` (the candidate's outcome distribution) |
+| x_M | :class:`TransitionEvidence` (observed transitions and the agent's model) or :class:`GaussianPredictionEvidence` |
+| x_P | :class:`HistoryEvidence` (past records and the new task's features) |
+| x_I | :class:`InterpretationEvidence` (a command and its :class:`Interpretation`) |
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Hashable, Mapping, Sequence
+from typing import Any, Protocol, runtime_checkable
+
+import attrs
+import numpy as np
+
+from .errors import EvidenceError
+from .values import RewardDistribution, RewardRange, frozen_array
+
+__all__ = [
+    "Evidence",
+    "SolverQualityEvidence",
+    "OutcomeEvidence",
+    "Transition",
+    "TransitionModel",
+    "TransitionEvidence",
+    "GaussianPredictionEvidence",
+    "HistoryRecord",
+    "HistoryEvidence",
+    "Interpretation",
+    "InterpretationEvidence",
+]
+
+_arr_eq = attrs.cmp_using(eq=np.array_equal)
+
+
+class Evidence:
+    """Marker base class of all evidence types."""
+
+
+@attrs.frozen
+class SolverQualityEvidence(Evidence):
+    """x_Q evidence: a candidate's and the trusted solver's distributions on one task."""
+
+    candidate: RewardDistribution
+    trusted: RewardDistribution
+    reward_range: RewardRange
+
+
+@attrs.frozen
+class OutcomeEvidence(Evidence):
+    """x_O evidence: the outcome (cumulative reward) samples of a policy."""
+
+    outcomes: RewardDistribution
+
+    def __attrs_post_init__(self) -> None:
+        if self.outcomes.samples is None:
+            raise EvidenceError("outcome assessment needs reward samples, not a summary")
+
+
+@attrs.frozen
+class Transition:
+    """One observed transition ``(state, action, next_state)``."""
+
+    state: Hashable
+    action: int
+    next_state: Hashable
+
+
+@runtime_checkable
+class TransitionModel(Protocol):
+    """The agent's model: a discrete next-state distribution per (state, action)."""
+
+    def next_state_distribution(self, state: Hashable, action: int
+                                ) -> tuple[Sequence[Hashable], np.ndarray]:
+        """(possible next states, their probabilities)."""
+        ...
+
+
+@attrs.frozen
+class TransitionEvidence(Evidence):
+    """x_M evidence: a window of observed transitions scored against a model."""
+
+    observations: tuple[Transition, ...] = attrs.field(converter=tuple)
+    model: TransitionModel
+
+    def __attrs_post_init__(self) -> None:
+        if not self.observations:
+            raise EvidenceError("the observation window is empty; at least one transition "
+                                "is needed")
+
+
+@attrs.frozen
+class GaussianPredictionEvidence(Evidence):
+    """x_M evidence for continuous predictions: observed values and predicted N(mean, std)."""
+
+    observed: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
+    mean: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
+    std: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
+
+    def __attrs_post_init__(self) -> None:
+        n = self.observed.shape
+        if n[0] == 0:
+            raise EvidenceError("the observation window is empty")
+        if self.mean.shape != n or self.std.shape != n:
+            raise EvidenceError(f"observed {n}, mean {self.mean.shape} and std "
+                                f"{self.std.shape} must have one shape")
+        for name in ("observed", "mean", "std"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise EvidenceError(f"{name} holds a non-finite value")
+        if np.any(self.std <= 0):
+            raise EvidenceError("predicted std must be > 0")
+
+
+@attrs.frozen
+class HistoryRecord:
+    """One past run: task features, solver configuration, outcome samples, time."""
+
+    feature_names: tuple[str, ...] = attrs.field(converter=tuple)
+    features: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
+    solver: Mapping[str, Any]
+    outcomes: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
+    time: float = 0.0
+    task: Mapping[str, Any] = attrs.field(factory=dict)
+
+
+@attrs.frozen
+class HistoryEvidence(Evidence):
+    """x_P evidence: the history and the new task's named features."""
+
+    history: tuple[HistoryRecord, ...] = attrs.field(converter=tuple)
+    feature_names: tuple[str, ...] = attrs.field(converter=tuple)
+    features: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
+    solver: Mapping[str, Any] | None = None
+
+
+@attrs.frozen
+class Interpretation:
+    """An interpreter's reading of a command: a distribution over mission profiles.
+
+    ``task_spec`` is the task configuration of the most probable profile; ``message``
+    says, in words, what was understood.
+    """
+
+    command: str
+    profiles: tuple[str, ...] = attrs.field(converter=tuple)
+    probabilities: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
+    task_spec: Mapping[str, Any] = attrs.field(factory=dict)
+    message: str = ""
+    known: bool = True
+
+    def __attrs_post_init__(self) -> None:
+        p = self.probabilities
+        if p.shape != (len(self.profiles),):
+            raise EvidenceError(f"{len(self.profiles)} profiles for {p.shape} probabilities")
+        if len(p) and (np.any(p < 0) or not math.isclose(float(p.sum()), 1.0, abs_tol=1e-6)):
+            raise EvidenceError("profile probabilities must be >= 0 and sum to 1")
+
+
+@attrs.frozen
+class InterpretationEvidence(Evidence):
+    """x_I evidence: the interpreter's output for one command."""
+
+    interpretation: Interpretation

@@ -1,0 +1,70 @@
+"""The pluggy hook specifications a famsec plugin may implement.
+
+One ``famsec_register_<kind>s(registry)`` hook per component kind, plus
+``famsec_register_commands`` for CLI subcommands. Each receives a registrar bound to
+that kind: call ``registry.add(ComponentClass)`` for each component you provide.
+Implement them with the ``famsec_core.hookimpl`` marker::
+
+    from famsec_core import hookimpl
+
+    @hookimpl
+    def famsec_register_solvers(registry):
+        registry.add(MySolver)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pluggy
+
+__all__ = ["PROJECT", "hookspec", "hookimpl", "HOOKS"]
+
+PROJECT = "famsec"
+hookspec = pluggy.HookspecMarker(PROJECT)
+hookimpl = pluggy.HookimplMarker(PROJECT)
+
+
+@hookspec
+def famsec_register_tasks(registry: Any) -> None:
+    """Register Task subclasses: ``registry.add(MyTask)``."""
+
+
+@hookspec
+def famsec_register_solvers(registry: Any) -> None:
+    """Register Solver subclasses: ``registry.add(MySolver)``."""
+
+
+@hookspec
+def famsec_register_surrogates(registry: Any) -> None:
+    """Register Surrogate subclasses: ``registry.add(MySurrogate)``."""
+
+
+@hookspec
+def famsec_register_factors(registry: Any) -> None:
+    """Register Factor subclasses (any of x_I, x_M, x_Q, x_O, x_P): ``registry.add(MyFactor)``."""
+
+
+@hookspec
+def famsec_register_interpreters(registry: Any) -> None:
+    """Register Interpreter subclasses (command -> mission profiles, for x_I)."""
+
+
+@hookspec
+def famsec_register_commands(registry: Any) -> None:
+    """Register CLI subcommands: ``registry.add(name, add_parser, run)``.
+
+    ``add_parser(parser)`` adds arguments to an ``argparse`` subparser; ``run(args)``
+    executes the command and returns an exit code.
+    """
+
+
+#: Hook name -> the component kind it registers.
+HOOKS = {
+    "famsec_register_tasks": "task",
+    "famsec_register_solvers": "solver",
+    "famsec_register_surrogates": "surrogate",
+    "famsec_register_factors": "factor",
+    "famsec_register_interpreters": "interpreter",
+    "famsec_register_commands": "command",
+}

@@ -1,0 +1,135 @@
+"""Plugin discovery and loading, with failures isolated per plugin.
+
+Plugins are modules (or objects) named by entry points in the ``famsec`` group. Each is
+loaded, checked against the hook specifications and asked to register its components;
+a plugin that fails at any stage is recorded in ``Registry.failures`` with its
+distribution name and skipped, and the others still load. A plugin's registrations are
+all-or-nothing. Set ``FAMSEC_DISABLE_PLUGINS=name,other`` (entry-point or distribution
+names) to skip plugins.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Iterable
+from importlib import metadata
+from typing import Any
+
+import pluggy
+
+from . import hookspecs
+from .errors import FamsecError, PluginError
+from .params import suggest
+from .registry import KindRegistrar, PluginFailure, Registry
+
+__all__ = ["ENTRY_POINT_GROUP", "DISABLE_ENV", "load_registry", "get_registry",
+           "reset_registry", "disabled_plugins"]
+
+ENTRY_POINT_GROUP = "famsec"
+DISABLE_ENV = "FAMSEC_DISABLE_PLUGINS"
+
+_default: Registry | None = None
+
+
+def disabled_plugins() -> set[str]:
+    """Names listed in ``FAMSEC_DISABLE_PLUGINS`` (comma or space separated)."""
+    raw = os.environ.get(DISABLE_ENV, "")
+    return {p.strip() for p in raw.replace(",", " ").split() if p.strip()}
+
+
+def _unknown_hooks(plugin: Any) -> list[str]:
+    known = set(hookspecs.HOOKS)
+    out = []
+    for attr in dir(plugin):
+        if not attr.startswith("famsec_"):
+            continue
+        fn = getattr(plugin, attr, None)
+        if callable(fn) and attr not in known:
+            out.append(f"{attr!r}{suggest(attr, known)}")
+    return out
+
+
+def _register_one(registry: Registry, name: str, plugin: Any, dist: str | None,
+                  version: str | None) -> PluginFailure | None:
+    """Load ``plugin``'s components into ``registry``; all or nothing."""
+    pm = pluggy.PluginManager(hookspecs.PROJECT)
+    pm.add_hookspecs(hookspecs)
+    try:
+        pm.register(plugin, name=name)
+        unknown = _unknown_hooks(plugin)
+        if unknown:
+            raise PluginError("implements unknown hook " + ", ".join(unknown)
+                              + f"; known hooks: {', '.join(hookspecs.HOOKS)}")
+        pm.check_pending()
+    except Exception as exc:  # noqa: BLE001 - a broken plugin must not stop the rest
+        return PluginFailure(name, dist, "validate", f"{type(exc).__name__}: {exc}")
+    staged = Registry()
+    try:
+        for hook_name, kind in hookspecs.HOOKS.items():
+            for impl in getattr(pm.hook, hook_name).get_hookimpls():
+                impl.function(registry=KindRegistrar(staged, kind, name, dist, version))
+    except Exception as exc:  # noqa: BLE001
+        return PluginFailure(name, dist, "register", f"{type(exc).__name__}: {exc}")
+    try:
+        for entry in staged.entries():
+            registry.add(entry.component, plugin=name, distribution=dist, version=version)
+        for cmd in staged.commands():
+            registry.add_command(cmd)
+    except FamsecError as exc:
+        for entry in staged.entries():  # roll back what this plugin added
+            table = registry._entries[entry.kind]
+            if table.get(entry.name) is not None and table[entry.name].plugin == name:
+                del table[entry.name]
+        for cmd in staged.commands():
+            if cmd.name in registry._commands and registry._commands[cmd.name].plugin == name:
+                del registry._commands[cmd.name]
+        return PluginFailure(name, dist, "register", str(exc))
+    return None
+
+
+def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any]] = (),
+                  warn: bool = True) -> Registry:
+    """Build a fresh registry from installed entry points and/or ``(name, plugin)`` pairs."""
+    registry = Registry()
+    skip = disabled_plugins()
+    pending: list[tuple[str, Any, str | None, str | None]] = []
+    if entry_points:
+        eps = sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name)
+        for ep in eps:
+            dist = ep.dist.name if ep.dist is not None else None
+            version = ep.dist.version if ep.dist is not None else None
+            if ep.name in skip or (dist and dist in skip):
+                continue
+            try:
+                module = ep.load()
+            except Exception as exc:  # noqa: BLE001
+                registry.failures.append(
+                    PluginFailure(ep.name, dist, "import", f"{type(exc).__name__}: {exc}"))
+                continue
+            pending.append((ep.name, module, dist, version))
+    for name, plugin in plugins:
+        if name not in skip:
+            pending.append((name, plugin, None, None))
+    for name, plugin, dist, version in pending:
+        failure = _register_one(registry, name, plugin, dist, version)
+        if failure is not None:
+            registry.failures.append(failure)
+    if warn:
+        for failure in registry.failures:
+            warnings.warn(str(failure), RuntimeWarning, stacklevel=2)
+    return registry
+
+
+def get_registry() -> Registry:
+    """The process-wide registry of installed plugins (loaded on first use)."""
+    global _default
+    if _default is None:
+        _default = load_registry(warn=False)
+    return _default
+
+
+def reset_registry() -> None:
+    """Forget the cached registry (after installing plugins, or in tests)."""
+    global _default
+    _default = None

@@ -1,0 +1,195 @@
+"""The typed component registry: who supplied what, found by name."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import attrs
+
+from .components import COMPONENT_KINDS, Component, Factor
+from .errors import DuplicateComponentError, PluginError, UnknownComponentError
+from .params import suggest
+from .values import FACTOR_KINDS
+
+__all__ = ["Entry", "Command", "PluginFailure", "Registry", "KindRegistrar"]
+
+
+@attrs.frozen
+class Entry:
+    """A registered component class and where it came from."""
+
+    kind: str
+    name: str
+    component: type[Component]
+    plugin: str
+    distribution: str | None = None
+    version: str | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        out = {"kind": self.kind, "name": self.name, "plugin": self.plugin,
+               "distribution": self.distribution, "version": self.version,
+               "summary": self.component.summary}
+        if issubclass(self.component, Factor):
+            out["factor_kind"] = self.component.factor_kind
+            out["default"] = self.component.default
+        return out
+
+
+@attrs.frozen
+class Command:
+    """A CLI subcommand contributed by a plugin."""
+
+    name: str
+    help: str
+    add_parser: Callable[[Any], None]
+    run: Callable[[Any], int]
+    plugin: str
+    distribution: str | None = None
+
+
+@attrs.frozen
+class PluginFailure:
+    """A plugin that could not be loaded, and why (it is skipped; others still load)."""
+
+    plugin: str
+    distribution: str | None
+    stage: str
+    error: str
+
+    def __str__(self) -> str:
+        dist = f" (distribution {self.distribution})" if self.distribution else ""
+        return f"plugin {self.plugin!r}{dist} failed to {self.stage}: {self.error}"
+
+    def to_json(self) -> dict[str, Any]:
+        return attrs.asdict(self)
+
+
+class Registry:
+    """Components of every kind, keyed by name, with the plugin that supplied each."""
+
+    def __init__(self) -> None:
+        self._entries: dict[str, dict[str, Entry]] = {k: {} for k in COMPONENT_KINDS}
+        self._commands: dict[str, Command] = {}
+        self.failures: list[PluginFailure] = []
+
+    # -- adding -------------------------------------------------------------------------
+    def add(self, component: type[Component], *, plugin: str = "<direct>",
+            distribution: str | None = None, version: str | None = None) -> Entry:
+        """Register a component class; its ``kind`` and ``name`` say where it goes."""
+        if not (isinstance(component, type) and issubclass(component, Component)):
+            raise PluginError(f"{component!r} is not a famsec Component subclass")
+        kind = getattr(component, "kind", None)
+        name = getattr(component, "name", None)
+        if kind not in self._entries:
+            raise PluginError(f"{component.__name__} has kind {kind!r}; expected one of "
+                              f"{', '.join(COMPONENT_KINDS)}")
+        if not isinstance(name, str) or not name:
+            raise PluginError(f"{component.__name__} needs a non-empty string 'name'")
+        if getattr(component, "__abstractmethods__", None):
+            missing = ", ".join(sorted(component.__abstractmethods__))
+            raise PluginError(f"{kind} {name!r} ({component.__name__}) does not implement "
+                              f"{missing}")
+        if issubclass(component, Factor) and getattr(component, "factor_kind", None) \
+                not in FACTOR_KINDS:
+            raise PluginError(f"factor {name!r} needs factor_kind in {FACTOR_KINDS}")
+        existing = self._entries[kind].get(name)
+        if existing is not None:
+            raise DuplicateComponentError(
+                f"{kind} {name!r} from plugin {plugin!r} clashes with the one from plugin "
+                f"{existing.plugin!r}; component names must be unique within a kind")
+        entry = Entry(kind, name, component, plugin, distribution, version)
+        self._entries[kind][name] = entry
+        return entry
+
+    def add_command(self, command: Command) -> None:
+        if command.name in self._commands:
+            raise DuplicateComponentError(
+                f"command {command.name!r} from plugin {command.plugin!r} clashes with the "
+                f"one from plugin {self._commands[command.name].plugin!r}")
+        self._commands[command.name] = command
+
+    # -- finding ------------------------------------------------------------------------
+    def entries(self, kind: str | None = None) -> list[Entry]:
+        kinds = [kind] if kind else list(COMPONENT_KINDS)
+        return [e for k in kinds for _, e in sorted(self._entries[self._kind(k)].items())]
+
+    def __iter__(self) -> Iterator[Entry]:
+        return iter(self.entries())
+
+    def names(self, kind: str) -> list[str]:
+        return sorted(self._entries[self._kind(kind)])
+
+    def entry(self, kind: str, name: str) -> Entry:
+        """The entry for ``name``; for factors, ``name`` may be a kind such as ``x_Q``."""
+        table = self._entries[self._kind(kind)]
+        if name in table:
+            return table[name]
+        if kind == "factor" and name in FACTOR_KINDS:
+            return self.default_factor(name)
+        pool = list(table) + (list(FACTOR_KINDS) if kind == "factor" else [])
+        known = ", ".join(sorted(table)) or "none installed"
+        raise UnknownComponentError(f"no {kind} named {name!r}{suggest(name, pool)} "
+                                    f"(available: {known})")
+
+    def get(self, kind: str, name: str) -> type[Component]:
+        return self.entry(kind, name).component
+
+    def create(self, kind: str, name: str, **params: Any) -> Any:
+        """Instantiate the component ``name`` of ``kind`` with validated parameters."""
+        return self.get(kind, name)(**params)
+
+    def default_factor(self, factor_kind: str) -> Entry:
+        """The implementation a bare factor kind picks (the one marked ``default``)."""
+        cands = [e for e in self._entries["factor"].values()
+                 if e.component.factor_kind == factor_kind]
+        if not cands:
+            raise UnknownComponentError(f"no factor of kind {factor_kind!r} is installed")
+        defaults = [e for e in cands if e.component.default]
+        if len(defaults) == 1:
+            return defaults[0]
+        if len(cands) == 1:
+            return cands[0]
+        names = ", ".join(sorted(e.name for e in (defaults or cands)))
+        raise UnknownComponentError(f"factor kind {factor_kind!r} has several implementations "
+                                    f"({names}) and no single default; name one")
+
+    def factors_of(self, factor_kind: str) -> list[Entry]:
+        return [e for e in self.entries("factor") if e.component.factor_kind == factor_kind]
+
+    def commands(self) -> list[Command]:
+        return [self._commands[k] for k in sorted(self._commands)]
+
+    def _kind(self, kind: str) -> str:
+        if kind not in self._entries:
+            raise UnknownComponentError(f"unknown component kind {kind!r}"
+                                        f"{suggest(kind, COMPONENT_KINDS)} (kinds: "
+                                        f"{', '.join(COMPONENT_KINDS)})")
+        return kind
+
+
+class KindRegistrar:
+    """What a ``famsec_register_<kind>s`` hook receives: ``registry.add(cls)``."""
+
+    def __init__(self, registry: Registry, kind: str, plugin: str,
+                 distribution: str | None, version: str | None) -> None:
+        self._registry, self._kind = registry, kind
+        self._plugin, self._dist, self._version = plugin, distribution, version
+        self.added: list[str] = []
+
+    def add(self, component: Any, add_parser: Callable[[Any], None] | None = None,
+            run: Callable[[Any], int] | None = None, help: str = "") -> None:
+        if self._kind == "command":
+            if not isinstance(component, str) or add_parser is None or run is None:
+                raise PluginError("commands are registered as add(name, add_parser, run, help=)")
+            self._registry.add_command(Command(component, help, add_parser, run, self._plugin,
+                                               self._dist))
+            self.added.append(component)
+            return
+        kind = getattr(component, "kind", None)
+        if kind != self._kind:
+            raise PluginError(f"{getattr(component, '__name__', component)!r} has kind "
+                              f"{kind!r} but was added in the {self._kind} hook")
+        self._registry.add(component, plugin=self._plugin, distribution=self._dist,
+                           version=self._version)
+        self.added.append(component.name)

@@ -1,0 +1,1 @@
+"""famsec solver: exact value iteration on tabular tasks."""

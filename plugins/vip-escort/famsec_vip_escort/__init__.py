@@ -1,0 +1,1 @@
+"""famsec task: the VIP-escort road-network pursuit-evasion MDP."""
