@@ -171,6 +171,10 @@ class Policy(abc.ABC):
         """Statistics of the most recent :meth:`act` call (e.g. root Q values), if any."""
         return None
 
+    def info(self) -> Mapping[str, Any]:
+        """What the solver knows after solving (e.g. value at the start, sweeps, time)."""
+        return {}
+
 
 class Solver(Component):
     """Turns a task into a policy: ``solve(task, seed) -> Policy``.

@@ -1,0 +1,1 @@
+"""An example third-party famsec plugin: a two-armed bandit task and a greedy solver."""

@@ -1,0 +1,1 @@
+"""famsec surrogate: Gaussian process (scikit-learn) of the trusted solver's reward distribution."""

@@ -1,0 +1,1 @@
+"""famsec factor x_I: interpretation confidence, and a VIP-escort command interpreter."""

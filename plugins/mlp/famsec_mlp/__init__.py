@@ -1,0 +1,1 @@
+"""famsec surrogate: the paper's fully connected networks (scikit-learn) for the trusted solver's reward mean and std."""

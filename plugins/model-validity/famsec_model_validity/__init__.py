@@ -1,0 +1,1 @@
+"""famsec factor x_M: model validity from surprise indices of observed transitions."""

@@ -1,0 +1,1 @@
+"""famsec visual traces: rerun recordings of episodes, MCTS decisions and factor sweeps."""

@@ -1,0 +1,1 @@
+"""famsec surrogate: gradient-boosted trees (XGBoost) of the trusted solver's reward distribution."""
