@@ -1,1 +1,12 @@
-"""famsec task: the VIP-escort road-network pursuit-evasion MDP."""
+"""famsec task: the VIP-escort road-network pursuit-evasion MDP (SPEC section 4)."""
+
+from __future__ import annotations
+
+from .generators import GENERATORS
+from .model import ACTION_MODES, Kernels
+from .networks import NAMED_NETWORKS, Network
+from .tabular import FACTORED_KIND, VipFactored
+from .task import FEATURE_NAMES, VipEscortTask
+
+__all__ = ["VipEscortTask", "VipFactored", "Kernels", "Network", "FACTORED_KIND",
+           "FEATURE_NAMES", "GENERATORS", "ACTION_MODES", "NAMED_NETWORKS"]

@@ -1,0 +1,232 @@
+"""Road networks: the shipped ones, a user's graph or file, checks and default roles.
+
+A network is an undirected, connected, simple graph on the nodes ``1 .. N`` (N >= 2)
+with three roles: the UGV's start, the pursuer's start and the exit. Every function
+here raises ``ValueError`` with a message naming the offending value; the task turns
+it into a ``ParameterError``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Mapping
+from importlib import resources
+from typing import Any
+
+import attrs
+import networkx as nx
+import numpy as np
+from scipy.sparse import csgraph, csr_matrix
+
+__all__ = [
+    "NAMED_NETWORKS",
+    "Network",
+    "load_named",
+    "load_file",
+    "from_graph",
+    "check_graph",
+    "check_connected",
+    "distance_matrix",
+    "default_roles",
+    "graph_digest",
+]
+
+#: Networks shipped as data files (``data/<name>.json``).
+NAMED_NETWORKS = ("original", "medium")
+
+
+@attrs.frozen(eq=False)
+class Network:
+    """A graph on nodes ``1..N`` with its published roles and drawing positions.
+
+    The structure is checked (:func:`check_graph`); connectivity is checked by the
+    task, once it knows the roles (:func:`check_connected`). A role that is None has
+    no published value and falls to :func:`default_roles`. ``positions`` maps node ->
+    (x, y), or is None when none are known (the task computes a seeded layout on
+    demand). ``source`` says where the graph came from.
+    """
+
+    graph: nx.Graph
+    source: str
+    start: int | None = None
+    pursuer: int | None = None
+    exit: int | None = None
+    positions: Mapping[int, tuple[float, float]] | None = None
+
+    @property
+    def n_nodes(self) -> int:
+        return self.graph.number_of_nodes()
+
+
+def _graph_from_edges(edges: Any, n_nodes: int | None, where: str) -> nx.Graph:
+    g = nx.Graph()
+    if n_nodes is not None:
+        g.add_nodes_from(range(1, n_nodes + 1))
+    for k, e in enumerate(edges):
+        if len(e) != 2:
+            raise ValueError(f"{where}: edge {k} is {e!r}; expected a pair of node ids")
+        g.add_edge(*(int(x) for x in e))
+    return g
+
+
+def _positions(raw: Mapping[str, Any] | None) -> dict[int, tuple[float, float]] | None:
+    if raw is None:
+        return None
+    return {int(k): (float(v[0]), float(v[1])) for k, v in raw.items()}
+
+
+def _from_json(data: Mapping[str, Any], where: str) -> Network:
+    if "edges" not in data:
+        raise ValueError(f"{where}: a network JSON file needs an 'edges' list")
+    g = _graph_from_edges(data["edges"], data.get("n_nodes"), where)
+    check_graph(g, where)
+    roles = {k: (None if data.get(k) is None else int(data[k]))
+             for k in ("start", "pursuer", "exit")}
+    return Network(g, str(data.get("source", where)), **roles,
+                   positions=_positions(data.get("positions")))
+
+
+def load_named(name: str) -> Network:
+    """One of :data:`NAMED_NETWORKS`, with its published roles and frozen positions."""
+    if name not in NAMED_NETWORKS:
+        raise ValueError(f"unknown network {name!r}; expected one of {NAMED_NETWORKS}")
+    text = resources.files("famsec_vip_escort").joinpath("data", f"{name}.json").read_text()
+    return _from_json(json.loads(text), f"network {name!r}")
+
+
+def _read_edge_list(path: str) -> list[tuple[int, int]]:
+    edges = []
+    with open(path, encoding="utf-8") as f:
+        for lineno, line in enumerate(f, 1):
+            text = line.split("#", 1)[0].replace(",", " ").strip()
+            if not text:
+                continue
+            parts = text.split()
+            try:
+                if len(parts) < 2:
+                    raise ValueError
+                edges.append((int(parts[0]), int(parts[1])))
+            except ValueError:
+                raise ValueError(f"edge-list file {path!r} line {lineno}: cannot read "
+                                 f"{line.strip()!r}; expected two integer node ids") from None
+    if not edges:
+        raise ValueError(f"edge-list file {path!r} holds no edges")
+    return edges
+
+
+def load_file(path: str) -> Network:
+    """A network from a file: our JSON format (``.json``) or a plain edge list.
+
+    An edge list has one edge per line, two integer node ids separated by whitespace
+    or a comma; ``#`` starts a comment. Roles come from :func:`default_roles`.
+    """
+    where = f"network file {path!r}"
+    if path.lower().endswith(".json"):
+        with open(path, encoding="utf-8") as f:
+            try:
+                data = json.load(f)
+            except json.JSONDecodeError as exc:
+                raise ValueError(f"{where} is not valid JSON: {exc}") from None
+        return _from_json(data, where)
+    g = _graph_from_edges(_read_edge_list(path), None, where)
+    check_graph(g, where)
+    return Network(g, os.path.abspath(path))
+
+
+def from_graph(graph: nx.Graph, source: str = "networkx graph") -> Network:
+    """A user's networkx graph (nodes must be the integers 1..N), copied and checked."""
+    if not isinstance(graph, nx.Graph):
+        raise ValueError(f"expected a networkx Graph, got {type(graph).__name__}")
+    if graph.is_directed() or graph.is_multigraph():
+        raise ValueError(f"the road network must be a simple undirected nx.Graph, got "
+                         f"{type(graph).__name__}")
+    g = nx.Graph()
+    g.add_nodes_from(graph.nodes)
+    g.add_edges_from(graph.edges)
+    check_graph(g, source)
+    pos = {n: graph.nodes[n]["pos"] for n in g} if all("pos" in graph.nodes[n] for n in g) \
+        else None
+    return Network(g, source,
+                   positions={n: (float(x), float(y)) for n, (x, y) in pos.items()}
+                   if pos else None)
+
+
+def check_graph(g: nx.Graph, where: str = "network") -> None:
+    """Raise ValueError unless ``g`` is simple with nodes exactly 1..N, N >= 2."""
+    n = g.number_of_nodes()
+    if n < 2:
+        raise ValueError(f"{where} has {n} node(s); a road network needs at least 2")
+    bad = [v for v in g.nodes if not isinstance(v, (int, np.integer)) or isinstance(v, bool)]
+    if bad:
+        raise ValueError(f"{where}: node {bad[0]!r} is not an integer; nodes must be "
+                         f"1..N (relabel with networkx.convert_node_labels_to_integers("
+                         f"G, first_label=1))")
+    missing = sorted(set(range(1, n + 1)) - set(int(v) for v in g.nodes))
+    if missing:
+        extra = sorted(set(int(v) for v in g.nodes) - set(range(1, n + 1)))
+        raise ValueError(f"{where}: nodes must be exactly 1..{n}; node(s) {missing[:5]} are "
+                         f"missing and {extra[:5]} are out of range")
+    loops = sorted(int(v) for v, _ in nx.selfloop_edges(g))
+    if loops:
+        raise ValueError(f"{where} has a self-loop at node {loops[0]}; self-loops are not "
+                         f"allowed")
+
+
+def check_connected(g: nx.Graph, where: str, start: int | None, exit: int | None) -> None:
+    """Raise ValueError if the exit cannot be reached from the start, or ``g`` is split."""
+    if start is not None and exit is not None and not nx.has_path(g, start, exit):
+        raise ValueError(f"{where}: the exit {exit} cannot be reached from the UGV start "
+                         f"{start}; the graph must be connected")
+    if not nx.is_connected(g):
+        comps = sorted((sorted(c) for c in nx.connected_components(g)), key=lambda c: c[0])
+        raise ValueError(f"{where} is not connected: {len(comps)} components (nodes "
+                         f"{comps[1][:5]} cannot be reached from node 1); the graph must be "
+                         f"connected")
+
+
+def distance_matrix(g: nx.Graph) -> np.ndarray:
+    """All-pairs hop distances, ``D[u-1, v-1]``, as an int64 array (-1 = unreachable)."""
+    n = g.number_of_nodes()
+    edges = np.array([(int(a) - 1, int(b) - 1) for a, b in g.edges], dtype=np.int64)
+    adj = csr_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+    d = csgraph.shortest_path(adj, directed=False, unweighted=True)
+    out = np.where(np.isfinite(d), d, -1)
+    return out.astype(np.int64)
+
+
+def default_roles(g: nx.Graph, dist: np.ndarray | None = None) -> tuple[int, int, int]:
+    """Start, pursuer and exit for a graph without published roles.
+
+    Rule: the start and the exit are the ends of a diameter, the lexicographically
+    smallest pair ``(a, b)``, ``a < b``, at the largest hop distance D (start = a,
+    exit = b). The pursuer is the node other than those two that lies on a shortest
+    start-exit path (``d(a, v) + d(v, b) = D``) closest to its middle (smallest
+    ``|d(a, v) - d(v, b)|``), ties to the lowest id. When no such node exists (D = 1) it
+    is the other node closest to the middle, then with the smallest ``d(a, v) + d(v, b)``,
+    then the lowest id. With two nodes the pursuer starts at the exit.
+    """
+    d = distance_matrix(g) if dist is None else dist
+    n = d.shape[0]
+    diam = int(d.max())
+    a, b = (int(x) for x in np.argwhere(np.triu(d == diam, 1))[0])
+    if n == 2:
+        return a + 1, b + 1, b + 1
+    others = np.array([v for v in range(n) if v not in (a, b)])
+    off = np.abs(d[a, others] - d[others, b])
+    through = d[a, others] + d[others, b]
+    on_path = through == diam
+    if on_path.any():
+        keys = np.where(on_path, off, np.iinfo(np.int64).max)
+        v = others[np.lexsort((others, keys))[0]]
+    else:
+        v = others[np.lexsort((others, through, off))[0]]
+    return a + 1, int(v) + 1, b + 1
+
+
+def graph_digest(g: nx.Graph) -> str:
+    """A SHA-256 of the sorted edge list: the graph's identity in cache keys."""
+    edges = sorted(tuple(sorted((int(a), int(b)))) for a, b in g.edges)
+    text = json.dumps([g.number_of_nodes(), edges], separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
