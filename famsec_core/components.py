@@ -65,6 +65,12 @@ class Component(abc.ABC):
     def label(cls) -> str:
         return f"{cls.kind} {getattr(cls, 'name', cls.__name__)!r}"
 
+    @classmethod
+    def describe(cls) -> str:
+        """A Markdown section for the docs: name, summary and the parameter table."""
+        head = f"### {cls.kind} `{cls.name}`\n\n{cls.summary}\n\n"
+        return head + (cls.params.markdown() if len(cls.params) else "No parameters.")
+
     def config(self) -> dict[str, Any]:
         """Canonical JSON-able configuration: kind, name, version and parameters."""
         return {"kind": self.kind, "name": self.name, "version": self.version,
@@ -92,9 +98,14 @@ class Features:
                                      eq=attrs.cmp_using(eq=np.array_equal))
 
     def __attrs_post_init__(self) -> None:
-        if len(self.names) != self.values.shape[0] or self.values.ndim != 1:
+        if self.values.ndim != 1 or len(self.names) != self.values.shape[0]:
             raise ValueError(f"{len(self.names)} feature names for values of shape "
                              f"{self.values.shape}")
+        dupes = sorted({n for n in self.names if self.names.count(n) > 1})
+        if dupes:
+            raise ValueError(f"feature names must be unique; repeated: {', '.join(dupes)}")
+        if not all(isinstance(n, str) and n for n in self.names):
+            raise ValueError("feature names must be non-empty strings")
 
     def as_dict(self) -> dict[str, float]:
         return dict(zip(self.names, self.values.tolist(), strict=True))
@@ -190,6 +201,14 @@ class Solver(Component):
     @abc.abstractmethod
     def solve(self, task: Task, seed: int) -> Policy:
         """Prepare a policy for ``task`` (value iteration solves here; MCTS plans later)."""
+
+    def supports(self, task: Task) -> bool:
+        """Whether this solver can solve ``task`` (e.g. False without a tabular export).
+
+        ``solve`` on an unsupported task raises a FamsecError; callers that sweep over
+        solvers and tasks (the conformance suite) skip unsupported pairs.
+        """
+        return True
 
     def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
                      max_steps: int, record: bool) -> Sequence[EpisodeRecord] | None:

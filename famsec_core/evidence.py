@@ -22,6 +22,7 @@ from .errors import EvidenceError
 from .values import RewardDistribution, RewardRange, frozen_array
 
 __all__ = [
+    "EVIDENCE_BY_KIND",
     "Evidence",
     "SolverQualityEvidence",
     "OutcomeEvidence",
@@ -116,6 +117,14 @@ class GaussianPredictionEvidence(Evidence):
             raise EvidenceError("predicted std must be > 0")
 
 
+def _check_features(names: tuple[str, ...], values: np.ndarray, what: str) -> None:
+    if values.shape != (len(names),):
+        raise EvidenceError(f"{what} has {len(names)} feature names for features of shape "
+                            f"{values.shape}")
+    if not np.all(np.isfinite(values)):
+        raise EvidenceError(f"{what} has a non-finite feature value")
+
+
 @attrs.frozen
 class HistoryRecord:
     """One past run: task features, solver configuration, outcome samples, time."""
@@ -127,6 +136,13 @@ class HistoryRecord:
     time: float = 0.0
     task: Mapping[str, Any] = attrs.field(factory=dict)
 
+    def __attrs_post_init__(self) -> None:
+        _check_features(self.feature_names, self.features, "history record")
+        if self.outcomes.size == 0:
+            raise EvidenceError("a history record needs at least one outcome sample")
+        if not np.all(np.isfinite(self.outcomes)):
+            raise EvidenceError("history record outcomes must be finite numbers")
+
 
 @attrs.frozen
 class HistoryEvidence(Evidence):
@@ -136,6 +152,9 @@ class HistoryEvidence(Evidence):
     feature_names: tuple[str, ...] = attrs.field(converter=tuple)
     features: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
     solver: Mapping[str, Any] | None = None
+
+    def __attrs_post_init__(self) -> None:
+        _check_features(self.feature_names, self.features, "the new task")
 
 
 @attrs.frozen
@@ -166,3 +185,14 @@ class InterpretationEvidence(Evidence):
     """x_I evidence: the interpreter's output for one command."""
 
     interpretation: Interpretation
+
+
+#: Factor kind -> the evidence classes defined for it (a factor's ``evidence`` is one of
+#: these, or a subclass).
+EVIDENCE_BY_KIND: Mapping[str, tuple[type[Evidence], ...]] = {
+    "x_I": (InterpretationEvidence,),
+    "x_M": (TransitionEvidence, GaussianPredictionEvidence),
+    "x_Q": (SolverQualityEvidence,),
+    "x_O": (OutcomeEvidence,),
+    "x_P": (HistoryEvidence,),
+}

@@ -14,9 +14,12 @@ Implement them with the ``famsec_core.hookimpl`` marker::
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import pluggy
+
+if TYPE_CHECKING:
+    from .registry import KindRegistrar
 
 __all__ = ["PROJECT", "hookspec", "hookimpl", "HOOKS"]
 
@@ -26,32 +29,32 @@ hookimpl = pluggy.HookimplMarker(PROJECT)
 
 
 @hookspec
-def famsec_register_tasks(registry: Any) -> None:
+def famsec_register_tasks(registry: KindRegistrar) -> None:
     """Register Task subclasses: ``registry.add(MyTask)``."""
 
 
 @hookspec
-def famsec_register_solvers(registry: Any) -> None:
+def famsec_register_solvers(registry: KindRegistrar) -> None:
     """Register Solver subclasses: ``registry.add(MySolver)``."""
 
 
 @hookspec
-def famsec_register_surrogates(registry: Any) -> None:
+def famsec_register_surrogates(registry: KindRegistrar) -> None:
     """Register Surrogate subclasses: ``registry.add(MySurrogate)``."""
 
 
 @hookspec
-def famsec_register_factors(registry: Any) -> None:
+def famsec_register_factors(registry: KindRegistrar) -> None:
     """Register Factor subclasses (any of x_I, x_M, x_Q, x_O, x_P): ``registry.add(MyFactor)``."""
 
 
 @hookspec
-def famsec_register_interpreters(registry: Any) -> None:
+def famsec_register_interpreters(registry: KindRegistrar) -> None:
     """Register Interpreter subclasses (command -> mission profiles, for x_I)."""
 
 
 @hookspec
-def famsec_register_commands(registry: Any) -> None:
+def famsec_register_commands(registry: KindRegistrar) -> None:
     """Register CLI subcommands: ``registry.add(name, add_parser, run)``.
 
     ``add_parser(parser)`` adds arguments to an ``argparse`` subparser; ``run(args)``

@@ -21,6 +21,7 @@ from .values import FrozenMapping
 __all__ = ["Param", "ParamSpec", "suggest"]
 
 _SCALAR_TYPES = (int, float, bool, str)
+_DECLARABLE = (int, float, bool, str, object)
 _TRUE = {"true", "yes", "1", "on"}
 _FALSE = {"false", "no", "0", "off"}
 
@@ -57,6 +58,28 @@ class Param:
     nullable: bool = False
     validator: Callable[[Any], Any] | None = attrs.field(default=None, eq=False)
     encode: Callable[[Any], Any] | None = attrs.field(default=None, eq=False)
+
+    def __attrs_post_init__(self) -> None:
+        # Declaration mistakes surface when the component class is defined, not at use.
+        if not (isinstance(self.name, str) and self.name.isidentifier()):
+            raise ValueError(f"parameter name {self.name!r} must be a Python identifier")
+        if self.type not in _DECLARABLE:
+            raise ValueError(f"parameter {self.name!r} has type {self.type!r}; expected one "
+                             "of int, float, bool, str, object")
+        if not self.doc.strip():
+            raise ValueError(f"parameter {self.name!r} needs a one-line doc")
+        if self.low is not None and self.high is not None and self.low > self.high:
+            raise ValueError(f"parameter {self.name!r}: low {self.low} is above high {self.high}")
+        if self.default is not None and self.type is not object:
+            try:
+                self.validate(self.default)
+            except ParameterError as exc:
+                raise ValueError(f"default is not allowed: {exc}") from None
+
+    @property
+    def required(self) -> bool:
+        """Whether a value must be given (no default, and None is not allowed)."""
+        return self.default is None and not self.nullable
 
     def allowed(self) -> str:
         """Describe the allowed values in words, for errors and docs."""
@@ -115,8 +138,8 @@ class Param:
         value = self._coerce(value, where)
         if self.choices is not None and value not in self.choices:
             raise ParameterError(
-                f"{where}: got {value!r}{suggest(str(value), map(str, self.choices))}"
-                f" expected {self.allowed()}"
+                f"{where}: got {value!r}; expected {self.allowed()}"
+                f"{suggest(str(value), map(str, self.choices))}"
             )
         if self.type in (int, float):
             self._check_range(value, where)
@@ -254,6 +277,10 @@ class ParamSpec:
             if not sep or not key:
                 raise ParameterError(
                     f"{owner + ': ' if owner else ''}cannot read {item!r}; expected KEY=VALUE")
+            if key in out:
+                raise ParameterError(
+                    f"{owner + ': ' if owner else ''}parameter {key!r} is given twice; "
+                    "give each parameter once")
             out[key] = self._lookup(key, owner).parse(text, owner)
         return out
 
@@ -265,7 +292,10 @@ class ParamSpec:
         """A Markdown table of the parameters, for the docs."""
         rows = ["| parameter | type | default | allowed | meaning |", "|---|---|---|---|---|"]
         for p in self.params:
-            default = p.to_json(p.default) if p.default is not None else "none"
-            rows.append(f"| `{p.name}` | {p.type.__name__} | `{default}` | {p.allowed()} "
-                        f"| {p.doc} |")
+            if p.default is not None:
+                default = f"`{p.to_json(p.default)}`"
+            else:
+                default = "required" if p.required else "`none`"
+            cells = (f"`{p.name}`", p.type.__name__, default, p.allowed(), p.doc)
+            rows.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
         return "\n".join(rows)

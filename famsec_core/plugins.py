@@ -100,6 +100,7 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
             dist = ep.dist.name if ep.dist is not None else None
             version = ep.dist.version if ep.dist is not None else None
             if ep.name in skip or (dist and dist in skip):
+                registry.disabled.append(ep.name)
                 continue
             try:
                 module = ep.load()
@@ -109,7 +110,9 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
                 continue
             pending.append((ep.name, module, dist, version))
     for name, plugin in plugins:
-        if name not in skip:
+        if name in skip:
+            registry.disabled.append(name)
+        else:
             pending.append((name, plugin, None, None))
     for name, plugin, dist, version in pending:
         failure = _register_one(registry, name, plugin, dist, version)

@@ -9,6 +9,7 @@ import attrs
 
 from .components import COMPONENT_KINDS, Component, Factor
 from .errors import DuplicateComponentError, PluginError, UnknownComponentError
+from .evidence import Evidence
 from .params import suggest
 from .values import FACTOR_KINDS
 
@@ -29,7 +30,8 @@ class Entry:
     def to_json(self) -> dict[str, Any]:
         out = {"kind": self.kind, "name": self.name, "plugin": self.plugin,
                "distribution": self.distribution, "version": self.version,
-               "summary": self.component.summary}
+               "summary": self.component.summary,
+               "component_version": self.component.version}
         if issubclass(self.component, Factor):
             out["factor_kind"] = self.component.factor_kind
             out["default"] = self.component.default
@@ -72,6 +74,8 @@ class Registry:
         self._entries: dict[str, dict[str, Entry]] = {k: {} for k in COMPONENT_KINDS}
         self._commands: dict[str, Command] = {}
         self.failures: list[PluginFailure] = []
+        #: Plugins skipped because ``FAMSEC_DISABLE_PLUGINS`` names them.
+        self.disabled: list[str] = []
 
     # -- adding -------------------------------------------------------------------------
     def add(self, component: type[Component], *, plugin: str = "<direct>",
@@ -90,9 +94,13 @@ class Registry:
             missing = ", ".join(sorted(component.__abstractmethods__))
             raise PluginError(f"{kind} {name!r} ({component.__name__}) does not implement "
                               f"{missing}")
-        if issubclass(component, Factor) and getattr(component, "factor_kind", None) \
-                not in FACTOR_KINDS:
-            raise PluginError(f"factor {name!r} needs factor_kind in {FACTOR_KINDS}")
+        if issubclass(component, Factor):
+            if getattr(component, "factor_kind", None) not in FACTOR_KINDS:
+                raise PluginError(f"factor {name!r} needs factor_kind in {FACTOR_KINDS}")
+            evidence = getattr(component, "evidence", None)
+            if not (isinstance(evidence, type) and issubclass(evidence, Evidence)):
+                raise PluginError(f"factor {name!r} needs 'evidence' set to an Evidence "
+                                  f"subclass; got {evidence!r}")
         existing = self._entries[kind].get(name)
         if existing is not None:
             raise DuplicateComponentError(
@@ -130,7 +138,7 @@ class Registry:
         pool = list(table) + (list(FACTOR_KINDS) if kind == "factor" else [])
         known = ", ".join(sorted(table)) or "none installed"
         raise UnknownComponentError(f"no {kind} named {name!r}{suggest(name, pool)} "
-                                    f"(available: {known})")
+                                    f"(available: {known}){self._failure_note()}")
 
     def get(self, kind: str, name: str) -> type[Component]:
         return self.entry(kind, name).component
@@ -144,7 +152,8 @@ class Registry:
         cands = [e for e in self._entries["factor"].values()
                  if e.component.factor_kind == factor_kind]
         if not cands:
-            raise UnknownComponentError(f"no factor of kind {factor_kind!r} is installed")
+            raise UnknownComponentError(f"no factor of kind {factor_kind!r} is installed"
+                                        f"{self._failure_note()}")
         defaults = [e for e in cands if e.component.default]
         if len(defaults) == 1:
             return defaults[0]
@@ -159,6 +168,13 @@ class Registry:
 
     def commands(self) -> list[Command]:
         return [self._commands[k] for k in sorted(self._commands)]
+
+    def _failure_note(self) -> str:
+        """A hint for lookup errors: plugins that failed to load may be the cause."""
+        if not self.failures:
+            return ""
+        names = ", ".join(repr(f.plugin) for f in self.failures)
+        return f"; plugins that failed to load: {names} (see `famsec plugins`)"
 
     def _kind(self, kind: str) -> str:
         if kind not in self._entries:

@@ -92,12 +92,26 @@ class TabularMDP:
         return np.bincount(rows, weights=self.prob, minlength=self.n_states * self.n_actions)
 
     def check(self, atol: float = 1e-9) -> None:
-        """Raise EvidenceError unless rows sum to 1 and terminal states absorb."""
+        """Raise EvidenceError unless the MDP is well formed.
+
+        Checks: discount in (0, 1); finite probabilities and rewards; probabilities >= 0;
+        every row sums to 1 within ``atol``; next states in range; terminal states absorb
+        (a self loop with reward 0 under every action; the first 1,000 are checked).
+        """
+        if not 0.0 < self.discount < 1.0:
+            raise EvidenceError(f"discount {self.discount!r} must be in (0, 1)")
+        for name in ("prob", "reward"):
+            values = getattr(self, name)
+            nonfinite = np.flatnonzero(~np.isfinite(values))
+            if nonfinite.size:
+                raise EvidenceError(f"{name}[{int(nonfinite[0])}] is "
+                                    f"{float(values[nonfinite[0]])!r}; expected a finite number")
         sums = self.row_sums()
         bad = np.flatnonzero(np.abs(sums - 1.0) > atol)
         if bad.size:
             s, a = divmod(int(bad[0]), self.n_actions)
-            raise EvidenceError(f"transition row (state {s}, action {a}) sums to {sums[bad[0]]}")
+            raise EvidenceError(f"transition row (state {s}, action {a}) sums to "
+                                f"{sums[bad[0]]:.12g}; every row must sum to 1 (within {atol:g})")
         if np.any(self.prob < 0):
             raise EvidenceError("transition probabilities must be >= 0")
         if np.any((self.next_state < 0) | (self.next_state >= self.n_states)):
@@ -107,6 +121,14 @@ class TabularMDP:
                 ns, p, r = self.row(int(s), a)
                 if not (np.all(ns == s) and np.all(r == 0)):
                     raise EvidenceError(f"terminal state {int(s)} does not absorb under action {a}")
+
+    def sample(self, state: int, action: int, rng: np.random.Generator) -> tuple[int, float]:
+        """Draw ``(next state index, reward)`` by the sampling convention: one
+        ``rng.random()`` and inverse CDF over the row in stored order (:func:`sample_row`).
+        """
+        ns, p, r = self.row(state, action)
+        i = sample_row(ns, p, rng.random())
+        return int(ns[i]), float(r[i])
 
     def to_scipy(self) -> list[Any]:
         """One ``scipy.sparse.csr_matrix`` (n_states x n_states) per action."""

@@ -18,6 +18,8 @@ from .errors import EvidenceError
 
 __all__ = [
     "FACTOR_KINDS",
+    "FACTOR_RANGES",
+    "FactorRange",
     "FrozenMapping",
     "RewardRange",
     "Interval",
@@ -32,6 +34,40 @@ __all__ = [
 
 #: The five FaMSeC factor kinds, in the order reports list them.
 FACTOR_KINDS = ("x_I", "x_M", "x_Q", "x_O", "x_P")
+
+
+@attrs.frozen
+class FactorRange:
+    """The range a factor kind's values lie in (SPEC section 1), open or closed at each end."""
+
+    low: float
+    high: float
+    low_open: bool = False
+    high_open: bool = False
+
+    def __contains__(self, value: object) -> bool:
+        if not isinstance(value, (int, float, np.integer, np.floating)) or isinstance(value, bool):
+            return False
+        x = float(value)
+        if not math.isfinite(x):
+            return False
+        above = x > self.low if self.low_open else x >= self.low
+        below = x < self.high if self.high_open else x <= self.high
+        return above and below
+
+    def __str__(self) -> str:
+        return (f"{'(' if self.low_open else '['}{self.low:g}, {self.high:g}"
+                f"{')' if self.high_open else ']'}")
+
+
+#: Factor kind -> the range of its values: x_Q in (0, 2), every other kind in [-1, 1].
+FACTOR_RANGES: Mapping[str, FactorRange] = {
+    "x_I": FactorRange(-1.0, 1.0),
+    "x_M": FactorRange(-1.0, 1.0),
+    "x_Q": FactorRange(0.0, 2.0, low_open=True, high_open=True),
+    "x_O": FactorRange(-1.0, 1.0),
+    "x_P": FactorRange(-1.0, 1.0),
+}
 
 
 def frozen_array(values: Any, dtype: Any = float) -> np.ndarray:
@@ -139,6 +175,12 @@ class Interval:
     level: float = 0.95
     method: str = "bootstrap"
 
+    def __attrs_post_init__(self) -> None:
+        if not 0.0 < self.level < 1.0:
+            raise EvidenceError(f"interval level {self.level!r} must be in (0, 1)")
+        if self.low > self.high:
+            raise EvidenceError(f"interval low {self.low!r} is above high {self.high!r}")
+
     def __contains__(self, x: float) -> bool:
         return self.low <= x <= self.high
 
@@ -192,7 +234,7 @@ def _check_samples(samples: Any) -> np.ndarray:
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
         raise EvidenceError(
-            f"reward sample {bad[0]} is {arr[bad[0]]!r}; rewards must be finite numbers")
+            f"reward sample {bad[0]} is {float(arr[bad[0]])!r}; rewards must be finite numbers")
     return frozen_array(arr)
 
 
@@ -302,6 +344,19 @@ class VerbalScale:
             raise ValueError("a verbal scale needs one label per bound")
         if list(self.bounds) != sorted(self.bounds):
             raise ValueError("verbal scale bounds must ascend")
+        if self.strict and len(self.strict) != len(self.bounds):
+            raise ValueError("a verbal scale's strict flags need one entry per bound")
+        if not all(isinstance(t, str) and t for t in (*self.labels, self.top)):
+            raise ValueError("verbal scale labels must be non-empty strings")
+
+    def to_json(self) -> dict[str, Any]:
+        return {"bounds": list(self.bounds), "labels": list(self.labels), "top": self.top,
+                "strict": list(self.strict)}
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> VerbalScale:
+        return cls(tuple(float(b) for b in data["bounds"]), tuple(data["labels"]),
+                   data["top"], tuple(bool(t) for t in data.get("strict") or ()))
 
     def label(self, value: float) -> str:
         if math.isnan(value):
@@ -334,6 +389,11 @@ class FactorResult:
     def __attrs_post_init__(self) -> None:
         if self.kind not in FACTOR_KINDS:
             raise ValueError(f"factor kind {self.kind!r} is not one of {FACTOR_KINDS}")
+
+    @property
+    def in_range(self) -> bool:
+        """Whether ``value`` lies in the range of its kind (:data:`FACTOR_RANGES`)."""
+        return self.value in FACTOR_RANGES[self.kind]
 
     def to_json(self) -> dict[str, Any]:
         return {

@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..plugins import get_registry
+from ..plugins import DISABLE_ENV, get_registry
 from ._common import print_json
 
 NAME = "plugins"
 HELP = "list installed components (kind, name, plugin, distribution, version)"
+
+__all__ = ["NAME", "HELP", "add_parser", "run"]
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
@@ -34,4 +36,6 @@ def run(args: argparse.Namespace) -> int:
             print("  ".join(v.ljust(w) for v, w in zip(r, widths, strict=True)).rstrip())
     for failure in reg.failures:
         print(f"famsec: warning: {failure}", file=sys.stderr)
+    for name in reg.disabled:
+        print(f"famsec: note: plugin {name!r} is disabled by {DISABLE_ENV}", file=sys.stderr)
     return 1 if (args.strict and reg.failures) else 0

@@ -1,0 +1,138 @@
+"""The tabular MDP export: layout validation, check(), expected rewards, scipy, sampling."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from famsec_core import EvidenceError, TabularMDP
+from famsec_core.tabular import sample_row
+
+# States 0, 1 and the terminal 2; actions 0 and 1. Rows are s * 2 + a.
+ROWS = [
+    [(0, 0.5, -1.0), (1, 0.5, -1.0)],   # (0, 0)
+    [(1, 0.2, 0.0), (2, 0.8, 10.0)],    # (0, 1)
+    [(0, 1.0, -2.0)],                   # (1, 0)
+    [(2, 0.3, 10.0), (1, 0.7, -1.0)],   # (1, 1)
+    [(2, 1.0, 0.0)],                    # (2, 0) terminal self loop
+    [(2, 1.0, 0.0)],                    # (2, 1)
+]
+NAMES = ("start", "middle", "goal")
+
+
+def build(rows: list[list[tuple[int, float, float]]] = ROWS, **kw: Any) -> TabularMDP:
+    ptr = np.cumsum([0] + [len(r) for r in rows])
+    flat = [t for r in rows for t in r]
+    args: dict[str, Any] = dict(
+        n_states=3, n_actions=2, row_ptr=ptr, next_state=[t[0] for t in flat],
+        prob=[t[1] for t in flat], reward=[t[2] for t in flat],
+        terminal=[False, False, True], initial_state=0, discount=0.9,
+        decode=NAMES.__getitem__, encode=NAMES.index)
+    args.update(kw)
+    return TabularMDP(**args)
+
+
+def test_valid_mdp_passes_check() -> None:
+    mdp = build()
+    mdp.check()
+    assert mdp.nnz == 9
+    assert mdp.decode(mdp.initial_state) == "start" and mdp.encode("goal") == 2
+    np.testing.assert_allclose(mdp.row_sums(), 1.0)
+
+
+def test_arrays_are_read_only() -> None:
+    mdp = build()
+    for name in ("row_ptr", "next_state", "prob", "reward", "terminal"):
+        with pytest.raises(ValueError):
+            getattr(mdp, name)[0] = 0
+
+
+def test_row() -> None:
+    ns, p, r = build().row(0, 1)
+    assert ns.tolist() == [1, 2] and p.tolist() == [0.2, 0.8] and r.tolist() == [0.0, 10.0]
+
+
+def test_expected_reward() -> None:
+    want = np.array([[-1.0, 8.0], [-2.0, 3.0 - 0.7], [0.0, 0.0]])
+    np.testing.assert_allclose(build().expected_reward(), want)
+
+
+def test_to_scipy_matches_dense() -> None:
+    mats = build().to_scipy()
+    assert len(mats) == 2
+    dense = np.zeros((2, 3, 3))
+    for s in range(3):
+        for a in range(2):
+            for ns, p, _ in ROWS[s * 2 + a]:
+                dense[a, s, ns] += p
+    for a in range(2):
+        assert mats[a].shape == (3, 3)
+        np.testing.assert_allclose(mats[a].toarray(), dense[a])
+
+
+@pytest.mark.parametrize(("change", "match"), [
+    ({1: [(1, 0.2, 0.0), (2, 0.7, 10.0)]}, r"row \(state 0, action 1\) sums to 0.9"),
+    ({1: [(1, 1.5, 0.0), (2, -0.5, 10.0)]}, "probabilities must be >= 0"),
+    ({2: [(3, 1.0, 0.0)]}, "next-state index is outside"),
+    ({4: [(0, 1.0, 0.0)]}, "terminal state 2 does not absorb under action 0"),
+    ({5: [(2, 1.0, 1.0)]}, "terminal state 2 does not absorb under action 1"),
+    ({0: [(0, 0.5, np.nan), (1, 0.5, 0.0)]}, r"reward\[0\] is nan; expected a finite"),
+    ({0: [(0, np.inf, 0.0), (1, 0.5, 0.0)]}, r"prob\[0\] is inf"),
+])
+def test_check_finds_defects(change: dict[int, list[tuple[int, float, float]]],
+                             match: str) -> None:
+    rows = [change.get(i, r) for i, r in enumerate(ROWS)]
+    with pytest.raises(EvidenceError, match=match):
+        build(rows).check()
+
+
+@pytest.mark.parametrize("discount", [0.0, 1.0, 1.5, -0.1])
+def test_check_rejects_discount_outside_unit_interval(discount: float) -> None:
+    with pytest.raises(EvidenceError, match=r"discount .* must be in \(0, 1\)"):
+        build(discount=discount).check()
+
+
+@pytest.mark.parametrize(("kw", "match"), [
+    ({"row_ptr": [0, 2, 4, 5, 7, 8]}, r"row_ptr has shape \(6,\); expected \(7,\)"),
+    ({"prob": [0.5] * 8}, "prob has 8 entries; row_ptr says 9"),
+    ({"terminal": [False, True]}, r"terminal mask has shape \(2,\)"),
+    ({"initial_state": 3}, r"initial state index 3 is not in \[0, 3\)"),
+])
+def test_layout_validated_at_construction(kw: dict[str, Any], match: str) -> None:
+    with pytest.raises(EvidenceError, match=match):
+        build(**kw)
+
+
+def test_sample_row_inverse_cdf() -> None:
+    ns = np.array([4, 5, 6])
+    p = np.array([0.25, 0.5, 0.25])
+    assert [sample_row(ns, p, u) for u in (0.0, 0.2499, 0.25, 0.7499, 0.75, 0.9999)] == \
+        [0, 0, 1, 1, 2, 2]
+    # rounding slack (probabilities summing to slightly under 1) falls on the last entry
+    assert sample_row(ns, np.array([0.3, 0.3, 0.3999999]), 0.99999999) == 2
+    # a zero-probability entry is never picked
+    assert sample_row(ns, np.array([0.0, 1.0, 0.0]), 0.0) == 1
+
+
+@given(st.integers(min_value=0, max_value=2**32 - 1), st.integers(0, 1), st.integers(0, 1))
+def test_sample_uses_one_uniform_draw(seed: int, s: int, a: int) -> None:
+    mdp = build()
+    rng = np.random.default_rng(seed)
+    ref = np.random.default_rng(seed)
+    got = mdp.sample(s, a, rng)
+    u = ref.random()
+    ns, p, r = mdp.row(s, a)
+    i = sample_row(ns, p, u)
+    assert got == (int(ns[i]), float(r[i]))
+    assert rng.random() == ref.random()  # exactly one draw consumed
+
+
+def test_sample_frequencies_follow_the_row() -> None:
+    mdp = build()
+    rng = np.random.default_rng(0)
+    draws = [mdp.sample(0, 1, rng)[0] for _ in range(20_000)]
+    assert np.mean(np.array(draws) == 2) == pytest.approx(0.8, abs=0.01)
