@@ -60,15 +60,27 @@ class Network:
         return self.graph.number_of_nodes()
 
 
-def _graph_from_edges(edges: Any, n_nodes: int | None, where: str) -> nx.Graph:
+def _ordered(nodes: Any, edges: Any) -> nx.Graph:
+    """A graph whose nodes iterate in ascending order (edges as given)."""
+    try:
+        order = sorted(nodes)
+    except TypeError:  # mixed labels: check_graph rejects them anyway
+        order = list(nodes)
     g = nx.Graph()
-    if n_nodes is not None:
-        g.add_nodes_from(range(1, n_nodes + 1))
+    g.add_nodes_from(order)
+    g.add_edges_from(edges)
+    return g
+
+
+def _graph_from_edges(edges: Any, n_nodes: int | None, where: str) -> nx.Graph:
+    pairs = []
     for k, e in enumerate(edges):
         if len(e) != 2:
             raise ValueError(f"{where}: edge {k} is {e!r}; expected a pair of node ids")
-        g.add_edge(*(int(x) for x in e))
-    return g
+        pairs.append((int(e[0]), int(e[1])))
+    nodes = set(range(1, n_nodes + 1)) if n_nodes is not None else set()
+    nodes.update(v for e in pairs for v in e)
+    return _ordered(nodes, pairs)
 
 
 def _positions(raw: Mapping[str, Any] | None) -> dict[int, tuple[float, float]] | None:
@@ -142,9 +154,7 @@ def from_graph(graph: nx.Graph, source: str = "networkx graph") -> Network:
     if graph.is_directed() or graph.is_multigraph():
         raise ValueError(f"the road network must be a simple undirected nx.Graph, got "
                          f"{type(graph).__name__}")
-    g = nx.Graph()
-    g.add_nodes_from(graph.nodes)
-    g.add_edges_from(graph.edges)
+    g = _ordered(graph.nodes, graph.edges)
     check_graph(g, source)
     pos = {n: graph.nodes[n]["pos"] for n in g} if all("pos" in graph.nodes[n] for n in g) \
         else None
