@@ -1,0 +1,252 @@
+"""The x_M factors: range, the distance estimate, drill-down, bad input, online, JSON."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import famsec_core as fc
+from famsec_core import (
+    EvidenceError,
+    FactorResult,
+    GaussianPredictionEvidence,
+    Transition,
+    TransitionEvidence,
+)
+from famsec_model_validity import (
+    GaussianMonitor,
+    GaussianSurpriseFactor,
+    SurpriseIndexFactor,
+    TransitionMonitor,
+    omega2_hat,
+    to_confidence,
+)
+from famsec_model_validity.uniformity import bootstrap_confidence, cvm_parts, uniformity_tests
+
+
+class DictModel:
+    """A TransitionModel from a dict (state, action) -> {next: prob}."""
+
+    def __init__(self, table: dict) -> None:
+        self.table = table
+
+    def next_state_distribution(self, state, action):
+        row = self.table[(state, action)]
+        return list(row), np.array(list(row.values()))
+
+
+MODEL = DictModel({(0, 0): {"a": 0.5, "b": 0.3, "c": 0.2},
+                   (0, 1): {"a": 0.1, "b": 0.1, "c": 0.8}})
+
+
+def _observations(n: int, probs_by_action: dict, seed: int = 11) -> list[Transition]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        a = int(rng.integers(2))
+        names, p = zip(*probs_by_action[a].items())
+        out.append(Transition(0, a, names[rng.choice(len(names), p=np.array(p))]))
+    return out
+
+
+TRUE = {0: {"a": 0.5, "b": 0.3, "c": 0.2}, 1: {"a": 0.1, "b": 0.1, "c": 0.8}}
+
+
+# -- range and the distance ------------------------------------------------------------
+@given(st.lists(st.floats(0.0, 1.0), min_size=2, max_size=300),
+       st.floats(0.001, 1.0))
+def test_value_and_interval_within_range(si: list[float], half: float) -> None:
+    from famsec_model_validity.factor import window_result
+
+    f = SurpriseIndexFactor(half_distance=half, min_window=2, bootstrap=20)
+    r = window_result(f.name, f.options, np.array(si), total=len(si))
+    assert -1.0 <= r.value <= 1.0 and r.in_range
+    assert r.interval is not None and -1.0 <= r.interval.low <= r.value <= r.interval.high <= 1.0
+
+
+@given(st.lists(st.floats(-50, 50), min_size=1, max_size=100),
+       st.floats(-5, 5), st.floats(0.01, 20))
+def test_gaussian_factor_within_range(x: list[float], mu: float, sd: float) -> None:
+    n = len(x)
+    ev = GaussianPredictionEvidence(np.array(x), np.full(n, mu), np.full(n, sd))
+    r = GaussianSurpriseFactor(bootstrap=10, min_window=2).assess(ev)
+    assert r.in_range
+    assert len(r.inputs["surprise"]) == n
+
+
+def test_omega2_estimate_is_unbiased_and_window_free() -> None:
+    """E[omega2] is the population distance for every window size (Beta(0.8, 1) SIs)."""
+    rng = np.random.default_rng(8)
+    from scipy import integrate, stats
+
+    true = integrate.quad(lambda t: (stats.beta(0.8, 1).cdf(t) - t) ** 2, 0, 1)[0]
+    for n in (10, 50, 400):
+        est = np.mean([omega2_hat(rng.beta(0.8, 1, n)) for _ in range(3000)])
+        assert est == pytest.approx(true, rel=0.12)
+    null = np.mean([omega2_hat(rng.random(30)) for _ in range(4000)])
+    assert abs(null) < 2e-4
+
+
+def test_cvm_statistic_matches_scipy() -> None:
+    u = np.random.default_rng(1).random(137)
+    t, w2, _ = cvm_parts(u)
+    assert t == pytest.approx(uniformity_tests(u)["cvm_statistic"])
+    assert w2 == pytest.approx(t / 137)
+
+
+def test_mapping() -> None:
+    assert to_confidence(0.0, 0.05) == 1.0
+    assert to_confidence(-0.01, 0.05) == 1.0
+    assert to_confidence(0.05 ** 2, 0.05) == pytest.approx(0.0)
+    assert to_confidence(1 / 3, 0.05) == pytest.approx(-1.0, abs=1e-12)
+    xs = to_confidence(np.linspace(0, 0.02, 50), 0.05)
+    assert np.all(np.diff(xs) < 0)
+    assert np.all(np.diff(to_confidence(np.linspace(0, 0.3, 50), 0.05)) <= 0)
+
+
+def test_bootstrap_interval_is_seeded() -> None:
+    u = np.random.default_rng(2).beta(0.9, 1.0, 300)
+    a = bootstrap_confidence(u, 0.05, 100, np.random.default_rng(4))
+    b = bootstrap_confidence(u, 0.05, 100, np.random.default_rng(4))
+    assert a == b and a[0] <= a[1]
+
+
+# -- the transition factor -------------------------------------------------------------
+def test_correct_model_scores_high_and_wrong_model_low() -> None:
+    obs = _observations(1500, TRUE)
+    good = SurpriseIndexFactor().assess(TransitionEvidence(obs, MODEL))
+    assert good.value > 0.8 and good.label in {"good match", "fair match"}
+    assert good.inputs["p_value"] > 0.05
+    wrong_world = {0: {"a": 0.2, "b": 0.3, "c": 0.5}, 1: {"a": 0.4, "b": 0.4, "c": 0.2}}
+    bad = SurpriseIndexFactor().assess(TransitionEvidence(_observations(1500, wrong_world),
+                                                          MODEL))
+    assert bad.value < -0.5 and bad.inputs["p_value"] < 1e-6
+    assert any("significant" in f for f in bad.flags)
+    assert "over-confident" in bad.inputs["direction"]
+
+
+def test_drill_down() -> None:
+    obs = _observations(300, TRUE)
+    r = SurpriseIndexFactor(window=120, seed=5).assess(TransitionEvidence(obs, MODEL))
+    i = r.inputs
+    assert i["window"] == 120 and i["observations"] == 300
+    assert len(i["surprise"]) == len(i["probability"]) == 120
+    assert all(0.0 <= s <= 1.0 for s in i["surprise"])
+    for key in ("statistic", "p_value", "omega2", "distance", "ks_statistic", "ks_p_value",
+                "mean_surprise", "direction", "half_distance"):
+        assert key in i
+    assert r.interval is not None and r.params["seed"] == 5
+
+
+def test_seed_reproducible() -> None:
+    obs = _observations(200, TRUE)
+    a = SurpriseIndexFactor(seed=3).assess(TransitionEvidence(obs, MODEL))
+    b = SurpriseIndexFactor(seed=3).assess(TransitionEvidence(obs, MODEL))
+    c = SurpriseIndexFactor(seed=4).assess(TransitionEvidence(obs, MODEL))
+    assert a == b
+    assert a.inputs["surprise"] != c.inputs["surprise"]
+
+
+def test_zero_probability_is_reported_not_fatal() -> None:
+    model = DictModel({(0, 0): {"a": 1.0}, (0, 1): {"a": 0.5, "b": 0.5}})
+    obs = [Transition(0, 0, "a")] * 30 + [Transition(0, 0, "b")] * 3
+    r = SurpriseIndexFactor().assess(TransitionEvidence(obs, model))
+    assert r.inputs["zero_probability"] == [30, 31, 32]
+    assert [r.inputs["surprise"][i] for i in (30, 31, 32)] == [0.0, 0.0, 0.0]
+    assert any("probability 0" in f for f in r.flags)
+    assert r.in_range
+
+
+def test_too_few_observations_is_labelled() -> None:
+    obs = _observations(5, TRUE)
+    r = SurpriseIndexFactor().assess(TransitionEvidence(obs, MODEL))
+    assert r.value == 0.0 and r.label == "too few observations"
+    assert r.interval is None and any("min_window" in f for f in r.flags)
+    assert len(r.inputs["surprise"]) == 5
+
+
+def test_bad_input() -> None:
+    with pytest.raises(EvidenceError, match="empty"):
+        TransitionEvidence([], MODEL)
+    with pytest.raises(EvidenceError, match="observation 1 .*cannot score"):
+        SurpriseIndexFactor().assess(TransitionEvidence(
+            [Transition(0, 0, "a"), Transition(7, 0, "a")], MODEL))
+
+    class Broken:
+        def next_state_distribution(self, state, action):
+            return ["a", "b"], np.array([0.5, 0.6])
+
+    with pytest.raises(EvidenceError, match="sum to 1.1"):
+        SurpriseIndexFactor().assess(TransitionEvidence([Transition(0, 0, "a")], Broken()))
+    with pytest.raises(EvidenceError, match="needs TransitionEvidence"):
+        SurpriseIndexFactor().assess(GaussianPredictionEvidence([1.0], [0.0], [1.0]))
+    with pytest.raises(fc.ParameterError, match="half_distance"):
+        SurpriseIndexFactor(half_distance=0.0)
+    with pytest.raises(fc.ParameterError, match="window"):
+        SurpriseIndexFactor(window=1)
+    with pytest.raises(EvidenceError, match="std must be > 0"):
+        GaussianPredictionEvidence([1.0], [0.0], [0.0])
+
+
+# -- online ----------------------------------------------------------------------------
+def test_online_equals_fixed_window() -> None:
+    obs = _observations(700, TRUE)
+    mon = TransitionMonitor(MODEL, window=250, seed=9)
+    for k, t in enumerate(obs):
+        mon.observe(t.state, t.action, t.next_state)
+        if k in (40, 249, 699):
+            fixed = SurpriseIndexFactor(window=250, seed=9).assess(
+                TransitionEvidence(obs[:k + 1], MODEL))
+            assert mon.result() == fixed
+    assert len(mon) == 250 and mon.count == 700
+
+
+def test_online_rejects_bad_observation_without_changing() -> None:
+    mon = TransitionMonitor(MODEL, window=50)
+    with pytest.raises(EvidenceError, match="empty"):
+        mon.result()
+    mon.observe(0, 0, "a")
+    before = mon.surprise.copy()
+    with pytest.raises(EvidenceError, match="observation 1"):
+        mon.observe(0, 5, "a")
+    assert mon.count == 1 and np.array_equal(mon.surprise, before)
+
+
+def test_gaussian_monitor() -> None:
+    rng = np.random.default_rng(12)
+    mon = GaussianMonitor(window=400)
+    mu = rng.normal(size=600)
+    x = rng.normal(mu, 1.0)
+    for xi, mi in zip(x, mu):
+        mon.observe(xi, mi, 1.0)
+    good = mon.result()
+    fixed = GaussianSurpriseFactor(window=400).assess(
+        GaussianPredictionEvidence(x, mu, np.ones(600)))
+    assert good == fixed and good.value > 0.8
+    wrong = GaussianSurpriseFactor().assess(GaussianPredictionEvidence(x, mu, np.full(600, 0.5)))
+    assert wrong.value < 0.0
+    with pytest.raises(EvidenceError, match="std"):
+        mon.observe(0.0, 0.0, -1.0)
+    with pytest.raises(EvidenceError, match="finite"):
+        mon.observe(float("nan"), 0.0, 1.0)
+
+
+# -- registry and JSON -----------------------------------------------------------------
+def test_registered_as_default_x_m() -> None:
+    assert isinstance(fc.create("factor", "x_M"), SurpriseIndexFactor)
+    assert isinstance(fc.create("factor", "gaussian-surprise-index"), GaussianSurpriseFactor)
+
+
+def test_json_round_trip() -> None:
+    model = DictModel({(0, 0): {"a": 1.0}, (0, 1): {"a": 0.5, "b": 0.5}})
+    obs = [Transition(0, 1, "a")] * 40 + [Transition(0, 0, "b")]
+    for r in (SurpriseIndexFactor().assess(TransitionEvidence(obs, model)),
+              SurpriseIndexFactor().assess(TransitionEvidence(obs[:3], model)),
+              GaussianSurpriseFactor().assess(GaussianPredictionEvidence(
+                  np.arange(30.0), np.arange(30.0) + 0.3, np.ones(30)))):
+        text = json.dumps(r.to_json(), allow_nan=False)
+        assert FactorResult.from_json(json.loads(text)) == r
