@@ -1,0 +1,370 @@
+"""The project's one result store: finished work kept on disk as (gzipped) JSON.
+
+Entries live under ``<root>/<namespace>/<key[:2]>/<key>.json.gz`` (or ``.json`` when
+written uncompressed). A key is normally :func:`make_key` of the full description of
+the work (configuration, seed, sizes, code versions), so any change to any of them is a
+different entry. The simulation engine keeps reward distributions in the
+``distributions`` namespace; other parts of famsec (surrogate datasets, resumable
+experiments) keep their own JSON payloads in namespaces of their own.
+
+Each entry is one JSON document, an envelope around the payload::
+
+    {"format": "famsec-store", "format_version": 1, "namespace": ..., "key": ...,
+     "written": "2026-01-01T00:00:00Z", "payload": ...}
+
+Writes are atomic: the bytes go to a temporary file in the entry's folder, are flushed
+and fsynced, and the file is renamed over the entry (``os.replace``), so readers see the
+old entry or the new one, never a mixture, and a killed writer leaves at most a stray
+temporary file (removed by :meth:`ResultStore.clear`). An entry that cannot be read
+(truncated by a disk fault, edited by hand, written by a newer famsec) is a miss: it is
+reported with a :class:`StoreWarning` and listed in :attr:`ResultStore.problems`, and the
+next write replaces it. Nothing is ever pickled.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import gzip
+import hashlib
+import json
+import os
+import re
+import sys
+import tempfile
+import warnings
+import zlib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import attrs
+
+from .errors import StoreError
+from .values import FrozenMapping, RewardDistribution, to_jsonable
+
+__all__ = [
+    "STORE_ENV",
+    "FORMAT",
+    "FORMAT_VERSION",
+    "DISTRIBUTIONS",
+    "StoreWarning",
+    "StoreInfo",
+    "ResultStore",
+    "default_root",
+    "canonical_json",
+    "make_key",
+    "atomic_write_bytes",
+    "atomic_write_text",
+]
+
+#: Environment variable naming the store's root folder.
+STORE_ENV = "FAMSEC_STORE"
+FORMAT = "famsec-store"
+FORMAT_VERSION = 1
+#: Namespace of the simulation engine's reward distributions.
+DISTRIBUTIONS = "distributions"
+
+_NAMESPACE_RE = re.compile(r"^[a-z0-9][a-z0-9_.-]{0,63}$")
+_KEY_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,127}$")
+_SUFFIXES = (".json.gz", ".json")
+_TMP_SUFFIX = ".tmp"
+_READ_ERRORS = (OSError, EOFError, zlib.error, UnicodeDecodeError, ValueError, KeyError,
+                TypeError)
+
+
+class StoreWarning(UserWarning):
+    """A store entry could not be read and was treated as a miss."""
+
+
+def default_root() -> Path:
+    """``$FAMSEC_STORE`` if set, else the per-user cache folder's ``famsec/store``.
+
+    The cache folder is ``$XDG_CACHE_HOME`` or ``~/.cache`` on Linux and other POSIX
+    systems, ``~/Library/Caches`` on macOS and ``%LOCALAPPDATA%`` on Windows.
+    """
+    env = os.environ.get(STORE_ENV)
+    if env:
+        return Path(env).expanduser()
+    if sys.platform == "win32":
+        base = Path(os.environ.get("LOCALAPPDATA") or Path.home() / "AppData" / "Local")
+    elif sys.platform == "darwin":
+        base = Path.home() / "Library" / "Caches"
+    else:
+        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    return base / "famsec" / "store"
+
+
+def canonical_json(obj: Any) -> str:
+    """The canonical JSON text of ``obj``: sorted keys, no spaces, no NaN."""
+    return json.dumps(to_jsonable(obj), sort_keys=True, separators=(",", ":"),
+                      ensure_ascii=False, allow_nan=False)
+
+
+def make_key(obj: Any) -> str:
+    """The sha256 hex digest of :func:`canonical_json` of ``obj``: a store key."""
+    return hashlib.sha256(canonical_json(obj).encode("utf-8")).hexdigest()
+
+
+def _fsync_dir(folder: Path) -> None:
+    if os.name != "posix":  # pragma: no cover - directories cannot be fsynced there
+        return
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (temp file in the same folder, fsync, rename).
+
+    The folder must exist. Either the old file or the complete new one is visible at
+    every moment, and a process killed midway leaves no partial ``path``.
+    """
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=_TMP_SUFFIX,
+                               dir=target.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    _fsync_dir(target.parent)
+    return target
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
+    """:func:`atomic_write_bytes` of ``text`` encoded as UTF-8."""
+    return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+@attrs.frozen
+class StoreInfo:
+    """What a store holds: entries and bytes per namespace, stray temporary files."""
+
+    root: str
+    namespaces: Mapping[str, int] = attrs.field(converter=FrozenMapping)
+    entries: int
+    bytes: int
+    temp_files: int
+
+    def to_json(self) -> dict[str, Any]:
+        return {"root": self.root, "namespaces": dict(self.namespaces),
+                "entries": self.entries, "bytes": self.bytes, "temp_files": self.temp_files}
+
+
+class ResultStore:
+    """A folder of JSON entries, each under a namespace and a key.
+
+    ``ResultStore()`` uses :func:`default_root`. ``compress`` writes gzipped JSON
+    (``.json.gz``); reading accepts both forms.
+    """
+
+    def __init__(self, root: str | os.PathLike[str] | None = None, *,
+                 compress: bool = True) -> None:
+        self.root = Path(root).expanduser() if root is not None else default_root()
+        if self.root.exists() and not self.root.is_dir():
+            raise StoreError(f"result store root {str(self.root)!r} is a file; "
+                             "expected a folder (or a path where one can be created)")
+        self.compress = compress
+        #: ``(path, reason)`` of every unreadable entry met so far.
+        self.problems: list[tuple[str, str]] = []
+
+    def __repr__(self) -> str:
+        return f"ResultStore({str(self.root)!r})"
+
+    # -- paths ---------------------------------------------------------------------------
+    @staticmethod
+    def _check(namespace: str, key: str) -> None:
+        if not isinstance(namespace, str) or not _NAMESPACE_RE.match(namespace):
+            raise StoreError(f"store namespace {namespace!r} must be 1-64 characters of "
+                             "a-z, 0-9, '_', '.', '-', starting with a letter or digit")
+        if not isinstance(key, str) or not _KEY_RE.match(key):
+            raise StoreError(f"store key {key!r} must be 1-128 characters of A-Z, a-z, "
+                             "0-9, '_', '.', '-', starting with a letter or digit")
+
+    def _folder(self, namespace: str, key: str) -> Path:
+        self._check(namespace, key)
+        return self.root / namespace / key[:2]
+
+    def path_for(self, namespace: str, key: str) -> Path:
+        """Where the entry is (or would be) written."""
+        return self._folder(namespace, key) / (key + _SUFFIXES[0 if self.compress else 1])
+
+    def _existing(self, namespace: str, key: str) -> list[Path]:
+        folder = self._folder(namespace, key)
+        return [folder / (key + s) for s in _SUFFIXES if (folder / (key + s)).is_file()]
+
+    def ensure_writable(self) -> None:
+        """Create the root if needed and check it can be written; else StoreError."""
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise StoreError(f"cannot create result store folder {str(self.root)!r}: "
+                             f"{exc.strerror or exc}") from None
+        if not os.access(self.root, os.W_OK | os.X_OK):
+            raise StoreError(f"result store folder {str(self.root)!r} is not writable")
+
+    # -- generic JSON payloads -----------------------------------------------------------
+    def put(self, namespace: str, key: str, payload: Any) -> Path:
+        """Store a JSON-able ``payload`` under ``(namespace, key)``, replacing any entry."""
+        target = self.path_for(namespace, key)
+        doc = {"format": FORMAT, "format_version": FORMAT_VERSION, "namespace": namespace,
+               "key": key, "written": _dt.datetime.now(_dt.timezone.utc)
+               .strftime("%Y-%m-%dT%H:%M:%SZ"), "payload": to_jsonable(payload)}
+        try:
+            data = json.dumps(doc, ensure_ascii=False, allow_nan=False,
+                              separators=(",", ":")).encode("utf-8")
+        except (TypeError, ValueError) as exc:
+            raise StoreError(f"payload for store key {key!r} is not JSON-able: {exc}") from None
+        if self.compress:
+            data = gzip.compress(data, compresslevel=6, mtime=0)
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_bytes(target, data)
+        except OSError as exc:
+            raise StoreError(f"cannot write result store entry {str(target)!r}: "
+                             f"{exc.strerror or exc}") from None
+        for other in self._existing(namespace, key):
+            if other != target:
+                with contextlib.suppress(OSError):
+                    other.unlink()
+        return target
+
+    def get(self, namespace: str, key: str, default: Any = None) -> Any:
+        """The payload stored under ``(namespace, key)``, or ``default`` on a miss.
+
+        An unreadable entry is a miss, reported with a :class:`StoreWarning`.
+        """
+        for path in self._existing(namespace, key):
+            doc = self._read(path, namespace, key)
+            if doc is not None:
+                return doc["payload"]
+        return default
+
+    def contains(self, namespace: str, key: str) -> bool:
+        """Whether a readable entry exists (reads it, so a corrupt one is reported)."""
+        sentinel = object()
+        return self.get(namespace, key, sentinel) is not sentinel
+
+    def delete(self, namespace: str, key: str) -> bool:
+        """Remove an entry; True if there was one."""
+        found = False
+        for path in self._existing(namespace, key):
+            path.unlink(missing_ok=True)
+            found = True
+        return found
+
+    def keys(self, namespace: str) -> list[str]:
+        """Keys of the entries in ``namespace`` (not checked for readability)."""
+        self._check(namespace, "x")
+        folder = self.root / namespace
+        out = set()
+        for suffix in _SUFFIXES:
+            for path in folder.glob(f"*/*{suffix}"):
+                name = path.name[: -len(suffix)]
+                if not name.startswith("."):
+                    out.add(name)
+        return sorted(out)
+
+    def _read(self, path: Path, namespace: str, key: str) -> dict[str, Any] | None:
+        try:
+            raw = path.read_bytes()
+            if path.name.endswith(".gz"):
+                raw = gzip.decompress(raw)
+            doc = json.loads(raw.decode("utf-8"))
+            if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+                raise ValueError("not a famsec store entry")
+            version = doc.get("format_version")
+            if not isinstance(version, int) or version > FORMAT_VERSION:
+                raise ValueError(f"format version {version!r} is newer than this famsec "
+                                 f"reads ({FORMAT_VERSION})")
+            if doc.get("namespace") != namespace or doc.get("key") != key:
+                raise ValueError(f"it holds {doc.get('namespace')!r}/{doc.get('key')!r}")
+            if "payload" not in doc:
+                raise ValueError("it has no payload")
+        except FileNotFoundError:
+            return None
+        except _READ_ERRORS as exc:
+            self._problem(path, f"{type(exc).__name__}: {exc}")
+            return None
+        return doc
+
+    def _problem(self, path: Path, reason: str) -> None:
+        self.problems.append((str(path), reason))
+        warnings.warn(f"result store entry {str(path)!r} is unreadable ({reason}); "
+                      "treating it as a miss", StoreWarning, stacklevel=4)
+
+    # -- reward distributions ------------------------------------------------------------
+    def put_distribution(self, key: str, distribution: RewardDistribution) -> Path:
+        """Store a distribution with its samples, provenance and episode records."""
+        return self.put(DISTRIBUTIONS, key, distribution.to_json(episodes=True))
+
+    def get_distribution(self, key: str) -> RewardDistribution | None:
+        """The distribution stored under ``key``, or None (a corrupt entry is a miss)."""
+        for path in self._existing(DISTRIBUTIONS, key):
+            doc = self._read(path, DISTRIBUTIONS, key)
+            if doc is None:
+                continue
+            try:
+                return RewardDistribution.from_json(doc["payload"])
+            except _READ_ERRORS as exc:
+                self._problem(path, f"not a reward distribution: {type(exc).__name__}: {exc}")
+        return None
+
+    # -- housekeeping --------------------------------------------------------------------
+    def clear(self, namespace: str | None = None) -> int:
+        """Delete every entry (of ``namespace``, or of all) and stray temp files.
+
+        Returns the number of entries removed. Files that are not the store's are left.
+        """
+        if namespace is not None:
+            self._check(namespace, "x")
+        folders = ([self.root / namespace] if namespace is not None
+                   else [p for p in self._namespace_dirs()])
+        removed = 0
+        for folder in folders:
+            for path in folder.glob("*/*"):
+                if not path.is_file():
+                    continue
+                if path.name.endswith(_TMP_SUFFIX) and path.name.startswith("."):
+                    path.unlink(missing_ok=True)
+                elif path.name.endswith(_SUFFIXES):
+                    path.unlink(missing_ok=True)
+                    removed += 1
+            for sub in folder.glob("*"):
+                if sub.is_dir():
+                    with contextlib.suppress(OSError):
+                        sub.rmdir()
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        return removed
+
+    def _namespace_dirs(self) -> list[Path]:
+        if not self.root.is_dir():
+            return []
+        return sorted(p for p in self.root.iterdir()
+                      if p.is_dir() and _NAMESPACE_RE.match(p.name))
+
+    def info(self) -> StoreInfo:
+        """Entries and bytes per namespace, and how many stray temp files there are."""
+        counts: dict[str, int] = {}
+        total_bytes = temps = 0
+        for folder in self._namespace_dirs():
+            n = 0
+            for path in folder.glob("*/*"):
+                if not path.is_file():
+                    continue
+                if path.name.endswith(_TMP_SUFFIX) and path.name.startswith("."):
+                    temps += 1
+                elif path.name.endswith(_SUFFIXES):
+                    n += 1
+                    total_bytes += path.stat().st_size
+            counts[folder.name] = n
+        return StoreInfo(str(self.root), counts, sum(counts.values()), total_bytes, temps)

@@ -1,0 +1,542 @@
+"""The simulation engine: seeding, paths, workers, executors, provenance, progress, sink.
+
+Small tasks defined here (a chain, random tabular MDPs) and a random-policy solver with a
+batch path keep these tests independent of the plugins; tests with the VIP escort and
+value iteration run when those plugins are installed.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import os
+import threading
+from typing import Any
+
+import numba
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from famsec_core import engine
+from famsec_core.components import Policy, Solver, Task
+from famsec_core.engine import episode_seeds, outcome_counts, run_episode, simulate
+from famsec_core.errors import FamsecError, ParameterError
+from famsec_core.params import Param, ParamSpec
+from famsec_core.pcg64_numba import next_double
+from famsec_core.seeding import EpisodeSeeds, pcg64_states
+from famsec_core.store import ResultStore
+from famsec_core.tabular import TabularMDP, sample_row
+from famsec_core.values import EpisodeRecord
+
+# -- small tasks and solvers ---------------------------------------------------------------
+
+
+class ChainTask(Task):
+    """States 0..n-1; action 1 moves right with probability p (else left), 0 moves left.
+
+    Reaching n-1 ends the episode with reward +10; every other step costs 1.
+    """
+
+    name = "test-chain"
+    summary = "a chain walk"
+    params = ParamSpec((
+        Param("n", int, 6, "chain length", low=2),
+        Param("p", float, 0.7, "success probability", low=0, high=1),
+        Param("horizon", int, 30, "max steps", low=1),
+    ))
+    outcomes = ("goal", "timeout")
+
+    @property
+    def n_actions(self) -> int:
+        return 2
+
+    @property
+    def discount(self) -> float:
+        return 0.9
+
+    @property
+    def max_steps(self) -> int:
+        return self.options["horizon"]
+
+    def initial_state(self) -> int:
+        return 0
+
+    def is_terminal(self, state: int) -> bool:
+        return state == self.options["n"] - 1
+
+    def step(self, state: int, action: int, rng: np.random.Generator) -> tuple[int, float, bool]:
+        u = rng.random()
+        right = action == 1 and u < self.options["p"]
+        nxt = state + 1 if right else max(state - 1, 0)
+        done = self.is_terminal(nxt)
+        return nxt, (10.0 if done else -1.0), done
+
+    def outcome(self, state: int, steps: int) -> str:
+        return "goal" if self.is_terminal(state) else "timeout"
+
+
+class RandomMDPTask(Task):
+    """A random tabular MDP (seeded), with terminal states, stepped by its tabular export."""
+
+    name = "test-random-mdp"
+    params = ParamSpec((
+        Param("n_states", int, 8, "states", low=2),
+        Param("n_actions_", int, 3, "actions", low=1),
+        Param("mdp_seed", int, 0, "generator seed", low=0),
+        Param("horizon", int, 25, "max steps", low=1),
+    ))
+
+    def __init__(self, **values: Any) -> None:
+        super().__init__(**values)
+        self._mdp = _random_mdp(self.options["n_states"], self.options["n_actions_"],
+                                self.options["mdp_seed"])
+
+    @property
+    def n_actions(self) -> int:
+        return self.options["n_actions_"]
+
+    @property
+    def discount(self) -> float:
+        return 0.95
+
+    @property
+    def max_steps(self) -> int:
+        return self.options["horizon"]
+
+    def tabular(self) -> TabularMDP:
+        return self._mdp
+
+    def initial_state(self) -> int:
+        return 0
+
+    def is_terminal(self, state: int) -> bool:
+        return bool(self._mdp.terminal[state])
+
+    def step(self, state: int, action: int, rng: np.random.Generator) -> tuple[int, float, bool]:
+        s2, r = self._mdp.sample(state, action, rng)
+        return s2, r, self.is_terminal(s2)
+
+
+def _random_mdp(n: int, k: int, seed: int) -> TabularMDP:
+    rng = np.random.default_rng(seed)
+    terminal = np.zeros(n, dtype=bool)
+    terminal[n - 1] = True
+    if n > 3:
+        terminal[n - 2] = True
+    ptr, nxt, prob, rew = [0], [], [], []
+    for s in range(n):
+        for _ in range(k):
+            if terminal[s]:
+                targets, p, r = np.array([s]), np.array([1.0]), np.array([0.0])
+            else:
+                m = int(rng.integers(1, min(n, 4) + 1))
+                targets = np.sort(rng.choice(n, size=m, replace=False))
+                p = rng.dirichlet(np.ones(m))
+                r = rng.normal(size=m).round(3)
+            nxt += targets.tolist()
+            prob += p.tolist()
+            rew += r.tolist()
+            ptr.append(len(nxt))
+    return TabularMDP(n, k, ptr, nxt, prob, rew, terminal, 0, 0.95, int, int)
+
+
+class RandomPolicy(Policy):
+    def __init__(self, n_actions: int) -> None:
+        self.n = n_actions
+        self.calls = 0
+
+    def act(self, state: Any, rng: np.random.Generator) -> int:
+        self.calls += 1
+        return int(rng.integers(self.n))
+
+    def reset(self) -> None:
+        self.calls = 0
+
+    def last_decision(self) -> dict[str, Any]:
+        return {"calls": self.calls}
+
+
+class RandomSolver(Solver):
+    """Uniformly random actions; ``batch=True`` runs whole episodes itself."""
+
+    name = "test-random"
+    params = ParamSpec((Param("batch", bool, False, "use the batch path"),))
+
+    def solve(self, task: Task, seed: int) -> Policy:
+        return RandomPolicy(task.n_actions)
+
+    def run_episodes(self, task: Task, seeds: Any, max_steps: int, record: bool
+                     ) -> list[EpisodeRecord] | None:
+        if not self.options["batch"]:
+            return None
+        mdp = task.tabular()
+        out = []
+        for i, seq in enumerate(seeds):
+            rng = np.random.default_rng(seq)
+            s, total, disc, w, steps = mdp.initial_state, 0.0, 0.0, 1.0, 0
+            while not mdp.terminal[s] and steps < max_steps:
+                a = int(rng.integers(mdp.n_actions))
+                ns, p, r = mdp.row(s, a)
+                j = sample_row(ns, p, rng.random())
+                s, rr = int(ns[j]), float(r[j])
+                total += rr
+                disc += w * rr
+                w *= mdp.discount
+                steps += 1
+            out.append(EpisodeRecord(i, total, disc, steps, task.outcome(s, steps)))
+        return out
+
+
+class FixedPolicy(Policy):
+    def __init__(self, actions: np.ndarray) -> None:
+        self.actions = actions
+
+    def act(self, state: int, rng: np.random.Generator) -> int:
+        return int(self.actions[state])
+
+
+@numba.njit(cache=True)
+def _compiled_episodes(states, row_ptr, next_state, prob, reward, terminal, actions,
+                       n_actions, start, max_steps, gamma):
+    n = states.shape[0]
+    totals = np.zeros(n)
+    discs = np.zeros(n)
+    steps_out = np.zeros(n, dtype=np.int64)
+    finals = np.zeros(n, dtype=np.int64)
+    for i in range(n):
+        s, total, disc, w, steps = start, 0.0, 0.0, 1.0, 0
+        while not terminal[s] and steps < max_steps:
+            r = s * n_actions + actions[s]
+            u = next_double(states[i])
+            lo, hi = row_ptr[r], row_ptr[r + 1]
+            acc, j = 0.0, hi - 1
+            for k in range(lo, hi):
+                acc += prob[k]
+                if u < acc:
+                    j = k
+                    break
+            s = next_state[j]
+            total += reward[j]
+            disc += w * reward[j]
+            w *= gamma
+            steps += 1
+        totals[i], discs[i], steps_out[i], finals[i] = total, disc, steps, s
+    return totals, discs, steps_out, finals
+
+
+class FixedSolver(Solver):
+    """A deterministic policy (action = state mod n_actions); compiled batch path."""
+
+    name = "test-fixed"
+    params = ParamSpec((Param("compiled", bool, True, "use the compiled batch path"),))
+
+    def _actions(self, task: Task) -> np.ndarray:
+        n = task.tabular().n_states
+        return np.arange(n) % task.n_actions
+
+    def solve(self, task: Task, seed: int) -> Policy:
+        return FixedPolicy(self._actions(task))
+
+    def run_episodes(self, task: Task, seeds: Any, max_steps: int, record: bool
+                     ) -> list[EpisodeRecord] | None:
+        if not self.options["compiled"] or record:
+            return None
+        m = task.tabular()
+        tot, disc, steps, final = _compiled_episodes(
+            pcg64_states(seeds), m.row_ptr, m.next_state, m.prob, m.reward, m.terminal,
+            self._actions(task), m.n_actions, m.initial_state, max_steps, m.discount)
+        return [EpisodeRecord(i, float(tot[i]), float(disc[i]), int(steps[i]),
+                              task.outcome(int(final[i]), int(steps[i])))
+                for i in range(len(seeds))]
+
+
+def _samples(dist: Any) -> list[float]:
+    return dist.samples.tolist()
+
+
+# -- seeding -------------------------------------------------------------------------------
+
+
+def test_episode_seeds_are_spawn_children():
+    seeds = episode_seeds(7, 5)
+    ref = np.random.SeedSequence(7).spawn(5)
+    assert [s.generate_state(2).tolist() for s in seeds] == \
+        [s.generate_state(2).tolist() for s in ref]
+    chunk = EpisodeSeeds(7, 2, 5)
+    assert [s.spawn_key for s in chunk] == [(2,), (3,), (4,)]
+    assert chunk[1].generate_state(4).tolist() == ref[3].generate_state(4).tolist()
+    assert chunk[1:] == EpisodeSeeds(7, 3, 5)
+
+
+@given(seed=st.integers(0, 2**160), start=st.integers(0, 10**6), n=st.integers(1, 5))
+def test_bulk_pcg64_states_match_numpy(seed, start, n):
+    seeds = EpisodeSeeds(seed, start, start + n)
+    bulk = seeds.pcg64_states()
+    one_by_one = pcg64_states(list(seeds))
+    assert np.array_equal(bulk, one_by_one)
+    for i, seq in enumerate(seeds):
+        ref = np.random.default_rng(seq).random(3)
+        got = [next_double(bulk[i]) for _ in range(3)]
+        assert ref.tolist() == got
+
+
+@pytest.mark.parametrize("bad", [-1, 1.5, "3", None, True])
+def test_bad_seed(bad):
+    with pytest.raises(ParameterError, match="seed"):
+        episode_seeds(bad, 3)
+
+
+# -- the Python path -----------------------------------------------------------------------
+
+
+def test_run_episode_records_trajectory():
+    task = ChainTask(n=4, p=1.0)
+    rec = run_episode(task, FixedPolicy(np.ones(4, dtype=int)), episode_seeds(0, 1)[0], 3,
+                      task.max_steps, True)
+    assert rec.index == 3 and rec.steps == 3 and rec.outcome == "goal"
+    assert rec.states == (0, 1, 2, 3) and rec.actions == (1, 1, 1)
+    assert rec.rewards == (-1.0, -1.0, 10.0) and rec.reward == 8.0
+    assert rec.discounted_return == pytest.approx(-1 - 0.9 + 10 * 0.81)
+    assert rec.decisions is None  # FixedPolicy reports no per-decision statistics
+
+
+def test_run_episode_timeout_and_decisions():
+    task = ChainTask(n=6, p=0.0, horizon=5)
+    policy = RandomPolicy(2)
+    rec = run_episode(task, policy, episode_seeds(1, 1)[0], 0, 5, True)
+    assert rec.steps == 5 and rec.outcome == "timeout" and rec.reward == -5.0
+    assert len(rec.decisions) == 5 and rec.decisions[-1]["calls"] == policy.calls
+
+
+def test_bad_action_is_reported():
+    class Bad(Policy):
+        def act(self, state, rng):
+            return 7
+
+    with pytest.raises(FamsecError, match="action 7"):
+        run_episode(ChainTask(), Bad(), episode_seeds(0, 1)[0], 0, 10, False)
+
+
+# -- determinism across workers, chunks, executors and paths -------------------------------
+
+
+def test_samples_do_not_depend_on_workers_or_executor():
+    task, solver = RandomMDPTask(n_states=10, mdp_seed=3), RandomSolver()
+    base = simulate(task, solver, episodes=41, seed=11, workers=1)
+    assert base.n == 41 and [e.index for e in base.episodes] == list(range(41))
+    for kwargs in ({"workers": 2}, {"workers": 3}):
+        other = simulate(task, solver, episodes=41, seed=11, **kwargs)
+        assert _samples(other) == _samples(base)
+        assert other.provenance["workers"] >= 2
+        assert other.provenance["start_method"] == "fork"
+        assert [e.to_json() for e in other.episodes] == [e.to_json() for e in base.episodes]
+    with cf.ThreadPoolExecutor(3) as ex:
+        threaded = simulate(task, solver, episodes=41, seed=11, executor=ex)
+    assert _samples(threaded) == _samples(base)
+    assert threaded.provenance["start_method"] == "executor"
+    # a different seed gives different samples
+    assert _samples(simulate(task, solver, episodes=41, seed=12, workers=1)) != _samples(base)
+
+
+def test_process_pool_executor_gets_components_by_options():
+    # A user's process pool receives (task, solver) pickled: rebuilt from their options.
+    import multiprocessing as mp
+
+    task, solver = ChainTask(p=0.55), RandomSolver()
+    base = simulate(task, solver, episodes=12, seed=5, workers=1)
+    with cf.ProcessPoolExecutor(2, mp_context=mp.get_context("fork")) as ex:
+        other = simulate(task, solver, episodes=12, seed=5, executor=ex, workers=2)
+    assert _samples(other) == _samples(base)
+    assert other.provenance["workers"] == 2
+
+
+@given(episodes=st.integers(1, 30), seed=st.integers(0, 2**40), mdp_seed=st.integers(0, 50))
+def test_batch_path_equals_python_path(episodes, seed, mdp_seed):
+    task = RandomMDPTask(mdp_seed=mdp_seed)
+    py = simulate(task, RandomSolver(batch=False), episodes=episodes, seed=seed, workers=1)
+    batch = simulate(task, RandomSolver(batch=True), episodes=episodes, seed=seed, workers=1)
+    assert py.provenance["path"] == "python" and batch.provenance["path"] == "batch"
+    assert _samples(py) == _samples(batch)
+    assert [e.to_json() for e in py.episodes] == [e.to_json() for e in batch.episodes]
+
+
+@given(episodes=st.integers(1, 40), seed=st.integers(0, 2**32), mdp_seed=st.integers(0, 50))
+def test_compiled_path_equals_python_path(episodes, seed, mdp_seed):
+    task = RandomMDPTask(n_states=12, mdp_seed=mdp_seed)
+    py = simulate(task, FixedSolver(compiled=False), episodes=episodes, seed=seed, workers=1)
+    comp = simulate(task, FixedSolver(compiled=True), episodes=episodes, seed=seed, workers=1)
+    assert comp.provenance["path"] == "batch"
+    assert [e.to_json() for e in py.episodes] == [e.to_json() for e in comp.episodes]
+
+
+def test_compiled_path_on_two_workers():
+    task, solver = RandomMDPTask(n_states=12, mdp_seed=9), FixedSolver()
+    one = simulate(task, solver, episodes=300, seed=2, workers=1)
+    two = simulate(task, solver, episodes=300, seed=2, workers=2)
+    auto = simulate(task, solver, episodes=300, seed=2)
+    assert _samples(one) == _samples(two) == _samples(auto)
+    assert auto.provenance["workers"] == 1  # tiny compiled run: stays in-process
+
+
+def test_auto_workers_uses_a_pool_for_slow_runs(monkeypatch):
+    monkeypatch.setattr(engine, "IN_PROCESS_BELOW_S", 0.0)
+    monkeypatch.setattr(engine, "default_workers", lambda: 2)
+    task, solver = ChainTask(), RandomSolver()
+    auto = simulate(task, solver, episodes=80, seed=4)
+    assert auto.provenance["workers"] == 2
+    assert _samples(auto) == _samples(simulate(task, solver, episodes=80, seed=4, workers=1))
+
+
+def test_record_keeps_trajectories_on_all_paths():
+    task, solver = ChainTask(), RandomSolver()
+    one = simulate(task, solver, episodes=9, seed=3, workers=1, record=True)
+    two = simulate(task, solver, episodes=9, seed=3, workers=2, record=True)
+    for a, b in zip(one.episodes, two.episodes, strict=True):
+        assert a.to_json() == b.to_json()
+        assert len(a.states) == a.steps + 1 and len(a.actions) == a.steps
+        assert sum(a.rewards) == pytest.approx(a.reward)
+
+
+def test_provenance():
+    task, solver = ChainTask(p=0.6), RandomSolver()
+    dist = simulate(task, solver, episodes=5, seed=9, workers=1)
+    prov = dist.provenance
+    assert prov["task"] == task.config() and prov["solver"] == solver.config()
+    assert (prov["seed"], prov["episodes"], prov["max_steps"], prov["record"]) == (9, 5, 30,
+                                                                                    False)
+    versions = prov["versions"]
+    assert versions["famsec-core"]["distribution"] == "famsec-core"
+    assert versions["task"]["class"].endswith("ChainTask")
+    assert versions["solver"]["source"] and versions["runtime"]["numpy"] == np.__version__
+    assert prov["wall_time_s"] >= 0 and prov["path"] == "python"
+
+
+def test_outcome_counts_include_declared_outcomes():
+    task = ChainTask(p=1.0, n=3)
+    dist = simulate(task, RandomSolver(), episodes=20, seed=0, workers=1)
+    counts = outcome_counts(dist, task)
+    assert set(counts) == {"goal", "timeout"} and sum(counts.values()) == 20
+
+
+# -- bad input -----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"episodes": 0}, "episodes 0"),
+    ({"episodes": 2.5}, "episodes"),
+    ({"workers": 0}, "workers 0"),
+    ({"seed": -3}, "seed -3"),
+    ({"record": "yes"}, "record"),
+    ({"executor": object()}, "executor"),
+    ({"sink": object()}, "sink"),
+    ({"store": 42}, "store"),
+    ({"progress": 3}, "progress"),
+])
+def test_bad_arguments_fail_before_work(kwargs, match):
+    calls = []
+
+    class Spy(RandomSolver):
+        name = "spy"
+
+        def solve(self, task, seed):
+            calls.append(seed)
+            return super().solve(task, seed)
+
+    args = {"episodes": 3, "seed": 0, **kwargs}
+    with pytest.raises(ParameterError, match=match):
+        simulate(ChainTask(), Spy(), **args)
+    assert calls == []
+
+
+def test_unsupported_task_is_refused():
+    class Picky(RandomSolver):
+        name = "picky"
+
+        def supports(self, task):
+            return False
+
+    with pytest.raises(ParameterError, match="cannot solve"):
+        simulate(ChainTask(), Picky(), episodes=3, seed=0)
+
+
+def test_batch_path_with_wrong_record_count():
+    class Short(RandomSolver):
+        name = "short"
+
+        def run_episodes(self, task, seeds, max_steps, record):
+            return []
+
+    with pytest.raises(FamsecError, match="0 records for 4 seeds"):
+        simulate(ChainTask(), Short(), episodes=4, seed=0, workers=1)
+
+
+def test_worker_errors_propagate():
+    class Boom(RandomSolver):
+        name = "boom"
+
+        def run_episodes(self, task, seeds, max_steps, record):
+            if seeds.start > 0:
+                raise FamsecError("boom in a worker")
+            return None
+
+    with pytest.raises(FamsecError, match="boom in a worker"):
+        simulate(ChainTask(), Boom(), episodes=10, seed=0, workers=2)
+    assert threading.active_count() == 1
+
+
+# -- progress, sink, store -----------------------------------------------------------------
+
+
+def test_progress_callback_and_silence(capsys):
+    seen = []
+    simulate(ChainTask(), RandomSolver(), episodes=50, seed=0, workers=1,
+             progress=lambda done, total: seen.append((done, total)))
+    assert seen[-1] == (50, 50) and len(seen) > 1
+    simulate(ChainTask(), RandomSolver(), episodes=50, seed=0, workers=2)
+    assert capsys.readouterr().err == ""  # not a terminal: no bar
+
+
+def test_sink_receives_computed_runs_only(tmp_path):
+    class Sink:
+        def __init__(self):
+            self.runs = []
+
+        def record_run(self, task, solver, distribution):
+            self.runs.append((task.name, solver.name, distribution.n))
+
+    sink = Sink()
+    assert isinstance(sink, engine.RunSink)
+    store = ResultStore(tmp_path)
+    first = simulate(ChainTask(), RandomSolver(), episodes=6, seed=1, store=store, sink=sink)
+    again = simulate(ChainTask(), RandomSolver(), episodes=6, seed=1, store=store, sink=sink)
+    assert sink.runs == [("test-chain", "test-random", 6)]
+    assert first.provenance["store"]["hit"] is False and again.provenance["store"]["hit"]
+    assert _samples(first) == _samples(again)
+    assert [e.to_json() for e in again.episodes] == [e.to_json() for e in first.episodes]
+
+
+def test_store_accepts_a_folder_path(tmp_path):
+    dist = simulate(ChainTask(), RandomSolver(), episodes=4, seed=2, store=str(tmp_path))
+    assert dist.provenance["store"]["root"] == str(tmp_path)
+    assert ResultStore(tmp_path).info().namespaces == {"distributions": 1}
+
+
+def test_start_method_rule(monkeypatch):
+    assert engine.start_method() == "fork"
+    monkeypatch.setenv(engine.START_METHOD_ENV, "nonsense")
+    with pytest.raises(ParameterError, match="nonsense"):
+        engine.start_method()
+    monkeypatch.delenv(engine.START_METHOD_ENV)
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait)
+    t.start()
+    try:
+        assert engine.start_method() in {"forkserver", "spawn"}
+    finally:
+        stop.set()
+        t.join()
+
+
+def test_default_workers_bounds():
+    assert 1 <= engine.default_workers() <= min(os.cpu_count() or 1, engine.MAX_AUTO_WORKERS)
