@@ -88,7 +88,8 @@ def hellinger2_binned(counts_a: Any, counts_b: Any) -> np.ndarray:
     sa, sb = ca.sum(axis=-1, keepdims=True), cb.sum(axis=-1, keepdims=True)
     if np.any(sa == 0) or np.any(sb == 0):
         raise EvidenceError("a histogram is empty")
-    bc = np.sqrt((ca / sa) * (cb / sb)).sum(axis=-1)
+    # sum sqrt(ca cb) / sqrt(sa sb): exact for identical integer histograms (BC = 1).
+    bc = np.sqrt(ca * cb).sum(axis=-1) / np.sqrt(sa * sb)[..., 0]
     return np.clip(1.0 - bc, 0.0, 1.0)
 
 

@@ -1,0 +1,114 @@
+"""Episode bootstrap intervals: deterministic for a seed, contain typical point estimates."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from famsec_core import OutcomeEvidence, RewardDistribution, RewardRange, SolverQualityEvidence
+from famsec_factors import bootstrap as bs
+from famsec_factors.empirical import EmpiricalSolverQualityFactor
+from famsec_factors.goa import GoaFactor
+from famsec_factors.outcome import UpmLpmFactor
+from famsec_factors.solver_quality import SolverQualityFactor
+
+
+def xq_evidence(seed: int, n_t: int = 250, n_c: int = 250) -> SolverQualityEvidence:
+    rng = np.random.default_rng(seed)
+    mu_c, s_c = rng.normal(0, 200), rng.uniform(50, 400)
+    T = RewardDistribution.from_samples(rng.normal(0, 200, n_t))
+    C = RewardDistribution.from_samples(rng.normal(mu_c, s_c, n_c))
+    return SolverQualityEvidence(C, T, RewardRange(-3000, 3000))
+
+
+def xo_evidence(seed: int, n: int = 250) -> OutcomeEvidence:
+    rng = np.random.default_rng(seed)
+    return OutcomeEvidence(RewardDistribution.from_samples(rng.normal(rng.normal(0, 50), 200,
+                                                                      n)))
+
+
+CASES = [(SolverQualityFactor, xq_evidence), (EmpiricalSolverQualityFactor, xq_evidence),
+         (UpmLpmFactor, xo_evidence), (GoaFactor, xo_evidence)]
+
+
+@pytest.mark.parametrize("factor, make", CASES)
+@pytest.mark.parametrize("seed", range(8))
+def test_interval_contains_the_point_estimate(factor, make, seed):
+    res = factor().assess(make(seed))
+    assert res.interval.low <= res.value <= res.interval.high
+    assert res.interval.low < res.interval.high
+
+
+@pytest.mark.parametrize("factor, make", CASES)
+def test_deterministic_for_a_fixed_seed(factor, make):
+    ev = make(1)
+    a, b = factor(seed=3).assess(ev), factor(seed=3).assess(ev)
+    assert a.interval == b.interval
+    assert factor(seed=4).assess(ev).interval != a.interval
+
+
+@pytest.mark.parametrize("factor, make", CASES)
+def test_more_episodes_narrow_the_interval_and_levels_nest(factor, make):
+    small = factor().assess(make(2, *(() if make is xo_evidence else (40, 40)))
+                            if make is xq_evidence else make(2, 40))
+    large = factor().assess(make(2, 4000, 4000) if make is xq_evidence else make(2, 4000))
+    assert (large.interval.high - large.interval.low) < (small.interval.high
+                                                         - small.interval.low)
+    ev = make(2)
+    narrow, wide = factor(level=0.5).assess(ev), factor(level=0.99).assess(ev)
+    assert wide.interval.low <= narrow.interval.low <= narrow.interval.high \
+        <= wide.interval.high
+
+
+@pytest.mark.parametrize("factor, make", CASES)
+def test_zero_resamples_means_no_interval(factor, make):
+    assert factor(bootstrap=0).assess(make(0)).interval is None
+
+
+def test_summary_trusted_resamples_the_candidate_only():
+    C = xq_evidence(0).candidate
+    plain = RewardDistribution.gaussian(10.0, 200.0)
+    ev = SolverQualityEvidence(C, plain, RewardRange(-3000, 3000))
+    res = SolverQualityFactor().assess(ev)
+    assert res.inputs["bootstrap"]["resampled"] == ["candidate"]
+    assert "only the candidate" in res.inputs["bootstrap"]["note"]
+    assert res.inputs["trusted"]["source"] == "summary"
+    assert res.interval.low <= res.value <= res.interval.high
+
+
+def test_summary_trusted_with_surrogate_uncertainty_widens_the_interval():
+    C = xq_evidence(0).candidate
+    sur = RewardDistribution.gaussian(10.0, 200.0, provenance={
+        "surrogate": True, "mean_sd": 60.0, "std_sd": 30.0, "in_domain": False})
+    ev = SolverQualityEvidence(C, sur, RewardRange(-3000, 3000))
+    with_sd = SolverQualityFactor().assess(ev)
+    without = SolverQualityFactor(surrogate_uncertainty=False).assess(ev)
+    assert with_sd.value == without.value
+    assert with_sd.inputs["bootstrap"]["resampled"][1].startswith("trusted (surrogate")
+    assert without.inputs["bootstrap"]["resampled"] == ["candidate"]
+    width = lambda r: r.interval.high - r.interval.low  # noqa: E731
+    assert width(with_sd) > width(without)
+    assert any("outside its training domain" in f for f in with_sd.flags)
+
+
+def test_bootstrap_helper_streams_and_chunks(monkeypatch):
+    x = np.arange(10.0)
+    one = bs.bootstrap(lambda i: x[i].mean(axis=1), [10], 50, seed=9)
+    assert one.shape == (50,) and np.array_equal(one, bs.bootstrap(
+        lambda i: x[i].mean(axis=1), [10], 50, seed=9))
+    monkeypatch.setattr(bs, "CHUNK_ELEMENTS", 30)          # 3 rows per chunk
+    chunked = bs.bootstrap(lambda i: x[i].mean(axis=1), [10], 50, seed=9)
+    assert chunked.shape == (50,) and np.all((chunked >= 0) & (chunked <= 9))
+    # A second sample set draws from its own stream: adding it leaves the first unchanged.
+    monkeypatch.setattr(bs, "CHUNK_ELEMENTS", 2_000_000)
+    pair = bs.bootstrap(lambda i, j: x[i].mean(axis=1), [10, 7], 50, seed=9)
+    assert np.array_equal(pair, one)
+
+
+def test_row_counts_and_sample_std():
+    idx = np.array([[0, 2, 2], [1, 1, 1]])
+    assert bs.row_counts(idx, 3).tolist() == [[1, 0, 2], [0, 3, 0]]
+    assert bs.row_counts(np.array([2, 0]), 3).tolist() == [1, 0, 1]
+    assert bs.sample_std(np.ones((4, 1))).tolist() == [0.0] * 4
+    v = np.array([[1.0, 3.0]])
+    assert bs.sample_std(v).tolist() == [np.std([1.0, 3.0], ddof=1)]
