@@ -1,0 +1,72 @@
+"""Whole episodes of a fixed tabular policy in compiled code.
+
+Episode ``i`` steps its own PCG64 stream (row ``i`` of
+``famsec_core.seeding.pcg64_states(seeds)``, the stream of
+``numpy.random.default_rng(seeds[i])``): each step draws one uniform and inverts the
+CDF over the tabular row in stored order, as ``Task.step`` does on the Python path,
+so the two paths give the same trajectories draw for draw.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+from famsec_core.pcg64_numba import next_double
+
+__all__ = ["run_fixed_policy"]
+
+
+@numba.njit(cache=True)
+def run_fixed_policy(row_ptr, next_state, prob, reward, terminal, n_actions, policy,
+                     initial_state, discount, max_steps, rng_states, record):
+    """Simulate one episode per row of ``rng_states`` (stepped in place).
+
+    Returns ``(total, discounted, steps, final, trace_ptr, trace_states, trace_rewards)``;
+    with ``record`` the visited states of episode ``i`` (the initial one first) are
+    ``trace_states[trace_ptr[i] + i : trace_ptr[i + 1] + i + 1]`` and its rewards
+    ``trace_rewards[trace_ptr[i] : trace_ptr[i + 1]]``; without, the traces are empty.
+    """
+    n_ep = rng_states.shape[0]
+    total = np.zeros(n_ep)
+    discounted = np.zeros(n_ep)
+    steps = np.zeros(n_ep, dtype=np.int64)
+    final = np.empty(n_ep, dtype=np.int64)
+    cap = n_ep * max_steps if record else 0
+    trace_states = np.empty(cap + (n_ep if record else 0), dtype=np.int64)
+    trace_rewards = np.empty(cap)
+    trace_ptr = np.zeros(n_ep + 1, dtype=np.int64)
+    pos = 0
+    for e in range(n_ep):
+        state = rng_states[e]
+        s = initial_state
+        g = 0.0
+        weight = 1.0
+        t = 0
+        if record:
+            trace_states[pos + e] = s
+        while t < max_steps and not terminal[s]:
+            row = s * n_actions + policy[s]
+            lo, hi = row_ptr[row], row_ptr[row + 1]
+            x = next_double(state)
+            k = hi - 1  # rounding slack falls on the last transition
+            acc = 0.0
+            for j in range(lo, hi):
+                acc += prob[j]
+                if x < acc:
+                    k = j
+                    break
+            r = reward[k]
+            g += r
+            discounted[e] += weight * r
+            weight *= discount
+            s = next_state[k]
+            t += 1
+            if record:
+                trace_rewards[pos] = r
+                pos += 1
+                trace_states[pos + e] = s
+        total[e] = g
+        steps[e] = t
+        final[e] = s
+        trace_ptr[e + 1] = pos
+    return total, discounted, steps, final, trace_ptr, trace_states, trace_rewards

@@ -1,0 +1,220 @@
+"""Compiled value-iteration sweeps: over CSR rows, and over the VIP escort's factors.
+
+Both run Jacobi sweeps ``V_{k+1} = max_a Q_k(., a)`` from ``V_0 = 0`` until the
+sup-norm residual ``max |V_{k+1} - V_k|`` falls below ``threshold`` or ``max_sweeps``
+sweeps are done, and return ``(V, sweeps, residual)``. The threshold is floored at
+:data:`ULP_FLOOR` times the largest ``|V|``, so a tolerance finer than float64 can
+resolve stops instead of running to the sweep limit.
+
+Greedy policies take the lowest action whose Q lies within :data:`TIE_RTOL` (relative)
+of the best: ties between actions that are equal in exact arithmetic go to the lowest
+index whatever the summation order.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+__all__ = ["ULP_FLOOR", "TIE_RTOL", "expected_rewards", "csr_solve", "csr_q",
+           "factored_solve", "factored_q", "greedy"]
+
+ULP_FLOOR = 8.0 * np.finfo(np.float64).eps
+TIE_RTOL = 1e-12
+
+
+@numba.njit(cache=True)
+def expected_rewards(row_ptr: np.ndarray, prob: np.ndarray, reward: np.ndarray) -> np.ndarray:
+    """R[row] = sum over the row of prob * reward."""
+    n_rows = row_ptr.size - 1
+    out = np.zeros(n_rows)
+    for r in range(n_rows):
+        acc = 0.0
+        for k in range(row_ptr[r], row_ptr[r + 1]):
+            acc += prob[k] * reward[k]
+        out[r] = acc
+    return out
+
+
+@numba.njit(cache=True)
+def _csr_sweep(row_ptr, next_state, prob, r_sa, n_actions, discount, v, v_new):
+    n_states = v.size
+    residual = 0.0
+    for s in range(n_states):
+        best = -np.inf
+        for a in range(n_actions):
+            r = s * n_actions + a
+            acc = 0.0
+            for k in range(row_ptr[r], row_ptr[r + 1]):
+                acc += prob[k] * v[next_state[k]]
+            q = r_sa[r] + discount * acc
+            if q > best:
+                best = q
+        v_new[s] = best
+        diff = abs(best - v[s])
+        if diff > residual:
+            residual = diff
+    return residual
+
+
+@numba.njit(cache=True)
+def _floor(threshold: float, v: np.ndarray) -> float:
+    vmax = 0.0
+    for x in v:
+        if abs(x) > vmax:
+            vmax = abs(x)
+    return max(threshold, ULP_FLOOR * vmax)
+
+
+@numba.njit(cache=True)
+def csr_solve(row_ptr, next_state, prob, r_sa, n_states, n_actions, discount, threshold,
+              max_sweeps):
+    """Value iteration over CSR rows with expected rewards ``r_sa`` (see the module doc)."""
+    v = np.zeros(n_states)
+    v_new = np.zeros(n_states)
+    residual = np.inf
+    sweeps = 0
+    while sweeps < max_sweeps:
+        residual = _csr_sweep(row_ptr, next_state, prob, r_sa, n_actions, discount, v, v_new)
+        v, v_new = v_new, v
+        sweeps += 1
+        if residual < _floor(threshold, v):
+            break
+    return v, sweeps, residual
+
+
+@numba.njit(cache=True)
+def csr_q(row_ptr, next_state, prob, r_sa, n_states, n_actions, discount, v):
+    """Q[s, a] for values ``v``."""
+    q = np.empty((n_states, n_actions))
+    for s in range(n_states):
+        for a in range(n_actions):
+            r = s * n_actions + a
+            acc = 0.0
+            for k in range(row_ptr[r], row_ptr[r + 1]):
+                acc += prob[k] * v[next_state[k]]
+            q[s, a] = r_sa[r] + discount * acc
+    return q
+
+
+# -- the VIP escort's factored model --------------------------------------------------
+# V and Q are indexed [u, p] (0-based nodes). For a non-terminal (u, p):
+#   G[u', p'] = R(u', p') + d V[u', p']           (R: caught if u' = p', exit, else sense)
+#   H[u', p]  = sum_j M(p, p'_j) G[u', p'_j]       (the pursuer's move, O(N^2 deg))
+#   Q[u, p, a] = sum_i K_a(u, u'_i) H[u'_i, p]     (the UGV's move, O(N^2 A deg))
+# With swap_is_capture, the outcome (u' = p, p' = u) is a capture into (u', u'); Q gets
+# K_a(u, p) M(p, u) (rc + d V[p, p] - G[p, u]) added.
+
+
+@numba.njit(cache=True)
+def _factored_h(pur_ptr, pur_next, pur_prob, exit_, rwd_exit, rwd_caught, rwd_sense,
+                discount, v, g, h):
+    n = v.shape[0]
+    for u2 in range(n):
+        for p2 in range(n):
+            if u2 == p2:
+                rew = rwd_caught
+            elif u2 == exit_:
+                rew = rwd_exit
+            else:
+                rew = rwd_sense
+            g[u2, p2] = rew + discount * v[u2, p2]
+    for u2 in range(n):
+        for p in range(n):
+            acc = 0.0
+            for k in range(pur_ptr[p], pur_ptr[p + 1]):
+                acc += pur_prob[k] * g[u2, pur_next[k]]
+            h[u2, p] = acc
+
+
+@numba.njit(cache=True)
+def _factored_qsa(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_actions, swap,
+                  rwd_caught, discount, v, g, h, u, p, a):
+    r = u * n_actions + a
+    acc = 0.0
+    for k in range(ugv_ptr[r], ugv_ptr[r + 1]):
+        u2 = ugv_next[k]
+        acc += ugv_prob[k] * h[u2, p]
+        if swap and u2 == p:
+            for m in range(pur_ptr[p], pur_ptr[p + 1]):
+                if pur_next[m] == u:
+                    acc += ugv_prob[k] * pur_prob[m] * (rwd_caught + discount * v[p, p]
+                                                        - g[p, u])
+    return acc
+
+
+@numba.njit(cache=True)
+def factored_solve(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_actions,
+                   terminal, exit_, rwd_exit, rwd_caught, rwd_sense, swap, discount,
+                   threshold, max_sweeps):
+    """Value iteration on the factored model; returns (V[u, p], sweeps, residual)."""
+    n = terminal.shape[0]
+    v = np.zeros((n, n))
+    v_new = np.zeros((n, n))
+    g = np.empty((n, n))
+    h = np.empty((n, n))
+    residual = np.inf
+    sweeps = 0
+    while sweeps < max_sweeps:
+        _factored_h(pur_ptr, pur_next, pur_prob, exit_, rwd_exit, rwd_caught, rwd_sense,
+                    discount, v, g, h)
+        residual = 0.0
+        for u in range(n):
+            for p in range(n):
+                if terminal[u, p]:
+                    v_new[u, p] = 0.0
+                    continue
+                best = -np.inf
+                for a in range(n_actions):
+                    q = _factored_qsa(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob,
+                                      n_actions, swap, rwd_caught, discount, v, g, h, u, p, a)
+                    if q > best:
+                        best = q
+                v_new[u, p] = best
+                diff = abs(best - v[u, p])
+                if diff > residual:
+                    residual = diff
+        v, v_new = v_new, v
+        sweeps += 1
+        if residual < _floor(threshold, v.ravel()):
+            break
+    return v, sweeps, residual
+
+
+@numba.njit(cache=True)
+def factored_q(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_actions, terminal,
+               exit_, rwd_exit, rwd_caught, rwd_sense, swap, discount, v):
+    """Q[(u * N + p), a] for values ``v[u, p]`` (terminal states: 0)."""
+    n = terminal.shape[0]
+    g = np.empty((n, n))
+    h = np.empty((n, n))
+    _factored_h(pur_ptr, pur_next, pur_prob, exit_, rwd_exit, rwd_caught, rwd_sense, discount,
+                v, g, h)
+    q = np.zeros((n * n, n_actions))
+    for u in range(n):
+        for p in range(n):
+            if terminal[u, p]:
+                continue
+            for a in range(n_actions):
+                q[u * n + p, a] = _factored_qsa(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next,
+                                                pur_prob, n_actions, swap, rwd_caught, discount,
+                                                v, g, h, u, p, a)
+    return q
+
+
+@numba.njit(cache=True)
+def greedy(q: np.ndarray) -> np.ndarray:
+    """Per row, the lowest action within TIE_RTOL of the best Q."""
+    n_states, n_actions = q.shape
+    out = np.empty(n_states, dtype=np.int64)
+    for s in range(n_states):
+        best = -np.inf
+        for a in range(n_actions):
+            if q[s, a] > best:
+                best = q[s, a]
+        tol = TIE_RTOL * max(1.0, abs(best))
+        for a in range(n_actions):
+            if q[s, a] >= best - tol:
+                out[s] = a
+                break
+    return out

@@ -1,0 +1,190 @@
+"""The ``value-iteration`` solver: the exact reference on tabular tasks (SPEC section 5).
+
+Jacobi value iteration from ``V = 0``, stopped when the sup-norm Bellman residual
+``max_s |V_{k+1}(s) - V_k(s)|`` is below ``epsilon (1 - d) / (2 d)``: the greedy policy
+of ``V_{k+1}`` is then epsilon-optimal and ``|V_{k+1} - V*| < epsilon / 2`` (Puterman,
+Theorem 6.3.1). ``epsilon`` is absolute, in the task's reward units.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from collections.abc import Callable, Hashable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from famsec_core import EpisodeRecord, Param, ParameterError, ParamSpec, Policy, Solver, Task
+from famsec_core.seeding import pcg64_states
+from famsec_core.tabular import TabularMDP
+
+from . import kernels
+from .episodes import run_fixed_policy
+
+__all__ = ["ValueIterationSolver", "ValueIterationPolicy", "FACTORED_KIND", "METHODS",
+           "stopping_threshold"]
+
+#: The factored structure this solver can exploit (the VIP escort's ``VipFactored``).
+FACTORED_KIND = "vip-escort/ugv-pursuer"
+METHODS = ("auto", "csr", "factored")
+
+
+def stopping_threshold(epsilon: float, discount: float) -> float:
+    """The residual below which the greedy policy is epsilon-optimal."""
+    return epsilon * (1.0 - discount) / (2.0 * discount)
+
+
+class ValueIterationPolicy(Policy):
+    """The greedy policy of the converged values; ``act`` draws no random numbers."""
+
+    def __init__(self, values: np.ndarray, policy: np.ndarray, encode: Callable[[Hashable], int],
+                 decode: Callable[[int], Hashable], info: Mapping[str, Any]) -> None:
+        self.values = values
+        self.policy = policy
+        self.encode = encode
+        self.decode = decode
+        self._info = dict(info)
+        for arr in (self.values, self.policy):
+            arr.setflags(write=False)
+
+    def act(self, state: Hashable, rng: np.random.Generator) -> int:
+        return int(self.policy[self.encode(state)])
+
+    def value(self, state: Hashable) -> float:
+        """The converged value of ``state``."""
+        return float(self.values[self.encode(state)])
+
+    def info(self) -> Mapping[str, Any]:
+        """``value_at_start``, ``sweeps``, ``residual``, ``threshold``, ``converged``,
+        ``method``, ``solve_time_s``, ``export_time_s``, ``n_states``, ``n_actions``."""
+        return dict(self._info)
+
+
+class ValueIterationSolver(Solver):
+    """Exact value iteration on any task with a tabular export."""
+
+    name = "value-iteration"
+    summary = "exact value iteration on tabular tasks, stopped on the sup-norm residual"
+    params = ParamSpec((
+        Param("epsilon", float, 1e-6, "target optimality gap of the greedy policy, in reward "
+              "units: stop when the residual < epsilon (1 - d) / (2 d)", low=0.0,
+              low_open=True),
+        Param("max_iterations", int, 100_000, "sweep limit; reaching it warns and reports "
+              "converged = false", low=1),
+        Param("method", str, "auto", "`csr`: sweeps over the sparse rows; `factored`: the "
+              "VIP escort's factored backup, O(N^2 d) per sweep; `auto`: factored when the "
+              "task exports that structure", choices=METHODS),
+    ))
+    version = "1"
+
+    def __init__(self, **values: Any) -> None:
+        super().__init__(**values)
+        self._memo: tuple[str, ValueIterationPolicy, TabularMDP] | None = None
+
+    def supports(self, task: Task) -> bool:
+        return _export(task, quiet=True) is not None
+
+    def solve(self, task: Task, seed: int = 0) -> ValueIterationPolicy:
+        """Solve ``task`` (deterministic: ``seed`` is unused)."""
+        return self._solve(task)[0]
+
+    def _solve(self, task: Task) -> tuple[ValueIterationPolicy, TabularMDP]:
+        key = repr(task.config())
+        if self._memo is not None and self._memo[0] == key:
+            return self._memo[1], self._memo[2]
+        t0 = time.perf_counter()
+        mdp = _export(task)
+        t1 = time.perf_counter()
+        policy = self.solve_mdp(mdp, export_time_s=t1 - t0)
+        self._memo = (key, policy, mdp)
+        return policy, mdp
+
+    def solve_mdp(self, mdp: TabularMDP, export_time_s: float = 0.0) -> ValueIterationPolicy:
+        """Value iteration on an exported MDP."""
+        if not 0.0 < mdp.discount < 1.0:
+            raise ParameterError(f"{self.label()} needs a discount in (0, 1); the task has "
+                                 f"{mdp.discount!r}")
+        o = self.options
+        threshold = stopping_threshold(o["epsilon"], mdp.discount)
+        method = o["method"]
+        structured = getattr(mdp.factored, "kind", None) == FACTORED_KIND
+        if method == "factored" and not structured:
+            raise ParameterError(f"{self.label()} parameter 'method': 'factored' needs a task "
+                                 f"exporting the {FACTORED_KIND!r} structure; use 'csr' or "
+                                 f"'auto'")
+        use_factored = structured and method in ("auto", "factored")
+        t0 = time.perf_counter()
+        if use_factored:
+            values, sweeps, residual, q = _solve_factored(mdp, threshold, o["max_iterations"])
+        else:
+            values, sweeps, residual, q = _solve_csr(mdp, threshold, o["max_iterations"])
+        policy = kernels.greedy(q)
+        elapsed = time.perf_counter() - t0
+        converged = residual < max(threshold,
+                                   kernels.ULP_FLOOR * float(np.max(np.abs(values), initial=0)))
+        if not converged:
+            warnings.warn(f"{self.label()} stopped after max_iterations={sweeps} sweeps with "
+                          f"residual {residual:.3g} >= {threshold:.3g}; the policy is not "
+                          f"certified epsilon-optimal", RuntimeWarning, stacklevel=2)
+        info = {
+            "value_at_start": float(values[mdp.initial_state]), "sweeps": int(sweeps),
+            "residual": float(residual), "threshold": threshold, "converged": bool(converged),
+            "method": "factored" if use_factored else "csr", "solve_time_s": elapsed,
+            "export_time_s": export_time_s, "n_states": mdp.n_states,
+            "n_actions": mdp.n_actions,
+        }
+        return ValueIterationPolicy(values, policy, mdp.encode, mdp.decode, info)
+
+    def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
+                     max_steps: int, record: bool) -> list[EpisodeRecord] | None:
+        """Whole episodes of the greedy policy in compiled code (same draws as Python)."""
+        if _export(task, quiet=True) is None:
+            return None
+        policy, mdp = self._solve(task)
+        states = np.array(pcg64_states(seeds), dtype=np.uint64).reshape(-1, 4)
+        total, disc, steps, final, ptr, trace_s, trace_r = run_fixed_policy(
+            mdp.row_ptr, mdp.next_state, mdp.prob, mdp.reward, mdp.terminal, mdp.n_actions,
+            policy.policy, mdp.initial_state, mdp.discount, int(max_steps), states,
+            bool(record))
+        out = []
+        for i in range(len(total)):
+            last = mdp.decode(int(final[i]))
+            rec: dict[str, Any] = {}
+            if record:
+                lo, hi = int(ptr[i]), int(ptr[i + 1])
+                visited = trace_s[lo + i:hi + i + 1]
+                rec["states"] = tuple(mdp.decode(int(s)) for s in visited)
+                rec["actions"] = tuple(int(policy.policy[s]) for s in visited[:-1])
+                rec["rewards"] = tuple(float(r) for r in trace_r[lo:hi])
+            out.append(EpisodeRecord(index=i, reward=float(total[i]),
+                                     discounted_return=float(disc[i]), steps=int(steps[i]),
+                                     outcome=task.outcome(last, int(steps[i])), **rec))
+        return out
+
+
+def _export(task: Task, quiet: bool = False) -> TabularMDP | None:
+    mdp = task.tabular()
+    if mdp is None and not quiet:
+        raise ParameterError(f"solver 'value-iteration' needs a task with a tabular export; "
+                             f"{task.label()} has none (Task.tabular() returned None)")
+    return mdp
+
+
+def _solve_csr(mdp: TabularMDP, threshold: float, max_sweeps: int
+               ) -> tuple[np.ndarray, int, float, np.ndarray]:
+    r_sa = kernels.expected_rewards(mdp.row_ptr, mdp.prob, mdp.reward)
+    args = (mdp.row_ptr, mdp.next_state, mdp.prob, r_sa, mdp.n_states, mdp.n_actions,
+            mdp.discount)
+    values, sweeps, residual = kernels.csr_solve(*args, threshold, max_sweeps)
+    return values, sweeps, residual, kernels.csr_q(*args, values)
+
+
+def _solve_factored(mdp: TabularMDP, threshold: float, max_sweeps: int
+                    ) -> tuple[np.ndarray, int, float, np.ndarray]:
+    f = mdp.factored
+    k = f.kernels
+    args = (k.ugv_ptr, k.ugv_next, k.ugv_prob, k.pur_ptr, k.pur_next, k.pur_prob, k.n_actions,
+            f.terminal, f.exit, f.rwd_exit, f.rwd_caught, f.rwd_sense, f.swap_is_capture,
+            mdp.discount)
+    v, sweeps, residual = kernels.factored_solve(*args, threshold, max_sweeps)
+    return v.ravel().copy(), sweeps, residual, kernels.factored_q(*args, v)
