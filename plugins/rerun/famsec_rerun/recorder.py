@@ -10,19 +10,22 @@ With ``RERUN=off`` the recorder still checks its arguments but writes nothing.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import numbers
 import os
 import uuid
+import warnings
 import weakref
-from collections.abc import Callable, Hashable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Hashable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 import numpy as np
 import rerun as rr
+from rerun.error_utils import RerunWarning
 
 from famsec_core.errors import EvidenceError, FamsecError, ParameterError
 from famsec_core.values import EpisodeRecord, RewardDistribution
@@ -234,7 +237,34 @@ class TraceRecorder:
     def _send(self, path: str, *archetypes: Any, static: bool = False) -> None:
         assert self._rec is not None
         for a in archetypes:
-            self._rec.log(path, a, static=static)
+            self._rec.log(path, a, static=static, strict=True)
+
+    def _at(self, path: str, timeline: str, t: int, archetype: Any) -> None:
+        """Log one row at ``t`` on ``timeline`` without touching the stream's time state."""
+        assert self._rec is not None
+        self._rec.set_time(timeline, sequence=t)
+        try:
+            self._rec.log(path, archetype, strict=True)
+        finally:
+            self._rec.reset_time()
+
+    def _columns(self, path: str, timeline: str, times: Iterable[int], columns: Any) -> None:
+        """Send a column batch, one row per time on the sequence ``timeline``."""
+        assert self._rec is not None
+        self._rec.send_columns(
+            path, indexes=[rr.TimeColumn(timeline, sequence=np.fromiter(times, dtype=np.int64))],
+            columns=columns, strict=True)
+
+    @staticmethod
+    @contextlib.contextmanager
+    def _strict(path: str) -> Iterator[None]:
+        """Turn rerun's warnings (rerun drops data it rejects) into a famsec error."""
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RerunWarning)
+            try:
+                yield
+            except RerunWarning as exc:
+                raise EvidenceError(f"rerun rejected the data for {path!r}: {exc}") from None
 
     def _colour(self, name: str) -> tuple[int, int, int]:
         c = self._agent_colours.get(name)
@@ -298,12 +328,15 @@ class TraceRecorder:
         if self._rec is None:
             return
         frame = ViewFrame.fit(pos.values())
-        self._send(path, rr.GraphNodes(
-            node_ids=keys, positions=[frame(pos[k]) for k in keys],
-            labels=[label_of.get(k, k) for k in keys],
-            colors=[colour_of.get(k, NODE_COLOR) for k in keys],
-            radii=[NODE_RADIUS] * len(keys), show_labels=True), static=True)
-        self._send(path, rr.GraphEdges(edges=edge_keys, graph_type="undirected"), static=True)
+        with self._strict(path):
+            self._send(path, rr.GraphNodes(
+                node_ids=keys, positions=[frame(pos[k]) for k in keys],
+                labels=[label_of.get(k, k) for k in keys],
+                colors=[colour_of.get(k, NODE_COLOR) for k in keys],
+                radii=[NODE_RADIUS] * len(keys), show_labels=True), static=True)
+            if edge_keys:
+                self._send(path, rr.GraphEdges(edges=edge_keys, graph_type="undirected"),
+                           static=True)
 
     # -- episodes ------------------------------------------------------------------------
 
@@ -368,39 +401,58 @@ class TraceRecorder:
         names = list(dict.fromkeys(name for a in agents for name in a))
         colours = {name: self._colour(name) for name in names}
         frame = ViewFrame.fit(pos.values())
-        self._send(parts["step"], rr.SeriesLines(names="reward per step",
-                                                 colors=STEP_REWARD_COLOR),
-                   rr.SeriesPoints(names="reward per step", colors=STEP_REWARD_COLOR,
-                                   marker_sizes=3.0), static=True)
-        self._send(parts["total"], rr.SeriesLines(names="cumulative reward",
-                                                  colors=TOTAL_REWARD_COLOR), static=True)
-        cumulative = np.concatenate(([0.0], np.cumsum(rewards)))
-        rec = self._rec
-        try:
-            for t in range(n + 1):
-                rec.set_time("step", sequence=t)
-                if t < len(states):
-                    self._send(parts["agents"], self._agent_nodes(agents[t], names, colours,
-                                                                  pos, frame))
-                self._send(parts["total"], rr.Scalars(float(cumulative[t])))
-                if t >= 1:
-                    self._send(parts["step"], rr.Scalars(float(rewards[t - 1])))
-                if t < n:
-                    if decisions is not None:
-                        q, visits = decisions[t]
-                        self._send(parts["q"], rr.BarChart(q, color=Q_COLOR))
-                        self._send(parts["visits"], rr.BarChart(visits, color=VISITS_COLOR))
-                    line = f"step {t}: state {_fmt(states[t])}"
-                    if actions is not None:
-                        line += f", action {_fmt(actions[t])}"
-                    self._send(parts["log"], rr.TextLog(f"{line} -> reward {rewards[t]:g}",
-                                                        level="INFO"))
-            self._send(parts["outcome"], rr.TextLog(
-                f"episode {episode.index}: {episode.outcome} after {episode.steps} steps; "
-                f"total reward {episode.reward:g}, discounted return "
-                f"{episode.discounted_return:g}", level="INFO"))
-        finally:
-            rec.reset_time()
+        lines = []
+        for t in range(n):
+            line = f"step {t}: state {_fmt(states[t])}"
+            if actions is not None:
+                line += f", action {_fmt(actions[t])}"
+            lines.append(f"{line} -> reward {rewards[t]:g}")
+        outcome = (f"episode {episode.index}: {episode.outcome} after {episode.steps} steps; "
+                   f"total reward {episode.reward:g}, discounted return "
+                   f"{episode.discounted_return:g}")
+        with self._strict(path):
+            self._send(parts["step"], rr.SeriesLines(names="reward per step",
+                                                     colors=STEP_REWARD_COLOR),
+                       rr.SeriesPoints(names="reward per step", colors=STEP_REWARD_COLOR,
+                                       marker_sizes=3.0), static=True)
+            self._send(parts["total"], rr.SeriesLines(names="cumulative reward",
+                                                      colors=TOTAL_REWARD_COLOR), static=True)
+            self._send_agents(parts["agents"], agents, names, colours, pos, frame)
+            self._columns(parts["total"], "step", range(n + 1), rr.Scalars.columns(
+                scalars=np.concatenate(([0.0], np.cumsum(rewards)))))
+            if n:
+                self._columns(parts["step"], "step", range(1, n + 1),
+                              rr.Scalars.columns(scalars=rewards))
+                self._columns(parts["log"], "step", range(n),
+                              rr.TextLog.columns(text=lines, level=["INFO"] * n))
+            self._at(parts["outcome"], "step", n, rr.TextLog(outcome, level="INFO"))
+            for t, (q, visits) in enumerate(decisions or ()):
+                self._at(parts["q"], "step", t, rr.BarChart(q, color=Q_COLOR))
+                self._at(parts["visits"], "step", t, rr.BarChart(visits, color=VISITS_COLOR))
+
+    def _send_agents(self, path: str, agents: Sequence[Mapping[str, str]], names: Sequence[str],
+                     colours: Mapping[str, tuple[int, int, int]],
+                     pos: Mapping[str, tuple[float, float]], frame: ViewFrame) -> None:
+        """Each step's agents as graph nodes beside their network nodes, in one batch."""
+        ids: list[str] = []
+        xy: list[tuple[float, float]] = []
+        labels: list[str] = []
+        cols: list[tuple[int, int, int]] = []
+        lengths: list[int] = []
+        for at in agents:
+            present = [nm for nm in names if nm in at]
+            for nm in present:
+                x, y = frame(pos[at[nm]])
+                dx, dy = agent_offset(names.index(nm), AGENT_DISTANCE)
+                ids.append(nm)
+                xy.append((x + dx, y + dy))
+                labels.append(f"{nm} @ {at[nm]}")
+                cols.append(colours[nm])
+            lengths.append(len(present))
+        self._send(path, rr.GraphNodes.from_fields(show_labels=False), static=True)
+        self._columns(path, "step", range(len(agents)), rr.GraphNodes.columns(
+            node_ids=ids, positions=xy, labels=labels, colors=cols,
+            radii=[AGENT_RADIUS] * len(ids)).partition(lengths))
 
     @staticmethod
     def _decisions(episode: EpisodeRecord, n: int
@@ -452,22 +504,6 @@ class TraceRecorder:
             out[name] = node_key(node)
         return out
 
-    @staticmethod
-    def _agent_nodes(at: Mapping[str, str], names: Sequence[str],
-                     colours: Mapping[str, tuple[int, int, int]],
-                     pos: Mapping[str, tuple[float, float]], frame: ViewFrame) -> rr.GraphNodes:
-        present = [nm for nm in names if nm in at]
-        xy = []
-        for nm in present:
-            x, y = frame(pos[at[nm]])
-            dx, dy = agent_offset(names.index(nm), AGENT_DISTANCE)
-            xy.append((x + dx, y + dy))
-        return rr.GraphNodes(
-            node_ids=present, positions=xy,
-            labels=[f"{nm} @ {at[nm]}" for nm in present],
-            colors=[colours[nm] for nm in present], radii=[AGENT_RADIUS] * len(present),
-            show_labels=False)
-
     # -- distributions and sweeps --------------------------------------------------------
 
     def log_histogram(self, entity: str, samples: RewardDistribution | Iterable[float],
@@ -515,11 +551,12 @@ class TraceRecorder:
                f"samples outside the bins: {outside}\n\n"
                f"| from | to | count |\n|---|---|---|\n{rows}\n\n"
                "Bins include their lower edge; the last also its upper edge.")
-        self._send(path, rr.BarChart(counts.astype(np.int64), abscissa=centres,
-                                     widths=np.diff(edges), color=HISTOGRAM_COLOR),
-                   static=True)
-        self._send(bins_path, rr.TextDocument(doc, media_type=rr.MediaType.MARKDOWN),
-                   static=True)
+        with self._strict(path):
+            self._send(path, rr.BarChart(counts.astype(np.int64), abscissa=centres,
+                                         widths=np.diff(edges), color=HISTOGRAM_COLOR),
+                       static=True)
+            self._send(bins_path, rr.TextDocument(doc, media_type=rr.MediaType.MARKDOWN),
+                       static=True)
 
     def log_sweep(self, entity: str, xs: Iterable[int], ys: Iterable[float], label: str, *,
                   timeline: str = "depth") -> None:
@@ -565,17 +602,14 @@ class TraceRecorder:
         if self._rec is None:
             return
         colour = PALETTE[(len(self._layout.sweeps) - 1) % len(PALETTE)]
-        self._send(path, rr.SeriesLines(names=label, colors=colour),
-                   rr.SeriesPoints(names=label, colors=colour, marker_sizes=4.0), static=True)
-        rec = self._rec
-        try:
-            for x, y in sorted(zip(xi, yf, strict=True)):
-                if math.isnan(y):
-                    continue
-                rec.set_time(tl, sequence=x)
-                self._send(path, rr.Scalars(y))
-        finally:
-            rec.reset_time()
+        points = sorted((x, y) for x, y in zip(xi, yf, strict=True) if not math.isnan(y))
+        with self._strict(path):
+            self._send(path, rr.SeriesLines(names=label, colors=colour),
+                       rr.SeriesPoints(names=label, colors=colour, marker_sizes=4.0),
+                       static=True)
+            if points:
+                self._columns(path, tl, [x for x, _ in points],
+                              rr.Scalars.columns(scalars=[y for _, y in points]))
 
     # -- notes ---------------------------------------------------------------------------
 
@@ -590,7 +624,8 @@ class TraceRecorder:
         if path not in self._layout.texts:
             self._layout.texts.append(path)
         if self._rec is not None:
-            self._send(path, rr.TextLog(text, level=level))
+            with self._strict(path):
+                self._send(path, rr.TextLog(text, level=level))
 
     def log_document(self, entity: str, markdown: str) -> None:
         """A Markdown document (e.g. the configuration of a run)."""
@@ -601,5 +636,6 @@ class TraceRecorder:
         self._claim("document", [path])
         self._layout.documents.append(path)
         if self._rec is not None:
-            self._send(path, rr.TextDocument(markdown, media_type=rr.MediaType.MARKDOWN),
-                       static=True)
+            with self._strict(path):
+                self._send(path, rr.TextDocument(markdown, media_type=rr.MediaType.MARKDOWN),
+                           static=True)
