@@ -4,6 +4,8 @@ Jacobi value iteration from ``V = 0``, stopped when the sup-norm Bellman residua
 ``max_s |V_{k+1}(s) - V_k(s)|`` is below ``epsilon (1 - d) / (2 d)``: the greedy policy
 of ``V_{k+1}`` is then epsilon-optimal and ``|V_{k+1} - V*| < epsilon / 2`` (Puterman,
 Theorem 6.3.1). ``epsilon`` is absolute, in the task's reward units.
+
+The compiled kernels (numba) are imported on first use, so loading the plugin stays cheap.
 """
 
 from __future__ import annotations
@@ -17,9 +19,6 @@ import numpy as np
 from famsec_core import EpisodeRecord, Param, ParameterError, ParamSpec, Policy, Solver, Task
 from famsec_core.seeding import pcg64_states
 from famsec_core.tabular import TabularMDP
-
-from . import kernels
-from .episodes import run_fixed_policy
 
 __all__ = ["ValueIterationSolver", "ValueIterationPolicy", "FACTORED_KIND", "METHODS",
            "stopping_threshold"]
@@ -104,6 +103,8 @@ class ValueIterationSolver(Solver):
         if not 0.0 < mdp.discount < 1.0:
             raise ParameterError(f"{self.label()} needs a discount in (0, 1); the task has "
                                  f"{mdp.discount!r}")
+        from . import kernels
+
         o = self.options
         threshold = stopping_threshold(o["epsilon"], mdp.discount)
         method = o["method"]
@@ -140,6 +141,8 @@ class ValueIterationSolver(Solver):
         """Whole episodes of the greedy policy in compiled code (same draws as Python)."""
         if _export(task, quiet=True) is None:
             return None
+        from .episodes import run_fixed_policy
+
         policy, mdp = self._solve(task)
         states = np.array(pcg64_states(seeds), dtype=np.uint64).reshape(-1, 4)
         total, disc, steps, final, ptr, trace_s, trace_r = run_fixed_policy(
@@ -172,6 +175,8 @@ def _export(task: Task, quiet: bool = False) -> TabularMDP | None:
 
 def _solve_csr(mdp: TabularMDP, threshold: float, max_sweeps: int
                ) -> tuple[np.ndarray, int, float, np.ndarray]:
+    from . import kernels
+
     r_sa = kernels.expected_rewards(mdp.row_ptr, mdp.prob, mdp.reward)
     args = (mdp.row_ptr, mdp.next_state, mdp.prob, r_sa, mdp.n_states, mdp.n_actions,
             mdp.discount)
@@ -181,6 +186,8 @@ def _solve_csr(mdp: TabularMDP, threshold: float, max_sweeps: int
 
 def _solve_factored(mdp: TabularMDP, threshold: float, max_sweeps: int
                     ) -> tuple[np.ndarray, int, float, np.ndarray]:
+    from . import kernels
+
     f = mdp.factored
     k = f.kernels
     args = (k.ugv_ptr, k.ugv_next, k.ugv_prob, k.pur_ptr, k.pur_next, k.pur_prob, k.n_actions,

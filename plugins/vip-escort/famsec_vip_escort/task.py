@@ -102,6 +102,8 @@ class VipEscortTask(Task):
     summary = "UGV escaping a road network through an exit while a pursuer roams (SPEC 4)"
     params = PARAMS
     version = "1"
+    #: The labels :meth:`outcome` returns.
+    outcomes = ("exit", "caught", "timeout")
 
     def __init__(self, **values: Any) -> None:
         super().__init__(**values)
