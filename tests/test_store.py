@@ -1,0 +1,352 @@
+"""The result store: round trips, keys, atomic writes under kill, corrupt entries."""
+
+from __future__ import annotations
+
+import gzip
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from famsec_core import store as store_mod
+from famsec_core.errors import StoreError
+from famsec_core.store import (
+    DISTRIBUTIONS,
+    ResultStore,
+    StoreWarning,
+    atomic_write_text,
+    canonical_json,
+    default_root,
+    make_key,
+)
+from famsec_core.values import EpisodeRecord, RewardDistribution
+from famsec_core.versions import code_versions, component_fingerprint, package_fingerprint
+
+json_values = st.recursive(
+    st.none() | st.booleans() | st.integers(-2**60, 2**60)
+    | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=20),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner,
+                                                                  max_size=4),
+    max_leaves=20)
+
+
+def _dist(n: int = 5, record: bool = False) -> RewardDistribution:
+    rng = np.random.default_rng(n)
+    eps = []
+    for i in range(n):
+        steps = int(rng.integers(1, 5))
+        rewards = tuple(float(x) for x in rng.normal(size=steps))
+        eps.append(EpisodeRecord(
+            i, sum(rewards), 0.9 * sum(rewards), steps, "exit" if i % 2 else "caught",
+            states=tuple((1, j) for j in range(steps + 1)) if record else None,
+            actions=tuple(range(steps)) if record else None,
+            rewards=rewards if record else None,
+            decisions=tuple({"q": [0.5, 1.5]} for _ in range(steps)) if record else None))
+    return RewardDistribution.from_samples([e.reward for e in eps],
+                                           provenance={"seed": 3, "task": {"name": "t"}},
+                                           episodes=eps)
+
+
+@pytest.mark.parametrize("compress", [True, False])
+def test_payload_round_trip(tmp_path, compress):
+    s = ResultStore(tmp_path, compress=compress)
+    payload = {"a": [1, 2.5, None], "b": {"c": "d"}, "e": np.arange(3)}
+    path = s.put("datasets", "k1", payload)
+    assert path.name == "k1.json.gz" if compress else "k1.json"
+    assert path.parent == tmp_path / "datasets" / "k1"[:2]
+    assert s.get("datasets", "k1") == {"a": [1, 2.5, None], "b": {"c": "d"}, "e": [0, 1, 2]}
+    assert s.contains("datasets", "k1") and not s.contains("datasets", "k2")
+    assert s.get("datasets", "missing", default="dflt") == "dflt"
+    assert s.keys("datasets") == ["k1"]
+    raw = path.read_bytes()
+    doc = json.loads(gzip.decompress(raw) if compress else raw)
+    assert doc["format"] == "famsec-store" and doc["format_version"] == 1
+    assert doc["namespace"] == "datasets" and doc["key"] == "k1"
+
+
+@given(payload=json_values)
+def test_any_json_payload_round_trips(tmp_path_factory, payload):
+    s = ResultStore(tmp_path_factory.getbasetemp() / "any-json")
+    s.put("ns", "key", payload)
+    assert s.get("ns", "key") == payload
+
+
+@pytest.mark.parametrize("record", [False, True])
+def test_distribution_round_trip(tmp_path, record):
+    s = ResultStore(tmp_path)
+    d = _dist(7, record)
+    s.put_distribution("abc", d)
+    back = s.get_distribution("abc")
+    assert back == d
+    assert back.samples.tolist() == d.samples.tolist()  # exact floats
+    assert [e.to_json() for e in back.episodes] == [e.to_json() for e in d.episodes]
+    assert back.provenance == d.provenance
+    if record:
+        assert back.episodes[0].states[0] == (1, 0)
+
+
+def test_switching_compression_replaces_the_other_form(tmp_path):
+    ResultStore(tmp_path, compress=False).put("ns", "k", 1)
+    ResultStore(tmp_path, compress=True).put("ns", "k", 2)
+    files = sorted(p.name for p in (tmp_path / "ns").rglob("*") if p.is_file())
+    assert files == ["k.json.gz"]
+    assert ResultStore(tmp_path, compress=False).get("ns", "k") == 2
+
+
+def test_keys_are_canonical():
+    a = {"x": 1, "y": [1.5, {"b": 2, "a": 1}]}
+    b = {"y": [1.5, {"a": 1, "b": 2}], "x": 1}
+    assert canonical_json(a) == canonical_json(b)
+    assert make_key(a) == make_key(b) and len(make_key(a)) == 64
+    assert make_key(a) != make_key({**a, "x": 2})
+    assert make_key({"v": 1}) != make_key({"v": 1.0000001})
+
+
+@pytest.mark.parametrize(("namespace", "key"), [
+    ("Bad", "k"), ("", "k"), ("a/b", "k"), ("ns", ""), ("ns", "../x"), ("ns", ".hidden"),
+    ("ns", "a" * 129), ("ns", "a b"),
+])
+def test_bad_namespace_or_key(tmp_path, namespace, key):
+    with pytest.raises(StoreError):
+        ResultStore(tmp_path).put(namespace, key, 1)
+
+
+def test_root_that_is_a_file(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(StoreError, match="is a file"):
+        ResultStore(f)
+
+
+def test_not_json_able_payload(tmp_path):
+    with pytest.raises(StoreError, match="not JSON-able"):
+        ResultStore(tmp_path).put("ns", "k", {"x": object()})
+    assert list(tmp_path.rglob("*.tmp")) == []
+
+
+def test_default_root(monkeypatch, tmp_path):
+    monkeypatch.setenv("FAMSEC_STORE", str(tmp_path / "here"))
+    assert default_root() == tmp_path / "here"
+    assert ResultStore().root == tmp_path / "here"
+    monkeypatch.delenv("FAMSEC_STORE")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    if sys.platform.startswith("linux"):
+        assert default_root() == tmp_path / "cache" / "famsec" / "store"
+
+
+# -- corrupt entries -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("damage", [
+    lambda b: b[: len(b) // 2],                      # truncated gzip
+    lambda b: b"not gzip at all",                    # garbage
+    lambda b: gzip.compress(b"{\"format\": \"famsec-store\""),  # truncated JSON
+    lambda b: gzip.compress(json.dumps({"format": "other", "payload": 1}).encode()),
+    lambda b: gzip.compress(json.dumps({"format": "famsec-store", "format_version": 99,
+                                        "namespace": "ns", "key": "k", "payload": 1}).encode()),
+    lambda b: gzip.compress(json.dumps({"format": "famsec-store", "format_version": 1,
+                                        "namespace": "ns", "key": "other",
+                                        "payload": 1}).encode()),
+    lambda b: b"",
+])
+def test_corrupt_entry_is_a_reported_miss(tmp_path, damage):
+    s = ResultStore(tmp_path)
+    path = s.put("ns", "k", {"v": 1})
+    path.write_bytes(damage(path.read_bytes()))
+    with pytest.warns(StoreWarning, match="treating it as a miss"):
+        assert s.get("ns", "k") is None
+    assert s.problems and s.problems[-1][0] == str(path)
+    s.put("ns", "k", {"v": 2})  # the next write replaces it
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert s.get("ns", "k") == {"v": 2}
+
+
+def test_corrupt_distribution_is_a_miss(tmp_path):
+    s = ResultStore(tmp_path)
+    s.put(DISTRIBUTIONS, "d", {"samples": [1.0, "x"], "mean": 0, "std": 0})
+    with pytest.warns(StoreWarning, match="not a reward distribution"):
+        assert s.get_distribution("d") is None
+    s.put(DISTRIBUTIONS, "e", {"samples": [1.0, float("inf")], "mean": 0, "std": 0})
+    with pytest.warns(StoreWarning, match="not a reward distribution"):
+        assert s.get_distribution("e") is None
+
+
+# -- atomicity -----------------------------------------------------------------------------
+
+_WRITER = textwrap.dedent("""
+    import os, sys, time
+    from famsec_core import store as m
+    s = m.ResultStore(sys.argv[1])
+    mode = sys.argv[2]
+    payload = {"values": list(range(__N__))}
+    if mode == "pause-before-rename":
+        real = os.replace
+        def slow_replace(src, dst):
+            print("ready", flush=True)
+            time.sleep(60)
+            real(src, dst)
+        m.os.replace = slow_replace
+        s.put("ns", "k", payload)
+    elif mode == "pause-mid-write":
+        real_fdopen = os.fdopen
+        class HalfThenStall:
+            def __init__(self, fh):
+                self.fh = fh
+            def write(self, data):
+                self.fh.write(data[: len(data) // 2])
+                self.fh.flush()
+                print("ready", flush=True)
+                time.sleep(60)
+            def __getattr__(self, name):
+                return getattr(self.fh, name)
+            def __enter__(self):
+                return self
+            def __exit__(self, *exc):
+                self.fh.close()
+        m.os.fdopen = lambda fd, mode: HalfThenStall(real_fdopen(fd, mode))
+        s.put("ns", "k", payload)
+    else:
+        print("ready", flush=True)
+        i = 0
+        while True:
+            payload["i"] = i
+            s.put("ns", "k", payload)
+            i += 1
+""").replace("__N__", "300_000")
+
+
+def _kill_writer(root: Path, mode: str, delay: float) -> None:
+    proc = subprocess.Popen([sys.executable, "-c", _WRITER, str(root), mode],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "ready"
+        time.sleep(delay)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=30)
+
+
+@pytest.mark.parametrize("mode", ["pause-mid-write", "pause-before-rename"])
+def test_killed_writer_leaves_old_entry_intact(tmp_path, mode):
+    s = ResultStore(tmp_path)
+    s.put("ns", "k", {"old": True})
+    _kill_writer(tmp_path, mode, 0.05)
+    temps = list(tmp_path.rglob(".*.tmp"))
+    assert len(temps) == 1 and temps[0].stat().st_size > 0  # the killed, partial write
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert s.get("ns", "k") == {"old": True}
+        assert s.keys("ns") == ["k"]
+    info = s.info()
+    assert info.entries == 1 and info.temp_files == 1
+    assert s.clear() == 1
+    assert s.info().temp_files == 0 and s.info().entries == 0
+
+
+def test_writer_killed_at_random_moments_never_leaves_a_partial_entry(tmp_path):
+    s = ResultStore(tmp_path)
+    for delay in (0.02, 0.15, 0.4):
+        _kill_writer(tmp_path, "loop", delay)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # a partial entry would warn here
+            got = s.get("ns", "k")
+        if got is not None:
+            assert len(got["values"]) == 300_000 and got["values"][-1] == 299_999
+
+
+def test_atomic_write_text_replaces_whole_file(tmp_path):
+    target = tmp_path / "out.json"
+    atomic_write_text(target, "old")
+    atomic_write_text(target, "new")
+    assert target.read_text() == "new"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
+    with pytest.raises(FileNotFoundError):
+        atomic_write_text(tmp_path / "missing" / "x.json", "data")
+
+
+def test_failed_write_leaves_no_temp_file(tmp_path, monkeypatch):
+    def broken_fsync(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(store_mod.os, "fsync", broken_fsync)
+    with pytest.raises(StoreError, match="No space left"):
+        ResultStore(tmp_path).put("ns", "k", 1)
+    assert [p for p in tmp_path.rglob("*") if p.is_file()] == []
+
+
+# -- housekeeping --------------------------------------------------------------------------
+
+
+def test_info_and_clear(tmp_path):
+    s = ResultStore(tmp_path)
+    assert s.info().entries == 0 and s.clear() == 0  # an absent root is empty
+    s.put("a", "k1", 1)
+    s.put("a", "k2", 2)
+    s.put("b", "k1", 3)
+    (tmp_path / "README").write_text("not the store's")
+    info = s.info()
+    assert dict(info.namespaces) == {"a": 2, "b": 1} and info.entries == 3
+    assert info.bytes > 0 and info.to_json()["root"] == str(tmp_path)
+    assert s.clear("a") == 2
+    assert dict(s.info().namespaces) == {"b": 1}
+    assert s.clear() == 1
+    assert (tmp_path / "README").exists()
+    assert s.delete("b", "k1") is False
+
+
+def test_ensure_writable(tmp_path):
+    s = ResultStore(tmp_path / "new" / "root")
+    s.ensure_writable()
+    assert s.root.is_dir()
+    if os.geteuid() != 0:  # root can write anywhere
+        ro = tmp_path / "ro"
+        ro.mkdir(mode=0o500)
+        with pytest.raises(StoreError, match="not writable"):
+            ResultStore(ro).ensure_writable()
+
+
+# -- code versions -------------------------------------------------------------------------
+
+
+def test_fingerprints():
+    core = package_fingerprint("famsec_core")
+    assert core["distribution"] == "famsec-core" and len(core["source"]) == 16
+    assert core["files"] >= 10
+    fp = component_fingerprint(ResultStore)
+    assert fp["package"] == "famsec_core" and fp["source"] == core["source"]
+    v = code_versions(store=ResultStore)
+    assert set(v) == {"famsec-core", "runtime", "store"}
+
+
+def test_fingerprint_changes_when_a_package_file_changes(tmp_path, monkeypatch):
+    pkg = tmp_path / "fp_demo_pkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("X = 1\n")
+    (pkg / "data.json").write_text("[1]")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import importlib
+
+    from famsec_core import versions
+
+    importlib.import_module("fp_demo_pkg")
+    try:
+        first = versions.package_fingerprint("fp_demo_pkg")
+        assert first["files"] == 2 and first["distribution"] is None
+        (pkg / "data.json").write_text("[2]")
+        assert versions.package_fingerprint("fp_demo_pkg") == first  # cached per process
+        versions.clear_cache()
+        assert versions.package_fingerprint("fp_demo_pkg")["source"] != first["source"]
+    finally:
+        sys.modules.pop("fp_demo_pkg", None)
+        versions.clear_cache()
