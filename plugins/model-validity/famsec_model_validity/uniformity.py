@@ -26,8 +26,8 @@ import math
 import numpy as np
 from scipy import stats
 
-__all__ = ["cvm_parts", "omega2_hat", "omega2_hat_batch", "to_confidence", "uniformity_tests",
-           "bootstrap_confidence", "CVM_CRITICAL_5PCT",
+__all__ = ["cvm_parts", "cvm_batch", "omega2_hat", "omega2_hat_batch", "to_confidence",
+           "uniformity_tests", "bootstrap_confidence", "CVM_CRITICAL_5PCT",
            "half_distance_for_detection"]
 
 
@@ -50,15 +50,20 @@ def omega2_hat(u: np.ndarray) -> float:
     return cvm_parts(u)[2]
 
 
-def omega2_hat_batch(windows: np.ndarray) -> np.ndarray:
-    """``omega2`` of each row of a 2-D array of windows (all of one length n >= 2)."""
+def cvm_batch(windows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(T, omega2)`` of each row of a 2-D array of windows (all of one length n >= 2)."""
     s = np.sort(np.asarray(windows, dtype=float), axis=1)
     n = s.shape[1]
     i = np.arange(1, n + 1)
     t = 1.0 / (12.0 * n) + np.sum((s - (2 * i - 1) / (2.0 * n)) ** 2, axis=1)
     g = i[:-1] / n
     j = np.sum(g * (1.0 - g) * np.diff(s, axis=1), axis=1)
-    return t / n - j / (n - 1)
+    return t, t / n - j / (n - 1)
+
+
+def omega2_hat_batch(windows: np.ndarray) -> np.ndarray:
+    """``omega2`` of each row of a 2-D array of windows (all of one length n >= 2)."""
+    return cvm_batch(windows)[1]
 
 
 def to_confidence(omega2: float | np.ndarray, half_distance: float) -> float | np.ndarray:

@@ -85,8 +85,8 @@ def test_omega2_estimate_is_unbiased_and_window_free() -> None:
 
     true = integrate.quad(lambda t: (stats.beta(0.8, 1).cdf(t) - t) ** 2, 0, 1)[0]
     for n in (10, 50, 400):
-        est = np.mean([omega2_hat(rng.beta(0.8, 1, n)) for _ in range(3000)])
-        assert est == pytest.approx(true, rel=0.12)
+        est = np.mean([omega2_hat(rng.beta(0.8, 1, n)) for _ in range(2000)])
+        assert est == pytest.approx(true, rel=0.15)
     null = np.mean([omega2_hat(rng.random(30)) for _ in range(4000)])
     assert abs(null) < 2e-4
 

@@ -76,22 +76,40 @@ def test_fast_path_equals_generic_path(observed: list[Transition]) -> None:
     assert tie == pytest.approx([a.tie for a in fast])
 
 
-def test_x_m_high_for_the_true_model_and_falls_as_p_trans_departs(observed) -> None:
-    def x_m(p: float) -> fc.FactorResult:
-        model = TabularTransitionModel.from_task(vip(p))
-        return SurpriseIndexFactor(seed=1).assess(TransitionEvidence(observed, model))
+def _x_m(world: list[Transition], model_p: float) -> fc.FactorResult:
+    model = TabularTransitionModel.from_task(vip(model_p))
+    return SurpriseIndexFactor(seed=1).assess(TransitionEvidence(world, model))
 
-    truth = x_m(TRUE_P)
+
+def _falls(results: list[fc.FactorResult]) -> None:
+    omegas = [r.inputs["omega2"] for r in results]
+    values = [r.value for r in results]
+    assert all(a < b for a, b in zip(omegas, omegas[1:])), omegas
+    assert all(a >= b for a, b in zip(values, values[1:])), values
+
+
+def test_x_m_falls_as_the_model_departs_from_the_world(observed) -> None:
+    """World p_trans = 0.7 scored against other models (the model is wrong by dp).
+
+    Above the truth the fall is monotone to p_trans = 1 (where slips get probability
+    0); below it only down to about dp = -0.15 (see docs/model-validity.md: a model
+    with p_trans = 1/deg(u) is uniform on those rows and cannot be surprised there).
+    """
+    truth = _x_m(observed, TRUE_P)
     assert truth.value > 0.9 and truth.inputs["p_value"] > 0.05
-    up = [truth] + [x_m(p) for p in (0.8, 0.9, 1.0)]
-    down = [truth] + [x_m(p) for p in (0.6, 0.5, 0.4)]
-    for side in (up, down):
-        omegas = [r.inputs["omega2"] for r in side]
-        values = [r.value for r in side]
-        assert all(a < b for a, b in zip(omegas, omegas[1:])), omegas
-        assert all(a >= b for a, b in zip(values, values[1:])), values
-    assert up[-1].value < -0.9 and up[-1].inputs["zero_probability"]  # p_trans = 1: slips
-    assert down[-1].value < 0.5
+    _falls([truth] + [_x_m(observed, p) for p in (0.8, 0.9, 1.0)])
+    _falls([truth, _x_m(observed, 0.6)])
+    one = _x_m(observed, 1.0)
+    assert one.value < -0.9 and one.inputs["zero_probability"]
+
+
+def test_x_m_falls_as_the_world_departs_from_the_model() -> None:
+    """A fixed model (p_trans = 0.7) scored on worlds with other p_trans (SPEC 6)."""
+    results = {p: _x_m(walk(vip(p), 3000, seed=31), TRUE_P)
+               for p in (0.4, 0.5, 0.6, 0.7, 0.8, 0.9)}
+    assert results[TRUE_P].value > 0.9
+    _falls([results[p] for p in (0.7, 0.8, 0.9)])
+    _falls([results[p] for p in (0.7, 0.6, 0.5, 0.4)])
 
 
 def test_correct_model_windows_are_uniform() -> None:
