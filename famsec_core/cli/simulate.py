@@ -1,0 +1,132 @@
+"""``famsec simulate``: a solver's reward distribution on a task, from the engine."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..engine import outcome_counts, simulate
+from ..errors import FamsecError, ParameterError, StoreError
+from ..store import ResultStore, atomic_write_text, default_root
+from ..values import RewardDistribution, to_jsonable
+from ._common import print_json
+from .solve import add_component_arguments, build_component, parse_int
+
+__all__ = ["NAME", "HELP", "add_parser", "run", "result_json"]
+
+NAME = "simulate"
+HELP = "simulate a solver on a task for N episodes and print its reward distribution"
+
+
+def add_parser(p: argparse.ArgumentParser) -> None:
+    add_component_arguments(p)
+    p.add_argument("--episodes", required=True, metavar="N", help="episodes to simulate (>= 1)")
+    p.add_argument("--seed", required=True, metavar="S", help="the run's seed (an integer >= 0)")
+    p.add_argument("--workers", metavar="W",
+                   help="worker processes (default: the CPUs, in-process for small runs)")
+    p.add_argument("--record", action="store_true",
+                   help="keep each episode's trajectory and decisions (written by --out)")
+    p.add_argument("--out", metavar="FILE",
+                   help="write the full distribution with episode records as JSON")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--store", metavar="DIR",
+                       help=f"the result store folder (default: $FAMSEC_STORE or "
+                            f"{default_root()})")
+    where.add_argument("--no-store", action="store_true",
+                       help="neither read nor write the result store")
+    p.add_argument("--json", action="store_true",
+                   help="print n, mean, std, samples, outcomes and provenance as JSON")
+
+
+def _check_out(path: str) -> Path:
+    out = Path(path)
+    if out.is_dir():
+        raise FamsecError(f"--out {path!r} is a folder; expected a file path")
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise FamsecError(f"--out {path!r}: folder {str(parent)!r} does not exist")
+    return out
+
+
+def _store(args: argparse.Namespace) -> ResultStore | None:
+    if args.no_store:
+        return None
+    if args.store is not None:
+        store = ResultStore(args.store)
+        store.ensure_writable()
+        return store
+    store = ResultStore()
+    try:
+        store.ensure_writable()
+    except StoreError as exc:
+        print(f"famsec: warning: {exc}; running without the result store", file=sys.stderr)
+        return None
+    return store
+
+
+def result_json(dist: RewardDistribution, task: Any) -> dict[str, Any]:
+    """The ``--json`` object: summary, samples in episode order, outcomes, provenance."""
+    prov = dist.provenance
+    out = dist.summary()
+    out["outcomes"] = outcome_counts(dist, task)
+    out["samples"] = dist.samples.tolist() if dist.samples is not None else None
+    for key in ("task", "solver", "seed", "episodes", "max_steps", "record", "wall_time_s",
+                "workers", "start_method", "path"):
+        out[key] = to_jsonable(prov.get(key))
+    out["store"] = to_jsonable(prov.get("store"))
+    return out
+
+
+def _describe(component: Any) -> str:
+    params = component.config()["params"]
+    inner = ", ".join(f"{k}={v}" for k, v in params.items())
+    return f"{component.name} ({inner})" if inner else component.name
+
+
+def _print_text(dist: RewardDistribution, task: Any, solver: Any) -> None:
+    prov = dist.provenance
+    print(f"{_describe(solver)} on {_describe(task)}")
+    print(f"{dist.n} episodes, seed {prov['seed']}, at most {prov['max_steps']} steps each")
+    print(f"  mean {dist.mean:.4g}   std {dist.std:.4g}   min {dist.samples.min():.4g}"
+          f"   max {dist.samples.max():.4g}")
+    qs = "   ".join(f"{float(q) * 100:g}% {v:.4g}" for q, v in dist.quantiles().items())
+    print(f"  quantiles  {qs}")
+    counts = outcome_counts(dist, task)
+    print("  outcomes   " + "   ".join(f"{k} {v}" for k, v in counts.items()))
+    store = prov.get("store")
+    if store and store.get("hit"):
+        print(f"  from the result store ({store['root']}, key {store['key'][:12]})")
+    else:
+        where = f"; stored in {store['root']}" if store else ""
+        print(f"  {prov['wall_time_s']:.3f} s, {prov['workers']} worker(s) "
+              f"({prov['start_method']}, {prov['path']} path){where}")
+
+
+def run(args: argparse.Namespace) -> int:
+    episodes = parse_int(args.episodes, "--episodes", low=1)
+    seed = parse_int(args.seed, "--seed", low=0)
+    workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None
+    out = _check_out(args.out) if args.out is not None else None
+    task = build_component("task", args.task, args.task_param)
+    solver = build_component("solver", args.solver, args.solver_param)
+    store = _store(args)
+    dist = simulate(task, solver, episodes=episodes, seed=seed, workers=workers,  # type: ignore[arg-type]
+                    record=args.record, store=store)
+    if out is not None:
+        doc = dist.to_json(episodes=True)
+        doc["outcomes"] = outcome_counts(dist, task)
+        try:
+            atomic_write_text(out, json.dumps(to_jsonable(doc), indent=1, allow_nan=False))
+        except OSError as exc:
+            raise ParameterError(f"cannot write --out {args.out!r}: "
+                                 f"{exc.strerror or exc}") from None
+    if args.json:
+        print_json(result_json(dist, task))
+    else:
+        _print_text(dist, task, solver)
+        if out is not None:
+            print(f"  wrote {out}")
+    return 0

@@ -1,0 +1,94 @@
+"""``famsec solve``: solve a task once and report what the solver knows."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from ..components import Component
+from ..errors import ParameterError
+from ..plugins import get_registry
+from ..values import to_jsonable
+from ._common import print_json
+
+__all__ = ["NAME", "HELP", "add_parser", "run", "add_component_arguments",
+           "build_component", "parse_int"]
+
+NAME = "solve"
+HELP = "solve a task once and report what the solver knows (e.g. the value at the start)"
+
+
+def parse_int(text: str, option: str, low: int = 0) -> int:
+    """An integer option's value, or a one-line ParameterError naming the option."""
+    try:
+        value = int(str(text).strip())
+    except ValueError:
+        raise ParameterError(f"{option} {text!r} is not an integer; expected an integer "
+                             f">= {low}") from None
+    if value < low:
+        raise ParameterError(f"{option} {value} must be an integer >= {low}")
+    return value
+
+
+def add_component_arguments(p: argparse.ArgumentParser) -> None:
+    """``--task NAME -t KEY=VALUE ... --solver NAME -s KEY=VALUE ...``."""
+    p.add_argument("--task", required=True, metavar="NAME", help="the task (see famsec plugins)")
+    p.add_argument("-t", "--task-param", action="append", default=[], metavar="KEY=VALUE",
+                   help="a task parameter (repeatable)")
+    p.add_argument("--solver", required=True, metavar="NAME", help="the solver")
+    p.add_argument("-s", "--solver-param", action="append", default=[], metavar="KEY=VALUE",
+                   help="a solver parameter (repeatable)")
+
+
+def build_component(kind: str, name: str, assignments: Sequence[str]) -> Component:
+    """Instantiate ``kind`` ``name`` from ``KEY=VALUE`` strings parsed by its ParamSpec."""
+    cls = get_registry().entry(kind, name).component
+    values = cls.params.parse_assignments(assignments, owner=cls.label())
+    return cls(**values)
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        return f"array of shape {value.shape}"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, (list, tuple)) and len(value) > 8:
+        return f"{len(value)} values"
+    if isinstance(value, Mapping):
+        return ", ".join(f"{k}={_text(v)}" for k, v in value.items())
+    return str(value)
+
+
+def add_parser(p: argparse.ArgumentParser) -> None:
+    add_component_arguments(p)
+    p.add_argument("--seed", default="0", metavar="S",
+                   help="the seed handed to the solver (default 0)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    seed = parse_int(args.seed, "--seed")
+    task = build_component("task", args.task, args.task_param)
+    solver = build_component("solver", args.solver, args.solver_param)
+    supports = getattr(solver, "supports", None)
+    if callable(supports) and not supports(task):
+        raise ParameterError(f"{solver.label()} cannot solve {task.label()}")
+    t0 = time.perf_counter()
+    policy = solver.solve(task, seed)  # type: ignore[attr-defined]
+    wall = time.perf_counter() - t0
+    info = dict(policy.info())
+    if args.json:
+        print_json({"task": task.config(), "solver": solver.config(), "seed": seed,
+                    "info": to_jsonable(info), "wall_time_s": round(wall, 6)})
+        return 0
+    print(f"{solver.label()} on {task.label()} (seed {seed}): solved in {wall:.3f} s")
+    width = max((len(k) for k in info), default=0)
+    for key, value in info.items():
+        print(f"  {key.ljust(width)}  {_text(value)}")
+    if not info:
+        print("  (the policy reports nothing about itself)")
+    return 0
