@@ -1,0 +1,16 @@
+"""famsec plugin entry point: registers the ``mlp`` surrogate."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from famsec_core import hookimpl
+
+from .surrogate import MLPSurrogate
+
+__all__ = ["famsec_register_surrogates"]
+
+
+@hookimpl
+def famsec_register_surrogates(registry: Any) -> None:
+    registry.add(MLPSurrogate)
