@@ -540,3 +540,102 @@ def test_start_method_rule(monkeypatch):
 
 def test_default_workers_bounds():
     assert 1 <= engine.default_workers() <= min(os.cpu_count() or 1, engine.MAX_AUTO_WORKERS)
+
+
+# -- store keys ----------------------------------------------------------------------------
+
+
+def test_simulation_key_changes_with_everything_that_matters():
+    base = dict(seed=1, episodes=10, record=False)
+    key = engine.simulation_key(ChainTask(), RandomSolver(), **base)
+    assert key == engine.simulation_key(ChainTask(), RandomSolver(), **base)
+    assert len({
+        key,
+        engine.simulation_key(ChainTask(p=0.71), RandomSolver(), **base),
+        engine.simulation_key(ChainTask(horizon=31), RandomSolver(), **base),
+        engine.simulation_key(ChainTask(), RandomSolver(batch=True), **base),
+        engine.simulation_key(ChainTask(), RandomSolver(), **{**base, "seed": 2}),
+        engine.simulation_key(ChainTask(), RandomSolver(), **{**base, "episodes": 11}),
+        engine.simulation_key(ChainTask(), RandomSolver(), **{**base, "record": True}),
+    }) == 7
+
+
+def test_key_changes_with_code_version(monkeypatch):
+    key = engine.simulation_key(ChainTask(), RandomSolver(), seed=1, episodes=3)
+    monkeypatch.setattr(ChainTask, "version", "2")
+    assert engine.simulation_key(ChainTask(), RandomSolver(), seed=1, episodes=3) != key
+
+
+def test_unencodable_parameter_is_not_stored(tmp_path):
+    class Holder(ChainTask):
+        name = "holder"
+        params = ChainTask.params.extend(Param("thing", object, None, "anything",
+                                               nullable=True))
+
+    dist = simulate(Holder(thing=object()), RandomSolver(), episodes=3, seed=0,
+                    store=ResultStore(tmp_path))
+    assert "store" not in dist.provenance and ResultStore(tmp_path).info().entries == 0
+
+
+def test_corrupt_store_entry_is_recomputed(tmp_path):
+    store = ResultStore(tmp_path)
+    first = simulate(ChainTask(), RandomSolver(), episodes=5, seed=3, store=store)
+    path = store.path_for("distributions", first.provenance["store"]["key"])
+    path.write_bytes(b"\x1f\x8b garbage")
+    with pytest.warns(UserWarning, match="treating it as a miss"):
+        again = simulate(ChainTask(), RandomSolver(), episodes=5, seed=3, store=store)
+    assert again.provenance["store"]["hit"] is False and _samples(again) == _samples(first)
+    assert simulate(ChainTask(), RandomSolver(), episodes=5, seed=3,
+                    store=store).provenance["store"]["hit"]
+
+
+# -- the VIP escort with value iteration ---------------------------------------------------
+
+VIP = {"network": "original", "p_trans": 0.8, "discount": 0.95, "rwd_exit": 2000,
+       "rwd_caught": -2000, "rwd_sense": -100, "max_steps": 100}
+
+
+@pytest.fixture(scope="module")
+def vip():
+    pytest.importorskip("famsec_vip_escort")
+    vi = pytest.importorskip("famsec_value_iteration.solver")
+    from famsec_core import create
+
+    class PythonPathVI(vi.ValueIterationSolver):
+        """Value iteration without its compiled episodes: the engine steps it in Python."""
+
+        name = "value-iteration-python-path"
+
+        def run_episodes(self, task, seeds, max_steps, record):
+            return None
+
+    return create("task", "vip-escort", **VIP), create("solver", "value-iteration"), \
+        PythonPathVI()
+
+
+def test_vip_same_seed_same_samples_for_one_and_two_workers(vip):
+    task, solver, python_vi = vip
+    one = simulate(task, solver, episodes=400, seed=0, workers=1)
+    two = simulate(task, solver, episodes=400, seed=0, workers=2)
+    assert one.provenance["path"] == two.provenance["path"] == "batch"
+    assert two.provenance["workers"] == 2
+    assert _samples(one) == _samples(two)
+    py1 = simulate(task, python_vi, episodes=400, seed=0, workers=1)
+    py2 = simulate(task, python_vi, episodes=400, seed=0, workers=2)
+    assert py1.provenance["path"] == "python"
+    assert _samples(py1) == _samples(py2) == _samples(one)
+    assert [e.to_json() for e in py2.episodes] == [e.to_json() for e in one.episodes]
+    counts = outcome_counts(one, task)
+    assert set(counts) == {"exit", "caught", "timeout"} and sum(counts.values()) == 400
+
+
+@pytest.mark.parametrize("network", ["original", "medium"])
+def test_vip_compiled_and_python_trajectories_agree(vip, network):
+    from famsec_core import create
+
+    _, solver, python_vi = vip
+    task = create("task", "vip-escort", **{**VIP, "network": network, "p_trans": 0.6})
+    comp = simulate(task, solver, episodes=60, seed=123, workers=1, record=True)
+    py = simulate(task, python_vi, episodes=60, seed=123, workers=1, record=True)
+    assert [e.to_json() for e in comp.episodes] == [e.to_json() for e in py.episodes]
+    assert comp.episodes[0].states[0] == task.initial_state()
