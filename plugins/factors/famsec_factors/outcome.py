@@ -91,7 +91,7 @@ def upm_lpm_score(upm: Any, lpm: Any, k: float = 1.0) -> np.ndarray:
     if np.any(upm < 0) or np.any(lpm < 0) or not (np.all(np.isfinite(upm))
                                                   and np.all(np.isfinite(lpm))):
         raise EvidenceError("UPM and LPM must be finite numbers >= 0")
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(all="ignore"):          # log(0) and inf - inf are replaced below
         value = np.tanh(0.5 * k * (np.log(upm) - np.log(lpm)))
     return np.where(lpm == 0, 1.0, np.where(upm == 0, -1.0, value))
 
@@ -111,7 +111,7 @@ def outcome_assessment(samples: Any, theta: float = 0.0, k: float = 1.0,
     """x_O of reward ``samples`` (last axis) with threshold ``theta`` and slope ``k``."""
     upm, lpm = partial_moments(samples, theta, form)
     x_o = upm_lpm_score(upm, lpm, k)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(all="ignore"):          # rho may overflow to inf: that is its value
         rho = np.where(lpm == 0, np.where(upm == 0, np.nan, np.inf), upm / np.where(
             lpm == 0, 1.0, lpm))
     return OutcomeAssessment(x_o, upm, lpm, rho)

@@ -108,10 +108,12 @@ def hellinger2_gaussian(mu1: Any, s1: Any, mu2: Any, s2: Any) -> np.ndarray:
     if np.any(s1 == 0) or np.any(s2 == 0):
         raise EvidenceError("hellinger2_gaussian needs both sigmas > 0 (floor them first)")
     m = np.maximum(s1, s2)
-    a, b = s1 / m, s2 / m
-    ss = a * a + b * b
-    log_bc = 0.5 * np.log(2.0 * a * b / ss) - ((mu1 - mu2) / m) ** 2 / (4.0 * ss)
-    return np.clip(-np.expm1(log_bc), 0.0, 1.0)
+    log_m = np.log(m)
+    with np.errstate(over="ignore", under="ignore"):   # limits (H2 -> 1) are exact
+        ss = (s1 / m) ** 2 + (s2 / m) ** 2                 # in [1, 2]
+        log_ratio = math.log(2.0) + (np.log(s1) - log_m) + (np.log(s2) - log_m) - np.log(ss)
+        log_bc = 0.5 * log_ratio - ((mu1 - mu2) / m) ** 2 / (4.0 * ss)
+        return np.clip(-np.expm1(log_bc), 0.0, 1.0)
 
 
 def quality_index(dmu: Any, h2: Any, r: Any, alpha: float = 0.5) -> tuple[np.ndarray,

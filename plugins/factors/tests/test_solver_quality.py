@@ -225,3 +225,11 @@ def test_bad_evidence_is_rejected(args, match):
 def test_bad_constants_are_rejected(kw):
     with pytest.raises(ParameterError):
         solver_quality(0, 1, 1, 1, 1, **kw)
+
+
+def test_extreme_sigma_ratios_stay_exact_without_warnings():
+    with np.errstate(all="raise"):
+        h = float(hellinger2_gaussian(0.0, 1e-200, 0.0, 1e200))
+        assert h == pytest.approx(1.0)
+        assert float(hellinger2_gaussian(0.0, 1e-300, 1e300, 1e-300)) == 1.0
+        assert float(solver_quality(0, 0, 1e-300, 0, 1e-300).x_q) > 1.0
