@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 __all__ = ["ULP_FLOOR", "TIE_RTOL", "expected_rewards", "csr_solve", "csr_q",
-           "factored_solve", "factored_q", "greedy"]
+           "canonical_actions", "factored_solve", "factored_q", "greedy"]
 
 ULP_FLOOR = 8.0 * np.finfo(np.float64).eps
 TIE_RTOL = 1e-12
@@ -104,6 +104,22 @@ def csr_q(row_ptr, next_state, prob, r_sa, n_states, n_actions, discount, v):
 #   Q[u, p, a] = sum_i K_a(u, u'_i) H[u'_i, p]     (the UGV's move, O(N^2 A deg))
 # With swap_is_capture, the outcome (u' = p, p' = u) is a capture into (u', u'); Q gets
 # K_a(u, p) M(p, u) (rc + d V[p, p] - G[p, u]) added.
+# ``canon[u * A + a]`` is the lowest action with the same UGV row as a at u (the stays
+# beyond deg(u)); a duplicate's Q equals its canonical action's, so sweeps skip it.
+
+
+def canonical_actions(ugv_ptr: np.ndarray, ugv_next: np.ndarray, ugv_prob: np.ndarray,
+                      n_nodes: int, n_actions: int) -> np.ndarray:
+    """``canon[u * A + a]``: the lowest action whose UGV row at ``u`` equals ``a``'s."""
+    canon = np.empty(n_nodes * n_actions, dtype=np.int64)
+    for u in range(n_nodes):
+        seen: dict[tuple, int] = {}
+        for a in range(n_actions):
+            r = u * n_actions + a
+            lo, hi = ugv_ptr[r], ugv_ptr[r + 1]
+            key = (ugv_next[lo:hi].tobytes(), ugv_prob[lo:hi].tobytes())
+            canon[r] = seen.setdefault(key, a)
+    return canon
 
 
 @numba.njit(cache=True)
@@ -145,7 +161,7 @@ def _factored_qsa(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_ac
 
 @numba.njit(cache=True)
 def factored_solve(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_actions,
-                   terminal, exit_, rwd_exit, rwd_caught, rwd_sense, swap, discount,
+                   canon, terminal, exit_, rwd_exit, rwd_caught, rwd_sense, swap, discount,
                    threshold, max_sweeps):
     """Value iteration on the factored model; returns (V[u, p], sweeps, residual)."""
     n = terminal.shape[0]
@@ -166,6 +182,8 @@ def factored_solve(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_a
                     continue
                 best = -np.inf
                 for a in range(n_actions):
+                    if canon[u * n_actions + a] != a:
+                        continue
                     q = _factored_qsa(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob,
                                       n_actions, swap, rwd_caught, discount, v, g, h, u, p, a)
                     if q > best:
@@ -182,8 +200,8 @@ def factored_solve(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_a
 
 
 @numba.njit(cache=True)
-def factored_q(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_actions, terminal,
-               exit_, rwd_exit, rwd_caught, rwd_sense, swap, discount, v):
+def factored_q(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_actions, canon,
+               terminal, exit_, rwd_exit, rwd_caught, rwd_sense, swap, discount, v):
     """Q[(u * N + p), a] for values ``v[u, p]`` (terminal states: 0)."""
     n = terminal.shape[0]
     g = np.empty((n, n))
@@ -196,6 +214,10 @@ def factored_q(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_actio
             if terminal[u, p]:
                 continue
             for a in range(n_actions):
+                c = canon[u * n_actions + a]
+                if c != a:
+                    q[u * n + p, a] = q[u * n + p, c]
+                    continue
                 q[u * n + p, a] = _factored_qsa(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next,
                                                 pur_prob, n_actions, swap, rwd_caught, discount,
                                                 v, g, h, u, p, a)

@@ -190,8 +190,9 @@ def _solve_factored(mdp: TabularMDP, threshold: float, max_sweeps: int
 
     f = mdp.factored
     k = f.kernels
+    canon = kernels.canonical_actions(k.ugv_ptr, k.ugv_next, k.ugv_prob, k.n_nodes, k.n_actions)
     args = (k.ugv_ptr, k.ugv_next, k.ugv_prob, k.pur_ptr, k.pur_next, k.pur_prob, k.n_actions,
-            f.terminal, f.exit, f.rwd_exit, f.rwd_caught, f.rwd_sense, f.swap_is_capture,
+            canon, f.terminal, f.exit, f.rwd_exit, f.rwd_caught, f.rwd_sense, f.swap_is_capture,
             mdp.discount)
     v, sweeps, residual = kernels.factored_solve(*args, threshold, max_sweeps)
     return v.ravel().copy(), sweeps, residual, kernels.factored_q(*args, v)

@@ -109,37 +109,50 @@ def export(factored: VipFactored, start: tuple[int, int], discount: float) -> Ta
         encode=functools.partial(encode_state, n), factored=factored)
 
 
+def _expand(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each entry ``k`` repeated ``counts[k]`` times: (k, position within its run)."""
+    owner = np.repeat(np.arange(counts.size, dtype=np.int64), counts)
+    first = np.cumsum(counts) - counts
+    return owner, np.arange(owner.size, dtype=np.int64) - first[owner]
+
+
 def _fill_block(f: VipFactored, row_ptr: np.ndarray, counts: np.ndarray, term_flat: np.ndarray,
                 r0: int, r1: int, next_state: np.ndarray, prob: np.ndarray,
                 reward: np.ndarray) -> None:
+    """Rows ``r0 .. r1 - 1``: expand rows to UGV outcomes, then to pursuer outcomes."""
     k = f.kernels
     n, n_act = k.n_nodes, k.n_actions
-    lo, hi = int(row_ptr[r0]), int(row_ptr[r1])
-    rows = np.repeat(np.arange(r0, r1, dtype=np.int64), counts[r0:r1])
-    pos = np.arange(lo, hi, dtype=np.int64) - row_ptr[rows]  # position within the row
-    s, a = np.divmod(rows, n_act)
-    del rows
+    s, a = np.divmod(np.arange(r0, r1, dtype=np.int64), n_act)  # per row (no division below)
     u, p = np.divmod(s, n)
-    width = k.pur_ptr[p + 1] - k.pur_ptr[p]
-    i, j = np.divmod(pos, width)
-    del pos, width
-    iu = k.ugv_ptr[u * n_act + a] + i
-    ip = k.pur_ptr[p] + j
-    del a, i, j
-    u2, p2 = k.ugv_next[iu], k.pur_next[ip]
-    pr = k.ugv_prob[iu] * k.pur_prob[ip]
-    del iu, ip
+    term = term_flat[s]
+    ugv_row = u * n_act + a
+    n_ugv = np.where(term, 1, k.ugv_ptr[ugv_row + 1] - k.ugv_ptr[ugv_row])
+    n_pur = np.where(term, 1, k.pur_ptr[p + 1] - k.pur_ptr[p])
+    row1, i = _expand(n_ugv)                  # one entry per (row, UGV outcome)
+    iu = k.ugv_ptr[ugv_row[row1]] + i
+    del i
+    row2, j = _expand(n_pur[row1])            # one entry per (row, UGV outcome, pursuer outcome)
+    rows = row1[row2]
+    u2 = k.ugv_next[iu][row2]
+    pr = k.ugv_prob[iu][row2]
+    del iu, row1
+    ip = k.pur_ptr[p[rows]] + j
+    del j, row2
+    p2 = k.pur_next[ip]
+    pr *= k.pur_prob[ip]
+    del ip
     caught = u2 == p2
     if f.swap_is_capture:
-        swap = (u2 == p) & (p2 == u)
+        swap = (u2 == p[rows]) & (p2 == u[rows])
         caught |= swap
         p2 = np.where(swap, u2, p2)
     rew = np.where(caught, f.rwd_caught, np.where(u2 == f.exit, f.rwd_exit, f.rwd_sense))
     ns = u2 * n + p2
-    term = term_flat[s]
-    ns[term] = s[term]
-    pr[term] = 1.0
-    rew[term] = 0.0
+    t = term[rows]
+    ns[t] = s[rows[t]]
+    pr[t] = 1.0
+    rew[t] = 0.0
+    lo, hi = int(row_ptr[r0]), int(row_ptr[r1])
     next_state[lo:hi] = ns
     prob[lo:hi] = pr
     reward[lo:hi] = rew
