@@ -1,0 +1,56 @@
+"""The resolved search settings and the per-decision statistics both paths report."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable
+from typing import Any
+
+import attrs
+import numpy as np
+
+from famsec_core.values import FrozenMapping
+
+from .kernels import LEAF_ROLLOUT, LEAF_VALUES, LEAF_ZERO
+
+__all__ = ["LEAF_CODES", "Leaf", "SearchConfig", "decision_stats"]
+
+#: Leaf estimator name -> code used by both paths.
+LEAF_CODES = {"rollout": LEAF_ROLLOUT, "zero": LEAF_ZERO, "values": LEAF_VALUES}
+
+
+@attrs.frozen(eq=False)
+class Leaf:
+    """How a newly added state is valued.
+
+    ``mode`` is ``"rollout"``, ``"zero"`` or ``"values"``. For ``"values"``, ``values``
+    holds V(s) per tabular state index (compiled path and tabular tasks) and/or
+    ``function`` maps a task state to V(s) (generic path). Terminal states are worth 0.
+    """
+
+    mode: str
+    values: np.ndarray | None = None
+    function: Callable[[Hashable], float] | None = None
+
+    @property
+    def code(self) -> int:
+        return LEAF_CODES[self.mode]
+
+
+@attrs.frozen
+class SearchConfig:
+    """The MCTS parameters a policy searches with."""
+
+    depth: int
+    iterations: int
+    exploration: float
+    reuse_tree: bool
+
+
+def decision_stats(action: int, q: Any, visits: Any, tree_size: int) -> FrozenMapping:
+    """The statistics of one decision: root Q and N(s, a) per action, tree size."""
+    return FrozenMapping({
+        "action": int(action),
+        "q": tuple(float(x) for x in q),
+        "visits": tuple(int(x) for x in visits),
+        "tree_size": int(tree_size),
+    })

@@ -1,0 +1,276 @@
+"""Compiled (numba) MCTS over a tabular MDP: the search and whole episodes, array-only.
+
+Layout. The MDP is the core's CSR export (:class:`famsec_core.TabularMDP`) with the row
+probabilities replaced by their running sums (``cdf``), so a transition is one uniform
+draw and a scan for the first position whose cumulative probability exceeds it -- the
+same positions, from the same sums in the same order, as
+:func:`famsec_core.tabular.sample_row`.
+
+The tree is a set of state nodes, at most one per state (a transposition table):
+
+- ``node_of[s]`` -- the node of state ``s``, valid only if ``node_of[s] < n_nodes`` and
+  ``node_state[node_of[s]] == s`` (a sparse set: clearing the tree is ``n_nodes = 0``);
+- ``node_state[k]``, ``total[k]`` -- the state of node ``k`` and N(s), the sum of its
+  action visit counts;
+- ``visits[k * A + a]``, ``q[k * A + a]`` -- N(s, a) and Q(s, a).
+
+``meta[0]`` holds ``n_nodes``. Every buffer is preallocated by the caller (see
+:mod:`famsec_mcts.compiled`); nothing is allocated per simulation.
+
+Random numbers: ``rng`` is a PCG64 state ``uint64[4]`` (:mod:`famsec_mcts.pcg`), held in
+registers while a search runs and written back at its end; each draw equals the next
+``Generator.random()`` of the generator it came from. Draws happen in this order and
+nowhere else: one per tree transition; per rollout step one for the action
+(``int(u * A)``) and then one for the transition.
+
+``log_table[n] = log(n)`` (computed with the same ``math.log``) saves a libm call per tree
+level for N(s) below the table's length.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from .pcg import next_double
+
+__all__ = [
+    "LEAF_ROLLOUT",
+    "LEAF_ZERO",
+    "LEAF_VALUES",
+    "cumulative_rows",
+    "log_table",
+    "search",
+    "best_q_action",
+    "run_episode",
+]
+
+#: Leaf estimator codes shared with the Python path.
+LEAF_ROLLOUT = 0
+LEAF_ZERO = 1
+LEAF_VALUES = 2
+
+
+@nb.njit(cache=True)
+def cumulative_rows(row_ptr: np.ndarray, prob: np.ndarray) -> np.ndarray:
+    """Per-row running sums of ``prob``, accumulated left to right from 0."""
+    cdf = np.empty(prob.shape[0])
+    for r in range(row_ptr.shape[0] - 1):
+        acc = 0.0
+        for j in range(row_ptr[r], row_ptr[r + 1]):
+            acc += prob[j]
+            cdf[j] = acc
+    return cdf
+
+
+@nb.njit(cache=True)
+def log_table(n: int) -> np.ndarray:
+    """``math.log(i)`` for ``i`` in ``0 .. n - 1`` (entry 0 unused)."""
+    out = np.zeros(n)
+    for i in range(1, n):
+        out[i] = math.log(i)
+    return out
+
+
+@nb.njit(cache=True)
+def _draw(row_ptr, cdf, row, u):
+    """Position of the sampled transition in ``row`` for the uniform draw ``u``."""
+    lo = row_ptr[row]
+    last = row_ptr[row + 1] - 1
+    for j in range(lo, last):
+        if u < cdf[j]:
+            return j
+    return last
+
+
+@nb.njit(cache=True)
+def _argmax_q(q, base, n_actions):
+    """Highest Q(s, a), ties to the lowest action (strict ``>`` from the first)."""
+    best = 0
+    best_q = q[base]
+    for a in range(1, n_actions):
+        if q[base + a] > best_q:
+            best_q = q[base + a]
+            best = a
+    return best
+
+
+# The search loop is written out in one body: numba keeps reference counting on arrays
+# passed to helper functions, even inlined ones, and atomic increments per tree step cost
+# more than the step itself. Helpers in the loop take scalars only (next_double).
+@nb.njit(cache=True, error_model="numpy")
+def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
+           root_state, depth, iterations, c, leaf_mode, leaf_values, logs,
+           node_of, node_state, total, visits, q, meta, path_node, path_act, path_rew):
+    """Run ``iterations`` simulations from ``root_state``; return the root's node.
+
+    The tree in the buffers is extended in place (``meta[0]`` = node count); the root
+    is added first if absent. ``path_*`` are scratch buffers of length ``depth``;
+    ``rng`` (PCG64 words) is advanced in place.
+    """
+    A = n_actions
+    n_logs = logs.shape[0]
+    n_nodes = meta[0]
+    root = node_of[root_state]
+    if not (root < n_nodes and node_state[root] == root_state):
+        root = n_nodes
+        node_state[root] = root_state
+        node_of[root_state] = root
+        total[root] = 0
+        for b in range(A):
+            visits[root * A + b] = 0
+            q[root * A + b] = 0.0
+        n_nodes += 1
+    if terminal[root_state]:
+        meta[0] = n_nodes
+        return root
+    hi, lo, inc_hi, inc_lo = rng[0], rng[1], rng[2], rng[3]
+    for _ in range(iterations):
+        k = 0
+        node = root
+        s = root_state
+        left = depth
+        leaf = 0.0
+        while left > 0 and not terminal[s]:
+            # UCB1 with MCTS.jl's conventions (docs/mcts.md): plain Q while N(s) <= 1 or
+            # c = 0; else the lowest untried action (score +inf), else the best score.
+            base = node * A
+            sn = total[node]
+            a = 0
+            if c == 0.0 or sn <= 1:
+                best_q = q[base]
+                for b in range(1, A):
+                    if q[base + b] > best_q:
+                        best_q = q[base + b]
+                        a = b
+            else:
+                a = -1
+                for b in range(A):
+                    if visits[base + b] == 0:
+                        a = b
+                        break
+                if a < 0:
+                    log_sn = logs[sn] if sn < n_logs else math.log(sn)
+                    a = 0
+                    best_u = -np.inf
+                    for b in range(A):
+                        u = q[base + b] + c * math.sqrt(log_sn / visits[base + b])
+                        if u > best_u:
+                            best_u = u
+                            a = b
+            # Sample (s', r): one draw, inverse CDF over the row in stored order.
+            hi, lo, u = next_double(hi, lo, inc_hi, inc_lo)
+            row = s * A + a
+            j = row_ptr[row]
+            last = row_ptr[row + 1] - 1
+            while j < last and u >= cdf[j]:
+                j += 1
+            s2 = next_state[j]
+            path_node[k] = node
+            path_act[k] = a
+            path_rew[k] = reward[j]
+            k += 1
+            child = node_of[s2]
+            if child < n_nodes and node_state[child] == s2:
+                node = child
+                s = s2
+                left -= 1
+                continue
+            # A new state: add it (Q = 0, N = 0) and value it by the leaf estimator.
+            node_state[n_nodes] = s2
+            node_of[s2] = n_nodes
+            total[n_nodes] = 0
+            for b in range(A):
+                visits[n_nodes * A + b] = 0
+                q[n_nodes * A + b] = 0.0
+            n_nodes += 1
+            if leaf_mode == LEAF_ROLLOUT:
+                disc = 1.0
+                x = s2
+                for _step in range(left - 1):
+                    if terminal[x]:
+                        break
+                    hi, lo, u = next_double(hi, lo, inc_hi, inc_lo)
+                    b = int(u * A)
+                    if b >= A:
+                        b = A - 1
+                    hi, lo, u = next_double(hi, lo, inc_hi, inc_lo)
+                    row = x * A + b
+                    j = row_ptr[row]
+                    last = row_ptr[row + 1] - 1
+                    while j < last and u >= cdf[j]:
+                        j += 1
+                    leaf += disc * reward[j]
+                    disc *= discount
+                    x = next_state[j]
+            elif leaf_mode == LEAF_VALUES and not terminal[s2]:
+                leaf = leaf_values[s2]
+            break
+        # Back up q = r + d * q' along the path, innermost first.
+        g = leaf
+        for i in range(k - 1, -1, -1):
+            g = path_rew[i] + discount * g
+            nd = path_node[i]
+            idx = nd * A + path_act[i]
+            total[nd] += 1
+            visits[idx] += 1
+            q[idx] += (g - q[idx]) / visits[idx]
+    rng[0] = hi
+    rng[1] = lo
+    meta[0] = n_nodes
+    return root
+
+
+@nb.njit(cache=True)
+def best_q_action(q, node, n_actions):
+    """The action taken: the root's argmax Q, ties to the lowest index."""
+    return _argmax_q(q, node * n_actions, n_actions)
+
+
+@nb.njit(cache=True)
+def run_episode(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
+                start, max_steps, depth, iterations, c, leaf_mode, leaf_values, reuse_tree, logs,
+                node_of, node_state, total, visits, q, meta, path_node, path_act, path_rew,
+                record, rec_state, rec_action, rec_reward, rec_q, rec_visits, rec_nodes):
+    """One episode: decide (a full search), then step the environment with one draw.
+
+    Returns ``(final_state, steps, total_reward, discounted_return)``. With ``record``
+    the per-step arrays (length ``max_steps``) receive the state acted in, the action,
+    the reward, the root's Q and visit counts and the tree size after the search.
+    """
+    s = start
+    steps = 0
+    total_reward = 0.0
+    discounted = 0.0
+    disc = 1.0
+    meta[0] = 0
+    while steps < max_steps and not terminal[s]:
+        if not reuse_tree:
+            meta[0] = 0
+        root = search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
+                      s, depth, iterations, c, leaf_mode, leaf_values, logs,
+                      node_of, node_state, total, visits, q, meta, path_node, path_act,
+                      path_rew)
+        a = best_q_action(q, root, n_actions)
+        hi, lo, u = next_double(rng[0], rng[1], rng[2], rng[3])
+        rng[0] = hi
+        rng[1] = lo
+        j = _draw(row_ptr, cdf, s * n_actions + a, u)
+        r = reward[j]
+        if record:
+            rec_state[steps] = s
+            rec_action[steps] = a
+            rec_reward[steps] = r
+            base = root * n_actions
+            for b in range(n_actions):
+                rec_q[steps, b] = q[base + b]
+                rec_visits[steps, b] = visits[base + b]
+            rec_nodes[steps] = meta[0]
+        total_reward += r
+        discounted += disc * r
+        disc *= discount
+        s = next_state[j]
+        steps += 1
+    return s, steps, total_reward, discounted

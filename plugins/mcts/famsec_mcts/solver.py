@@ -1,0 +1,108 @@
+"""The ``mcts`` solver: UCT with the MCTS.jl vanilla semantics (see docs/mcts.md)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+import numpy as np
+
+from famsec_core import EpisodeRecord, ParameterError, Policy, Solver, TabularMDP, Task
+
+from .compiled import CompiledModel, CompiledPolicy, run_compiled_episodes
+from .config import Leaf, SearchConfig
+from .generic import GenericPolicy
+from .params import PARAMS
+
+__all__ = ["MCTSSolver"]
+
+
+class MCTSSolver(Solver):
+    """Monte-Carlo tree search (UCT) planning online at every decision.
+
+    Tasks with a tabular export run in compiled code (:mod:`famsec_mcts.kernels`),
+    whole episodes included (:meth:`run_episodes`); any other task runs the same
+    algorithm in Python through its generative ``step``. Both paths draw the same random
+    numbers in the same order and make the same decisions.
+    """
+
+    name = "mcts"
+    summary = "Monte-Carlo tree search (UCT), MCTS.jl vanilla semantics, compiled with numba"
+    params = PARAMS
+    version = "1"
+
+    @property
+    def config_values(self) -> SearchConfig:
+        o = self.options
+        return SearchConfig(depth=o["depth"], iterations=o["iterations"],
+                            exploration=o["exploration"], reuse_tree=o["reuse_tree"])
+
+    # -- preparation ----------------------------------------------------------------------
+    def _tabular(self, task: Task) -> TabularMDP | None:
+        backend = self.options["backend"]
+        if backend == "python":
+            return None
+        mdp = task.tabular()
+        if mdp is None and backend == "compiled":
+            raise ParameterError(f"{self.label()} parameter 'backend': got 'compiled', but "
+                                 f"{task.label()} has no tabular export; use 'auto' or "
+                                 "'python'")
+        if mdp is not None and mdp.n_actions != task.n_actions:
+            raise ParameterError(f"{task.label()}'s tabular export has {mdp.n_actions} "
+                                 f"actions but the task {task.n_actions}")
+        return mdp
+
+    def _leaf(self, task: Task, seed: int, mdp: TabularMDP | None) -> Leaf:
+        spec = self.options["leaf"]
+        if isinstance(spec, str):
+            if spec in ("rollout", "zero"):
+                return Leaf(spec)
+            return Leaf("values", values=self._value_iteration(task, seed))
+        if callable(spec):
+            if mdp is not None:  # tabulate once for the compiled path
+                values = np.array([float(spec(mdp.decode(i))) for i in range(mdp.n_states)])
+                return Leaf("values", values=values, function=spec)
+            return Leaf("values", function=spec)
+        values = np.asarray(spec, dtype=np.float64)
+        table = mdp if mdp is not None else task.tabular()
+        if table is None:
+            raise ParameterError(f"{self.label()} parameter 'leaf': a value array needs a "
+                                 f"task with a tabular export; {task.label()} has none "
+                                 "(pass a function state -> value instead)")
+        if values.shape != (table.n_states,):
+            raise ParameterError(f"{self.label()} parameter 'leaf': got {values.size} values; "
+                                 f"{task.label()} has {table.n_states} tabular states")
+        return Leaf("values", values=values)
+
+    def _value_iteration(self, task: Task, seed: int) -> np.ndarray:
+        # The value-iteration plugin is optional: look it up only when asked for.
+        from famsec_core import UnknownComponentError, create
+
+        try:
+            vi = create("solver", "value-iteration")
+        except UnknownComponentError:
+            raise ParameterError(f"{self.label()} parameter 'leaf': 'value-iteration' needs "
+                                 "the value-iteration solver plugin, which is not "
+                                 "installed") from None
+        values = getattr(vi.solve(task, seed), "values", None)
+        if values is None:
+            raise ParameterError(f"{self.label()} parameter 'leaf': the value-iteration "
+                                 "policy exposes no 'values' array")
+        return np.asarray(values, dtype=np.float64)
+
+    # -- Solver interface -----------------------------------------------------------------
+    def solve(self, task: Task, seed: int) -> Policy:
+        """A policy that searches at each decision (MCTS plans online, not here)."""
+        mdp = self._tabular(task)
+        leaf = self._leaf(task, seed, mdp)
+        if mdp is None:
+            return GenericPolicy(task, self.config_values, leaf)
+        return CompiledPolicy(task, CompiledModel.build(mdp, leaf), self.config_values)
+
+    def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
+                     max_steps: int, record: bool) -> Sequence[EpisodeRecord] | None:
+        """Whole episodes in compiled code for tabular tasks; None (engine steps) otherwise."""
+        mdp = self._tabular(task)
+        if mdp is None:
+            return None
+        model = CompiledModel.build(mdp, self._leaf(task, 0, mdp))
+        return run_compiled_episodes(task, model, self.config_values, seeds, int(max_steps),
+                                     bool(record))
