@@ -16,8 +16,16 @@ the active one whatever hypothesis chose at import.
 from __future__ import annotations
 
 import os
+import sys
 
-from hypothesis import HealthCheck, settings
+# One BLAS/OpenMP thread per test process unless the caller says otherwise: on the
+# project's 2-core machines, busy-waiting BLAS threads competing with other processes
+# made small model fits many times slower. Set before numpy is first imported.
+if "numpy" not in sys.modules:
+    for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(_var, "1")
+
+from hypothesis import HealthCheck, settings  # noqa: E402
 
 #: Environment variable that selects a profile by name, overriding the CI detection.
 PROFILE_ENV = "FAMSEC_HYPOTHESIS_PROFILE"
