@@ -30,6 +30,7 @@ from rerun.error_utils import RerunWarning
 from famsec_core.errors import EvidenceError, FamsecError, ParameterError
 from famsec_core.values import EpisodeRecord, RewardDistribution
 
+from .columns import bar_chart_column
 from .entities import check_timeline, child, entity_path
 from .geometry import ViewFrame, agent_offset, check_color, check_positions, node_key
 from .layout import EpisodeEntry, Layout, build_blueprint
@@ -41,6 +42,9 @@ _log = logging.getLogger("famsec_rerun")
 
 #: Levels ``log_text`` accepts (rerun's TextLog levels).
 TEXT_LEVELS = ("CRITICAL", "ERROR", "WARN", "INFO", "DEBUG", "TRACE")
+
+#: Keys a decision's root visit counts may have (``n`` first).
+VISIT_KEYS = ("n", "visits")
 
 NODE_COLOR = (150, 150, 150)
 NODE_RADIUS = 14.0
@@ -263,7 +267,9 @@ class TraceRecorder:
             warnings.simplefilter("error", RerunWarning)
             try:
                 yield
-            except RerunWarning as exc:
+            except FamsecError:
+                raise
+            except (RerunWarning, ValueError, TypeError) as exc:
                 raise EvidenceError(f"rerun rejected the data for {path!r}: {exc}") from None
 
     def _colour(self, name: str) -> tuple[int, int, int]:
@@ -426,9 +432,21 @@ class TraceRecorder:
                 self._columns(parts["log"], "step", range(n),
                               rr.TextLog.columns(text=lines, level=["INFO"] * n))
             self._at(parts["outcome"], "step", n, rr.TextLog(outcome, level="INFO"))
-            for t, (q, visits) in enumerate(decisions or ()):
-                self._at(parts["q"], "step", t, rr.BarChart(q, color=Q_COLOR))
-                self._at(parts["visits"], "step", t, rr.BarChart(visits, color=VISITS_COLOR))
+            if decisions:
+                self._bar_charts(parts["q"], [q for q, _ in decisions], Q_COLOR)
+                self._bar_charts(parts["visits"], [v for _, v in decisions], VISITS_COLOR)
+
+    def _bar_charts(self, path: str, rows: Sequence[np.ndarray],
+                    colour: tuple[int, int, int]) -> None:
+        """One bar chart per step 0..len(rows)-1, as one column batch when possible."""
+        self._send(path, [rr.components.ColorBatch([colour]).described(
+            rr.BarChart.descriptor_color())], static=True)
+        column = bar_chart_column(rows)
+        if column is not None:
+            self._columns(path, "step", range(len(rows)), [column])
+            return
+        for t, row in enumerate(rows):  # rerun's TensorData layout changed: row by row
+            self._at(path, "step", t, rr.BarChart(row))
 
     def _send_agents(self, path: str, agents: Sequence[Mapping[str, str]], names: Sequence[str],
                      colours: Mapping[str, tuple[int, int, int]],
@@ -464,13 +482,14 @@ class TraceRecorder:
                 f"episode {episode.index} has {len(episode.decisions)} decisions for {n} steps")
         out = []
         for t, d in enumerate(episode.decisions):
-            if not isinstance(d, Mapping) or "q" not in d or "n" not in d:
+            key = next((k for k in VISIT_KEYS if isinstance(d, Mapping) and k in d), None)
+            if not isinstance(d, Mapping) or "q" not in d or key is None:
                 raise EvidenceError(
                     f"decision {t} of episode {episode.index} must be a mapping with 'q' (root "
-                    "Q per action) and 'n' (root visits per action)")
+                    "Q per action) and 'n' or 'visits' (root visits per action)")
             q = _vector(f"root Q values of decision {t} of episode {episode.index}", d["q"])
             visits = _vector(f"root visit counts of decision {t} of episode {episode.index}",
-                             d["n"])
+                             d[key])
             if q.shape != visits.shape:
                 raise EvidenceError(
                     f"decision {t} of episode {episode.index} has {q.size} Q values and "

@@ -28,13 +28,13 @@ def _discounted(rewards: tuple[float, ...], d: float = 0.9) -> float:
 
 def make_episode(index: int, states: tuple[tuple[int, int], ...], outcome: str,
                  rewards: tuple[float, ...], q_rows: list[list[float]],
-                 n_rows: list[list[int]]) -> EpisodeRecord:
+                 n_rows: list[list[int]], visits_key: str = "n") -> EpisodeRecord:
     return EpisodeRecord(
         index=index, reward=float(sum(rewards)), discounted_return=_discounted(rewards),
         steps=len(rewards), outcome=outcome, states=states,
         actions=tuple(int(max(range(len(q)), key=q.__getitem__)) for q in q_rows),
         rewards=rewards,
-        decisions=tuple({"q": q, "n": n, "simulations": sum(n)}
+        decisions=tuple({"q": q, visits_key: n, "simulations": sum(n)}
                         for q, n in zip(q_rows, n_rows, strict=True)))
 
 
@@ -67,9 +67,9 @@ def episode_exit() -> EpisodeRecord:
 
 @pytest.fixture
 def episode_caught() -> EpisodeRecord:
-    """UGV 1 -> 2, pursuer 4 -> 2: caught on the first move."""
+    """UGV 1 -> 2, pursuer 4 -> 2: caught on the first move (visits under "visits")."""
     return make_episode(1, ((1, 4), (2, 2)), "caught", (-2000.0,),
-                        [[-1.0, -3.0, 0.5]], [[40, 10, 50]])
+                        [[-1.0, -3.0, 0.5]], [[40, 10, 50]], visits_key="visits")
 
 
 @pytest.fixture

@@ -90,7 +90,7 @@ def test_episode_values_round_trip(recording, network, episode_exit, episode_cau
         for (_, qv), (_, nv), d in zip(q, visits, ep.decisions, strict=True):
             want = [x if math.isfinite(x) else math.nan for x in d["q"]]
             np.testing.assert_array_equal(qv[0]["buffer"], want)  # -inf shows as no bar
-            assert list(nv[0]["buffer"]) == list(d["n"])
+            assert list(nv[0]["buffer"]) == list(d["n"] if "n" in d else d["visits"])
         outcome = component_rows(recording, f"{base}/outcome", "TextLog:text", "step")
         assert [t for t, _ in outcome] == [ep.steps]
         assert ep.outcome in outcome[0][1][0]
@@ -333,7 +333,7 @@ def test_bad_episodes(tmp_path, network, agents_of, episode_exit):
                             pos, agents_of)
         bad = list(episode_exit.decisions)
         bad[1] = {"q": [1.0, 2.0, 3.0]}
-        with pytest.raises(EvidenceError, match="decision 1 .* 'n'"):
+        with pytest.raises(EvidenceError, match="decision 1 .* 'n' or 'visits'"):
             rec.log_episode("e", attrs.evolve(episode_exit, decisions=tuple(bad)), pos,
                             agents_of)
         bad[1] = {"q": [1.0, 2.0], "n": [1, 2, 3]}
@@ -383,3 +383,49 @@ def test_bad_histograms_and_sweeps(tmp_path, distribution):
             rec.log_text("t", "x", level="LOUD")
         rec.log_sweep("s", [1.0, 4.0], [1.0, 0.5], "x_Q", timeline="its")  # integral floats
     assert set(read_recording(tmp_path / "h.rrd").entities) == {"/s"}
+
+
+# -- the columnar bar charts and their row-by-row fallback agree ---------------------------
+
+def test_bar_chart_fallback_matches_columns(tmp_path, monkeypatch, network, agents_of,
+                                            episode_exit):
+    import famsec_rerun.recorder as recorder_module
+
+    def rows(path):
+        return [(t, v[0]["buffer"]) for t, v in
+                component_rows(path, "/ep/decision/q", "BarChart:values", "step")]
+
+    fast = tmp_path / "fast.rrd"
+    with TraceRecorder(fast) as rec:
+        rec.log_episode("ep", episode_exit, network.positions, agents_of)
+    monkeypatch.setattr(recorder_module, "bar_chart_column", lambda rows: None)
+    slow = tmp_path / "slow.rrd"
+    with TraceRecorder(slow) as rec:
+        rec.log_episode("ep", episode_exit, network.positions, agents_of)
+    a, b = rows(fast), rows(slow)
+    assert [t for t, _ in a] == [t for t, _ in b] == [0, 1, 2]
+    for (_, x), (_, y) in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+    assert read_recording(fast).entities == read_recording(slow).entities
+
+
+def test_bar_chart_column_handles_ragged_rows(tmp_path):
+    import rerun as rr
+
+    from famsec_rerun.columns import bar_chart_column
+
+    vectors = [np.array([1.0, np.nan]), np.array([3.0]), np.arange(5.0)]
+    column = bar_chart_column(vectors)
+    assert column is not None
+    import uuid
+
+    rec = rr.RecordingStream("famsec-test", recording_id=uuid.uuid4())
+    rec.save(tmp_path / "b.rrd")
+    rec.send_columns("bars", indexes=[rr.TimeColumn("step", sequence=[0, 1, 2])],
+                     columns=[column], strict=True)
+    rec.flush()
+    rec.disconnect()
+    got = component_rows(tmp_path / "b.rrd", "/bars", "BarChart:values", "step")
+    for (t, v), want in zip(got, vectors, strict=True):
+        assert v[0]["shape"] == [want.size]
+        np.testing.assert_array_equal(v[0]["buffer"], want)
