@@ -65,7 +65,7 @@ StateToAgents = Callable[[Any], Mapping[str, Hashable]]
 def _remove(path: Path) -> None:
     try:
         path.unlink()
-    except FileNotFoundError:
+    except OSError:  # already gone, or the folder went away: nothing left to clean
         pass
 
 
