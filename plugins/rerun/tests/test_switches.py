@@ -48,6 +48,13 @@ def test_rerun_off_writes_nothing_but_still_checks(tmp_path, monkeypatch, networ
         TraceRecorder(tmp_path / "missing" / "off.rrd")
 
 
+def test_rerun_off_says_so(tmp_path, monkeypatch, caplog):
+    monkeypatch.setenv("RERUN", "off")
+    with caplog.at_level("WARNING", logger="famsec_rerun"):
+        TraceRecorder(tmp_path / "off.rrd").close()
+    assert "RERUN=off" in caplog.text and "off.rrd" in caplog.text
+
+
 def test_enabled_by_default(tmp_path, monkeypatch):
     monkeypatch.delenv("RERUN", raising=False)
     with TraceRecorder(tmp_path / "on.rrd") as rec:
@@ -95,7 +102,8 @@ def test_view_frame_fits_and_flips(points):
     span = max(max(xs) - min(xs), max(ys) - min(ys))
     raw = max(max(p[0] for p in points) - min(p[0] for p in points),
               max(p[1] for p in points) - min(p[1] for p in points))
-    if raw > 1e-6:
+    scale = max(1.0, *(abs(c) for p in points for c in p))
+    if raw > 1e-6 * scale:  # well above float resolution
         assert math.isclose(span, VIEW_EXTENT, rel_tol=1e-6)
         assert math.isclose(-(max(ys) + min(ys)) / 2 + 0.0, 0.0, abs_tol=1e-6 * VIEW_EXTENT)
     # y up in drawing coordinates becomes y down in the view; x keeps its order
