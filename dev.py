@@ -89,9 +89,8 @@ def main(argv: list[str]) -> int:
     return subprocess.call([str(BIN / "famsec"), *MAIN_JOB, *rest], cwd=ROOT, env=env)
 
 
-#: The main job's command line (after ``famsec``).
-MAIN_JOB = ["factor", "x_Q", "--trusted", "examples/data/trusted.csv",
-            "--candidate", "examples/data/candidate.csv"]
+#: The main job (after ``famsec``); its defaults are the quick preset into famsec-results.
+MAIN_JOB = ["reproduce"]
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,41 @@
+"""The ``famsec reproduce`` subcommand."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .presets import EXPERIMENTS, PRESETS
+
+__all__ = ["HELP", "add_parser", "run"]
+
+HELP = "reproduce the paper's experiments: data, figures, a report and rerun traces"
+
+
+def add_parser(p: argparse.ArgumentParser) -> None:
+    p.add_argument("experiments", nargs="*", default=["all"], metavar="EXPERIMENT",
+                   help=f"which to run: {', '.join(EXPERIMENTS)} or all (default: all)")
+    p.add_argument("--preset", default="quick",
+                   help=f"{' | '.join(PRESETS)} (default quick: about a minute; paper: the "
+                   "paper's 250 episodes per setting)")
+    p.add_argument("--out", default="famsec-results", metavar="DIR",
+                   help="output folder (default: famsec-results)")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help="worker processes (default: the CPU count)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="run seed (default 0)")
+    p.add_argument("--rerun", default=None, metavar="FILE",
+                   help="also write a rerun recording (open it with `rerun FILE`)")
+    p.add_argument("--store", default=None, metavar="DIR",
+                   help="result store folder (default: $FAMSEC_STORE or the user cache)")
+    p.add_argument("--quiet", action="store_true", help="no progress bars, summary only")
+
+
+def run(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+    from .tables import comparison_table
+
+    result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
+                       workers=args.workers, seed=args.seed, rerun=args.rerun,
+                       quiet=args.quiet, store=args.store)
+    print(comparison_table(result), file=sys.stdout)
+    return 0

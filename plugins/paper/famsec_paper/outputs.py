@@ -1,0 +1,58 @@
+"""Writing an experiment's data files: CSV tables and a JSON summary, atomically."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import platform
+import sys
+from collections.abc import Mapping, Sequence
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from famsec_core.store import atomic_write_text
+from famsec_core.values import to_jsonable
+
+__all__ = ["write_csv", "write_json", "package_versions"]
+
+_PACKAGES = ("famsec-core", "famsec-factors", "famsec-vip-escort", "famsec-mcts",
+             "famsec-value-iteration", "famsec-gp", "famsec-xgboost", "famsec-mlp",
+             "famsec-paper", "numpy", "scipy", "numba", "networkx", "scikit-learn",
+             "xgboost-cpu", "matplotlib")
+
+
+def package_versions() -> dict[str, str]:
+    """Python and the versions of the packages that produced the results."""
+    out = {"python": sys.version.split()[0], "platform": platform.platform()}
+    for name in _PACKAGES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            continue
+    return out
+
+
+def write_csv(path: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
+    """Write ``rows`` (dicts with the same keys, in order of first appearance) as CSV."""
+    fields: list[str] = []
+    for row in rows:
+        fields += [k for k in row if k not in fields]
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: _cell(row.get(k)) for k in fields})
+    return atomic_write_text(path, buf.getvalue())
+
+
+def _cell(value: Any) -> Any:
+    if isinstance(value, float):
+        return repr(value)
+    return "" if value is None else value
+
+
+def write_json(path: Path, obj: Any) -> Path:
+    return atomic_write_text(path, json.dumps(to_jsonable(obj), indent=2, allow_nan=False)
+                             + "\n")

@@ -1,0 +1,146 @@
+"""The reproduction report: one self-contained HTML file and a Markdown twin."""
+
+from __future__ import annotations
+
+import base64
+import html
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import attrs
+
+from famsec_core.store import atomic_write_text
+
+from .claims import ClaimVerdict
+
+__all__ = ["Section", "write_report"]
+
+_BADGE = {"agrees": "#2ca02c", "within noise": "#ff7f0e", "disagrees": "#d62728"}
+
+
+@attrs.frozen
+class Section:
+    """One experiment's part of the report."""
+
+    key: str
+    title: str
+    intro: str
+    table: Sequence[Mapping[str, Any]]
+    columns: Sequence[str]
+    figures: Sequence[Path]
+    claims: Sequence[ClaimVerdict]
+    notes: Sequence[str] = ()
+    seconds: float = 0.0
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.3f}" if abs(value) < 1e4 else f"{value:.1f}"
+    return "" if value is None else str(value)
+
+
+def _summary_counts(sections: Sequence[Section]) -> dict[str, int]:
+    counts = {"agrees": 0, "within noise": 0, "disagrees": 0}
+    for s in sections:
+        for c in s.claims:
+            counts[c.verdict] += 1
+    return counts
+
+
+def markdown(sections: Sequence[Section], header: Mapping[str, Any], root: Path) -> str:
+    counts = _summary_counts(sections)
+    lines = [f"# famsec reproduction report ({header['preset']} preset)", "",
+             f"Seed {header['seed']}, {header['workers']} worker(s), "
+             f"{header['seconds']:.0f} s. famsec-core {header['versions'].get('famsec-core')}, "
+             f"Python {header['versions'].get('python')}.", "",
+             f"Claims: {counts['agrees']} agree, {counts['within noise']} within noise, "
+             f"{counts['disagrees']} disagree.", "",
+             "A claim *agrees* when our point value lies in the paper's band, is *within "
+             "noise* when it does not but our 95% interval reaches the band, and *disagrees* "
+             "when the whole interval lies outside it.", ""]
+    for s in sections:
+        lines += [f"## {s.title}", "", s.intro, ""]
+        if s.table:
+            lines.append("| " + " | ".join(s.columns) + " |")
+            lines.append("|" + "---|" * len(s.columns))
+            for row in s.table:
+                lines.append("| " + " | ".join(_fmt(row.get(c)) for c in s.columns) + " |")
+            lines.append("")
+        for fig in s.figures:
+            lines += [f"![{fig.stem}]({fig.relative_to(root).as_posix()})", ""]
+        if s.claims:
+            lines += ["| source | claim | verdict | our evidence |", "|---|---|---|---|"]
+            for c in s.claims:
+                ev = "; ".join(c.details) + (f". Why: {c.why}" if c.why else "")
+                lines.append(f"| {c.source} | {c.claim} | **{c.verdict}** | {ev} |")
+            lines.append("")
+        lines += [f"- {n}" for n in s.notes]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _img(path: Path) -> str:
+    data = base64.b64encode(path.read_bytes()).decode("ascii")
+    return f'<img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
+
+
+def html_report(sections: Sequence[Section], header: Mapping[str, Any]) -> str:
+    counts = _summary_counts(sections)
+    e = html.escape
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'>",
+        f"<title>famsec reproduction ({e(header['preset'])})</title><style>",
+        "body{font:14px/1.45 system-ui,sans-serif;max-width:1100px;margin:2em auto;"
+        "padding:0 1em;color:#222}table{border-collapse:collapse;margin:.8em 0;font-size:12px}"
+        "td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}th{background:#f3f3f3}"
+        "td.l,th.l{text-align:left}img{max-width:100%;margin:.5em 0}"
+        ".badge{color:#fff;border-radius:3px;padding:1px 6px;font-weight:600}"
+        "details{margin:.4em 0}summary{cursor:pointer}nav a{margin-right:1em}",
+        "</style></head><body>",
+        f"<h1>famsec reproduction report <small>({e(header['preset'])} preset)</small></h1>",
+        f"<p>Seed {header['seed']}, {header['workers']} worker(s), {header['seconds']:.0f} s; "
+        f"famsec-core {e(str(header['versions'].get('famsec-core')))}, Python "
+        f"{e(str(header['versions'].get('python')))}.</p>",
+        "<p>Claims: " + ", ".join(
+            f"<span class='badge' style='background:{_BADGE[k]}'>{v} {e(k)}</span>"
+            for k, v in counts.items()) + "</p>",
+        "<p>A claim <b>agrees</b> when our point value lies in the paper's band, is "
+        "<b>within noise</b> when it does not but our 95% interval reaches the band, and "
+        "<b>disagrees</b> when the whole interval lies outside it.</p><nav>",
+        *(f"<a href='#exp-{e(s.key)}'>{e(s.title.split(':')[0])}</a>" for s in sections),
+        "</nav>"]
+    for s in sections:
+        parts += [f"<h2 id='exp-{e(s.key)}'>{e(s.title)}</h2>", f"<p>{e(s.intro)}</p>"]
+        if s.claims:
+            parts.append("<table><tr><th class='l'>source</th><th class='l'>claim</th>"
+                         "<th class='l'>verdict</th><th class='l'>our evidence</th></tr>")
+            for c in s.claims:
+                detail = "<br>".join(e(d) for d in c.details)
+                if c.why:
+                    detail += f"<br><i>why: {e(c.why)}</i>"
+                parts.append(
+                    f"<tr><td class='l'>{e(c.source)}</td><td class='l'>{e(c.claim)}</td>"
+                    f"<td class='l'><span class='badge' style='background:{_BADGE[c.verdict]}'>"
+                    f"{e(c.verdict)}</span></td><td class='l'>{detail}</td></tr>")
+            parts.append("</table>")
+        parts += [_img(f) for f in s.figures]
+        if s.table:
+            parts.append("<details><summary>data table</summary><table><tr>"
+                         + "".join(f"<th>{e(c)}</th>" for c in s.columns) + "</tr>")
+            for row in s.table:
+                parts.append("<tr>" + "".join(f"<td>{e(_fmt(row.get(c)))}</td>"
+                                              for c in s.columns) + "</tr>")
+            parts.append("</table></details>")
+        if s.notes:
+            parts.append("<ul>" + "".join(f"<li>{e(n)}</li>" for n in s.notes) + "</ul>")
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def write_report(out: Path, sections: Sequence[Section], header: Mapping[str, Any]
+                 ) -> tuple[Path, Path]:
+    """Write ``report.md`` and ``report.html`` into ``out``."""
+    md = atomic_write_text(out / "report.md", markdown(sections, header, out))
+    page = atomic_write_text(out / "report.html", html_report(sections, header))
+    return md, page

@@ -1,0 +1,231 @@
+"""``famsec reproduce``: run the paper's experiments, write data, figures and a report.
+
+Every experiment is a Python function returning its result (``experiment_1`` ...
+``experiment_classes``); :func:`reproduce` runs a selection, writes each experiment's
+folder (CSV data, a JSON summary, PNG figures), the report (HTML and Markdown) and,
+optionally, a rerun recording. Each simulated setting is kept in the result store, so an
+interrupted run resumes where it stopped and a repeated run is near-instant.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import attrs
+
+from famsec_core.errors import ParameterError
+from famsec_core.params import suggest
+from famsec_core.progress import Progress
+from famsec_core.store import ResultStore
+
+from . import figures
+from .outputs import package_versions, write_csv, write_json
+from .paper_claims import claims_for
+from .presets import EXPERIMENTS, Preset, SurrogateConfig, SweepConfig, preset
+from .report import Section, write_report
+from .surrogate_experiments import SurrogateResult, run_surrogate_experiment
+from .sweeps import SweepResult, run_sweep
+
+__all__ = ["experiment_1", "experiment_2", "experiment_3", "experiment_4",
+           "experiment_classes", "run_experiment", "reproduce", "Reproduction",
+           "check_request"]
+
+Result = SweepResult | SurrogateResult
+
+
+def run_experiment(key: str, preset_name: str = "quick", *, seed: int = 0,
+                   workers: int | None = None, store: ResultStore | None = None,
+                   on_setting: Callable[[str], None] | None = None) -> Result:
+    """Run experiment ``key`` (``1``-``4`` or ``classes``) of a preset and return it."""
+    config = _config(preset(preset_name), key)
+    if isinstance(config, SweepConfig):
+        return run_sweep(config, seed=seed, workers=workers, store=store,
+                         on_setting=on_setting)
+    return run_surrogate_experiment(config, seed=seed, workers=workers, store=store,
+                                    on_setting=on_setting)
+
+
+def experiment_1(preset_name: str = "quick", **kw: Any) -> SweepResult:
+    """Experiment 1: MCTS depths 1-10 against depth 9 on the original network."""
+    return run_experiment("1", preset_name, **kw)  # type: ignore[return-value]
+
+
+def experiment_2(preset_name: str = "quick", **kw: Any) -> SweepResult:
+    """Experiment 2: MCTS depths 1, 4, ..., 28 against depth 25 on the medium network."""
+    return run_experiment("2", preset_name, **kw)  # type: ignore[return-value]
+
+
+def experiment_3(preset_name: str = "quick", **kw: Any) -> SurrogateResult:
+    """Experiment 3: a surrogate of depth-8 MCTS over p_trans; depths 3 and 1 at 0.25, 0.75."""
+    return run_experiment("3", preset_name, **kw)  # type: ignore[return-value]
+
+
+def experiment_4(preset_name: str = "quick", **kw: Any) -> SurrogateResult:
+    """Experiment 4: a surrogate over (p_trans, exploration); depths 3 and 1 at A and B."""
+    return run_experiment("4", preset_name, **kw)  # type: ignore[return-value]
+
+
+def experiment_classes(preset_name: str = "quick", **kw: Any) -> SweepResult:
+    """Solver classes: MCTS depths 1-30 against value iteration (trusted)."""
+    return run_experiment("classes", preset_name, **kw)  # type: ignore[return-value]
+
+
+def _config(p: Preset, key: str) -> SweepConfig | SurrogateConfig:
+    if key not in p.experiments:
+        raise ParameterError(f"unknown experiment {key!r}{suggest(key, EXPERIMENTS)}; "
+                             f"expected one of {', '.join(EXPERIMENTS)} or all")
+    return p.experiments[key]
+
+
+@attrs.frozen
+class Reproduction:
+    """What :func:`reproduce` produced: results per experiment and the files written."""
+
+    results: dict[str, Result]
+    sections: tuple[Section, ...]
+    out: Path
+    report_html: Path
+    report_md: Path
+    rerun: Path | None
+    seconds: float
+
+
+def check_request(which: str | Sequence[str], preset_name: str, out: str | os.PathLike[str],
+                  workers: int | None, rerun: str | os.PathLike[str] | None
+                  ) -> tuple[list[str], Path, Path | None]:
+    """Validate a request before any work; return the experiments, out folder, rerun path."""
+    names = [which] if isinstance(which, str) else list(which)
+    keys: list[str] = []
+    for name in names:
+        if name == "all":
+            keys += [k for k in EXPERIMENTS if k not in keys]
+        elif name in EXPERIMENTS:
+            keys += [name] if name not in keys else []
+        else:
+            raise ParameterError(f"unknown experiment {name!r}"
+                                 f"{suggest(name, (*EXPERIMENTS, 'all'))}; expected one of "
+                                 f"{', '.join(EXPERIMENTS)} or all")
+    preset(preset_name)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise ParameterError(f"workers {workers!r} must be an integer >= 1")
+    out_path = Path(out)
+    if out_path.exists() and not out_path.is_dir():
+        raise ParameterError(f"output folder {str(out_path)!r} is a file; expected a folder")
+    probe = out_path if out_path.exists() else _existing_parent(out_path)
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise ParameterError(f"output folder {str(out_path)!r} is not writable")
+    rerun_path = None
+    if rerun is not None:
+        rerun_path = Path(rerun)
+        if not rerun_path.parent.is_dir():
+            raise ParameterError(f"rerun file {str(rerun_path)!r}: folder "
+                                 f"{str(rerun_path.parent)!r} does not exist")
+        if rerun_path.is_dir():
+            raise ParameterError(f"rerun file {str(rerun_path)!r} is a folder; expected a "
+                                 "file path such as traces.rrd")
+        if not os.access(rerun_path.parent, os.W_OK):
+            raise ParameterError(f"rerun folder {str(rerun_path.parent)!r} is not writable")
+        try:
+            import famsec_rerun  # noqa: F401
+        except ImportError as exc:
+            raise ParameterError(f"--rerun needs the famsec-rerun plugin: {exc}") from None
+    return keys, out_path, rerun_path
+
+
+def _existing_parent(path: Path) -> Path:
+    path = path.absolute()
+    while not path.exists():
+        path = path.parent
+    return path
+
+
+def reproduce(which: str | Sequence[str] = "all", *, preset_name: str = "quick",
+              out: str | os.PathLike[str] = "famsec-results", workers: int | None = None,
+              seed: int = 0, rerun: str | os.PathLike[str] | None = None,
+              quiet: bool = False, store: ResultStore | str | None = None) -> Reproduction:
+    """Run experiments, write their data, figures and the report; return everything."""
+    keys, out_path, rerun_path = check_request(which, preset_name, out, workers, rerun)
+    store = store if isinstance(store, ResultStore) else ResultStore(store)
+    store.ensure_writable()
+    t0 = time.perf_counter()
+    config = preset(preset_name)
+    progress: Any = False if quiet else None
+    results: dict[str, Result] = {}
+    sections: list[Section] = []
+    outer = Progress(len(keys), progress, desc="experiments", unit="exp")
+    for key in keys:
+        cfg = config.experiments[key]
+        n_settings = (len(cfg.solvers) if isinstance(cfg, SweepConfig)
+                      else cfg.design_points + len(cfg.points) * len(cfg.candidates))
+        inner = Progress(n_settings, progress, desc=f"experiment {key}", unit="setting")
+        t1 = time.perf_counter()
+        result = run_experiment(key, preset_name, seed=seed, workers=workers, store=store,
+                                on_setting=lambda _label, bar=inner: bar.update(1))
+        inner.close()
+        results[key] = result
+        sections.append(write_experiment(out_path / f"experiment-{key}", result, seed,
+                                         time.perf_counter() - t1, out_path))
+        outer.update(1)
+    outer.close()
+    seconds = time.perf_counter() - t0
+    header = {"preset": preset_name, "seed": seed, "workers": workers or os.cpu_count(),
+              "seconds": seconds, "versions": package_versions()}
+    md, page = write_report(out_path, sections, header)
+    if rerun_path is not None:
+        from .traces import write_traces
+
+        write_traces(rerun_path, results, seed=seed, store=store)
+    return Reproduction(results, tuple(sections), out_path, page, md, rerun_path, seconds)
+
+
+def write_experiment(folder: Path, result: Result, seed: int, seconds: float,
+                     root: Path) -> Section:
+    """Write one experiment's CSV data, JSON summary and figures; return its section."""
+    folder.mkdir(parents=True, exist_ok=True)
+    if isinstance(result, SweepResult):
+        return _write_sweep(folder, result, seed, seconds)
+    return _write_surrogate(folder, result, seed, seconds)
+
+
+def _summary(config: Any, seed: int, seconds: float, **extra: Any) -> dict[str, Any]:
+    return {"experiment": config.key, "title": config.title,
+            "config": attrs.asdict(config), "seed": seed, "seconds": seconds,
+            "versions": package_versions(), **extra}
+
+
+def _write_sweep(folder: Path, result: SweepResult, seed: int, seconds: float) -> Section:
+    rows = result.rows()
+    write_csv(folder / "results.csv", rows)
+    write_csv(folder / "samples.csv",
+              [{"setting": s.label, "episode": i, "reward": float(r),
+                "outcome": s.distribution.episodes[i].outcome if s.distribution.episodes
+                else ""}
+               for s in result.settings for i, r in enumerate(s.distribution.samples)])
+    claims = claims_for(result.config.key, {s.label: s.x_q for s in result.settings})
+    rr = result.reward_range
+    write_json(folder / "summary.json", _summary(
+        result.config, seed, seconds, reward_range=rr.to_json(), trusted=result.config.trusted,
+        results=rows, claims=[attrs.asdict(c) for c in claims]))
+    figs = [figures.save(figures.sweep_xq_figure(result), folder / "xq.png"),
+            figures.save(figures.sweep_distribution_figure(result),
+                         folder / "distributions.png")]
+    task = ", ".join(f"{k}={v}" for k, v in result.config.task.items())
+    intro = (f"Task: vip-escort ({task}); {result.config.episodes} episodes per setting; "
+             f"trusted solver: {result.config.trusted}. Reward range used for x_Q: "
+             f"r = {rr.high:g} - ({rr.low:g}) = {rr.width:g} ({rr.source}).")
+    cols = ["setting", "mean", "std", "p_exit", "p_caught", "p_timeout", "x_q", "x_q_low",
+            "x_q_high", "x_q_label", "x_o", "x_o_label"]
+    return Section(result.config.key, result.config.title, intro, rows, cols, figs, claims,
+                   seconds=seconds)
+
+
+def _write_surrogate(folder: Path, result: SurrogateResult, seed: int, seconds: float
+                     ) -> Section:
+    from .surrogate_experiments import surrogate_section
+
+    return surrogate_section(folder, result, seed, seconds, _summary)

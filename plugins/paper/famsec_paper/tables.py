@@ -1,0 +1,48 @@
+"""The plain-text summary printed at the end of ``famsec reproduce``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["comparison_table", "text_table"]
+
+
+def text_table(rows: list[list[str]]) -> str:
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in
+                       enumerate(zip(r, widths, strict=True))) for r in rows]
+    lines.insert(1, "-" * len(lines[0]))
+    return "\n".join(lines)
+
+
+def comparison_table(reproduction: Any) -> str:
+    """Per experiment: each setting's mean, std, P(exit), P(caught), x_Q and x_O; claims."""
+    from .sweeps import SweepResult
+
+    out = []
+    for key, result in reproduction.results.items():
+        out.append(f"\n{result.config.title}")
+        if isinstance(result, SweepResult):
+            rows = [["solver", "mean", "std", "P(exit)", "P(caught)", "x_Q", "x_Q 95%",
+                     "x_O", "label"]]
+            for s in result.settings:
+                iv = s.x_q.interval
+                mark = " *" if s.label == result.config.trusted else ""
+                rows.append([s.label + mark, f"{s.distribution.mean:.0f}",
+                             f"{s.distribution.std:.0f}", f"{s.outcome_rate('exit'):.2f}",
+                             f"{s.outcome_rate('caught'):.2f}", f"{s.x_q.value:.3f}",
+                             f"[{iv.low:.2f}, {iv.high:.2f}]" if iv else "-",
+                             f"{s.x_o.value:.3f}", s.x_q.label])
+            out.append(text_table(rows))
+            out.append(f"* trusted; r = {result.reward_range.width:g} "
+                       f"({result.reward_range.source})")
+        else:
+            out.append(result.summary_table())
+    for section in reproduction.sections:
+        for c in section.claims:
+            out.append(f"[{section.key}] {c.verdict:>12}: {c.claim}")
+    out.append(f"\nreport: {reproduction.report_html}  ({reproduction.seconds:.0f} s)")
+    if reproduction.rerun is not None:
+        out.append(f"rerun recording: {reproduction.rerun}  (open with `rerun "
+                   f"{reproduction.rerun}`)")
+    return "\n".join(out)
