@@ -30,7 +30,6 @@ import hashlib
 import json
 import os
 import platform
-import tempfile
 import warnings
 from collections.abc import Mapping, Sequence
 from importlib import metadata as importlib_metadata
@@ -43,6 +42,7 @@ import numpy as np
 from .components import Features, Surrogate, SurrogatePrediction
 from .errors import EvidenceError, ParameterError, StoreError
 from .params import Param, ParamSpec
+from .store import atomic_write_text
 from .values import FrozenMapping, RewardRange, to_jsonable
 
 __all__ = [
@@ -419,16 +419,8 @@ def write_model_file(path: str | os.PathLike[str], model: ModelFile) -> None:
     text = canonical_json(content)  # also proves the content is plain, finite JSON
     doc = {"format": FORMAT, "format_version": FORMAT_VERSION,
            "sha256": hashlib.sha256(text.encode("ascii")).hexdigest(), "content": content}
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="ascii") as fh:
-            json.dump(doc, fh, indent=1, sort_keys=True, allow_nan=False)
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(path, json.dumps(doc, indent=1, sort_keys=True, allow_nan=False))
 
 
 def read_model_file(path: str | os.PathLike[str]) -> ModelFile:

@@ -324,3 +324,10 @@ def test_plugin_rejects_bad_input_before_fitting(plugin_fit, training):
         make().fit(X, m, np.concatenate([[-1.0], s[1:]]), NAMES)
     with pytest.raises(EvidenceError, match="training tasks; got 2"):
         make().fit(X[:2], m[:2], s[:2], NAMES)
+
+
+def test_plugin_passes_the_conformance_checker(plugin_fit):
+    from famsec_core.testing import check_surrogate
+
+    _, a, _ = plugin_fit
+    check_surrogate(type(a), params=FAST[a.name], metadata={"reward_range": (-100.0, 200.0)})

@@ -1,0 +1,498 @@
+"""Training data for surrogates: a design over task (and solver) parameters, simulated.
+
+A :class:`Dataset` holds, for each design point, the surrogate's inputs (the task's
+features plus any varied solver parameters), the trusted solver's per-episode rewards and
+their mean and std, and the global reward range r_L, r_H = min and max of ALL trusted
+episode rewards in the data (SPEC section 2). It is built by :func:`build_dataset`:
+
+1. the design: ``points`` points over the varied parameters (:class:`Axis`), from a seeded
+   scrambled Sobol or Halton sequence, a Latin hypercube, plain uniform draws, or a grid
+   (``points`` per axis), on a linear or log scale per axis;
+2. at each point the task and the trusted solver are built from the registry with the
+   fixed parameters plus the point's values, and simulated for ``episodes`` episodes
+   through :func:`famsec_core.engine.simulate` with the point's own seed (derived from the
+   dataset's seed), so a result store reuses every point already simulated;
+3. the inputs are computed by :class:`SurrogateInputs`, which is stored with the dataset
+   and with every surrogate fitted on it, so a new task's inputs are computed the same way.
+
+Datasets are saved as one NPZ file (numeric arrays plus a JSON metadata string; loaded
+with ``allow_pickle=False``).
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import re
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import attrs
+import numpy as np
+
+from .components import Features, Solver, Task
+from .errors import EvidenceError, ParameterError, StoreError
+from .params import suggest
+from .seeding import check_seed
+from .store import ResultStore, atomic_write_bytes
+from .surrogates import package_versions
+from .values import RewardRange, to_jsonable
+
+__all__ = [
+    "DATASET_FORMAT",
+    "DATASET_FORMAT_VERSION",
+    "DESIGNS",
+    "Axis",
+    "SurrogateInputs",
+    "Dataset",
+    "design_unit",
+    "design_points",
+    "point_seed",
+    "build_dataset",
+]
+
+DATASET_FORMAT = "famsec-dataset"
+DATASET_FORMAT_VERSION = 1
+#: Design methods: scrambled Sobol, scrambled Halton, Latin hypercube, uniform, grid.
+DESIGNS = ("sobol", "halton", "lhs", "random", "grid")
+
+_AXIS_RE = re.compile(r"^\s*(?:(task|solver)\.)?([A-Za-z_][A-Za-z0-9_]*)\s*=\s*([^:]+):([^:]+)"
+                      r"(?::(lin|log))?\s*$")
+
+
+# --------------------------------------------------------------------------- design
+
+
+@attrs.frozen
+class Axis:
+    """One varied parameter: ``target`` (task or solver), its name and its range.
+
+    ``log`` spaces the design on a log scale (``low`` must then be > 0).
+    """
+
+    target: str
+    name: str
+    low: float = attrs.field(converter=float)
+    high: float = attrs.field(converter=float)
+    log: bool = False
+
+    def __attrs_post_init__(self) -> None:
+        if self.target not in ("task", "solver"):
+            raise ParameterError(f"axis {self.name!r}: target {self.target!r} must be 'task' "
+                                 "or 'solver'")
+        if not (math.isfinite(self.low) and math.isfinite(self.high)) or self.low >= self.high:
+            raise ParameterError(f"axis {self.label}: range {self.low!r}:{self.high!r} must be "
+                                 "two finite numbers, low < high")
+        if self.log and self.low <= 0:
+            raise ParameterError(f"axis {self.label}: a log axis needs low > 0; got "
+                                 f"{self.low!r}")
+
+    @property
+    def label(self) -> str:
+        return f"{self.target}.{self.name}"
+
+    @classmethod
+    def parse(cls, text: str) -> Axis:
+        """``[task.|solver.]NAME=LOW:HIGH[:lin|log]``; a bare name is a task parameter."""
+        m = _AXIS_RE.match(text)
+        if not m:
+            raise ParameterError(f"cannot read axis {text!r}; expected "
+                                 "[task.|solver.]NAME=LOW:HIGH[:log], e.g. p_trans=0:1 or "
+                                 "solver.exploration=10:1000:log")
+        target, name, lo, hi, scale = m.groups()
+        try:
+            low, high = float(lo), float(hi)
+        except ValueError:
+            raise ParameterError(f"axis {text!r}: {lo!r} and {hi!r} must be numbers") from None
+        return cls(target or "task", name, low, high, scale == "log")
+
+    def values(self, unit: np.ndarray) -> np.ndarray:
+        """Map unit-interval coordinates to parameter values on this axis."""
+        u = np.asarray(unit, dtype=float)
+        if self.log:
+            return np.exp(np.log(self.low) + u * (np.log(self.high) - np.log(self.low)))
+        return self.low + u * (self.high - self.low)
+
+    def to_json(self) -> dict[str, Any]:
+        return attrs.asdict(self)
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> Axis:
+        return cls(data["target"], data["name"], data["low"], data["high"],
+                   bool(data.get("log", False)))
+
+
+def design_unit(method: str, points: int, dims: int, seed: int) -> np.ndarray:
+    """``points`` x ``dims`` coordinates in [0, 1] (grid: ``points`` per axis)."""
+    from scipy.stats import qmc
+
+    if method not in DESIGNS:
+        raise ParameterError(f"design {method!r}{suggest(method, DESIGNS)} is not one of "
+                             f"{', '.join(DESIGNS)}")
+    if method == "grid":
+        if points < 2:
+            raise ParameterError(f"a grid needs at least 2 points per axis; got {points}")
+        axes = np.meshgrid(*([np.linspace(0.0, 1.0, points)] * dims), indexing="ij")
+        return np.column_stack([a.ravel() for a in axes])
+    if points < 1:
+        raise ParameterError(f"a design needs at least 1 point; got {points}")
+    rng = np.random.default_rng(seed)
+    if method == "random":
+        return rng.random((points, dims))
+    engine = {"sobol": qmc.Sobol, "halton": qmc.Halton, "lhs": qmc.LatinHypercube}[method]
+    with warnings.catch_warnings():
+        # Sobol's balance properties need a power of 2; other sizes are still space-filling.
+        warnings.filterwarnings("ignore", "The balance properties", UserWarning)
+        return engine(dims, rng=rng).random(points)
+
+
+def design_points(axes: Sequence[Axis], method: str, points: int, seed: int,
+                  integer: Sequence[bool] | None = None) -> np.ndarray:
+    """The design in parameter units; integer axes are rounded."""
+    unit = design_unit(method, points, len(axes), seed)
+    cols = [ax.values(unit[:, j]) for j, ax in enumerate(axes)]
+    if integer is not None:
+        cols = [np.rint(c) if is_int else c for c, is_int in zip(cols, integer, strict=True)]
+    return np.column_stack(cols) if cols else np.zeros((points, 0))
+
+
+def point_seed(seed: int, index: int) -> int:
+    """The simulation seed of design point ``index`` of a dataset with seed ``seed``."""
+    state = np.random.SeedSequence(seed, spawn_key=(index,)).generate_state(1, np.uint32)
+    return int(state[0])
+
+
+# --------------------------------------------------------------------------- inputs
+
+
+@attrs.frozen
+class SurrogateInputs:
+    """How a (task, trusted solver) pair becomes a surrogate's named input vector.
+
+    The inputs are the task's own :meth:`~famsec_core.Task.features` (all of them, so a
+    task unlike the training tasks in any feature is out of the surrogate's domain),
+    then each varied task parameter the features do not contain (named ``task.NAME``),
+    then each varied solver parameter (named ``solver.NAME``).
+    """
+
+    task_features: tuple[str, ...] = attrs.field(converter=tuple)
+    task_params: tuple[str, ...] = attrs.field(converter=tuple, default=())
+    solver_params: tuple[str, ...] = attrs.field(converter=tuple, default=())
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return (self.task_features + tuple(f"task.{p}" for p in self.task_params)
+                + tuple(f"solver.{p}" for p in self.solver_params))
+
+    @classmethod
+    def for_design(cls, task: Task, axes: Sequence[Axis]) -> SurrogateInputs:
+        names = _task_feature_names(task)
+        return cls(names,
+                   tuple(a.name for a in axes if a.target == "task" and a.name not in names),
+                   tuple(a.name for a in axes if a.target == "solver"))
+
+    def features(self, task: Task, solver_values: Mapping[str, Any]) -> Features:
+        """The inputs of ``task`` with the trusted solver's varied parameters ``solver_values``."""
+        values: list[float] = []
+        if self.task_features:
+            feats = task.features()
+            if tuple(feats.names) != self.task_features:
+                from .surrogates import check_feature_names
+
+                check_feature_names(self.task_features, feats.names,
+                                    what=f"{task.label()}'s features()")
+            values += [float(v) for v in feats.values]
+        values += [float(task.options[p]) for p in self.task_params]
+        missing = [p for p in self.solver_params if p not in solver_values]
+        if missing:
+            raise ParameterError(f"the surrogate also takes the trusted solver's "
+                                 f"{', '.join(missing)}; give a value for each")
+        values += [float(solver_values[p]) for p in self.solver_params]
+        return Features(self.names, np.array(values, dtype=float))
+
+    def to_json(self) -> dict[str, Any]:
+        return {"task_features": list(self.task_features), "task_params": list(self.task_params),
+                "solver_params": list(self.solver_params)}
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> SurrogateInputs:
+        return cls(data["task_features"], data.get("task_params", ()),
+                   data.get("solver_params", ()))
+
+
+def _task_feature_names(task: Task) -> tuple[str, ...]:
+    try:
+        return tuple(task.features().names)
+    except NotImplementedError:
+        return ()
+
+
+# --------------------------------------------------------------------------- dataset
+
+_ARRAYS = ("X", "samples", "mean", "std", "design", "seeds", "outcome_counts")
+
+
+@attrs.frozen(eq=False)
+class Dataset:
+    """Trusted-solver reward samples over a design, with inputs and provenance."""
+
+    feature_names: tuple[str, ...] = attrs.field(converter=tuple)
+    X: np.ndarray
+    samples: np.ndarray
+    design: np.ndarray
+    seeds: np.ndarray
+    axes: tuple[Axis, ...] = attrs.field(converter=tuple)
+    inputs: SurrogateInputs
+    task: Mapping[str, Any]
+    solver: Mapping[str, Any]
+    outcome_labels: tuple[str, ...] = attrs.field(converter=tuple, default=())
+    outcome_counts: np.ndarray | None = None
+    provenance: Mapping[str, Any] = attrs.field(factory=dict)
+
+    def __attrs_post_init__(self) -> None:
+        n = self.X.shape[0]
+        if self.X.shape != (n, len(self.feature_names)) or self.samples.ndim != 2 \
+                or self.samples.shape[0] != n or self.design.shape != (n, len(self.axes)):
+            raise EvidenceError(f"inconsistent dataset arrays: X {self.X.shape}, samples "
+                                f"{self.samples.shape}, design {self.design.shape} for "
+                                f"{len(self.feature_names)} features and {len(self.axes)} axes")
+
+    @property
+    def n(self) -> int:
+        return int(self.X.shape[0])
+
+    @property
+    def episodes(self) -> int:
+        return int(self.samples.shape[1])
+
+    @property
+    def mean(self) -> np.ndarray:
+        return self.samples.mean(axis=1)
+
+    @property
+    def std(self) -> np.ndarray:
+        """Per-task sample std with ``n - 1`` (as RewardDistribution)."""
+        if self.episodes < 2:
+            return np.zeros(self.n)
+        return self.samples.std(axis=1, ddof=1)
+
+    @property
+    def reward_range(self) -> RewardRange:
+        """r_L, r_H: min and max of all trusted episode rewards in the data (SPEC 2)."""
+        return RewardRange(float(self.samples.min()), float(self.samples.max()),
+                           source="min/max of all trusted-solver episode rewards in the "
+                                  "surrogate's training data")
+
+    def surrogate_metadata(self, path: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+        """What :meth:`Surrogate.fit` should record about this data."""
+        prov = {k: self.provenance.get(k) for k in ("seed", "design", "points", "episodes",
+                                                    "versions")}
+        prov["n"] = self.n
+        prov["axes"] = [a.to_json() for a in self.axes]
+        if path is not None:
+            prov["path"] = str(path)
+        return {"reward_range": self.reward_range, "trusted_solver": dict(self.solver),
+                "task": dict(self.task), "inputs": self.inputs.to_json(), "dataset": prov}
+
+    def fit(self, surrogate: Any, path: str | os.PathLike[str] | None = None) -> Any:
+        """Fit ``surrogate`` on this data (per-task means and stds), with its metadata."""
+        return surrogate.fit(self.X, self.mean, self.std, self.feature_names,
+                             metadata=self.surrogate_metadata(path))
+
+    def subset(self, rows: Sequence[int] | np.ndarray) -> Dataset:
+        """The dataset restricted to ``rows`` (e.g. a train / held-out split)."""
+        idx = np.asarray(rows, dtype=int)
+        counts = None if self.outcome_counts is None else self.outcome_counts[idx]
+        return attrs.evolve(self, X=self.X[idx], samples=self.samples[idx],
+                            design=self.design[idx], seeds=self.seeds[idx],
+                            outcome_counts=counts)
+
+    # -- file ------------------------------------------------------------------------------
+    def metadata_json(self) -> dict[str, Any]:
+        return {"format": DATASET_FORMAT, "format_version": DATASET_FORMAT_VERSION,
+                "feature_names": list(self.feature_names),
+                "axes": [a.to_json() for a in self.axes], "inputs": self.inputs.to_json(),
+                "task": to_jsonable(self.task), "solver": to_jsonable(self.solver),
+                "outcome_labels": list(self.outcome_labels),
+                "reward_range": self.reward_range.to_json(),
+                "provenance": to_jsonable(self.provenance)}
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write one NPZ file: the arrays and a ``metadata`` JSON string. No pickle."""
+        arrays = {"X": self.X, "samples": self.samples, "mean": self.mean, "std": self.std,
+                  "design": self.design, "seeds": self.seeds.astype(np.uint64)}
+        if self.outcome_counts is not None:
+            arrays["outcome_counts"] = self.outcome_counts
+        meta = json.dumps(self.metadata_json(), allow_nan=False, sort_keys=True)
+        buf = io.BytesIO()
+        np.savez_compressed(buf, metadata=np.array(meta), **arrays)
+        return atomic_write_bytes(path, buf.getvalue())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Dataset:
+        """Read a file written by :meth:`save`; refuse other files and format versions."""
+        p = Path(path)
+        if not p.is_file():
+            raise StoreError(f"dataset file {str(p)!r} does not exist")
+        try:
+            with np.load(p, allow_pickle=False) as z:
+                data = {k: z[k] for k in z.files}
+        except (OSError, ValueError, EOFError) as exc:
+            raise StoreError(f"{str(p)!r} is not a famsec dataset (not an NPZ file: "
+                             f"{exc})") from None
+        try:
+            meta = json.loads(str(data["metadata"]))
+        except (KeyError, json.JSONDecodeError):
+            raise StoreError(f"{str(p)!r} is not a famsec dataset (no metadata)") from None
+        if meta.get("format") != DATASET_FORMAT:
+            raise StoreError(f"{str(p)!r} is not a famsec dataset (format "
+                             f"{meta.get('format')!r})")
+        if meta.get("format_version") != DATASET_FORMAT_VERSION:
+            raise StoreError(f"{str(p)!r} is dataset format version "
+                             f"{meta.get('format_version')!r}; this famsec reads version "
+                             f"{DATASET_FORMAT_VERSION}: rebuild the dataset")
+        missing = [k for k in _ARRAYS[:-1] if k not in data]
+        if missing:
+            raise StoreError(f"{str(p)!r} lacks the arrays {', '.join(missing)}")
+        return cls(
+            feature_names=meta["feature_names"], X=data["X"].astype(float),
+            samples=data["samples"].astype(float), design=data["design"].astype(float),
+            seeds=data["seeds"].astype(np.uint64),
+            axes=tuple(Axis.from_json(a) for a in meta["axes"]),
+            inputs=SurrogateInputs.from_json(meta["inputs"]), task=meta["task"],
+            solver=meta["solver"], outcome_labels=meta.get("outcome_labels", ()),
+            outcome_counts=data.get("outcome_counts"), provenance=meta.get("provenance", {}))
+
+    def summary(self) -> str:
+        rr = self.reward_range
+        axes = ", ".join(f"{a.label} in [{a.low:g}, {a.high:g}]" for a in self.axes)
+        return (f"{self.n} tasks x {self.episodes} episodes of {self.solver.get('name')} on "
+                f"{self.task.get('name')} ({axes}); means [{self.mean.min():.4g}, "
+                f"{self.mean.max():.4g}], stds [{self.std.min():.4g}, {self.std.max():.4g}], "
+                f"reward range r_L = {rr.low:g}, r_H = {rr.high:g}")
+
+
+# --------------------------------------------------------------------------- building
+
+
+def _component_class(registry: Any, kind: str, component: str | type) -> type:
+    if isinstance(component, type):
+        return component
+    return registry.get(kind, component)
+
+
+def _check_axes(axes: Sequence[Axis], task_cls: type[Task], solver_cls: type[Solver],
+                fixed: Mapping[str, Mapping[str, Any]]) -> list[bool]:
+    integer = []
+    seen = set()
+    for ax in axes:
+        cls = task_cls if ax.target == "task" else solver_cls
+        if ax.label in seen:
+            raise ParameterError(f"axis {ax.label} is given twice")
+        seen.add(ax.label)
+        if ax.name not in cls.params:
+            raise ParameterError(f"{cls.label()} has no parameter {ax.name!r}"
+                                 f"{suggest(ax.name, cls.params.names)} to vary (parameters: "
+                                 f"{', '.join(cls.params.names)})")
+        if ax.name in fixed[ax.target]:
+            raise ParameterError(f"{ax.label} is both varied and fixed; give it once")
+        param = cls.params[ax.name]
+        if param.type not in (int, float):
+            raise ParameterError(f"{cls.label()} parameter {ax.name!r} is a {param.type.__name__}"
+                                 "; only int and float parameters can be varied")
+        for end in (ax.low, ax.high):
+            param.validate(int(round(end)) if param.type is int else end, cls.label())
+        integer.append(param.type is int)
+    return integer
+
+
+def _varied_config(config: Mapping[str, Any], axes: Sequence[Axis], target: str
+                   ) -> dict[str, Any]:
+    out = json.loads(json.dumps(to_jsonable(config)))
+    for ax in axes:
+        if ax.target == target:
+            out["params"][ax.name] = {"varied": [ax.low, ax.high], "log": ax.log}
+    return out
+
+
+def build_dataset(task: str | type[Task], solver: str | type[Solver],
+                  axes: Sequence[Axis | str], *, points: int, episodes: int, seed: int = 0,
+                  method: str = "sobol", task_params: Mapping[str, Any] | None = None,
+                  solver_params: Mapping[str, Any] | None = None,
+                  store: ResultStore | str | os.PathLike[str] | None = None,
+                  workers: int | None = None,
+                  progress: Callable[[int, int], Any] | bool | None = None,
+                  registry: Any = None) -> Dataset:
+    """Simulate the trusted ``solver`` at every point of a design over ``axes``.
+
+    ``task_params`` and ``solver_params`` are the fixed parameters; each axis varies one
+    more. Point ``i`` is simulated with seed :func:`point_seed` ``(seed, i)``. Every
+    parameter is checked, and the first point's components are built, before any
+    simulation starts.
+    """
+    from .engine import simulate
+    from .plugins import get_registry
+    from .progress import Progress
+
+    reg = registry or get_registry()
+    seed = check_seed(seed)
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) \
+            or episodes < 2:
+        raise ParameterError(f"episodes {episodes!r} must be an integer >= 2 (a std needs "
+                             "two episodes)")
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)):
+        raise ParameterError(f"points {points!r} must be an integer")
+    axes = tuple(a if isinstance(a, Axis) else Axis.parse(a) for a in axes)
+    if not axes:
+        raise ParameterError("a dataset needs at least one varied parameter (axis)")
+    task_cls = _component_class(reg, "task", task)
+    solver_cls = _component_class(reg, "solver", solver)
+    fixed = {"task": dict(task_params or {}), "solver": dict(solver_params or {})}
+    integer = _check_axes(axes, task_cls, solver_cls, fixed)
+    design = design_points(axes, method, int(points), seed, integer)
+
+    def components(row: np.ndarray) -> tuple[Task, Solver]:
+        values: dict[str, dict[str, Any]] = {"task": dict(fixed["task"]),
+                                             "solver": dict(fixed["solver"])}
+        for ax, v, is_int in zip(axes, row, integer, strict=True):
+            values[ax.target][ax.name] = int(v) if is_int else float(v)
+        return task_cls(**values["task"]), solver_cls(**values["solver"])
+
+    first_task, first_solver = components(design[0])
+    inputs = SurrogateInputs.for_design(first_task, axes)
+    labels = tuple(getattr(first_task, "outcomes", ()) or ())
+    n = design.shape[0]
+    X = np.empty((n, len(inputs.names)))
+    samples = np.empty((n, int(episodes)))
+    seeds = np.array([point_seed(seed, i) for i in range(n)], dtype=np.uint64)
+    counts: list[dict[str, int]] = []
+    keys: list[str | None] = []
+    with Progress(n, progress, desc=f"dataset: {solver_cls.name} on {task_cls.name}",
+                  unit="task") as bar:
+        for i, row in enumerate(design):
+            t, s = (first_task, first_solver) if i == 0 else components(row)
+            solver_values = {ax.name: s.options[ax.name] for ax in axes
+                             if ax.target == "solver"}
+            X[i] = inputs.features(t, solver_values).values
+            dist = simulate(t, s, episodes=int(episodes), seed=int(seeds[i]), workers=workers,
+                            store=store, progress=False)
+            samples[i] = dist.samples
+            counts.append(dist.outcome_counts())
+            keys.append((dist.provenance.get("store") or {}).get("key"))
+            bar.update(1)
+    labels = labels + tuple(sorted({k for c in counts for k in c} - set(labels)))
+    outcome_counts = np.array([[c.get(k, 0) for k in labels] for c in counts], dtype=np.int64)
+    provenance = {"seed": seed, "design": method, "points": int(points), "episodes":
+                  int(episodes), "fixed_task_params": to_jsonable(fixed["task"]),
+                  "fixed_solver_params": to_jsonable(fixed["solver"]),
+                  "versions": package_versions(), "store_keys": keys,
+                  "point_seeds": "SeedSequence(seed, spawn_key=(i,)).generate_state(1)[0]"}
+    return Dataset(
+        feature_names=inputs.names, X=X, samples=samples, design=design, seeds=seeds,
+        axes=axes, inputs=inputs, task=_varied_config(first_task.config(), axes, "task"),
+        solver=_varied_config(first_solver.config(), axes, "solver"), outcome_labels=labels,
+        outcome_counts=outcome_counts, provenance=provenance)
