@@ -22,10 +22,18 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--samples", metavar="FILE", help="x_O: the outcome samples")
     p.add_argument("--trusted", metavar="FILE", help="x_Q: the trusted solver's samples")
     p.add_argument("--candidate", metavar="FILE", help="x_Q: the candidate solver's samples")
-    p.add_argument("--reward-range", nargs=2, type=float, metavar=("LO", "HI"),
+    # Parsed in run(), not by argparse, so a non-number is one `famsec: error:` line.
+    p.add_argument("--reward-range", nargs=2, metavar=("LO", "HI"),
                    help="x_Q: the global reward range (default: min and max of both files)")
     p.add_argument("--describe", action="store_true", help="print the factor's parameters")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+def _number(text: str, what: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise FamsecError(f"{what} {text!r} is not a number") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -43,12 +51,18 @@ def run(args: argparse.Namespace) -> int:
                               "and --candidate FILE")
         rr = None
         if args.reward_range is not None:
-            rr = RewardRange(*args.reward_range, source="--reward-range")
+            rr = RewardRange(*(_number(v, f"--reward-range {w}")
+                               for v, w in zip(args.reward_range, ("LO", "HI"), strict=True)),
+                             source="--reward-range")
         trusted = RewardDistribution.from_samples(read_numbers(args.trusted),
                                                   provenance={"file": args.trusted})
         candidate = RewardDistribution.from_samples(read_numbers(args.candidate),
                                                     provenance={"file": args.candidate})
         if rr is None:
+            lo = min(trusted.samples.min(), candidate.samples.min())
+            if lo == max(trusted.samples.max(), candidate.samples.max()):
+                raise FamsecError(f"every reward in both files is {float(lo)!r}, so their "
+                                  "min/max range is empty; give --reward-range LO HI")
             rr = RewardRange.spanning(trusted, candidate, source="min/max of both files")
         evidence = SolverQualityEvidence(candidate=candidate, trusted=trusted, reward_range=rr)
     elif issubclass(cls.evidence, OutcomeEvidence):
@@ -63,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(result.to_json())
     else:
-        iv = (f"  95% interval [{result.interval.low:.4f}, {result.interval.high:.4f}]"
-              if result.interval else "")
+        iv = (f"  {100 * result.interval.level:g}% interval [{result.interval.low:.4f}, "
+              f"{result.interval.high:.4f}]" if result.interval else "")
         print(f"{result.kind} ({result.factor}) = {result.value:.4f}  {result.label}{iv}")
     return 0
