@@ -30,6 +30,7 @@ def files(tmp_path: Path) -> dict[str, str]:
         "empty": write(tmp_path / "empty.csv", []),
         "header_only": write(tmp_path / "header.csv", ["reward"]),
         "word": write(tmp_path / "word.csv", ["reward", "1", "two", "3"]),
+        "same": write(tmp_path / "same.csv", ["5", "5"]),
         "missing": str(tmp_path / "nope.csv"),
     }
 
@@ -78,6 +79,8 @@ def test_text_output(files, capsys):
     assert main(["factor", "x_O", "--samples", files["r"]]) == 0
     out = capsys.readouterr().out
     assert out.startswith("x_O (upm-lpm) = 0.5000  favourable  95% interval")
+    assert main(["factor", "x_O", "--samples", files["r"], "-p", "level=0.8"]) == 0
+    assert "  80% interval [" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("name", ["x_Q", "x_O", "solver-quality-empirical", "goa"])
@@ -99,6 +102,12 @@ BAD = [
      "LO < HI"),
     (["factor", "x_Q", "--trusted", "{t}", "--candidate", "{c}", "--reward-range", "9", "1"],
      "LO < HI"),
+    (["factor", "x_Q", "--trusted", "{t}", "--candidate", "{c}", "--reward-range", "a", "1"],
+     "--reward-range LO 'a' is not a number"),
+    (["factor", "x_Q", "--trusted", "{t}", "--candidate", "{c}", "--reward-range", "0", "nan"],
+     "must be finite"),
+    (["factor", "x_Q", "--trusted", "{same}", "--candidate", "{same}"],
+     "give --reward-range LO HI"),
     (["factor", "x_Q", "--trusted", "{t}", "--candidate", "{nan}"], "not a finite number"),
     (["factor", "x_Q", "--trusted", "{missing}", "--candidate", "{c}"], "does not exist"),
     (["factor", "x_Q", "--trusted", "{t}"], "needs --trusted FILE and --candidate FILE"),
