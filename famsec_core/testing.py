@@ -413,45 +413,41 @@ def _check_tabular(task: Task, mdp: Any, traces: Any, p: _Problems, *, seed: int
 
 # ------------------------------------------------------------------------------- solvers
 
+class _CheckedPolicy(Policy):
+    """Delegates to a policy and refuses actions that are not integers in range."""
+
+    def __init__(self, policy: Policy, task: Task) -> None:
+        self._policy, self._task = policy, task
+
+    def act(self, state: Any, rng: np.random.Generator) -> int:
+        a = self._policy.act(state, rng)
+        if not _is_int(a) or not 0 <= int(a) < self._task.n_actions:
+            raise ConformanceError(_name(self._policy), [
+                f"act({state!r}) returned {a!r}; expected an integer in "
+                f"[0, {self._task.n_actions})"])
+        return int(a)
+
+    def reset(self) -> None:
+        self._policy.reset()
+
+    def last_decision(self) -> Mapping[str, Any] | None:
+        return self._policy.last_decision()
+
+    def info(self) -> Mapping[str, Any]:
+        return self._policy.info()
+
+
 def python_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, index: int,
                    max_steps: int, record: bool = False) -> EpisodeRecord:
-    """One episode stepped in Python, exactly by the engine's contract.
+    """One episode stepped in Python by the engine (:func:`famsec_core.engine.run_episode`).
 
     ``rng = default_rng(seed_seq)``; ``policy.reset()``; per step the policy decides
-    (``policy.act(s, rng)``), then the task steps (``task.step(s, a, rng)``); the reward is
-    undiscounted, ``discounted_return`` uses ``task.discount``; the episode stops at a
-    terminal state or after ``max_steps``; ``outcome = task.outcome(s, steps)``. An action
+    (``policy.act(s, rng)``), then the task steps (``task.step(s, a, rng)``). An action
     that is not an integer in ``[0, n_actions)`` raises :class:`ConformanceError`.
     """
-    rng = np.random.default_rng(seed_seq)
-    policy.reset()
-    s = task.initial_state()
-    total = disc = 0.0
-    factor = 1.0
-    steps = 0
-    states, actions, rewards, decisions = [s], [], [], []
-    while steps < max_steps and not task.is_terminal(s):
-        a = policy.act(s, rng)
-        if not _is_int(a) or not 0 <= int(a) < task.n_actions:
-            raise ConformanceError(_name(policy), [
-                f"act({s!r}) returned {a!r}; expected an integer in [0, {task.n_actions})"])
-        if record:
-            decisions.append(policy.last_decision())
-        s, r, _ = task.step(s, int(a), rng)
-        total += float(r)
-        disc += factor * float(r)
-        factor *= task.discount
-        steps += 1
-        if record:
-            states.append(s)
-            actions.append(int(a))
-            rewards.append(float(r))
-    return EpisodeRecord(
-        index=index, reward=total, discounted_return=disc, steps=steps,
-        outcome=task.outcome(s, steps),
-        states=tuple(states) if record else None, actions=tuple(actions) if record else None,
-        rewards=tuple(rewards) if record else None,
-        decisions=tuple(d or {} for d in decisions) if record else None)
+    from .engine import run_episode
+
+    return run_episode(task, _CheckedPolicy(policy, task), seed_seq, index, max_steps, record)
 
 
 def _episodes(task: Task, policy: Policy, seeds: Sequence[np.random.SeedSequence],

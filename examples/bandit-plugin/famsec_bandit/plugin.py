@@ -1,0 +1,27 @@
+"""The module the ``famsec`` entry point names: it registers this package's components.
+
+famsec calls each ``famsec_register_<kind>s`` hook with a registrar for that kind; a
+plugin implements only the hooks it needs, marked with ``famsec_core.hookimpl``.
+"""
+
+from __future__ import annotations
+
+from famsec_core import hookimpl
+from famsec_core.registry import KindRegistrar
+
+from .solver import EpsilonGreedySolver
+from .task import BanditTask
+
+__all__ = ["famsec_register_tasks", "famsec_register_solvers"]
+
+
+@hookimpl
+def famsec_register_tasks(registry: KindRegistrar) -> None:
+    """Register the bandit task."""
+    registry.add(BanditTask)
+
+
+@hookimpl
+def famsec_register_solvers(registry: KindRegistrar) -> None:
+    """Register the epsilon-greedy solver."""
+    registry.add(EpsilonGreedySolver)
