@@ -123,6 +123,9 @@ PRESETS: dict[str, Preset] = {
                     _build(250, 41, 96, tuple(range(1, 29, 3)), "gp")),
     "quick": Preset("quick", "the paper's parameters, 40 episodes per setting and small "
                     "surrogate designs", _build(40, 11, 24, (1, 7, 13, 19, 25, 28), "gp")),
+    "smoke": Preset("smoke", "for tests: the paper's parameters, 8 episodes per setting, "
+                    "tiny designs, three depths in experiment 2",
+                    _build(8, 5, 8, (1, 13, 25), "gp")),
 }
 
 

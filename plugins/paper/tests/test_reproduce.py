@@ -1,0 +1,191 @@
+"""famsec reproduce: bad input, claims, the smoke preset end to end, rerun, resumption."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from famsec_core.cli import main
+from famsec_core.errors import ParameterError
+from famsec_core.store import DISTRIBUTIONS, ResultStore
+from famsec_core.values import FactorResult, Interval
+from famsec_paper.claims import BANDS, Check, judge
+from famsec_paper.presets import EXPERIMENTS, PRESETS, preset
+from famsec_paper.reproduce import check_request, reproduce
+
+FIGURES = {"1": ("xq.png", "distributions.png"), "2": ("xq.png", "distributions.png"),
+           "3": ("surrogate.png", "candidates.png"), "4": ("surrogate.png", "candidates.png"),
+           "classes": ("xq.png", "distributions.png")}
+
+
+def test_every_preset_has_every_experiment_with_the_paper_parameters():
+    for p in PRESETS.values():
+        assert set(p.experiments) == set(EXPERIMENTS)
+    paper = preset("paper").experiments
+    assert paper["1"].episodes == 250 and paper["1"].trusted == "depth 9"
+    assert [s[2]["depth"] for s in paper["2"].solvers] == list(range(1, 29, 3))
+    assert paper["2"].task["network"] == "medium" and paper["2"].trusted == "depth 25"
+    assert paper["3"].trusted["depth"] == 8 and paper["4"].design["solver.exploration"] == (
+        10.0, 1000.0)
+    assert paper["classes"].trusted == "value iteration"
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"which": "5"}, "unknown experiment '5'"),
+    ({"which": "clases"}, "did you mean 'classes'"),
+    ({"preset_name": "fast"}, "unknown preset 'fast'"),
+    ({"workers": 0}, "workers 0 must be an integer >= 1"),
+])
+def test_bad_requests_fail_before_any_work(tmp_path, kwargs, match):
+    args = {"which": "all", "preset_name": "quick", "out": tmp_path / "out", "workers": None,
+            "rerun": None, **kwargs}
+    with pytest.raises(ParameterError, match=match):
+        check_request(**args)
+    assert not (tmp_path / "out").exists()
+
+
+def test_output_folder_that_is_a_file_and_rerun_in_a_missing_folder(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(ParameterError, match="is a file"):
+        check_request("1", "quick", f, None, None)
+    with pytest.raises(ParameterError, match="does not exist"):
+        check_request("1", "quick", tmp_path / "out", None, tmp_path / "missing" / "t.rrd")
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
+    code = main(["reproduce", "7", "--out", str(tmp_path / "o"), "--store",
+                 str(tmp_path / "s")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "unknown experiment '7'" in err[0]
+    assert not (tmp_path / "o").exists() and not (tmp_path / "s").exists()
+
+
+def _result(value, lo, hi):
+    return FactorResult("solver-quality", "x_Q", value, "label",
+                        interval=Interval(lo, hi))
+
+
+def test_claims_are_judged_with_the_interval():
+    band = BANDS["slightly less"]
+    assert judge("c", [Check("a", band)], {"a": _result(0.8, 0.7, 0.9)}).verdict == "agrees"
+    assert judge("c", [Check("a", band)], {"a": _result(1.0, 0.9, 1.1)}).verdict == \
+        "within noise"
+    assert judge("c", [Check("a", band)], {"a": _result(1.2, 1.1, 1.3)}).verdict == \
+        "disagrees"
+    both = judge("c", [Check("a", band), Check("b", band)],
+                 {"a": _result(0.8, 0.7, 0.9), "b": _result(1.2, 1.1, 1.3)})
+    assert both.verdict == "disagrees" and len(both.details) == 2
+    outside = Check("a", BANDS["about"], outside=True)
+    assert judge("c", [outside], {"a": _result(0.5, 0.4, 0.6)}).verdict == "agrees"
+    assert judge("c", [Check("a", None, target=0.83)],
+                 {"a": _result(0.7, 0.6, 0.9)}).verdict == "within noise"
+    assert judge("c", [Check("missing", band)], {}).verdict == "disagrees"
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    root = tmp_path_factory.mktemp("smoke")
+    rep = reproduce("all", preset_name="smoke", out=root / "out", workers=2, seed=3,
+                    rerun=root / "traces.rrd", quiet=True, store=root / "store")
+    return rep, root
+
+
+def test_smoke_preset_end_to_end_writes_everything(smoke):
+    rep, root = smoke
+    out = root / "out"
+    assert rep.report_html.stat().st_size > 10_000 and rep.report_md.stat().st_size > 1_000
+    html = rep.report_html.read_text()
+    assert "data:image/png;base64," in html and "<img src=" not in html  # self-contained
+    for key in EXPERIMENTS:
+        folder = out / f"experiment-{key}"
+        for name in FIGURES[key]:
+            assert (folder / name).stat().st_size > 5_000, name
+        with (folder / "results.csv").open() as fh:
+            rows = list(csv.DictReader(fh))
+        assert rows
+        summary = json.loads((folder / "summary.json").read_text())
+        assert summary["seed"] == 3 and summary["versions"]["famsec-core"]
+        assert summary["reward_range"]["low"] < summary["reward_range"]["high"]
+        assert summary["claims"], key
+
+
+def test_smoke_invariants(smoke):
+    rep, _ = smoke
+    for key in ("1", "2", "classes"):
+        result = rep.results[key]
+        assert result.trusted.x_q.value == pytest.approx(1.0, abs=1e-12)
+        for s in result.settings:
+            assert 0 < s.x_q.value < 2 and -1 <= s.x_o.value <= 1
+            assert s.distribution.n == 8
+            assert result.reward_range.low <= s.distribution.samples.min()
+    for key in ("3", "4"):
+        result = rep.results[key]
+        assert len(result.points) == 2
+        for p in result.points:
+            for r in (*p.x_q.values(), *p.x_q_direct.values()):
+                assert 0 < r.value < 2 and math.isfinite(r.value)
+
+
+def test_rerun_recording_has_the_entities(smoke):
+    from famsec_rerun import read_recording
+
+    rep, _ = smoke
+    contents = read_recording(rep.rerun)
+    paths = set(contents.entities)
+    assert any(p.startswith("/experiment-1/network") for p in paths)
+    assert any("/experiment-classes/episodes/" in p for p in paths)
+    assert any("/histograms/" in p for p in paths)
+    assert any(p.startswith("/experiment-1/x_q") for p in paths)
+
+
+def test_a_rerun_of_the_same_configuration_is_served_by_the_store(smoke, tmp_path):
+    rep, root = smoke
+    t0 = time.perf_counter()
+    again = reproduce(["1", "classes"], preset_name="smoke", out=tmp_path / "again",
+                      workers=2, seed=3, quiet=True, store=root / "store")
+    assert time.perf_counter() - t0 < 30
+    for key in ("1", "classes"):
+        a = [s.distribution.samples.tolist() for s in rep.results[key].settings]
+        b = [s.distribution.samples.tolist() for s in again.results[key].settings]
+        assert a == b
+
+
+def test_killed_run_resumes_and_equals_an_uninterrupted_run(tmp_path):
+    famsec = Path(sys.executable).with_name("famsec")
+    store = tmp_path / "store"
+    cmd = [str(famsec), "reproduce", "1", "--preset", "smoke", "--seed", "5", "--workers",
+           "1", "--quiet", "--store", str(store)]
+    env = {**os.environ, "CI": "true"}
+    proc = subprocess.Popen([*cmd, "--out", str(tmp_path / "killed")], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if len(ResultStore(store).keys(DISTRIBUTIONS)) >= 3:
+            break
+        time.sleep(0.05)
+    killed_midway = proc.poll() is None
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    done_before = len(ResultStore(store).keys(DISTRIBUTIONS))
+    assert killed_midway and 3 <= done_before < 10
+    resumed = subprocess.run([*cmd, "--out", str(tmp_path / "resumed")], env=env,
+                             capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    fresh = subprocess.run([*cmd[:-1], str(tmp_path / "fresh-store"), "--out",
+                            str(tmp_path / "fresh")], env=env, capture_output=True, text=True,
+                           timeout=300)
+    assert fresh.returncode == 0, fresh.stderr
+    a = (tmp_path / "resumed" / "experiment-1" / "samples.csv").read_text()
+    b = (tmp_path / "fresh" / "experiment-1" / "samples.csv").read_text()
+    assert a == b
