@@ -166,9 +166,9 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
     rec_nodes = np.zeros(n_rec, dtype=np.int64)
     start = int(mdp.encode(task.initial_state()))
     out = []
-    states = pcg64_states(seeds)
+    streams = pcg64_states(seeds)
     for i in range(len(seeds)):
-        rng = states[i]
+        rng = streams[i]
         final, steps, total, discounted = kernels.run_episode(
             rng, *model.args(), start, max_steps, config.depth, config.iterations,
             config.exploration, model.leaf.code, model.leaf_values, config.reuse_tree,
@@ -177,9 +177,9 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
         steps = int(steps)
         extra: dict[str, Any] = {}
         if record:
-            states = [mdp.decode(int(x)) for x in rec_state[:steps]] + [mdp.decode(int(final))]
+            visited = [mdp.decode(int(x)) for x in rec_state[:steps]]
             extra = {
-                "states": tuple(states),
+                "states": (*visited, mdp.decode(int(final))),
                 "actions": tuple(int(x) for x in rec_action[:steps]),
                 "rewards": tuple(float(x) for x in rec_reward[:steps]),
                 "decisions": tuple(

@@ -89,6 +89,13 @@ class MCTSSolver(Solver):
         return np.asarray(values, dtype=np.float64)
 
     # -- Solver interface -----------------------------------------------------------------
+    def supports(self, task: Task) -> bool:
+        """Any task, except that the compiled backend and value leaves need a tabular export."""
+        leaf = self.options["leaf"]
+        needs_table = (self.options["backend"] == "compiled" or isinstance(leaf, np.ndarray)
+                       or leaf == "value-iteration")
+        return not needs_table or task.tabular() is not None
+
     def solve(self, task: Task, seed: int) -> Policy:
         """A policy that searches at each decision (MCTS plans online, not here)."""
         mdp = self._tabular(task)
