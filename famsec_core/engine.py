@@ -237,22 +237,50 @@ def _simulate_range(state: _RunState, job: _Job, lo: int, hi: int
         if len(records) != hi - lo:
             raise FamsecError(f"{state.solver.label()}.run_episodes returned "
                               f"{len(records)} records for {hi - lo} seeds")
-        out = []
         for i, rec in enumerate(records):
-            if not isinstance(rec, EpisodeRecord):
+            if type(rec) is not EpisodeRecord and not isinstance(rec, EpisodeRecord):
                 raise FamsecError(f"{state.solver.label()}.run_episodes returned a "
                                   f"{type(rec).__name__}; expected EpisodeRecord")
-            out.append(rec if rec.index == lo + i else attrs.evolve(rec, index=lo + i))
-        return out, "batch"
+            if rec.index != lo + i:
+                # Records come back indexed by position in ``seeds``; these objects are
+                # fresh and the engine's alone, so the offset is set in place (attrs.evolve
+                # would cost more than a compiled episode).
+                object.__setattr__(rec, "index", lo + i)
+        return records, "batch"
     policy = state.get_policy()
     return [run_episode(state.task, policy, seeds[i], lo + i, job.max_steps, job.record)
             for i in range(hi - lo)], "python"
 
 
-def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, list[EpisodeRecord], str]:
+#: A chunk's records in transit between processes: columns, not objects (pickling one
+#: attrs object per episode costs more than simulating it).
+_Packed = tuple[list[float], list[float], list[int], list[str], tuple[list[Any], ...] | None]
+_TRACES = ("states", "actions", "rewards", "decisions")
+
+
+def _pack(records: Sequence[EpisodeRecord]) -> _Packed:
+    traces = None
+    if any(r.states is not None or r.decisions is not None for r in records):
+        traces = tuple([getattr(r, f) for r in records] for f in _TRACES)
+    return ([r.reward for r in records], [r.discounted_return for r in records],
+            [r.steps for r in records], [r.outcome for r in records], traces)
+
+
+def _unpack(lo: int, packed: _Packed) -> list[EpisodeRecord]:
+    rewards, discs, steps, outcomes, traces = packed
+    if traces is None:
+        return [EpisodeRecord(lo + i, rewards[i], discs[i], steps[i], outcomes[i])
+                for i in range(len(rewards))]
+    states, actions, step_rewards, decisions = traces
+    return [EpisodeRecord(lo + i, rewards[i], discs[i], steps[i], outcomes[i], states[i],
+                          actions[i], step_rewards[i], decisions[i])
+            for i in range(len(rewards))]
+
+
+def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, _Packed, str]:
     """Entry point of a chunk in a worker (process or thread)."""
     records, path = _simulate_range(_state_for(job), job, lo, hi)
-    return lo, records, path
+    return lo, _pack(records), path
 
 
 # -- the engine ----------------------------------------------------------------------------
@@ -325,13 +353,20 @@ class _Runner:
         self.paths: set[str] = set()
         self.workers_used = 1
         self.method = "in-process"
+        self.chunks = {"local": 0, "worker": 0}
 
     def _take(self, lo: int, records: Sequence[EpisodeRecord], path: str) -> None:
         self.records[lo:lo + len(records)] = records
         self.paths.add(path)
         self.bar.update(len(records))
 
+    def _take_packed(self, result: tuple[int, _Packed, str]) -> None:
+        lo, packed, path = result
+        self.chunks["worker"] += 1
+        self._take(lo, _unpack(lo, packed), path)
+
     def local_range(self, lo: int, hi: int) -> float:
+        self.chunks["local"] += 1
         t0 = time.perf_counter()
         records, path = _simulate_range(self.local, self.job, lo, hi)
         self._take(lo, records, path)
@@ -341,19 +376,38 @@ class _Runner:
         for lo, hi in ranges:
             self.local_range(lo, hi)
 
-    def submit_all(self, executor: Executor, job: _Job,
-                   ranges: Sequence[tuple[int, int]]) -> None:
+    def submit_all(self, executor: Executor, job: _Job, ranges: Sequence[tuple[int, int]],
+                   *, steal: bool = False) -> None:
+        """Run ``ranges`` on ``executor``; with ``steal`` this process takes chunks too.
+
+        Stealing works from the tail: a chunk whose future can still be cancelled (no
+        worker has taken it) runs here instead, so the parent is one of the workers and
+        the load balances itself.
+        """
         futures: list[Future[Any]] = [executor.submit(_run_chunk, job, lo, hi)
                                       for lo, hi in ranges]
+        remaining = set(futures)
+
+        def harvest(done: Any) -> None:
+            for fut in done:
+                remaining.discard(fut)
+                self._take_packed(fut.result())
+
         try:
-            for fut in as_completed(futures):
-                self._take(*fut.result())
+            if steal:
+                for (lo, hi), fut in zip(reversed(ranges), reversed(futures), strict=True):
+                    harvest([f for f in remaining if f.done()])
+                    if fut in remaining and fut.cancel():
+                        remaining.discard(fut)
+                        self.local_range(lo, hi)
+            harvest(as_completed(remaining))
         except BaseException:
             for fut in futures:
                 fut.cancel()
             raise
 
     def pool(self, workers: int, ranges: Sequence[tuple[int, int]]) -> None:
+        """``workers`` processes in all: this one and ``workers - 1`` forked children."""
         method = start_method()
         job = self.job
         if method == "fork":
@@ -361,11 +415,11 @@ class _Runner:
         else:
             job = attrs.evolve(job, components=pickle.dumps((self.local.task,
                                                              self.local.solver)))
-        pool = ProcessPoolExecutor(max_workers=workers,
+        pool = ProcessPoolExecutor(max_workers=workers - 1,
                                    mp_context=multiprocessing.get_context(method))
         self.workers_used, self.method = workers, method
         try:
-            self.submit_all(pool, job, ranges)
+            self.submit_all(pool, job, ranges, steal=True)
         except BaseException:
             # Stop the other chunks now, and join the pool's threads, so this process
             # is single-threaded again (and can fork) when the error reaches the caller.
@@ -454,6 +508,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
         "workers": runner.workers_used,
         "start_method": runner.method,
         "path": runner.path(),
+        "chunks": runner.chunks,
     }
     dist = RewardDistribution.from_samples(samples, provenance=provenance,
                                            episodes=records)  # type: ignore[arg-type]
@@ -494,5 +549,5 @@ def _run_local(runner: _Runner, episodes: int, workers: int | None) -> None:
     if projected < IN_PROCESS_BELOW_S:
         runner.local_ranges(_split(done, episodes, steps))
         return
-    runner.pool(min(want, remaining), _split(done, episodes, want * CHUNKS_PER_WORKER))
+    runner.pool(min(want, remaining + 1), _split(done, episodes, want * CHUNKS_PER_WORKER))
 

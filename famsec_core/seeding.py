@@ -16,6 +16,7 @@ inc_hi, inc_lo)``: PCG64's 128-bit LCG state and increment.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterator, Sequence
 from typing import overload
 
@@ -63,40 +64,83 @@ def _words(value: int) -> list[int]:
     return out
 
 
-class _Hash:
-    """The running hash constant of SeedSequence's mixing, over arrays of episodes."""
-
-    def __init__(self, init: int, mult: int) -> None:
-        self.const, self.mult = init, mult
-
-    def __call__(self, value: np.ndarray) -> np.ndarray:
-        value = value ^ _U32(self.const)
-        self.const = (self.const * self.mult) & _MASK32
-        value = value * _U32(self.const)
-        return value ^ (value >> _U32(16))
+def _hashmix32(value: int, const: int) -> tuple[int, int]:
+    """SeedSequence's hashmix on Python ints: (mixed value, next hash constant)."""
+    value ^= const
+    const = (const * _MULT_A) & _MASK32
+    value = (value * const) & _MASK32
+    return value ^ (value >> 16), const
 
 
-def _mix(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    result = _U32(_MIX_MULT_L) * x - _U32(_MIX_MULT_R) * y
-    return result ^ (result >> _U32(16))
+def _mix32(x: int, y: int) -> int:
+    result = (_MIX_MULT_L * x - _MIX_MULT_R * y) & _MASK32
+    return result ^ (result >> 16)
 
 
-def _pools(seed: int, indices: np.ndarray) -> list[np.ndarray]:
-    """SeedSequence(seed, spawn_key=(i,)).pool for each i, as 4 uint32 columns."""
-    n = indices.size
+@functools.lru_cache(maxsize=64)
+def _prefix(seed: int) -> tuple[tuple[int, ...], int]:
+    """The pool after mixing everything but the spawn index, and the hash constant then.
+
+    For ``SeedSequence(seed, spawn_key=(i,))`` the entropy is the seed's words (padded to
+    the pool size) followed by ``i``; all but the last word are common to every episode.
+    """
     run = _words(seed)
-    run += [0] * (_POOL_SIZE - len(run))  # a spawn key pads the run entropy to the pool
-    entropy = [np.full(n, w, dtype=_U32) for w in run] + [indices.astype(_U32)]
-    h = _Hash(_INIT_A, _MULT_A)
-    mixer = [h(entropy[i]) for i in range(_POOL_SIZE)]
+    run += [0] * (_POOL_SIZE - len(run))
+    const = _INIT_A
+    mixer = []
+    for i in range(_POOL_SIZE):
+        value, const = _hashmix32(run[i], const)
+        mixer.append(value)
     for src in range(_POOL_SIZE):
         for dst in range(_POOL_SIZE):
             if src != dst:
-                mixer[dst] = _mix(mixer[dst], h(mixer[src]))
-    for src in range(_POOL_SIZE, len(entropy)):
+                value, const = _hashmix32(mixer[src], const)
+                mixer[dst] = _mix32(mixer[dst], value)
+    for word in run[_POOL_SIZE:]:
         for dst in range(_POOL_SIZE):
-            mixer[dst] = _mix(mixer[dst], h(entropy[src]))
-    return mixer
+            value, const = _hashmix32(word, const)
+            mixer[dst] = _mix32(mixer[dst], value)
+    return tuple(mixer), const
+
+
+def _states_small(seed: int, indices: Sequence[int]) -> np.ndarray:
+    """Python-int path (cheaper than array operations for a handful of episodes)."""
+    prefix, const0 = _prefix(seed)
+    lo64 = (1 << 64) - 1
+    lo128 = (1 << 128) - 1
+    rows = []
+    for index in indices:
+        const = const0
+        pool = []
+        for dst in range(_POOL_SIZE):
+            value, const = _hashmix32(index, const)
+            pool.append(_mix32(prefix[dst], value))
+        const = _INIT_B
+        words = []
+        for k in range(8):
+            value = pool[k % _POOL_SIZE] ^ const
+            const = (const * _MULT_B) & _MASK32
+            value = (value * const) & _MASK32
+            words.append(value ^ (value >> 16))
+        v = [words[2 * k] | (words[2 * k + 1] << 32) for k in range(4)]
+        initstate, initseq = (v[0] << 64) | v[1], (v[2] << 64) | v[3]
+        inc = ((initseq << 1) | 1) & lo128
+        state = (inc + initstate) & lo128  # step from 0 gives inc
+        state = (state * _PCG_MULT + inc) & lo128
+        rows.append([state >> 64, state & lo64, inc >> 64, inc & lo64])
+    return np.array(rows, dtype=_U64).reshape(-1, 4)
+
+
+def _hashmix_arr(value: np.ndarray, const: int) -> tuple[np.ndarray, int]:
+    value = value ^ _U32(const)
+    const = (const * _MULT_A) & _MASK32
+    value = value * _U32(const)
+    return value ^ (value >> _U32(16)), const
+
+
+def _mix_arr(x: int, y: np.ndarray) -> np.ndarray:
+    result = _U32((_MIX_MULT_L * x) & _MASK32) - _U32(_MIX_MULT_R) * y
+    return result ^ (result >> _U32(16))
 
 
 def _mulhi64(a: np.ndarray, b: int) -> np.ndarray:
@@ -119,25 +163,39 @@ def _step(hi: np.ndarray, lo: np.ndarray, inc_hi: np.ndarray, inc_lo: np.ndarray
     return new_hi + inc_hi + carry, out_lo
 
 
+#: Below this many episodes the Python-int path is faster than array operations.
+_SMALL = 16
+
+
 def _states_for(seed: int, indices: np.ndarray) -> np.ndarray:
     if indices.size and int(indices.max()) > _MASK32:
         return np.array([_state_of(episode_seed(seed, int(i))) for i in indices],
                         dtype=_U64).reshape(-1, 4)
-    pool = _pools(seed, indices)
-    h = _Hash(_INIT_B, _MULT_B)
-    words = [h(pool[k % _POOL_SIZE]).astype(_U64) for k in range(8)]
-    # generate_state(4, uint64): little-endian pairs of uint32 words.
-    v = [words[2 * k] | (words[2 * k + 1] << _U64(32)) for k in range(4)]
-    seed_hi, seed_lo, init_hi, init_lo = v
+    if indices.size <= _SMALL:
+        return _states_small(seed, indices.tolist())
+    prefix, const = _prefix(seed)
+    spawn = indices.astype(_U32)
+    pool = []
+    for dst in range(_POOL_SIZE):
+        value, const = _hashmix_arr(spawn, const)
+        pool.append(_mix_arr(prefix[dst], value))
+    # generate_state(4, uint64): 8 uint32 words from the pool, as little-endian pairs.
+    const = _INIT_B
+    words = []
+    for k in range(8):
+        value = pool[k % _POOL_SIZE] ^ _U32(const)
+        const = (const * _MULT_B) & _MASK32
+        value = value * _U32(const)
+        words.append((value ^ (value >> _U32(16))).astype(_U64))
+    seed_hi, seed_lo, init_hi, init_lo = (words[2 * k] | (words[2 * k + 1] << _U64(32))
+                                          for k in range(4))
     # pcg64_set_seed -> pcg_setseq_128_srandom_r: inc = (initseq << 1) | 1; state = 0;
-    # step; state += initstate; step.
+    # step (state = inc); state += initstate; step.
     inc_hi = (init_hi << _U64(1)) | (init_lo >> _U64(63))
     inc_lo = (init_lo << _U64(1)) | _U64(1)
-    zero = np.zeros_like(inc_lo)
-    hi, lo = _step(zero, zero, inc_hi, inc_lo)
-    lo2 = lo + seed_lo
-    hi = hi + seed_hi + (lo2 < lo).astype(_U64)
-    hi, lo = _step(hi, lo2, inc_hi, inc_lo)
+    lo = inc_lo + seed_lo
+    hi = inc_hi + seed_hi + (lo < inc_lo).astype(_U64)
+    hi, lo = _step(hi, lo, inc_hi, inc_lo)
     return np.stack([hi, lo, inc_hi, inc_lo], axis=1)
 
 

@@ -330,6 +330,7 @@ def test_samples_do_not_depend_on_workers_or_executor():
         assert _samples(other) == _samples(base)
         assert other.provenance["workers"] >= 2
         assert other.provenance["start_method"] == "fork"
+        assert other.provenance["chunks"]["worker"] >= 1  # children did run chunks
         assert [e.to_json() for e in other.episodes] == [e.to_json() for e in base.episodes]
     with cf.ThreadPoolExecutor(3) as ex:
         threaded = simulate(task, solver, episodes=41, seed=11, executor=ex)
