@@ -46,10 +46,13 @@ from .evidence import (
     TransitionEvidence,
     TransitionModel,
 )
+from .engine import RunSink, episode_seeds, run_episode, simulate, simulation_key
 from .hookspecs import hookimpl
 from .params import Param, ParamSpec
 from .plugins import get_registry, load_registry, reset_registry
 from .registry import Registry
+from .seeding import EpisodeSeeds
+from .store import ResultStore, StoreWarning
 from .tabular import TabularMDP
 from .values import (
     FACTOR_KINDS,
@@ -75,6 +78,8 @@ __all__ = [
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError",
     "hookimpl", "Registry", "get_registry", "load_registry", "reset_registry", "create",
+    "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",
+    "ResultStore", "StoreWarning",
     "__version__",
 ]
 

@@ -269,16 +269,22 @@ def test_episode_seeds_are_spawn_children():
     assert chunk[1:] == EpisodeSeeds(7, 3, 5)
 
 
-@given(seed=st.integers(0, 2**160), start=st.integers(0, 10**6), n=st.integers(1, 5))
+@given(seed=st.integers(0, 2**160), start=st.integers(0, 2**32 - 50), n=st.integers(1, 40))
 def test_bulk_pcg64_states_match_numpy(seed, start, n):
+    # n <= 16 takes the Python-int path, larger n the array path.
     seeds = EpisodeSeeds(seed, start, start + n)
     bulk = seeds.pcg64_states()
     one_by_one = pcg64_states(list(seeds))
     assert np.array_equal(bulk, one_by_one)
-    for i, seq in enumerate(seeds):
-        ref = np.random.default_rng(seq).random(3)
+    for i in {0, n // 2, n - 1}:
+        ref = np.random.default_rng(seeds[i]).random(3)
         got = [next_double(bulk[i]) for _ in range(3)]
         assert ref.tolist() == got
+
+
+def test_pcg64_states_beyond_32_bit_indices():
+    seeds = EpisodeSeeds(3, 2**32 - 2, 2**32 + 2)
+    assert np.array_equal(seeds.pcg64_states(), pcg64_states(list(seeds)))
 
 
 @pytest.mark.parametrize("bad", [-1, 1.5, "3", None, True])
