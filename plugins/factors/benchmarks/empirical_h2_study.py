@@ -4,7 +4,10 @@
    exit/caught), n episodes each; mean H2 over 200 draws (the true H2 is 0).
 2. Gaussian samples with a known H2: the empirical estimate against the closed form.
 3. The worked example of docs/factors.md (plugins/factors/examples/*.csv): H2 and x_Q for
-   several bin counts against the Gaussian form.
+   several bin counts against the Gaussian form, and the H2 of Gaussian KDEs (Silverman
+   and Scott bandwidths), the alternative we did not choose.
+4. Two bimodal distributions that differ only in the exit probability (50% vs 60%, fixed
+   modes): the forms agree.
 
     .venv/bin/python plugins/factors/benchmarks/empirical_h2_study.py
 """
@@ -15,6 +18,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+from scipy.stats import gaussian_kde
 
 from famsec_core import RewardDistribution, RewardRange, SolverQualityEvidence
 from famsec_factors.empirical import EmpiricalSolverQualityFactor, hellinger2_empirical
@@ -65,6 +69,23 @@ def main() -> None:
                                "x_Q": e.value, "label": e.label})
         print(f"example empirical bins={nb:3d}     H2 {e.inputs['H2']:.4f}  x_Q {e.value:.4f}  "
               f"{e.label}")
+    grid = np.linspace(-6000.0, 4000.0, 20_001)
+    for bw in ("silverman", "scott"):
+        kt, kc = gaussian_kde(t.samples, bw), gaussian_kde(c.samples, bw)
+        h2 = 1.0 - float(np.trapezoid(np.sqrt(kt(grid) * kc(grid)), grid))
+        out["example"].append({"form": f"kde-{bw}", "H2": h2})
+        print(f"example KDE {bw:9s} bandwidth {kt.factor * t.std:6.1f}  H2 {h2:.4f}")
+    out["mixture_weight"] = []
+    for n in (250, 100_000):
+        a = np.where(rng.random(n) < 0.5, 1500.0, -1500.0) + rng.normal(0, 100, n)
+        b = np.where(rng.random(n) < 0.6, 1500.0, -1500.0) + rng.normal(0, 100, n)
+        ta, tb = RewardDistribution.from_samples(a), RewardDistribution.from_samples(b)
+        e = EmpiricalSolverQualityFactor(bootstrap=0).assess(
+            SolverQualityEvidence(tb, ta, RewardRange.spanning(ta, tb)))
+        row = {"n": n, "H2_gaussian": e.inputs["H2_gaussian"], "H2_empirical": e.inputs["H2"]}
+        out["mixture_weight"].append(row)
+        print(f"weight 50% vs 60% exits, n={n:6d}: Gaussian H2 {row['H2_gaussian']:.4f}, "
+              f"empirical H2 {row['H2_empirical']:.4f}")
     print(json.dumps(out))
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+from pathlib import Path
 
 import pytest
 
@@ -85,3 +86,14 @@ def test_wrong_evidence_is_refused():
     ev = fc.OutcomeEvidence(fc.RewardDistribution.from_samples([1.0, 2.0]))
     with pytest.raises(fc.EvidenceError, match="SolverQualityEvidence"):
         SolverQualityFactor().assess(ev)
+
+
+DOCS = Path(__file__).resolve().parents[3] / "docs" / "factors.md"
+
+
+@pytest.mark.parametrize("cls", plugin.FACTORS)
+def test_docs_list_every_parameter_as_declared(cls):
+    text = DOCS.read_text(encoding="utf-8")
+    assert f"`{cls.name}`" in text
+    for row in cls.params.markdown().splitlines()[2:]:
+        assert row in text, f"docs/factors.md lacks or misstates: {row}"
