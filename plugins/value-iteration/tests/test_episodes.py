@@ -53,3 +53,10 @@ def test_simulate_same_samples_for_one_and_two_workers() -> None:
     python = [run_episode(task, solver.solve(task, 5), s, i, task.max_steps, False).reward
               for i, s in enumerate(episode_seeds(5, 300))]
     np.testing.assert_array_equal(one.samples, python)
+
+
+@pytest.mark.parametrize("kw", [{}, {"network": "medium", "p_trans": 0.5}])
+def test_conformance(kw: dict) -> None:
+    from famsec_core.testing import check_solver
+
+    check_solver(ValueIterationSolver(), create("task", "vip-escort", **kw))

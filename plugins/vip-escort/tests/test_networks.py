@@ -159,3 +159,12 @@ def test_bad_action_in_step() -> None:
     task = create("task", "vip-escort")
     with pytest.raises(ParameterError, match="action 4"):
         task.step(task.initial_state(), 4, np.random.default_rng(0))
+
+
+@pytest.mark.parametrize("kw", [{}, {"network": "medium", "swap_is_capture": True},
+                                {"network": "random", "generator": "random-geometric",
+                                 "n_nodes": 12, "actions": "neighbours+stay"}])
+def test_conformance(kw: dict) -> None:
+    from famsec_core.testing import check_task
+
+    check_task(create("task", "vip-escort", **kw))
