@@ -1,0 +1,113 @@
+"""``famsec assess``: x_Q and x_O of a candidate solver on a task, against a surrogate.
+
+    famsec assess --surrogate exp3-mlp.json --task vip-escort -t p_trans=0.25 \\
+        -t rwd_sense=-100 --solver mcts -s depth=3 -s iterations=1000 \\
+        -s exploration=1000 --episodes 250 --seed 1
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from typing import Any
+
+from ..errors import ParameterError
+from ..pipeline import DEFAULT_FACTORS, assess
+from ..plugins import get_registry
+from ..surrogates import load_surrogate
+from ._common import print_json
+from .simulate import _store
+from .solve import add_component_arguments, build_component, parse_int
+
+__all__ = ["NAME", "HELP", "add_parser", "run"]
+
+NAME = "assess"
+HELP = ("simulate a candidate solver on a task and assess it (x_Q, x_O) against a surrogate "
+        "of the trusted solver")
+
+
+def add_parser(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--surrogate", required=True, metavar="MODEL",
+                   help="a model file written by `famsec surrogate fit`")
+    add_component_arguments(p)
+    p.add_argument("--episodes", required=True, metavar="N", help="candidate episodes (>= 1)")
+    p.add_argument("--seed", required=True, metavar="S", help="the candidate run's seed")
+    p.add_argument("--solver-input", action="append", default=[], metavar="KEY=VALUE",
+                   help="a trusted-solver input of the surrogate (e.g. exploration=100); "
+                        "default: the candidate's parameter of the same name")
+    p.add_argument("--factor", action="append", default=None, metavar="NAME",
+                   help=f"a factor to compute (repeatable; default {' and '.join(DEFAULT_FACTORS)})")
+    p.add_argument("--factor-param", "-F", action="append", default=[], metavar="NAME:KEY=VALUE",
+                   help="a factor parameter, e.g. x_Q:bootstrap=2000 or x_O:theta=0")
+    p.add_argument("--workers", metavar="W", help="worker processes for the candidate's run")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--store", metavar="DIR", help="the result store folder")
+    where.add_argument("--no-store", action="store_true", help="do not use the result store")
+    p.add_argument("--json", action="store_true",
+                   help="print the full report (every factor's drill-down) as JSON")
+
+
+def _solver_inputs(items: Sequence[str]) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ParameterError(f"--solver-input {item!r}: expected KEY=VALUE")
+        try:
+            out[key.strip()] = float(text)
+        except ValueError:
+            raise ParameterError(f"--solver-input {item!r}: {text!r} is not a number") from None
+    return out
+
+
+def _factor_params(items: Sequence[str], factors: Sequence[str]) -> dict[str, dict[str, Any]]:
+    reg = get_registry()
+    out: dict[str, dict[str, Any]] = {}
+    for item in items:
+        name, sep, assignment = item.partition(":")
+        if not sep:
+            raise ParameterError(f"--factor-param {item!r}: expected NAME:KEY=VALUE, e.g. "
+                                 "x_Q:bootstrap=2000")
+        if name not in factors:
+            raise ParameterError(f"--factor-param {item!r}: factor {name!r} is not computed "
+                                 f"(factors: {', '.join(factors)})")
+        cls = reg.entry("factor", name).component
+        out.setdefault(name, {}).update(cls.params.parse_assignments([assignment],
+                                                                     owner=cls.label()))
+    return out
+
+
+def _text(report: Any) -> str:
+    lines = [report.table()]
+    xq = report["x_Q"] if "x_Q" in report else None
+    if xq is not None:
+        s, c = xq.inputs["surrogate"], xq.inputs["candidate"]
+        lines.append(f"trusted (predicted): mean {s['predicted_mean']:.1f} +- "
+                     f"{s['mean_sd']:.1f}, std {s['predicted_std']:.1f} +- {s['std_sd']:.1f}"
+                     f"   in domain: {'yes' if s['in_domain'] else 'NO'}")
+        run = xq.inputs["candidate_run"]
+        outcomes = ", ".join(f"{k} {v}" for k, v in (run.get("outcomes") or {}).items())
+        lines.append(f"candidate (simulated): mean {c['mean']:.1f}, std {c['std']:.1f}, "
+                     f"{c['n']} episodes" + (f" ({outcomes})" if outcomes else ""))
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    episodes = parse_int(args.episodes, "--episodes", low=1)
+    seed = parse_int(args.seed, "--seed", low=0)
+    workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
+    factors = tuple(args.factor or DEFAULT_FACTORS)
+    fparams = _factor_params(args.factor_param, factors)
+    surrogate = load_surrogate(args.surrogate)
+    task = build_component("task", args.task, args.task_param)
+    solver = build_component("solver", args.solver, args.solver_param)
+    report = assess(surrogate, task, solver, episodes=episodes, seed=seed,  # type: ignore[arg-type]
+                    solver_inputs=_solver_inputs(args.solver_input), factors=factors,
+                    factor_params=fparams, workers=workers, store=_store(args))
+    if args.json:
+        doc = report.to_json()
+        doc["surrogate_file"] = args.surrogate
+        print_json(doc)
+    else:
+        print(_text(report))
+    return 0

@@ -1,0 +1,245 @@
+"""famsec_core.pipeline and the `famsec surrogate` / `famsec assess` commands."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import famsec_core as fc
+import famsec_core.plugins as plugins_mod
+from famsec_core.cli import main
+from famsec_core.datasets import build_dataset
+from famsec_core.errors import EvidenceError, ParameterError
+from famsec_core.pipeline import assess, predict_trusted
+from famsec_core.values import SelfConfidenceReport
+
+_spec = importlib.util.spec_from_file_location(
+    "famsec_test_datasets_helpers", Path(__file__).with_name("test_datasets.py"))
+_helpers = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(_helpers)
+CoinTask, RiskSolver = _helpers.CoinTask, _helpers.RiskSolver
+
+pytestmark = pytest.mark.skipif(
+    not {"gp", "xgboost", "mlp"} <= set(fc.get_registry().names("surrogate"))
+    or "x_Q" not in {e.component.factor_kind for e in fc.get_registry().entries("factor")},
+    reason="needs the surrogate and factor plugins")
+
+
+@pytest.fixture(scope="module")
+def registry():
+    reg = plugins_mod.load_registry(warn=False)
+    reg.add(CoinTask)
+    reg.add(RiskSolver)
+    return reg
+
+
+@pytest.fixture(autouse=True)
+def _use_registry(registry, monkeypatch):
+    monkeypatch.setattr(plugins_mod, "_default", registry)
+
+
+@pytest.fixture(scope="module")
+def coin_gp(registry):
+    ds = build_dataset("coin-test", "risk-test", ["p=0.1:0.9"], points=16, episodes=60,
+                       seed=2, workers=1, registry=registry)
+    return ds, ds.fit(fc.create("surrogate", "gp", n_restarts=0))
+
+
+@pytest.fixture(scope="module")
+def risk_gp(registry):
+    ds = build_dataset("coin-test", "risk-test", ["p=0.2:0.8", "solver.risk=0.2:1"],
+                       points=5, method="grid", episodes=60, seed=2, workers=1,
+                       registry=registry)
+    return ds, ds.fit(fc.create("surrogate", "gp", n_restarts=0))
+
+
+def test_report_has_x_q_and_x_o_with_drilldown(coin_gp):
+    ds, gp = coin_gp
+    rep = assess(gp, CoinTask(p=0.5), RiskSolver(), episodes=80, seed=1, workers=1)
+    assert {f.kind for f in rep.factors} == {"x_Q", "x_O"}
+    xq = rep["x_Q"]
+    s = xq.inputs["surrogate"]
+    assert s["name"] == "gp" and s["in_domain"] and s["inputs"]["p"] == 0.5
+    for key in ("predicted_mean", "predicted_std", "mean_sd", "std_sd"):
+        assert np.isfinite(s[key])
+    assert abs(s["predicted_mean"]) < 5.0 and 7.0 < s["predicted_std"] < 13.0
+    assert xq.inputs["trusted"]["mean"] == s["predicted_mean"]
+    assert xq.inputs["reward_range"]["low"] == ds.reward_range.low
+    assert xq.inputs["candidate_run"]["n"] == 80
+    assert xq.inputs["candidate_run"]["outcomes"]["won"] > 0
+    assert xq.interval is not None and xq.interval.low <= xq.value <= xq.interval.high
+    assert "surrogate's predictive uncertainty" in xq.interval.method
+    assert not xq.flags
+    # Candidate = the trusted solver: about as capable.
+    assert 0.8 < xq.value < 1.2
+    again = SelfConfidenceReport.from_json(json.loads(rep.dumps()))
+    assert again["x_Q"].value == xq.value
+
+
+def test_interval_combines_surrogate_and_sampling_uncertainty(coin_gp):
+    _, gp = coin_gp
+    args = dict(episodes=80, seed=1, workers=1, factors=("x_Q",))
+    both = assess(gp, CoinTask(p=0.5), RiskSolver(risk=0.6), **args)["x_Q"]
+    only_c = assess(gp, CoinTask(p=0.5), RiskSolver(risk=0.6), **args,
+                    factor_params={"x_Q": {"surrogate_uncertainty": False}})["x_Q"]
+    assert both.value == only_c.value
+    assert (both.interval.high - both.interval.low) > (only_c.interval.high - only_c.interval.low)
+
+
+def test_out_of_domain_task_is_flagged(coin_gp):
+    _, gp = coin_gp
+    rep = assess(gp, CoinTask(p=0.5, stake=30.0), RiskSolver(), episodes=20, seed=1, workers=1)
+    xq = rep["x_Q"]
+    assert not xq.inputs["surrogate"]["in_domain"]
+    assert any("surrogate out of domain" in f and "stake = 30" in f for f in xq.flags)
+    assert any("outside the surrogate's training domain" in n for n in rep.notes)
+    assert "out of domain" in rep.table()
+
+
+def test_solver_inputs_come_from_candidate_or_override(risk_gp):
+    _, gp = risk_gp
+    a = predict_trusted(gp, CoinTask(p=0.5), RiskSolver(risk=0.4))
+    assert a.solver_inputs == {"risk": 0.4} and a.features.as_dict()["solver.risk"] == 0.4
+    b = predict_trusted(gp, CoinTask(p=0.5), RiskSolver(risk=0.4), {"risk": 0.9})
+    assert b.solver_inputs == {"risk": 0.9} and b.prediction.mean[0] != a.prediction.mean[0]
+    with pytest.raises(ParameterError, match="not inputs of this surrogate"):
+        predict_trusted(gp, CoinTask(p=0.5), RiskSolver(), {"depth": 3})
+    with pytest.raises(ParameterError, match="give it"):
+        predict_trusted(gp, CoinTask(p=0.5), None)
+
+
+def test_bad_requests_fail_before_simulating(coin_gp, monkeypatch):
+    import famsec_core.engine as engine
+
+    _, gp = coin_gp
+    monkeypatch.setattr(engine, "simulate", lambda *a, **k: pytest.fail("simulated"))
+    task, solver = CoinTask(), RiskSolver()
+    with pytest.raises(ParameterError, match="not among the factors"):
+        assess(gp, task, solver, episodes=5, seed=0, factor_params={"x_P": {}})
+    with pytest.raises(ParameterError, match="has no parameter 'bogus'"):
+        assess(gp, task, solver, episodes=5, seed=0, factor_params={"x_Q": {"bogus": 1}})
+    with pytest.raises(ParameterError, match="x_Q and x_O evidence only"):
+        assess(gp, task, solver, episodes=5, seed=0, factors=("x_M",))
+    bare = fc.create("surrogate", "gp", n_restarts=0).fit(
+        np.linspace(0, 1, 8)[:, None], np.linspace(-5, 5, 8), np.full(8, 2.0) + np.arange(8),
+        ["p"])
+    with pytest.raises(EvidenceError, match="without a reward range"):
+        assess(bare, task, solver, episodes=5, seed=0)
+
+
+def test_assess_from_a_saved_model(coin_gp, tmp_path):
+    _, gp = coin_gp
+    path = tmp_path / "gp.json"
+    gp.save(str(path))
+    a = assess(str(path), CoinTask(p=0.3), RiskSolver(), episodes=30, seed=4, workers=1)
+    b = assess(gp, CoinTask(p=0.3), RiskSolver(), episodes=30, seed=4, workers=1)
+    assert a["x_Q"].value == b["x_Q"].value and a["x_Q"].interval == b["x_Q"].interval
+    assert a["x_Q"].inputs["surrogate"]["file"] == str(path)
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+def _run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_cli_dataset_fit_show_assess(tmp_path, capsys):
+    d, m = tmp_path / "d.npz", tmp_path / "m.json"
+    code, out, err = _run(capsys, "surrogate", "dataset", "--task", "coin-test", "-t",
+                          "stake=10", "--solver", "risk-test", "--vary", "p=0.1:0.9",
+                          "--points", 12, "--episodes", 40, "--seed", 1, "--out", d,
+                          "--store", tmp_path / "store")
+    assert code == 0, err
+    assert "12 tasks x 40 episodes" in out and d.exists()
+    for name, extra in (("gp", ["-p", "n_restarts=0"]),
+                        ("xgboost", ["-p", "n_members=3", "-p", "n_estimators=40"]),
+                        ("mlp", ["-p", "n_members=2", "-p", "max_iter=100"])):
+        code, out, err = _run(capsys, "surrogate", "fit", "--surrogate", name, "--dataset", d,
+                              "--out", tmp_path / f"{name}.json", *extra, "--json")
+        assert code == 0, err
+        summary = json.loads(out)
+        assert summary["n_train"] == 12 and summary["reward_range"]["low"] == -10.0
+    (tmp_path / "gp.json").rename(m)
+    code, out, _ = _run(capsys, "surrogate", "show", m)
+    assert code == 0 and "reward range: r_L = -10, r_H = 10" in out and "risk-test" in out
+    code, out, err = _run(capsys, "assess", "--surrogate", m, "--task", "coin-test", "-t",
+                          "p=0.4", "--solver", "risk-test", "--episodes", 30, "--seed", 2,
+                          "--no-store")
+    assert code == 0, err
+    assert "x_Q" in out and "x_O" in out and "trusted (predicted)" in out
+    code, out, err = _run(capsys, "assess", "--surrogate", m, "--task", "coin-test", "-t",
+                          "p=0.4", "--solver", "risk-test", "--episodes", 30, "--seed", 2,
+                          "--no-store", "--json", "-F", "x_Q:bootstrap=200")
+    assert code == 0, err
+    doc = json.loads(out)
+    xq = next(f for f in doc["factors"] if f["kind"] == "x_Q")
+    assert xq["inputs"]["surrogate"]["in_domain"] is True and xq["params"]["bootstrap"] == 200
+    code, out, _ = _run(capsys, "surrogate", "describe", "mlp")
+    assert code == 0 and "`hidden`" in out
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["surrogate", "fit", "--surrogate", "gpp", "--dataset", "{d}", "--out", "{o}"],
+     "did you mean 'gp'"),
+    (["surrogate", "fit", "--surrogate", "gp", "--dataset", "{d}", "--out", "{o}", "-p",
+      "bogus=1"], "has no parameter 'bogus'"),
+    (["surrogate", "fit", "--surrogate", "gp", "--dataset", "{o}", "--out", "{o}"],
+     "would overwrite the dataset"),
+    (["surrogate", "dataset", "--task", "coin-test", "--solver", "risk-test", "--vary",
+      "p=0:2", "--points", "4", "--episodes", "5", "--out", "{o}"], "got 2.0"),
+    (["surrogate", "dataset", "--task", "coin-test", "--solver", "risk-test", "--vary",
+      "p", "--points", "4", "--episodes", "5", "--out", "{o}"], "cannot read axis"),
+    (["assess", "--surrogate", "{t}", "--task", "coin-test", "--solver", "risk-test",
+      "--episodes", "5", "--seed", "0"], "modified since it was written"),
+    (["assess", "--surrogate", "{d}", "--task", "coin-test", "--solver", "risk-test",
+      "--episodes", "5", "--seed", "0"], "not a famsec surrogate model file"),
+    (["assess", "--surrogate", "{m}", "--task", "coin-test", "--solver", "risk-test",
+      "--episodes", "5", "--seed", "0", "-F", "x_Q:bootstrap=lots"], "cannot parse 'lots'"),
+    (["assess", "--surrogate", "{m}", "--task", "coin-test", "--solver", "risk-test",
+      "--episodes", "5", "--seed", "0", "--solver-input", "risk=high"], "is not a number"),
+])
+def test_cli_errors_are_one_line(tmp_path, capsys, coin_gp, argv, message):
+    ds, gp = coin_gp
+    d, m, t, o = (tmp_path / n for n in ("d.npz", "m.json", "t.json", "o.json"))
+    ds.save(d)
+    gp.save(str(m))
+    doc = json.loads(m.read_text())
+    doc["content"]["metadata"]["reward_range"]["high"] = 99.0
+    t.write_text(json.dumps(doc))
+    code, out, err = _run(capsys, *(a.format(d=d, m=m, t=t, o=o) for a in argv))
+    assert code == 2
+    assert err.startswith("famsec: error:") and message in err and err.count("\n") == 1
+
+
+# --------------------------------------------------------------------------- experiment 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("surrogate", ["gp", "xgboost", "mlp"])
+def test_experiment_3_x_q_at_quarter_and_three_quarters(surrogate, monkeypatch):
+    """Paper scale: trusted MCTS depth 8 (1000 iterations, e = 1000), 250 episodes."""
+    monkeypatch.setattr(plugins_mod, "_default", None)
+    reg = fc.get_registry()
+    if "vip-escort" not in reg.names("task") or "mcts" not in reg.names("solver"):
+        pytest.skip("needs the vip-escort and mcts plugins")
+    task = {"discount": 0.95, "rwd_exit": 2000.0, "rwd_caught": -2000.0, "rwd_sense": -100.0}
+    mcts = {"iterations": 1000, "exploration": 1000.0}
+    ds = build_dataset("vip-escort", "mcts", ["p_trans=0:1"], points=64, episodes=250,
+                       seed=0, task_params=task, solver_params={"depth": 8, **mcts},
+                       store=fc.ResultStore() if hasattr(fc, "ResultStore") else None)
+    sur = ds.fit(fc.create("surrogate", surrogate))
+    for p in (0.25, 0.75):
+        for depth in (3, 1):
+            rep = assess(sur, fc.create("task", "vip-escort", p_trans=p, **task),
+                         fc.create("solver", "mcts", depth=depth, **mcts), episodes=250,
+                         seed=1)
+            xq = rep["x_Q"]
+            assert xq.inputs["surrogate"]["in_domain"], xq.flags
+            assert 0 < xq.value < 2 and xq.interval.low <= xq.value <= xq.interval.high
