@@ -33,8 +33,9 @@ def _validate_leaf(value: Any) -> Any:
     try:
         arr = np.array(value, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ValueError(f"got {value!r} ({type(value).__name__}); expected "
-                         f"{_LEAF_ALLOWED}") from None
+        arr = None
+    if arr is None or arr.ndim == 0:
+        raise ValueError(f"got {value!r} ({type(value).__name__}); expected {_LEAF_ALLOWED}")
     if arr.ndim != 1 or arr.size == 0:
         raise ValueError(f"got a value array of shape {arr.shape}; expected a non-empty "
                          "1-D array with one V(s) per tabular state index")
