@@ -203,3 +203,12 @@ def test_solution_is_memoised_per_task_configuration() -> None:
     assert solver.solve(create("task", "vip-escort"), 1) is a
     assert solver.solve(create("task", "vip-escort", p_trans=0.5), 0) is not a
 
+
+
+def test_docs_table_matches_the_declared_parameters() -> None:
+    from pathlib import Path
+
+    doc = Path(__file__).resolve().parents[3] / "docs" / "value-iteration.md"
+    if not doc.exists():
+        pytest.skip("docs are not part of this installation")
+    assert ValueIterationSolver.params.markdown() in doc.read_text()

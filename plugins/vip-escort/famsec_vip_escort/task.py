@@ -9,6 +9,7 @@ in the tabular row's order, so generic and compiled solvers see the same traject
 from __future__ import annotations
 
 import functools
+import hashlib
 import os
 from collections.abc import Mapping
 from typing import Any
@@ -56,7 +57,6 @@ def _encode_network(value: Any) -> Any:
     if value in NETWORK_NAMES:
         return value
     with open(value, "rb") as f:
-        import hashlib
         return {"file": os.path.abspath(value), "sha256": hashlib.sha256(f.read()).hexdigest()}
 
 

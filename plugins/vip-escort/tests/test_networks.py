@@ -168,3 +168,12 @@ def test_conformance(kw: dict) -> None:
     from famsec_core.testing import check_task
 
     check_task(create("task", "vip-escort", **kw))
+
+
+def test_docs_table_matches_the_declared_parameters() -> None:
+    from pathlib import Path
+
+    doc = Path(__file__).resolve().parents[3] / "docs" / "vip-escort.md"
+    if not doc.exists():
+        pytest.skip("docs are not part of this installation")
+    assert VipEscortTask.params.markdown() in doc.read_text()
