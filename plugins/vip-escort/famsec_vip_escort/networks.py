@@ -30,6 +30,7 @@ __all__ = [
     "check_connected",
     "distance_matrix",
     "default_roles",
+    "middle_node",
     "graph_digest",
 ]
 
@@ -210,29 +211,38 @@ def default_roles(g: nx.Graph, dist: np.ndarray | None = None) -> tuple[int, int
     """Start, pursuer and exit for a graph without published roles.
 
     Rule: the start and the exit are the ends of a diameter, the lexicographically
-    smallest pair ``(a, b)``, ``a < b``, at the largest hop distance D (start = a,
-    exit = b). The pursuer is the node other than those two that lies on a shortest
-    start-exit path (``d(a, v) + d(v, b) = D``) closest to its middle (smallest
-    ``|d(a, v) - d(v, b)|``), ties to the lowest id. When no such node exists (D = 1) it
-    is the other node closest to the middle, then with the smallest ``d(a, v) + d(v, b)``,
-    then the lowest id. With two nodes the pursuer starts at the exit.
+    smallest pair ``(a, b)``, ``a < b``, at the largest hop distance (start = a,
+    exit = b); the pursuer is :func:`middle_node` of that pair.
     """
     d = distance_matrix(g) if dist is None else dist
-    n = d.shape[0]
     diam = int(d.max())
     a, b = (int(x) for x in np.argwhere(np.triu(d == diam, 1))[0])
+    return a + 1, middle_node(d, a + 1, b + 1), b + 1
+
+
+def middle_node(dist: np.ndarray, start: int, exit: int) -> int:
+    """The default pursuer start for a given start and exit (1-based ids).
+
+    The node other than those two that lies on a shortest start-exit path
+    (``d(s, v) + d(v, e) = d(s, e)``) closest to its middle (smallest
+    ``|d(s, v) - d(v, e)|``), ties to the lowest id. When no such node exists (adjacent
+    start and exit) it is the other node closest to the middle, then with the smallest
+    ``d(s, v) + d(v, e)``, then the lowest id. With two nodes it is the exit.
+    """
+    n = dist.shape[0]
+    a, b = start - 1, exit - 1
     if n == 2:
-        return a + 1, b + 1, b + 1
+        return exit
     others = np.array([v for v in range(n) if v not in (a, b)])
-    off = np.abs(d[a, others] - d[others, b])
-    through = d[a, others] + d[others, b]
-    on_path = through == diam
+    off = np.abs(dist[a, others] - dist[others, b])
+    through = dist[a, others] + dist[others, b]
+    on_path = through == dist[a, b]
     if on_path.any():
         keys = np.where(on_path, off, np.iinfo(np.int64).max)
         v = others[np.lexsort((others, keys))[0]]
     else:
         v = others[np.lexsort((others, through, off))[0]]
-    return a + 1, int(v) + 1, b + 1
+    return int(v) + 1
 
 
 def graph_digest(g: nx.Graph) -> str:

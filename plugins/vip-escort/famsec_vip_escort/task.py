@@ -146,15 +146,17 @@ class VipEscortTask(Task):
         exit_ = given["exit"] if given["exit"] is not None else net.exit
         networks.check_connected(g, net.source, start, exit_)
         dist = networks.distance_matrix(g)
-        d_start, d_pursuer, d_exit = networks.default_roles(g, dist)
-        start = d_start if start is None else start
-        exit_ = d_exit if exit_ is None else exit_
-        pursuer = given["pursuer_start"]
-        if pursuer is None:
-            pursuer = net.pursuer if net.pursuer is not None else d_pursuer
+        if start is None or exit_ is None:
+            d_start, _, d_exit = networks.default_roles(g, dist)
+            start = d_start if start is None else start
+            exit_ = d_exit if exit_ is None else exit_
         if start == exit_:
             raise ParameterError(f"{self.label()}: the UGV start and the exit are both node "
                                  f"{start}; they must differ")
+        pursuer = given["pursuer_start"]
+        if pursuer is None:
+            pursuer = net.pursuer if net.pursuer is not None else \
+                networks.middle_node(dist, start, exit_)
         if start == pursuer:
             raise ParameterError(f"{self.label()}: the UGV and the pursuer both start at node "
                                  f"{start}; they must differ")

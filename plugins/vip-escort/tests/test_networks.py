@@ -82,6 +82,11 @@ def test_default_roles_rule() -> None:
     g = nx.complete_graph(range(1, 5))  # diameter 1: no node between the ends
     assert default_roles(g) == (1, 3, 2)
     assert default_roles(nx.path_graph(range(1, 3))) == (1, 2, 2)
+    # with a given start and exit, the pursuer goes to the middle of *their* path
+    t = VipEscortTask(network=nx.path_graph(range(1, 8)), ugv_start=3, exit=7)
+    assert (t.start, t.pursuer_start, t.exit) == (3, 5, 7)
+    t = VipEscortTask(network=nx.path_graph(range(1, 8)), exit=3)  # start 1 by default
+    assert (t.start, t.pursuer_start, t.exit) == (1, 2, 3)
 
 
 def test_user_graph_edge_list_and_json(tmp_path) -> None:
