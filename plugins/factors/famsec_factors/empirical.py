@@ -24,7 +24,14 @@ from typing import Any
 
 import numpy as np
 
-from famsec_core import EvidenceError, FactorResult, Param, ParameterError, SolverQualityEvidence
+from famsec_core import (
+    EvidenceError,
+    FactorResult,
+    Interval,
+    Param,
+    ParameterError,
+    SolverQualityEvidence,
+)
 
 from .bootstrap import bootstrap, percentile_interval, row_counts
 from .solver_quality import SolverQualityBase, solver_quality, solver_quality_from_h2
@@ -151,7 +158,7 @@ class EmpiricalSolverQualityFactor(SolverQualityBase):
         return self._result(evidence, float(x_q), inputs, interval)
 
     def _interval(self, ev: SolverQualityEvidence, edges: np.ndarray, bt: np.ndarray,
-                  bc: np.ndarray) -> tuple[Any, dict[str, Any]]:
+                  bc: np.ndarray) -> tuple[Interval | None, dict[str, Any]]:
         o, m = self.options, self._mapping()
         B, r, nb = o["bootstrap"], ev.reward_range.width, len(edges) - 1
         info: dict[str, Any] = {"resamples": B, "level": o["level"], "seed": o["seed"]}

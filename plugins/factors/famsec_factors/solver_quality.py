@@ -183,7 +183,7 @@ def solver_quality(mu_t: Any, s_t: Any, mu_c: Any, s_c: Any, r: Any, alpha: floa
 
 # -- factors --------------------------------------------------------------------------------
 
-def distribution_inputs(d: RewardDistribution) -> dict[str, Any]:
+def _distribution_inputs(d: RewardDistribution) -> dict[str, Any]:
     """Drill-down summary of one distribution: mean, std, n and where it came from."""
     out: dict[str, Any] = {"mean": d.mean, "std": d.std, "n": d.n,
                            "source": "samples" if d.samples is not None else "summary"}
@@ -193,7 +193,7 @@ def distribution_inputs(d: RewardDistribution) -> dict[str, Any]:
     return out
 
 
-def range_inputs(rr: RewardRange) -> dict[str, Any]:
+def _range_inputs(rr: RewardRange) -> dict[str, Any]:
     return {"low": rr.low, "high": rr.high, "width": rr.width, "source": rr.source}
 
 
@@ -242,9 +242,9 @@ class SolverQualityBase(Factor):
 
     def _result(self, ev: SolverQualityEvidence, x_q: float, inputs: Mapping[str, Any],
                 interval: Interval | None) -> FactorResult:
-        full = {"trusted": distribution_inputs(ev.trusted),
-                "candidate": distribution_inputs(ev.candidate),
-                "reward_range": range_inputs(ev.reward_range), **inputs}
+        full = {"trusted": _distribution_inputs(ev.trusted),
+                "candidate": _distribution_inputs(ev.candidate),
+                "reward_range": _range_inputs(ev.reward_range), **inputs}
         return FactorResult(factor=self.name, kind=self.factor_kind, value=float(x_q),
                             label=self._scale.label(float(x_q)), inputs=full,
                             params=self.params.to_json(self.options), interval=interval,

@@ -49,11 +49,13 @@ def test_deterministic_for_a_fixed_seed(factor, make):
 
 @pytest.mark.parametrize("factor, make", CASES)
 def test_more_episodes_narrow_the_interval_and_levels_nest(factor, make):
-    small = factor().assess(make(2, *(() if make is xo_evidence else (40, 40)))
-                            if make is xq_evidence else make(2, 40))
-    large = factor().assess(make(2, 4000, 4000) if make is xq_evidence else make(2, 4000))
-    assert (large.interval.high - large.interval.low) < (small.interval.high
-                                                         - small.interval.low)
+    def sized(n: int):
+        return make(2, n, n) if make is xq_evidence else make(2, n)
+
+    def width(res) -> float:
+        return res.interval.high - res.interval.low
+
+    assert width(factor().assess(sized(4000))) < width(factor().assess(sized(40)))
     ev = make(2)
     narrow, wide = factor(level=0.5).assess(ev), factor(level=0.99).assess(ev)
     assert wide.interval.low <= narrow.interval.low <= narrow.interval.high \
@@ -86,8 +88,8 @@ def test_summary_trusted_with_surrogate_uncertainty_widens_the_interval():
     assert with_sd.value == without.value
     assert with_sd.inputs["bootstrap"]["resampled"][1].startswith("trusted (surrogate")
     assert without.inputs["bootstrap"]["resampled"] == ["candidate"]
-    width = lambda r: r.interval.high - r.interval.low  # noqa: E731
-    assert width(with_sd) > width(without)
+    assert (with_sd.interval.high - with_sd.interval.low) > (without.interval.high
+                                                             - without.interval.low)
     assert any("outside its training domain" in f for f in with_sd.flags)
 
 

@@ -100,10 +100,14 @@ def test_swapping_candidate_and_trusted_sums_to_L(mu_t, s_t, mu_c, s_c, r, L, k)
     assert total == pytest.approx(L, abs=1e-12 * L)
 
 
-@given(mu_t=means, s_t=stds, mu_c=means, s_c=stds, r=ranges, c=st.floats(-1e4, 1e4))
-def test_shift_invariance(mu_t, s_t, mu_c, s_c, r, c):
+@given(mu_t=st.integers(-10**6, 10**6), s_t=stds, mu_c=st.integers(-10**6, 10**6), s_c=stds,
+       r=ranges, c=st.integers(-10**9, 10**9), unit=st.sampled_from([1.0, 2.0 ** -20]))
+def test_shift_invariance(mu_t, s_t, mu_c, s_c, r, c, unit):
+    # Means and shift on a binary grid, so mu + c is exact: q grows like sqrt(|dmu|) when
+    # the stds differ, so rounding in a float shift would itself move x_Q.
+    mu_t, mu_c, c = mu_t * unit, mu_c * unit, c * unit
     assert xq(mu_t + c, s_t, mu_c + c, s_c, r) == pytest.approx(
-        xq(mu_t, s_t, mu_c, s_c, r), abs=1e-9)
+        xq(mu_t, s_t, mu_c, s_c, r), abs=1e-12)
 
 
 @given(mu_t=means, s_t=st.floats(0, 1e3), mu_c=means, s_c=st.floats(0, 1e3), r=ranges,
