@@ -55,7 +55,7 @@ def famsec_register_interpreters(registry: KindRegistrar) -> None:
 
 @hookspec
 def famsec_register_commands(registry: KindRegistrar) -> None:
-    """Register CLI subcommands: ``registry.add(name, add_parser, run)``.
+    """Register CLI subcommands: ``registry.add(name, add_parser, run, help="...")``.
 
     ``add_parser(parser)`` adds arguments to an ``argparse`` subparser; ``run(args)``
     executes the command and returns an exit code.
