@@ -7,7 +7,9 @@
    plus its ``run`` on the same matrices (``TabularMDP.to_scipy()`` and the expected
    rewards R(s, a), converted beforehand and not timed), run for exactly as many sweeps as
    famsec needed (its span stopping rule disabled). The values of both are compared.
-2. ``large``: a 500-node Watts-Strogatz network (k = 4, rewiring 0.3; 250,000 states),
+2. ``episodes``: steps per second of the solver's compiled ``run_episodes`` path (the
+   greedy policy, records included) on the original and medium networks, one core.
+3. ``large``: a 500-node Watts-Strogatz network (k = 4, rewiring 0.3; 250,000 states),
    each run in a fresh subprocess that reports its wall time (task construction, tabular
    export, value iteration) and its peak resident memory (``ru_maxrss``). The subprocess
    first solves the original network once, so numba's cache is loaded outside the timing.
@@ -111,6 +113,27 @@ def medium(runs: int) -> dict[str, Any]:
     }
 
 
+def episodes(n: int, runs: int) -> dict[str, Any]:
+    """Steps per second of ``run_episodes`` (the compiled path) on one core."""
+    from famsec_core.seeding import EpisodeSeeds
+
+    out: dict[str, Any] = {"episodes": n}
+    for label, kw in (("original", {"p_trans": 0.8}), ("medium", MEDIUM)):
+        task = fc.create("task", "vip-escort", **kw)
+        solver = fc.create("solver", "value-iteration")
+        solver.run_episodes(task, EpisodeSeeds(0, 0, 10), task.max_steps, False)  # solve, warm
+        times, steps = [], 0
+        for r in range(runs):
+            t0 = time.perf_counter()
+            recs = solver.run_episodes(task, EpisodeSeeds(r, 0, n), task.max_steps, False)
+            times.append(time.perf_counter() - t0)
+            steps = sum(x.steps for x in recs)
+        out[label] = {"steps": steps, "time_s": _median(times),
+                      "steps_per_s": steps / _median(times),
+                      "episodes_per_s": n / _median(times)}
+    return out
+
+
 _CHILD = r"""
 import json, resource, sys, time
 import famsec_core as fc
@@ -156,6 +179,8 @@ def main() -> None:
     ap.add_argument("--large-runs", type=int, default=3, help="subprocess runs of the 500-node "
                     "network per method")
     ap.add_argument("--skip-large", action="store_true", help="only the medium network")
+    ap.add_argument("--episodes", type=int, default=100_000,
+                    help="episodes per run_episodes throughput run")
     ap.add_argument("--large-methods", default="factored,csr",
                     help="comma-separated methods for the 500-node run")
     args = ap.parse_args()
@@ -171,6 +196,11 @@ def main() -> None:
           f"{m['speedup_end_to_end']:.0f}x end to end ({m['speedup_end_to_end_csr']:.0f}x "
           f"csr), {m['speedup_per_sweep']:.1f}x per sweep; values agree to "
           f"{m['max_value_difference']:.1e}", file=sys.stderr)
+    e = episodes(args.episodes, max(1, min(args.runs, 3)))
+    result["episodes"] = e
+    print("run_episodes (compiled, 1 core): " + "; ".join(
+        f"{k} {e[k]['steps_per_s'] / 1e6:.2f} M steps/s ({e[k]['steps'] / e['episodes']:.1f} "
+        f"steps per episode)" for k in ("original", "medium")), file=sys.stderr)
     if not args.skip_large:
         methods = tuple(x.strip() for x in args.large_methods.split(",") if x.strip())
         result["large"] = large(args.large_runs, methods)

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 from famsec_core import EpisodeRecord, Param, ParameterError, ParamSpec, Policy, Solver, Task
-from famsec_core.seeding import pcg64_states
+from famsec_core.seeding import EpisodeSeeds, pcg64_states
 from famsec_core.tabular import TabularMDP
 
 __all__ = ["ValueIterationSolver", "ValueIterationPolicy", "FACTORED_KIND", "METHODS",
@@ -149,19 +149,30 @@ class ValueIterationSolver(Solver):
             mdp.row_ptr, mdp.next_state, mdp.prob, mdp.reward, mdp.terminal, mdp.n_actions,
             policy.policy, mdp.initial_state, mdp.discount, int(max_steps), states,
             bool(record))
+        # Episode indices: the run's own for EpisodeSeeds (so the engine keeps the records
+        # as they are), else positions in ``seeds``.
+        index = seeds.indices if isinstance(seeds, EpisodeSeeds) else range(len(seeds))
+        if not record:
+            labels: dict[tuple[int, int], str] = {}  # outcome per (final state, steps)
+            out = []
+            for i, g, d, t, f in zip(index, total.tolist(), disc.tolist(), steps.tolist(),
+                                     final.tolist(), strict=True):
+                label = labels.get((f, t))
+                if label is None:
+                    label = labels[(f, t)] = task.outcome(mdp.decode(f), t)
+                out.append(EpisodeRecord(i, g, d, t, label))
+            return out
         out = []
+        pol = policy.policy
         for i in range(len(total)):
-            last = mdp.decode(int(final[i]))
-            rec: dict[str, Any] = {}
-            if record:
-                lo, hi = int(ptr[i]), int(ptr[i + 1])
-                visited = trace_s[lo + i:hi + i + 1]
-                rec["states"] = tuple(mdp.decode(int(s)) for s in visited)
-                rec["actions"] = tuple(int(policy.policy[s]) for s in visited[:-1])
-                rec["rewards"] = tuple(float(r) for r in trace_r[lo:hi])
-            out.append(EpisodeRecord(index=i, reward=float(total[i]),
-                                     discounted_return=float(disc[i]), steps=int(steps[i]),
-                                     outcome=task.outcome(last, int(steps[i])), **rec))
+            lo, hi = int(ptr[i]), int(ptr[i + 1])
+            visited = trace_s[lo + i:hi + i + 1].tolist()
+            out.append(EpisodeRecord(
+                index[i], float(total[i]), float(disc[i]), int(steps[i]),
+                task.outcome(mdp.decode(int(final[i])), int(steps[i])),
+                states=tuple(mdp.decode(s) for s in visited),
+                actions=tuple(int(pol[s]) for s in visited[:-1]),
+                rewards=tuple(trace_r[lo:hi].tolist())))
         return out
 
 

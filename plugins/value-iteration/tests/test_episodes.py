@@ -38,8 +38,8 @@ def test_bulk_seeds_and_shorter_max_steps() -> None:
     policy = solver.solve(task, 0)
     seeds = EpisodeSeeds(3, 40, 90)
     compiled = solver.run_episodes(task, seeds, 5, True)
-    python = [run_episode(task, policy, s, i, 5, True) for i, s in enumerate(seeds)]
-    assert compiled == python
+    python = [run_episode(task, policy, s, 40 + i, 5, True) for i, s in enumerate(seeds)]
+    assert compiled == python  # indices are the run's episode indices 40..89
     assert max(r.steps for r in compiled) == 5 and "timeout" in {r.outcome for r in compiled}
 
 
