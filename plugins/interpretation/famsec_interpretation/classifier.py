@@ -1,10 +1,9 @@
 """The phrase classifier: TF-IDF character and word n-grams, calibrated logistic regression.
 
 Trained on a phrase set (a CSV file ``profile,phrase``) at first use and cached in memory
-per (phrase set, settings); nothing is written to disk. Fitting and prediction run with
-one BLAS thread. Calibration: scikit-learn's
-``CalibratedClassifierCV`` with Platt (sigmoid) scaling over 5 stratified, shuffled
-folds seeded by ``seed``, averaging the five calibrated models.
+per (phrase set, settings); nothing is written to disk. Calibration is temperature
+scaling of out-of-fold logits (see :class:`PhraseClassifier`). Fitting and prediction run
+with one BLAS thread.
 """
 
 from __future__ import annotations
@@ -80,25 +79,40 @@ def load_phrases(path: str | None = None) -> PhraseSet:
 
 
 class PhraseClassifier:
-    """A fitted classifier: ``probabilities(text)`` over ``profiles`` (sorted names)."""
+    """A fitted classifier: ``probabilities(text)`` over ``profiles`` (sorted names).
+
+    Features: TF-IDF of character n-grams (2-5, within word boundaries) and of word
+    uni- and bigrams, both sublinear. Model: multinomial logistic regression with
+    inverse regularisation ``c``. Calibration: temperature scaling (Guo et al. 2017): the
+    probabilities are ``softmax(z / T)`` of the model's logits ``z``, with the one
+    temperature ``T`` that minimises the log loss of out-of-fold logits over 5
+    stratified folds shuffled with ``seed``. It rescales confidence without changing
+    which profile ranks first.
+    """
 
     def __init__(self, phrases: PhraseSet, *, c: float, seed: int) -> None:
-        from sklearn.calibration import CalibratedClassifierCV
-        from sklearn.feature_extraction.text import TfidfVectorizer
-        from sklearn.linear_model import LogisticRegression
         from sklearn.model_selection import StratifiedKFold
-        from sklearn.pipeline import make_pipeline, make_union
 
-        features = make_union(
-            TfidfVectorizer(analyzer="char_wb", ngram_range=(2, 5), sublinear_tf=True),
-            TfidfVectorizer(analyzer="word", ngram_range=(1, 2), sublinear_tf=True))
-        model = CalibratedClassifierCV(
-            LogisticRegression(C=c, max_iter=5000),
-            method="sigmoid", cv=StratifiedKFold(5, shuffle=True, random_state=seed))
+        x, y = list(phrases.phrases), np.array(phrases.labels)
         with _one_thread():
-            self.pipeline = make_pipeline(features, model).fit(list(phrases.phrases),
-                                                               list(phrases.labels))
-        self.profiles: tuple[str, ...] = tuple(str(c) for c in self.pipeline.classes_)
+            logits = np.zeros((len(x), len(set(y))))
+            folds = StratifiedKFold(5, shuffle=True, random_state=seed)
+            for train, held in folds.split(x, y):
+                fold = _pipeline(c).fit([x[i] for i in train], y[train])
+                logits[held] = fold.decision_function([x[i] for i in held])
+            self.pipeline = _pipeline(c).fit(x, y)
+        self.profiles: tuple[str, ...] = tuple(str(k) for k in self.pipeline.classes_)
+        target = np.searchsorted(np.array(self.profiles), y)
+        self.temperature = _fit_temperature(logits, target)
+        rows = np.arange(target.size)
+        before, after = _softmax(logits), _softmax(logits / self.temperature)
+        #: Out-of-fold quality of the calibration: accuracy and log loss at T = 1 and T.
+        self.calibration = {
+            "folds": 5, "seed": seed, "temperature": self.temperature,
+            "oof_accuracy": float(np.mean(logits.argmax(axis=1) == target)),
+            "oof_log_loss_uncalibrated": float(-np.mean(np.log(before[rows, target]))),
+            "oof_log_loss": float(-np.mean(np.log(after[rows, target]))),
+        }
         self.phrases = phrases
         self.vocabulary = phrases.vocabulary
 
@@ -109,8 +123,39 @@ class PhraseClassifier:
     def probabilities_many(self, texts: Sequence[str]) -> np.ndarray:
         """One row of calibrated probabilities per normalised text."""
         with _one_thread():
-            p = self.pipeline.predict_proba(list(texts))
-        return p / p.sum(axis=1, keepdims=True)
+            z = self.pipeline.decision_function(list(texts))
+        return _softmax(np.atleast_2d(z) / self.temperature)
+
+
+def _pipeline(c: float) -> Any:
+    from sklearn.feature_extraction.text import TfidfVectorizer
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.pipeline import make_pipeline, make_union
+
+    features = make_union(
+        TfidfVectorizer(analyzer="char_wb", ngram_range=(2, 5), sublinear_tf=True),
+        TfidfVectorizer(analyzer="word", ngram_range=(1, 2), sublinear_tf=True))
+    return make_pipeline(features, LogisticRegression(C=c, max_iter=5000))
+
+
+def _softmax(z: np.ndarray) -> np.ndarray:
+    e = np.exp(z - z.max(axis=1, keepdims=True))
+    return e / e.sum(axis=1, keepdims=True)
+
+
+def _fit_temperature(logits: np.ndarray, target: np.ndarray) -> float:
+    """The temperature T in [0.05, 20] minimising the mean log loss of softmax(z / T)."""
+    from scipy.optimize import minimize_scalar
+
+    rows = np.arange(target.size)
+
+    def loss(log_t: float) -> float:
+        p = _softmax(logits / np.exp(log_t))
+        return float(-np.mean(np.log(np.maximum(p[rows, target], 1e-300))))
+
+    res = minimize_scalar(loss, bounds=(np.log(0.05), np.log(20.0)), method="bounded",
+                          options={"xatol": 1e-6})
+    return float(np.exp(res.x))
 
 
 def _one_thread() -> Any:

@@ -159,6 +159,10 @@ def test_classifier_learns_the_phrase_set_and_is_seeded() -> None:
     p = clf.probabilities_many(phrases.phrases)
     hits = np.array(clf.profiles)[p.argmax(axis=1)] == np.array(phrases.labels)
     assert hits.mean() > 0.95
+    cal = clf.calibration
+    assert cal["oof_accuracy"] > 0.75
+    assert cal["oof_log_loss"] <= cal["oof_log_loss_uncalibrated"]
+    assert 0.05 < cal["temperature"] < 20
     assert VipEscortProfileInterpreter().classifier is clf  # cached per process
     again = VipEscortProfileInterpreter().interpret("take it slow")
     assert np.array_equal(again.probabilities, INTERPRETER.interpret("take it slow")
