@@ -1,0 +1,326 @@
+"""MCTS simulations per second (compiled famsec_mcts vs pomdp_py's POUCT) and episodes/s.
+
+Settings (SPEC sections 4, 5 and 7), each from the start state, one decision per run:
+
+- ``original``: the original network, p_trans 0.7, discount 0.95, rewards 2000 / -2000 /
+  -100, exploration 1000, depth 20;
+- ``medium``: the medium network at the experiment-2 setting: p_trans 0.7, discount 0.95,
+  rewards 2000 / -2000 / -200, exploration 2000, depth 28.
+
+A simulation is one MCTS iteration (descent from the root plus rollout). Each figure is the
+median of ``--repeats`` runs of ``--iterations`` iterations (CPU time of the search; wall time
+is reported as well). ``first_call_s`` is the first ``act`` in a fresh process with numba's
+disk cache warm; ``compile_s`` the same with an empty cache (forced compilation).
+
+pomdp_py's POUCT runs the same MDP (``--pomdp-sims`` simulations, median of
+``--pomdp-repeats``), configured as close to this UCT as it allows; see ``POUCT_NOTES``.
+
+Episodes per second: ``famsec_core.engine.simulate`` at the experiment-2 setting (medium
+network, 1000 iterations per decision, at most 100 steps; depth ``--episode-depth``) on 1 and
+2 workers.
+
+    .venv/bin/python benchmarks/mcts_throughput.py [--json] [--iterations N] [--repeats R]
+
+Prints a readable summary, or one JSON object with ``--json``. The machine is shared: the
+``conditions`` entry records its load; figures taken under load are pessimistic.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import random
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from bisect import bisect_right
+from typing import Any
+
+import numpy as np
+
+import famsec_core as fc
+from famsec_core.engine import simulate
+
+SETTINGS: dict[str, dict[str, Any]] = {
+    "original": {"task": {"network": "original", "p_trans": 0.7, "discount": 0.95,
+                          "rwd_exit": 2000.0, "rwd_caught": -2000.0, "rwd_sense": -100.0},
+                 "depth": 20, "exploration": 1000.0},
+    "medium": {"task": {"network": "medium", "p_trans": 0.7, "discount": 0.95,
+                        "rwd_exit": 2000.0, "rwd_caught": -2000.0, "rwd_sense": -200.0},
+               "depth": 28, "exploration": 2000.0},
+}
+#: Targets of issue 4 (one core), and the hand-written C reference it quotes.
+TARGETS = {"original": 1_000_000, "medium": 300_000}
+C_REFERENCE = {"original": "1.7-2.1 M", "medium": "0.6 M"}
+TARGET_SPEEDUP = 100.0
+
+POUCT_NOTES = (
+    "pomdp_py 1.3.5 POUCT with observation = next state (fully observable), a random rollout "
+    "over all actions, discount 0.95, the same exploration constant, max_depth = depth - 1 "
+    "(its horizon is max_depth + 1 steps), num_sims fixed, planning_time off. Differences it "
+    "does not let us remove: its tree is keyed by action-observation history, not by state (no "
+    "transposition table), so a state reached by two paths is two nodes; untried actions start "
+    "with num_visits_init = 1 and value 0 (a finite UCB score, where MCTS.jl's is +inf; 0 would "
+    "divide by zero); the first rollout step of each expansion also adds a tree node; rollouts "
+    "run to the depth limit without stopping at terminal states (the MDP's terminal states "
+    "absorb with reward 0, so returns agree); it draws from Python's random module.")
+
+
+def _task(setting: str) -> Any:
+    return fc.create("task", "vip-escort", **SETTINGS[setting]["task"])
+
+
+def _solver(setting: str, iterations: int) -> Any:
+    s = SETTINGS[setting]
+    return fc.create("solver", "mcts", depth=s["depth"], iterations=iterations,
+                     exploration=s["exploration"])
+
+
+# -- famsec_mcts ----------------------------------------------------------------------------
+
+def famsec_rate(setting: str, iterations: int, repeats: int) -> dict[str, Any]:
+    """Median simulations per second of one decision from the start state."""
+    task = _task(setting)
+    policy = _solver(setting, iterations).solve(task, 0)
+    s0 = task.initial_state()
+    policy.act(s0, np.random.default_rng(0))  # compile or load the kernels
+    cpu, wall = [], []
+    for k in range(repeats):
+        rng = np.random.default_rng(k + 1)
+        c0, w0 = time.thread_time(), time.perf_counter()
+        policy.act(s0, rng)
+        cpu.append(time.thread_time() - c0)
+        wall.append(time.perf_counter() - w0)
+    d = policy.last_decision()
+    return {"setting": setting, **SETTINGS[setting], "iterations": iterations,
+            "repeats": repeats,
+            "sims_per_s": iterations / statistics.median(cpu),
+            "sims_per_s_wall": iterations / statistics.median(wall),
+            "sims_per_s_best": iterations / min(cpu),
+            "target": TARGETS[setting], "c_reference": C_REFERENCE[setting],
+            "tree_size": d["tree_size"], "root_visits": list(d["visits"]),
+            "action": d["action"]}
+
+
+_FIRST_CALL = """
+import time, numpy as np
+t0 = time.perf_counter()
+import famsec_core as fc
+task = fc.create("task", "vip-escort", network="original", p_trans=0.7)
+policy = fc.create("solver", "mcts", depth=20, iterations=100, exploration=1000.0).solve(task, 0)
+t1 = time.perf_counter()
+policy.act(task.initial_state(), np.random.default_rng(0))
+t2 = time.perf_counter()
+batch = fc.create("solver", "mcts", depth=20, iterations=100, exploration=1000.0).run_episodes(
+    task, np.random.SeedSequence(0).spawn(1), 5, False)
+t3 = time.perf_counter()
+print(t2 - t1, t3 - t2, t1 - t0)
+"""
+
+
+def first_call(cold: bool) -> dict[str, float]:
+    """Seconds of the first ``act`` and first ``run_episodes`` in a fresh process."""
+    env = dict(os.environ)
+    with tempfile.TemporaryDirectory() as tmp:
+        if cold:
+            env["NUMBA_CACHE_DIR"] = tmp
+        out = subprocess.run([sys.executable, "-c", _FIRST_CALL], env=env, check=True,
+                             capture_output=True, text=True).stdout.split()
+    act, batch, setup = (float(x) for x in out)
+    return {"act_s": act, "run_episodes_s": batch, "import_and_setup_s": setup}
+
+
+# -- pomdp_py -------------------------------------------------------------------------------
+
+def pomdp_py_rate(setting: str, sims: int, repeats: int) -> dict[str, Any]:
+    """POUCT on the same tabular MDP: median simulations per second."""
+    import pomdp_py
+
+    task = _task(setting)
+    mdp = task.tabular()
+    s = SETTINGS[setting]
+    n_actions = mdp.n_actions
+    rows = []
+    for r in range(mdp.n_states * n_actions):
+        lo, hi = int(mdp.row_ptr[r]), int(mdp.row_ptr[r + 1])
+        rows.append((np.cumsum(mdp.prob[lo:hi]).tolist(), mdp.next_state[lo:hi].tolist(),
+                     mdp.reward[lo:hi].tolist()))
+
+    class S(pomdp_py.State):
+        __slots__ = ("i",)
+
+        def __init__(self, i: int) -> None:
+            self.i = i
+
+        def __hash__(self) -> int:
+            return self.i
+
+        def __eq__(self, other: object) -> bool:
+            return isinstance(other, S) and other.i == self.i
+
+    class A(pomdp_py.Action):
+        def __init__(self, k: int) -> None:
+            self.k = k
+
+        def __hash__(self) -> int:
+            return self.k
+
+        def __eq__(self, other: object) -> bool:
+            return isinstance(other, A) and other.k == self.k
+
+    class O(pomdp_py.Observation):
+        def __init__(self, i: int) -> None:
+            self.i = i
+
+        def __hash__(self) -> int:
+            return self.i
+
+        def __eq__(self, other: object) -> bool:
+            return isinstance(other, O) and other.i == self.i
+
+    states = [S(i) for i in range(mdp.n_states)]
+    actions = [A(k) for k in range(n_actions)]
+    last: dict[str, float] = {"r": 0.0}
+
+    class Transition(pomdp_py.TransitionModel):
+        def sample(self, state: S, action: A) -> S:
+            cdf, nxt, rew = rows[state.i * n_actions + action.k]
+            j = min(bisect_right(cdf, random.random()), len(cdf) - 1)
+            last["r"] = rew[j]  # the reward of this very transition
+            return states[nxt[j]]
+
+    class Observe(pomdp_py.ObservationModel):
+        def sample(self, next_state: S, action: A) -> O:
+            return O(next_state.i)
+
+    class Reward(pomdp_py.RewardModel):
+        def sample(self, state: S, action: A, next_state: S) -> float:
+            return last["r"]
+
+    class Rollout(pomdp_py.RandomRollout):
+        def get_all_actions(self, state: Any = None, history: Any = None) -> list[A]:
+            return actions
+
+        def rollout(self, state: Any, history: Any = None) -> A:
+            return random.choice(actions)
+
+    def agent() -> Any:
+        belief = pomdp_py.Particles([states[mdp.initial_state]])
+        return pomdp_py.Agent(belief, Rollout(), Transition(), Observe(), Reward())
+
+    def planner() -> Any:
+        return pomdp_py.POUCT(max_depth=s["depth"] - 1, planning_time=-1.0, num_sims=sims,
+                              discount_factor=mdp.discount,
+                              exploration_const=s["exploration"], num_visits_init=1,
+                              value_init=0, rollout_policy=Rollout())
+
+    random.seed(0)
+    cpu = []
+    for _ in range(repeats):
+        p, ag = planner(), agent()
+        c0 = time.thread_time()
+        p.plan(ag)
+        cpu.append(time.thread_time() - c0)
+        assert p.last_num_sims == sims
+    return {"setting": setting, "sims": sims, "repeats": repeats,
+            "sims_per_s": sims / statistics.median(cpu), "notes": POUCT_NOTES,
+            "version": _version("pomdp-py")}
+
+
+def _version(dist: str) -> str:
+    from importlib.metadata import version
+
+    return version(dist)
+
+
+# -- episodes -------------------------------------------------------------------------------
+
+def episode_rate(episodes: int, depth: int, workers: int) -> dict[str, Any]:
+    task = _task("medium")
+    solver = fc.create("solver", "mcts", depth=depth, iterations=1000,
+                       exploration=SETTINGS["medium"]["exploration"])
+    simulate(task, solver, episodes=2, seed=99, workers=1, progress=False)  # warm
+    t0 = time.perf_counter()
+    dist = simulate(task, solver, episodes=episodes, seed=0, workers=workers, progress=False)
+    wall = time.perf_counter() - t0
+    steps = sum(e.steps for e in dist.episodes)
+    return {"workers": workers, "episodes": episodes, "depth": depth, "iterations": 1000,
+            "max_steps": 100, "wall_s": wall, "episodes_per_s": episodes / wall,
+            "decisions_per_s": steps / wall, "mean_reward": dist.mean,
+            "workers_used": dist.provenance.get("workers"), "samples": dist.samples.tolist()}
+
+
+def conditions() -> dict[str, Any]:
+    model = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next((ln.split(":", 1)[1].strip() for ln in f if "model name" in ln), "")
+    except OSError:
+        pass
+    return {"load_average": list(os.getloadavg()), "cpus": os.cpu_count(), "cpu": model,
+            "python": platform.python_version(), "numba": _version("numba"),
+            "numpy": np.__version__,
+            "note": "the machine is shared with other engineers; figures under load are "
+                    "pessimistic medians"}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--iterations", type=int, default=200_000,
+                    help="iterations of the one decision (>= 100000 for the targets)")
+    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--pomdp-sims", type=int, default=3000)
+    ap.add_argument("--pomdp-repeats", type=int, default=3)
+    ap.add_argument("--episodes", type=int, default=24)
+    ap.add_argument("--episode-depth", type=int, default=28)
+    ap.add_argument("--skip-episodes", action="store_true")
+    args = ap.parse_args(argv)
+
+    before = conditions()
+    out: dict[str, Any] = {}
+    rates = {k: famsec_rate(k, args.iterations, args.repeats) for k in SETTINGS}
+    pomdp = {k: pomdp_py_rate(k, args.pomdp_sims, args.pomdp_repeats) for k in SETTINGS}
+    for k in SETTINGS:
+        rates[k]["speedup_vs_pomdp_py"] = rates[k]["sims_per_s"] / pomdp[k]["sims_per_s"]
+        rates[k]["meets_target"] = (rates[k]["sims_per_s"] >= TARGETS[k]
+                                    and rates[k]["speedup_vs_pomdp_py"] >= TARGET_SPEEDUP)
+    warm, cold = first_call(cold=False), first_call(cold=True)
+    head = rates["original"]
+    out.update({"sims_per_s": head["sims_per_s"], "depth": head["depth"],
+                "iterations": args.iterations, "first_call_s": warm["act_s"],
+                "compile_s": cold["act_s"], "first_call": warm, "cold_cache": cold,
+                "settings": rates, "pomdp_py": pomdp})
+    if not args.skip_episodes:
+        out["episodes"] = [episode_rate(args.episodes, args.episode_depth, w) for w in (1, 2)]
+        a, b = (e["samples"] for e in out["episodes"])
+        out["episodes_identical_across_workers"] = a == b
+        for e in out["episodes"]:
+            del e["samples"]
+    out["conditions"] = {"before": before, "after": conditions()}
+
+    if args.json:
+        print(json.dumps(out, indent=1))
+        return 0
+    for k, r in rates.items():
+        print(f"{k:8s} depth {r['depth']:2d}: {r['sims_per_s'] / 1e6:.2f} M sims/s (median CPU; "
+              f"wall {r['sims_per_s_wall'] / 1e6:.2f} M; target {TARGETS[k] / 1e6:.1f} M, C "
+              f"{C_REFERENCE[k]}); pomdp_py POUCT {pomdp[k]['sims_per_s']:,.0f} sims/s -> "
+              f"{r['speedup_vs_pomdp_py']:,.0f}x")
+    print(f"first call {warm['act_s']:.2f} s with the disk cache, {cold['act_s']:.2f} s "
+          f"compiling (run_episodes {warm['run_episodes_s']:.2f} / {cold['run_episodes_s']:.2f} s)")
+    for e in out.get("episodes", []):
+        print(f"episodes (medium, depth {e['depth']}, 1000 its, <= 100 steps), {e['workers']} "
+              f"worker(s): {e['episodes_per_s']:.2f} episodes/s, {e['decisions_per_s']:.0f} "
+              f"decisions/s")
+    print(f"load average {before['load_average'][0]:.2f} before, "
+          f"{out['conditions']['after']['load_average'][0]:.2f} after ({before['cpus']} CPUs)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
