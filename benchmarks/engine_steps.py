@@ -1,17 +1,20 @@
 """Episode steps per second of the simulation engine with a value-iteration policy.
 
-The VIP escort on the original network (the issue-3 example: p_trans 0.8, discount 0.95,
-rewards 2000 / -2000 / -100, at most 100 steps), value iteration solved once, then
+The VIP escort (by default the issue-3 example, the original network with p_trans 0.8,
+and the medium network with p_trans 0.7; discount 0.95, rewards 2000 / -2000 / -100, at
+most 100 steps), value iteration solved once, then
 ``simulate`` on 1 and 2 workers through the solver's compiled ``run_episodes``, and the
 engine's Python path (the same policy stepped one ``act``/``step`` at a time) for
 comparison. A step is one environment transition; every run also builds one
 ``EpisodeRecord`` per episode. Each figure is the median of ``--repeats`` runs; the samples
 of every run are checked to be identical across worker counts and paths.
 
-    .venv/bin/python benchmarks/engine_steps.py [--episodes N] [--repeats R] [--p-trans P]
+    .venv/bin/python benchmarks/engine_steps.py [--episodes N] [--repeats R]
+                                                [--setting NETWORK:P_TRANS ...]
 
-Prints one JSON object, then one readable line. The machine's other load makes the
-figures pessimistic: they are medians, not best cases.
+Prints one JSON object, then one readable line. Wall-clock rates suffer from whatever
+else runs on the machine, so each result also gives the CPU seconds the run used (this
+process plus its reaped workers) and the steps per CPU second; both are medians.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import sys
 import time
@@ -27,7 +31,7 @@ from typing import Any
 from famsec_core import create
 from famsec_core.engine import simulate
 
-TASK = {"network": "original", "discount": 0.95, "rwd_exit": 2000, "rwd_caught": -2000,
+TASK = {"discount": 0.95, "rwd_exit": 2000, "rwd_caught": -2000,
         "rwd_sense": -100, "max_steps": 100}
 
 
@@ -46,32 +50,34 @@ def _python_path_solver() -> Any:
 def _measure(task: Any, solver: Any, episodes: int, workers: int, repeats: int
              ) -> tuple[dict[str, Any], list[float]]:
     simulate(task, solver, episodes=min(episodes, 1000), seed=99, workers=workers)  # warm
-    times, steps, samples, prov = [], 0, None, None
+    times, cpus, steps, samples, prov = [], [], 0, None, None
     for r in range(repeats):
+        c0, k0 = time.process_time(), _children_cpu()
         t0 = time.perf_counter()
         dist = simulate(task, solver, episodes=episodes, seed=r, workers=workers,
                         progress=False)
         times.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0 + _children_cpu() - k0)
         if r == 0:
             steps = sum(e.steps for e in dist.episodes)
             samples, prov = dist.samples.tolist(), dist.provenance
-    wall = statistics.median(times)
+    wall, cpu = statistics.median(times), statistics.median(cpus)
     return {"workers": workers, "path": prov["path"], "episodes": episodes,
             "steps": steps, "median_s": round(wall, 4), "runs_s": [round(t, 4) for t in times],
             "steps_per_s": round(steps / wall), "steps_per_s_per_worker":
-            round(steps / wall / workers), "us_per_episode": round(wall / episodes * 1e6, 3)
-            }, samples
+            round(steps / wall / workers), "us_per_episode": round(wall / episodes * 1e6, 3),
+            "median_cpu_s": round(cpu, 4), "steps_per_cpu_s": round(steps / cpu),
+            "chunks": prov["chunks"]}, samples
 
 
-def main(argv: list[str]) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--episodes", type=int, default=200_000)
-    ap.add_argument("--python-episodes", type=int, default=20_000)
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--p-trans", type=float, default=0.8)
-    args = ap.parse_args(argv)
+def _children_cpu() -> float:
+    """CPU seconds of reaped child processes (the pool's workers, after each run)."""
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
-    task = create("task", "vip-escort", p_trans=args.p_trans, **TASK)
+
+def _setting(network: str, p_trans: float, args: argparse.Namespace) -> dict[str, Any]:
+    task = create("task", "vip-escort", network=network, p_trans=p_trans, **TASK)
     solver = create("solver", "value-iteration")
     solver.solve(task, 0)
     results, samples = [], {}
@@ -83,26 +89,49 @@ def main(argv: list[str]) -> int:
                               args.repeats)
     results.append(py)
     same = samples[1] == samples[2] and py_samples == samples[1][: args.python_episodes]
+    return {"network": network, "p_trans": p_trans, "results": results,
+            "steps_per_episode": round(results[0]["steps"] / results[0]["episodes"], 3),
+            "identical_samples": same}
+
+
+def main(argv: list[str]) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--episodes", type=int, default=200_000)
+    ap.add_argument("--python-episodes", type=int, default=10_000)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--setting", action="append", metavar="NETWORK:P_TRANS",
+                    help="networks and p_trans to run (default original:0.8 and medium:0.7)")
+    args = ap.parse_args(argv)
+    settings = [(n, float(p)) for n, p in (x.split(":") for x in
+                                           (args.setting or ["original:0.8", "medium:0.7"]))]
+    t0 = time.perf_counter()
+    runs = [_setting(n, p, args) for n, p in settings]
     out = {
         "benchmark": "engine_steps",
-        "task": task.config()["params"],
-        "solver": solver.config(),
+        "task": TASK,
+        "solver": "value-iteration (defaults)",
         "cpus": len(os.sched_getaffinity(0)),
         "load_average_1min": round(os.getloadavg()[0], 2),
         "repeats": args.repeats,
-        "results": results,
-        "identical_samples": same,
+        "settings": runs,
         "target_steps_per_s_per_core": 1_000_000,
+        "total_s": round(time.perf_counter() - t0, 1),
     }
     print(json.dumps(out, indent=2))
-    one, two = results[0], results[1]
-    print(f"engine, VIP escort original p_trans={args.p_trans}, value iteration: "
-          f"compiled {one['steps_per_s'] / 1e6:.2f} M steps/s on 1 worker, "
-          f"{two['steps_per_s'] / 1e6:.2f} M on 2 ({two['steps_per_s_per_worker'] / 1e6:.2f} M "
-          f"per worker); Python path {py['steps_per_s'] / 1e3:.0f} k steps/s; "
-          f"{one['steps'] / one['episodes']:.2f} steps per episode; samples identical: {same}; "
-          f"load {out['load_average_1min']} on {out['cpus']} cpus")
-    return 0 if same else 1
+    parts = []
+    for run in runs:
+        one, two, py = run["results"]
+        parts.append(f"{run['network']} p_trans={run['p_trans']} "
+                     f"({run['steps_per_episode']:.1f} steps/episode): compiled "
+                     f"{one['steps_per_s'] / 1e6:.2f} M steps/s on 1 worker "
+                     f"({one['steps_per_cpu_s'] / 1e6:.2f} M per CPU second), "
+                     f"{two['steps_per_s'] / 1e6:.2f} M on 2 "
+                     f"({two['steps_per_cpu_s'] / 1e6:.2f} M per CPU second); Python path "
+                     f"{py['steps_per_s'] / 1e3:.0f} k; identical samples "
+                     f"{run['identical_samples']}")
+    print("engine with value iteration on the VIP escort: " + "; ".join(parts)
+          + f" (load {out['load_average_1min']} on {out['cpus']} cpus)")
+    return 0 if all(r["identical_samples"] for r in runs) else 1
 
 
 if __name__ == "__main__":

@@ -18,6 +18,8 @@ pilot decides whether a pool is worth its start-up; small runs stay in-process.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import math
 import multiprocessing
 import os
@@ -266,7 +268,25 @@ def _pack(records: Sequence[EpisodeRecord]) -> _Packed:
             [r.steps for r in records], [r.outcome for r in records], traces)
 
 
+@contextlib.contextmanager
+def _gc_paused() -> Any:
+    """Pause the cyclic garbage collector while building many acyclic records (its
+    repeated passes over the growing heap otherwise cost as much as the building)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def _unpack(lo: int, packed: _Packed) -> list[EpisodeRecord]:
+    with _gc_paused():
+        return _build(lo, packed)
+
+
+def _build(lo: int, packed: _Packed) -> list[EpisodeRecord]:
     rewards, discs, steps, outcomes, traces = packed
     if traces is None:
         return [EpisodeRecord(lo + i, rewards[i], discs[i], steps[i], outcomes[i])
@@ -418,6 +438,10 @@ class _Runner:
         pool = ProcessPoolExecutor(max_workers=workers - 1,
                                    mp_context=multiprocessing.get_context(method))
         self.workers_used, self.method = workers, method
+        # Objects alive now are left out of garbage collection while the children run:
+        # a collector pass in a forked child would write to every page it inherited
+        # (copy-on-write) and one in the parent would copy them back.
+        gc.freeze()
         try:
             self.submit_all(pool, job, ranges, steal=True)
         except BaseException:
@@ -428,6 +452,7 @@ class _Runner:
             pool.shutdown(wait=True, cancel_futures=True)
             raise
         finally:
+            gc.unfreeze()
             _INHERITED.pop(job.run_id, None)
         pool.shutdown(wait=True)
 
