@@ -33,6 +33,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import attrs
 import numpy as np
 
 from famsec_core import (
@@ -107,7 +108,9 @@ class SimilarityWeightedFactor(Factor):
     summary = ("past performance: the UPM/LPM outcome assessment of past runs, each "
                "weighted by a kernel of its task-feature distance to the new task")
     params = ParamSpec((
-        _OUTCOME["theta"], _OUTCOME["k"], _OUTCOME["form"],
+        _OUTCOME["theta"],
+        attrs.evolve(_OUTCOME["k"], doc="slope: x_P = (rho^k - 1) / (rho^k + 1), as x_O"),
+        _OUTCOME["form"],
         Param("bandwidth", float, 0.1, "kernel bandwidth h, in units of the scaled "
               "feature distance", low=0.0, low_open=True),
         Param("kernel", str, "gaussian", "'gaussian': exp(-u^2/2) up to u = cutoff, 0 "
@@ -126,7 +129,10 @@ class SimilarityWeightedFactor(Factor):
               "x_P = 0, 'no information'", low=1.0),
         Param("neighbours", int, 10, "how many of the most similar runs the drill-down "
               "lists", low=0),
-        *OUTCOME_SCALE_PARAMS, *BOOTSTRAP_PARAMS,
+        *OUTCOME_SCALE_PARAMS,
+        attrs.evolve(BOOTSTRAP_PARAMS[0], doc="bootstrap resamples of each used run's "
+                     "outcomes, weights fixed, for the interval (0: no interval)"),
+        *BOOTSTRAP_PARAMS[1:],
     ))
 
     def __init__(self, **values: Any) -> None:
