@@ -24,6 +24,7 @@ import math
 import multiprocessing
 import os
 import pickle
+import signal
 import threading
 import time
 import uuid
@@ -297,6 +298,11 @@ def _build(lo: int, packed: _Packed) -> list[EpisodeRecord]:
             for i in range(len(rewards))]
 
 
+def _worker_init() -> None:
+    """Local workers leave Ctrl-C to the parent, which stops them (no traceback each)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, _Packed, str]:
     """Entry point of a chunk in a worker (process or thread)."""
     records, path = _simulate_range(_state_for(job), job, lo, hi)
@@ -436,7 +442,8 @@ class _Runner:
             job = attrs.evolve(job, components=pickle.dumps((self.local.task,
                                                              self.local.solver)))
         pool = ProcessPoolExecutor(max_workers=workers - 1,
-                                   mp_context=multiprocessing.get_context(method))
+                                   mp_context=multiprocessing.get_context(method),
+                                   initializer=_worker_init)
         self.workers_used, self.method = workers, method
         # Objects alive now are left out of garbage collection while the children run:
         # a collector pass in a forked child would write to every page it inherited
@@ -457,7 +464,7 @@ class _Runner:
         pool.shutdown(wait=True)
 
     def path(self) -> str:
-        return self.paths.pop() if len(self.paths) == 1 else "mixed"
+        return next(iter(self.paths)) if len(self.paths) == 1 else "mixed"
 
 
 def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,

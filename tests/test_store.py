@@ -350,3 +350,11 @@ def test_fingerprint_changes_when_a_package_file_changes(tmp_path, monkeypatch):
     finally:
         sys.modules.pop("fp_demo_pkg", None)
         versions.clear_cache()
+
+
+def test_fingerprint_of_a_class_without_a_source_file():
+    namespace: dict = {"__name__": "__main__"}
+    exec("class Typed:\n    version = '3'\n", namespace)  # as if typed at a prompt
+    fp = component_fingerprint(namespace["Typed"])
+    assert fp["component_version"] == "3" and fp["class"] == "__main__.Typed"
+    assert fp["package"] == "__main__"
