@@ -41,7 +41,7 @@ from typing import Any
 import attrs
 
 from .errors import StoreError
-from .values import FrozenMapping, RewardDistribution, to_jsonable
+from .values import EpisodeRecord, FrozenMapping, RewardDistribution, to_jsonable
 
 __all__ = [
     "STORE_ENV",
@@ -144,6 +144,15 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
+def _episode_json(e: EpisodeRecord) -> dict[str, Any]:
+    """``e.to_json()``, fast for the common record without traces."""
+    if e.states is None and e.actions is None and e.rewards is None and e.decisions is None:
+        return {"index": e.index, "reward": e.reward, "discounted_return": e.discounted_return,
+                "steps": e.steps, "outcome": e.outcome, "states": None, "actions": None,
+                "rewards": None, "decisions": None}
+    return e.to_json()
+
+
 @attrs.frozen
 class StoreInfo:
     """What a store holds: entries and bytes per namespace, stray temporary files."""
@@ -213,11 +222,17 @@ class ResultStore:
 
     # -- generic JSON payloads -----------------------------------------------------------
     def put(self, namespace: str, key: str, payload: Any) -> Path:
-        """Store a JSON-able ``payload`` under ``(namespace, key)``, replacing any entry."""
+        """Store a JSON-able ``payload`` under ``(namespace, key)``, replacing any entry.
+
+        numpy arrays and scalars, tuples and mappings are converted (:func:`to_jsonable`).
+        """
+        return self._write(namespace, key, to_jsonable(payload))
+
+    def _write(self, namespace: str, key: str, payload: Any) -> Path:
         target = self.path_for(namespace, key)
         doc = {"format": FORMAT, "format_version": FORMAT_VERSION, "namespace": namespace,
                "key": key, "written": _dt.datetime.now(_dt.timezone.utc)
-               .strftime("%Y-%m-%dT%H:%M:%SZ"), "payload": to_jsonable(payload)}
+               .strftime("%Y-%m-%dT%H:%M:%SZ"), "payload": payload}
         try:
             data = json.dumps(doc, ensure_ascii=False, allow_nan=False,
                               separators=(",", ":")).encode("utf-8")
@@ -303,8 +318,18 @@ class ResultStore:
 
     # -- reward distributions ------------------------------------------------------------
     def put_distribution(self, key: str, distribution: RewardDistribution) -> Path:
-        """Store a distribution with its samples, provenance and episode records."""
-        return self.put(DISTRIBUTIONS, key, distribution.to_json(episodes=True))
+        """Store a distribution with its samples, provenance and episode records.
+
+        The payload is ``distribution.to_json(episodes=True)``, built here without the
+        generic per-value conversion (that walk costs more than the write).
+        """
+        episodes = distribution.episodes
+        payload = RewardDistribution(distribution.mean, distribution.std,
+                                     distribution.samples, distribution.provenance).to_json()
+        if episodes is not None:
+            payload["outcomes"] = distribution.outcome_counts()
+            payload["episodes"] = [_episode_json(e) for e in episodes]
+        return self._write(DISTRIBUTIONS, key, payload)
 
     def get_distribution(self, key: str) -> RewardDistribution | None:
         """The distribution stored under ``key``, or None (a corrupt entry is a miss)."""
