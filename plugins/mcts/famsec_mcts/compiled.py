@@ -73,7 +73,7 @@ class TreeBuffers:
         self.node_of = np.zeros(n_states, dtype=np.int64)
         self.node_state = np.full(capacity, -1, dtype=np.int64)
         self.total = np.zeros(capacity, dtype=np.int64)
-        self.visits = np.zeros(capacity * n_actions, dtype=np.int64)
+        self.visits = np.zeros(capacity * n_actions, dtype=np.float64)
         self.q = np.zeros(capacity * n_actions, dtype=np.float64)
         self.meta = np.zeros(1, dtype=np.int64)
         n_logs = 1 << 17 if config.reuse_tree else min(config.iterations + 1, 1 << 17)
@@ -81,6 +81,7 @@ class TreeBuffers:
         self.path_node = np.zeros(config.depth, dtype=np.int64)
         self.path_act = np.zeros(config.depth, dtype=np.int64)
         self.path_rew = np.zeros(config.depth, dtype=np.float64)
+        self.score = np.zeros(n_actions, dtype=np.float64)
 
     def clear(self) -> None:
         self.meta[0] = 0
@@ -91,7 +92,7 @@ class TreeBuffers:
 
     def args(self) -> tuple[Any, ...]:
         return (self.logs, self.node_of, self.node_state, self.total, self.visits, self.q, self.meta,
-                self.path_node, self.path_act, self.path_rew)
+                self.path_node, self.path_act, self.path_rew, self.score)
 
 
 class CompiledPolicy(Policy):
@@ -162,7 +163,7 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
     rec_action = np.zeros(n_rec, dtype=np.int64)
     rec_reward = np.zeros(n_rec, dtype=np.float64)
     rec_q = np.zeros((n_rec, n_actions), dtype=np.float64)
-    rec_visits = np.zeros((n_rec, n_actions), dtype=np.int64)
+    rec_visits = np.zeros((n_rec, n_actions), dtype=np.float64)
     rec_nodes = np.zeros(n_rec, dtype=np.int64)
     start = int(mdp.encode(task.initial_state()))
     out = []

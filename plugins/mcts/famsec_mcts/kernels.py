@@ -12,7 +12,8 @@ The tree is a set of state nodes, at most one per state (a transposition table):
   ``node_state[node_of[s]] == s`` (a sparse set: clearing the tree is ``n_nodes = 0``);
 - ``node_state[k]``, ``total[k]`` -- the state of node ``k`` and N(s), the sum of its
   action visit counts;
-- ``visits[k * A + a]``, ``q[k * A + a]`` -- N(s, a) and Q(s, a).
+- ``visits[k * A + a]``, ``q[k * A + a]`` -- N(s, a) and Q(s, a); the counts are kept as
+  float64 (exact integers below 2**53) so the UCB scores of a node vectorise.
 
 ``meta[0]`` holds ``n_nodes``. Every buffer is preallocated by the caller (see
 :mod:`famsec_mcts.compiled`); nothing is allocated per simulation.
@@ -103,12 +104,12 @@ def _argmax_q(q, base, n_actions):
 @nb.njit(cache=True, error_model="numpy")
 def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
            root_state, depth, iterations, c, leaf_mode, leaf_values, logs,
-           node_of, node_state, total, visits, q, meta, path_node, path_act, path_rew):
+           node_of, node_state, total, visits, q, meta, path_node, path_act, path_rew, score):
     """Run ``iterations`` simulations from ``root_state``; return the root's node.
 
     The tree in the buffers is extended in place (``meta[0]`` = node count); the root
-    is added first if absent. ``path_*`` are scratch buffers of length ``depth``;
-    ``rng`` (PCG64 words) is advanced in place.
+    is added first if absent. ``path_*`` are scratch buffers of length ``depth`` and
+    ``score`` one of length ``n_actions``; ``rng`` (PCG64 words) is advanced in place.
     """
     A = n_actions
     n_logs = logs.shape[0]
@@ -120,7 +121,7 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
         node_of[root_state] = root
         total[root] = 0
         for b in range(A):
-            visits[root * A + b] = 0
+            visits[root * A + b] = 0.0
             q[root * A + b] = 0.0
         n_nodes += 1
     if terminal[root_state]:
@@ -146,20 +147,16 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
                         best_q = q[base + b]
                         a = b
             else:
-                a = -1
+                # Scores in one pass (vectorisable), then the first maximum. An untried
+                # action's score is q + c * sqrt(log N(s) / 0) = +inf in IEEE arithmetic.
+                log_sn = logs[sn] if sn < n_logs else math.log(sn)
                 for b in range(A):
-                    if visits[base + b] == 0:
+                    score[b] = q[base + b] + c * math.sqrt(log_sn / visits[base + b])
+                best_u = score[0]
+                for b in range(1, A):
+                    if score[b] > best_u:
+                        best_u = score[b]
                         a = b
-                        break
-                if a < 0:
-                    log_sn = logs[sn] if sn < n_logs else math.log(sn)
-                    a = 0
-                    best_u = -np.inf
-                    for b in range(A):
-                        u = q[base + b] + c * math.sqrt(log_sn / visits[base + b])
-                        if u > best_u:
-                            best_u = u
-                            a = b
             # Sample (s', r): one draw, inverse CDF over the row in stored order.
             hi, lo, u = next_double(hi, lo, inc_hi, inc_lo)
             row = s * A + a
@@ -183,7 +180,7 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
             node_of[s2] = n_nodes
             total[n_nodes] = 0
             for b in range(A):
-                visits[n_nodes * A + b] = 0
+                visits[n_nodes * A + b] = 0.0
                 q[n_nodes * A + b] = 0.0
             n_nodes += 1
             if leaf_mode == LEAF_ROLLOUT:
@@ -215,7 +212,7 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
             nd = path_node[i]
             idx = nd * A + path_act[i]
             total[nd] += 1
-            visits[idx] += 1
+            visits[idx] += 1.0
             q[idx] += (g - q[idx]) / visits[idx]
     rng[0] = hi
     rng[1] = lo
@@ -233,7 +230,7 @@ def best_q_action(q, node, n_actions):
 def run_episode(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
                 start, max_steps, depth, iterations, c, leaf_mode, leaf_values, reuse_tree, logs,
                 node_of, node_state, total, visits, q, meta, path_node, path_act, path_rew,
-                record, rec_state, rec_action, rec_reward, rec_q, rec_visits, rec_nodes):
+                score, record, rec_state, rec_action, rec_reward, rec_q, rec_visits, rec_nodes):
     """One episode: decide (a full search), then step the environment with one draw.
 
     Returns ``(final_state, steps, total_reward, discounted_return)``. With ``record``
@@ -252,7 +249,7 @@ def run_episode(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, disc
         root = search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
                       s, depth, iterations, c, leaf_mode, leaf_values, logs,
                       node_of, node_state, total, visits, q, meta, path_node, path_act,
-                      path_rew)
+                      path_rew, score)
         a = best_q_action(q, root, n_actions)
         hi, lo, u = next_double(rng[0], rng[1], rng[2], rng[3])
         rng[0] = hi
