@@ -568,7 +568,7 @@ def _run_local(runner: _Runner, episodes: int, workers: int | None) -> None:
         return
     # Pilot: episode 0 absorbs one-off costs (solving, compiling); the next few are timed.
     runner.local_range(0, 1)
-    pilot = max(1, min(episodes - 1, episodes // (32 * want)))
+    pilot = min(episodes - 1, max(2, episodes // (16 * want)))
     done = 1
     elapsed = 0.0
     if workers is None and done < episodes:
