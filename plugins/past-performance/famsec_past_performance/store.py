@@ -24,6 +24,7 @@ import json
 import math
 import os
 import sqlite3
+import threading
 import time
 import uuid
 from collections.abc import Iterable, Iterator, Mapping, Sequence
@@ -101,6 +102,7 @@ class HistoryStore:
         self.timeout = float(timeout)
         self._conn: sqlite3.Connection | None = None
         self._pid = -1
+        self._lock = threading.RLock()  # one connection per process, shared by its threads
         if not self.path.exists():
             if not create:
                 raise StoreError(f"history file {str(self.path)!r} does not exist")
@@ -160,7 +162,8 @@ class HistoryStore:
             return self._conn
         self._check_file()
         try:
-            conn = sqlite3.connect(self.path, timeout=self.timeout, isolation_level=None)
+            conn = sqlite3.connect(self.path, timeout=self.timeout, isolation_level=None,
+                                   check_same_thread=False)
         except sqlite3.Error as exc:
             raise StoreError(f"cannot open history {str(self.path)!r}: {exc}") from None
         try:
@@ -198,9 +201,10 @@ class HistoryStore:
 
     def close(self) -> None:
         """Close this process's connection (reopened on next use)."""
-        if self._conn is not None and self._pid == os.getpid():
-            self._conn.close()
-        self._conn = None
+        with self._lock:
+            if self._conn is not None and self._pid == os.getpid():
+                self._conn.close()
+            self._conn = None
 
     def __enter__(self) -> HistoryStore:
         return self
@@ -219,11 +223,12 @@ class HistoryStore:
 
     @contextmanager
     def _read(self) -> Iterator[sqlite3.Connection]:
-        conn = self._connect()
-        try:
-            yield conn
-        except sqlite3.DatabaseError as exc:
-            raise StoreError(f"cannot read history {str(self.path)!r}: {exc}") from None
+        with self._lock:
+            conn = self._connect()
+            try:
+                yield conn
+            except sqlite3.DatabaseError as exc:
+                raise StoreError(f"cannot read history {str(self.path)!r}: {exc}") from None
 
     # -- writing ----------------------------------------------------------------------
     def append(self, record: HistoryRecord, *, task_name: str | None = None,
@@ -242,6 +247,12 @@ class HistoryStore:
         ``task_name`` defaults to each record's ``task["name"]``. Records are validated
         as they are read; a bad one rolls the whole transaction back.
         """
+        with self._lock:
+            return self._append_many(records, task_name, outcome_labels, provenance)
+
+    def _append_many(self, records: Iterable[HistoryRecord], task_name: str | None,
+                     outcome_labels: Sequence[Mapping[str, int]] | None,
+                     provenance: Sequence[Mapping[str, Any]] | None) -> list[int]:
         conn = self._connect()
         ids: list[int] = []
         try:

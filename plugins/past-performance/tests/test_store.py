@@ -129,6 +129,16 @@ def test_pickles_by_path(tmp_path: Path) -> None:
     assert copy.path == store.path and copy.timeout == 5.0 and len(copy) == 1
 
 
+def test_threads_share_one_store(tmp_path: Path) -> None:
+    from concurrent.futures import ThreadPoolExecutor
+
+    store = HistoryStore(tmp_path / "h.db")
+    with ThreadPoolExecutor(4) as pool:
+        list(pool.map(lambda w: [store.append(record(i, writer=w)) for i in range(10)],
+                      range(4)))
+    assert len(store) == 40
+
+
 # -- several processes -----------------------------------------------------------------
 def _writer(path: str, writer: int, count: int) -> None:
     store = HistoryStore(path, timeout=60.0)
