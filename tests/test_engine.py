@@ -12,7 +12,6 @@ import os
 import threading
 from typing import Any
 
-import numba
 import numpy as np
 import pytest
 from hypothesis import given
@@ -23,11 +22,18 @@ from famsec_core.components import Policy, Solver, Task
 from famsec_core.engine import episode_seeds, outcome_counts, run_episode, simulate
 from famsec_core.errors import FamsecError, ParameterError
 from famsec_core.params import Param, ParamSpec
-from famsec_core.pcg64_numba import next_double
 from famsec_core.seeding import EpisodeSeeds, pcg64_states
 from famsec_core.store import ResultStore
 from famsec_core.tabular import TabularMDP, sample_row
 from famsec_core.values import EpisodeRecord
+
+try:  # numba comes with the compiled plugins; famsec_core itself does not need it
+    import numba
+
+    from famsec_core.pcg64_numba import next_double
+except ImportError:  # pragma: no cover
+    numba = None
+needs_numba = pytest.mark.skipif(numba is None, reason="numba is not installed")
 
 # -- small tasks and solvers ---------------------------------------------------------------
 
@@ -196,7 +202,6 @@ class FixedPolicy(Policy):
         return int(self.actions[state])
 
 
-@numba.njit(cache=True)
 def _compiled_episodes(states, row_ptr, next_state, prob, reward, terminal, actions,
                        n_actions, start, max_steps, gamma):
     n = states.shape[0]
@@ -223,6 +228,10 @@ def _compiled_episodes(states, row_ptr, next_state, prob, reward, terminal, acti
             steps += 1
         totals[i], discs[i], steps_out[i], finals[i] = total, disc, steps, s
     return totals, discs, steps_out, finals
+
+
+if numba is not None:
+    _compiled_episodes = numba.njit(cache=True)(_compiled_episodes)
 
 
 class FixedSolver(Solver):
@@ -269,6 +278,7 @@ def test_episode_seeds_are_spawn_children():
     assert chunk[1:] == EpisodeSeeds(7, 3, 5)
 
 
+@needs_numba
 @given(seed=st.integers(0, 2**160), start=st.integers(0, 2**32 - 50), n=st.integers(1, 40))
 def test_bulk_pcg64_states_match_numpy(seed, start, n):
     # n <= 16 takes the Python-int path, larger n the array path.
@@ -368,6 +378,7 @@ def test_batch_path_equals_python_path(episodes, seed, mdp_seed):
     assert [e.to_json() for e in py.episodes] == [e.to_json() for e in batch.episodes]
 
 
+@needs_numba
 @given(episodes=st.integers(1, 40), seed=st.integers(0, 2**32), mdp_seed=st.integers(0, 50))
 def test_compiled_path_equals_python_path(episodes, seed, mdp_seed):
     task = RandomMDPTask(n_states=12, mdp_seed=mdp_seed)
@@ -377,6 +388,7 @@ def test_compiled_path_equals_python_path(episodes, seed, mdp_seed):
     assert [e.to_json() for e in py.episodes] == [e.to_json() for e in comp.episodes]
 
 
+@needs_numba
 def test_compiled_path_on_two_workers():
     task, solver = RandomMDPTask(n_states=12, mdp_seed=9), FixedSolver()
     one = simulate(task, solver, episodes=300, seed=2, workers=1)
