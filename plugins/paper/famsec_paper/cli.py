@@ -27,6 +27,8 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="also write a rerun recording (open it with `rerun FILE`)")
     p.add_argument("--store", default=None, metavar="DIR",
                    help="result store folder (default: $FAMSEC_STORE or the user cache)")
+    p.add_argument("--surrogate", default=None, metavar="NAME",
+                   help="surrogate for experiments 3 and 4 (default gp; also mlp, xgboost)")
     p.add_argument("--quiet", action="store_true", help="no progress bars, summary only")
 
 
@@ -36,6 +38,6 @@ def run(args: argparse.Namespace) -> int:
 
     result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
                        workers=args.workers, seed=args.seed, rerun=args.rerun,
-                       quiet=args.quiet, store=args.store)
+                       quiet=args.quiet, store=args.store, surrogate=args.surrogate)
     print(comparison_table(result), file=sys.stdout)
     return 0

@@ -146,11 +146,17 @@ def surrogate_heatmap_figure(result: SurrogateResult) -> Any:
             ax.scatter(p.point[nx_], p.point[ny_], marker="*", s=160, color=CANDIDATE,
                        edgecolor="k")
             text = p.label + "".join(f"\n{c}: x_Q={r.value:.2f}" for c, r in p.x_q.items())
+            high = p.point[ny_] > ys[0] + 0.7 * (ys[-1] - ys[0])
+            right = p.point[nx_] > xs[0] + 0.7 * (xs[-1] - xs[0])
             ax.annotate(text, (p.point[nx_], p.point[ny_]), textcoords="offset points",
-                        xytext=(6, 4), fontsize=7, color="w")
+                        xytext=(-8 if right else 8, -8 if high else 8), fontsize=7,
+                        color="w", ha="right" if right else "left",
+                        va="top" if high else "bottom",
+                        bbox={"boxstyle": "round", "fc": "k", "alpha": 0.45, "lw": 0})
         ax.set_xlabel(nx_.removeprefix("task."))
         ax.set_ylabel(ny_.removeprefix("solver."))
     fig.suptitle(f"{result.config.title} (surrogate: {result.config.surrogate})", fontsize=9)
+    fig.tight_layout()
     return fig
 
 

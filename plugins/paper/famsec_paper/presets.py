@@ -108,7 +108,7 @@ def _build(episodes: int, design_points_3: int, design_points_4: int,
             {"task.p_trans": (0.0, 1.0), "solver.exploration": (10.0, 1000.0)},
             design_points_4,
             (("A", {"task.p_trans": 0.25, "solver.exploration": 50.0}),
-             ("B", {"task.p_trans": 0.75, "solver.exploration": 1000.0})), episodes,
+             ("B", {"task.p_trans": 0.75, "solver.exploration": 800.0})), episodes,
             surrogate),
         "classes": SweepConfig(
             "classes", "Solver classes: MCTS depths against value iteration", _CLASSES,

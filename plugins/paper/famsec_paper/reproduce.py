@@ -19,6 +19,7 @@ import attrs
 
 from famsec_core.errors import ParameterError
 from famsec_core.params import suggest
+from famsec_core.plugins import get_registry
 from famsec_core.progress import Progress
 from famsec_core.store import ResultStore
 
@@ -39,9 +40,15 @@ Result = SweepResult | SurrogateResult
 
 def run_experiment(key: str, preset_name: str = "quick", *, seed: int = 0,
                    workers: int | None = None, store: ResultStore | None = None,
+                   surrogate: str | None = None,
                    on_setting: Callable[[str], None] | None = None) -> Result:
-    """Run experiment ``key`` (``1``-``4`` or ``classes``) of a preset and return it."""
+    """Run experiment ``key`` (``1``-``4`` or ``classes``) of a preset and return it.
+
+    ``surrogate`` replaces the preset's surrogate (``gp``) in experiments 3 and 4.
+    """
     config = _config(preset(preset_name), key)
+    if surrogate is not None and isinstance(config, SurrogateConfig):
+        config = attrs.evolve(config, surrogate=surrogate)
     if isinstance(config, SweepConfig):
         return run_sweep(config, seed=seed, workers=workers, store=store,
                          on_setting=on_setting)
@@ -95,9 +102,11 @@ class Reproduction:
 
 
 def check_request(which: str | Sequence[str], preset_name: str, out: str | os.PathLike[str],
-                  workers: int | None, rerun: str | os.PathLike[str] | None
-                  ) -> tuple[list[str], Path, Path | None]:
+                  workers: int | None, rerun: str | os.PathLike[str] | None,
+                  surrogate: str | None = None) -> tuple[list[str], Path, Path | None]:
     """Validate a request before any work; return the experiments, out folder, rerun path."""
+    if surrogate is not None:
+        get_registry().entry("surrogate", surrogate)
     names = [which] if isinstance(which, str) else list(which)
     keys: list[str] = []
     for name in names:
@@ -147,9 +156,11 @@ def _existing_parent(path: Path) -> Path:
 def reproduce(which: str | Sequence[str] = "all", *, preset_name: str = "quick",
               out: str | os.PathLike[str] = "famsec-results", workers: int | None = None,
               seed: int = 0, rerun: str | os.PathLike[str] | None = None,
-              quiet: bool = False, store: ResultStore | str | None = None) -> Reproduction:
+              quiet: bool = False, store: ResultStore | str | None = None,
+              surrogate: str | None = None) -> Reproduction:
     """Run experiments, write their data, figures and the report; return everything."""
-    keys, out_path, rerun_path = check_request(which, preset_name, out, workers, rerun)
+    keys, out_path, rerun_path = check_request(which, preset_name, out, workers, rerun,
+                                               surrogate)
     store = store if isinstance(store, ResultStore) else ResultStore(store)
     store.ensure_writable()
     t0 = time.perf_counter()
@@ -165,6 +176,7 @@ def reproduce(which: str | Sequence[str] = "all", *, preset_name: str = "quick",
         inner = Progress(n_settings, progress, desc=f"experiment {key}", unit="setting")
         t1 = time.perf_counter()
         result = run_experiment(key, preset_name, seed=seed, workers=workers, store=store,
+                                surrogate=surrogate,
                                 on_setting=lambda _label, bar=inner: bar.update(1))
         inner.close()
         results[key] = result
