@@ -62,7 +62,11 @@ class VipEscortProfileInterpreter(Interpreter):
         return classifier_for(self._phrases, c=self.options["C"], seed=self.options["seed"])
 
     def interpret(self, command: str) -> Interpretation:
-        """The profile distribution for ``command``; EvidenceError if it is empty."""
+        """The profile distribution for ``command``; EvidenceError if it is empty.
+
+        The Interpretation keeps ``command`` as given; its message quotes the normalised
+        text, which is all the probabilities depend on.
+        """
         if not isinstance(command, str):
             raise EvidenceError(f"a command must be a string, got {type(command).__name__}")
         text = normalise(command)
@@ -81,7 +85,7 @@ class VipEscortProfileInterpreter(Interpreter):
         p = p / p.sum()
         known = cov.fraction >= self.options["min_coverage"]
         top = self.profiles[int(np.argmax(p))]
-        return Interpretation(command=text, profiles=names, probabilities=p,
+        return Interpretation(command=command, profiles=names, probabilities=p,
                               task_spec=dict(top.task_params),
                               message=self._message(text, cov, p, known), known=known)
 

@@ -83,7 +83,10 @@ def test_invariant_to_case_and_whitespace(command, spaces, random) -> None:
     parts = variant.split(" ")
     variant = spaces[0] + "".join(p + random.choice(spaces) for p in parts)
     a, b = x_i(command), x_i(variant)
-    assert (a.value, a.label, a.inputs) == (b.value, b.label, b.inputs)
+    assert (a.value, a.label) == (b.value, b.label)
+    assert b.inputs["command"] == variant  # kept as given; everything else is invariant
+    assert {k: v for k, v in a.inputs.items() if k != "command"} == \
+        {k: v for k, v in b.inputs.items() if k != "command"}
 
 
 @given(st.text(st.characters(codec="ascii"), min_size=1, max_size=40),
