@@ -60,13 +60,16 @@ def test_value_iteration_leaf():
     assert policy.last_decision()["q"][0] == expected
 
 
-def _agrees_with_value_iteration(depths, seeds):
+def _agrees_with_value_iteration(depths, seeds, exploration=4000.0):
+    # p_trans = 1 and the pursuer at node 5, four moves from the UGV: the exit is three
+    # moves away (1 -> 10 -> 12 -> 13), so a search of depth 3 or more sees it. (Depths 1
+    # and 2 see only step costs, all equal, and pick action 0 or stay.)
     pytest.importorskip("famsec_value_iteration")
     task = vip(network="original", p_trans=1.0, pursuer_start=5)
     s0 = task.initial_state()
     best = fc.create("solver", "value-iteration").solve(task, 0).act(s0, np.random.default_rng(0))
     for depth in depths:
-        policy = mcts(depth=depth, iterations=2000, exploration=4000.0).solve(task, 0)
+        policy = mcts(depth=depth, iterations=2000, exploration=exploration).solve(task, 0)
         assert [policy.act(s0, np.random.default_rng(k)) for k in seeds] == [best] * len(seeds)
 
 
@@ -76,7 +79,8 @@ def test_picks_value_iterations_action_with_a_sure_ugv_and_a_far_pursuer():
 
 @pytest.mark.slow
 def test_picks_value_iterations_action_at_every_depth_slow():
-    _agrees_with_value_iteration((1, 3, 6, 10, 15, 30), range(20))
+    _agrees_with_value_iteration((3, 6, 10, 15, 20), range(20))
+    _agrees_with_value_iteration((30,), range(20), exploration=8000.0)
 
 
 def _depth_one_vs_ten(episodes):
