@@ -9,11 +9,13 @@ Settings (SPEC sections 4, 5 and 7), each from the start state, one decision per
 
 A simulation is one MCTS iteration (descent from the root plus rollout). Each figure is the
 median of ``--repeats`` runs of ``--iterations`` iterations (CPU time of the search; wall time
-is reported as well). ``first_call_s`` is the first ``act`` in a fresh process with numba's
+is reported as well, and the best run). ``first_call_s`` is the first ``act`` in a fresh process with numba's
 disk cache warm; ``compile_s`` the same with an empty cache (forced compilation).
 
 pomdp_py's POUCT runs the same MDP (``--pomdp-sims`` simulations, median of
 ``--pomdp-repeats``), configured as close to this UCT as it allows; see ``POUCT_NOTES``.
+Each POUCT run directly follows a famsec run, and the speed-up is the median of those
+pairs' ratios, so both sides of a ratio saw the same machine load.
 
 Episodes per second: ``famsec_core.engine.simulate`` at the experiment-2 setting (medium
 network, 1000 iterations per decision, at most 100 steps; depth ``--episode-depth``) on 1 and
@@ -82,28 +84,37 @@ def _solver(setting: str, iterations: int) -> Any:
 
 # -- famsec_mcts ----------------------------------------------------------------------------
 
-def famsec_rate(setting: str, iterations: int, repeats: int) -> dict[str, Any]:
-    """Median simulations per second of one decision from the start state."""
-    task = _task(setting)
-    policy = _solver(setting, iterations).solve(task, 0)
-    s0 = task.initial_state()
-    policy.act(s0, np.random.default_rng(0))  # compile or load the kernels
-    cpu, wall = [], []
-    for k in range(repeats):
-        rng = np.random.default_rng(k + 1)
+class FamsecRun:
+    """One decision of ``iterations`` simulations from the start state, timed."""
+
+    def __init__(self, setting: str, iterations: int) -> None:
+        self.setting, self.iterations = setting, iterations
+        self.task = _task(setting)
+        self.policy = _solver(setting, iterations).solve(self.task, 0)
+        self.s0 = self.task.initial_state()
+        self.policy.act(self.s0, np.random.default_rng(0))  # compile or load the kernels
+        self.cpu: list[float] = []
+        self.wall: list[float] = []
+
+    def __call__(self) -> float:
+        rng = np.random.default_rng(len(self.cpu) + 1)
         c0, w0 = time.thread_time(), time.perf_counter()
-        policy.act(s0, rng)
-        cpu.append(time.thread_time() - c0)
-        wall.append(time.perf_counter() - w0)
-    d = policy.last_decision()
-    return {"setting": setting, **SETTINGS[setting], "iterations": iterations,
-            "repeats": repeats,
-            "sims_per_s": iterations / statistics.median(cpu),
-            "sims_per_s_wall": iterations / statistics.median(wall),
-            "sims_per_s_best": iterations / min(cpu),
-            "target": TARGETS[setting], "c_reference": C_REFERENCE[setting],
-            "tree_size": d["tree_size"], "root_visits": list(d["visits"]),
-            "action": d["action"]}
+        self.policy.act(self.s0, rng)
+        self.cpu.append(time.thread_time() - c0)
+        self.wall.append(time.perf_counter() - w0)
+        return self.iterations / self.cpu[-1]
+
+    def summary(self) -> dict[str, Any]:
+        d = self.policy.last_decision()
+        its = self.iterations
+        return {"setting": self.setting, **SETTINGS[self.setting], "iterations": its,
+                "repeats": len(self.cpu),
+                "sims_per_s": its / statistics.median(self.cpu),
+                "sims_per_s_wall": its / statistics.median(self.wall),
+                "sims_per_s_best": its / min(self.cpu),
+                "target": TARGETS[self.setting], "c_reference": C_REFERENCE[self.setting],
+                "tree_size": d["tree_size"], "root_visits": list(d["visits"]),
+                "action": d["action"]}
 
 
 _FIRST_CALL = """
@@ -136,8 +147,8 @@ def first_call(cold: bool) -> dict[str, float]:
 
 # -- pomdp_py -------------------------------------------------------------------------------
 
-def pomdp_py_rate(setting: str, sims: int, repeats: int) -> dict[str, Any]:
-    """POUCT on the same tabular MDP: median simulations per second."""
+def pomdp_py_run(setting: str, sims: int) -> Any:
+    """A callable that plans once with POUCT on the same tabular MDP; returns sims/s."""
     import pomdp_py
 
     task = _task(setting)
@@ -219,16 +230,38 @@ def pomdp_py_rate(setting: str, sims: int, repeats: int) -> dict[str, Any]:
                               value_init=0, rollout_policy=Rollout())
 
     random.seed(0)
-    cpu = []
-    for _ in range(repeats):
+
+    def run() -> float:
         p, ag = planner(), agent()
         c0 = time.thread_time()
         p.plan(ag)
-        cpu.append(time.thread_time() - c0)
+        elapsed = time.thread_time() - c0
         assert p.last_num_sims == sims
-    return {"setting": setting, "sims": sims, "repeats": repeats,
-            "sims_per_s": sims / statistics.median(cpu), "notes": POUCT_NOTES,
-            "version": _version("pomdp-py")}
+        return sims / elapsed
+
+    return run
+
+
+def measure(setting: str, iterations: int, repeats: int, pomdp_sims: int,
+            pomdp_repeats: int) -> tuple[dict[str, Any], dict[str, Any]]:
+    """famsec and pomdp_py rates; each POUCT run is paired with the famsec run before it,
+    so a ratio compares runs taken under the same machine load."""
+    ours, theirs = FamsecRun(setting, iterations), pomdp_py_run(setting, pomdp_sims)
+    pomdp_rates, ratios = [], []
+    for r in range(max(repeats, pomdp_repeats)):
+        rate = ours()
+        if r < pomdp_repeats:
+            pomdp_rates.append(theirs())
+            ratios.append(rate / pomdp_rates[-1])
+    famsec = ours.summary()
+    famsec["speedup_vs_pomdp_py"] = statistics.median(ratios)
+    famsec["speedup_vs_pomdp_py_runs"] = ratios
+    famsec["meets_target"] = (famsec["sims_per_s"] >= TARGETS[setting]
+                              and famsec["speedup_vs_pomdp_py"] >= TARGET_SPEEDUP)
+    pomdp = {"setting": setting, "sims": pomdp_sims, "repeats": pomdp_repeats,
+             "sims_per_s": statistics.median(pomdp_rates), "runs": pomdp_rates,
+             "notes": POUCT_NOTES, "version": _version("pomdp-py")}
+    return famsec, pomdp
 
 
 def _version(dist: str) -> str:
@@ -274,8 +307,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--iterations", type=int, default=200_000,
                     help="iterations of the one decision (>= 100000 for the targets)")
     ap.add_argument("--repeats", type=int, default=7)
-    ap.add_argument("--pomdp-sims", type=int, default=3000)
-    ap.add_argument("--pomdp-repeats", type=int, default=3)
+    ap.add_argument("--pomdp-sims", type=int, default=10_000)
+    ap.add_argument("--pomdp-repeats", type=int, default=5)
     ap.add_argument("--episodes", type=int, default=24)
     ap.add_argument("--episode-depth", type=int, default=28)
     ap.add_argument("--skip-episodes", action="store_true")
@@ -283,12 +316,10 @@ def main(argv: list[str] | None = None) -> int:
 
     before = conditions()
     out: dict[str, Any] = {}
-    rates = {k: famsec_rate(k, args.iterations, args.repeats) for k in SETTINGS}
-    pomdp = {k: pomdp_py_rate(k, args.pomdp_sims, args.pomdp_repeats) for k in SETTINGS}
+    rates, pomdp = {}, {}
     for k in SETTINGS:
-        rates[k]["speedup_vs_pomdp_py"] = rates[k]["sims_per_s"] / pomdp[k]["sims_per_s"]
-        rates[k]["meets_target"] = (rates[k]["sims_per_s"] >= TARGETS[k]
-                                    and rates[k]["speedup_vs_pomdp_py"] >= TARGET_SPEEDUP)
+        rates[k], pomdp[k] = measure(k, args.iterations, args.repeats, args.pomdp_sims,
+                                     args.pomdp_repeats)
     warm, cold = first_call(cold=False), first_call(cold=True)
     head = rates["original"]
     out.update({"sims_per_s": head["sims_per_s"], "depth": head["depth"],
@@ -310,7 +341,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{k:8s} depth {r['depth']:2d}: {r['sims_per_s'] / 1e6:.2f} M sims/s (median CPU; "
               f"wall {r['sims_per_s_wall'] / 1e6:.2f} M; target {TARGETS[k] / 1e6:.1f} M, C "
               f"{C_REFERENCE[k]}); pomdp_py POUCT {pomdp[k]['sims_per_s']:,.0f} sims/s -> "
-              f"{r['speedup_vs_pomdp_py']:,.0f}x")
+              f"{r['speedup_vs_pomdp_py']:,.0f}x (paired runs)")
     print(f"first call {warm['act_s']:.2f} s with the disk cache, {cold['act_s']:.2f} s "
           f"compiling (run_episodes {warm['run_episodes_s']:.2f} / {cold['run_episodes_s']:.2f} s)")
     for e in out.get("episodes", []):
