@@ -91,8 +91,8 @@ class TreeBuffers:
         return int(self.meta[0])
 
     def args(self) -> tuple[Any, ...]:
-        return (self.logs, self.node_of, self.node_state, self.total, self.visits, self.q, self.meta,
-                self.path_node, self.path_act, self.path_rew, self.score)
+        return (self.logs, self.node_of, self.node_state, self.total, self.visits, self.q,
+                self.meta, self.path_node, self.path_act, self.path_rew, self.score)
 
 
 class CompiledPolicy(Policy):

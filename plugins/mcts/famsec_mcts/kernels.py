@@ -98,6 +98,11 @@ def _argmax_q(q, base, n_actions):
     return best
 
 
+#: Index cast: numba wraps negative signed indices around (a shift, a mask and an add per
+#: access); unsigned indices skip that. Every index in the search is >= 0.
+_ix = np.uint64
+
+
 # The search loop is written out in one body: numba keeps reference counting on arrays
 # passed to helper functions, even inlined ones, and atomic increments per tree step cost
 # more than the step itself. Helpers in the loop take scalars only (next_double).
@@ -114,17 +119,17 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
     A = n_actions
     n_logs = logs.shape[0]
     n_nodes = meta[0]
-    root = node_of[root_state]
-    if not (root < n_nodes and node_state[root] == root_state):
+    root = node_of[_ix(root_state)]
+    if not (root < n_nodes and node_state[_ix(root)] == root_state):
         root = n_nodes
-        node_state[root] = root_state
-        node_of[root_state] = root
-        total[root] = 0
+        node_state[_ix(root)] = root_state
+        node_of[_ix(root_state)] = root
+        total[_ix(root)] = 0
         for b in range(A):
-            visits[root * A + b] = 0.0
-            q[root * A + b] = 0.0
+            visits[_ix(root * A + b)] = 0.0
+            q[_ix(root * A + b)] = 0.0
         n_nodes += 1
-    if terminal[root_state]:
+    if terminal[_ix(root_state)]:
         meta[0] = n_nodes
         return root
     hi, lo, inc_hi, inc_lo = rng[0], rng[1], rng[2], rng[3]
@@ -134,60 +139,61 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
         s = root_state
         left = depth
         leaf = 0.0
-        while left > 0 and not terminal[s]:
+        while left > 0 and not terminal[_ix(s)]:
             # UCB1 with MCTS.jl's conventions (docs/mcts.md): plain Q while N(s) <= 1 or
             # c = 0; else the lowest untried action (score +inf), else the best score.
             base = node * A
-            sn = total[node]
+            sn = total[_ix(node)]
             a = 0
             if c == 0.0 or sn <= 1:
-                best_q = q[base]
+                best_q = q[_ix(base)]
                 for b in range(1, A):
-                    if q[base + b] > best_q:
-                        best_q = q[base + b]
+                    if q[_ix(base + b)] > best_q:
+                        best_q = q[_ix(base + b)]
                         a = b
             else:
                 # Scores in one pass (vectorisable), then the first maximum. An untried
                 # action's score is q + c * sqrt(log N(s) / 0) = +inf in IEEE arithmetic.
-                log_sn = logs[sn] if sn < n_logs else math.log(sn)
+                log_sn = logs[_ix(sn)] if sn < n_logs else math.log(sn)
                 for b in range(A):
-                    score[b] = q[base + b] + c * math.sqrt(log_sn / visits[base + b])
+                    ia = _ix(base + b)
+                    score[_ix(b)] = q[ia] + c * math.sqrt(log_sn / visits[ia])
                 best_u = score[0]
                 for b in range(1, A):
-                    if score[b] > best_u:
-                        best_u = score[b]
+                    if score[_ix(b)] > best_u:
+                        best_u = score[_ix(b)]
                         a = b
             # Sample (s', r): one draw, inverse CDF over the row in stored order.
             hi, lo, u = next_double(hi, lo, inc_hi, inc_lo)
             row = s * A + a
-            j = row_ptr[row]
-            last = row_ptr[row + 1] - 1
-            while j < last and u >= cdf[j]:
+            j = row_ptr[_ix(row)]
+            last = row_ptr[_ix(row + 1)] - 1
+            while j < last and u >= cdf[_ix(j)]:
                 j += 1
-            s2 = next_state[j]
-            path_node[k] = node
-            path_act[k] = a
-            path_rew[k] = reward[j]
+            s2 = next_state[_ix(j)]
+            path_node[_ix(k)] = node
+            path_act[_ix(k)] = a
+            path_rew[_ix(k)] = reward[_ix(j)]
             k += 1
-            child = node_of[s2]
-            if child < n_nodes and node_state[child] == s2:
+            child = node_of[_ix(s2)]
+            if child < n_nodes and node_state[_ix(child)] == s2:
                 node = child
                 s = s2
                 left -= 1
                 continue
             # A new state: add it (Q = 0, N = 0) and value it by the leaf estimator.
-            node_state[n_nodes] = s2
-            node_of[s2] = n_nodes
-            total[n_nodes] = 0
+            node_state[_ix(n_nodes)] = s2
+            node_of[_ix(s2)] = n_nodes
+            total[_ix(n_nodes)] = 0
             for b in range(A):
-                visits[n_nodes * A + b] = 0.0
-                q[n_nodes * A + b] = 0.0
+                visits[_ix(n_nodes * A + b)] = 0.0
+                q[_ix(n_nodes * A + b)] = 0.0
             n_nodes += 1
             if leaf_mode == LEAF_ROLLOUT:
                 disc = 1.0
                 x = s2
                 for _step in range(left - 1):
-                    if terminal[x]:
+                    if terminal[_ix(x)]:
                         break
                     hi, lo, u = next_double(hi, lo, inc_hi, inc_lo)
                     b = int(u * A)
@@ -195,25 +201,25 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
                         b = A - 1
                     hi, lo, u = next_double(hi, lo, inc_hi, inc_lo)
                     row = x * A + b
-                    j = row_ptr[row]
-                    last = row_ptr[row + 1] - 1
-                    while j < last and u >= cdf[j]:
+                    j = row_ptr[_ix(row)]
+                    last = row_ptr[_ix(row + 1)] - 1
+                    while j < last and u >= cdf[_ix(j)]:
                         j += 1
-                    leaf += disc * reward[j]
+                    leaf += disc * reward[_ix(j)]
                     disc *= discount
-                    x = next_state[j]
-            elif leaf_mode == LEAF_VALUES and not terminal[s2]:
-                leaf = leaf_values[s2]
+                    x = next_state[_ix(j)]
+            elif leaf_mode == LEAF_VALUES and not terminal[_ix(s2)]:
+                leaf = leaf_values[_ix(s2)]
             break
         # Back up q = r + d * q' along the path, innermost first.
         g = leaf
         for i in range(k - 1, -1, -1):
-            g = path_rew[i] + discount * g
-            nd = path_node[i]
-            idx = nd * A + path_act[i]
-            total[nd] += 1
-            visits[idx] += 1.0
-            q[idx] += (g - q[idx]) / visits[idx]
+            g = path_rew[_ix(i)] + discount * g
+            nd = path_node[_ix(i)]
+            idx = nd * A + path_act[_ix(i)]
+            total[_ix(nd)] += 1
+            visits[_ix(idx)] += 1.0
+            q[_ix(idx)] += (g - q[_ix(idx)]) / visits[_ix(idx)]
     rng[0] = hi
     rng[1] = lo
     meta[0] = n_nodes
