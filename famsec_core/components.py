@@ -126,6 +126,9 @@ class Task(Component):
     """
 
     kind = "task"
+    #: The labels :meth:`outcome` can return (e.g. ``("exit", "caught", "timeout")``), so
+    #: reports can show a zero count for an outcome that never happened.
+    outcomes: ClassVar[tuple[str, ...]] = ()
 
     @property
     @abc.abstractmethod

@@ -163,7 +163,7 @@ def outcome_counts(distribution: RewardDistribution, task: Task | None = None
     A task declares its outcome labels with a class attribute ``outcomes`` (e.g.
     ``("exit", "caught", "timeout")``); ``"timeout"`` is always possible.
     """
-    declared = tuple(getattr(task, "outcomes", ()) or ()) if task is not None else ()
+    declared = tuple(task.outcomes) if task is not None else ()
     counts = {label: 0 for label in (*declared, "timeout")} if task is not None else {}
     for label, n in distribution.outcome_counts().items():
         counts[label] = counts.get(label, 0) + n
