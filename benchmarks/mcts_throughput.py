@@ -4,8 +4,10 @@ Settings (SPEC sections 4, 5 and 7), each from the start state, one decision per
 
 - ``original``: the original network, p_trans 0.7, discount 0.95, rewards 2000 / -2000 /
   -100, exploration 1000, depth 20;
-- ``medium``: the medium network at the experiment-2 setting: p_trans 0.7, discount 0.95,
-  rewards 2000 / -2000 / -200, exploration 2000, depth 28.
+- ``medium``: the same MDP on the medium network, at experiment 2's depth 28 and
+  exploration 2000;
+- ``medium-sense200``: as ``medium`` with experiment 2's step cost -200 (information: the
+  search then prefers staying put, so nearly every simulation runs the full 28 steps).
 
 A simulation is one MCTS iteration (descent from the root plus rollout). Each figure is the
 median of ``--repeats`` runs of ``--iterations`` iterations (CPU time of the search; wall time
@@ -18,8 +20,12 @@ Each POUCT run directly follows a famsec run, and the speed-up is the median of 
 pairs' ratios, so both sides of a ratio saw the same machine load.
 
 Episodes per second: ``famsec_core.engine.simulate`` at the experiment-2 setting (medium
-network, 1000 iterations per decision, at most 100 steps; depth ``--episode-depth``) on 1 and
-2 workers.
+network, rewards 2000 / -2000 / -200, exploration 2000, 1000 iterations per decision, at most
+100 steps; depth ``--episode-depth``) on 1 and 2 workers.
+
+A simulation's cost depends on how long it runs (a search that keeps the UGV in place runs
+all ``depth`` steps; one that heads for the exit or the pursuer stops earlier), so the rate
+varies with the seed; each run uses a different seed and ``tree_steps_per_sim`` is reported.
 
     .venv/bin/python benchmarks/mcts_throughput.py [--json] [--iterations N] [--repeats R]
 
@@ -52,12 +58,16 @@ SETTINGS: dict[str, dict[str, Any]] = {
                           "rwd_exit": 2000.0, "rwd_caught": -2000.0, "rwd_sense": -100.0},
                  "depth": 20, "exploration": 1000.0},
     "medium": {"task": {"network": "medium", "p_trans": 0.7, "discount": 0.95,
-                        "rwd_exit": 2000.0, "rwd_caught": -2000.0, "rwd_sense": -200.0},
+                        "rwd_exit": 2000.0, "rwd_caught": -2000.0, "rwd_sense": -100.0},
                "depth": 28, "exploration": 2000.0},
+    "medium-sense200": {"task": {"network": "medium", "p_trans": 0.7, "discount": 0.95,
+                                 "rwd_exit": 2000.0, "rwd_caught": -2000.0,
+                                 "rwd_sense": -200.0},
+                        "depth": 28, "exploration": 2000.0},
 }
 #: Targets of issue 4 (one core), and the hand-written C reference it quotes.
-TARGETS = {"original": 1_000_000, "medium": 300_000}
-C_REFERENCE = {"original": "1.7-2.1 M", "medium": "0.6 M"}
+TARGETS = {"original": 1_000_000, "medium": 300_000, "medium-sense200": 300_000}
+C_REFERENCE = {"original": "1.7-2.1 M", "medium": "0.6 M", "medium-sense200": "n/a"}
 TARGET_SPEEDUP = 100.0
 
 POUCT_NOTES = (
@@ -95,6 +105,7 @@ class FamsecRun:
         self.policy.act(self.s0, np.random.default_rng(0))  # compile or load the kernels
         self.cpu: list[float] = []
         self.wall: list[float] = []
+        self.steps: list[int] = []
 
     def __call__(self) -> float:
         rng = np.random.default_rng(len(self.cpu) + 1)
@@ -102,6 +113,7 @@ class FamsecRun:
         self.policy.act(self.s0, rng)
         self.cpu.append(time.thread_time() - c0)
         self.wall.append(time.perf_counter() - w0)
+        self.steps.append(self.policy.last_decision()["steps"])
         return self.iterations / self.cpu[-1]
 
     def summary(self) -> dict[str, Any]:
@@ -112,6 +124,10 @@ class FamsecRun:
                 "sims_per_s": its / statistics.median(self.cpu),
                 "sims_per_s_wall": its / statistics.median(self.wall),
                 "sims_per_s_best": its / min(self.cpu),
+                "sims_per_s_runs": [its / t for t in self.cpu],
+                "tree_steps_per_sim": statistics.median(n / its for n in self.steps),
+                "ns_per_step": 1e9 * statistics.median(t / n for t, n in
+                                                       zip(self.cpu, self.steps)),
                 "target": TARGETS[self.setting], "c_reference": C_REFERENCE[self.setting],
                 "tree_size": d["tree_size"], "root_visits": list(d["visits"]),
                 "action": d["action"]}
@@ -273,7 +289,7 @@ def _version(dist: str) -> str:
 # -- episodes -------------------------------------------------------------------------------
 
 def episode_rate(episodes: int, depth: int, workers: int) -> dict[str, Any]:
-    task = _task("medium")
+    task = _task("medium-sense200")
     solver = fc.create("solver", "mcts", depth=depth, iterations=1000,
                        exploration=SETTINGS["medium"]["exploration"])
     simulate(task, solver, episodes=2, seed=99, workers=1, progress=False)  # warm
@@ -306,7 +322,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--iterations", type=int, default=200_000,
                     help="iterations of the one decision (>= 100000 for the targets)")
-    ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--repeats", type=int, default=11)
     ap.add_argument("--pomdp-sims", type=int, default=10_000)
     ap.add_argument("--pomdp-repeats", type=int, default=5)
     ap.add_argument("--episodes", type=int, default=24)
@@ -338,10 +354,11 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(out, indent=1))
         return 0
     for k, r in rates.items():
-        print(f"{k:8s} depth {r['depth']:2d}: {r['sims_per_s'] / 1e6:.2f} M sims/s (median CPU; "
+        print(f"{k:15s} depth {r['depth']:2d}: {r['sims_per_s'] / 1e6:.2f} M sims/s (median CPU; "
               f"wall {r['sims_per_s_wall'] / 1e6:.2f} M; target {TARGETS[k] / 1e6:.1f} M, C "
               f"{C_REFERENCE[k]}); pomdp_py POUCT {pomdp[k]['sims_per_s']:,.0f} sims/s -> "
-              f"{r['speedup_vs_pomdp_py']:,.0f}x (paired runs)")
+              f"{r['speedup_vs_pomdp_py']:,.0f}x (paired runs); {r['tree_steps_per_sim']:.1f} "
+              f"steps/sim, {r['ns_per_step']:.0f} ns/step")
     print(f"first call {warm['act_s']:.2f} s with the disk cache, {cold['act_s']:.2f} s "
           f"compiling (run_episodes {warm['run_episodes_s']:.2f} / {cold['run_episodes_s']:.2f} s)")
     for e in out.get("episodes", []):

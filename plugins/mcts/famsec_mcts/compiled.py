@@ -75,7 +75,7 @@ class TreeBuffers:
         self.total = np.zeros(capacity, dtype=np.int64)
         self.visits = np.zeros(capacity * n_actions, dtype=np.float64)
         self.q = np.zeros(capacity * n_actions, dtype=np.float64)
-        self.meta = np.zeros(1, dtype=np.int64)
+        self.meta = np.zeros(2, dtype=np.int64)
         n_logs = 1 << 17 if config.reuse_tree else min(config.iterations + 1, 1 << 17)
         self.logs = kernels.log_table(n_logs)
         self.path_node = np.zeros(config.depth, dtype=np.int64)
@@ -130,7 +130,7 @@ class CompiledPolicy(Policy):
         base = int(root) * self.model.n_actions
         end = base + self.model.n_actions
         self._last = decision_stats(a, self.tree.q[base:end], self.tree.visits[base:end],
-                                    self.tree.size)
+                                    self.tree.size, int(self.tree.meta[1]))
         return a
 
     def reset(self) -> None:
@@ -165,6 +165,7 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
     rec_q = np.zeros((n_rec, n_actions), dtype=np.float64)
     rec_visits = np.zeros((n_rec, n_actions), dtype=np.float64)
     rec_nodes = np.zeros(n_rec, dtype=np.int64)
+    rec_steps = np.zeros(n_rec, dtype=np.int64)
     start = int(mdp.encode(task.initial_state()))
     out = []
     streams = pcg64_states(seeds)
@@ -174,7 +175,7 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
             rng, *model.args(), start, max_steps, config.depth, config.iterations,
             config.exploration, model.leaf.code, model.leaf_values, config.reuse_tree,
             *tree.args(), record, rec_state, rec_action, rec_reward, rec_q, rec_visits,
-            rec_nodes)
+            rec_nodes, rec_steps)
         steps = int(steps)
         extra: dict[str, Any] = {}
         if record:
@@ -184,7 +185,8 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
                 "actions": tuple(int(x) for x in rec_action[:steps]),
                 "rewards": tuple(float(x) for x in rec_reward[:steps]),
                 "decisions": tuple(
-                    decision_stats(rec_action[t], rec_q[t], rec_visits[t], rec_nodes[t])
+                    decision_stats(rec_action[t], rec_q[t], rec_visits[t], rec_nodes[t],
+                                   rec_steps[t])
                     for t in range(steps)),
             }
         out.append(EpisodeRecord(index=i, reward=float(total),

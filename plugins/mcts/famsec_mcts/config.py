@@ -46,11 +46,14 @@ class SearchConfig:
     reuse_tree: bool
 
 
-def decision_stats(action: int, q: Any, visits: Any, tree_size: int) -> FrozenMapping:
-    """The statistics of one decision: root Q and N(s, a) per action, tree size."""
+def decision_stats(action: int, q: Any, visits: Any, tree_size: int, steps: int
+                   ) -> FrozenMapping:
+    """The statistics of one decision: root Q and N(s, a) per action, the tree's size and
+    the transitions the search sampled (tree and rollout steps)."""
     return FrozenMapping({
         "action": int(action),
         "q": tuple(float(x) for x in q),
         "visits": tuple(int(x) for x in visits),
         "tree_size": int(tree_size),
+        "steps": int(steps),
     })

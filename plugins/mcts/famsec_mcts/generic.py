@@ -84,6 +84,7 @@ class GenericPolicy(Policy):
         self.discount = float(task.discount)
         self.tree = GenericTree(self.n_actions)
         self._last: Mapping[str, Any] | None = None
+        self._steps = 0  # transitions sampled by the last search (tree and rollout)
         mdp = task.tabular() if leaf.mode == "values" and leaf.function is None else None
         self._encode = mdp.encode if mdp is not None else None
 
@@ -98,6 +99,7 @@ class GenericPolicy(Policy):
             if a >= n_actions:
                 a = n_actions - 1
             state, r, _ = task.step(state, a, rng)
+            self._steps += 1
             value += disc * float(r)
             disc *= discount
         return value
@@ -121,6 +123,7 @@ class GenericPolicy(Policy):
         root = tree.node_of.get(root_state)
         if root is None:
             root = tree.insert(root_state)
+        self._steps = 0
         if task.is_terminal(root_state):
             return root
         for _ in range(cfg.iterations):
@@ -136,6 +139,7 @@ class GenericPolicy(Policy):
                     leaf = self._estimate(nxt, left - 1, rng)
                     break
                 node, state, left = child, nxt, left - 1
+            self._steps += len(path)
             g = leaf
             for nd, a, r in reversed(path):
                 g = r + discount * g
@@ -150,7 +154,7 @@ class GenericPolicy(Policy):
         root = self.search(state, rng)
         a = _argmax_q(self.tree.q[root])
         self._last = decision_stats(a, self.tree.q[root], self.tree.visits[root],
-                                    len(self.tree))
+                                    len(self.tree), self._steps)
         return a
 
     def reset(self) -> None:

@@ -15,7 +15,8 @@ The tree is a set of state nodes, at most one per state (a transposition table):
 - ``visits[k * A + a]``, ``q[k * A + a]`` -- N(s, a) and Q(s, a); the counts are kept as
   float64 (exact integers below 2**53) so the UCB scores of a node vectorise.
 
-``meta[0]`` holds ``n_nodes``. Every buffer is preallocated by the caller (see
+``meta[0]`` holds ``n_nodes``, ``meta[1]`` the transitions the last search sampled (tree
+and rollout steps: its work). Every buffer is preallocated by the caller (see
 :mod:`famsec_mcts.compiled`); nothing is allocated per simulation.
 
 Random numbers: ``rng`` is a PCG64 state ``uint64[4]`` (:mod:`famsec_mcts.pcg`), held in
@@ -112,7 +113,8 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
            node_of, node_state, total, visits, q, meta, path_node, path_act, path_rew, score):
     """Run ``iterations`` simulations from ``root_state``; return the root's node.
 
-    The tree in the buffers is extended in place (``meta[0]`` = node count); the root
+    The tree in the buffers is extended in place (``meta[0]`` = node count, ``meta[1]`` =
+    transitions sampled by this search); the root
     is added first if absent. ``path_*`` are scratch buffers of length ``depth`` and
     ``score`` one of length ``n_actions``; ``rng`` (PCG64 words) is advanced in place.
     """
@@ -129,10 +131,12 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
             visits[_ix(root * A + b)] = 0.0
             q[_ix(root * A + b)] = 0.0
         n_nodes += 1
+    meta[1] = 0
     if terminal[_ix(root_state)]:
         meta[0] = n_nodes
         return root
     hi, lo, inc_hi, inc_lo = rng[0], rng[1], rng[2], rng[3]
+    n_steps = 0
     for _ in range(iterations):
         k = 0
         node = root
@@ -171,6 +175,7 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
             while j < last and u >= cdf[_ix(j)]:
                 j += 1
             s2 = next_state[_ix(j)]
+            n_steps += 1
             path_node[_ix(k)] = node
             path_act[_ix(k)] = a
             path_rew[_ix(k)] = reward[_ix(j)]
@@ -206,6 +211,7 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
                     while j < last and u >= cdf[_ix(j)]:
                         j += 1
                     leaf += disc * reward[_ix(j)]
+                    n_steps += 1
                     disc *= discount
                     x = next_state[_ix(j)]
             elif leaf_mode == LEAF_VALUES and not terminal[_ix(s2)]:
@@ -223,6 +229,7 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
     rng[0] = hi
     rng[1] = lo
     meta[0] = n_nodes
+    meta[1] = n_steps
     return root
 
 
@@ -236,12 +243,14 @@ def best_q_action(q, node, n_actions):
 def run_episode(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
                 start, max_steps, depth, iterations, c, leaf_mode, leaf_values, reuse_tree, logs,
                 node_of, node_state, total, visits, q, meta, path_node, path_act, path_rew,
-                score, record, rec_state, rec_action, rec_reward, rec_q, rec_visits, rec_nodes):
+                score, record, rec_state, rec_action, rec_reward, rec_q, rec_visits, rec_nodes,
+                rec_steps):
     """One episode: decide (a full search), then step the environment with one draw.
 
     Returns ``(final_state, steps, total_reward, discounted_return)``. With ``record``
     the per-step arrays (length ``max_steps``) receive the state acted in, the action,
-    the reward, the root's Q and visit counts and the tree size after the search.
+    the reward, the root's Q and visit counts, the tree size after the search and the
+    transitions it sampled.
     """
     s = start
     steps = 0
@@ -271,6 +280,7 @@ def run_episode(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, disc
                 rec_q[steps, b] = q[base + b]
                 rec_visits[steps, b] = visits[base + b]
             rec_nodes[steps] = meta[0]
+            rec_steps[steps] = meta[1]
         total_reward += r
         discounted += disc * r
         disc *= discount

@@ -51,6 +51,7 @@ def test_bandit_trace_plain_q_while_root_has_at_most_one_visit(tasks, backend):
         assert d["visits"] == visits
         assert d["q"] == q
         assert d["tree_size"] == 1 + sum(v > 0 for v in visits)
+        assert d["steps"] == its  # one transition into a terminal state per iteration
     # Root action: argmax Q (action 1) even though action 0 has more visits.
     a, d, _, _ = decide(task, backend, depth=3, iterations=3, exploration=1.0)
     assert a == 1 and d["visits"][0] > d["visits"][1]
@@ -146,6 +147,7 @@ def test_rollout_of_the_remaining_depth_with_documented_draw_order(tasks, backen
         value += disc * (a + 1)
         disc *= d
     assert dec["q"][0] == 1.0 + d * value
+    assert dec["steps"] == depth  # one tree transition and depth - 1 rollout steps
     assert rng_after.random() == rng.random()  # the search used exactly those draws
 
 
