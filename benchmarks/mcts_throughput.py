@@ -293,14 +293,21 @@ def episode_rate(episodes: int, depth: int, workers: int) -> dict[str, Any]:
     solver = fc.create("solver", "mcts", depth=depth, iterations=1000,
                        exploration=SETTINGS["medium"]["exploration"])
     simulate(task, solver, episodes=2, seed=99, workers=1, progress=False)  # warm
-    t0 = time.perf_counter()
+    c0, t0 = _cpu_seconds(), time.perf_counter()
     dist = simulate(task, solver, episodes=episodes, seed=0, workers=workers, progress=False)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, _cpu_seconds() - c0
     steps = sum(e.steps for e in dist.episodes)
     return {"workers": workers, "episodes": episodes, "depth": depth, "iterations": 1000,
-            "max_steps": 100, "wall_s": wall, "episodes_per_s": episodes / wall,
-            "decisions_per_s": steps / wall, "mean_reward": dist.mean,
+            "max_steps": 100, "wall_s": wall, "cpu_s": cpu, "episodes_per_s": episodes / wall,
+            "episodes_per_cpu_s": episodes / cpu, "decisions_per_s": steps / wall,
+            "mean_reward": dist.mean,
             "workers_used": dist.provenance.get("workers"), "samples": dist.samples.tolist()}
+
+
+def _cpu_seconds() -> float:
+    """CPU time of this process and its reaped children (the engine's workers)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
 
 
 def conditions() -> dict[str, Any]:
@@ -364,7 +371,7 @@ def main(argv: list[str] | None = None) -> int:
     for e in out.get("episodes", []):
         print(f"episodes (medium, depth {e['depth']}, 1000 its, <= 100 steps), {e['workers']} "
               f"worker(s): {e['episodes_per_s']:.2f} episodes/s, {e['decisions_per_s']:.0f} "
-              f"decisions/s")
+              f"decisions/s, {e['episodes_per_cpu_s']:.2f} episodes per CPU second")
     print(f"load average {before['load_average'][0]:.2f} before, "
           f"{out['conditions']['after']['load_average'][0]:.2f} after ({before['cpus']} CPUs)")
     return 0
