@@ -10,7 +10,6 @@ import attrs
 import numpy as np
 
 from famsec_core import EpisodeRecord, Policy, TabularMDP, Task
-
 from famsec_core.seeding import pcg64_states
 
 from . import kernels

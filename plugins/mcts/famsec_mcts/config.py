@@ -14,7 +14,7 @@ from .kernels import LEAF_ROLLOUT, LEAF_VALUES, LEAF_ZERO
 
 __all__ = ["LEAF_CODES", "Leaf", "SearchConfig", "decision_stats"]
 
-#: Leaf estimator name -> code used by both paths.
+#: Leaf estimator mode -> its code in the compiled kernels.
 LEAF_CODES = {"rollout": LEAF_ROLLOUT, "zero": LEAF_ZERO, "values": LEAF_VALUES}
 
 

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
+
 import numpy as np
 
 from famsec_core import EpisodeRecord, ParameterError, Policy, Solver, TabularMDP, Task
@@ -28,6 +30,13 @@ class MCTSSolver(Solver):
     summary = "Monte-Carlo tree search (UCT), MCTS.jl vanilla semantics, compiled with numba"
     params = PARAMS
     version = "1"
+
+    def __init__(self, **values: object) -> None:
+        super().__init__(**values)
+        # Compiled models of the tasks seen, so run_episodes on chunk after chunk of one
+        # run does not rebuild them (or re-solve a value-iteration leaf).
+        self._models: weakref.WeakKeyDictionary[Task, CompiledModel] = \
+            weakref.WeakKeyDictionary()
 
     @property
     def config_values(self) -> SearchConfig:
@@ -93,23 +102,31 @@ class MCTSSolver(Solver):
         """Any task, except that the compiled backend and value leaves need a tabular export."""
         leaf = self.options["leaf"]
         needs_table = (self.options["backend"] == "compiled" or isinstance(leaf, np.ndarray)
-                       or leaf == "value-iteration")
+                       or (isinstance(leaf, str) and leaf == "value-iteration"))
         return not needs_table or task.tabular() is not None
+
+    def _model(self, task: Task, seed: int, mdp: TabularMDP) -> CompiledModel:
+        model = self._models.get(task)
+        if model is None or model.mdp is not mdp:
+            model = CompiledModel.build(mdp, self._leaf(task, seed, mdp))
+            self._models[task] = model
+        return model
 
     def solve(self, task: Task, seed: int) -> Policy:
         """A policy that searches at each decision (MCTS plans online, not here)."""
         mdp = self._tabular(task)
-        leaf = self._leaf(task, seed, mdp)
         if mdp is None:
-            return GenericPolicy(task, self.config_values, leaf)
-        return CompiledPolicy(task, CompiledModel.build(mdp, leaf), self.config_values)
+            return GenericPolicy(task, self.config_values, self._leaf(task, seed, mdp))
+        return CompiledPolicy(task, self._model(task, seed, mdp), self.config_values)
 
     def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
                      max_steps: int, record: bool) -> Sequence[EpisodeRecord] | None:
-        """Whole episodes in compiled code for tabular tasks; None (engine steps) otherwise."""
+        """Whole episodes in compiled code for tabular tasks; None (engine steps) otherwise.
+
+        The seed only matters to a value-iteration leaf, and value iteration ignores it.
+        """
         mdp = self._tabular(task)
         if mdp is None:
             return None
-        model = CompiledModel.build(mdp, self._leaf(task, 0, mdp))
-        return run_compiled_episodes(task, model, self.config_values, seeds, int(max_steps),
-                                     bool(record))
+        return run_compiled_episodes(task, self._model(task, 0, mdp), self.config_values,
+                                     seeds, int(max_steps), bool(record))
