@@ -632,11 +632,17 @@ def single_threaded() -> contextlib.AbstractContextManager[Any]:
     Surrogate matrices are small; on a busy machine (parallel simulation workers, other
     jobs) multi-threaded BLAS on them is up to ten times slower than one thread.
     """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - scikit-learn always brings it
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1)
+    global _CONTROLLER
+    if _CONTROLLER is None:
+        try:
+            from threadpoolctl import ThreadpoolController
+        except ImportError:  # pragma: no cover - scikit-learn always brings it
+            return contextlib.nullcontext()
+        _CONTROLLER = ThreadpoolController()  # inspecting the libraries costs ~1 ms: once
+    return _CONTROLLER.limit(limits=1)
+
+
+_CONTROLLER: Any = None
 
 
 class _FitNotes:

@@ -15,6 +15,7 @@ from famsec_core.cli import main
 from famsec_core.datasets import build_dataset
 from famsec_core.errors import EvidenceError, ParameterError
 from famsec_core.pipeline import assess, predict_trusted
+from famsec_core.store import ResultStore
 from famsec_core.values import SelfConfidenceReport
 
 _spec = importlib.util.spec_from_file_location(
@@ -233,7 +234,7 @@ def test_experiment_3_x_q_at_quarter_and_three_quarters(surrogate, monkeypatch):
     mcts = {"iterations": 1000, "exploration": 1000.0}
     ds = build_dataset("vip-escort", "mcts", ["p_trans=0:1"], points=64, episodes=250,
                        seed=0, task_params=task, solver_params={"depth": 8, **mcts},
-                       store=fc.ResultStore() if hasattr(fc, "ResultStore") else None)
+                       store=ResultStore())
     sur = ds.fit(fc.create("surrogate", surrogate))
     for p in (0.25, 0.75):
         for depth in (3, 1):

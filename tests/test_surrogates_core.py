@@ -278,7 +278,9 @@ def plugin_fit(request, training):
         pytest.skip(f"surrogate plugin {request.param!r} is not installed")
     X, m, s = training
     meta = {"reward_range": (-1500.0, 2500.0)}
-    make = lambda: fc.create("surrogate", request.param, seed=11, **FAST[request.param])  # noqa: E731
+
+    def make():
+        return fc.create("surrogate", request.param, seed=11, **FAST[request.param])
     return make, make().fit(X, m, s, NAMES, metadata=meta), make().fit(X, m, s, NAMES,
                                                                         metadata=meta)
 
@@ -331,3 +333,14 @@ def test_plugin_passes_the_conformance_checker(plugin_fit):
 
     _, a, _ = plugin_fit
     check_surrogate(type(a), params=FAST[a.name], metadata={"reward_range": (-100.0, 200.0)})
+
+
+def test_docs_parameter_tables_match_the_declarations():
+    from pathlib import Path
+
+    docs = (Path(__file__).resolve().parents[1] / "docs" / "surrogates.md").read_text()
+    registry = fc.get_registry()
+    for name in sorted(FAST):
+        if name in registry.names("surrogate"):
+            table = registry.get("surrogate", name).params.markdown()
+            assert table in docs, f"docs/surrogates.md lacks the current {name} table"

@@ -36,7 +36,8 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="a trusted-solver input of the surrogate (e.g. exploration=100); "
                         "default: the candidate's parameter of the same name")
     p.add_argument("--factor", action="append", default=None, metavar="NAME",
-                   help=f"a factor to compute (repeatable; default {' and '.join(DEFAULT_FACTORS)})")
+                   help="a factor to compute (repeatable; default "
+                        f"{' and '.join(DEFAULT_FACTORS)})")
     p.add_argument("--factor-param", "-F", action="append", default=[], metavar="NAME:KEY=VALUE",
                    help="a factor parameter, e.g. x_Q:bootstrap=2000 or x_O:theta=0")
     p.add_argument("--workers", metavar="W", help="worker processes for the candidate's run")

@@ -93,7 +93,6 @@ class XGBoostSurrogate(FittedSurrogate):
                               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         out = []
         for target in _TARGETS:
-            dq = xgb.DMatrix(Z, nthread=1)
-            preds = np.stack([b.predict(dq).astype(float) for b in model[target]])
+            preds = np.stack([b.inplace_predict(Z).astype(float) for b in model[target]])
             out += [preds.mean(axis=0), preds.std(axis=0, ddof=1)]
         return out[0], out[1], out[2], out[3]
