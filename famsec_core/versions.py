@@ -12,13 +12,16 @@ from __future__ import annotations
 import functools
 import hashlib
 import inspect
+import platform
 import sys
+from collections.abc import Iterable
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 __all__ = ["CORE_PACKAGE", "HASHED_SUFFIXES", "package_fingerprint", "component_fingerprint",
-           "code_versions", "runtime_versions", "clear_cache", "hashed_files"]
+           "code_versions", "runtime_versions", "package_versions", "clear_cache",
+           "hashed_files"]
 
 CORE_PACKAGE = "famsec_core"
 
@@ -129,6 +132,18 @@ def runtime_versions() -> dict[str, str]:
 
     return {"python": f"{sys.version_info.major}.{sys.version_info.minor}",
             "numpy": numpy.__version__}
+
+
+def package_versions(names: Iterable[str]) -> dict[str, str]:
+    """Python's full version and the installed version of each named distribution
+    (those not installed are left out), for the provenance of published results."""
+    out = {"python": platform.python_version()}
+    for name in names:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            continue
+    return out
 
 
 def code_versions(**components: Any) -> dict[str, Any]:

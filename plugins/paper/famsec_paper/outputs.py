@@ -6,12 +6,11 @@ import csv
 import io
 import json
 import platform
-import sys
 from collections.abc import Mapping, Sequence
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from famsec_core import versions
 from famsec_core.store import atomic_write_text
 from famsec_core.values import to_jsonable
 
@@ -24,14 +23,8 @@ _PACKAGES = ("famsec-core", "famsec-factors", "famsec-vip-escort", "famsec-mcts"
 
 
 def package_versions() -> dict[str, str]:
-    """Python and the versions of the packages that produced the results."""
-    out = {"python": sys.version.split()[0], "platform": platform.platform()}
-    for name in _PACKAGES:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            continue
-    return out
+    """Python, the platform and the versions of the packages that produced the results."""
+    return {**versions.package_versions(_PACKAGES), "platform": platform.platform()}
 
 
 def write_csv(path: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
