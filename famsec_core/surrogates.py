@@ -29,10 +29,8 @@ import contextlib
 import hashlib
 import json
 import os
-import platform
 import warnings
 from collections.abc import Mapping, Sequence
-from importlib import metadata as importlib_metadata
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -44,6 +42,7 @@ from .errors import EvidenceError, ParameterError, StoreError
 from .params import Param, ParamSpec
 from .store import atomic_write_text
 from .values import FrozenMapping, RewardRange, to_jsonable
+from .versions import package_versions as _package_versions
 
 __all__ = [
     "FORMAT",
@@ -288,13 +287,7 @@ class FeatureDomain:
 
 def package_versions() -> dict[str, str]:
     """Versions of Python and of the packages a surrogate's numbers depend on."""
-    out = {"python": platform.python_version()}
-    for name in _PACKAGES:
-        try:
-            out[name] = importlib_metadata.version(name)
-        except importlib_metadata.PackageNotFoundError:
-            continue
-    return out
+    return _package_versions(_PACKAGES)
 
 
 def _reward_range(value: Any) -> RewardRange | None:
