@@ -1,0 +1,268 @@
+"""Observed transitions for x_M: the JSON Lines file format, checks and field simulation.
+
+The file holds one JSON object per line, one per observed transition::
+
+    {"state": [1, 4], "action": 0, "next_state": [2, 5]}
+
+``state`` and ``next_state`` are the task's states as JSON arrays (the VIP escort's
+``[u, p]``: UGV node and pursuer node, 1-based), ``action`` an integer action index.
+Blank lines are skipped; other keys (a time stamp, say) are allowed and ignored.
+
+:class:`Observations` is a window of transitions with a description of where it came
+from, which the mission report quotes. :class:`FieldSimulation` asks
+:func:`~famsec_mission.assess_mission` to *simulate* the field instead: the agent acts
+with its candidate policy (planned on its model) in a world whose parameters differ from
+the model's, and the transitions it sees are the window. The report says so; simulated
+observations stand in for field data, they are not field data.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Hashable, Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import attrs
+import numpy as np
+
+from famsec_core import EvidenceError, FamsecError, ParameterError, Solver, Task, Transition
+from famsec_core.engine import run_episode
+from famsec_core.store import atomic_write_text
+from famsec_core.values import FrozenMapping, to_jsonable
+from famsec_model_validity import TabularTransitionModel
+
+__all__ = [
+    "OBSERVATION_STREAM",
+    "Observations",
+    "FieldSimulation",
+    "read_observations",
+    "write_observations",
+    "check_observations",
+    "simulate_observations",
+]
+
+#: Second entropy word of the field simulation's seed sequence,
+#: ``SeedSequence((seed, OBSERVATION_STREAM))``, so its episodes never share a random
+#: stream with the candidate's run (``SeedSequence(seed).spawn(n)``).
+OBSERVATION_STREAM = 0x6F6273  # "obs"
+
+
+def _transitions(value: Iterable[Any]) -> tuple[Transition, ...]:
+    out = tuple(value)
+    for i, t in enumerate(out):
+        if not isinstance(t, Transition):
+            raise EvidenceError(f"observation {i + 1} is {type(t).__name__} {t!r}; expected "
+                                "a famsec Transition(state, action, next_state)")
+    return out
+
+
+@attrs.frozen
+class Observations:
+    """A window of observed transitions and where it came from.
+
+    ``locations`` (optional, one per transition) names each transition in error
+    messages, e.g. ``field.jsonl:12``.
+    """
+
+    transitions: tuple[Transition, ...] = attrs.field(converter=_transitions)
+    source: str = "given"
+    locations: tuple[str, ...] = attrs.field(default=(), converter=tuple)
+
+    def __attrs_post_init__(self) -> None:
+        if self.locations and len(self.locations) != len(self.transitions):
+            raise ValueError("Observations needs one location per transition (or none)")
+
+    def __len__(self) -> int:
+        return len(self.transitions)
+
+    def location(self, i: int) -> str:
+        """How an error message names transition ``i`` (0-based)."""
+        return self.locations[i] if self.locations else f"observation {i + 1}"
+
+
+def _freeze(params: Mapping[str, Any] | None) -> Mapping[str, Any]:
+    return FrozenMapping(params or {})
+
+
+@attrs.frozen
+class FieldSimulation:
+    """Simulate ``transitions`` field observations instead of reading them.
+
+    The world is the mission's task with ``world_params`` changed (e.g.
+    ``{"p_trans": 0.7}`` when the model assumes 0.8); the agent acts with its candidate
+    policy, planned on the model. ``seed`` defaults to the mission's seed. ``save_to``:
+    also write the simulated transitions there (JSON Lines), so they can be inspected
+    or fed back with ``observations=PATH``.
+    """
+
+    transitions: int
+    world_params: Mapping[str, Any] = attrs.field(factory=dict, converter=_freeze)
+    seed: int | None = None
+    save_to: str | os.PathLike[str] | None = None
+
+    def __attrs_post_init__(self) -> None:
+        n = self.transitions
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ParameterError(f"field simulation transitions {n!r} must be an integer >= 1")
+        s = self.seed
+        if s is not None and (isinstance(s, bool) or not isinstance(s, (int, np.integer))
+                              or s < 0):
+            raise ParameterError(f"field simulation seed {s!r} must be an integer >= 0")
+        if self.save_to is not None:
+            _writable(self.save_to)
+
+
+# --------------------------------------------------------------------------- the file
+
+
+def _state(value: Any, key: str, where: str) -> Hashable:
+    if isinstance(value, list):
+        if not value:
+            raise EvidenceError(f"{where}: {key!r} is an empty list; expected a state such "
+                                "as [1, 4]")
+        items = []
+        for v in value:
+            if isinstance(v, bool) or not isinstance(v, (int, float, str)):
+                raise EvidenceError(f"{where}: {key!r} = {value!r} holds {v!r}; a state is a "
+                                    "list of numbers (or a single number)")
+            if isinstance(v, float) and not (math.isfinite(v) and v.is_integer()):
+                raise EvidenceError(f"{where}: {key!r} = {value!r} holds {v!r}, which is not "
+                                    "an integer")
+            items.append(int(v) if isinstance(v, float) else v)
+        return tuple(items)
+    if isinstance(value, bool) or not isinstance(value, (int, str)):
+        raise EvidenceError(f"{where}: {key!r} = {value!r}; expected a state such as [1, 4]")
+    return value
+
+
+def _action(value: Any, where: str) -> int:
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        value = int(value)
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise EvidenceError(f"{where}: 'action' = {value!r}; expected an integer action index")
+    return value
+
+
+def read_observations(path: str | os.PathLike[str]) -> Observations:
+    """Read a JSON Lines file of transitions (see the module docstring for the format).
+
+    Raises a :class:`~famsec_core.FamsecError` naming the file and line of the first
+    problem: a missing file, a line that is not a JSON object, a missing key, a state
+    that is not a list of integers, an action that is not an integer, an empty file.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise FamsecError(f"observations file {str(p)!r} does not exist")
+    if p.is_dir():
+        raise FamsecError(f"observations {str(p)!r} is a folder; expected a JSON Lines file "
+                          "of transitions")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise EvidenceError(f"observations file {str(p)!r} is not UTF-8 text; expected JSON "
+                            "Lines") from None
+    out: list[Transition] = []
+    where_list: list[str] = []
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        where = f"{p}:{lineno}"
+        try:
+            obj = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise EvidenceError(f"{where}: not valid JSON ({exc.msg}); expected one object "
+                                'per line, e.g. {"state": [1, 4], "action": 0, '
+                                '"next_state": [2, 5]}') from None
+        if not isinstance(obj, dict):
+            raise EvidenceError(f"{where}: {line.strip()[:60]!r} is not a JSON object")
+        missing = [k for k in ("state", "action", "next_state") if k not in obj]
+        if missing:
+            raise EvidenceError(f"{where}: missing {', '.join(map(repr, missing))}; each line "
+                                "needs 'state', 'action' and 'next_state'")
+        out.append(Transition(_state(obj["state"], "state", where), _action(obj["action"], where),
+                              _state(obj["next_state"], "next_state", where)))
+        where_list.append(where)
+    if not out:
+        raise EvidenceError(f"observations file {str(p)!r} holds no transitions; expected one "
+                            "JSON object per line")
+    return Observations(out, source=f"file {str(p)!r}", locations=where_list)
+
+
+def _json_state(state: Hashable) -> Any:
+    return list(to_jsonable(state)) if isinstance(state, tuple) else to_jsonable(state)
+
+
+def write_observations(path: str | os.PathLike[str],
+                       observations: Observations | Sequence[Transition]) -> Path:
+    """Write transitions as JSON Lines (atomically: the file is whole or unchanged)."""
+    items = observations.transitions if isinstance(observations, Observations) \
+        else _transitions(observations)
+    lines = [json.dumps({"state": _json_state(t.state), "action": int(t.action),
+                         "next_state": _json_state(t.next_state)}) for t in items]
+    return atomic_write_text(_writable(path), "".join(line + "\n" for line in lines))
+
+
+def _writable(path: str | os.PathLike[str]) -> Path:
+    target = Path(path)
+    if target.is_dir():
+        raise FamsecError(f"cannot write observations to {str(target)!r}: it is a folder")
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.is_dir():
+        raise FamsecError(f"cannot write observations to {str(target)!r}: folder "
+                          f"{str(parent)!r} does not exist")
+    return target
+
+
+# --------------------------------------------------------------------------- checks
+
+
+def check_observations(observations: Observations, model: TabularTransitionModel) -> None:
+    """EvidenceError for the first transition whose states or action are not the task's."""
+    for i, t in enumerate(observations.transitions):
+        try:
+            model.index(t.state)
+            model.check_action(t.action)
+            model.index(t.next_state)
+        except EvidenceError as exc:
+            raise EvidenceError(f"{observations.location(i)}: {exc}") from None
+
+
+# --------------------------------------------------------------------------- simulation
+
+
+def simulate_observations(model: Task, world: Task, solver: Solver, *, transitions: int,
+                          seed: int) -> Observations:
+    """``transitions`` transitions the agent observes acting in ``world``.
+
+    The agent's policy is ``solver.solve(model, seed)``: it plans with its model, while
+    the states evolve by the world's dynamics. Episodes are run one after another
+    (episode ``i`` draws from child ``i`` of ``SeedSequence((seed, OBSERVATION_STREAM))``)
+    until ``transitions`` transitions are collected; the last episode is cut there.
+    """
+    if isinstance(transitions, bool) or not isinstance(transitions, (int, np.integer)) \
+            or transitions < 1:
+        raise ParameterError(f"transitions {transitions!r} must be an integer >= 1")
+    if model.n_actions != world.n_actions:
+        raise ParameterError(f"the world ({world.label()}) has {world.n_actions} actions and "
+                             f"the model ({model.label()}) {model.n_actions}; they must agree")
+    if world.is_terminal(world.initial_state()):
+        raise EvidenceError(f"{world.label()} starts in a terminal state, so acting in it "
+                            "gives no transitions")
+    policy = solver.solve(model, seed)
+    parent = np.random.SeedSequence((int(seed), OBSERVATION_STREAM))
+    out: list[Transition] = []
+    episode = 0
+    while len(out) < transitions:
+        (child,) = parent.spawn(1)
+        ep = run_episode(world, policy, child, episode, world.max_steps, record=True)
+        assert ep.states is not None and ep.actions is not None
+        out += [Transition(s, a, s2) for s, a, s2 in zip(ep.states, ep.actions, ep.states[1:])]
+        episode += 1
+    changed = {k: v for k, v in world.options.items() if model.options.get(k) != v}
+    diff = ", ".join(f"{k}={v!r}" for k, v in changed.items()) or "the same parameters"
+    return Observations(out[:transitions], source=(
+        f"simulated: {transitions} transitions in {episode} episodes of {solver.name} "
+        f"acting in a world with {diff} (seed {seed})"))
