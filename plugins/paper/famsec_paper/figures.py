@@ -113,7 +113,7 @@ def surrogate_curve_figure(result: SurrogateResult) -> Any:
     ax1.fill_between(xs, mean - 2 * sd, mean + 2 * sd, color=TRUSTED, alpha=0.35,
                      label="surrogate uncertainty (2 sd)")
     ax1.plot(xs, mean, color=TRUSTED)
-    ax1.scatter(tx, result.train_mean, s=12, color="k", zorder=3, label="training means")
+    ax1.scatter(tx, result.dataset.mean, s=12, color="k", zorder=3, label="training means")
     for p in result.points:
         ax1.axvline(p.point[name], color="0.5", ls=":", lw=1)
         for c, d in p.candidates.items():
@@ -124,7 +124,7 @@ def surrogate_curve_figure(result: SurrogateResult) -> Any:
     ax1.set_ylabel("trusted reward mean")
     ax1.legend(fontsize=7, loc="lower right")
     ax2.plot(xs, std, color=TRUSTED, label="predicted std")
-    ax2.scatter(tx, result.train_std, s=12, color="k", zorder=3, label="training stds")
+    ax2.scatter(tx, result.dataset.std, s=12, color="k", zorder=3, label="training stds")
     ax2.set_xlabel(name.removeprefix("task."))
     ax2.set_ylabel("trusted reward std")
     ax2.legend(fontsize=7)

@@ -174,7 +174,7 @@ def reproduce(which: str | Sequence[str] = "all", *, preset_name: str = "quick",
     for key in keys:
         cfg = config.experiments[key]
         n_settings = (len(cfg.solvers) if isinstance(cfg, SweepConfig)
-                      else cfg.design_points + len(cfg.points) * len(cfg.candidates))
+                      else cfg.design_points + len(cfg.points) * (len(cfg.candidates) + 1))
         inner = Progress(n_settings, progress, desc=f"experiment {key}", unit="setting")
         t1 = time.perf_counter()
         result = run_experiment(key, preset_name, seed=seed, workers=workers, store=store,

@@ -20,7 +20,10 @@ import attrs
 import numpy as np
 
 import famsec_core as fc
-from famsec_core.evidence import OutcomeEvidence, SolverQualityEvidence
+from famsec_core.datasets import Axis, Dataset, build_dataset
+from famsec_core.engine import simulate
+from famsec_core.evidence import SolverQualityEvidence
+from famsec_core.pipeline import assess, predict_trusted
 from famsec_core.store import ResultStore
 
 from . import figures
@@ -28,41 +31,25 @@ from .outputs import write_csv, write_json
 from .paper_claims import claims_for
 from .presets import SurrogateConfig
 from .report import Section
-from .sweeps import simulate_setting
 
-__all__ = ["PointResult", "SurrogateResult", "run_surrogate_experiment", "design"]
+__all__ = ["PointResult", "SurrogateResult", "run_surrogate_experiment", "axes"]
 
 TASK, SOLVER = "task.", "solver."
 
 
-def design(config: SurrogateConfig, seed: int) -> list[dict[str, float]]:
-    """The training points: an even grid in one dimension, scrambled Halton in more."""
-    names = list(config.design)
-    lows = np.array([config.design[n][0] for n in names])
-    highs = np.array([config.design[n][1] for n in names])
-    if len(names) == 1:
-        unit = np.linspace(0.0, 1.0, config.design_points)[:, None]
-    else:
-        from scipy.stats import qmc
-
-        unit = qmc.Halton(d=len(names), scramble=True, seed=seed).random(config.design_points)
-    pts = lows + unit * (highs - lows)
-    return [{n: float(v) for n, v in zip(names, row, strict=True)} for row in pts]
+def axes(config: SurrogateConfig) -> list[Axis]:
+    """The design's axes (``task.p_trans``, ``solver.exploration``) as dataset axes."""
+    out = []
+    for label, (low, high) in config.design.items():
+        target, _, name = label.partition(".")
+        out.append(Axis(target, name, low, high))
+    return out
 
 
 def _split(point: Mapping[str, float]) -> tuple[dict[str, float], dict[str, float]]:
     task = {k[len(TASK):]: v for k, v in point.items() if k.startswith(TASK)}
     solver = {k[len(SOLVER):]: v for k, v in point.items() if k.startswith(SOLVER)}
     return task, solver
-
-
-def inputs(config: SurrogateConfig, point: Mapping[str, float]) -> fc.Features:
-    """The surrogate's inputs at ``point``: task features, then varied solver parameters."""
-    task_p, solver_p = _split(point)
-    feats = fc.create("task", "vip-escort", **{**config.task, **task_p}).features()
-    names = list(feats.names) + [SOLVER + k for k in sorted(solver_p)]
-    values = list(feats.values) + [solver_p[k] for k in sorted(solver_p)]
-    return fc.Features(tuple(names), np.array(values, dtype=float))
 
 
 @attrs.frozen
@@ -85,14 +72,17 @@ class SurrogateResult:
     """A surrogate experiment: training data, fitted surrogate, grid and point results."""
 
     config: SurrogateConfig
-    train_points: tuple[Mapping[str, float], ...]
-    train_mean: np.ndarray
-    train_std: np.ndarray
+    dataset: Dataset
     surrogate: Any
     reward_range: fc.RewardRange
     grid: Mapping[str, np.ndarray]
     points: tuple[PointResult, ...]
     seed: int
+
+    @property
+    def train_points(self) -> list[dict[str, float]]:
+        return [{a.label: float(v) for a, v in zip(self.dataset.axes, row, strict=True)}
+                for row in self.dataset.design]
 
     def xq_results(self) -> dict[str, fc.FactorResult]:
         """x_Q per ``"<candidate> @ <point>"``, the labels the claims use."""
@@ -128,32 +118,30 @@ class SurrogateResult:
                                    f"{self.reward_range.width:g} ({self.reward_range.source})")
 
 
-def _fit(config: SurrogateConfig, pts: list[dict[str, float]],
-         dists: list[fc.RewardDistribution], rr: fc.RewardRange, seed: int) -> Any:
-    feats = [inputs(config, p) for p in pts]
-    X = np.stack([f.values for f in feats])
-    model = fc.create("surrogate", config.surrogate, **{"seed": seed,
-                                                        **config.surrogate_params})
-    model.fit(X, np.array([d.mean for d in dists]), np.array([d.std for d in dists]),
-              feats[0].names, metadata={
-                  "reward_range": rr.to_json(),
-                  "trusted_solver": {"name": "mcts", "params": dict(config.trusted)},
-                  "task": {"name": "vip-escort", "params": dict(config.task)}})
-    return model
+def _fixed(params: Mapping[str, Any], prefix: str, config: SurrogateConfig
+           ) -> dict[str, Any]:
+    """``params`` without those the design varies."""
+    return {k: v for k, v in params.items() if prefix + k not in config.design}
+
+
+def _task(config: SurrogateConfig, task_params: Mapping[str, float]) -> fc.Task:
+    return fc.create("task", "vip-escort", **{**config.task, **task_params})
 
 
 def _grid(config: SurrogateConfig, model: Any) -> dict[str, np.ndarray]:
+    """The surrogate's predictions over an even grid of the design's ranges."""
     names = list(config.design)
-    axes = [np.linspace(*config.design[n], 51 if len(names) == 1 else 31) for n in names]
-    mesh = np.meshgrid(*axes, indexing="ij")
-    flat = [dict(zip(names, map(float, vals), strict=True))
-            for vals in zip(*(m.ravel() for m in mesh), strict=True)]
-    X = np.stack([inputs(config, p).values for p in flat])
-    pred = model.predict(X)
+    grid_axes = [np.linspace(*config.design[n], 51 if len(names) == 1 else 31) for n in names]
+    mesh = np.meshgrid(*grid_axes, indexing="ij")
+    preds = []
+    for values in zip(*(m.ravel() for m in mesh), strict=True):
+        task_p, solver_p = _split(dict(zip(names, map(float, values), strict=True)))
+        preds.append(predict_trusted(model, _task(config, task_p),
+                                     solver_inputs=solver_p).prediction)
     shape = mesh[0].shape
-    out = {n: a for n, a in zip(names, axes, strict=True)}
-    out.update(mean=pred.mean.reshape(shape), std=pred.std.reshape(shape),
-               mean_sd=pred.mean_sd.reshape(shape))
+    out = dict(zip(names, grid_axes, strict=True))
+    for key in ("mean", "std", "mean_sd"):
+        out[key] = np.array([float(getattr(p, key)[0]) for p in preds]).reshape(shape)
     return out
 
 
@@ -162,45 +150,44 @@ def run_surrogate_experiment(config: SurrogateConfig, *, seed: int = 0,
                              on_setting: Callable[[str], None] | None = None
                              ) -> SurrogateResult:
     """Train the surrogate on the design, then evaluate the candidates at the points."""
-    def run(point: Mapping[str, float], solver_params: Mapping[str, Any]
-            ) -> fc.RewardDistribution:
-        task_p, solver_p = _split(point)
-        dist = simulate_setting({**config.task, **task_p}, "mcts",
-                                {**solver_params, **solver_p}, episodes=config.episodes,
-                                seed=seed, workers=workers, store=store)
+    def tick(_done: int = 0, _total: int = 0) -> None:
         if on_setting is not None:
-            on_setting(str(point))
-        return dist
+            on_setting("setting")
 
-    pts = design(config, seed)
-    dists = [run(p, config.trusted) for p in pts]
-    rr = fc.RewardRange.spanning(*dists, source="min and max of all trusted episode "
-                                 "rewards in the surrogate's training data")
-    model = _fit(config, pts, dists, rr, seed)
-    xq_factor, xo_factor = fc.create("factor", "x_Q"), fc.create("factor", "x_O")
+    ds = build_dataset(
+        "vip-escort", "mcts", axes(config), points=config.design_points,
+        episodes=config.episodes, seed=seed,
+        method="grid" if len(config.design) == 1 else "halton",
+        task_params=_fixed(config.task, TASK, config), solver_params=_fixed(
+            config.trusted, SOLVER, config), store=store, workers=workers, progress=tick)
+    model = ds.fit(fc.create("surrogate", config.surrogate,
+                             **{"seed": seed, **config.surrogate_params}))
+    rr = ds.reward_range
+    xq_factor = fc.create("factor", "x_Q")
     points = []
     for label, point in config.points:
-        pred = model.predict(inputs(config, point).values[None, :])
-        predicted = pred.distribution(0)
-        direct = run(point, config.trusted)
+        task_p, solver_p = _split(point)
+        task = _task(config, task_p)
+        trusted = simulate(task, fc.create("solver", "mcts", **{**config.trusted, **solver_p}),
+                           episodes=config.episodes, seed=seed, workers=workers, store=store,
+                           progress=False)
+        tick()
+        pred = predict_trusted(model, task, solver_inputs=solver_p)
         cands, xq, xqd, xo = {}, {}, {}, {}
         for cand_label, params in config.candidates:
-            d = run(point, params)
-            cands[cand_label] = d
-            res = xq_factor.assess(SolverQualityEvidence(candidate=d, trusted=predicted,
-                                                         reward_range=rr))
-            if not bool(pred.in_domain[0]):
-                res = attrs.evolve(res, flags=(*res.flags, "surrogate queried outside its "
-                                               "training domain"))
-            xq[cand_label] = res
+            cand = fc.create("solver", "mcts", **{**params, **solver_p})
+            dist = simulate(task, cand, episodes=config.episodes, seed=seed, workers=workers,
+                            store=store, progress=False)
+            report = assess(model, task, cand, episodes=config.episodes, seed=seed,
+                            solver_inputs=solver_p, candidate_distribution=dist)
+            tick()
+            cands[cand_label] = dist
+            xq[cand_label], xo[cand_label] = report["x_Q"], report["x_O"]
             xqd[cand_label] = xq_factor.assess(SolverQualityEvidence(
-                candidate=d, trusted=direct, reward_range=rr))
-            xo[cand_label] = xo_factor.assess(OutcomeEvidence(d))
-        points.append(PointResult(label, dict(point), predicted, bool(pred.in_domain[0]),
-                                  direct, cands, xq, xqd, xo))
-    return SurrogateResult(config, tuple(pts), np.array([d.mean for d in dists]),
-                           np.array([d.std for d in dists]), model, rr, _grid(config, model),
-                           tuple(points), seed)
+                candidate=dist, trusted=trusted, reward_range=rr))
+        points.append(PointResult(label, dict(point), pred.distribution(), pred.in_domain,
+                                  trusted, cands, xq, xqd, xo))
+    return SurrogateResult(config, ds, model, rr, _grid(config, model), tuple(points), seed)
 
 
 def surrogate_section(folder: Path, result: SurrogateResult, seed: int, seconds: float,
@@ -209,9 +196,10 @@ def surrogate_section(folder: Path, result: SurrogateResult, seed: int, seconds:
     cfg = result.config
     rows = result.rows()
     write_csv(folder / "results.csv", rows)
+    ds = result.dataset
     write_csv(folder / "training.csv",
-              [{**p, "mean": float(m), "std": float(s)} for p, m, s in
-               zip(result.train_points, result.train_mean, result.train_std, strict=True)])
+              [{**p, "seed": int(seed_), "mean": float(m), "std": float(s)} for p, seed_, m, s in
+               zip(result.train_points, ds.seeds, ds.mean, ds.std, strict=True)])
     claims = claims_for(cfg.key, result.xq_results())
     rr = result.reward_range
     write_json(folder / "summary.json", summary(
