@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import functools
 import gzip
 import hashlib
 import json
@@ -116,16 +117,38 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
+def _read_umask() -> int:
+    """The process umask, read without changing it where the OS allows."""
+    with contextlib.suppress(OSError, ValueError):  # Linux >= 4.7: no race with threads
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    old = os.umask(0)  # elsewhere: the only portable way is to set it and put it back
+    os.umask(old)
+    return old
+
+
+@functools.cache
+def _new_file_mode() -> int:
+    """The mode ``open()`` gives a new file: ``0o666`` less the umask (read once)."""
+    return 0o666 & ~_read_umask()
+
+
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically (temp file in the same folder, fsync, rename).
 
     The folder must exist. Either the old file or the complete new one is visible at
-    every moment, and a process killed midway leaves no partial ``path``.
+    every moment, and a process killed midway leaves no partial ``path``. The file gets
+    the permissions of an ordinarily created one (``0o666`` less the umask), not the
+    private ``0o600`` of a temporary file.
     """
     target = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=_TMP_SUFFIX,
                                dir=target.parent)
     try:
+        if hasattr(os, "fchmod"):  # pragma: no branch - absent on Windows before 3.13
+            os.fchmod(fd, _new_file_mode())
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()

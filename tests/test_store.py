@@ -275,6 +275,22 @@ def test_atomic_write_text_replaces_whole_file(tmp_path):
         atomic_write_text(tmp_path / "missing" / "x.json", "data")
 
 
+@pytest.mark.skipif(os.name != "posix", reason="POSIX permissions")
+@pytest.mark.parametrize(("umask", "mode"), [(0o022, 0o644), (0o027, 0o640), (0o077, 0o600)])
+def test_written_files_get_the_umask_mode_not_mkstemps_0600(tmp_path, umask, mode):
+    old = os.umask(umask)
+    store_mod._new_file_mode.cache_clear()
+    try:
+        assert store_mod._read_umask() == umask
+        target = atomic_write_text(tmp_path / "out.txt", "x")
+        path = ResultStore(tmp_path / "store").put("ns", "k", 1)
+    finally:
+        os.umask(old)
+        store_mod._new_file_mode.cache_clear()
+    assert target.stat().st_mode & 0o777 == mode
+    assert Path(path).stat().st_mode & 0o777 == mode
+
+
 def test_failed_write_leaves_no_temp_file(tmp_path, monkeypatch):
     def broken_fsync(fd):
         raise OSError(28, "No space left on device")
