@@ -9,6 +9,8 @@ from famsec_core import hookimpl
 from .factor import ProfileSharpnessFactor
 from .interpreter import VipEscortProfileInterpreter
 
+__all__ = ["famsec_register_factors", "famsec_register_interpreters"]
+
 
 @hookimpl
 def famsec_register_interpreters(registry: Any) -> None:

@@ -8,6 +8,8 @@ from famsec_core import hookimpl
 
 from .factor import SimilarityWeightedFactor
 
+__all__ = ["famsec_register_factors"]
+
 
 @hookimpl
 def famsec_register_factors(registry: Any) -> None:
