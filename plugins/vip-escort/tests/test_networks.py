@@ -178,7 +178,9 @@ def test_conformance(kw: dict) -> None:
 def test_docs_table_matches_the_declared_parameters() -> None:
     from pathlib import Path
 
-    doc = Path(__file__).resolve().parents[3] / "docs" / "vip-escort.md"
-    if not doc.exists():
-        pytest.skip("docs are not part of this installation")
-    assert VipEscortTask.params.markdown() in doc.read_text()
+    root = Path(__file__).resolve().parents[3]
+    if not ((root / "docs").is_dir() and (root / "plugins").is_dir()):
+        pytest.skip("not a source checkout: no docs folder beside the plugins folder")
+    doc = root / "docs" / "vip-escort.md"
+    assert doc.is_file(), f"{doc} is missing"
+    assert VipEscortTask.params.markdown() in doc.read_text(encoding="utf-8")
