@@ -11,6 +11,7 @@ Importing the package is cheap: the experiment code (and matplotlib) loads on fi
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
 __all__ = ["experiment_1", "experiment_2", "experiment_3", "experiment_4",
@@ -19,11 +20,7 @@ __all__ = ["experiment_1", "experiment_2", "experiment_3", "experiment_4",
 
 def __getattr__(name: str) -> Any:
     if name in ("PRESETS", "EXPERIMENTS"):
-        from . import presets
-
-        return getattr(presets, name)
+        return getattr(importlib.import_module(f"{__name__}.presets"), name)
     if name in __all__:
-        from . import reproduce as module
-
-        return getattr(module, name)
+        return getattr(importlib.import_module(f"{__name__}.experiments"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

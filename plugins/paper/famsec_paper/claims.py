@@ -8,7 +8,9 @@ scale). Each is judged with the factor's interval, not only its point value:
   cannot tell the two apart;
 - ``disagrees``: our whole interval lies outside the band.
 
-A claim over several settings takes the worst verdict of its parts.
+A claim over several settings takes the worst verdict of its parts. A setting the preset
+did not simulate is listed as such; a claim none of whose settings was simulated is
+``not tested``.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from famsec_core.values import FactorResult
 
 __all__ = ["BANDS", "Band", "Check", "ClaimVerdict", "judge", "VERDICT_ORDER"]
 
-VERDICT_ORDER = ("agrees", "within noise", "disagrees")
+VERDICT_ORDER = ("agrees", "within noise", "disagrees", "not tested")
 
 
 @attrs.frozen
@@ -105,11 +107,10 @@ def judge(claim: str, checks: Sequence[Check], results: dict[str, FactorResult],
     verdicts, details = [], []
     for check in checks:
         if check.setting not in results:
-            verdicts.append("disagrees")
-            details.append(f"{check.setting}: not simulated")
+            details.append(f"{check.setting}: not simulated in this preset")
             continue
         v, text = check.verdict(results[check.setting])
         verdicts.append(v)
         details.append(f"{text} -> {v}")
-    worst = max(verdicts, key=VERDICT_ORDER.index) if verdicts else "disagrees"
+    worst = max(verdicts, key=VERDICT_ORDER.index) if verdicts else "not tested"
     return ClaimVerdict(claim, worst, tuple(details), source, why)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from famsec_core.errors import ParameterError
+
 from .presets import EXPERIMENTS, PRESETS
 
 __all__ = ["HELP", "add_parser", "run"]
@@ -20,9 +22,9 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    "paper's 250 episodes per setting)")
     p.add_argument("--out", default="famsec-results", metavar="DIR",
                    help="output folder (default: famsec-results)")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
+    p.add_argument("--workers", default=None, metavar="N",
                    help="worker processes (default: the CPU count)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="run seed (default 0)")
+    p.add_argument("--seed", default="0", metavar="S", help="run seed (default 0)")
     p.add_argument("--rerun", default=None, metavar="FILE",
                    help="also write a rerun recording (open it with `rerun FILE`)")
     p.add_argument("--store", default=None, metavar="DIR",
@@ -32,12 +34,22 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bars, summary only")
 
 
+def _integer(text: str | None, flag: str) -> int | None:
+    if text is None:
+        return None
+    try:
+        return int(text)
+    except ValueError:
+        raise ParameterError(f"{flag} {text!r} is not an integer") from None
+
+
 def run(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
+    from .experiments import reproduce
     from .tables import comparison_table
 
     result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
-                       workers=args.workers, seed=args.seed, rerun=args.rerun,
+                       workers=_integer(args.workers, "--workers"),
+                       seed=_integer(args.seed, "--seed"), rerun=args.rerun,
                        quiet=args.quiet, store=args.store, surrogate=args.surrogate)
     print(comparison_table(result), file=sys.stdout)
     return 0

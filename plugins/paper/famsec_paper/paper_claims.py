@@ -9,8 +9,8 @@ from .claims import BANDS, Band, Check, ClaimVerdict, judge
 __all__ = ["claims_for"]
 
 
-def _depths(results: dict[str, FactorResult], lo: int, hi: int) -> list[str]:
-    return [f"depth {d}" for d in range(lo, hi + 1) if f"depth {d}" in results]
+def _depths(lo: int, hi: int) -> list[str]:
+    return [f"depth {d}" for d in range(lo, hi + 1)]
 
 
 def claims_for(key: str, results: dict[str, FactorResult]) -> list[ClaimVerdict]:
@@ -25,9 +25,9 @@ def claims_for(key: str, results: dict[str, FactorResult]) -> list[ClaimVerdict]
             judge("x_Q(S*, S*) = 1 for the trusted depth 9",
                   [Check("depth 9", None, target=1.0)], results),
             judge("depths 6-10 are about as capable as the trusted solver",
-                  [Check(s, b["about"]) for s in _depths(results, 6, 10)], results),
+                  [Check(s, b["about"]) for s in _depths(6, 10)], results),
             judge("depths 1-3 are much less capable",
-                  [Check(s, b["much less"]) for s in _depths(results, 1, 3)], results),
+                  [Check(s, b["much less"]) for s in _depths(1, 3)], results),
         ]
     if key == "2":
         others = [s for s in results if s not in ("depth 22", "depth 25", "depth 28")]
@@ -35,7 +35,7 @@ def claims_for(key: str, results: dict[str, FactorResult]) -> list[ClaimVerdict]
             judge("x_Q(S*, S*) = 1 for the trusted depth 25",
                   [Check("depth 25", None, target=1.0)], results),
             judge("depths 22 and 28 are about as capable as depth 25",
-                  [Check(s, b["about"]) for s in ("depth 22", "depth 28") if s in results],
+                  [Check(s, b["about"]) for s in ("depth 22", "depth 28")],
                   results),
             judge("no other depth is about as capable as depth 25",
                   [Check(s, b["about"], outside=True) for s in others], results),
@@ -43,7 +43,7 @@ def claims_for(key: str, results: dict[str, FactorResult]) -> list[ClaimVerdict]
                   why="the authors attribute it to depths 4-19 hesitating and accumulating "
                   "step costs"),
             judge("depths 7 and 10 are very incapable against depth 25",
-                  [Check(s, b["much less"]) for s in ("depth 7", "depth 10") if s in results],
+                  [Check(s, b["much less"]) for s in ("depth 7", "depth 10")],
                   results),
         ]
     if key == "3":
@@ -74,7 +74,7 @@ def claims_for(key: str, results: dict[str, FactorResult]) -> list[ClaimVerdict]
                   [Check("value iteration", None, target=1.0)], results,
                   source="expected (not in the paper)"),
             judge("deep MCTS (depth 15 and 30) is about as capable as value iteration",
-                  [Check(s, b["about"]) for s in ("depth 15", "depth 30") if s in results],
+                  [Check(s, b["about"]) for s in ("depth 15", "depth 30")],
                   results, source="expected (not in the paper)",
                   why="value iteration is optimal for the discounted return, so deep search "
                   "should approach it; x_Q compares undiscounted rewards"),

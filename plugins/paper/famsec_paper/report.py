@@ -16,7 +16,8 @@ from .claims import ClaimVerdict
 
 __all__ = ["Section", "write_report"]
 
-_BADGE = {"agrees": "#2ca02c", "within noise": "#ff7f0e", "disagrees": "#d62728"}
+_BADGE = {"agrees": "#2ca02c", "within noise": "#ff7f0e", "disagrees": "#d62728",
+          "not tested": "#7f7f7f"}
 
 
 @attrs.frozen
@@ -41,7 +42,7 @@ def _fmt(value: Any) -> str:
 
 
 def _summary_counts(sections: Sequence[Section]) -> dict[str, int]:
-    counts = {"agrees": 0, "within noise": 0, "disagrees": 0}
+    counts = dict.fromkeys(_BADGE, 0)
     for s in sections:
         for c in s.claims:
             counts[c.verdict] += 1
@@ -55,7 +56,8 @@ def markdown(sections: Sequence[Section], header: Mapping[str, Any], root: Path)
              f"{header['seconds']:.0f} s. famsec-core {header['versions'].get('famsec-core')}, "
              f"Python {header['versions'].get('python')}.", "",
              f"Claims: {counts['agrees']} agree, {counts['within noise']} within noise, "
-             f"{counts['disagrees']} disagree.", "",
+             f"{counts['disagrees']} disagree, {counts['not tested']} not tested by this "
+             "preset.", "",
              "A claim *agrees* when our point value lies in the paper's band, is *within "
              "noise* when it does not but our 95% interval reaches the band, and *disagrees* "
              "when the whole interval lies outside it.", ""]

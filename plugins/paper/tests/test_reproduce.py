@@ -20,7 +20,7 @@ from famsec_core.store import DISTRIBUTIONS, ResultStore
 from famsec_core.values import FactorResult, Interval
 from famsec_paper.claims import BANDS, Check, judge
 from famsec_paper.presets import EXPERIMENTS, PRESETS, preset
-from famsec_paper.reproduce import check_request, reproduce
+from famsec_paper.experiments import check_request, reproduce
 
 FIGURES = {"1": ("xq.png", "distributions.png"), "2": ("xq.png", "distributions.png"),
            "3": ("surrogate.png", "candidates.png"), "4": ("surrogate.png", "candidates.png"),
@@ -44,10 +44,11 @@ def test_every_preset_has_every_experiment_with_the_paper_parameters():
     ({"which": "clases"}, "did you mean 'classes'"),
     ({"preset_name": "fast"}, "unknown preset 'fast'"),
     ({"workers": 0}, "workers 0 must be an integer >= 1"),
+    ({"seed": -3}, "seed -3 must be a non-negative integer"),
 ])
 def test_bad_requests_fail_before_any_work(tmp_path, kwargs, match):
     args = {"which": "all", "preset_name": "quick", "out": tmp_path / "out", "workers": None,
-            "rerun": None, **kwargs}
+            "rerun": None, "seed": 0, **kwargs}
     with pytest.raises(ParameterError, match=match):
         check_request(**args)
     assert not (tmp_path / "out").exists()
@@ -71,6 +72,28 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     assert not (tmp_path / "o").exists() and not (tmp_path / "s").exists()
 
 
+def test_cli_bad_numbers_are_one_line(tmp_path, capsys):
+    for flag, value in (("--workers", "two"), ("--seed", "-1"), ("--workers", "0")):
+        code = main(["reproduce", "1", flag, value, "--out", str(tmp_path / "o"),
+                     "--store", str(tmp_path / "s")])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 2 and len(err) == 1 and err[0].startswith("famsec: error:"), err
+    assert not (tmp_path / "o").exists() and not (tmp_path / "s").exists()
+
+
+def test_import_from_a_fresh_interpreter():
+    code = ("from famsec_paper import experiment_classes, reproduce, PRESETS; "
+            "assert callable(experiment_classes) and callable(reproduce) and PRESETS")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+def test_a_claim_without_simulated_settings_is_not_tested():
+    assert judge("c", [Check("missing", BANDS["about"])], {}).verdict == "not tested"
+    part = judge("c", [Check("a", BANDS["about"]), Check("missing", BANDS["about"])],
+                 {"a": _result(1.0, 0.97, 1.03)})
+    assert part.verdict == "agrees" and "not simulated" in part.details[1]
+
+
 def _result(value, lo, hi):
     return FactorResult("solver-quality", "x_Q", value, "label",
                         interval=Interval(lo, hi))
@@ -90,7 +113,6 @@ def test_claims_are_judged_with_the_interval():
     assert judge("c", [outside], {"a": _result(0.5, 0.4, 0.6)}).verdict == "agrees"
     assert judge("c", [Check("a", None, target=0.83)],
                  {"a": _result(0.7, 0.6, 0.9)}).verdict == "within noise"
-    assert judge("c", [Check("missing", band)], {}).verdict == "disagrees"
 
 
 @pytest.fixture(scope="module")
@@ -151,41 +173,45 @@ def test_rerun_recording_has_the_entities(smoke):
 
 def test_a_rerun_of_the_same_configuration_is_served_by_the_store(smoke, tmp_path):
     rep, root = smoke
-    t0 = time.perf_counter()
     again = reproduce(["1", "classes"], preset_name="smoke", out=tmp_path / "again",
                       workers=2, seed=3, quiet=True, store=root / "store")
-    assert time.perf_counter() - t0 < 30
     for key in ("1", "classes"):
-        a = [s.distribution.samples.tolist() for s in rep.results[key].settings]
-        b = [s.distribution.samples.tolist() for s in again.results[key].settings]
-        assert a == b
+        for old, new in zip(rep.results[key].settings, again.results[key].settings,
+                            strict=True):
+            assert new.distribution.provenance["store"]["hit"] is True
+            assert new.distribution.samples.tolist() == old.distribution.samples.tolist()
+    changed = reproduce("1", preset_name="smoke", out=tmp_path / "seed4", workers=2, seed=4,
+                        quiet=True, store=root / "store")
+    assert not any(s.distribution.provenance["store"]["hit"]
+                   for s in changed.results["1"].settings)
 
 
-def test_killed_run_resumes_and_equals_an_uninterrupted_run(tmp_path):
+def test_killed_run_resumes_and_equals_an_uninterrupted_run(smoke, tmp_path):
+    """Kill a run after its first finished setting; the resumed run equals the fixture's."""
+    rep, _ = smoke
     famsec = Path(sys.executable).with_name("famsec")
     store = tmp_path / "store"
-    cmd = [str(famsec), "reproduce", "1", "--preset", "smoke", "--seed", "5", "--workers",
+    cmd = [str(famsec), "reproduce", "1", "--preset", "smoke", "--seed", "3", "--workers",
            "1", "--quiet", "--store", str(store)]
     env = {**os.environ, "CI": "true"}
     proc = subprocess.Popen([*cmd, "--out", str(tmp_path / "killed")], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and proc.poll() is None:
-        if len(ResultStore(store).keys(DISTRIBUTIONS)) >= 3:
+        if ResultStore(store).keys(DISTRIBUTIONS):
             break
-        time.sleep(0.05)
+        time.sleep(0.005)
     killed_midway = proc.poll() is None
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     done_before = len(ResultStore(store).keys(DISTRIBUTIONS))
-    assert killed_midway and 3 <= done_before < 10
+    assert killed_midway and 1 <= done_before < 10
+    assert not (tmp_path / "killed" / "report.html").exists()
     resumed = subprocess.run([*cmd, "--out", str(tmp_path / "resumed")], env=env,
                              capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
-    fresh = subprocess.run([*cmd[:-1], str(tmp_path / "fresh-store"), "--out",
-                            str(tmp_path / "fresh")], env=env, capture_output=True, text=True,
-                           timeout=300)
-    assert fresh.returncode == 0, fresh.stderr
-    a = (tmp_path / "resumed" / "experiment-1" / "samples.csv").read_text()
-    b = (tmp_path / "fresh" / "experiment-1" / "samples.csv").read_text()
-    assert a == b
+    with (tmp_path / "resumed" / "experiment-1" / "samples.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    expected = [(s.label, float(r)) for s in rep.results["1"].settings
+                for r in s.distribution.samples]
+    assert [(r["setting"], float(r["reward"])) for r in rows] == expected

@@ -23,6 +23,7 @@ from famsec_core.evidence import SolverQualityEvidence
 from famsec_core.params import suggest
 from famsec_core.plugins import get_registry
 from famsec_core.progress import Progress
+from famsec_core.seeding import check_seed
 from famsec_core.store import ResultStore
 
 from . import figures
@@ -105,7 +106,8 @@ class Reproduction:
 
 def check_request(which: str | Sequence[str], preset_name: str, out: str | os.PathLike[str],
                   workers: int | None, rerun: str | os.PathLike[str] | None,
-                  surrogate: str | None = None) -> tuple[list[str], Path, Path | None]:
+                  surrogate: str | None = None, seed: int = 0
+                  ) -> tuple[list[str], Path, Path | None]:
     """Validate a request before any work; return the experiments, out folder, rerun path."""
     if surrogate is not None:
         get_registry().entry("surrogate", surrogate)
@@ -121,6 +123,7 @@ def check_request(which: str | Sequence[str], preset_name: str, out: str | os.Pa
                                  f"{suggest(name, (*EXPERIMENTS, 'all'))}; expected one of "
                                  f"{', '.join(EXPERIMENTS)} or all")
     preset(preset_name)
+    check_seed(seed)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
                                 or workers < 1):
         raise ParameterError(f"workers {workers!r} must be an integer >= 1")
@@ -162,7 +165,7 @@ def reproduce(which: str | Sequence[str] = "all", *, preset_name: str = "quick",
               surrogate: str | None = None) -> Reproduction:
     """Run experiments, write their data, figures and the report; return everything."""
     keys, out_path, rerun_path = check_request(which, preset_name, out, workers, rerun,
-                                               surrogate)
+                                               surrogate, seed)
     store = store if isinstance(store, ResultStore) else ResultStore(store)
     store.ensure_writable()
     t0 = time.perf_counter()
