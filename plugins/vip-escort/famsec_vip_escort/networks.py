@@ -9,6 +9,7 @@ it into a ``ParameterError``.
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 from collections.abc import Mapping
@@ -109,21 +110,37 @@ def load_named(name: str) -> Network:
     return _from_json(json.loads(text), f"network {name!r}")
 
 
+#: What a network file may hold, for error messages.
+_FILE_FORMATS = ("UTF-8 text: a .json network (see docs/vip-escort.md) or an edge list with "
+                "one edge per line, two integer node ids separated by whitespace or a comma")
+
+
+def _read_text(path: str) -> str:
+    """The file's text; a ValueError naming the file if it is not UTF-8 text."""
+    with open(path, "rb") as f:
+        raw = f.read()
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"network file {path!r} is not UTF-8 text (byte {exc.start} is "
+                         f"{raw[exc.start:exc.start + 1]!r}); expected {_FILE_FORMATS}"
+                         ) from None
+
+
 def _read_edge_list(path: str) -> list[tuple[int, int]]:
     edges = []
-    with open(path, encoding="utf-8") as f:
-        for lineno, line in enumerate(f, 1):
-            text = line.split("#", 1)[0].replace(",", " ").strip()
-            if not text:
-                continue
-            parts = text.split()
-            try:
-                if len(parts) < 2:
-                    raise ValueError
-                edges.append((int(parts[0]), int(parts[1])))
-            except ValueError:
-                raise ValueError(f"edge-list file {path!r} line {lineno}: cannot read "
-                                 f"{line.strip()!r}; expected two integer node ids") from None
+    for lineno, line in enumerate(io.StringIO(_read_text(path), newline=None), 1):
+        text = line.split("#", 1)[0].replace(",", " ").strip()
+        if not text:
+            continue
+        parts = text.split()
+        try:
+            if len(parts) < 2:
+                raise ValueError
+            edges.append((int(parts[0]), int(parts[1])))
+        except ValueError:
+            raise ValueError(f"edge-list file {path!r} line {lineno}: cannot read "
+                             f"{line.strip()!r}; expected two integer node ids") from None
     if not edges:
         raise ValueError(f"edge-list file {path!r} holds no edges")
     return edges
@@ -137,11 +154,11 @@ def load_file(path: str) -> Network:
     """
     where = f"network file {path!r}"
     if path.lower().endswith(".json"):
-        with open(path, encoding="utf-8") as f:
-            try:
-                data = json.load(f)
-            except json.JSONDecodeError as exc:
-                raise ValueError(f"{where} is not valid JSON: {exc}") from None
+        text = _read_text(path)
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{where} is not valid JSON: {exc}") from None
         return _from_json(data, where)
     g = _graph_from_edges(_read_edge_list(path), None, where)
     check_graph(g, where)

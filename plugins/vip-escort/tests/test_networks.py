@@ -184,3 +184,14 @@ def test_docs_table_matches_the_declared_parameters() -> None:
     doc = root / "docs" / "vip-escort.md"
     assert doc.is_file(), f"{doc} is missing"
     assert VipEscortTask.params.markdown() in doc.read_text(encoding="utf-8")
+
+
+@pytest.mark.parametrize("name", ["net.txt", "net.json"])
+def test_non_utf8_network_file_names_the_file_and_the_format(tmp_path, name: str) -> None:
+    path = tmp_path / name
+    path.write_bytes(b"1 2\n\x89PNG\r\n\x1a\n\xff\xfe")
+    with pytest.raises(ParameterError) as err:
+        VipEscortTask(network=str(path))
+    message = str(err.value)
+    assert repr(str(path)) in message and "not UTF-8 text" in message
+    assert "edge list" in message and "codec" not in message
