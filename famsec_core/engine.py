@@ -54,11 +54,16 @@ __all__ = [
     "default_workers",
     "start_method",
     "MAX_AUTO_WORKERS",
+    "MAX_EPISODES",
     "IN_PROCESS_BELOW_S",
     "CHUNKS_PER_WORKER",
     "START_METHOD_ENV",
 ]
 
+#: Upper bound on the episodes of one run (or seeds of :func:`episode_seeds`): a run keeps
+#: every episode's record in memory (some hundred bytes each), so far larger counts are
+#: typing slips that would only end in a memory error.
+MAX_EPISODES = 10**9
 #: Upper bound on the workers ``workers=None`` picks (also bounded by the CPUs).
 MAX_AUTO_WORKERS = 16
 #: With ``workers=None``, a run whose projected remaining time after the pilot is below
@@ -87,7 +92,7 @@ class RunSink(Protocol):
 def episode_seeds(seed: int, n: int) -> list[np.random.SeedSequence]:
     """``SeedSequence(seed).spawn(n)``: the seed sequence of each of ``n`` episodes."""
     seed = check_seed(seed)
-    n = _check_count(n, "number of episodes", low=0)
+    n = _check_count(n, "number of episodes", low=0, high=MAX_EPISODES)
     return np.random.SeedSequence(seed).spawn(n)
 
 
@@ -311,11 +316,12 @@ def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, _Packed, str]:
 
 # -- the engine ----------------------------------------------------------------------------
 
-def _check_count(value: Any, what: str, low: int = 1) -> int:
+def _check_count(value: Any, what: str, low: int = 1, high: int | None = None) -> int:
+    allowed = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ParameterError(f"{what} {value!r} must be an integer >= {low}")
-    if int(value) < low:
-        raise ParameterError(f"{what} {value!r} must be an integer >= {low}")
+        raise ParameterError(f"{what} {value!r} must be {allowed}")
+    if int(value) < low or (high is not None and int(value) > high):
+        raise ParameterError(f"{what} {value!r} must be {allowed}")
     return int(value)
 
 
@@ -490,7 +496,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
         raise ParameterError(f"task {task!r} must be a famsec Task")
     if not isinstance(solver, Solver):
         raise ParameterError(f"solver {solver!r} must be a famsec Solver")
-    episodes = _check_count(episodes, "episodes")
+    episodes = _check_count(episodes, "episodes", high=MAX_EPISODES)
     seed = check_seed(seed)
     if workers is not None:
         workers = _check_count(workers, "workers")

@@ -83,7 +83,8 @@ def test_no_store_writes_nothing(capsys, tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize(("change", "message"), [
-    (["--episodes", "0"], "--episodes 0 must be an integer >= 1"),
+    (["--episodes", "0"], "--episodes 0 must be an integer from 1 to 1000000000"),
+    (["--episodes", "10000000000"], "--episodes 10000000000 must be an integer from 1 to"),
     (["--episodes", "many"], "--episodes 'many' is not an integer"),
     (["--workers", "0"], "--workers 0 must be an integer >= 1"),
     (["--seed", "-1"], "--seed -1 must be an integer >= 0"),

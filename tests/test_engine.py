@@ -297,6 +297,13 @@ def test_pcg64_states_beyond_32_bit_indices():
     assert np.array_equal(seeds.pcg64_states(), pcg64_states(list(seeds)))
 
 
+def test_episode_seeds_refuses_counts_beyond_the_bound():
+    assert episode_seeds(0, 0) == []
+    with pytest.raises(ParameterError, match="number of episodes 1000000001 must be an "
+                       "integer from 0 to 1000000000"):
+        episode_seeds(0, 10**9 + 1)
+
+
 @pytest.mark.parametrize("bad", [-1, 1.5, "3", None, True])
 def test_bad_seed(bad):
     with pytest.raises(ParameterError, match="seed"):
@@ -444,6 +451,7 @@ def test_outcome_counts_include_declared_outcomes():
 @pytest.mark.parametrize(("kwargs", "match"), [
     ({"episodes": 0}, "episodes 0"),
     ({"episodes": 2.5}, "episodes"),
+    ({"episodes": 10**9 + 1}, "episodes 1000000001 must be an integer from 1 to 1000000000"),
     ({"workers": 0}, "workers 0"),
     ({"seed": -3}, "seed -3"),
     ({"record": "yes"}, "record"),

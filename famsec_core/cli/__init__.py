@@ -40,12 +40,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``famsec`` console script; returns the exit code."""
+    command = "famsec"
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
+        command = f"famsec {args.command}"
         return int(args._run(args) or 0)
     except FamsecError as exc:
         return fail(str(exc))
+    except MemoryError as exc:
+        detail = f" ({exc})" if str(exc) else ""
+        return fail(f"out of memory in {command!r}{detail}: the sizes asked for (episodes, "
+                    "iterations, depth, data or grid size) are too large for this machine; "
+                    "ask for less")
+    except OverflowError as exc:
+        return fail(f"a number in {command!r} is too large to compute with ({exc}); "
+                    "ask for smaller sizes or values")
     except (OSError, KeyboardInterrupt) as exc:
         if isinstance(exc, KeyboardInterrupt):
             return fail("interrupted", code=130)

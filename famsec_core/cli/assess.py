@@ -11,6 +11,7 @@ import argparse
 from collections.abc import Sequence
 from typing import Any
 
+from ..engine import MAX_EPISODES
 from ..errors import ParameterError
 from ..pipeline import DEFAULT_FACTORS, assess
 from ..plugins import get_registry
@@ -94,7 +95,7 @@ def _text(report: Any) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    episodes = parse_int(args.episodes, "--episodes", low=1)
+    episodes = parse_int(args.episodes, "--episodes", low=1, high=MAX_EPISODES)
     seed = parse_int(args.seed, "--seed", low=0)
     workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
     factors = tuple(args.factor or DEFAULT_FACTORS)

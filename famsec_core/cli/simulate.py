@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..engine import outcome_counts, simulate
+from ..engine import MAX_EPISODES, outcome_counts, simulate
 from ..errors import FamsecError, ParameterError, StoreError
 from ..store import ResultStore, atomic_write_text, default_root
 from ..values import RewardDistribution, to_jsonable
@@ -106,7 +106,7 @@ def _print_text(dist: RewardDistribution, task: Any, solver: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    episodes = parse_int(args.episodes, "--episodes", low=1)
+    episodes = parse_int(args.episodes, "--episodes", low=1, high=MAX_EPISODES)
     seed = parse_int(args.seed, "--seed", low=0)
     workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None
     out = _check_out(args.out) if args.out is not None else None

@@ -22,15 +22,16 @@ NAME = "solve"
 HELP = "solve a task once and report what the solver knows (e.g. the value at the start)"
 
 
-def parse_int(text: str, option: str, low: int = 0) -> int:
+def parse_int(text: str, option: str, low: int = 0, high: int | None = None) -> int:
     """An integer option's value, or a one-line ParameterError naming the option."""
+    allowed = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
     try:
         value = int(str(text).strip())
     except ValueError:
-        raise ParameterError(f"{option} {text!r} is not an integer; expected an integer "
-                             f">= {low}") from None
-    if value < low:
-        raise ParameterError(f"{option} {value} must be an integer >= {low}")
+        raise ParameterError(f"{option} {text!r} is not an integer; expected {allowed}") \
+            from None
+    if value < low or (high is not None and value > high):
+        raise ParameterError(f"{option} {value} must be {allowed}")
     return value
 
 

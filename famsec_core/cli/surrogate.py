@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..datasets import DESIGNS, Axis, Dataset, build_dataset
+from ..engine import MAX_EPISODES
 from ..errors import ParameterError
 from ..plugins import get_registry
 from ..surrogates import load_surrogate
@@ -86,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _dataset(args: argparse.Namespace) -> int:
     points = parse_int(args.points, "--points", low=1)
-    episodes = parse_int(args.episodes, "--episodes", low=2)
+    episodes = parse_int(args.episodes, "--episodes", low=2, high=MAX_EPISODES)
     seed = parse_int(args.seed, "--seed", low=0)
     workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
     out = _check_out(args.out)

@@ -1,0 +1,29 @@
+"""``famsec`` main: every failure is one line ``famsec: error: ...`` and exit code 2."""
+
+from __future__ import annotations
+
+import pytest
+
+from famsec_core.cli import main
+from famsec_core.cli import plugins as plugins_cmd
+
+
+@pytest.mark.parametrize(("exc", "words"), [
+    (MemoryError(), ["out of memory in 'famsec plugins'", "too large", "ask for less"]),
+    (MemoryError("Unable to allocate 80.0 GiB"), ["out of memory in 'famsec plugins'",
+                                                  "(Unable to allocate 80.0 GiB)"]),
+    (OverflowError("int too large to convert to float"),
+     ["a number in 'famsec plugins' is too large", "(int too large to convert to float)"]),
+])
+def test_too_large_is_one_line_exit_2(capsys, monkeypatch, exc, words):
+    def explode(args):
+        raise exc
+
+    monkeypatch.setattr(plugins_cmd, "run", explode)
+    code = main(["plugins"])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and err.startswith("famsec: error: ")
+    assert "Traceback" not in err
+    for w in words:
+        assert w in err
