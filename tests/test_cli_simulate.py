@@ -116,6 +116,18 @@ def test_store_that_is_a_file(capsys, tmp_path):
     assert code == 2 and "is a file" in err
 
 
+def test_default_store_that_is_a_file_warns_and_runs_without_it(capsys, tmp_path,
+                                                               monkeypatch):
+    f = tmp_path / "f"
+    f.write_text("x")
+    monkeypatch.setenv("FAMSEC_STORE", str(f))
+    code, out, err = _run(capsys, [*EXAMPLE, "--episodes", "3", "--json"])
+    assert code == 0, err
+    assert err.startswith("famsec: warning: ") and "is a file" in err
+    assert "running without the result store" in err and err.count("\n") == 1
+    assert json.loads(out)["store"] is None and f.read_text() == "x"
+
+
 def test_solve_reports_what_value_iteration_knows(capsys):
     argv = ["solve", "--task", "vip-escort", "-t", "network=original", "-t", "p_trans=0.8",
             "--solver", "value-iteration"]

@@ -58,8 +58,8 @@ def _store(args: argparse.Namespace) -> ResultStore | None:
         store = ResultStore(args.store)
         store.ensure_writable()
         return store
-    store = ResultStore()
-    try:
+    try:  # the default store is optional: a root that is a file or unwritable only warns
+        store = ResultStore()
         store.ensure_writable()
     except StoreError as exc:
         print(f"famsec: warning: {exc}; running without the result store", file=sys.stderr)
