@@ -5,10 +5,11 @@ from __future__ import annotations
 from .solver import (
     FACTORED_KIND,
     METHODS,
+    NotConvergedWarning,
     ValueIterationPolicy,
     ValueIterationSolver,
     stopping_threshold,
 )
 
-__all__ = ["ValueIterationSolver", "ValueIterationPolicy", "FACTORED_KIND", "METHODS",
-           "stopping_threshold"]
+__all__ = ["ValueIterationSolver", "ValueIterationPolicy", "NotConvergedWarning",
+           "FACTORED_KIND", "METHODS", "stopping_threshold"]

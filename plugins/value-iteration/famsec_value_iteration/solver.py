@@ -10,8 +10,11 @@ The compiled kernels (numba) are imported on first use, so loading the plugin st
 
 from __future__ import annotations
 
+import os
+import sys
 import time
 import warnings
+import weakref
 from collections.abc import Callable, Hashable, Mapping, Sequence
 from typing import Any
 
@@ -20,12 +23,22 @@ from famsec_core import EpisodeRecord, Param, ParameterError, ParamSpec, Policy,
 from famsec_core.seeding import EpisodeSeeds, pcg64_states
 from famsec_core.tabular import TabularMDP
 
-__all__ = ["ValueIterationSolver", "ValueIterationPolicy", "FACTORED_KIND", "METHODS",
-           "stopping_threshold"]
+__all__ = ["ValueIterationSolver", "ValueIterationPolicy", "NotConvergedWarning",
+           "FACTORED_KIND", "METHODS", "stopping_threshold"]
 
 #: The factored structure this solver can exploit (the VIP escort's ``VipFactored``).
 FACTORED_KIND = "vip-escort/ugv-pursuer"
 METHODS = ("auto", "csr", "factored")
+
+_PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+#: Seconds each task's first tabular export took here (``supports``, ``solve`` or
+#: ``run_episodes``, whichever asked first); tasks cache their export, so later calls
+#: cost nothing and would report ~1 microsecond.
+_EXPORT_TIMES: weakref.WeakKeyDictionary[Task, float] = weakref.WeakKeyDictionary()
+
+
+class NotConvergedWarning(RuntimeWarning):
+    """Value iteration hit ``max_iterations`` before the stopping rule was met."""
 
 
 def stopping_threshold(epsilon: float, discount: float) -> float:
@@ -91,10 +104,8 @@ class ValueIterationSolver(Solver):
         key = repr(task.config())
         if self._memo is not None and self._memo[0] == key:
             return self._memo[1], self._memo[2]
-        t0 = time.perf_counter()
-        mdp = _export(task)
-        t1 = time.perf_counter()
-        policy = self.solve_mdp(mdp, export_time_s=t1 - t0)
+        mdp, export_time_s = _export_timed(task)
+        policy = self.solve_mdp(mdp, export_time_s=export_time_s)
         self._memo = (key, policy, mdp)
         return policy, mdp
 
@@ -126,7 +137,8 @@ class ValueIterationSolver(Solver):
         if not converged:
             warnings.warn(f"{self.label()} stopped after max_iterations={sweeps} sweeps with "
                           f"residual {residual:.3g} >= {threshold:.3g}; the policy is not "
-                          f"certified epsilon-optimal", RuntimeWarning, stacklevel=2)
+                          f"certified epsilon-optimal", NotConvergedWarning,
+                          stacklevel=_caller_stacklevel())
         info = {
             "value_at_start": float(values[mdp.initial_state]), "sweeps": int(sweeps),
             "residual": float(residual), "threshold": threshold, "converged": bool(converged),
@@ -176,12 +188,34 @@ class ValueIterationSolver(Solver):
         return out
 
 
+def _caller_stacklevel() -> int:
+    """The ``warnings.warn`` stacklevel of the first frame outside this package, so a
+    warning names the user's call rather than a line of the solver."""
+    frame, level = sys._getframe(1), 1
+    while frame.f_back is not None and \
+            os.path.dirname(os.path.abspath(frame.f_code.co_filename)) == _PACKAGE_DIR:
+        frame, level = frame.f_back, level + 1
+    return level
+
+
 def _export(task: Task, quiet: bool = False) -> TabularMDP | None:
+    return _export_timed(task, quiet)[0]
+
+
+def _export_timed(task: Task, quiet: bool = False) -> tuple[TabularMDP | None, float]:
+    """``task.tabular()`` and the seconds the task's first export took (recorded on the
+    first call per task; a task that cannot be weakly referenced reports this call's)."""
+    t0 = time.perf_counter()
     mdp = task.tabular()
+    elapsed = time.perf_counter() - t0
+    try:
+        elapsed = _EXPORT_TIMES.setdefault(task, elapsed)
+    except TypeError:
+        pass
     if mdp is None and not quiet:
         raise ParameterError(f"solver 'value-iteration' needs a task with a tabular export; "
                              f"{task.label()} has none (Task.tabular() returned None)")
-    return mdp
+    return mdp, elapsed
 
 
 def _solve_csr(mdp: TabularMDP, threshold: float, max_sweeps: int

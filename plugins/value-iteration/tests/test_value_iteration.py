@@ -214,3 +214,55 @@ def test_docs_table_matches_the_declared_parameters() -> None:
     doc = root / "docs" / "value-iteration.md"
     assert doc.is_file(), f"{doc} is missing"
     assert ValueIterationSolver.params.markdown() in doc.read_text(encoding="utf-8")
+
+
+def test_sweep_limit_warning_names_the_callers_line() -> None:
+    # The warning points at the user's call (this file), not a line inside the solver,
+    # and has its own category (a RuntimeWarning).
+    from famsec_value_iteration import NotConvergedWarning
+
+    with pytest.warns(NotConvergedWarning, match="not certified") as caught:
+        ValueIterationSolver(max_iterations=3).solve(create("task", "vip-escort"), 0)
+    assert issubclass(NotConvergedWarning, RuntimeWarning)
+    assert [w.filename for w in caught] == [__file__]
+
+
+class SlowExportTask(Task):
+    """A one-state task whose tabular export takes 50 ms once, then is cached."""
+
+    name = "slow-export"
+    n_actions = 1
+    discount = 0.9
+    max_steps = 3
+    BUILD_S = 0.05
+
+    def __init__(self, **values) -> None:
+        super().__init__(**values)
+        self._mdp: TabularMDP | None = None
+
+    def initial_state(self):
+        return 0
+
+    def step(self, state, action, rng):
+        return 0, 0.0, False
+
+    def is_terminal(self, state):
+        return False
+
+    def tabular(self) -> TabularMDP:
+        if self._mdp is None:
+            import time
+
+            time.sleep(self.BUILD_S)
+            self._mdp = dense_mdp(np.ones((1, 1, 1)), np.zeros((1, 1)), self.discount)
+        return self._mdp
+
+
+@pytest.mark.parametrize("supports_first", [True, False])
+def test_export_time_is_the_first_build(supports_first: bool) -> None:
+    # supports() builds the (cached) export first; the reported time is still that build.
+    task, solver = SlowExportTask(), ValueIterationSolver()
+    if supports_first:
+        assert solver.supports(task)
+    info = solver.solve(task, 0).info()
+    assert SlowExportTask.BUILD_S <= info["export_time_s"] < 10 * SlowExportTask.BUILD_S
