@@ -64,6 +64,7 @@ from .observations import (
     check_observations,
     read_observations,
     simulate_observations,
+    writable_path,
     write_observations,
 )
 
@@ -238,9 +239,9 @@ def _trusted(trusted: Any, task: Task, candidate: Solver, solver_inputs: Mapping
              reward_range: RewardRange | None, registry: Any) -> _Trusted:
     if trusted is None or isinstance(trusted, Solver):
         if solver_inputs:
-            raise ParameterError("solver_inputs are a surrogate's inputs; with "
-                                 f"{'no trusted reference' if trusted is None else 'a trusted solver'}"
-                                 " there is none to give them to")
+            given = "no trusted reference" if trusted is None else "a trusted solver"
+            raise ParameterError(f"solver_inputs are a surrogate's inputs; with {given} there "
+                                 "is no surrogate to give them to")
         if trusted is None:
             return _Trusted()
         return _Trusted(solver=_check_solver(trusted, task, "trusted solver"))
@@ -315,7 +316,7 @@ def _simulate_field(spec: FieldSimulation, model_task: Task, world: Task, solver
     return attrs.evolve(window, source=f"{window.source}; written to {str(spec.save_to)!r}")
 
 
-def _runs(n: int) -> str:
+def _n_runs(n: int) -> str:
     return f"{n} run" + ("" if n == 1 else "s")
 
 
@@ -362,13 +363,11 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
     ``workers``, ``store`` and ``progress`` go to the engine.
     """
     reg = _registry(registry)
-    # 1. Check everything and build every component; nothing is simulated yet.
     episodes = _count(episodes, "episodes", 1)
-    trusted_episodes = episodes if trusted_episodes is None \
-        else _count(trusted_episodes, "trusted_episodes", 1)
-    seed = _count(seed, "seed", 0)
-    if workers is not None:
-        workers = _count(workers, "workers", 1)
+    runs = _Simulations(episodes, episodes if trusted_episodes is None
+                 else _count(trusted_episodes, "trusted_episodes", 1),
+                 _count(seed, "seed", 0),
+                 None if workers is None else _count(workers, "workers", 1), store, progress)
     if reward_range is not None and not isinstance(reward_range, RewardRange):
         raise ParameterError(f"reward_range {reward_range!r} must be a RewardRange")
     built = build_factors(factors, factor_params, reg)
@@ -376,103 +375,137 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
                              interpreter=interpreter, registry=reg)
     the_task = mission.task
     candidate = _check_solver(candidate, the_task, "candidate solver")
-    ref = _trusted(trusted, the_task, candidate, dict(solver_inputs or {}), reward_range, reg)
-    window = _observations(observations)
-    model = world = None
-    if window is not None:
-        model = TabularTransitionModel.from_task(the_task)
-        if isinstance(window, FieldSimulation):
-            world = type(the_task)(**{**the_task.options, **window.world_params})
-            if world.n_actions != the_task.n_actions:
-                raise ParameterError(f"world parameters {dict(window.world_params)} change "
-                                     f"the number of actions ({the_task.n_actions} -> "
-                                     f"{world.n_actions}); the model's actions must stay valid")
-        else:
-            check_observations(window, model)
+    inputs = dict(solver_inputs or {})
+    ref = _trusted(trusted, the_task, candidate, inputs, reward_range, reg)
+    field = _field(_observations(observations), the_task)
     past, created = _history(history, record_history)
     past_evidence = past.evidence(the_task, candidate) if past is not None else None
-
+    # Everything is checked and built: from here on, simulate and assess.
     notes = list(mission.notes())
     results: dict[str, FactorResult] = {}
-    # 2. x_I.
     if mission.interpretation is not None:
         results["x_I"] = built["x_I"].assess(InterpretationEvidence(mission.interpretation))
     else:
         notes.append("x_I not assessed: no command was given")
-    # 3. x_M.
-    if window is not None and model is not None:
-        if isinstance(window, FieldSimulation):
-            assert world is not None
-            window = _simulate_field(window, the_task, world, candidate, model, seed)
-        xm = built["x_M"].assess(TransitionEvidence(window.transitions, model))
-        results["x_M"] = attrs.evolve(xm, inputs={**xm.inputs, "source": window.source,
-                                                  "model": the_task.config()})
-        notes.append(f"x_M: {len(window)} observed transitions ({window.source}) scored "
-                     f"against the model, the transition table of {the_task.label()}")
+    if field is not None:
+        results["x_M"] = _model_validity(built["x_M"], field, the_task, candidate, runs.seed,
+                                         notes)
     else:
         notes.append("x_M not assessed: no observed transitions were given")
-    # 4. x_Q and x_O.
-    cand = simulate(the_task, candidate, episodes=episodes, seed=seed, workers=workers,
-                    store=store, progress=progress)
+    cand = runs.simulate(the_task, candidate, runs.episodes)
     if ref.solver is not None:
-        results.update(_direct(built, the_task, candidate, ref.solver, cand, trusted_episodes,
-                               seed, reward_range, workers, store, progress, notes))
+        results.update(_direct(built, the_task, ref.solver, cand, runs, reward_range, notes))
     elif ref.surrogate is not None:
-        rep = assess_with_surrogate(ref.path or ref.surrogate, the_task, candidate, episodes=episodes,
-                                    seed=seed, solver_inputs=solver_inputs,
-                                    factors=(built["x_Q"], built["x_O"]),
+        rep = assess_with_surrogate(ref.path or ref.surrogate, the_task, candidate,
+                                    episodes=runs.episodes, seed=runs.seed,
+                                    solver_inputs=inputs, factors=(built["x_Q"], built["x_O"]),
                                     reward_range=reward_range, candidate_distribution=cand,
                                     registry=reg)
-        for r in rep.factors:
-            results[r.kind] = r
+        results.update((r.kind, r) for r in rep.factors)
         notes += [f"x_Q: {n}" for n in rep.notes]
     else:
         results["x_O"] = built["x_O"].assess(OutcomeEvidence(cand))
         notes.append("x_Q not assessed: no trusted solver or surrogate was given")
-    # 5. x_P, from the history as it was before this run.
     if past is not None and past_evidence is not None:
         results["x_P"] = built["x_P"].assess(past_evidence)
         state = "new, empty" if created else \
-            f"{_runs(len(past_evidence.history))} of {the_task.label()}"
+            f"{_n_runs(len(past_evidence.history))} of {the_task.label()}"
         notes.append(f"x_P: history {str(past.path)!r} ({state}) before this run")
         if record_history:
-            if _already_recorded(past, the_task, candidate, cand):
-                notes.append("history: this run (same task, solver and outcomes) is already "
-                             "recorded; not appended again")
-            else:
-                past.record_run(the_task, candidate, cand)
-                notes.append(f"history: this run ({cand.n} episodes) appended; the store "
-                             f"now holds {_runs(len(past))}")
+            notes.append(_record(past, the_task, candidate, cand))
     else:
         notes.append("x_P not assessed: no history store was given")
-    ordered = tuple(results[k] for k in FACTOR_KINDS if k in results)
     return SelfConfidenceReport(task=the_task.config(), solver=candidate.config(),
-                                factors=ordered, notes=tuple(notes))
+                                factors=tuple(results[k] for k in FACTOR_KINDS if k in results),
+                                notes=tuple(notes))
 
 
-def _direct(built: Mapping[str, Factor], task: Task, candidate: Solver, trusted: Solver,
-            cand: RewardDistribution, episodes: int, seed: int,
-            reward_range: RewardRange | None, workers: int | None, store: Any,
-            progress: Any, notes: list[str]) -> dict[str, FactorResult]:
+@attrs.frozen
+class _Simulations:
+    """How the mission's simulations run (the same for the candidate and the trusted)."""
+
+    episodes: int
+    trusted_episodes: int
+    seed: int
+    workers: int | None
+    store: Any
+    progress: Any
+
+    def simulate(self, task: Task, solver: Solver, episodes: int) -> RewardDistribution:
+        return simulate(task, solver, episodes=episodes, seed=self.seed, workers=self.workers,
+                        store=self.store, progress=self.progress)
+
+
+@attrs.frozen
+class _Field:
+    """Checked x_M inputs: the window (or the simulation to make it), model and world."""
+
+    window: Observations | FieldSimulation
+    model: TabularTransitionModel
+    world: Task | None = None
+
+
+def _field(window: Observations | FieldSimulation | None, task: Task) -> _Field | None:
+    if window is None:
+        return None
+    model = TabularTransitionModel.from_task(task)
+    if isinstance(window, Observations):
+        check_observations(window, model)
+        return _Field(window, model)
+    world = type(task)(**{**task.options, **window.world_params})
+    if world.n_actions != task.n_actions:
+        raise ParameterError(f"world parameters {dict(window.world_params)} change the number "
+                             f"of actions ({task.n_actions} -> {world.n_actions}); the model's "
+                             "actions must stay valid")
+    if window.save_to is not None:
+        writable_path(window.save_to)
+    return _Field(window, model, world)
+
+
+def _model_validity(factor: Factor, field: _Field, task: Task, candidate: Solver, seed: int,
+                    notes: list[str]) -> FactorResult:
+    window = field.window
+    if isinstance(window, FieldSimulation):
+        assert field.world is not None
+        window = _simulate_field(window, task, field.world, candidate, field.model, seed)
+    xm = factor.assess(TransitionEvidence(window.transitions, field.model))
+    notes.append(f"x_M: {len(window)} observed transitions ({window.source}) scored against "
+                 f"the model, the transition table of {task.label()}")
+    return attrs.evolve(xm, inputs={**xm.inputs, "source": window.source,
+                                    "model": task.config()})
+
+
+def _direct(built: Mapping[str, Factor], task: Task, trusted: Solver,
+            cand: RewardDistribution, runs: _Simulations, reward_range: RewardRange | None,
+            notes: list[str]) -> dict[str, FactorResult]:
     """x_Q against the trusted solver simulated on the same task, and x_O."""
-    ref = simulate(task, trusted, episodes=episodes, seed=seed, workers=workers, store=store,
-                   progress=progress)
+    ref = runs.simulate(task, trusted, runs.trusted_episodes)
     out = {"x_O": built["x_O"].assess(OutcomeEvidence(cand))}
     rr = reward_range
     if rr is None:
-        low = min(float(cand.samples.min()), float(ref.samples.min()))  # type: ignore[union-attr]
-        high = max(float(cand.samples.max()), float(ref.samples.max()))  # type: ignore[union-attr]
-        if low == high:
-            notes.append(f"x_Q not assessed: every episode of both solvers scored {low:g}, so "
-                         "the reward range r is 0 (give reward_range to set it)")
+        both = np.concatenate([cand.samples, ref.samples])  # type: ignore[list-item]
+        if both.min() == both.max():
+            notes.append(f"x_Q not assessed: every episode of both solvers scored "
+                         f"{both.min():g}, so the reward range r is 0 (give reward_range to "
+                         "set it)")
             return out
-        rr = RewardRange(low, high, source="min/max over both solvers' episodes, direct "
-                                           "comparison")
+        rr = RewardRange.spanning(cand, ref, source="min/max over both solvers' episodes, "
+                                                    "direct comparison")
     xq = built["x_Q"].assess(SolverQualityEvidence(candidate=cand, trusted=ref, reward_range=rr))
     out["x_Q"] = attrs.evolve(xq, inputs={**xq.inputs, "trusted_solver": trusted.config(),
                                           "trusted_run": _run_summary(ref),
                                           "candidate_run": _run_summary(cand)})
     notes.append(f"x_Q: trusted solver {trusted.name!r} simulated directly ({ref.n} episodes, "
-                 f"seed {seed}); reward range r_L = {rr.low:g}, r_H = {rr.high:g} "
+                 f"seed {runs.seed}); reward range r_L = {rr.low:g}, r_H = {rr.high:g} "
                  f"({rr.source})")
     return out
+
+
+def _record(store: HistoryStore, task: Task, solver: Solver, dist: RewardDistribution) -> str:
+    """Append the candidate's run through the store's RunSink hook, unless it is there."""
+    if _already_recorded(store, task, solver, dist):
+        return ("history: this run (same task, solver and outcomes) is already recorded; "
+                "not appended again")
+    store.record_run(task, solver, dist)
+    return f"history: this run ({dist.n} episodes) appended; the store now holds " \
+        f"{_n_runs(len(store))}"

@@ -41,6 +41,7 @@ __all__ = [
     "read_observations",
     "write_observations",
     "check_observations",
+    "writable_path",
     "simulate_observations",
 ]
 
@@ -111,8 +112,6 @@ class FieldSimulation:
         if s is not None and (isinstance(s, bool) or not isinstance(s, (int, np.integer))
                               or s < 0):
             raise ParameterError(f"field simulation seed {s!r} must be an integer >= 0")
-        if self.save_to is not None:
-            _writable(self.save_to)
 
 
 # --------------------------------------------------------------------------- the file
@@ -202,10 +201,11 @@ def write_observations(path: str | os.PathLike[str],
         else _transitions(observations)
     lines = [json.dumps({"state": _json_state(t.state), "action": int(t.action),
                          "next_state": _json_state(t.next_state)}) for t in items]
-    return atomic_write_text(_writable(path), "".join(line + "\n" for line in lines))
+    return atomic_write_text(writable_path(path), "".join(line + "\n" for line in lines))
 
 
-def _writable(path: str | os.PathLike[str]) -> Path:
+def writable_path(path: str | os.PathLike[str]) -> Path:
+    """``path`` as a Path, or a FamsecError if it is a folder or its folder is missing."""
     target = Path(path)
     if target.is_dir():
         raise FamsecError(f"cannot write observations to {str(target)!r}: it is a folder")
