@@ -96,10 +96,16 @@ def default_root() -> Path:
     return base / "famsec" / "store"
 
 
-def canonical_json(obj: Any) -> str:
-    """The canonical JSON text of ``obj``: sorted keys, no spaces, no NaN."""
+def canonical_json(obj: Any, *, ascii: bool = False) -> str:
+    """The canonical JSON text of ``obj``: sorted keys, no spaces, no NaN.
+
+    ``obj`` goes through :func:`~famsec_core.values.to_jsonable` first. ``ascii``
+    escapes every non-ASCII character (``\\uXXXX``); store keys use the default (UTF-8
+    text), the content hash of surrogate model files and the past-performance history's
+    configuration keys use ``ascii=True``, so their saved hashes and keys stay valid.
+    """
     return json.dumps(to_jsonable(obj), sort_keys=True, separators=(",", ":"),
-                      ensure_ascii=False, allow_nan=False)
+                      ensure_ascii=ascii, allow_nan=False)
 
 
 def make_key(obj: Any) -> str:

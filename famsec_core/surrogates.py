@@ -40,7 +40,7 @@ import numpy as np
 from .components import Features, Surrogate, SurrogatePrediction
 from .errors import EvidenceError, ParameterError, StoreError
 from .params import Param, ParamSpec
-from .store import atomic_write_text
+from .store import atomic_write_text, canonical_json
 from .values import FrozenMapping, RewardRange, to_jsonable
 from .versions import package_versions as _package_versions
 
@@ -56,7 +56,6 @@ __all__ = [
     "SurrogateMetadata",
     "ModelFile",
     "package_versions",
-    "canonical_json",
     "write_model_file",
     "read_model_file",
     "FittedSurrogate",
@@ -383,10 +382,9 @@ def _json_copy(value: Any) -> Any:
 # --------------------------------------------------------------------------- model file
 
 
-def canonical_json(obj: Any) -> str:
-    """The one serialisation the content hash is computed over."""
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=True,
-                      allow_nan=False)
+def _hashed_text(content: Any) -> str:
+    """The one serialisation the content hash is computed over (ASCII-only)."""
+    return canonical_json(content, ascii=True)
 
 
 @attrs.frozen
@@ -409,7 +407,7 @@ class ModelFile:
 def write_model_file(path: str | os.PathLike[str], model: ModelFile) -> None:
     """Write ``model`` as JSON with format tag, version and sha256, atomically."""
     content = model.content()
-    text = canonical_json(content)  # also proves the content is plain, finite JSON
+    text = _hashed_text(content)
     doc = {"format": FORMAT, "format_version": FORMAT_VERSION,
            "sha256": hashlib.sha256(text.encode("ascii")).hexdigest(), "content": content}
     Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -435,7 +433,7 @@ def read_model_file(path: str | os.PathLike[str]) -> ModelFile:
                          f"this famsec reads version {FORMAT_VERSION} only: refit the "
                          "surrogate with this version")
     content = doc.get("content")
-    digest = hashlib.sha256(canonical_json(content).encode("ascii")).hexdigest()
+    digest = hashlib.sha256(_hashed_text(content).encode("ascii")).hexdigest()
     if digest != doc.get("sha256"):
         raise StoreError(f"{str(p)!r} has been modified since it was written (its sha256 "
                          "does not match its content); refusing to load it")
@@ -532,7 +530,7 @@ class FittedSurrogate(Surrogate):
                                         scalers["std"].transform(data.std[:, None])[:, 0])
         meta = SurrogateMetadata.build(data, metadata, self.label(), notes.messages)
         # Round-trip through JSON so the fitted model is exactly the one a file reloads.
-        payload = json.loads(canonical_json(to_jsonable(payload)))
+        payload = json.loads(canonical_json(payload))
         self._restore(meta, {k: v.to_json() for k, v in scalers.items()}, payload)
         return self
 

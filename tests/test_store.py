@@ -112,6 +112,18 @@ def test_keys_are_canonical():
     assert make_key({"v": 1}) != make_key({"v": 1.0000001})
 
 
+
+def test_canonical_json_ascii_flag():
+    obj = {"b": (1, np.float64(0.5)), "a": "p\u2265 0.5", "c": np.arange(2)}
+    text = canonical_json(obj)
+    assert text == '{"a":"p\u2265 0.5","b":[1,0.5],"c":[0,1]}'
+    assert canonical_json(obj, ascii=True) == '{"a":"p\\u2265 0.5","b":[1,0.5],"c":[0,1]}'
+    # ascii=True is exactly the text the surrogate model files have always hashed
+    plain = json.loads(text)
+    assert canonical_json(plain, ascii=True) == json.dumps(
+        plain, sort_keys=True, separators=(",", ":"), ensure_ascii=True, allow_nan=False)
+
+
 @pytest.mark.parametrize(("namespace", "key"), [
     ("Bad", "k"), ("", "k"), ("a/b", "k"), ("ns", ""), ("ns", "../x"), ("ns", ".hidden"),
     ("ns", "a" * 129), ("ns", "a b"),
