@@ -20,10 +20,16 @@ import numpy as np
 
 from .errors import EvidenceError
 
-__all__ = ["TabularMDP", "sample_row"]
+__all__ = ["TabularMDP", "sample_row", "readonly_array"]
 
 
-def _ro(dtype: Any) -> Callable[[Any], np.ndarray]:
+def readonly_array(dtype: Any) -> Callable[[Any], np.ndarray]:
+    """An attrs converter to a C-contiguous, read-only array of ``dtype``.
+
+    Unlike :func:`famsec_core.values.frozen_array` it does not copy an array that is
+    already contiguous and of ``dtype`` (large transition tables stay single): that
+    array itself is made read-only. Compiled kernels rely on the contiguity.
+    """
     def convert(values: Any) -> np.ndarray:
         arr = np.ascontiguousarray(values, dtype=dtype)
         arr.setflags(write=False)
@@ -42,11 +48,11 @@ class TabularMDP:
 
     n_states: int
     n_actions: int
-    row_ptr: np.ndarray = attrs.field(converter=_ro(np.int64))
-    next_state: np.ndarray = attrs.field(converter=_ro(np.int64))
-    prob: np.ndarray = attrs.field(converter=_ro(np.float64))
-    reward: np.ndarray = attrs.field(converter=_ro(np.float64))
-    terminal: np.ndarray = attrs.field(converter=_ro(np.bool_))
+    row_ptr: np.ndarray = attrs.field(converter=readonly_array(np.int64))
+    next_state: np.ndarray = attrs.field(converter=readonly_array(np.int64))
+    prob: np.ndarray = attrs.field(converter=readonly_array(np.float64))
+    reward: np.ndarray = attrs.field(converter=readonly_array(np.float64))
+    terminal: np.ndarray = attrs.field(converter=readonly_array(np.bool_))
     initial_state: int
     discount: float
     decode: Callable[[int], Hashable] = attrs.field(repr=False)

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from famsec_core import EvidenceError, TabularMDP
-from famsec_core.tabular import sample_row
+from famsec_core.tabular import readonly_array, sample_row
 
 # States 0, 1 and the terminal 2; actions 0 and 1. Rows are s * 2 + a.
 ROWS = [
@@ -136,3 +136,15 @@ def test_sample_frequencies_follow_the_row() -> None:
     rng = np.random.default_rng(0)
     draws = [mdp.sample(0, 1, rng)[0] for _ in range(20_000)]
     assert np.mean(np.array(draws) == 2) == pytest.approx(0.8, abs=0.01)
+
+
+def test_readonly_array_is_contiguous_read_only_and_does_not_copy_a_fitting_array() -> None:
+    convert = readonly_array(np.int64)
+    strided = np.arange(10, dtype=np.int32)[::2]
+    arr = convert(strided)
+    assert arr.dtype == np.int64 and arr.flags.c_contiguous and not arr.flags.writeable
+    assert arr.tolist() == [0, 2, 4, 6, 8] and strided.flags.writeable
+    fitting = np.arange(3, dtype=np.int64)
+    assert convert(fitting) is fitting and not fitting.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):
+        build().prob[0] = 1.0

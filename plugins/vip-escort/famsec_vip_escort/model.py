@@ -26,12 +26,10 @@ node of degree 1 the UGV reaches its only neighbour. Staying is certain.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any
-
 import attrs
 import networkx as nx
 import numpy as np
+from famsec_core.tabular import readonly_array
 
 __all__ = ["ACTION_MODES", "Kernels", "build_kernels", "intended_neighbour", "n_actions_for",
            "ro_array"]
@@ -39,13 +37,8 @@ __all__ = ["ACTION_MODES", "Kernels", "build_kernels", "intended_neighbour", "n_
 ACTION_MODES = ("authors", "neighbours+stay")
 
 
-def ro_array(dtype: Any) -> Callable[[Any], np.ndarray]:
-    """An attrs converter to a contiguous, read-only array of ``dtype``."""
-    def convert(values: Any) -> np.ndarray:
-        arr = np.ascontiguousarray(values, dtype=dtype)
-        arr.setflags(write=False)
-        return arr
-    return convert
+#: An attrs converter to a contiguous, read-only array of ``dtype`` (the core's).
+ro_array = readonly_array
 
 
 @attrs.frozen(eq=False)
