@@ -44,6 +44,11 @@ class TabularMDP:
     ``decode(i)`` gives the task's state for index ``i`` and ``encode(state)`` the index.
     ``factored`` optionally carries task-specific structure (e.g. the VIP escort's UGV
     and pursuer kernels) for solvers that exploit it; generic solvers ignore it.
+    Convention: a ``factored`` object has a string attribute ``kind`` naming its layout
+    (``"<task>/<structure>"``, e.g. ``"vip-escort/ugv-pursuer"``). A solver recognises a
+    structure by comparing ``getattr(mdp.factored, "kind", None)`` with the string it
+    implements, never by importing the task's plugin; the string is the shared contract
+    and changes when the layout does.
     """
 
     n_states: int
