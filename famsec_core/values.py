@@ -415,6 +415,11 @@ class FactorResult:
         )
 
 
+def _percent(level: float) -> str:
+    """``0.95`` -> ``"95%"``, ``0.975`` -> ``"97.5%"`` (at most 4 significant digits)."""
+    return f"{level * 100:.4g}%"
+
+
 @attrs.frozen
 class SelfConfidenceReport:
     """The factors for one task and solver: prints as a table, serialises to JSON."""
@@ -436,11 +441,22 @@ class SelfConfidenceReport:
         return any(key in (f.kind, f.factor) for f in self.factors)
 
     def table(self) -> str:
-        """A fixed-width table: kind, implementation, value, interval, label, flags."""
+        """A fixed-width table: kind, implementation, value, interval, label, flags.
+
+        The interval column's header names the level when all intervals share one
+        (``90% interval``); with several levels each cell names its own.
+        """
         order = {k: i for i, k in enumerate(FACTOR_KINDS)}
-        rows = [("factor", "implementation", "value", "95% interval", "label")]
+        levels = {f.interval.level for f in self.factors if f.interval is not None}
+        shared = len(levels) == 1
+        header = f"{_percent(next(iter(levels)))} interval" if shared else "interval"
+        rows = [("factor", "implementation", "value", header, "label")]
         for f in sorted(self.factors, key=lambda f: order[f.kind]):
-            iv = f"[{f.interval.low:.3f}, {f.interval.high:.3f}]" if f.interval else "-"
+            iv = "-"
+            if f.interval is not None:
+                iv = f"[{f.interval.low:.3f}, {f.interval.high:.3f}]"
+                if not shared:
+                    iv = f"{_percent(f.interval.level)} {iv}"
             label = f.label + (f"  ({'; '.join(f.flags)})" if f.flags else "")
             rows.append((f.kind, f.factor, f"{f.value:.3f}", iv, label))
         widths = [max(len(r[i]) for r in rows) for i in range(4)]

@@ -314,6 +314,17 @@ def test_report_table() -> None:
     assert str(_report()) == _report().table()
 
 
+def test_report_table_names_the_interval_levels_present() -> None:
+    xo = FactorResult("upm-lpm", "x_O", 0.5, "favourable", interval=Interval(0.4, 0.6, 0.9))
+    one = attrs.evolve(_report(), factors=[xo])
+    assert one.table().splitlines()[1].split()[3:5] == ["90%", "interval"]
+    mixed = attrs.evolve(_report(), factors=[xo, _xq_result()]).table().splitlines()
+    assert mixed[1].split() == ["factor", "implementation", "value", "interval", "label"]
+    assert "95% [1.200, 1.600]" in mixed[3] and "90% [0.400, 0.600]" in mixed[4]
+    none = attrs.evolve(_report(), factors=[attrs.evolve(xo, interval=None)]).table()
+    assert none.splitlines()[1].split()[3] == "interval"
+
+
 def test_episode_record_json_round_trip() -> None:
     for ep in _episodes():
         assert EpisodeRecord.from_json(json.loads(json.dumps(ep.to_json()))) == ep
