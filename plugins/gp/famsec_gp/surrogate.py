@@ -10,6 +10,9 @@ Persistence stores the fitted kernel hyperparameters, the standardised training 
 and the weights ``alpha = K^-1 y``; loading rebuilds the Cholesky factor from them, and a
 freshly fitted model predicts through that same rebuilt state, so fitted and reloaded
 models predict identically.
+
+scipy and scikit-learn are imported inside the methods that use them, so loading the
+plugin registry stays cheap.
 """
 
 from __future__ import annotations
@@ -19,9 +22,6 @@ from typing import Any
 
 import attrs
 import numpy as np
-from scipy.linalg import cho_solve, cholesky, solve_triangular
-from sklearn.gaussian_process import GaussianProcessRegressor
-from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
 from famsec_core.errors import ParameterError
 from famsec_core.params import Param
@@ -42,6 +42,8 @@ class _LatentGP:
     signal: Any
 
     def predict(self, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        from scipy.linalg import solve_triangular
+
         Ks = self.signal(Z, self.X)
         mean = Ks @ self.weights
         v = solve_triangular(self.L, Ks.T, lower=True, check_finite=False)
@@ -50,6 +52,8 @@ class _LatentGP:
 
 
 def _kernels(h: Mapping[str, Any]) -> tuple[Any, Any]:
+    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
     signal = ConstantKernel(h["constant"], "fixed") * RBF(np.array(h["length_scale"]), "fixed")
     return signal, signal + WhiteKernel(h["noise_level"], "fixed")
 
@@ -84,6 +88,10 @@ class GaussianProcessSurrogate(FittedSurrogate):
 
     def _fit_payload(self, Z: np.ndarray, y_mean: np.ndarray, y_std: np.ndarray
                      ) -> dict[str, Any]:
+        from scipy.linalg import cho_solve
+        from sklearn.gaussian_process import GaussianProcessRegressor
+        from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
         o = self.options
         out: dict[str, Any] = {"X": Z.tolist(), "jitter": o["jitter"]}
         for target, y in zip(_TARGETS, (y_mean, y_std), strict=True):
@@ -122,6 +130,8 @@ class GaussianProcessSurrogate(FittedSurrogate):
 
 
 def _cholesky(kernel: Any, X: np.ndarray, jitter: float) -> np.ndarray:
+    from scipy.linalg import cholesky
+
     K = kernel(X)
     K[np.diag_indices_from(K)] += jitter
     return cholesky(K, lower=True, check_finite=False)

@@ -9,7 +9,8 @@ training tasks; prediction = members' average, uncertainty = members' sd (ddof 1
 
 Persistence stores each network's weight matrices and biases; prediction is a plain
 numpy forward pass over them (the same one scikit-learn computes), used both after
-fitting and after loading.
+fitting and after loading. scikit-learn and scipy are imported where they are used, so
+loading the plugin registry stays cheap.
 """
 
 from __future__ import annotations
@@ -19,8 +20,6 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
-from scipy.special import expit
-from sklearn.neural_network import MLPRegressor
 
 from famsec_core.params import Param
 from famsec_core.surrogates import COMMON_PARAMS, FittedSurrogate, ensemble_members
@@ -28,7 +27,15 @@ from famsec_core.surrogates import COMMON_PARAMS, FittedSurrogate, ensemble_memb
 __all__ = ["MLPSurrogate", "parse_hidden", "forward"]
 
 _TARGETS = ("mean", "std")
-_ACTIVATIONS = {"tanh": np.tanh, "relu": lambda a: np.maximum(a, 0.0), "logistic": expit}
+
+
+def _logistic(a: np.ndarray) -> np.ndarray:
+    from scipy.special import expit  # the function scikit-learn's "logistic" uses
+
+    return expit(a)
+
+
+_ACTIVATIONS = {"tanh": np.tanh, "relu": lambda a: np.maximum(a, 0.0), "logistic": _logistic}
 
 
 def parse_hidden(text: str) -> tuple[int, ...]:
@@ -82,6 +89,8 @@ class MLPSurrogate(FittedSurrogate):
 
     def _fit_payload(self, Z: np.ndarray, y_mean: np.ndarray, y_std: np.ndarray
                      ) -> dict[str, Any]:
+        from sklearn.neural_network import MLPRegressor
+
         o = self.options
         members = ensemble_members(Z.shape[0], o["n_members"], o["seed"], o["bootstrap"])
         out: dict[str, Any] = {"activation": o["activation"], "mean": [], "std": []}

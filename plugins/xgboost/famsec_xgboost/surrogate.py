@@ -9,20 +9,23 @@ function (the Monte-Carlo noise of each training point), not the uncertainty of 
 fitted function itself, which is what x_Q's interval needs.
 
 Persistence: each booster in XGBoost's own JSON model format, kept verbatim as a string
-inside the famsec model file.
+inside the famsec model file. xgboost is imported where it is used, so loading the
+plugin registry stays cheap.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xgboost as xgb
 
 from famsec_core.errors import ParameterError
 from famsec_core.params import Param
 from famsec_core.surrogates import COMMON_PARAMS, FittedSurrogate, ensemble_members
+
+if TYPE_CHECKING:
+    import xgboost as xgb
 
 __all__ = ["XGBoostSurrogate"]
 
@@ -67,6 +70,8 @@ class XGBoostSurrogate(FittedSurrogate):
 
     def _fit_payload(self, Z: np.ndarray, y_mean: np.ndarray, y_std: np.ndarray
                      ) -> dict[str, Any]:
+        import xgboost as xgb
+
         o = self.options
         members = ensemble_members(Z.shape[0], o["n_members"], o["seed"], o["bootstrap"])
         out: dict[str, Any] = {t: [] for t in _TARGETS}
@@ -79,6 +84,8 @@ class XGBoostSurrogate(FittedSurrogate):
         return out
 
     def _build(self, payload: Mapping[str, Any]) -> dict[str, list[xgb.Booster]]:
+        import xgboost as xgb
+
         models: dict[str, list[xgb.Booster]] = {}
         for target in _TARGETS:
             boosters = []
