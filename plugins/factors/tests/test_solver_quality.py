@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from scipy import integrate, optimize
 
@@ -208,6 +209,30 @@ def test_pieces_compose():
     assert float(f) == 0.25 and float(q) == -0.25
     assert float(squash(q)) == pytest.approx(2 / (1 + math.exp(1.25)))
     assert float(squash(0.0, L=3.0)) == 1.5
+
+
+@given(st.floats(allow_nan=True, allow_infinity=True))
+@example(1e308)
+@example(-1e308)
+@example(-math.inf)
+@example(math.nan)
+@example(-800.0)
+def test_squash_is_scipys_logistic_without_warnings(q):
+    # numpy logistic in place of scipy.special.expit (import cost): same values to 1e-15,
+    # no overflow warnings at any input, scalar and array alike.
+    from scipy.special import expit
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = squash(q)
+        arr = squash(np.array([q, -q, 0.0]))
+    want = 2.0 * expit(5.0 * q)
+    if math.isnan(want):
+        assert math.isnan(float(got))
+    else:
+        assert abs(float(got) - want) <= 1e-15 and 0.0 <= float(got) <= 2.0
+    want_arr = 2.0 * expit(np.array([5.0 * q, 5.0 * -q, 0.0]))
+    np.testing.assert_allclose(arr, want_arr, rtol=0, atol=1e-15)
 
 
 # -- bad input -----------------------------------------------------------------------------
