@@ -161,6 +161,13 @@ def _run_summary(dist: RewardDistribution) -> dict[str, Any]:
     return out
 
 
+def _trusted_domain_flag(flag: str) -> bool:
+    """Whether ``flag`` is a factor's note that the trusted distribution lies outside the
+    surrogate's domain (e.g. famsec_factors' "trusted distribution is a surrogate
+    prediction outside its training domain")."""
+    return flag.startswith("trusted") and "domain" in flag
+
+
 def assess(surrogate: FittedSurrogate | str | os.PathLike[str], task: Task,
            candidate: Solver, *, episodes: int, seed: int,
            solver_inputs: Mapping[str, Any] | None = None,
@@ -219,7 +226,10 @@ def assess(surrogate: FittedSurrogate | str | os.PathLike[str], task: Task,
         if factor.factor_kind == "x_Q":
             flags = result.flags
             if not trusted.in_domain:
-                flags = flags + (f"surrogate out of domain: {trusted.reason}",)
+                # One domain flag: this one, which names the reason, replaces the x_Q
+                # factor's own (it sees only the trusted distribution's in_domain=False).
+                flags = tuple(f for f in flags if not _trusted_domain_flag(f)) + (
+                    f"surrogate out of domain: {trusted.reason}",)
             result = attrs.evolve(result, flags=flags, inputs={
                 **result.inputs, "surrogate": trusted.drilldown(path),
                 "candidate_run": _run_summary(cand)})

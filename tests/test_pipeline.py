@@ -96,7 +96,9 @@ def test_out_of_domain_task_is_flagged(coin_gp):
     rep = assess(gp, CoinTask(p=0.5, stake=30.0), RiskSolver(), episodes=20, seed=1, workers=1)
     xq = rep["x_Q"]
     assert not xq.inputs["surrogate"]["in_domain"]
-    assert any("surrogate out of domain" in f and "stake = 30" in f for f in xq.flags)
+    domain = [f for f in xq.flags if "domain" in f]
+    assert len(domain) == 1  # the factor's own flag is replaced, not repeated
+    assert domain[0].startswith("surrogate out of domain: ") and "stake = 30" in domain[0]
     assert any("outside the surrogate's training domain" in n for n in rep.notes)
     assert "out of domain" in rep.table()
 
