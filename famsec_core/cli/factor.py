@@ -10,6 +10,8 @@ from ..plugins import get_registry
 from ..values import RewardDistribution, RewardRange
 from ._common import print_json, read_numbers
 
+__all__ = ["NAME", "HELP", "add_parser", "run"]
+
 NAME = "factor"
 HELP = "compute a factor (x_Q, x_O or an implementation name) from reward samples in files"
 
@@ -71,8 +73,10 @@ def run(args: argparse.Namespace) -> int:
         evidence = OutcomeEvidence(RewardDistribution.from_samples(
             read_numbers(args.samples), provenance={"file": args.samples}))
     else:
-        raise FamsecError(f"factor {entry.name!r} needs {cls.evidence.__name__} evidence, which "
-                          "`famsec factor` cannot read from files; use `famsec assess` or Python")
+        raise FamsecError(f"factor {entry.name!r} ({cls.factor_kind}) needs "
+                          f"{cls.evidence.__name__} evidence, which `famsec factor` cannot "
+                          "read from files; use `famsec mission` (all five factors for a "
+                          "mission) or the Python API")
     result = factor.assess(evidence)
     if args.json:
         print_json(result.to_json())
