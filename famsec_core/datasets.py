@@ -395,9 +395,9 @@ def _check_axes(axes: Sequence[Axis], task_cls: type[Task], solver_cls: type[Sol
             raise ParameterError(f"axis {ax.label} is given twice")
         seen.add(ax.label)
         if ax.name not in cls.params:
-            raise ParameterError(f"{cls.label()} has no parameter {ax.name!r}"
-                                 f"{suggest(ax.name, cls.params.names)} to vary (parameters: "
-                                 f"{', '.join(cls.params.names)})")
+            raise ParameterError(f"{cls.label()} has no parameter {ax.name!r} to vary "
+                                 f"(parameters: {', '.join(cls.params.names)})"
+                                 f"{suggest(ax.name, cls.params.names)}")
         if ax.name in fixed[ax.target]:
             raise ParameterError(f"{ax.label} is both varied and fixed; give it once")
         param = cls.params[ax.name]

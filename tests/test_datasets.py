@@ -190,6 +190,8 @@ def test_varied_parameter_missing_from_features_is_prefixed(registry):
 
 @pytest.mark.parametrize(("kwargs", "message"), [
     ({"axes": ["q=0:1"]}, "has no parameter 'q'"),
+    ({"axes": ["stak=0:1"]}, r"has no parameter 'stak' to vary \(parameters: p, stake\); "
+                             r"did you mean 'stake'\?$"),
     ({"axes": ["p=0:2"]}, "parameter 'p': got 2.0"),
     ({"axes": ["p=0:1", "p=0:1"]}, "given twice"),
     ({"axes": ["p=0:1"], "task_params": {"p": 0.5}}, "both varied and fixed"),
