@@ -10,10 +10,14 @@ import numpy as np
 
 from famsec_core.values import FrozenMapping
 
-from .kernels import LEAF_ROLLOUT, LEAF_VALUES, LEAF_ZERO
+__all__ = ["LEAF_CODES", "LEAF_ROLLOUT", "LEAF_VALUES", "LEAF_ZERO", "Leaf", "SearchConfig",
+           "decision_stats"]
 
-__all__ = ["LEAF_CODES", "Leaf", "SearchConfig", "decision_stats"]
-
+#: Leaf estimator codes of the compiled kernels (here, not in :mod:`.kernels`, so that
+#: the Python path and plugin loading import no numba).
+LEAF_ROLLOUT = 0
+LEAF_ZERO = 1
+LEAF_VALUES = 2
 #: Leaf estimator mode -> its code in the compiled kernels.
 LEAF_CODES = {"rollout": LEAF_ROLLOUT, "zero": LEAF_ZERO, "values": LEAF_VALUES}
 

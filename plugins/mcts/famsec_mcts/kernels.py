@@ -36,6 +36,9 @@ import math
 import numba as nb
 import numpy as np
 
+# Leaf estimator codes shared with the Python path (defined in config, which imports no
+# numba; global ints are compile-time constants in the kernels).
+from .config import LEAF_ROLLOUT, LEAF_VALUES, LEAF_ZERO
 from .pcg import next_double
 
 __all__ = [
@@ -48,11 +51,6 @@ __all__ = [
     "best_q_action",
     "run_episode",
 ]
-
-#: Leaf estimator codes shared with the Python path.
-LEAF_ROLLOUT = 0
-LEAF_ZERO = 1
-LEAF_VALUES = 2
 
 
 @nb.njit(cache=True)

@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import weakref
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from famsec_core import EpisodeRecord, ParameterError, Policy, Solver, TabularMDP, Task
 
-from .compiled import CompiledModel, CompiledPolicy, run_compiled_episodes
 from .config import Leaf, SearchConfig
 from .generic import GenericPolicy
 from .params import PARAMS
+
+if TYPE_CHECKING:
+    from .compiled import CompiledModel
 
 __all__ = ["MCTSSolver"]
 
@@ -106,6 +109,9 @@ class MCTSSolver(Solver):
         return not needs_table or task.tabular() is not None
 
     def _model(self, task: Task, seed: int, mdp: TabularMDP) -> CompiledModel:
+        # The compiled path (numba) loads on first use, so loading the plugin stays cheap.
+        from .compiled import CompiledModel
+
         model = self._models.get(task)
         if model is None or model.mdp is not mdp:
             model = CompiledModel.build(mdp, self._leaf(task, seed, mdp))
@@ -117,6 +123,8 @@ class MCTSSolver(Solver):
         mdp = self._tabular(task)
         if mdp is None:
             return GenericPolicy(task, self.config_values, self._leaf(task, seed, mdp))
+        from .compiled import CompiledPolicy
+
         return CompiledPolicy(task, self._model(task, seed, mdp), self.config_values)
 
     def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
@@ -128,5 +136,7 @@ class MCTSSolver(Solver):
         mdp = self._tabular(task)
         if mdp is None:
             return None
+        from .compiled import run_compiled_episodes
+
         return run_compiled_episodes(task, self._model(task, 0, mdp), self.config_values,
                                      seeds, int(max_steps), bool(record))
