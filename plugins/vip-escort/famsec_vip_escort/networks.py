@@ -19,7 +19,6 @@ from typing import Any
 import attrs
 import networkx as nx
 import numpy as np
-from scipy.sparse import csgraph, csr_matrix
 
 __all__ = [
     "NAMED_NETWORKS",
@@ -216,6 +215,8 @@ def check_connected(g: nx.Graph, where: str, start: int | None, exit: int | None
 
 def distance_matrix(g: nx.Graph) -> np.ndarray:
     """All-pairs hop distances, ``D[u-1, v-1]``, as an int64 array (-1 = unreachable)."""
+    from scipy.sparse import csgraph, csr_matrix  # here: loading the plugin needs no scipy
+
     n = g.number_of_nodes()
     edges = np.array([(int(a) - 1, int(b) - 1) for a, b in g.edges], dtype=np.int64)
     adj = csr_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
