@@ -8,6 +8,7 @@ value iteration run when those plugins are installed.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import math
 import os
 import threading
 from typing import Any
@@ -344,17 +345,30 @@ def test_bad_action_is_reported():
 # -- determinism across workers, chunks, executors and paths -------------------------------
 
 
-def test_samples_do_not_depend_on_workers_or_executor():
+def test_samples_do_not_depend_on_workers_or_executor(monkeypatch):
     task, solver = RandomMDPTask(n_states=10, mdp_seed=3), RandomSolver()
     base = simulate(task, solver, episodes=41, seed=11, workers=1)
     assert base.n == 41 and [e.index for e in base.episodes] == list(range(41))
-    for kwargs in ({"workers": 2}, {"workers": 3}):
-        other = simulate(task, solver, episodes=41, seed=11, **kwargs)
+    for workers in (2, 3):
+        other = simulate(task, solver, episodes=41, seed=11, workers=workers)
         assert _samples(other) == _samples(base)
-        assert other.provenance["workers"] >= 2
+        assert other.provenance["workers"] == workers
         assert other.provenance["start_method"] == "fork"
-        assert other.provenance["chunks"]["worker"] >= 1  # children did run chunks
+        # The parent may steal any chunk no child has taken yet (on a loaded machine all
+        # of them), so only the total is fixed: the pilot episode plus the pool's chunks.
+        chunks = other.provenance["chunks"]
+        pool_chunks = len(engine._split(1, 41, workers * engine.CHUNKS_PER_WORKER))
+        assert chunks["local"] + chunks["worker"] == 1 + pool_chunks
         assert [e.to_json() for e in other.episodes] == [e.to_json() for e in base.episodes]
+    # Without stealing every pool chunk runs in a child: children's records are the same.
+    submit_all = engine._Runner.submit_all
+    monkeypatch.setattr(engine._Runner, "submit_all",
+                        lambda self, ex, job, ranges, steal=False: submit_all(self, ex, job,
+                                                                               ranges))
+    children = simulate(task, solver, episodes=41, seed=11, workers=2)
+    assert children.provenance["chunks"] == {"local": 1, "worker": 2 * engine.CHUNKS_PER_WORKER}
+    assert [e.to_json() for e in children.episodes] == [e.to_json() for e in base.episodes]
+    monkeypatch.undo()
     with cf.ThreadPoolExecutor(3) as ex:
         threaded = simulate(task, solver, episodes=41, seed=11, executor=ex)
     assert _samples(threaded) == _samples(base)
@@ -396,13 +410,20 @@ def test_compiled_path_equals_python_path(episodes, seed, mdp_seed):
 
 
 @needs_numba
-def test_compiled_path_on_two_workers():
+def test_compiled_path_on_two_workers(monkeypatch):
     task, solver = RandomMDPTask(n_states=12, mdp_seed=9), FixedSolver()
     one = simulate(task, solver, episodes=300, seed=2, workers=1)
     two = simulate(task, solver, episodes=300, seed=2, workers=2)
-    auto = simulate(task, solver, episodes=300, seed=2)
-    assert _samples(one) == _samples(two) == _samples(auto)
-    assert auto.provenance["workers"] == 1  # tiny compiled run: stays in-process
+    assert two.provenance["workers"] == 2 and two.provenance["path"] == "batch"
+    # workers=None: in-process or a pool by the pilot's projected time; pin the rule's
+    # threshold both ways (the pilot's timing depends on the machine's load).
+    monkeypatch.setattr(engine, "default_workers", lambda: 2)
+    monkeypatch.setattr(engine, "IN_PROCESS_BELOW_S", math.inf)
+    stay = simulate(task, solver, episodes=300, seed=2)
+    monkeypatch.setattr(engine, "IN_PROCESS_BELOW_S", 0.0)
+    pooled = simulate(task, solver, episodes=300, seed=2)
+    assert stay.provenance["workers"] == 1 and pooled.provenance["workers"] == 2
+    assert _samples(one) == _samples(two) == _samples(stay) == _samples(pooled)
 
 
 def test_auto_workers_uses_a_pool_for_slow_runs(monkeypatch):
