@@ -67,8 +67,9 @@ class LeafParam(Param):
 
 PARAMS = ParamSpec((
     Param("depth", int, 10, "search depth d_mcts: tree levels plus rollout steps per "
-          "simulation", low=1),
-    Param("iterations", int, 100, "simulations per decision its_mcts", low=1),
+          "simulation", low=1, high=10_000),
+    Param("iterations", int, 100, "simulations per decision its_mcts (the tree grows by up "
+          "to one node each)", low=1, high=10_000_000),
     Param("exploration", float, 1.0, "UCB1 exploration constant e_mcts (0 = greedy in Q)",
           low=0.0),
     Param("reuse_tree", bool, False, "keep the tree across the decisions of an episode "

@@ -14,10 +14,12 @@ from famsec_mcts import PARAMS, MCTSSolver
 
 
 @pytest.mark.parametrize("name,value,words", [
-    ("depth", 0, ["'depth'", "0", ">= 1"]),
-    ("depth", -3, ["'depth'", "-3", ">= 1"]),
+    ("depth", 0, ["'depth'", "0", "[1, 10000]"]),
+    ("depth", -3, ["'depth'", "-3", "[1, 10000]"]),
     ("depth", 2.5, ["'depth'", "2.5", "integer"]),
-    ("iterations", 0, ["'iterations'", "0", ">= 1"]),
+    ("depth", 10**11, ["'depth'", "100000000000", "[1, 10000]"]),
+    ("iterations", 0, ["'iterations'", "0", "[1, 10000000]"]),
+    ("iterations", 10**9, ["'iterations'", "1000000000", "[1, 10000000]"]),
     ("exploration", -1.0, ["'exploration'", "-1.0", ">= 0"]),
     ("exploration", math.inf, ["'exploration'", "inf", "finite"]),
     ("exploration", math.nan, ["'exploration'", "nan", "finite"]),
