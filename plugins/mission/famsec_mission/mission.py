@@ -453,10 +453,14 @@ def _field(window: Observations | FieldSimulation | None, task: Task) -> _Field 
         check_observations(window, model)
         return _Field(window, model)
     world = type(task)(**{**task.options, **window.world_params})
-    if world.n_actions != task.n_actions:
-        raise ParameterError(f"world parameters {dict(window.world_params)} change the number "
-                             f"of actions ({task.n_actions} -> {world.n_actions}); the model's "
-                             "actions must stay valid")
+    world_mdp = world.tabular()
+    shape = (model.mdp.n_states, model.mdp.n_actions)
+    if world_mdp is None or (world_mdp.n_states, world_mdp.n_actions) != shape:
+        got = "no tabular export" if world_mdp is None else \
+            f"{world_mdp.n_states} states and {world_mdp.n_actions} actions"
+        raise ParameterError(f"world parameters {dict(window.world_params)} change the task's "
+                             f"states or actions (model: {shape[0]} states and {shape[1]} "
+                             f"actions; world: {got}); the simulated world must share them")
     if window.save_to is not None:
         writable_path(window.save_to)
     return _Field(window, model, world)

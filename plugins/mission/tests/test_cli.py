@@ -96,3 +96,17 @@ def test_unreadable_history_is_one_line(tmp_path: Path, capsys) -> None:
     assert main([*BASE, "--command", "go", "--history", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "not an SQLite database" in err
+
+
+def test_every_option_is_documented() -> None:
+    import argparse
+
+    from famsec_mission import cli
+
+    parser = argparse.ArgumentParser()
+    cli.add_parser(parser)
+    doc = (Path(__file__).resolve().parents[3] / "docs" / "mission.md").read_text()
+    options = [s for a in parser._actions for s in a.option_strings
+               if s.startswith("--") and s != "--help"]
+    missing = [o for o in options if f"`{o}" not in doc]
+    assert not missing, f"docs/mission.md does not document {missing}"

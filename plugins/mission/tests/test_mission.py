@@ -235,7 +235,10 @@ BAD = {
     "bad world param": (dict(observations=FieldSimulation(10, {"p_tran": 0.5})),
                         ParameterError, "did you mean 'p_trans'"),
     "world changes actions": (dict(observations=FieldSimulation(
-        10, {"actions": "neighbours+stay"})), ParameterError, "number of actions"),
+        10, {"actions": "neighbours+stay"})), ParameterError,
+        "model: 169 states and 4 actions; world: 169 states and 5 actions"),
+    "world changes states": (dict(observations=FieldSimulation(
+        10, {"network": "medium"})), ParameterError, "change the task's states or actions"),
     "unknown factor kind": (dict(factor_params={"x_Z": {}}), ParameterError, "'x_Z'"),
     "wrong factor kind": (dict(factors={"x_O": "solver-quality"}), ParameterError,
                           "measures x_Q, not x_O"),
