@@ -364,10 +364,11 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
     """
     reg = _registry(registry)
     episodes = _count(episodes, "episodes", 1)
-    runs = _Simulations(episodes, episodes if trusted_episodes is None
-                 else _count(trusted_episodes, "trusted_episodes", 1),
-                 _count(seed, "seed", 0),
-                 None if workers is None else _count(workers, "workers", 1), store, progress)
+    runs = _Simulations(
+        episodes,
+        episodes if trusted_episodes is None else _count(trusted_episodes, "trusted_episodes", 1),
+        _count(seed, "seed", 0), None if workers is None else _count(workers, "workers", 1),
+        store, progress)
     if reward_range is not None and not isinstance(reward_range, RewardRange):
         raise ParameterError(f"reward_range {reward_range!r} must be a RewardRange")
     built = build_factors(factors, factor_params, reg)
@@ -379,8 +380,42 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
     ref = _trusted(trusted, the_task, candidate, inputs, reward_range, reg)
     field = _field(_observations(observations), the_task)
     past, created = _history(history, record_history)
-    past_evidence = past.evidence(the_task, candidate) if past is not None else None
-    # Everything is checked and built: from here on, simulate and assess.
+    try:
+        plan = _Plan(mission, built, candidate, ref, field, past, created,
+                     past.evidence(the_task, candidate) if past is not None else None,
+                     record_history, runs, inputs, reward_range, reg)
+        return _assess(plan)
+    finally:
+        if past is not None and past is not history:  # opened here from its path
+            past.close()
+
+
+@attrs.frozen
+class _Plan:
+    """Every input of one mission, checked and built; nothing simulated yet."""
+
+    mission: MissionTask
+    factors: Mapping[str, Factor]
+    candidate: Solver
+    ref: _Trusted
+    field: _Field | None
+    past: HistoryStore | None
+    created: bool
+    past_evidence: HistoryEvidence | None
+    record_history: bool
+    runs: _Simulations
+    solver_inputs: Mapping[str, Any]
+    reward_range: RewardRange | None
+    registry: Any
+
+
+def _assess(plan: _Plan) -> SelfConfidenceReport:
+    """Simulate and assess."""
+    mission, built, candidate, ref, field = (plan.mission, plan.factors, plan.candidate,
+                                             plan.ref, plan.field)
+    past, past_evidence, runs, reward_range = (plan.past, plan.past_evidence, plan.runs,
+                                               plan.reward_range)
+    the_task = mission.task
     notes = list(mission.notes())
     results: dict[str, FactorResult] = {}
     if mission.interpretation is not None:
@@ -398,9 +433,10 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
     elif ref.surrogate is not None:
         rep = assess_with_surrogate(ref.path or ref.surrogate, the_task, candidate,
                                     episodes=runs.episodes, seed=runs.seed,
-                                    solver_inputs=inputs, factors=(built["x_Q"], built["x_O"]),
+                                    solver_inputs=plan.solver_inputs,
+                                    factors=(built["x_Q"], built["x_O"]),
                                     reward_range=reward_range, candidate_distribution=cand,
-                                    registry=reg)
+                                    registry=plan.registry)
         results.update((r.kind, r) for r in rep.factors)
         notes += [f"x_Q: {n}" for n in rep.notes]
     else:
@@ -408,10 +444,10 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
         notes.append("x_Q not assessed: no trusted solver or surrogate was given")
     if past is not None and past_evidence is not None:
         results["x_P"] = built["x_P"].assess(past_evidence)
-        state = "new, empty" if created else \
+        state = "new, empty" if plan.created else \
             f"{_n_runs(len(past_evidence.history))} of {the_task.label()}"
         notes.append(f"x_P: history {str(past.path)!r} ({state}) before this run")
-        if record_history:
+        if plan.record_history:
             notes.append(_record(past, the_task, candidate, cand))
     else:
         notes.append("x_P not assessed: no history store was given")
