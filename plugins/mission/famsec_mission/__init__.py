@@ -15,26 +15,28 @@
 
 from __future__ import annotations
 
-from .mission import (
-    DEFAULT_INTERPRETER,
-    DEFAULT_TASK,
-    MissionTask,
-    assess_mission,
-    build_factors,
-    configure_task,
-)
-from .observations import (
-    OBSERVATION_STREAM,
-    FieldSimulation,
-    Observations,
-    check_observations,
-    read_observations,
-    simulate_observations,
-    write_observations,
-)
+import importlib
+from typing import Any
+
+_EXPORTS = {
+    "mission": ("DEFAULT_INTERPRETER", "DEFAULT_TASK", "MissionTask", "assess_mission",
+                "build_factors", "configure_task"),
+    "observations": ("OBSERVATION_STREAM", "FieldSimulation", "Observations",
+                     "check_observations", "read_observations", "simulate_observations",
+                     "write_observations"),
+}
 
 __all__ = [
     "assess_mission", "configure_task", "build_factors", "MissionTask", "DEFAULT_TASK",
     "DEFAULT_INTERPRETER", "Observations", "FieldSimulation", "OBSERVATION_STREAM",
     "read_observations", "write_observations", "check_observations", "simulate_observations",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # Loaded on first use, so that loading the plugin (every famsec command does) does
+    # not import the model-validity and past-performance plugins and scipy.
+    for module, names in _EXPORTS.items():
+        if name in names:
+            return getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
