@@ -462,7 +462,7 @@ class SelfConfidenceReport:
         widths = [max(len(r[i]) for r in rows) for i in range(4)]
         lines = ["  ".join(c.ljust(w) for c, w in zip(r[:4], widths, strict=True)) + "  " + r[4]
                  for r in rows]
-        lines.insert(1, "-" * max(len(x) for x in lines))
+        lines.insert(1, "-" * min(max(len(x) for x in lines), 100))
         head = f"task: {self.task.get('name', '?')}   solver: {self.solver.get('name', '?')}"
         return "\n".join([head, *lines, *self.notes])
 
