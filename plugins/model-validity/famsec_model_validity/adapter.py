@@ -16,7 +16,7 @@ import numpy as np
 
 from famsec_core import EvidenceError, TabularMDP, Task
 
-from .surprise import TIE_RTOL, SurpriseParts
+from .surprise import TIE_RTOL, SurpriseParts, tie_structure
 
 __all__ = ["SurpriseModel", "TabularTransitionModel"]
 
@@ -27,14 +27,15 @@ class SurpriseModel(Protocol):
 
     def surprise_parts(self, state: Hashable, action: int, next_state: Hashable
                        ) -> SurpriseParts:
-        """The model's probability of ``next_state`` and its ``less``/``tie`` masses."""
+        """The model's probability of ``next_state``, its ``less``/``tie`` masses and the
+        tie structure of the (state, action) distribution (or None)."""
         ...
 
 
 class _Row:
     """One (state, action) row: unique next-state indices (sorted) and their masses."""
 
-    __slots__ = ("next_index", "prob", "less", "tie")
+    __slots__ = ("next_index", "prob", "less", "tie", "structure", "_parts", "_zero")
 
     def __init__(self, next_index: np.ndarray, prob: np.ndarray) -> None:
         uniq, inverse = np.unique(next_index, return_inverse=True)
@@ -45,12 +46,14 @@ class _Row:
         self.prob = p
         self.less = lower @ p
         self.tie = tied @ p
+        self.structure = tie_structure(p)
+        self._parts = {int(j): SurpriseParts(float(q), float(lo), float(t), self.structure)
+                       for j, q, lo, t in zip(uniq.tolist(), p.tolist(), self.less.tolist(),
+                                              self.tie.tolist()) if q > 0.0}
+        self._zero = SurpriseParts(0.0, 0.0, 0.0, self.structure)
 
     def parts(self, j: int) -> SurpriseParts:
-        k = int(np.searchsorted(self.next_index, j))
-        if k == self.next_index.size or self.next_index[k] != j or self.prob[k] <= 0.0:
-            return SurpriseParts(0.0, 0.0, 0.0)
-        return SurpriseParts(float(self.prob[k]), float(self.less[k]), float(self.tie[k]))
+        return self._parts.get(j, self._zero)
 
 
 class TabularTransitionModel:
@@ -64,6 +67,7 @@ class TabularTransitionModel:
         self.mdp = mdp
         self.label = label
         self._rows: dict[int, _Row] = {}
+        self._indices: dict[Hashable, int] = {}
 
     @classmethod
     def from_task(cls, task: Task) -> TabularTransitionModel:
@@ -78,6 +82,10 @@ class TabularTransitionModel:
     def index(self, state: Hashable) -> int:
         """The state's index; EvidenceError if ``state`` is not a state of the task."""
         try:
+            return self._indices[state]
+        except (KeyError, TypeError):
+            pass
+        try:
             i = self.mdp.encode(state)
             ok = isinstance(i, (int, np.integer)) and 0 <= int(i) < self.mdp.n_states \
                 and self.mdp.decode(int(i)) == _plain(state)
@@ -85,6 +93,10 @@ class TabularTransitionModel:
             ok = False
         if not ok:
             raise EvidenceError(f"state {state!r} is not a state of {self.label}")
+        try:
+            self._indices[state] = int(i)
+        except TypeError:  # an unhashable state is checked every time
+            pass
         return int(i)
 
     def contains(self, state: Hashable) -> bool:
@@ -143,6 +155,24 @@ class TabularTransitionModel:
         zero = out[0] <= 0.0
         out[1:, zero] = 0.0
         return out[0], out[1], out[2]
+
+    def structure_indices(self, states: np.ndarray, actions: np.ndarray
+                          ) -> tuple[np.ndarray, list[tuple[float, ...]]]:
+        """Tie structure of each (state index, action) row, in bulk (benchmarks).
+
+        Returns an id per transition and the list of distinct structures the ids index.
+        """
+        s = np.asarray(states, dtype=np.int64)
+        a = np.asarray(actions, dtype=np.int64)
+        m = self.mdp.n_actions
+        if s.size and (s.min() < 0 or s.max() >= self.mdp.n_states or a.min() < 0
+                       or a.max() >= m):
+            raise EvidenceError(f"a state or action index is outside {self.label}")
+        rows, inverse = np.unique(s * m + a, return_inverse=True)
+        known: dict[tuple[float, ...], int] = {}
+        ids = np.array([known.setdefault(self._row(*divmod(r, m)).structure, len(known))
+                        for r in rows.tolist()], dtype=np.int64)
+        return ids[inverse.reshape(s.shape)], list(known)
 
     def _row(self, s: int, a: int) -> _Row:
         r = s * self.mdp.n_actions + a

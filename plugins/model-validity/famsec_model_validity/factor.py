@@ -4,7 +4,9 @@
 (:class:`~famsec_core.TransitionEvidence`); ``gaussian-surprise-index`` scores
 continuous observations against Gaussian predictions
 (:class:`~famsec_core.GaussianPredictionEvidence`). Both then measure the window's
-departure from Uniform(0, 1) and map it to [-1, 1] (see :mod:`.uniformity`).
+departure from Uniform(0, 1) and map it to [-1, 1] (see :mod:`.uniformity`); the
+transition factor compares rows of the same tie structure with each other (see
+:mod:`.strata`) and by default averages the distance over the tie randomisation.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import attrs
 import numpy as np
 
 from famsec_core import (
@@ -29,17 +32,20 @@ from famsec_core import (
 )
 from famsec_core.components import Factor
 
-from .surprise import SurpriseParts, gaussian_surprise, surprise_parts
-from .uniformity import (
-    bootstrap_confidence,
-    cvm_parts,
-    half_distance_for_detection,
-    to_confidence,
-    uniformity_tests,
+from .strata import (
+    ESTIMATES,
+    Strata,
+    assign_strata,
+    stratified_bootstrap,
+    stratum_tests,
+    window_distance,
 )
+from .surprise import SurpriseParts, gaussian_surprise, surprise_parts, tie_structure
+from .uniformity import half_distance_for_detection, to_confidence, uniformity_tests
 
-__all__ = ["SCALE", "COMMON_PARAMS", "SurpriseIndexFactor", "GaussianSurpriseFactor",
-           "score_transitions", "window_result", "zero_flag"]
+__all__ = ["SCALE", "COMMON_PARAMS", "TRANSITION_PARAMS", "STRATA_CHOICES",
+           "SurpriseIndexFactor", "GaussianSurpriseFactor", "score_transitions",
+           "transitions_result", "window_result", "zero_flag"]
 
 #: Verbal labels of x_M (value <= bound gets the label).
 SCALE = VerbalScale(bounds=(-0.5, 0.0, 0.5, 0.8),
@@ -68,14 +74,36 @@ COMMON_PARAMS = ParamSpec((
     Param("seed", int, 0, "seed of the tie randomisation and the bootstrap", low=0),
 ))
 
+#: How the transition factor groups observations before measuring the distance.
+STRATA_CHOICES = ("tie-structure", "none")
+
+TRANSITION_PARAMS = COMMON_PARAMS.extend(
+    Param("strata", str, "tie-structure", "group observations by the tie structure of the "
+          "model's next-state distribution and average the groups' distances "
+          "(tie-structure), or pool them all (none)", choices=STRATA_CHOICES),
+    Param("min_stratum", int, 10, "tie structures with fewer observations than this are "
+          "pooled into one 'other' stratum", low=2),
+    Param("stratum_resolution", float, 1e-6, "tie-class masses are rounded to multiples of "
+          "this before grouping (coarser groups rows of nearly the same structure)",
+          low=0.0, high=1.0, low_open=True),
+    Param("estimate", str, "expected", "distance averaged over the tie randomisation "
+          "(expected) or from the randomised surprise indices (randomised)",
+          choices=ESTIMATES),
+)
+
 
 def window_result(factor: str, options: Mapping[str, Any], si: np.ndarray, *,
-                  total: int, extra: Mapping[str, Any] | None = None,
+                  total: int, less: np.ndarray | None = None, tie: np.ndarray | None = None,
+                  structures: Sequence[tuple[float, ...] | None] | None = None,
+                  extra: Mapping[str, Any] | None = None,
                   flags: Sequence[str] = ()) -> FactorResult:
     """The x_M result of a window of surprise indices ``si`` (already windowed).
 
-    ``total`` is the number of observations before windowing; ``extra`` adds entries to
-    the drill-down (e.g. observed probabilities) and ``flags`` to the flags.
+    ``less`` and ``tie`` give each index's randomisation interval (default: the index
+    itself, no randomisation) and ``structures`` each observation's tie structure (used
+    when ``options["strata"]`` is "tie-structure"). ``total`` is the number of
+    observations before windowing; ``extra`` adds entries to the drill-down (e.g.
+    observed probabilities) and ``flags`` to the flags.
     """
     n = int(si.size)
     params = dict(options)
@@ -88,35 +116,77 @@ def window_result(factor: str, options: Mapping[str, Any], si: np.ndarray, *,
                      f"{options['min_window']}: no information")
         return FactorResult(factor, "x_M", 0.0, "too few observations", inputs, params,
                             None, tuple(flags))
-    t, w2, omega2 = cvm_parts(si)
-    value = float(to_confidence(omega2, options["half_distance"]))
-    tests = uniformity_tests(si)
-    inputs.update({"statistic": t, "w2": w2, "omega2": omega2,
-                   "distance": float(np.sqrt(max(omega2, 0.0))), **tests,
-                   "half_distance": options["half_distance"],
-                   "direction": _direction(float(si.mean()), tests["p_value"],
-                                           options["alpha"])})
-    if tests["p_value"] < options["alpha"]:
-        flags.append(f"departure from the model is significant (Cramer-von Mises p = "
-                     f"{tests['p_value']:.3g} < {options['alpha']:g})")
+    less = si if less is None else np.asarray(less, dtype=float)
+    tie = np.zeros(n) if tie is None else np.asarray(tie, dtype=float)
+    estimate = options.get("estimate", "randomised")
+    if options.get("strata", "none") == "tie-structure" and structures is not None:
+        strata = assign_strata(structures, resolution=options["stratum_resolution"],
+                               min_size=options["min_stratum"])
+    else:
+        strata = Strata(np.zeros(n, dtype=np.int64), ("all",))
+    dist = window_distance(less, tie, si, strata, estimate)
+    value = float(to_confidence(dist.omega2, options["half_distance"]))
+    tests, p_value = stratum_tests(si, strata)
+    pooled = uniformity_tests(si)
+    described = []
+    for g, pos in enumerate(strata.members()):
+        count, om, _ = dist.per_stratum[g]
+        described.append({"structure": _jsonable_label(strata.labels[g]), "count": count,
+                          "omega2": om, "statistic": tests[g][0], "p_value": tests[g][1],
+                          "mean_surprise": float(si[pos].mean())})
+    inputs.update({
+        "strata": described, "stratum": strata.index.tolist(),
+        "statistic": float(sum(t for t, _ in tests)), "w2": dist.plugin,
+        "omega2": dist.omega2, "distance": float(np.sqrt(max(dist.omega2, 0.0))),
+        "p_value": p_value,
+        "test": ("Cramer-von Mises" if strata.count == 1 else
+                 f"Fisher's combination of {strata.count} per-stratum Cramer-von Mises tests"),
+        "pooled_cvm_statistic": pooled["cvm_statistic"],
+        "pooled_p_value": pooled["p_value"],
+        "ks_statistic": pooled["ks_statistic"], "ks_p_value": pooled["ks_p_value"],
+        "half_distance": options["half_distance"],
+        "direction": _direction(described, p_value, options["alpha"])})
+    if p_value < options["alpha"]:
+        flags.append(f"departure from the model is significant ({inputs['test']}: p = "
+                     f"{p_value:.3g} < {options['alpha']:g})")
     interval = None
     if options["bootstrap"] > 0:
         rng = np.random.default_rng((options["seed"], 1))
-        lo, hi = bootstrap_confidence(si, options["half_distance"], options["bootstrap"], rng,
+        lo, hi = stratified_bootstrap(less, tie, si, strata, estimate,
+                                      options["half_distance"], options["bootstrap"], rng,
                                       options["level"])
         interval = Interval(min(lo, value), max(hi, value), options["level"],
-                            f"basic bootstrap over the window, {options['bootstrap']} resamples")
+                            f"basic bootstrap over the window, {options['bootstrap']} resamples"
+                            + (f" within {strata.count} strata" if strata.count > 1 else ""))
     return FactorResult(factor, "x_M", value, SCALE.label(value), inputs, params, interval,
                         tuple(flags))
 
 
-def _direction(mean_si: float, p_value: float, alpha: float) -> str:
+def _jsonable_label(label: Any) -> Any:
+    return list(label) if isinstance(label, tuple) else label
+
+
+_OVER = "observations are more surprising than the model expects (model over-confident)"
+_UNDER = "observations are less surprising than the model expects (model under-confident)"
+
+
+def _direction(strata: Sequence[Mapping[str, Any]], p_value: float, alpha: float) -> str:
+    """Which way a significant departure goes: from the mean index of the significant
+    strata (all strata when none is significant on its own)."""
     if p_value >= alpha:
         return "no significant departure"
-    if mean_si < 0.5:
-        return ("observations are more surprising than the model expects (model "
-                "over-confident)")
-    return "observations are less surprising than the model expects (model under-confident)"
+    chosen = [s for s in strata if s["p_value"] < alpha] or list(strata)
+    over = [s for s in chosen if s["mean_surprise"] < 0.5]
+    under = [s for s in chosen if s["mean_surprise"] >= 0.5]
+    if not (over and under):
+        return _OVER if over else _UNDER
+
+    def names(group: list[Mapping[str, Any]]) -> str:
+        return "; ".join(str(s["structure"]) for s in group)
+
+    return (f"mixed: observations are more surprising than the model expects on rows of "
+            f"tie structure {names(over)} and less surprising on rows of tie structure "
+            f"{names(under)}")
 
 
 def zero_flag(zero: list[int]) -> list[str]:
@@ -134,16 +204,27 @@ def score_transitions(model: TransitionModel, observations: Sequence[Transition]
 
     Uses the model's own ``surprise_parts`` when it has one (e.g.
     :class:`~famsec_model_validity.TabularTransitionModel`), else its
-    ``next_state_distribution``. ``first`` offsets the positions named in errors.
+    ``next_state_distribution``. Each result carries the row's tie structure; a fast
+    path that gives none gets it from ``next_state_distribution`` (once per row) when
+    the model has that method. ``first`` offsets the positions named in errors.
     """
     fast = getattr(model, "surprise_parts", None)
+    slow = getattr(model, "next_state_distribution", None)
+    rows: dict[Any, tuple[float, ...]] = {}
     out = []
     for i, t in enumerate(observations):
         try:
             if fast is not None:
                 parts = fast(t.state, t.action, t.next_state)
+                if parts.structure is None and slow is not None:
+                    key = (t.state, t.action)
+                    if key not in rows:
+                        states, probs = slow(t.state, t.action)
+                        rows[key] = tie_structure(_check_distribution(
+                            np.asarray(probs, dtype=float), len(states)))
+                    parts = attrs.evolve(parts, structure=rows[key])
             else:
-                states, probs = model.next_state_distribution(t.state, t.action)
+                states, probs = slow(t.state, t.action)
                 probs = _check_distribution(np.asarray(probs, dtype=float), len(states))
                 parts = surprise_parts(states, probs, t.next_state)
         except FamsecError as exc:
@@ -153,6 +234,21 @@ def score_transitions(model: TransitionModel, observations: Sequence[Transition]
                                 f"it ({type(exc).__name__}: {exc})") from None
         out.append(parts)
     return out
+
+
+def transitions_result(factor: str, options: Mapping[str, Any],
+                       parts: Sequence[SurpriseParts], u: np.ndarray, total: int
+                       ) -> FactorResult:
+    """The x_M result of scored transitions ``parts`` with tie draws ``u`` (one each)."""
+    less = np.array([p.less for p in parts], dtype=float)
+    tie = np.array([p.tie for p in parts], dtype=float)
+    si = np.minimum(1.0, less + np.asarray(u, dtype=float) * tie)
+    prob = [p.probability for p in parts]
+    zero = [i for i, p in enumerate(prob) if p <= 0.0]
+    extra = {"evidence": "transitions", "probability": prob, "zero_probability": zero}
+    return window_result(factor, options, si, total=total, less=less, tie=tie,
+                         structures=[p.structure for p in parts], extra=extra,
+                         flags=zero_flag(zero))
 
 
 def _show(t: Transition) -> str:
@@ -179,8 +275,9 @@ class SurpriseIndexFactor(Factor):
     default = True
     summary = ("model validity: randomised surprise index of each observed transition "
                "under the agent's model, and their Cramer-von Mises distance from "
-               "Uniform(0, 1), mapped to [-1, 1]")
-    params = COMMON_PARAMS
+               "Uniform(0, 1) within groups of rows of the same tie structure, mapped to "
+               "[-1, 1]")
+    params = TRANSITION_PARAMS
 
     def compute(self, evidence: TransitionEvidence) -> FactorResult:
         obs = evidence.observations
@@ -190,17 +287,7 @@ class SurpriseIndexFactor(Factor):
         parts = score_transitions(evidence.model, obs[first:], first)
         rng = np.random.default_rng(self.options["seed"])
         u_all = rng.random(total)
-        si = np.minimum(1.0, np.array([p.less for p in parts])
-                        + u_all[first:] * np.array([p.tie for p in parts]))
-        return self._result(si, parts, total)
-
-    def _result(self, si: np.ndarray, parts: Sequence[SurpriseParts], total: int
-                ) -> FactorResult:
-        prob = [p.probability for p in parts]
-        zero = [i for i, p in enumerate(prob) if p <= 0.0]
-        extra = {"evidence": "transitions", "probability": prob, "zero_probability": zero}
-        return window_result(self.name, self.options, si, total=total, extra=extra,
-                             flags=zero_flag(zero))
+        return transitions_result(self.name, self.options, parts, u_all[first:], total)
 
 
 class GaussianSurpriseFactor(Factor):

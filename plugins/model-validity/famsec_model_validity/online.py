@@ -22,10 +22,10 @@ from .factor import (
     GaussianSurpriseFactor,
     SurpriseIndexFactor,
     score_transitions,
+    transitions_result,
     window_result,
-    zero_flag,
 )
-from .surprise import gaussian_surprise
+from .surprise import SurpriseParts, gaussian_surprise
 
 __all__ = ["TransitionMonitor", "GaussianMonitor"]
 
@@ -61,15 +61,18 @@ class TransitionMonitor(_Monitor):
         super().__init__(window, params)
         self.model = model
         self._rng = np.random.default_rng(self.factor.options["seed"])
-        self._prob: deque[float] = deque(maxlen=self.window)
+        self._parts: deque[SurpriseParts] = deque(maxlen=self.window)
+        self._u: deque[float] = deque(maxlen=self.window)
 
     def observe(self, state: Hashable, action: int, next_state: Hashable) -> float:
         """Score one transition, add it to the window and return its surprise index."""
         (parts,) = score_transitions(self.model, [Transition(state, action, next_state)],
                                      self.count)
-        si = min(1.0, parts.less + float(self._rng.random()) * parts.tie)
+        u = float(self._rng.random())
+        si = min(1.0, parts.less + u * parts.tie)
         self._si.append(si)
-        self._prob.append(parts.probability)
+        self._parts.append(parts)
+        self._u.append(u)
         self.count += 1
         return si
 
@@ -83,12 +86,8 @@ class TransitionMonitor(_Monitor):
         if not self._si:
             raise EvidenceError("the observation window is empty; at least one transition "
                                 "is needed")
-        prob = list(self._prob)
-        zero = [i for i, p in enumerate(prob) if p <= 0.0]
-        return window_result(self.factor.name, self.factor.options, self.surprise,
-                             total=self.count,
-                             extra={"evidence": "transitions", "probability": prob,
-                                    "zero_probability": zero}, flags=zero_flag(zero))
+        return transitions_result(self.factor.name, self.factor.options, list(self._parts),
+                                  np.array(self._u), self.count)
 
 
 class GaussianMonitor(_Monitor):

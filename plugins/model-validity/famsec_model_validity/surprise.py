@@ -14,6 +14,13 @@ model gives probability 0 has ``less = tie = 0`` and ``SI = 0`` exactly (no draw
 lift it). Probabilities within a relative tolerance ``TIE_RTOL`` of ``p(x)`` count as
 ties, so rounding in a model's arithmetic does not split a tie class.
 
+The *tie structure* of a distribution is the tuple of its tie-class masses in order of
+increasing probability: the lengths of the intervals of [0, 1] that its outcomes' surprise
+indices fill (``(0.3, 0.7)`` for a row whose most probable outcome has 0.7 and whose
+others tie at 0.1 each). Two rows with the same tie structure give the same partition of
+[0, 1]; x_M compares the surprise indices of such rows with each other (see
+:mod:`.strata`).
+
 Continuous predictions ``N(mu, sigma)`` and an observed ``x``::
 
     SI = 2 * (1 - Phi(|x - mu| / sigma))
@@ -30,8 +37,8 @@ import attrs
 import numpy as np
 from scipy.special import ndtr
 
-__all__ = ["TIE_RTOL", "SurpriseParts", "surprise_parts", "randomised_surprise",
-           "gaussian_surprise"]
+__all__ = ["TIE_RTOL", "SurpriseParts", "surprise_parts", "tie_classes", "tie_structure",
+           "randomised_surprise", "gaussian_surprise"]
 
 #: Two outcome probabilities ``a`` and ``b`` tie when ``|a - b| <= TIE_RTOL * max(a, b)``.
 TIE_RTOL = 1e-9
@@ -43,16 +50,49 @@ class SurpriseParts:
 
     ``probability`` is the model's probability of the observed outcome, ``less`` the
     total probability of strictly less probable outcomes and ``tie`` the total
-    probability of its tie class (``0 <= less``, ``less + tie <= 1``).
+    probability of its tie class (``0 <= less``, ``less + tie <= 1``). ``structure`` is
+    the tie structure of the model's distribution for this (state, action) (see the
+    module docstring), or None when the model did not give it.
     """
 
     probability: float
     less: float
     tie: float
+    structure: tuple[float, ...] | None = None
 
     def index(self, u: float) -> float:
         """The randomised surprise index for a uniform draw ``u`` in [0, 1)."""
         return min(1.0, self.less + u * self.tie)
+
+
+def tie_classes(p: np.ndarray) -> np.ndarray:
+    """The tie class of each probability in ``p``: 0 for the least probable, 1 for the next.
+
+    Sorted probabilities join the current class while within ``TIE_RTOL`` (relative) of
+    the class's smallest member, so rounding in a model's arithmetic does not split a class.
+    """
+    p = np.asarray(p, dtype=float)
+    order = np.argsort(p, kind="stable")
+    cls = np.empty(p.size, dtype=np.int64)
+    k, start = -1, -np.inf
+    for i in order.tolist():
+        if not abs(p[i] - start) <= TIE_RTOL * max(p[i], start):
+            k, start = k + 1, p[i]
+        cls[i] = k
+    return cls
+
+
+def tie_structure(probs: np.ndarray) -> tuple[float, ...]:
+    """Tie-class masses of a distribution in order of increasing probability.
+
+    Outcomes of probability 0 are left out (they form no interval of [0, 1]).
+    """
+    p = np.asarray(probs, dtype=float)
+    p = p[p > 0.0]
+    if p.size == 0:
+        return ()
+    cls = tie_classes(p)
+    return tuple(np.bincount(cls, weights=p).tolist())
 
 
 def surprise_parts(outcomes: Sequence[Hashable], probs: np.ndarray,
@@ -60,19 +100,21 @@ def surprise_parts(outcomes: Sequence[Hashable], probs: np.ndarray,
     """Surprise ingredients of ``observed`` under the distribution ``(outcomes, probs)``.
 
     Repeated outcomes are merged (their probabilities add up); an ``observed`` outcome
-    absent from ``outcomes`` has probability 0.
+    absent from ``outcomes`` has probability 0. The result carries the distribution's
+    tie structure.
     """
     merged: dict[Hashable, float] = {}
     for y, q in zip(outcomes, np.asarray(probs, dtype=float).tolist(), strict=True):
         merged[y] = merged.get(y, 0.0) + q
     p = np.fromiter(merged.values(), dtype=float, count=len(merged))
+    structure = tie_structure(p)
     px = merged.get(observed, 0.0)
     if px <= 0.0:
-        return SurpriseParts(0.0, 0.0, 0.0)
+        return SurpriseParts(0.0, 0.0, 0.0, structure)
     tied = np.abs(p - px) <= TIE_RTOL * np.maximum(p, px)
     less = float(p[(p < px) & ~tied].sum())
     tie = float(p[tied].sum())
-    return SurpriseParts(px, less, tie)
+    return SurpriseParts(px, less, tie, structure)
 
 
 def randomised_surprise(parts: Sequence[SurpriseParts], rng: np.random.Generator

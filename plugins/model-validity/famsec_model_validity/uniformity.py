@@ -11,7 +11,19 @@ From a window ``u_1 <= .. <= u_n`` (sorted), with the empirical distribution ``G
 
 ``E[W^2] = omega^2 + (1/n) int G (1 - G) dt``; the correction removes that window-size
 term exactly, so the estimate means the same for every window size: only its noise
-shrinks with n (the bootstrap interval shows it). The map to [-1, 1]::
+shrinks with n (the bootstrap interval shows it). ``omega2`` is the U-statistic
+``sum_{i != j} h(u_i, u_j) / (n (n - 1))`` with ``h(x, y) = int (1[x <= t] - t)(1[y <= t] - t) dt``.
+
+:func:`expected_cvm` averages it over the tie randomisation: observation ``i``'s surprise
+index is uniform on ``[less_i, less_i + tie_i]``, with distribution function ``F_i``, so
+with ``S = sum_i F_i`` and ``Q = sum_i F_i^2``::
+
+    E[omega2] = int_0^1 (S(t)^2 - Q(t)) / (n (n - 1)) - 2 t S(t) / n + t^2 dt
+
+exactly (pairs ``i != j`` are independent given the observations), computed piecewise
+(``S`` is linear and ``Q`` quadratic between the interval ends; two-point Gauss-Legendre
+is exact there) in ``O(n log n)``. It estimates the same distance with less noise and
+does not depend on the draws. The map to [-1, 1]::
 
     x_M = 2 * 2^(-(max(omega2, 0) / d_half^2)) - 1
 
@@ -26,9 +38,18 @@ import math
 import numpy as np
 from scipy import stats
 
-__all__ = ["cvm_parts", "cvm_batch", "omega2_hat", "omega2_hat_batch", "to_confidence",
-           "uniformity_tests", "bootstrap_confidence", "CVM_CRITICAL_5PCT",
+__all__ = ["cvm_parts", "cvm_batch", "omega2_hat", "omega2_hat_batch", "expected_cvm",
+           "expected_cvm_resampled",
+           "to_confidence", "uniformity_tests", "cvm_p_value", "fisher_combination",
+           "bootstrap_confidence", "CVM_CRITICAL_5PCT", "POINT_WIDTH",
            "half_distance_for_detection"]
+
+#: Tie intervals narrower than this are treated as a point at their centre by
+#: :func:`expected_cvm` (keeps its prefix sums of ``1 / tie^2`` well conditioned; the
+#: change in the estimate is of the order of the width).
+POINT_WIDTH = 1e-6
+
+_GL = 1.0 / math.sqrt(3.0)  # two-point Gauss-Legendre nodes at mid +- half / sqrt(3)
 
 
 def cvm_parts(u: np.ndarray) -> tuple[float, float, float]:
@@ -43,6 +64,88 @@ def cvm_parts(u: np.ndarray) -> tuple[float, float, float]:
     j = float(np.sum(g * (1.0 - g) * np.diff(s)))
     w2 = t / n
     return t, w2, w2 - j / (n - 1)
+
+
+def expected_cvm(less: np.ndarray, tie: np.ndarray) -> tuple[float, float]:
+    """``(E[omega2], plug-in)`` of a window whose surprise indices are uniform on
+    ``[less_i, less_i + tie_i]`` (``tie_i = 0``: a point at ``less_i``), ``n >= 2``.
+
+    ``E[omega2]`` is the unbiased distance ``omega2`` averaged over the tie randomisation;
+    the plug-in is ``int (S(t) / n - t)^2 dt``, the distance of the mixture of the
+    observations' distributions (the population a bootstrap resamples from). With every
+    ``tie_i = 0`` the first equals :func:`omega2_hat` of ``less``.
+    """
+    a = np.asarray(less, dtype=float).ravel()
+    b = np.minimum(a + np.asarray(tie, dtype=float).ravel(), 1.0)
+    n = a.size
+    if n < 2:
+        raise ValueError(f"the Cramer-von Mises distance needs at least 2 values, got {n}")
+    point = b - a < POINT_WIDTH
+    a = np.where(point, 0.5 * (a + b), a)
+    b = np.where(point, a, b)
+    x = np.unique(np.clip(np.concatenate(([0.0, 1.0], a, b)), 0.0, 1.0))
+    lo, hi = x[:-1], x[1:]
+    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    t = np.concatenate((mid - half * _GL, mid + half * _GL))
+    weight = np.concatenate((half, half))
+    done = np.searchsorted(np.sort(b), t).astype(float)  # observations with F_i(t) = 1
+    ca, cb = a[~point], b[~point]
+    if ca.size:
+        inv = 1.0 / (cb - ca)
+        terms = np.stack((inv, ca * inv, inv * inv, ca * inv * inv, ca * ca * inv * inv))
+        sums = []
+        for ends in (ca, cb):  # prefix sums over intervals started (ended) before t
+            order = np.argsort(ends, kind="stable")
+            cum = np.concatenate((np.zeros((5, 1)), np.cumsum(terms[:, order], axis=1)), axis=1)
+            sums.append(cum[:, np.searchsorted(ends[order], t)])
+        s1, sa, s2, sa2, saa = sums[0] - sums[1]
+    else:
+        s1 = sa = s2 = sa2 = saa = np.zeros_like(t)
+    big_s = done + t * s1 - sa
+    big_q = done + t * t * s2 - 2.0 * t * sa2 + saa
+    est = (big_s * big_s - big_q) / (n * (n - 1.0)) - 2.0 * t * big_s / n + t * t
+    plug = (big_s / n - t) ** 2
+    return float(weight @ est), float(weight @ plug)
+
+
+def expected_cvm_resampled(less: np.ndarray, tie: np.ndarray, resamples: np.ndarray,
+                           max_table: int = 256) -> np.ndarray:
+    """:func:`expected_cvm`'s ``E[omega2]`` of each resample ``less[r], tie[r]`` for the
+    rows ``r`` of the index array ``resamples`` (shape ``(B, m)``, ``m >= 2``).
+
+    Windows with at most ``max_table`` distinct intervals are done in one batch: every
+    resample's breakpoints are among the window's, so the distribution functions of the
+    distinct intervals at the window's quadrature nodes, weighted by each resample's
+    counts, give its ``S`` and ``Q`` exactly. Larger windows loop over the resamples.
+    """
+    idx = np.asarray(resamples, dtype=np.int64)
+    a = np.asarray(less, dtype=float).ravel()
+    b = np.minimum(a + np.asarray(tie, dtype=float).ravel(), 1.0)
+    point = b - a < POINT_WIDTH
+    a = np.where(point, 0.5 * (a + b), a)
+    b = np.where(point, a, b)
+    pairs, which = np.unique(np.stack((a, b), axis=1), axis=0, return_inverse=True)
+    which = which.ravel()
+    if pairs.shape[0] > max_table:
+        return np.array([expected_cvm(a[r], b[r] - a[r])[0] for r in idx])
+    pa, pb = pairs[:, 0], pairs[:, 1]
+    x = np.unique(np.clip(np.concatenate(([0.0, 1.0], pa, pb)), 0.0, 1.0))
+    lo, hi = x[:-1], x[1:]
+    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    t = np.concatenate((mid - half * _GL, mid + half * _GL))
+    weight = np.concatenate((half, half))
+    width = pb - pa
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = np.where(width[:, None] > 0.0,
+                     np.clip((t[None, :] - pa[:, None]) / width[:, None], 0.0, 1.0),
+                     (t[None, :] >= pb[:, None]).astype(float))
+    m = idx.shape[1]
+    counts = np.zeros((idx.shape[0], pairs.shape[0]))
+    np.add.at(counts, (np.repeat(np.arange(idx.shape[0]), m), which[idx].ravel()), 1.0)
+    big_s = counts @ f
+    big_q = counts @ (f * f)
+    est = (big_s * big_s - big_q) / (m * (m - 1.0)) - 2.0 * t * big_s / m + t * t
+    return est @ weight
 
 
 def omega2_hat(u: np.ndarray) -> float:
@@ -80,6 +183,22 @@ def uniformity_tests(u: np.ndarray) -> dict[str, float]:
     ks = stats.kstest(u, "uniform")
     return {"cvm_statistic": float(cvm.statistic), "p_value": float(cvm.pvalue),
             "ks_statistic": float(ks.statistic), "ks_p_value": float(ks.pvalue)}
+
+
+def cvm_p_value(u: np.ndarray) -> float:
+    """The Cramer-von Mises test's p-value for Uniform(0, 1) (scipy; needs 2 or more values)."""
+    return float(stats.cramervonmises(np.asarray(u, dtype=float), "uniform").pvalue)
+
+
+def fisher_combination(p_values: np.ndarray) -> float:
+    """Fisher's combined p-value of independent tests: ``X = -2 sum log p`` against
+    chi-square with ``2k`` degrees of freedom (a p-value of 0 gives 0)."""
+    p = np.asarray(p_values, dtype=float)
+    if p.size == 1:
+        return float(p[0])
+    if np.any(p <= 0.0):
+        return 0.0
+    return float(stats.chi2.sf(-2.0 * float(np.log(p).sum()), 2 * p.size))
 
 
 def bootstrap_confidence(u: np.ndarray, half_distance: float, resamples: int,

@@ -36,7 +36,10 @@ def test_conformance() -> None:
     check_factor(GaussianSurpriseFactor(), GaussianPredictionEvidence(x, x * 0, x * 0 + 1))
 
 
-def test_docs_parameter_table_matches_the_declaration() -> None:
+def test_docs_parameter_tables_match_the_declarations() -> None:
     docs = DOCS.read_text(encoding="utf-8")
     assert SurpriseIndexFactor.params.markdown() in docs
-    assert GaussianSurpriseFactor.params is SurpriseIndexFactor.params
+    assert GaussianSurpriseFactor.params.markdown() in docs
+    # the Gaussian factor's parameters are the transition factor's first ones
+    assert SurpriseIndexFactor.params.names[:len(GaussianSurpriseFactor.params)] == \
+        GaussianSurpriseFactor.params.names

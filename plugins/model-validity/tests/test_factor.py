@@ -23,9 +23,26 @@ from famsec_model_validity import (
     SurpriseIndexFactor,
     TransitionMonitor,
     omega2_hat,
+    score_transitions,
+    surprise_parts,
     to_confidence,
 )
-from famsec_model_validity.uniformity import bootstrap_confidence, cvm_parts, uniformity_tests
+from famsec_model_validity.strata import (
+    Strata,
+    assign_strata,
+    stratum_tests,
+    window_distance,
+)
+from famsec_model_validity.surprise import SurpriseParts
+from famsec_model_validity.uniformity import (
+    bootstrap_confidence,
+    cvm_parts,
+    expected_cvm,
+    expected_cvm_resampled,
+    fisher_combination,
+    omega2_hat_batch,
+    uniformity_tests,
+)
 
 
 class DictModel:
@@ -108,6 +125,131 @@ def test_mapping() -> None:
     assert np.all(np.diff(to_confidence(np.linspace(0, 0.3, 50), 0.05)) <= 0)
 
 
+@given(st.lists(st.floats(0.0, 1.0), min_size=2, max_size=200))
+def test_expected_distance_without_ties_is_the_plain_estimate(u: list[float]) -> None:
+    x = np.array(u)
+    om, plug = expected_cvm(x, np.zeros_like(x))
+    _, w2, ref = cvm_parts(x)
+    assert om == pytest.approx(ref, abs=1e-12) and plug == pytest.approx(w2, abs=1e-12)
+
+
+def _intervals(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Tie intervals of a few shapes, some points (zero probability), some wide."""
+    rng = np.random.default_rng(seed)
+    less = rng.choice([0.0, 0.2, 0.3, 0.6, 0.9], n)
+    tie = np.minimum(rng.choice([0.0, 1e-8, 0.1, 0.3, 0.4], n), 1.0 - less)
+    return less, tie
+
+
+def test_expected_distance_is_the_average_over_the_tie_randomisation() -> None:
+    less, tie = _intervals(40, 3)
+    rng = np.random.default_rng(4)
+    draws = omega2_hat_batch(np.minimum(1.0, less + rng.random((40000, 40)) * tie))
+    om, _ = expected_cvm(less, tie)
+    assert abs(draws.mean() - om) < 4 * draws.std() / np.sqrt(draws.size)
+
+
+def test_resampled_expected_distance_matches_one_at_a_time() -> None:
+    less, tie = _intervals(60, 5)
+    idx = np.random.default_rng(6).integers(0, 60, size=(25, 60))
+    one = [expected_cvm(less[r], tie[r])[0] for r in idx]
+    assert expected_cvm_resampled(less, tie, idx) == pytest.approx(one, abs=1e-12)
+    assert expected_cvm_resampled(less, tie, idx, max_table=1) == pytest.approx(one, abs=1e-12)
+
+
+def test_fisher_combination() -> None:
+    assert fisher_combination(np.array([0.3])) == 0.3
+    assert fisher_combination(np.array([0.2, 0.0])) == 0.0
+    from scipy import stats
+
+    p = np.random.default_rng(7).random((1000, 3))
+    combined = [fisher_combination(row) for row in p]
+    assert stats.kstest(combined, "uniform").pvalue > 0.01
+
+
+# -- strata ----------------------------------------------------------------------------
+def test_strata_assignment() -> None:
+    a, b, c = (0.3, 0.7), (1.0,), (0.2, 0.8)
+    s = assign_strata([a, b, a, c, b] * 3, resolution=1e-6, min_size=4)
+    assert s.labels == (a, b, c)  # a sole small stratum keeps its structure
+    assert s.index.tolist() == [0, 1, 0, 2, 1] * 3
+    s = assign_strata([a, b, a, c, b] * 3 + [(0.5, 0.5)], resolution=1e-6, min_size=4)
+    assert s.labels == (a, b, "other") and s.index[-1] == 2 and s.index[3] == 2
+    s = assign_strata([a] * 5 + [c], resolution=1e-6, min_size=4)  # one left-over
+    assert s.labels == (a,) and s.index.tolist() == [0] * 6
+    s = assign_strata([a, (0.3000004, 0.6999996), None, None], resolution=1e-3, min_size=2)
+    assert s.labels == (a, "unknown") and s.index.tolist() == [0, 0, 1, 1]
+
+
+def test_stratified_distance_is_unbiased_under_a_correct_model() -> None:
+    """Strata of a correct model are uniform: the weighted estimate averages to 0."""
+    rng = np.random.default_rng(9)
+    reps = 500
+    obs = _observations(30 * reps, TRUE, seed=10)
+    parts = score_transitions(MODEL, obs)
+    less = np.array([q.less for q in parts]).reshape(reps, 30)
+    tie = np.array([q.tie for q in parts]).reshape(reps, 30)
+    st = [q.structure for q in parts]
+    est = {"expected": [], "randomised": []}
+    for r in range(reps):
+        strata = assign_strata(st[30 * r:30 * r + 30], resolution=1e-6, min_size=2)
+        si = np.minimum(1.0, less[r] + rng.random(30) * tie[r])
+        for e in est:
+            est[e].append(window_distance(less[r], tie[r], si, strata, e).omega2)
+    for e, v in est.items():
+        v = np.array(v)
+        assert abs(v.mean()) < 4 * v.std() / np.sqrt(v.size), e
+    # the expected estimate is less noisy than the randomised one
+    assert np.std(est["expected"]) < 0.8 * np.std(est["randomised"])
+
+
+def test_strata_stop_opposite_departures_from_cancelling() -> None:
+    """The world prefers outcome x in both rows; the model ranks x least likely in one row
+    and most likely in the other. Pooled, the two departures cancel; by stratum they do
+    not (each row's distance is 0.3^2 / 3 = 0.03)."""
+    model = DictModel({(0, 0): {"x": 0.4, "y": 0.6},
+                       (0, 1): {"x": 0.4, "y": 0.3, "z": 0.3}})
+    world = {0: {"x": 0.7, "y": 0.3}, 1: {"x": 0.7, "y": 0.15, "z": 0.15}}
+    ev = TransitionEvidence(_observations(2000, world, seed=12), model)
+    strat = SurpriseIndexFactor(bootstrap=0).assess(ev)
+    pooled = SurpriseIndexFactor(bootstrap=0, strata="none").assess(ev)
+    assert strat.inputs["omega2"] == pytest.approx(0.03, rel=0.15)
+    assert strat.value < -0.9
+    assert pooled.inputs["omega2"] < 0.4 * strat.inputs["omega2"]
+    assert [s["structure"] for s in strat.inputs["strata"]] == [[0.4, 0.6], [0.6, 0.4]] or \
+        [s["structure"] for s in strat.inputs["strata"]] == [[0.6, 0.4], [0.4, 0.6]]
+    assert strat.inputs["direction"].startswith("mixed")
+    assert "Fisher" in strat.inputs["test"] and strat.inputs["p_value"] < 1e-6
+
+
+def test_stratified_distance_is_at_least_the_pooled_one() -> None:
+    """By convexity, for the plug-in distances (the estimates only on average)."""
+    obs = _observations(400, {0: {"a": 0.2, "b": 0.3, "c": 0.5}, 1: TRUE[1]}, seed=13)
+    parts = score_transitions(MODEL, obs)
+    less = np.array([q.less for q in parts])
+    tie = np.array([q.tie for q in parts])
+    si = np.minimum(1.0, less + np.random.default_rng(1).random(400) * tie)
+    strata = assign_strata([q.structure for q in parts], resolution=1e-6, min_size=2)
+    one = Strata(np.zeros(400, dtype=np.int64), ("all",))
+    for e in ("expected", "randomised"):
+        assert window_distance(less, tie, si, strata, e).plugin >= \
+            window_distance(less, tie, si, one, e).plugin
+    (t0, p0), (t1, p1) = stratum_tests(si, strata)[0]
+    assert stratum_tests(si, strata)[1] == pytest.approx(fisher_combination(np.array([p0, p1])))
+
+
+def test_fast_path_without_structure_gets_it_from_the_distribution() -> None:
+    class Fast(DictModel):
+        def surprise_parts(self, state, action, next_state):
+            ys, p = self.next_state_distribution(state, action)
+            q = surprise_parts(ys, p, next_state)
+            return SurpriseParts(q.probability, q.less, q.tie)
+
+    obs = _observations(200, TRUE)
+    fast = score_transitions(Fast(MODEL.table), obs)
+    assert [q.structure for q in fast] == [q.structure for q in score_transitions(MODEL, obs)]
+
+
 def test_bootstrap_interval_is_seeded() -> None:
     u = np.random.default_rng(2).beta(0.9, 1.0, 300)
     a = bootstrap_confidence(u, 0.05, 100, np.random.default_rng(4))
@@ -137,8 +279,14 @@ def test_drill_down() -> None:
     assert len(i["surprise"]) == len(i["probability"]) == 120
     assert all(0.0 <= s <= 1.0 for s in i["surprise"])
     for key in ("statistic", "p_value", "omega2", "distance", "ks_statistic", "ks_p_value",
-                "mean_surprise", "direction", "half_distance"):
+                "mean_surprise", "direction", "half_distance", "w2", "test",
+                "pooled_p_value", "pooled_cvm_statistic"):
         assert key in i
+    assert len(i["stratum"]) == 120 and sum(s["count"] for s in i["strata"]) == 120
+    assert {tuple(s["structure"]) for s in i["strata"]} == {(0.2, 0.3, 0.5), (0.2, 0.8)}
+    for s in i["strata"]:
+        assert set(s) == {"structure", "count", "omega2", "statistic", "p_value",
+                          "mean_surprise"}
     assert r.interval is not None and r.params["seed"] == 5
 
 
@@ -188,6 +336,16 @@ def test_bad_input() -> None:
         SurpriseIndexFactor(half_distance=0.0)
     with pytest.raises(fc.ParameterError, match="window"):
         SurpriseIndexFactor(window=1)
+    with pytest.raises(fc.ParameterError, match="strata"):
+        SurpriseIndexFactor(strata="rows")
+    with pytest.raises(fc.ParameterError, match="estimate"):
+        SurpriseIndexFactor(estimate="mean")
+    with pytest.raises(fc.ParameterError, match="min_stratum"):
+        SurpriseIndexFactor(min_stratum=1)
+    with pytest.raises(fc.ParameterError, match="stratum_resolution"):
+        SurpriseIndexFactor(stratum_resolution=0.0)
+    with pytest.raises(fc.ParameterError, match="no parameter 'strata'"):
+        GaussianSurpriseFactor(strata="none")
     with pytest.raises(EvidenceError, match="std must be > 0"):
         GaussianPredictionEvidence([1.0], [0.0], [0.0])
 

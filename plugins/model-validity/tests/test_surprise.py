@@ -10,8 +10,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy import stats
 
-from famsec_model_validity import gaussian_surprise, randomised_surprise, surprise_parts
-from famsec_model_validity.surprise import SurpriseParts
+from famsec_model_validity import (
+    gaussian_surprise,
+    randomised_surprise,
+    surprise_parts,
+    tie_structure,
+)
+from famsec_model_validity.surprise import SurpriseParts, tie_classes
 
 # Probabilities drawn from a few levels, so ties are common.
 weights = st.lists(st.sampled_from([1, 1, 2, 3, 5, 8]), min_size=1, max_size=8)
@@ -73,9 +78,34 @@ def test_known_values_and_repeated_outcomes() -> None:
     assert q3.index(0.25) == pytest.approx(0.25)
 
 
+@given(weights)
+def test_tie_structure_is_the_partition_the_indices_fill(w: list[int]) -> None:
+    """Class masses in increasing probability; each outcome's [less, less + tie] is one of
+    the partition's intervals."""
+    ys, p = _dist(w)
+    st = tie_structure(p)
+    assert sum(st) == pytest.approx(1.0)
+    ends = np.concatenate(([0.0], np.cumsum(st)))
+    for y in ys:
+        q = surprise_parts(ys, p, y)
+        k = int(np.argmin(np.abs(ends[:-1] - q.less)))
+        assert (ends[k], ends[k + 1] - ends[k]) == pytest.approx((q.less, q.tie))
+        assert q.structure == st
+    levels = [p[tie_classes(p) == k][0] for k in range(len(st))]
+    assert levels == sorted(levels) and len(set(np.round(levels, 12))) == len(levels)
+
+
+def test_tie_structure_examples() -> None:
+    assert tie_structure(np.array([0.1, 0.7, 0.1, 0.1])) == pytest.approx((0.3, 0.7))
+    assert tie_structure(np.array([0.4, 0.3, 0.3])) == pytest.approx((0.6, 0.4))
+    assert tie_structure(np.array([0.5, 0.5])) == (1.0,)
+    assert tie_structure(np.array([1 / 3, 1 - 2 / 3, 1 / 3, 0.0])) == pytest.approx((1.0,))
+    assert tie_structure(np.array([0.0])) == ()
+
+
 def test_zero_probability_outcome_has_surprise_zero() -> None:
     q = surprise_parts(["a", "b"], np.array([1.0, 0.0]), "b")
-    assert q == SurpriseParts(0.0, 0.0, 0.0)
+    assert q == SurpriseParts(0.0, 0.0, 0.0, (1.0,))
     q = surprise_parts(["a", "b"], np.array([0.6, 0.4]), "zzz")
     assert q.index(0.999) == 0.0
 
