@@ -30,7 +30,7 @@ from .uniformity import (
     cvm_p_value,
     cvm_parts,
     expected_cvm,
-    expected_cvm_resampled,
+    expected_cvm_bootstrap,
     fisher_combination,
     omega2_hat_batch,
     to_confidence,
@@ -170,11 +170,10 @@ def stratified_bootstrap(less: np.ndarray, tie: np.ndarray, si: np.ndarray, stra
     base = window_distance(less, tie, si, strata, estimate)
     total = np.zeros(resamples)
     for pos in strata.members():
-        idx = rng.integers(0, pos.size, size=(resamples, pos.size))
         if estimate == "expected":
-            om = expected_cvm_resampled(less[pos], tie[pos], idx)
+            om = expected_cvm_bootstrap(less[pos], tie[pos], resamples, rng)
         else:
-            om = omega2_hat_batch(si[pos][idx])
+            om = omega2_hat_batch(si[pos][rng.integers(0, pos.size, (resamples, pos.size))])
         total += pos.size * om
     errors = total / si.size - base.plugin
     tail = (1.0 - level) / 2.0

@@ -39,7 +39,7 @@ import numpy as np
 from scipy import stats
 
 __all__ = ["cvm_parts", "cvm_batch", "omega2_hat", "omega2_hat_batch", "expected_cvm",
-           "expected_cvm_resampled",
+           "expected_cvm_resampled", "expected_cvm_bootstrap",
            "to_confidence", "uniformity_tests", "cvm_p_value", "fisher_combination",
            "bootstrap_confidence", "CVM_CRITICAL_5PCT", "POINT_WIDTH",
            "half_distance_for_detection"]
@@ -108,44 +108,88 @@ def expected_cvm(less: np.ndarray, tie: np.ndarray) -> tuple[float, float]:
     return float(weight @ est), float(weight @ plug)
 
 
+class _IntervalTable:
+    """The distinct tie intervals of a window, their distribution functions at the
+    window's quadrature nodes, and each observation's interval.
+
+    Every resample's breakpoints are among the window's, so a resample's ``S`` and ``Q``
+    are its counts of each distinct interval times these distribution functions, exactly.
+    """
+
+    def __init__(self, less: np.ndarray, tie: np.ndarray) -> None:
+        a = np.asarray(less, dtype=float).ravel()
+        b = np.minimum(a + np.asarray(tie, dtype=float).ravel(), 1.0)
+        point = b - a < POINT_WIDTH
+        a = np.where(point, 0.5 * (a + b), a)
+        b = np.where(point, a, b)
+        self.a, self.b = a, b
+        pairs, which = np.unique(np.stack((a, b), axis=1), axis=0, return_inverse=True)
+        self.which = which.ravel()
+        self.size = pairs.shape[0]
+        self._pairs = pairs
+        self._f: np.ndarray | None = None
+
+    def _nodes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        pa, pb = self._pairs[:, 0], self._pairs[:, 1]
+        x = np.unique(np.clip(np.concatenate(([0.0, 1.0], pa, pb)), 0.0, 1.0))
+        lo, hi = x[:-1], x[1:]
+        mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        t = np.concatenate((mid - half * _GL, mid + half * _GL))
+        width = pb - pa
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = np.where(width[:, None] > 0.0,
+                         np.clip((t[None, :] - pa[:, None]) / width[:, None], 0.0, 1.0),
+                         (t[None, :] >= pb[:, None]).astype(float))
+        return t, np.concatenate((half, half)), f
+
+    def estimate(self, counts: np.ndarray) -> np.ndarray:
+        """``E[omega2]`` of resamples given by their counts of each distinct interval
+        (shape ``(B, size)``, each row summing to the resample size m >= 2)."""
+        t, weight, f = self._nodes()
+        m = counts.sum(axis=1, keepdims=True)
+        big_s = counts @ f
+        big_q = counts @ (f * f)
+        est = (big_s * big_s - big_q) / (m * (m - 1.0)) - 2.0 * t * big_s / m + t * t
+        return est @ weight
+
+    def single(self, idx: np.ndarray) -> float:
+        return expected_cvm(self.a[idx], self.b[idx] - self.a[idx])[0]
+
+
 def expected_cvm_resampled(less: np.ndarray, tie: np.ndarray, resamples: np.ndarray,
                            max_table: int = 256) -> np.ndarray:
     """:func:`expected_cvm`'s ``E[omega2]`` of each resample ``less[r], tie[r]`` for the
     rows ``r`` of the index array ``resamples`` (shape ``(B, m)``, ``m >= 2``).
 
-    Windows with at most ``max_table`` distinct intervals are done in one batch: every
-    resample's breakpoints are among the window's, so the distribution functions of the
-    distinct intervals at the window's quadrature nodes, weighted by each resample's
-    counts, give its ``S`` and ``Q`` exactly. Larger windows loop over the resamples.
+    Windows with at most ``max_table`` distinct intervals are done in one batch (see
+    :class:`_IntervalTable`); larger ones loop over the resamples.
     """
     idx = np.asarray(resamples, dtype=np.int64)
-    a = np.asarray(less, dtype=float).ravel()
-    b = np.minimum(a + np.asarray(tie, dtype=float).ravel(), 1.0)
-    point = b - a < POINT_WIDTH
-    a = np.where(point, 0.5 * (a + b), a)
-    b = np.where(point, a, b)
-    pairs, which = np.unique(np.stack((a, b), axis=1), axis=0, return_inverse=True)
-    which = which.ravel()
-    if pairs.shape[0] > max_table:
-        return np.array([expected_cvm(a[r], b[r] - a[r])[0] for r in idx])
-    pa, pb = pairs[:, 0], pairs[:, 1]
-    x = np.unique(np.clip(np.concatenate(([0.0, 1.0], pa, pb)), 0.0, 1.0))
-    lo, hi = x[:-1], x[1:]
-    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    t = np.concatenate((mid - half * _GL, mid + half * _GL))
-    weight = np.concatenate((half, half))
-    width = pb - pa
-    with np.errstate(divide="ignore", invalid="ignore"):
-        f = np.where(width[:, None] > 0.0,
-                     np.clip((t[None, :] - pa[:, None]) / width[:, None], 0.0, 1.0),
-                     (t[None, :] >= pb[:, None]).astype(float))
-    m = idx.shape[1]
-    counts = np.zeros((idx.shape[0], pairs.shape[0]))
-    np.add.at(counts, (np.repeat(np.arange(idx.shape[0]), m), which[idx].ravel()), 1.0)
-    big_s = counts @ f
-    big_q = counts @ (f * f)
-    est = (big_s * big_s - big_q) / (m * (m - 1.0)) - 2.0 * t * big_s / m + t * t
-    return est @ weight
+    table = _IntervalTable(less, tie)
+    if table.size > max_table:
+        return np.array([table.single(r) for r in idx])
+    flat = (np.arange(idx.shape[0])[:, None] * table.size + table.which[idx]).ravel()
+    counts = np.bincount(flat, minlength=idx.shape[0] * table.size).astype(float)
+    return table.estimate(counts.reshape(idx.shape[0], table.size))
+
+
+def expected_cvm_bootstrap(less: np.ndarray, tie: np.ndarray, resamples: int,
+                           rng: np.random.Generator, max_table: int = 256) -> np.ndarray:
+    """``E[omega2]`` of ``resamples`` bootstrap resamples of the window (drawn with
+    replacement, of the window's size ``m >= 2``).
+
+    With at most ``max_table`` distinct intervals a resample is drawn as its counts of
+    each (multinomial with the window's frequencies, the same distribution as drawing
+    indices), so the cost does not grow with ``m``; otherwise indices are drawn one
+    resample at a time.
+    """
+    table = _IntervalTable(less, tie)
+    m = table.which.size
+    if table.size > max_table:
+        return np.array([table.single(rng.integers(0, m, m)) for _ in range(resamples)])
+    freq = np.bincount(table.which, minlength=table.size) / m
+    counts = rng.multinomial(m, freq, size=resamples).astype(float)
+    return table.estimate(counts)
 
 
 def omega2_hat(u: np.ndarray) -> float:

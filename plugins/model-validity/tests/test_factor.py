@@ -38,6 +38,7 @@ from famsec_model_validity.uniformity import (
     bootstrap_confidence,
     cvm_parts,
     expected_cvm,
+    expected_cvm_bootstrap,
     expected_cvm_resampled,
     fisher_combination,
     omega2_hat_batch,
@@ -155,6 +156,19 @@ def test_resampled_expected_distance_matches_one_at_a_time() -> None:
     one = [expected_cvm(less[r], tie[r])[0] for r in idx]
     assert expected_cvm_resampled(less, tie, idx) == pytest.approx(one, abs=1e-12)
     assert expected_cvm_resampled(less, tie, idx, max_table=1) == pytest.approx(one, abs=1e-12)
+
+
+def test_bootstrap_by_counts_matches_resampling_indices() -> None:
+    """Multinomial counts of the distinct intervals are index resampling in distribution."""
+    less, tie = _intervals(60, 8)
+    by_counts = expected_cvm_bootstrap(less, tie, 4000, np.random.default_rng(1))
+    idx = np.random.default_rng(2).integers(0, 60, size=(4000, 60))
+    by_index = expected_cvm_resampled(less, tie, idx)
+    one_by_one = expected_cvm_bootstrap(less, tie, 300, np.random.default_rng(3), max_table=1)
+    from scipy import stats
+
+    assert stats.ks_2samp(by_counts, by_index).pvalue > 0.01
+    assert stats.ks_2samp(one_by_one, by_index).pvalue > 0.01
 
 
 def test_fisher_combination() -> None:
