@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import math
+
 import attrs
 
 from famsec_core.values import FactorResult
@@ -56,6 +58,27 @@ BANDS = {
 }
 
 
+def range_for_band(result: FactorResult, band: Band) -> str:
+    """What reward range ``r`` would put this x_Q in ``band``, in words.
+
+    q is proportional to r^(-alpha) (SPEC section 2), so from the factor's drill-down the
+    r that moves x_Q to the band's nearest edge is r (q / q*)^(1 / alpha).
+    """
+    inputs, params = result.inputs, result.params
+    try:
+        q, width = float(inputs["q"]), float(inputs["reward_range"]["width"])
+        alpha, L, k = float(params["alpha"]), float(params["L"]), float(params["k"])
+    except (KeyError, TypeError, ValueError):
+        return ""
+    x = result.value
+    target = band.high if x > band.high else band.low
+    target = min(max(target, 1e-9), L - 1e-9)
+    q_star = -math.log(L / target - 1.0) / k
+    if q == 0 or q_star == 0 or (q > 0) != (q_star > 0):
+        return "; no reward range gives that band (the means differ the other way)"
+    return f"; the paper's band needs r = {width * (q / q_star) ** (1.0 / alpha):.4g}"
+
+
 @attrs.frozen
 class Check:
     """One setting's x_Q against a band (``outside`` inverts it), or a value."""
@@ -85,9 +108,10 @@ class Check:
             return "disagrees", ours
         if self.band.contains(x):
             return "agrees", ours
+        needs = range_for_band(result, self.band)
         if self.band.overlaps(lo, hi):
-            return "within noise", ours
-        return "disagrees", ours
+            return "within noise", ours + needs
+        return "disagrees", ours + needs
 
 
 @attrs.frozen

@@ -17,9 +17,7 @@ from typing import Any
 
 import attrs
 
-import famsec_core as fc
 from famsec_core.errors import ParameterError
-from famsec_core.evidence import SolverQualityEvidence
 from famsec_core.params import suggest
 from famsec_core.plugins import get_registry
 from famsec_core.progress import Progress
@@ -238,27 +236,7 @@ def _write_sweep(folder: Path, result: SweepResult, seed: int, seconds: float) -
     cols = ["setting", "mean", "std", "p_exit", "p_caught", "p_timeout", "x_q", "x_q_low",
             "x_q_high", "x_q_label", "x_o", "x_o_label"]
     return Section(result.config.key, result.config.title, intro, rows, cols, figs, claims,
-                   notes=range_notes(result), seconds=seconds)
-
-
-def range_notes(result: SweepResult) -> list[str]:
-    """How much x_Q depends on the reward range: the same sweep with r over non-timeouts."""
-    kept = [float(r) for s in result.settings for r, ep in
-            zip(s.distribution.samples, s.distribution.episodes or (), strict=False)
-            if ep.outcome != "timeout"]
-    timeouts = sum(s.distribution.outcome_counts().get("timeout", 0) for s in result.settings)
-    if not timeouts or len(kept) < 2 or max(kept) <= min(kept):
-        return []
-    rr = fc.RewardRange(min(kept), max(kept), source="episodes that did not time out")
-    xq = fc.create("factor", "x_Q", bootstrap=0)
-    trusted = result.trusted.distribution
-    values = ", ".join(
-        f"{s.label} {xq.assess(SolverQualityEvidence(s.distribution, trusted, rr)).value:.3f}"
-        for s in result.settings)
-    return [f"{timeouts} episodes timed out (a timeout scores max_steps x rwd_sense). Long "
-            f"episodes put r_L at {result.reward_range.low:g}; the wider r pulls every x_Q "
-            f"toward 1. With r over the episodes that did not time out ({rr.width:g}) x_Q "
-            f"would be: {values}."]
+                   seconds=seconds)
 
 
 def _write_surrogate(folder: Path, result: SurrogateResult, seed: int, seconds: float
