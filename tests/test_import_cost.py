@@ -1,7 +1,7 @@
 """Loading the plugin registry must not import the heavy libraries plugins use.
 
 Every ``famsec`` command loads every installed plugin's ``plugin.py``; a plugin that
-imports scikit-learn, xgboost or numba at module level makes every command pay for it
+imports scikit-learn, xgboost, numba, scipy, matplotlib or rerun at module level makes every command pay for it
 (about a second for scikit-learn's GP alone). Plugins import them where they fit,
 predict or compile instead.
 """
@@ -12,7 +12,7 @@ import json
 import subprocess
 import sys
 
-HEAVY = ("sklearn", "xgboost", "numba")
+HEAVY = ("sklearn", "xgboost", "numba", "scipy", "matplotlib", "rerun")
 
 _PROBE = f"""
 import json, sys

@@ -35,7 +35,6 @@ from collections.abc import Hashable, Sequence
 
 import attrs
 import numpy as np
-from scipy.special import ndtr
 
 __all__ = ["TIE_RTOL", "SurpriseParts", "surprise_parts", "tie_classes", "tie_structure",
            "randomised_surprise", "gaussian_surprise"]
@@ -132,5 +131,7 @@ def randomised_surprise(parts: Sequence[SurpriseParts], rng: np.random.Generator
 
 def gaussian_surprise(observed: np.ndarray, mean: np.ndarray, std: np.ndarray) -> np.ndarray:
     """``2 (1 - Phi(|x - mu| / sigma))`` elementwise (computed as ``2 Phi(-|z|)``)."""
+    from scipy.special import ndtr
+
     z = np.abs(np.asarray(observed, float) - np.asarray(mean, float)) / np.asarray(std, float)
     return 2.0 * ndtr(-z)

@@ -36,7 +36,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import stats
 
 __all__ = ["cvm_parts", "cvm_batch", "omega2_hat", "omega2_hat_batch", "expected_cvm",
            "expected_cvm_resampled", "expected_cvm_bootstrap",
@@ -223,6 +222,8 @@ def to_confidence(omega2: float | np.ndarray, half_distance: float) -> float | n
 
 def uniformity_tests(u: np.ndarray) -> dict[str, float]:
     """Cramer-von Mises and Kolmogorov-Smirnov tests of Uniform(0, 1) (statistics, p-values)."""
+    from scipy import stats
+
     cvm = stats.cramervonmises(u, "uniform")
     ks = stats.kstest(u, "uniform")
     return {"cvm_statistic": float(cvm.statistic), "p_value": float(cvm.pvalue),
@@ -231,12 +232,16 @@ def uniformity_tests(u: np.ndarray) -> dict[str, float]:
 
 def cvm_p_value(u: np.ndarray) -> float:
     """The Cramer-von Mises test's p-value for Uniform(0, 1) (scipy; needs 2 or more values)."""
+    from scipy import stats
+
     return float(stats.cramervonmises(np.asarray(u, dtype=float), "uniform").pvalue)
 
 
 def fisher_combination(p_values: np.ndarray) -> float:
     """Fisher's combined p-value of independent tests: ``X = -2 sum log p`` against
     chi-square with ``2k`` degrees of freedom (a p-value of 0 gives 0)."""
+    from scipy import stats
+
     p = np.asarray(p_values, dtype=float)
     if p.size == 1:
         return float(p[0])
