@@ -6,12 +6,13 @@ import json
 import math
 import sys
 from pathlib import Path
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from ..errors import FamsecError
 from ..values import to_jsonable
 
-__all__ = ["fail", "print_json", "read_numbers"]
+__all__ = ["fail", "print_json", "read_numbers", "parse_factor_params"]
 
 
 def fail(message: str, code: int = 2) -> int:
@@ -54,4 +55,29 @@ def read_numbers(path: str) -> list[float]:
         out.append(value)
     if not out:
         raise FamsecError(f"file {path!r} holds no numbers; expected one number per line")
+    return out
+
+
+def parse_factor_params(items: Sequence[str], known: Mapping[str, str], *,
+                        what: str = "NAME") -> dict[str, dict[str, Any]]:
+    """``--factor-param WHAT:KEY=VALUE`` items -> ``{WHAT: {key: value}}``.
+
+    ``known`` maps each accepted ``WHAT`` (a factor name or kind) to the factor whose
+    parameter declaration parses its values.
+    """
+    from ..plugins import get_registry
+
+    reg = get_registry()
+    out: dict[str, dict[str, Any]] = {}
+    for item in items:
+        name, sep, assignment = item.partition(":")
+        if not sep:
+            raise FamsecError(f"--factor-param {item!r}: expected {what}:KEY=VALUE, e.g. "
+                              "x_Q:bootstrap=2000")
+        if name not in known:
+            raise FamsecError(f"--factor-param {item!r}: {name!r} is not one of "
+                              f"{', '.join(known)}")
+        cls = reg.entry("factor", known[name]).component
+        out.setdefault(name, {}).update(cls.params.parse_assignments([assignment],
+                                                                     owner=cls.label()))
     return out

@@ -14,9 +14,8 @@ from typing import Any
 from ..engine import MAX_EPISODES
 from ..errors import ParameterError
 from ..pipeline import DEFAULT_FACTORS, assess
-from ..plugins import get_registry
 from ..surrogates import load_surrogate
-from ._common import print_json
+from ._common import parse_factor_params, print_json
 from .simulate import _store
 from .solve import add_component_arguments, build_component, parse_int
 
@@ -62,23 +61,6 @@ def _solver_inputs(items: Sequence[str]) -> dict[str, float]:
     return out
 
 
-def _factor_params(items: Sequence[str], factors: Sequence[str]) -> dict[str, dict[str, Any]]:
-    reg = get_registry()
-    out: dict[str, dict[str, Any]] = {}
-    for item in items:
-        name, sep, assignment = item.partition(":")
-        if not sep:
-            raise ParameterError(f"--factor-param {item!r}: expected NAME:KEY=VALUE, e.g. "
-                                 "x_Q:bootstrap=2000")
-        if name not in factors:
-            raise ParameterError(f"--factor-param {item!r}: factor {name!r} is not computed "
-                                 f"(factors: {', '.join(factors)})")
-        cls = reg.entry("factor", name).component
-        out.setdefault(name, {}).update(cls.params.parse_assignments([assignment],
-                                                                     owner=cls.label()))
-    return out
-
-
 def _text(report: Any) -> str:
     lines = [report.table()]
     xq = report["x_Q"] if "x_Q" in report else None
@@ -99,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     seed = parse_int(args.seed, "--seed", low=0)
     workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
     factors = tuple(args.factor or DEFAULT_FACTORS)
-    fparams = _factor_params(args.factor_param, factors)
+    fparams = parse_factor_params(args.factor_param, {f: f for f in factors})
     surrogate = load_surrogate(args.surrogate)
     task = build_component("task", args.task, args.task_param)
     solver = build_component("solver", args.solver, args.solver_param)

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from famsec_core import FACTOR_KINDS, ParameterError
-from famsec_core.cli._common import print_json
+from famsec_core.cli._common import parse_factor_params, print_json
 from famsec_core.cli.simulate import _store
 from famsec_core.cli.solve import build_component, parse_int
 
@@ -108,25 +108,6 @@ def _factors(items: Sequence[str]) -> dict[str, str]:
     return out
 
 
-def _factor_params(items: Sequence[str], factors: dict[str, str]) -> dict[str, dict[str, Any]]:
-    from famsec_core.plugins import get_registry
-
-    reg = get_registry()
-    out: dict[str, dict[str, Any]] = {}
-    for item in items:
-        kind, sep, assignment = item.partition(":")
-        if not sep:
-            raise ParameterError(f"--factor-param {item!r}: expected KIND:KEY=VALUE, e.g. "
-                                 "x_Q:bootstrap=2000")
-        if kind not in FACTOR_KINDS:
-            raise ParameterError(f"--factor-param {item!r}: {kind!r} is not a factor kind "
-                                 f"(kinds: {', '.join(FACTOR_KINDS)})")
-        cls = reg.entry("factor", factors.get(kind, kind)).component
-        out.setdefault(kind, {}).update(cls.params.parse_assignments([assignment],
-                                                                     owner=cls.label()))
-    return out
-
-
 def _solver_inputs(items: Sequence[str]) -> dict[str, float]:
     out: dict[str, float] = {}
     for key, text in _assignments(items, "--solver-input").items():
@@ -166,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
     trusted_episodes = (parse_int(args.trusted_episodes, "--trusted-episodes", low=1)
                         if args.trusted_episodes is not None else None)
     factors = _factors(args.factor)
-    fparams = _factor_params(args.factor_param, factors)
+    fparams = parse_factor_params(args.factor_param, {k: factors.get(k, k) for k in FACTOR_KINDS}, what="KIND")
     task_cls = get_registry().entry("task", args.task).component
     task_params = task_cls.params.parse_assignments(args.task_param, owner=task_cls.label())
     candidate = build_component("solver", args.solver, args.solver_param)
