@@ -97,7 +97,7 @@ def html_report(sections: Sequence[Section], header: Mapping[str, Any]) -> str:
         "padding:0 1em;color:#222}table{border-collapse:collapse;margin:.8em 0;font-size:12px}"
         "td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}th{background:#f3f3f3}"
         "td.l,th.l{text-align:left}img{max-width:100%;margin:.5em 0}"
-        ".badge{color:#fff;border-radius:3px;padding:1px 6px;font-weight:600}"
+        ".badge{color:#fff;border-radius:3px;padding:1px 6px;font-weight:600;white-space:nowrap}"
         "details{margin:.4em 0}summary{cursor:pointer}nav a{margin-right:1em}",
         "</style></head><body>",
         f"<h1>famsec reproduction report <small>({e(header['preset'])} preset)</small></h1>",
