@@ -12,7 +12,9 @@
 - x_M: observed transitions, scored against the agent's model (the configured task's
   tabular export);
 - x_P: the similarity-weighted record of past runs in a history store, read *before*
-  this run; optionally this run is then appended to the store.
+  this run and without any record identical to it (same task configuration, solver
+  configuration and outcomes: a rerun of a recorded mission); optionally this run is then
+  appended to the store (a new history file is created only then).
 
 A factor without evidence (no command, no trusted reference, no observations, no
 history) is left out of the report and a note says so; nothing is made up. Every input
@@ -35,6 +37,7 @@ from famsec_core import (
     Factor,
     FactorResult,
     HistoryEvidence,
+    HistoryRecord,
     Interpretation,
     InterpretationEvidence,
     Interpreter,
@@ -277,31 +280,88 @@ def _observations(observations: Any) -> Observations | FieldSimulation | None:
                          "file, a FieldSimulation or None")
 
 
-def _history(history: Any, record: bool) -> tuple[HistoryStore | None, bool]:
-    """The store and whether this call created it."""
+@attrs.frozen
+class _Past:
+    """The checked history: its store, or None for a new file not created yet."""
+
+    path: Path
+    store: HistoryStore | None
+    opened: bool  # opened here from its path, so closed here
+
+    @property
+    def new(self) -> bool:
+        return self.store is None
+
+    def evidence(self, task: Task, solver: Solver) -> HistoryEvidence:
+        """x_P evidence from the history as it is now (empty for a new file)."""
+        if self.store is not None:
+            return self.store.evidence(task, solver)
+        feats = task.features()
+        return HistoryEvidence(history=(), feature_names=feats.names, features=feats.values,
+                               solver=solver.config())
+
+    def close(self) -> None:
+        if self.store is not None and self.opened:
+            self.store.close()
+
+
+def _history(history: Any, record: bool) -> _Past | None:
+    """The checked history. A new file is only checked to be creatable here; it is
+    created when the run is recorded, so a mission that fails or is interrupted before
+    then leaves no file behind."""
     if not isinstance(record, bool):
         raise ParameterError(f"record_history {record!r} must be true or false")
     if history is None:
         if record:
             raise ParameterError("record_history needs a history store to record into")
-        return None, False
+        return None
     if isinstance(history, HistoryStore):
-        return history, False
+        return _Past(history.path, history, opened=False)
     if not isinstance(history, (str, os.PathLike)):
         raise ParameterError(f"history {history!r} must be a HistoryStore or the path of a "
                              "history file")
     path = Path(history)
-    if not path.exists() and not record:
+    if path.exists():
+        return _Past(path, HistoryStore(path, create=False), opened=True)
+    if not record:
         raise StoreError(f"history file {str(path)!r} does not exist; to start a new history, "
                          "record this run into it (record_history=True, or --record-history)")
-    existed = path.exists()
-    return HistoryStore(path, create=record), not existed
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise StoreError(f"cannot create history {str(path)!r}: folder {str(parent)!r} does "
+                         "not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise StoreError(f"cannot create history {str(path)!r}: folder {str(parent)!r} is not "
+                         "writable")
+    return _Past(path, None, opened=False)
+
+
+def _same_run(record: HistoryRecord, task_key: str, solver_key: str,
+              dist: RewardDistribution) -> bool:
+    """Whether ``record`` is this run: same canonical task and solver configuration and
+    the same outcome samples."""
+    return (canonical_json(record.task) == task_key
+            and canonical_json(record.solver) == solver_key
+            and dist.samples is not None and np.array_equal(record.outcomes, dist.samples))
+
+
+def _keys(task: Task, solver: Solver) -> tuple[str, str]:
+    return canonical_json(task.config()), canonical_json(solver.config())
+
+
+def _without_this_run(evidence: HistoryEvidence, task: Task, solver: Solver,
+                      dist: RewardDistribution) -> tuple[HistoryEvidence, int]:
+    """The evidence without the records identical to this run, and how many were left
+    out (a rerun of a recorded mission would otherwise count itself as its own past)."""
+    task_key, solver_key = _keys(task, solver)
+    kept = tuple(r for r in evidence.history if not _same_run(r, task_key, solver_key, dist))
+    return attrs.evolve(evidence, history=kept), len(evidence.history) - len(kept)
 
 
 def _already_recorded(store: HistoryStore, task: Task, solver: Solver,
                       dist: RewardDistribution) -> bool:
-    key = canonical_json(task.config())
-    return any(canonical_json(r.task) == key and np.array_equal(r.outcomes, dist.samples)
+    task_key, solver_key = _keys(task, solver)
+    return any(_same_run(r, task_key, solver_key, dist)
                for r in store.records(task_name=task.name, solver=solver.config()))
 
 
@@ -356,9 +416,10 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
     its trusted-solver inputs), or None (no x_Q). ``observations``: transitions, an
     :class:`Observations`, a JSON Lines file, a :class:`FieldSimulation`, or None (no
     x_M). ``history``: a :class:`~famsec_past_performance.HistoryStore` or its file
-    (which must exist unless ``record_history``), or None (no x_P); with
-    ``record_history`` the candidate's run is appended after x_P is assessed (unless the
-    identical run is already there). ``factors`` / ``factor_params``: per kind, the
+    (which must exist unless ``record_history``), or None (no x_P); x_P leaves out the
+    records identical to this run. With ``record_history`` the candidate's run is appended
+    after every factor is assessed (unless the identical run is already there); a new
+    history file is created only then. ``factors`` / ``factor_params``: per kind, the
     implementation and its parameters. ``reward_range`` overrides r for x_Q.
     ``workers``, ``store`` and ``progress`` go to the engine.
     """
@@ -379,14 +440,14 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
     inputs = dict(solver_inputs or {})
     ref = _trusted(trusted, the_task, candidate, inputs, reward_range, reg)
     field = _field(_observations(observations), the_task)
-    past, created = _history(history, record_history)
+    past = _history(history, record_history)
     try:
-        plan = _Plan(mission, built, candidate, ref, field, past, created,
+        plan = _Plan(mission, built, candidate, ref, field, past,
                      past.evidence(the_task, candidate) if past is not None else None,
                      record_history, runs, inputs, reward_range, reg)
         return _assess(plan)
     finally:
-        if past is not None and past is not history:  # opened here from its path
+        if past is not None:
             past.close()
 
 
@@ -399,8 +460,7 @@ class _Plan:
     candidate: Solver
     ref: _Trusted
     field: _Field | None
-    past: HistoryStore | None
-    created: bool
+    past: _Past | None
     past_evidence: HistoryEvidence | None
     record_history: bool
     runs: _Simulations
@@ -443,10 +503,15 @@ def _assess(plan: _Plan) -> SelfConfidenceReport:
         results["x_O"] = built["x_O"].assess(OutcomeEvidence(cand))
         notes.append("x_Q not assessed: no trusted solver or surrogate was given")
     if past is not None and past_evidence is not None:
-        results["x_P"] = built["x_P"].assess(past_evidence)
-        state = "new, empty" if plan.created else \
+        state = "new, empty" if past.new else \
             f"{_n_runs(len(past_evidence.history))} of {the_task.label()}"
         notes.append(f"x_P: history {str(past.path)!r} ({state}) before this run")
+        past_evidence, same = _without_this_run(past_evidence, the_task, candidate, cand)
+        if same:
+            notes.append(f"x_P: left out {_n_runs(same)} identical to this one (same task "
+                         "configuration, solver configuration and outcomes): a run is not "
+                         "its own past")
+        results["x_P"] = built["x_P"].assess(past_evidence)
         if plan.record_history:
             notes.append(_record(past, the_task, candidate, cand))
     else:
@@ -541,8 +606,19 @@ def _direct(built: Mapping[str, Factor], task: Task, trusted: Solver,
     return out
 
 
-def _record(store: HistoryStore, task: Task, solver: Solver, dist: RewardDistribution) -> str:
-    """Append the candidate's run through the store's RunSink hook, unless it is there."""
+def _record(past: _Past, task: Task, solver: Solver, dist: RewardDistribution) -> str:
+    """Append the candidate's run through the store's RunSink hook, unless it is there;
+    a new history file is created now."""
+    if past.store is not None:
+        return _append(past.store, task, solver, dist)
+    store = HistoryStore(past.path, create=True)  # another process may have made it since
+    try:
+        return _append(store, task, solver, dist)
+    finally:
+        store.close()
+
+
+def _append(store: HistoryStore, task: Task, solver: Solver, dist: RewardDistribution) -> str:
     if _already_recorded(store, task, solver, dist):
         return ("history: this run (same task, solver and outcomes) is already recorded; "
                 "not appended again")

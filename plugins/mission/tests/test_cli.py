@@ -12,6 +12,7 @@ import famsec_core as fc
 from famsec_core import FACTOR_KINDS, SelfConfidenceReport
 from famsec_core.cli import main
 from famsec_mission import read_observations
+from famsec_past_performance import HistoryStore
 
 BASE = ["mission", "--solver", "mcts", "-s", "depth=3", "-s", "iterations=60",
         "-s", "exploration=1000", "--trusted-solver", "value-iteration",
@@ -49,9 +50,29 @@ def test_table_then_json_from_saved_observations(tmp_path, capsys, command,
     assert all(f.in_range for f in report.factors)
     assert report["x_M"].inputs["window"] == 200
     assert report["x_M"].inputs["source"] == f"file {str(obs)!r}"
-    assert report["x_P"].inputs["history"] == 4  # the three earlier runs and the recorded one
+    # the candidate's run is the one the first call recorded: it is not its own past
+    assert len(HistoryStore(history)) == 4
+    assert report["x_P"].inputs["history"] == 3  # the three earlier runs
+    assert any(n.startswith("x_P: left out 1 run identical to this one") for n in report.notes)
     assert report["x_Q"].inputs["trusted_run"]["n"] == 20
     assert report.to_json() == doc
+
+
+def test_rerun_with_record_history_is_not_its_own_past(tmp_path, capsys, command) -> None:
+    # the README's `famsec mission ... --history past.db --record-history`, twice
+    history = tmp_path / "past.db"
+    args = [*BASE, "--command", command, "--history", str(history), "--record-history",
+            "--json"]
+    reports = []
+    for _ in range(2):
+        assert main(args) == 0
+        reports.append(SelfConfidenceReport.from_json(json.loads(capsys.readouterr().out)))
+    first, second = reports
+    assert len(HistoryStore(history)) == 1
+    for rep in reports:
+        assert rep["x_P"].label == "no information" and rep["x_P"].value == 0.0
+    assert second["x_P"] == first["x_P"] and second["x_P"].value != second["x_O"].value
+    assert any(n.startswith("x_P: left out 1 run identical") for n in second.notes)
 
 
 def test_surrogate_and_missing_evidence(capsys, command, surrogate_file) -> None:

@@ -146,16 +146,64 @@ def test_record_history_appends_once(tmp_path, command, candidate) -> None:
     assert first["x_P"].label == "no information" and first["x_P"].value == 0.0
     assert any("(new, empty)" in n for n in first.notes)
     assert any("appended; the store now holds 1 run" in n for n in first.notes)
-    # the identical run again: x_P now sees the first run, and it is not appended twice
+    # the identical run again: it is not its own past, and it is not appended twice
     again = assess_mission(command, seed=1, **args)
     assert len(HistoryStore(path)) == 1
     assert any("already recorded; not appended again" in n for n in again.notes)
-    assert again["x_P"].inputs["used"] == 1
-    # x_P is assessed from the history before this run, which then is appended
-    stored = HistoryStore(path).records()[0].outcomes
-    assert again["x_P"].inputs["weighted_mean"] == pytest.approx(float(np.mean(stored)))
+    assert any("(1 run of" in n for n in again.notes)
+    assert any(n.startswith("x_P: left out 1 run identical to this one") for n in again.notes)
+    assert again["x_P"].label == "no information" and again["x_P"].value == 0.0
+    assert again["x_P"].inputs["history"] == 0 and again["x_P"].inputs["used"] == 0
+    assert again["x_P"] == first["x_P"]
+    # a genuinely different earlier run (another seed) still counts
     other = assess_mission(command, seed=2, **args)
     assert len(HistoryStore(path)) == 2 and other["x_P"].inputs["used"] == 1
+    assert not any("left out" in n for n in other.notes)
+    stored = HistoryStore(path).records()[0].outcomes
+    assert other["x_P"].inputs["weighted_mean"] == pytest.approx(float(np.mean(stored)))
+    # seed 1 once more: the seed-2 run counts, its own earlier record does not
+    third = assess_mission(command, seed=1, **args)
+    assert len(HistoryStore(path)) == 2
+    assert third["x_P"].inputs["history"] == 1 and third["x_P"].inputs["used"] == 1
+    assert any(n.startswith("x_P: left out 1 run identical") for n in third.notes)
+
+
+def test_identical_run_left_out_without_recording(tmp_path, command, candidate,
+                                                  history_file) -> None:
+    # recorded by hand (not by the mission), then read without --record-history
+    path = tmp_path / "past.db"
+    shutil.copy(history_file, path)
+    args = dict(candidate=candidate, history=path, episodes=20, seed=1, workers=1,
+                factor_params={"x_O": {"bootstrap": 0}, "x_P": {"bootstrap": 0}})
+    before = assess_mission(command, **args)
+    assert before["x_P"].inputs["history"] == 3
+    run = mission_mod.simulate(configure_task(command).task, candidate, episodes=20, seed=1,
+                               workers=1, progress=False)
+    with HistoryStore(path) as store:
+        store.record_run(configure_task(command).task, candidate, run)
+        assert len(store) == 4
+    after = assess_mission(command, **args)
+    assert after["x_P"] == before["x_P"]
+    assert any(n.startswith("x_P: left out 1 run identical") for n in after.notes)
+
+
+@pytest.mark.parametrize("failure", ["interrupted", "invalid"])
+def test_failed_mission_leaves_no_new_history_file(tmp_path, monkeypatch, command, candidate,
+                                                   failure) -> None:
+    path = tmp_path / "new.db"
+    args = dict(candidate=candidate, history=path, record_history=True, episodes=5, seed=0,
+                workers=1)
+    if failure == "interrupted":
+        def interrupt(*a, **k):
+            raise KeyboardInterrupt
+
+        monkeypatch.setattr(mission_mod, "simulate", interrupt)
+        with pytest.raises(KeyboardInterrupt):
+            assess_mission(command, **args)
+    else:
+        with pytest.raises(ParameterError, match="p_trans"):
+            assess_mission(command, task_params={"p_trans": 1.5}, **args)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_zero_reward_range_leaves_x_q_out(candidate, trusted) -> None:
@@ -250,6 +298,8 @@ BAD = {
                                         "surrogate's inputs"),
     "record without history": (dict(history=None, record_history=True), ParameterError,
                                "needs a history store"),
+    "history folder missing": (dict(history="no/such/past.db", record_history=True),
+                               StoreError, "folder 'no/such' does not exist"),
     "episodes": (dict(episodes=0), ParameterError, "episodes 0"),
     "seed": (dict(seed=-1), ParameterError, "seed -1"),
     "workers": (dict(workers=0), ParameterError, "workers 0"),
