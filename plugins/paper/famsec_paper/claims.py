@@ -74,9 +74,13 @@ def range_for_band(result: FactorResult, band: Band) -> str:
     target = band.high if x > band.high else band.low
     target = min(max(target, 1e-9), L - 1e-9)
     q_star = -math.log(L / target - 1.0) / k
-    if q == 0 or q_star == 0 or (q > 0) != (q_star > 0):
+    if q == 0:
+        return "; no reward range gives that band (the means are equal)"
+    if q_star == 0 or (q > 0) != (q_star > 0):
         return "; no reward range gives that band (the means differ the other way)"
-    return f"; the paper's band needs r = {width * (q / q_star) ** (1.0 / alpha):.4g}"
+    needed = width * (q / q_star) ** (1.0 / alpha)
+    return (f"; x_Q would reach the paper's band only with r of about {needed:.3g} "
+            f"(ours: {width:.3g})")
 
 
 @attrs.frozen

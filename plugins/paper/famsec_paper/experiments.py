@@ -129,14 +129,18 @@ def check_request(which: str | Sequence[str], preset_name: str, out: str | os.Pa
     if out_path.exists() and not out_path.is_dir():
         raise ParameterError(f"output folder {str(out_path)!r} is a file; expected a folder")
     probe = out_path if out_path.exists() else _existing_parent(out_path)
+    if not probe.is_dir():
+        raise ParameterError(f"output folder {str(out_path)!r}: {str(probe)!r} is a file; "
+                             "expected a folder")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise ParameterError(f"output folder {str(out_path)!r} is not writable")
     rerun_path = None
     if rerun is not None:
         rerun_path = Path(rerun)
         if not rerun_path.parent.is_dir():
+            what = "is a file" if rerun_path.parent.exists() else "does not exist"
             raise ParameterError(f"rerun file {str(rerun_path)!r}: folder "
-                                 f"{str(rerun_path.parent)!r} does not exist")
+                                 f"{str(rerun_path.parent)!r} {what}")
         if rerun_path.is_dir():
             raise ParameterError(f"rerun file {str(rerun_path)!r} is a folder; expected a "
                                  "file path such as traces.rrd")
@@ -236,7 +240,21 @@ def _write_sweep(folder: Path, result: SweepResult, seed: int, seconds: float) -
     cols = ["setting", "mean", "std", "p_exit", "p_caught", "p_timeout", "x_q", "x_q_low",
             "x_q_high", "x_q_label", "x_o", "x_o_label"]
     return Section(result.config.key, result.config.title, intro, rows, cols, figs, claims,
-                   seconds=seconds)
+                   notes=sweep_notes(result), seconds=seconds)
+
+
+def sweep_notes(result: SweepResult) -> list[str]:
+    """What the data say about the verdicts: timeouts, where r_L comes from, P(exit)."""
+    eps = [(s.label, ep) for s in result.settings for ep in (s.distribution.episodes or ())]
+    if not eps:
+        return []
+    timeouts = sum(ep.outcome == "timeout" for _, ep in eps)
+    label, low = min(eps, key=lambda item: item[1].reward)
+    exits = ", ".join(f"{s.label} {s.outcome_rate('exit'):.2f}" for s in result.settings)
+    return [f"{timeouts} of {len(eps)} episodes ({timeouts / len(eps):.0%}) timed out after "
+            f"max_steps; r_L = {low.reward:g} comes from a {low.outcome} episode of "
+            f"{low.steps} steps ({label}). A wide r pulls every x_Q toward 1.",
+            f"P(exit) per setting: {exits}."]
 
 
 def _write_surrogate(folder: Path, result: SurrogateResult, seed: int, seconds: float

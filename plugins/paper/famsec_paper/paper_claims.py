@@ -6,7 +6,12 @@ from famsec_core.values import FactorResult
 
 from .claims import BANDS, Band, Check, ClaimVerdict, judge
 
-__all__ = ["claims_for"]
+__all__ = ["claims_for", "PAPER", "BY_CONSTRUCTION", "EXPECTED"]
+
+PAPER = "paper"
+#: x_Q of the trusted solver against its own samples is 1 whatever the data: a sanity check.
+BY_CONSTRUCTION = "by construction (sanity check)"
+EXPECTED = "expected (not in the paper)"
 
 
 def _depths(lo: int, hi: int) -> list[str]:
@@ -23,7 +28,7 @@ def claims_for(key: str, results: dict[str, FactorResult]) -> list[ClaimVerdict]
     if key == "1":
         return [
             judge("x_Q(S*, S*) = 1 for the trusted depth 9",
-                  [Check("depth 9", None, target=1.0)], results),
+                  [Check("depth 9", None, target=1.0)], results, source=BY_CONSTRUCTION),
             judge("depths 6-10 are about as capable as the trusted solver",
                   [Check(s, b["about"]) for s in _depths(6, 10)], results),
             judge("depths 1-3 are much less capable",
@@ -33,15 +38,15 @@ def claims_for(key: str, results: dict[str, FactorResult]) -> list[ClaimVerdict]
         others = [s for s in results if s not in ("depth 22", "depth 25", "depth 28")]
         return [
             judge("x_Q(S*, S*) = 1 for the trusted depth 25",
-                  [Check("depth 25", None, target=1.0)], results),
+                  [Check("depth 25", None, target=1.0)], results, source=BY_CONSTRUCTION),
             judge("depths 22 and 28 are about as capable as depth 25",
                   [Check(s, b["about"]) for s in ("depth 22", "depth 28")],
                   results),
             judge("no other depth is about as capable as depth 25",
                   [Check(s, b["about"], outside=True) for s in others], results),
             judge("depth 1 has x_Q = 0.83", [Check("depth 1", None, target=0.83)], results,
-                  why="the authors attribute it to depths 4-19 hesitating and accumulating "
-                  "step costs"),
+                  why="the paper's explanation: depths 4-19 have enough foresight to "
+                  "hesitate and accumulate step costs"),
             judge("depths 7 and 10 are very incapable against depth 25",
                   [Check(s, b["much less"]) for s in ("depth 7", "depth 10")],
                   results),
@@ -72,14 +77,15 @@ def claims_for(key: str, results: dict[str, FactorResult]) -> list[ClaimVerdict]
         return [
             judge("x_Q(value iteration, value iteration) = 1",
                   [Check("value iteration", None, target=1.0)], results,
-                  source="expected (not in the paper)"),
+                  source=BY_CONSTRUCTION),
             judge("deep MCTS (depth 15 and 30) is about as capable as value iteration",
                   [Check(s, b["about"]) for s in ("depth 15", "depth 30")],
-                  results, source="expected (not in the paper)",
+                  results, source=EXPECTED,
                   why="value iteration is optimal for the discounted return, so deep search "
-                  "should approach it; x_Q compares undiscounted rewards"),
+                  "should approach it; x_Q compares undiscounted rewards, so a slightly "
+                  "higher x_Q is possible"),
             judge("depth 1 is less capable than value iteration",
                   [Check("depth 1", Band("less capable", 0.0, 0.95))], results,
-                  source="expected (not in the paper)"),
+                  source=EXPECTED),
         ]
     raise KeyError(key)

@@ -1,8 +1,9 @@
 """The paper's experiments as data: SPEC section 7's Table 2, and the two presets.
 
 ``paper`` uses the paper's parameters and 250 episodes per setting. ``quick`` keeps every
-task and solver parameter the same and shrinks only the episode counts and the surrogate
-designs, so it shows the same shapes in about a minute.
+task and solver parameter the same and shrinks the episode counts, experiment 2's depth
+grid and the surrogate designs, so it shows the same shapes in about a minute. ``smoke`` is
+smaller still, for the test suite.
 """
 
 from __future__ import annotations
@@ -130,7 +131,7 @@ PRESETS: dict[str, Preset] = {
 
 
 def preset(name: str) -> Preset:
-    """The preset called ``name`` (``quick`` or ``paper``)."""
+    """The preset called ``name`` (``quick``, ``paper`` or ``smoke``)."""
     if name not in PRESETS:
         raise ParameterError(f"unknown preset {name!r}{suggest(name, PRESETS)}; expected one "
                              f"of {', '.join(PRESETS)}")

@@ -41,26 +41,35 @@ def _fmt(value: Any) -> str:
     return "" if value is None else str(value)
 
 
-def _summary_counts(sections: Sequence[Section]) -> dict[str, int]:
+def _summary_counts(sections: Sequence[Section], paper: bool = True) -> dict[str, int]:
+    """Verdict counts over the paper's own claims (``paper``) or over the other checks."""
     counts = dict.fromkeys(_BADGE, 0)
     for s in sections:
         for c in s.claims:
-            counts[c.verdict] += 1
+            if (c.source == "paper") == paper:
+                counts[c.verdict] += 1
     return counts
 
 
+_RULES = ("A claim *agrees* when our point value lies in the paper's band, is *within noise* "
+          "when it does not but our 95% interval reaches the band, and *disagrees* when the "
+          "whole interval lies outside it (a numeric claim: within 0.05 of the paper's value; "
+          "'no other depth is about as capable': outside the 'about as capable' band). "
+          "Sanity checks (x_Q of the trusted solver against itself is 1 by construction) and "
+          "our own expectations are counted apart from the paper's claims.")
+
+
 def markdown(sections: Sequence[Section], header: Mapping[str, Any], root: Path) -> str:
-    counts = _summary_counts(sections)
+    counts, other = _summary_counts(sections), _summary_counts(sections, paper=False)
     lines = [f"# famsec reproduction report ({header['preset']} preset)", "",
              f"Seed {header['seed']}, {header['workers']} worker(s), "
              f"{header['seconds']:.0f} s. famsec-core {header['versions'].get('famsec-core')}, "
              f"Python {header['versions'].get('python')}.", "",
-             f"Claims: {counts['agrees']} agree, {counts['within noise']} within noise, "
-             f"{counts['disagrees']} disagree, {counts['not tested']} not tested by this "
-             "preset.", "",
-             "A claim *agrees* when our point value lies in the paper's band, is *within "
-             "noise* when it does not but our 95% interval reaches the band, and *disagrees* "
-             "when the whole interval lies outside it.", ""]
+             f"The paper's claims: {counts['agrees']} agree, {counts['within noise']} within "
+             f"noise, {counts['disagrees']} disagree, {counts['not tested']} not tested by this "
+             f"preset. Sanity checks and expectations: {other['agrees']} agree, "
+             f"{other['within noise']} within noise, {other['disagrees']} disagree.", "",
+             _RULES, ""]
     for s in sections:
         lines += [f"## {s.title}", "", s.intro, ""]
         if s.table:
@@ -74,7 +83,7 @@ def markdown(sections: Sequence[Section], header: Mapping[str, Any], root: Path)
         if s.claims:
             lines += ["| source | claim | verdict | our evidence |", "|---|---|---|---|"]
             for c in s.claims:
-                ev = "; ".join(c.details) + (f". Why: {c.why}" if c.why else "")
+                ev = "; ".join(c.details) + (f". Note: {c.why}" if c.why else "")
                 lines.append(f"| {c.source} | {c.claim} | **{c.verdict}** | {ev} |")
             lines.append("")
         lines += [f"- {n}" for n in s.notes]
@@ -88,7 +97,7 @@ def _img(path: Path) -> str:
 
 
 def html_report(sections: Sequence[Section], header: Mapping[str, Any]) -> str:
-    counts = _summary_counts(sections)
+    counts, other = _summary_counts(sections), _summary_counts(sections, paper=False)
     e = html.escape
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
@@ -104,12 +113,12 @@ def html_report(sections: Sequence[Section], header: Mapping[str, Any]) -> str:
         f"<p>Seed {header['seed']}, {header['workers']} worker(s), {header['seconds']:.0f} s; "
         f"famsec-core {e(str(header['versions'].get('famsec-core')))}, Python "
         f"{e(str(header['versions'].get('python')))}.</p>",
-        "<p>Claims: " + ", ".join(
+        "<p>The paper's claims: " + ", ".join(
             f"<span class='badge' style='background:{_BADGE[k]}'>{v} {e(k)}</span>"
-            for k, v in counts.items()) + "</p>",
-        "<p>A claim <b>agrees</b> when our point value lies in the paper's band, is "
-        "<b>within noise</b> when it does not but our 95% interval reaches the band, and "
-        "<b>disagrees</b> when the whole interval lies outside it.</p><nav>",
+            for k, v in counts.items()) + "<br>Sanity checks and our expectations: "
+        + ", ".join(f"<span class='badge' style='background:{_BADGE[k]}'>{v} {e(k)}</span>"
+                    for k, v in other.items() if k != "not tested") + "</p>",
+        f"<p>{e(_RULES)}</p><nav>",
         *(f"<a href='#exp-{e(s.key)}'>{e(s.title.split(':')[0])}</a>" for s in sections),
         "</nav>"]
     for s in sections:
@@ -120,7 +129,7 @@ def html_report(sections: Sequence[Section], header: Mapping[str, Any]) -> str:
             for c in s.claims:
                 detail = "<br>".join(e(d) for d in c.details)
                 if c.why:
-                    detail += f"<br><i>why: {e(c.why)}</i>"
+                    detail += f"<br><i>note: {e(c.why)}</i>"
                 parts.append(
                     f"<tr><td class='l'>{e(c.source)}</td><td class='l'>{e(c.claim)}</td>"
                     f"<td class='l'><span class='badge' style='background:{_BADGE[c.verdict]}'>"

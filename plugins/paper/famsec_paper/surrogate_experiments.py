@@ -220,7 +220,21 @@ def surrogate_section(folder: Path, result: SurrogateResult, seed: int, seconds:
              f"evaluation points {pts}. Reward range for x_Q: r = {rr.high:g} - "
              f"({rr.low:g}) = {rr.width:g} ({rr.source}). 'x_q_direct' compares with the "
              "trusted solver simulated directly at the point (a check on the surrogate).")
+    if cfg.key == "4":
+        intro += (" A and B are our choice (the paper's figure that places them is lost): a "
+                  "slippery network with little exploration and a reliable one with much; B "
+                  "was moved from e_mcts 1000 to 800, inside the design, after a first quick "
+                  "run. Their verdicts are therefore not independent evidence for the paper's "
+                  "claims.")
+    notes = [f"{p.label}: P(exit) trusted (direct) {_exit_rate(p.direct):.2f}, "
+             + ", ".join(f"{c} {_exit_rate(d):.2f}" for c, d in p.candidates.items())
+             for p in result.points]
     cols = ["point", "candidate", "mean", "std", "trusted_pred_mean", "trusted_pred_std",
             "trusted_direct_mean", "x_q", "x_q_low", "x_q_high", "x_q_label", "x_q_direct",
             "x_o"]
-    return Section(cfg.key, cfg.title, intro, rows, cols, figs, claims, seconds=seconds)
+    return Section(cfg.key, cfg.title, intro, rows, cols, figs, claims, notes=notes,
+                   seconds=seconds)
+
+
+def _exit_rate(dist: fc.RewardDistribution) -> float:
+    return dist.outcome_counts().get("exit", 0) / max(dist.n, 1)

@@ -40,7 +40,8 @@ def comparison_table(reproduction: Any) -> str:
             out.append(result.summary_table())
     for section in reproduction.sections:
         for c in section.claims:
-            out.append(f"[{section.key}] {c.verdict:>12}: {c.claim}")
+            tag = "" if c.source == "paper" else f"  ({c.source})"
+            out.append(f"[{section.key}] {c.verdict:>12}: {c.claim}{tag}")
     out.append(f"\nreport: {reproduction.report_html}  ({reproduction.seconds:.0f} s)")
     if reproduction.rerun is not None:
         out.append(f"rerun recording: {reproduction.rerun}  (open with `rerun "

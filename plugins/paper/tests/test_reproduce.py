@@ -64,6 +64,16 @@ def test_output_folder_that_is_a_file_and_rerun_in_a_missing_folder(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+def test_output_or_rerun_folder_under_a_file(tmp_path):
+    f = tmp_path / "file"
+    f.write_text("x")
+    f.chmod(0o755)
+    with pytest.raises(ParameterError, match="is a file"):
+        check_request("1", "quick", f / "sub", None, None)
+    with pytest.raises(ParameterError, match="is a file"):
+        check_request("1", "quick", tmp_path / "out", None, f / "t.rrd")
+
+
 def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     code = main(["reproduce", "7", "--out", str(tmp_path / "o"), "--store",
                  str(tmp_path / "s")])
