@@ -25,7 +25,7 @@ if "numpy" not in sys.modules:
     for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(_var, "1")
 
-from hypothesis import HealthCheck, settings  # noqa: E402
+from hypothesis import HealthCheck, settings
 
 #: Environment variable that selects a profile by name, overriding the CI detection.
 PROFILE_ENV = "FAMSEC_HYPOTHESIS_PROFILE"
@@ -51,7 +51,7 @@ def _in_ci() -> bool:
 
 
 def chosen_profile() -> str:
-    """The profile this run uses: ``$FAMSEC_HYPOTHESIS_PROFILE``, else ``ci`` on CI, else ``dev``."""
+    """The profile in use: ``$FAMSEC_HYPOTHESIS_PROFILE``, else ``ci`` on CI, else ``dev``."""
     explicit = os.environ.get(PROFILE_ENV, "").strip()
     if explicit:
         return explicit

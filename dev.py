@@ -2,12 +2,14 @@
 """Install famsec into ./.venv and run its jobs; needs only Python 3.11.
 
     python3 dev.py run      install, then run the main job (the paper's experiments)
-    python3 dev.py test     install, then run the test suite
-    python3 dev.py install  install only (core, every plugin, the example plugin)
+    python3 dev.py test     install, then run the checks and the test suite
+    python3 dev.py lint     install, then run the checks only (ruff, import-linter, mypy)
+    python3 dev.py install  install only (famsec with every extra, the example plugin)
     python3 dev.py bench    install, then run every script in benchmarks/
 
-The install is skipped when nothing it depends on has changed since the last one.
-Set FAMSEC_VENV to use another folder.
+The install is skipped when nothing it depends on has changed since the last one. pip's
+output goes to .venv/install.log; the terminal shows one line per step, and the log's
+last lines only when a step fails. Set FAMSEC_VENV to use another folder.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import hashlib
 import os
 import subprocess
 import sys
+import time
 import venv
 from pathlib import Path
 
@@ -24,45 +27,75 @@ VENV = Path(os.environ.get("FAMSEC_VENV", ROOT / ".venv"))
 BIN = VENV / ("Scripts" if os.name == "nt" else "bin")
 PY = BIN / "python"
 STAMP = VENV / ".famsec-install"
-
-
-def projects() -> list[Path]:
-    """Every installable project folder: the core, each plugin, the example plugins."""
-    found = [ROOT]
-    found += sorted(p.parent for p in (ROOT / "plugins").glob("*/pyproject.toml"))
-    found += sorted(p.parent for p in (ROOT / "examples").glob("*/pyproject.toml"))
-    return found
+LOG = VENV / "install.log"
+#: The third-party plugin distributions in examples/ that the test suite discovers.
+EXAMPLE_PLUGINS = sorted(p.parent for p in (ROOT / "examples").glob("*/pyproject.toml"))
+#: What `python3 dev.py lint` (and so `test`) checks before the tests.
+LINT_STEPS = (
+    ("ruff", ["-m", "ruff", "check", "--quiet", "."]),
+    ("import-linter", ["-m", "importlinter.cli", "--no-cache"]),
+    ("mypy (famsec_core)", ["-m", "mypy", "--no-error-summary", "famsec_core"]),
+)
 
 
 def fingerprint() -> str:
+    """What the install depends on: Python, the pins and every pyproject."""
     h = hashlib.sha256(sys.version.encode())
-    for path in [ROOT / "constraints.txt", *(p / "pyproject.toml" for p in projects())]:
+    for path in [ROOT / "constraints.txt", ROOT / "pyproject.toml",
+                 *(p / "pyproject.toml" for p in EXAMPLE_PLUGINS)]:
         h.update(str(path.relative_to(ROOT)).encode())
         h.update(path.read_bytes())
     return h.hexdigest()
 
 
-def sh(*cmd: object, **kw: object) -> None:
-    print("+", " ".join(str(c) for c in cmd), flush=True)
-    subprocess.run([str(c) for c in cmd], check=True, **kw)  # type: ignore[arg-type]
+def step(title: str, cmd: list[object]) -> None:
+    """Run one install step with its output in the log; on failure show the log's tail."""
+    print(f"  {title} ...", end="", flush=True)
+    start = time.monotonic()
+    with LOG.open("a") as log:
+        log.write(f"\n$ {' '.join(str(c) for c in cmd)}\n")
+        log.flush()
+        done = subprocess.run([str(c) for c in cmd], stdout=log, stderr=subprocess.STDOUT,
+                              cwd=ROOT, check=False)
+    if done.returncode != 0:
+        print(" failed", flush=True)
+        tail = LOG.read_text(errors="replace").splitlines()[-40:]
+        sys.stderr.write("\n".join(tail) + f"\n\ndev.py: {title} failed; the whole output "
+                         f"is in {LOG}\n")
+        sys.exit(done.returncode)
+    print(f" done ({time.monotonic() - start:.0f} s)", flush=True)
 
 
 def install() -> None:
-    if sys.version_info < (3, 11):
+    if sys.version_info < (3, 11):  # noqa: UP036 - dev.py may be run by an older python3
         sys.exit(f"famsec needs Python 3.11 or newer; this is {sys.version.split()[0]}")
     want = fingerprint()
     if STAMP.exists() and STAMP.read_text() == want and PY.exists():
         return
+    print(f"installing famsec into {VENV} (pip's output: {LOG})", flush=True)
     if not PY.exists():
-        print(f"creating virtual environment {VENV}", flush=True)
         venv.EnvBuilder(with_pip=True, clear=False).create(VENV)
-    pip = [PY, "-m", "pip", "--disable-pip-version-check", "-q"]
-    sh(*pip, "install", "--upgrade", "pip", "setuptools", "wheel")
-    editable = []
-    for proj in projects():
-        editable += ["-e", f"{proj}[test,bench]" if proj == ROOT else str(proj)]
-    sh(*pip, "install", "-c", ROOT / "constraints.txt", *editable)
+    LOG.write_text("")
+    pip: list[object] = [PY, "-m", "pip", "--disable-pip-version-check", "--no-input"]
+    constraints = ["-c", ROOT / "constraints.txt"]
+    step("pip and setuptools", [*pip, "install", *constraints, "pip", "setuptools", "wheel"])
+    step("famsec with every extra (editable)", [*pip, "install", *constraints,
+                                                "-e", f"{ROOT}[all]"])
+    for example in EXAMPLE_PLUGINS:
+        step(f"example plugin {example.name}", [*pip, "install", *constraints,
+                                                "-e", example])
     STAMP.write_text(want)
+
+
+def lint() -> int:
+    """The architecture and style checks CI runs; 0 when all pass."""
+    for title, args in LINT_STEPS:
+        done = subprocess.run([str(PY), *args], cwd=ROOT, check=False)
+        if done.returncode != 0:
+            print(f"dev.py: {title} failed", file=sys.stderr)
+            return done.returncode
+    print("checks passed: " + ", ".join(title for title, _ in LINT_STEPS), flush=True)
+    return 0
 
 
 def main(argv: list[str]) -> int:
@@ -71,15 +104,20 @@ def main(argv: list[str]) -> int:
     if job in {"help", "-h", "--help"}:
         print(__doc__)
         return 0
-    if job not in {"run", "test", "install", "bench"}:
-        print(f"dev.py: unknown job {job!r}; expected run, test, install or bench",
+    if job not in {"run", "test", "lint", "install", "bench"}:
+        print(f"dev.py: unknown job {job!r}; expected run, test, lint, install or bench",
               file=sys.stderr)
         return 2
     install()
     env = dict(os.environ)
     if job == "install":
         return 0
+    if job == "lint":
+        return lint()
     if job == "test":
+        code = lint()
+        if code != 0:
+            return code
         return subprocess.call([str(PY), "-m", "pytest", *rest], cwd=ROOT, env=env)
     if job == "bench":
         code = 0

@@ -41,7 +41,7 @@ def _python_path_solver() -> Any:
     class PythonPathVI(ValueIterationSolver):
         name = "value-iteration (Python path)"
 
-        def run_episodes(self, task, seeds, max_steps, record):  # noqa: ANN001
+        def run_episodes(self, task, seeds, max_steps, record):
             return None
 
     return PythonPathVI()

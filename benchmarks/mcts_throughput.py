@@ -11,8 +11,9 @@ Settings (SPEC sections 4, 5 and 7), each from the start state, one decision per
 
 A simulation is one MCTS iteration (descent from the root plus rollout). Each figure is the
 median of ``--repeats`` runs of ``--iterations`` iterations (CPU time of the search; wall time
-is reported as well, and the best run). ``first_call_s`` is the first ``act`` in a fresh process with numba's
-disk cache warm; ``compile_s`` the same with an empty cache (forced compilation).
+is reported as well, and the best run). ``first_call_s`` is the first ``act`` in a fresh
+process with numba's disk cache warm; ``compile_s`` the same with an empty cache (forced
+compilation).
 
 pomdp_py's POUCT runs the same MDP (``--pomdp-sims`` simulations, median of
 ``--pomdp-repeats``), configured as close to this UCT as it allows; see ``POUCT_NOTES``.
@@ -199,7 +200,7 @@ def pomdp_py_run(setting: str, sims: int) -> Any:
         def __eq__(self, other: object) -> bool:
             return isinstance(other, A) and other.k == self.k
 
-    class O(pomdp_py.Observation):
+    class Obs(pomdp_py.Observation):
         def __init__(self, i: int) -> None:
             self.i = i
 
@@ -207,7 +208,7 @@ def pomdp_py_run(setting: str, sims: int) -> Any:
             return self.i
 
         def __eq__(self, other: object) -> bool:
-            return isinstance(other, O) and other.i == self.i
+            return isinstance(other, Obs) and other.i == self.i
 
     states = [S(i) for i in range(mdp.n_states)]
     actions = [A(k) for k in range(n_actions)]
@@ -221,8 +222,8 @@ def pomdp_py_run(setting: str, sims: int) -> Any:
             return states[nxt[j]]
 
     class Observe(pomdp_py.ObservationModel):
-        def sample(self, next_state: S, action: A) -> O:
-            return O(next_state.i)
+        def sample(self, next_state: S, action: A) -> Obs:
+            return Obs(next_state.i)
 
     class Reward(pomdp_py.RewardModel):
         def sample(self, state: S, action: A, next_state: S) -> float:

@@ -40,15 +40,13 @@ Prints readable lines to stderr, then a JSON object to stdout.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import sys
 import time
 from collections import defaultdict
 
 import numpy as np
-from scipy import stats
-
-import famsec_core as fc
 from famsec_model_validity import SurpriseIndexFactor, TabularTransitionModel
 from famsec_model_validity.strata import strata_from_ids, window_distance
 from famsec_model_validity.uniformity import (
@@ -58,6 +56,9 @@ from famsec_model_validity.uniformity import (
     to_confidence,
 )
 from famsec_model_validity.walks import random_action_walks
+from scipy import stats
+
+import famsec_core as fc
 
 WINDOWS = (100, 200, 500, 1000, 2000)
 VARIANTS = ("stratified-expected", "stratified-randomised", "pooled-expected", "pooled",
@@ -89,7 +90,7 @@ def _p_values(samples: list[np.ndarray]) -> np.ndarray:
     by_len: dict[int, list[int]] = defaultdict(list)
     for i, x in enumerate(samples):
         by_len[x.size].append(i)
-    for size, which in by_len.items():
+    for which in by_len.values():
         res = stats.cramervonmises(np.stack([samples[i] for i in which]), "uniform", axis=-1)
         out[which] = np.atleast_1d(res.pvalue)
     return out
@@ -223,7 +224,7 @@ def monotone(rows: list[dict], variant: str) -> dict[str, float]:
                if r["window"] == n and r["variant"] == variant}
         for side, sign in (("above", 1), ("below", -1)):
             path = [sub[dp] for dp in sorted(sub, key=abs) if sign * dp >= 0]
-            out[f"{n}_{side}"] = round(max(b - a for a, b in zip(path, path[1:])), 5)
+            out[f"{n}_{side}"] = round(max(b - a for a, b in itertools.pairwise(path)), 5)
     return out
 
 

@@ -39,11 +39,12 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from famsec_mission import FieldSimulation, assess_mission, configure_task
+from famsec_past_performance import HistoryStore
+
 import famsec_core as fc
 from famsec_core import SelfConfidenceReport
 from famsec_core.engine import simulate
-from famsec_mission import FieldSimulation, assess_mission, configure_task
-from famsec_past_performance import HistoryStore
 
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"
 MODEL_P, WORLD_P = 0.8, 0.7

@@ -24,6 +24,7 @@ from .components import (
     SurrogatePrediction,
     Task,
 )
+from .engine import RunSink, episode_seeds, run_episode, simulate, simulation_key
 from .errors import (
     DuplicateComponentError,
     EvidenceError,
@@ -46,7 +47,6 @@ from .evidence import (
     TransitionEvidence,
     TransitionModel,
 )
-from .engine import RunSink, episode_seeds, run_episode, simulate, simulation_key
 from .hookspecs import hookimpl
 from .params import Param, ParamSpec
 from .plugins import get_registry, load_registry, reset_registry

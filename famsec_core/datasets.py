@@ -405,7 +405,7 @@ def _check_axes(axes: Sequence[Axis], task_cls: type[Task], solver_cls: type[Sol
             raise ParameterError(f"{cls.label()} parameter {ax.name!r} is a {param.type.__name__}"
                                  "; only int and float parameters can be varied")
         for end in (ax.low, ax.high):
-            param.validate(int(round(end)) if param.type is int else end, cls.label())
+            param.validate(round(end) if param.type is int else end, cls.label())
         integer.append(param.type is int)
     return integer
 

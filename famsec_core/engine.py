@@ -169,7 +169,7 @@ def outcome_counts(distribution: RewardDistribution, task: Task | None = None
     ``("exit", "caught", "timeout")``); ``"timeout"`` is always possible.
     """
     declared = tuple(task.outcomes) if task is not None else ()
-    counts = {label: 0 for label in (*declared, "timeout")} if task is not None else {}
+    counts = dict.fromkeys((*declared, "timeout"), 0) if task is not None else {}
     for label, n in distribution.outcome_counts().items():
         counts[label] = counts.get(label, 0) + n
     return counts

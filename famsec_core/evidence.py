@@ -4,7 +4,8 @@
 |---|---|
 | x_Q | :class:`SolverQualityEvidence` (candidate and trusted distributions, reward range) |
 | x_O | :class:`OutcomeEvidence` (the candidate's outcome distribution) |
-| x_M | :class:`TransitionEvidence` (observed transitions and the agent's model) or :class:`GaussianPredictionEvidence` |
+| x_M | :class:`TransitionEvidence` (observed transitions, the agent's model) |
+| x_M | :class:`GaussianPredictionEvidence` (observations, Gaussian predictions) |
 | x_P | :class:`HistoryEvidence` (past records and the new task's features) |
 | x_I | :class:`InterpretationEvidence` (a command and its :class:`Interpretation`) |
 """

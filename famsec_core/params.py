@@ -174,11 +174,8 @@ class Param:
         elif self.type is int:
             if isinstance(value, bool):
                 pass
-            elif isinstance(value, int):
-                return int(value)
-            elif isinstance(value, float) and value.is_integer():
-                return int(value)
-            elif hasattr(value, "__index__"):
+            elif (isinstance(value, int) or hasattr(value, "__index__")
+                  or (isinstance(value, float) and value.is_integer())):
                 return int(value)
         elif self.type is float:
             if isinstance(value, bool):
@@ -188,9 +185,8 @@ class Param:
                 if math.isnan(number) or math.isinf(number):
                     raise ParameterError(f"{where}: got {value!r}; expected {self.allowed()}")
                 return number
-        elif self.type is str:
-            if isinstance(value, str):
-                return value
+        elif self.type is str and isinstance(value, str):
+            return value
         raise ParameterError(f"{where}: got {value!r} ({type(value).__name__}); "
                              f"expected {self.allowed()}")
 

@@ -228,8 +228,8 @@ def assess(surrogate: FittedSurrogate | str | os.PathLike[str], task: Task,
             if not trusted.in_domain:
                 # One domain flag: this one, which names the reason, replaces the x_Q
                 # factor's own (it sees only the trusted distribution's in_domain=False).
-                flags = tuple(f for f in flags if not _trusted_domain_flag(f)) + (
-                    f"surrogate out of domain: {trusted.reason}",)
+                flags = (*(f for f in flags if not _trusted_domain_flag(f)),
+                         f"surrogate out of domain: {trusted.reason}")
             result = attrs.evolve(result, flags=flags, inputs={
                 **result.inputs, "surrogate": trusted.drilldown(path),
                 "candidate_run": _run_summary(cand)})

@@ -62,14 +62,14 @@ def _register_one(registry: Registry, name: str, plugin: Any, dist: str | None,
             raise PluginError("implements unknown hook " + ", ".join(unknown)
                               + f"; known hooks: {', '.join(hookspecs.HOOKS)}")
         pm.check_pending()
-    except Exception as exc:  # noqa: BLE001 - a broken plugin must not stop the rest
+    except Exception as exc:
         return PluginFailure(name, dist, "validate", f"{type(exc).__name__}: {exc}")
     staged = Registry()
     try:
         for hook_name, kind in hookspecs.HOOKS.items():
             for impl in getattr(pm.hook, hook_name).get_hookimpls():
                 impl.function(registry=KindRegistrar(staged, kind, name, dist, version))
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         return PluginFailure(name, dist, "register", f"{type(exc).__name__}: {exc}")
     try:
         for entry in staged.entries():
@@ -104,7 +104,7 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
                 continue
             try:
                 module = ep.load()
-            except Exception as exc:  # noqa: BLE001
+            except Exception as exc:
                 registry.failures.append(
                     PluginFailure(ep.name, dist, "import", f"{type(exc).__name__}: {exc}"))
                 continue

@@ -125,8 +125,9 @@ def _fsync_dir(folder: Path) -> None:
 
 def _read_umask() -> int:
     """The process umask, read without changing it where the OS allows."""
-    with contextlib.suppress(OSError, ValueError):  # Linux >= 4.7: no race with threads
-        with open("/proc/self/status", encoding="ascii") as fh:
+    # Linux >= 4.7: no race with threads
+    with contextlib.suppress(OSError, ValueError), open("/proc/self/status",
+                                                        encoding="ascii") as fh:
             for line in fh:
                 if line.startswith("Umask:"):
                     return int(line.split()[1], 8)
@@ -260,7 +261,7 @@ class ResultStore:
     def _write(self, namespace: str, key: str, payload: Any) -> Path:
         target = self.path_for(namespace, key)
         doc = {"format": FORMAT, "format_version": FORMAT_VERSION, "namespace": namespace,
-               "key": key, "written": _dt.datetime.now(_dt.timezone.utc)
+               "key": key, "written": _dt.datetime.now(_dt.UTC)
                .strftime("%Y-%m-%dT%H:%M:%SZ"), "payload": payload}
         try:
             data = json.dumps(doc, ensure_ascii=False, allow_nan=False,
@@ -381,7 +382,7 @@ class ResultStore:
         if namespace is not None:
             self._check(namespace, "x")
         folders = ([self.root / namespace] if namespace is not None
-                   else [p for p in self._namespace_dirs()])
+                   else list(self._namespace_dirs()))
         removed = 0
         for folder in folders:
             for path in folder.glob("*/*"):

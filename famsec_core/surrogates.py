@@ -83,7 +83,7 @@ COMMON_PARAMS = ParamSpec((
           "range when no reward range is known)", low=0.0, low_open=True),
 ))
 
-_PACKAGES = ("famsec-core", "numpy", "scipy", "scikit-learn", "xgboost", "xgboost-cpu")
+_PACKAGES = ("famsec", "numpy", "scipy", "scikit-learn", "xgboost", "xgboost-cpu")
 
 
 # --------------------------------------------------------------------------- validation
@@ -267,7 +267,7 @@ class FeatureDomain:
     def check(self, X: np.ndarray) -> tuple[np.ndarray, list[list[str]]]:
         """Per row: inside or not, and a reason for each feature outside its range."""
         lo, hi = self.bounds()
-        outside = (X < lo) | (X > hi)
+        outside = (lo > X) | (hi < X)
         reasons: list[list[str]] = []
         for row, flags in zip(X, outside, strict=True):
             reasons.append([
@@ -543,7 +543,7 @@ class FittedSurrogate(Surrogate):
         std = np.maximum(st.std.inverse(np.asarray(s)[:, None])[:, 0], 0.0)
         mean_sd = np.abs(np.asarray(m_sd, dtype=float)) * st.mean.scale[0]
         std_sd = np.abs(np.asarray(s_sd, dtype=float)) * st.std.scale[0]
-        in_range, reasons = st.domain.check(Xa)
+        _in_range, reasons = st.domain.check(Xa)
         thr = float(self.options["uncertainty_threshold"])
         scale, scale_name = st.metadata.uncertainty_scale
         for i in range(Xa.shape[0]):

@@ -129,7 +129,7 @@ class TabularMDP:
             raise EvidenceError("a next-state index is outside [0, n_states)")
         for s in np.flatnonzero(self.terminal)[:1000]:
             for a in range(self.n_actions):
-                ns, p, r = self.row(int(s), a)
+                ns, _p, r = self.row(int(s), a)
                 if not (np.all(ns == s) and np.all(r == 0)):
                     raise EvidenceError(f"terminal state {int(s)} does not absorb under action {a}")
 

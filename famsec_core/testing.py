@@ -139,7 +139,7 @@ class _Problems:
             yield
         except ConformanceError as exc:
             self.items.extend(exc.problems)
-        except Exception as exc:  # noqa: BLE001 - reported, not hidden
+        except Exception as exc:
             self.add(f"{doing} raised {type(exc).__name__}: {exc}")
 
     def raise_if_any(self) -> None:
@@ -492,7 +492,7 @@ def check_solver(solver: Solver, task: Task, *, seed: int = 0, episodes: int = 3
             solver.solve(task, seed)
         except FamsecError:
             pass
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:
             p.add(f"solve() on an unsupported task must raise a FamsecError; raised "
                   f"{type(exc).__name__}: {exc}")
         else:
@@ -555,7 +555,8 @@ def _check_batch(ref: Sequence[EpisodeRecord], batch: Any, record: bool, p: _Pro
     where = f"run_episodes(record={record})"
     if not p.expect(isinstance(batch, Sequence) and len(batch) == len(ref),
                     f"{where} must return one EpisodeRecord per seed (or None); got "
-                    f"{type(batch).__name__} of length {len(batch) if hasattr(batch, '__len__') else '?'}"):
+                    f"{type(batch).__name__} of length "
+                    f"{len(batch) if hasattr(batch, '__len__') else '?'}"):
         return
     for i, (a, b) in enumerate(zip(ref, batch, strict=True)):
         if not p.expect(isinstance(b, EpisodeRecord), f"{where}[{i}] is not an EpisodeRecord"):
@@ -571,10 +572,10 @@ def _check_batch(ref: Sequence[EpisodeRecord], batch: Any, record: bool, p: _Pro
                                    b.rewards is not None,
                                    f"{where} episode {i} lacks per-step records"):
             return
-        if record and b.rewards is not None and a.rewards is not None:
-            if not np.allclose(a.rewards, b.rewards, rtol=1e-9, atol=1e-9):
-                p.add(f"{where} episode {i}: per-step rewards differ from the Python path")
-                return
+        if (record and b.rewards is not None and a.rewards is not None
+                and not np.allclose(a.rewards, b.rewards, rtol=1e-9, atol=1e-9)):
+            p.add(f"{where} episode {i}: per-step rewards differ from the Python path")
+            return
 
 
 # ---------------------------------------------------------------------------- surrogates
@@ -714,7 +715,7 @@ def _check_refusals(cls: type[Surrogate], path: Path, written: list[Path], p: _P
             cls.load(str(bad))
         except allowed:
             pass
-        except Exception as exc:  # noqa: BLE001
+        except Exception as exc:
             p.add(f"load() of {what} must raise a FamsecError; raised {type(exc).__name__}: "
                   f"{exc}")
         else:
@@ -730,7 +731,7 @@ def _check_refusals(cls: type[Surrogate], path: Path, written: list[Path], p: _P
                 cls.load(str(tampered))
             except FamsecError:
                 pass
-            except Exception as exc:  # noqa: BLE001
+            except Exception as exc:
                 p.add(f"load() of a tampered file must raise a FamsecError; raised "
                       f"{type(exc).__name__}: {exc}")
             else:
@@ -844,7 +845,7 @@ def check_factor(factor: Factor, evidence: Evidence | Iterable[Evidence] | None 
         factor.assess(_OtherEvidence())
     except EvidenceError:
         pass
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         p.add(f"assess() of the wrong evidence type must raise EvidenceError; raised "
               f"{type(exc).__name__}: {exc}")
     else:

@@ -65,7 +65,7 @@ def _top_level_distributions() -> dict[str, list[str]]:
 def _distribution_of(top: str) -> tuple[str | None, str | None]:
     # Distribution names usually spell the package with dashes; the full scan of
     # installed distributions (a quarter of a second here) is the last resort.
-    for guess in dict.fromkeys((top.replace("_", "-"), top)):
+    for guess in dict.fromkeys(("famsec", top.replace("_", "-"), top)):
         try:
             dist = metadata.distribution(guess)
         except metadata.PackageNotFoundError:
@@ -81,7 +81,7 @@ def _distribution_of(top: str) -> tuple[str | None, str | None]:
     return None, None
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _fingerprint(top: str, fallback: str | None) -> tuple[tuple[str, Any], ...]:
     root, files = _package_files(top, Path(fallback) if fallback else None)
     h = hashlib.sha256()
@@ -149,7 +149,7 @@ def package_versions(names: Iterable[str]) -> dict[str, str]:
 def code_versions(**components: Any) -> dict[str, Any]:
     """famsec_core's fingerprint, the runtime's versions, and one fingerprint per named
     component, e.g. ``code_versions(task=task, solver=solver)``."""
-    out: dict[str, Any] = {"famsec-core": package_fingerprint(CORE_PACKAGE),
+    out: dict[str, Any] = {"famsec": package_fingerprint(CORE_PACKAGE),
                            "runtime": runtime_versions()}
     for role, component in components.items():
         out[role] = component_fingerprint(component)

@@ -69,7 +69,7 @@ def test_text_output_and_out_file(capsys, tmp_path):
     first = doc["episodes"][0]
     assert len(first["states"]) == first["steps"] + 1 and first["states"][0] == [1, 4]
     assert doc["provenance"]["record"] is True
-    assert doc["provenance"]["versions"]["task"]["distribution"] == "famsec-vip-escort"
+    assert doc["provenance"]["versions"]["task"]["distribution"] == "famsec"
     assert [p.name for p in tmp_path.iterdir()] == ["dist.json"]  # no temp file left
 
 

@@ -453,7 +453,7 @@ def test_provenance():
     assert (prov["seed"], prov["episodes"], prov["max_steps"], prov["record"]) == (9, 5, 30,
                                                                                     False)
     versions = prov["versions"]
-    assert versions["famsec-core"]["distribution"] == "famsec-core"
+    assert versions["famsec"]["distribution"] == "famsec"
     assert versions["task"]["class"].endswith("ChainTask")
     assert versions["solver"]["source"] and versions["runtime"]["numpy"] == np.__version__
     assert prov["wall_time_s"] >= 0 and prov["path"] == "python"

@@ -1,9 +1,9 @@
 """Loading the plugin registry must not import the heavy libraries plugins use.
 
 Every ``famsec`` command loads every installed plugin's ``plugin.py``; a plugin that
-imports scikit-learn, xgboost, numba, scipy, matplotlib or rerun at module level makes every command pay for it
-(about a second for scikit-learn's GP alone). Plugins import them where they fit,
-predict or compile instead.
+imports scikit-learn, xgboost, numba, scipy, matplotlib or rerun at module level makes
+every command pay for it (about a second for scikit-learn's GP alone). Plugins import
+them where they fit, predict or compile instead.
 """
 
 from __future__ import annotations

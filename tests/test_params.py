@@ -279,7 +279,8 @@ def test_markdown_table() -> None:
     assert md[1] == "|---|---|---|---|---|"
     assert len(md) == 2 + 8
     rows = {line.split(" | ")[0].strip("| `"): line for line in md[2:]}
-    assert rows["episodes"] == "| `episodes` | int | `250` | an integer >= 1 | episodes per setting |"
+    assert rows["episodes"] == ("| `episodes` | int | `250` | an integer >= 1 "
+                                "| episodes per setting |")
     assert "| `discount` | float | `0.9` | a finite number in (0, 1) | discount |" in md
     assert "| `seed` | int | `none` | an integer or none |" in rows["seed"]
     assert "| `label` | str | required | a string |" in rows["label"]

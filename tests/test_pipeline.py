@@ -216,7 +216,7 @@ def test_cli_errors_are_one_line(tmp_path, capsys, coin_gp, argv, message):
     doc = json.loads(m.read_text())
     doc["content"]["metadata"]["reward_range"]["high"] = 99.0
     t.write_text(json.dumps(doc))
-    code, out, err = _run(capsys, *(a.format(d=d, m=m, t=t, o=o) for a in argv))
+    code, _out, err = _run(capsys, *(a.format(d=d, m=m, t=t, o=o) for a in argv))
     assert code == 2
     assert err.startswith("famsec: error:") and message in err and err.count("\n") == 1
 

@@ -285,7 +285,7 @@ def test_disable_by_distribution_name(fake_site: Path, monkeypatch: pytest.Monke
 
 def _famsec(args: list[str], env: dict[str, str]) -> subprocess.CompletedProcess[str]:
     full = {**os.environ, **env}
-    return subprocess.run([sys.executable, "-m", "famsec_core.cli", *args], env=full,
+    return subprocess.run([sys.executable, "-m", "famsec_core.cli", *args], env=full, check=False,
                           capture_output=True, text=True, timeout=120)
 
 

@@ -349,12 +349,12 @@ def test_ensure_writable(tmp_path):
 
 def test_fingerprints():
     core = package_fingerprint("famsec_core")
-    assert core["distribution"] == "famsec-core" and len(core["source"]) == 16
+    assert core["distribution"] == "famsec" and len(core["source"]) == 16
     assert core["files"] >= 10
     fp = component_fingerprint(ResultStore)
     assert fp["package"] == "famsec_core" and fp["source"] == core["source"]
     v = code_versions(store=ResultStore)
-    assert set(v) == {"famsec-core", "runtime", "store"}
+    assert set(v) == {"famsec", "runtime", "store"}
 
 
 def test_fingerprint_changes_when_a_package_file_changes(tmp_path, monkeypatch):

@@ -427,8 +427,8 @@ class LinearSurrogate(Surrogate):
         if self.state is None:
             raise EvidenceError("linear surrogate is not fitted")
         A = np.column_stack([X, np.ones(len(X))])
-        inside = np.all((X >= np.array(self.state["lo"]) - 1e-9)
-                        & (X <= np.array(self.state["hi"]) + 1e-9), axis=1)
+        inside = np.all((np.array(self.state["lo"]) - 1e-9 <= X)
+                        & (np.array(self.state["hi"]) + 1e-9 >= X), axis=1)
         if not self.flag_domain:
             inside = np.ones(len(X), bool)
         m = A @ np.array(self.state["cm"])

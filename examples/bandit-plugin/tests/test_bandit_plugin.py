@@ -11,11 +11,11 @@ from importlib import metadata
 
 import numpy as np
 import pytest
+from famsec_bandit import BanditTask, EpsilonGreedySolver
 
 import famsec_core as fc
 from famsec_core.engine import simulate
 from famsec_core.testing import check_solver, check_task
-from famsec_bandit import BanditTask, EpsilonGreedySolver
 
 DIST = "famsec-example-bandit"
 

@@ -13,9 +13,9 @@ import statistics
 import time
 
 import numpy as np
+from famsec_factors.plugin import FACTORS
 
 from famsec_core import OutcomeEvidence, RewardDistribution, RewardRange, SolverQualityEvidence
-from famsec_factors.plugin import FACTORS
 
 
 def evidence(n: int, kind: str):

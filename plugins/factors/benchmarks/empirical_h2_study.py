@@ -18,11 +18,11 @@ import json
 from pathlib import Path
 
 import numpy as np
+from famsec_factors.empirical import EmpiricalSolverQualityFactor, hellinger2_empirical
+from famsec_factors.solver_quality import SolverQualityFactor, hellinger2_gaussian
 from scipy.stats import gaussian_kde
 
 from famsec_core import RewardDistribution, RewardRange, SolverQualityEvidence
-from famsec_factors.empirical import EmpiricalSolverQualityFactor, hellinger2_empirical
-from famsec_factors.solver_quality import SolverQualityFactor, hellinger2_gaussian
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -39,8 +39,8 @@ def main() -> None:
         for shape in ("gaussian", "bimodal"):
             h = []
             for _ in range(200):
-                draw = (lambda: rng.normal(0, 1, n)) if shape == "gaussian" else (
-                    lambda: bimodal(rng, n))
+                draw = ((lambda n=n: rng.normal(0, 1, n)) if shape == "gaussian" else (
+                    lambda n=n: bimodal(rng, n)))
                 a, b = draw(), draw()
                 lo, hi = float(min(a.min(), b.min())), float(max(a.max(), b.max()))
                 h.append(hellinger2_empirical(a, b, lo, hi))

@@ -15,6 +15,7 @@ with D_LPM = 0 -> 1 and D_UPM = 0 -> -1. Two classes give GOA = 2 P(success) - 1
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any
 
@@ -60,7 +61,7 @@ def parse_edges(text: str) -> tuple[float, ...]:
                              "edges (the outer classes are open: (-inf, e_1) and "
                              "[e_last, +inf))")
         edges.append(e)
-    for a, b in zip(edges, edges[1:], strict=False):
+    for a, b in itertools.pairwise(edges):
         if not a < b:
             raise ValueError(f"edges {text!r} must be strictly ascending ({a!r} then {b!r})")
     return tuple(edges)

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from famsec_core import OutcomeEvidence, RewardDistribution, RewardRange, SolverQualityEvidence
 from famsec_factors import bootstrap as bs
 from famsec_factors.empirical import EmpiricalSolverQualityFactor
 from famsec_factors.goa import GoaFactor
 from famsec_factors.outcome import UpmLpmFactor
 from famsec_factors.solver_quality import SolverQualityFactor
+
+from famsec_core import OutcomeEvidence, RewardDistribution, RewardRange, SolverQualityEvidence
 
 
 def xq_evidence(seed: int, n_t: int = 250, n_c: int = 250) -> SolverQualityEvidence:

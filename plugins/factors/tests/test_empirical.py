@@ -4,6 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from famsec_factors.empirical import (
+    EmpiricalSolverQualityFactor,
+    hellinger2_binned,
+    hellinger2_empirical,
+    rice_bins,
+    shared_bin_edges,
+)
+from famsec_factors.solver_quality import SolverQualityFactor, hellinger2_gaussian
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -14,14 +22,6 @@ from famsec_core import (
     RewardRange,
     SolverQualityEvidence,
 )
-from famsec_factors.empirical import (
-    EmpiricalSolverQualityFactor,
-    hellinger2_binned,
-    hellinger2_empirical,
-    rice_bins,
-    shared_bin_edges,
-)
-from famsec_factors.solver_quality import SolverQualityFactor, hellinger2_gaussian
 
 samples = st.lists(st.floats(-1e4, 1e4), min_size=1, max_size=60)
 
@@ -29,7 +29,7 @@ samples = st.lists(st.floats(-1e4, 1e4), min_size=1, max_size=60)
 def evidence(t, c, rr=None) -> SolverQualityEvidence:
     T, C = RewardDistribution.from_samples(t), RewardDistribution.from_samples(c)
     if rr is None:
-        lo, hi = min(min(t), min(c)), max(max(t), max(c))
+        lo, hi = min(*t, *c), max(*t, *c)
         rr = RewardRange(lo, hi) if lo < hi else RewardRange(lo - 1, hi + 1)
     return SolverQualityEvidence(C, T, rr)
 

@@ -6,11 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from famsec_factors.goa import GoaFactor, class_probabilities, goa, goa_moments, parse_edges
 from hypothesis import given
 from hypothesis import strategies as st
 
 from famsec_core import EvidenceError, OutcomeEvidence, ParameterError, RewardDistribution
-from famsec_factors.goa import GoaFactor, class_probabilities, goa, goa_moments, parse_edges
 
 
 def probs(m_min: int = 1, m_max: int = 8):

@@ -6,16 +6,16 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
-from hypothesis import strategies as st
-
-from famsec_core import EvidenceError, OutcomeEvidence, ParameterError, RewardDistribution
 from famsec_factors.outcome import (
     UpmLpmFactor,
     outcome_assessment,
     partial_moments,
     upm_lpm_score,
 )
+from hypothesis import assume, given
+from hypothesis import strategies as st
+
+from famsec_core import EvidenceError, OutcomeEvidence, ParameterError, RewardDistribution
 
 rewards = st.lists(st.floats(-1e4, 1e4, allow_nan=False), min_size=1, max_size=40)
 

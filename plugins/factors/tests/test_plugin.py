@@ -6,14 +6,14 @@ import pickle
 from pathlib import Path
 
 import pytest
-
-import famsec_core as fc
-from famsec_core.testing import check_factor
 from famsec_factors import plugin
 from famsec_factors.empirical import EmpiricalSolverQualityFactor
 from famsec_factors.goa import GoaFactor
 from famsec_factors.outcome import UpmLpmFactor
 from famsec_factors.solver_quality import SolverQualityFactor
+
+import famsec_core as fc
+from famsec_core.testing import check_factor
 
 EXPECTED = {"solver-quality": ("x_Q", True), "solver-quality-empirical": ("x_Q", False),
             "upm-lpm": ("x_O", True), "goa": ("x_O", False)}
@@ -23,7 +23,7 @@ def test_registered_through_the_entry_point():
     reg = fc.get_registry()
     for name, (kind, default) in EXPECTED.items():
         entry = reg.entry("factor", name)
-        assert entry.distribution == "famsec-factors"
+        assert entry.distribution == "famsec"
         assert entry.component.factor_kind == kind and entry.component.default is default
     assert reg.entry("factor", "x_Q").name == "solver-quality"
     assert reg.entry("factor", "x_O").name == "upm-lpm"

@@ -7,17 +7,17 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import assume, example, given, settings
-from hypothesis import strategies as st
-from scipy import integrate, optimize
-
-from famsec_core import EvidenceError, ParameterError
 from famsec_factors.solver_quality import (
     hellinger2_gaussian,
     quality_index,
     solver_quality,
     squash,
 )
+from hypothesis import assume, example, given, settings
+from hypothesis import strategies as st
+from scipy import integrate, optimize
+
+from famsec_core import EvidenceError, ParameterError
 
 means = st.floats(-1e3, 1e3, allow_nan=False)
 stds = st.floats(1e-1, 1e3, allow_nan=False)        # well above the floor 1e-6 r

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from famsec_gp import GaussianProcessSurrogate
 from scipy.stats import qmc
 from sklearn.gaussian_process import GaussianProcessRegressor
 
 from famsec_core.errors import ParameterError
-from famsec_gp import GaussianProcessSurrogate
 
 #: Episode rewards span more than the means do; the uncertainty threshold is relative to r.
 META = {"reward_range": (-1500.0, 2500.0)}

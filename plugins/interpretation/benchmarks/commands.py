@@ -12,9 +12,10 @@ import statistics
 import sys
 import time
 
-import famsec_core as fc
 from famsec_interpretation import ProfileSharpnessFactor, VipEscortProfileInterpreter
 from famsec_interpretation.classifier import _CACHE
+
+import famsec_core as fc
 
 COMMANDS = [
     "aggressively pursue the exit", "get me out of here fast", "hurry",
@@ -33,7 +34,7 @@ def main() -> int:
         _CACHE.clear()
         t = time.perf_counter()
         interp = VipEscortProfileInterpreter()
-        interp.classifier
+        _ = interp.classifier  # trains on first use
         train.append(time.perf_counter() - t)
     factors = {m: ProfileSharpnessFactor(measure=m) for m in ("max-probability", "entropy",
                                                                "margin")}

@@ -12,8 +12,8 @@ import csv
 import hashlib
 import io
 import threading
-from importlib import resources
 from collections.abc import Sequence
+from importlib import resources
 from typing import Any
 
 import attrs

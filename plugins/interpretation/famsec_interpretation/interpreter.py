@@ -99,7 +99,7 @@ class VipEscortProfileInterpreter(Interpreter):
             notes.append("did not know " + ", ".join(map(repr, cov.unknown)))
         tail = ("; " + "; ".join(notes)) if notes else ""
         if not known:
-            understood = [w for w in cov.known] + [b for _, b in cov.corrected]
+            understood = list(cov.known) + [b for _, b in cov.corrected]
             got = ", ".join(map(repr, understood)) if understood else "no mission words"
             return (f"not understood: {text!r} is mostly outside the mission vocabulary "
                     f"(understood {got}; {len(cov.unknown)} of {len(cov.content)} words "

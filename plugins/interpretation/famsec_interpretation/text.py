@@ -18,8 +18,11 @@ import attrs
 __all__ = ["STOPWORDS", "normalise", "words", "Coverage", "coverage"]
 
 #: Function words that carry no mission meaning; they count neither as known nor unknown.
-STOPWORDS = frozenset("""a an the to and or of for in on at by it its is are be been this
-that these those i me my we us our you your please just so then also very""".split())
+STOPWORDS = frozenset([
+    "a", "an", "the", "to", "and", "or", "of", "for", "in", "on", "at", "by", "it",
+    "its", "is", "are", "be", "been", "this", "that", "these", "those", "i", "me", "my",
+    "we", "us", "our", "you", "your", "please", "just", "so", "then", "also", "very",
+])
 
 _NOT_WORD = re.compile(r"[^\w']+|_")
 _WORD = re.compile(r"[^\W_]+(?:'[^\W_]+)*")

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from famsec_interpretation import ProfileSharpnessFactor, VipEscortProfileInterpreter
+
 from famsec_core import InterpretationEvidence
 from famsec_core.testing import check_factor, check_interpreter
-from famsec_interpretation import ProfileSharpnessFactor, VipEscortProfileInterpreter
 
 DOCS = Path(__file__).resolve().parents[3] / "docs" / "interpretation.md"
 

@@ -7,17 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
-
-import famsec_core as fc
-from famsec_core import (
-    EvidenceError,
-    FactorResult,
-    Interpretation,
-    InterpretationEvidence,
-    ParameterError,
-)
 from famsec_interpretation import (
     MEASURES,
     VIP_ESCORT_PROFILES,
@@ -28,6 +17,17 @@ from famsec_interpretation import (
     load_phrases,
     normalise,
     sharpness,
+)
+from hypothesis import given
+from hypothesis import strategies as st
+
+import famsec_core as fc
+from famsec_core import (
+    EvidenceError,
+    FactorResult,
+    Interpretation,
+    InterpretationEvidence,
+    ParameterError,
 )
 
 INTERPRETER = VipEscortProfileInterpreter()

@@ -7,10 +7,10 @@ import pickle
 
 import numpy as np
 import pytest
+from famsec_mcts import PARAMS, MCTSSolver
 
 import famsec_core as fc
 from famsec_core import ParameterError
-from famsec_mcts import PARAMS, MCTSSolver
 
 
 @pytest.mark.parametrize("name,value,words", [

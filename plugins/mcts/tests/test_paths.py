@@ -5,16 +5,16 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
-
-from famsec_core.engine import run_episode
-from famsec_core.seeding import pcg64_states
 from famsec_mcts import MCTSSolver
 from famsec_mcts.compiled import CompiledPolicy
 from famsec_mcts.generic import GenericPolicy
 from famsec_mcts.pcg import next_double
 from famsec_mcts.rngstate import pcg64_words, store_pcg64_words
+from hypothesis import given
+from hypothesis import strategies as st
+
+from famsec_core.engine import run_episode
+from famsec_core.seeding import pcg64_states
 
 settings_space = st.fixed_dictionaries({
     "depth": st.integers(1, 6),

@@ -10,7 +10,6 @@ import math
 
 import numpy as np
 import pytest
-
 from famsec_mcts import MCTSSolver
 
 BACKENDS = ("compiled", "python")

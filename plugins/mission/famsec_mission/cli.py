@@ -147,7 +147,8 @@ def run(args: argparse.Namespace) -> int:
     trusted_episodes = (parse_int(args.trusted_episodes, "--trusted-episodes", low=1)
                         if args.trusted_episodes is not None else None)
     factors = _factors(args.factor)
-    fparams = parse_factor_params(args.factor_param, {k: factors.get(k, k) for k in FACTOR_KINDS}, what="KIND")
+    fparams = parse_factor_params(args.factor_param,
+                                  {k: factors.get(k, k) for k in FACTOR_KINDS}, what="KIND")
     task_cls = get_registry().entry("task", args.task).component
     task_params = task_cls.params.parse_assignments(args.task_param, owner=task_cls.label())
     candidate = build_component("solver", args.solver, args.solver_param)

@@ -30,6 +30,8 @@ from typing import Any
 
 import attrs
 import numpy as np
+from famsec_model_validity import TabularTransitionModel
+from famsec_past_performance import HistoryStore, canonical_json
 
 from famsec_core import (
     FACTOR_KINDS,
@@ -46,8 +48,8 @@ from famsec_core import (
     RewardDistribution,
     RewardRange,
     SelfConfidenceReport,
-    SolverQualityEvidence,
     Solver,
+    SolverQualityEvidence,
     StoreError,
     Task,
     Transition,
@@ -58,8 +60,6 @@ from famsec_core.pipeline import assess as assess_with_surrogate
 from famsec_core.pipeline import predict_trusted
 from famsec_core.store import ResultStore
 from famsec_core.surrogates import FittedSurrogate, load_surrogate
-from famsec_model_validity import TabularTransitionModel
-from famsec_past_performance import HistoryStore, canonical_json
 
 from .observations import (
     FieldSimulation,

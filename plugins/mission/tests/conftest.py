@@ -5,12 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from famsec_mission import configure_task
+from famsec_past_performance import HistoryStore
 
 import famsec_core as fc
 from famsec_core.datasets import build_dataset
 from famsec_core.engine import simulate
-from famsec_mission import configure_task
-from famsec_past_performance import HistoryStore
 
 #: Reads as the 'cautious' profile (rwd_exit 2000, rwd_caught -10000, rwd_sense -20).
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"

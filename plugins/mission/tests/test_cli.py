@@ -7,12 +7,12 @@ import shutil
 from pathlib import Path
 
 import pytest
+from famsec_mission import read_observations
+from famsec_past_performance import HistoryStore
 
 import famsec_core as fc
 from famsec_core import FACTOR_KINDS, SelfConfidenceReport
 from famsec_core.cli import main
-from famsec_mission import read_observations
-from famsec_past_performance import HistoryStore
 
 BASE = ["mission", "--solver", "mcts", "-s", "depth=3", "-s", "iterations=60",
         "-s", "exploration=1000", "--trusted-solver", "value-iteration",

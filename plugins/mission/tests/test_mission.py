@@ -7,11 +7,13 @@ import shutil
 import sqlite3
 from pathlib import Path
 
+import famsec_mission.mission as mission_mod
 import numpy as np
 import pytest
+from famsec_mission import FieldSimulation, Observations, assess_mission, configure_task
+from famsec_past_performance import HistoryStore
 
 import famsec_core as fc
-import famsec_mission.mission as mission_mod
 from famsec_core import (
     FACTOR_KINDS,
     EvidenceError,
@@ -22,8 +24,6 @@ from famsec_core import (
     StoreError,
     Transition,
 )
-from famsec_mission import FieldSimulation, Observations, assess_mission, configure_task
-from famsec_past_performance import HistoryStore
 
 FIELD = FieldSimulation(300, {"p_trans": 0.7})
 SMALL = {kind: {"bootstrap": 100} for kind in ("x_Q", "x_O", "x_P", "x_M")}

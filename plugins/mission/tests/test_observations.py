@@ -6,11 +6,6 @@ import json
 from pathlib import Path
 
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
-
-import famsec_core as fc
-from famsec_core import EvidenceError, FamsecError, ParameterError, Transition
 from famsec_mission import (
     FieldSimulation,
     Observations,
@@ -20,6 +15,11 @@ from famsec_mission import (
     write_observations,
 )
 from famsec_model_validity import TabularTransitionModel
+from hypothesis import given
+from hypothesis import strategies as st
+
+import famsec_core as fc
+from famsec_core import EvidenceError, FamsecError, ParameterError, Transition
 
 node = st.integers(1, 13)
 state = st.tuples(node, node)

@@ -1,4 +1,5 @@
-"""famsec surrogate: the paper's fully connected networks (scikit-learn) for the trusted solver's reward mean and std."""
+"""famsec surrogate: the paper's fully connected networks (scikit-learn) for the trusted
+solver's reward mean and std."""
 
 from .surrogate import MLPSurrogate
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from famsec_mlp import MLPSurrogate
+from famsec_mlp.surrogate import forward, parse_hidden
 from scipy.stats import qmc
 from sklearn.neural_network import MLPRegressor
 
 from famsec_core.errors import ParameterError
-from famsec_mlp import MLPSurrogate
-from famsec_mlp.surrogate import forward, parse_hidden
 
 #: Episode rewards span more than the means do; the uncertainty threshold is relative to r.
 META = {"reward_range": (-1500.0, 2500.0)}
@@ -43,8 +43,8 @@ def test_recovers_smooth_function():
 def test_forward_pass_matches_scikit_learn(activation):
     rng = np.random.default_rng(0)
     X, y = rng.random((30, 3)), rng.random(30)
-    net = MLPRegressor(hidden_layer_sizes=(5, 4, 3), activation=activation, max_iter=50, random_state=0,
-                       solver="lbfgs").fit(X, y)
+    net = MLPRegressor(hidden_layer_sizes=(5, 4, 3), activation=activation, max_iter=50,
+                       random_state=0, solver="lbfgs").fit(X, y)
     np.testing.assert_allclose(forward(net.coefs_, net.intercepts_, activation, X),
                                net.predict(X), rtol=1e-12, atol=1e-12)
 

@@ -35,7 +35,7 @@ class SurpriseModel(Protocol):
 class _Row:
     """One (state, action) row: unique next-state indices (sorted) and their masses."""
 
-    __slots__ = ("next_index", "prob", "less", "tie", "structure", "_parts", "_zero")
+    __slots__ = ("_parts", "_zero", "less", "next_index", "prob", "structure", "tie")
 
     def __init__(self, next_index: np.ndarray, prob: np.ndarray) -> None:
         uniq, inverse = np.unique(next_index, return_inverse=True)

@@ -86,7 +86,7 @@ def strata_from_ids(ids: np.ndarray, structures: Sequence[tuple[float, ...] | No
     """:func:`assign_strata` for observations given as indices into ``structures``."""
     keys: dict[Any, int] = {}
     key_of = np.array([keys.setdefault(UNKNOWN if st is None else
-                                       tuple(int(round(m / resolution)) for m in st),
+                                       tuple(round(m / resolution) for m in st),
                                        len(keys)) for st in structures], dtype=np.int64)
     key_list = list(keys)
     kid = key_of[np.asarray(ids, dtype=np.int64)]

@@ -5,15 +5,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
-import famsec_core as fc
-from famsec_core import GaussianPredictionEvidence, Transition, TransitionEvidence
-from famsec_core.testing import check_factor
 from famsec_model_validity import (
     GaussianSurpriseFactor,
     SurpriseIndexFactor,
     TabularTransitionModel,
 )
+
+import famsec_core as fc
+from famsec_core import GaussianPredictionEvidence, Transition, TransitionEvidence
+from famsec_core.testing import check_factor
 
 DOCS = Path(__file__).resolve().parents[3] / "docs" / "model-validity.md"
 

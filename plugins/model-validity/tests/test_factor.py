@@ -6,17 +6,6 @@ import json
 
 import numpy as np
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
-
-import famsec_core as fc
-from famsec_core import (
-    EvidenceError,
-    FactorResult,
-    GaussianPredictionEvidence,
-    Transition,
-    TransitionEvidence,
-)
 from famsec_model_validity import (
     GaussianMonitor,
     GaussianSurpriseFactor,
@@ -43,6 +32,17 @@ from famsec_model_validity.uniformity import (
     fisher_combination,
     omega2_hat_batch,
     uniformity_tests,
+)
+from hypothesis import given
+from hypothesis import strategies as st
+
+import famsec_core as fc
+from famsec_core import (
+    EvidenceError,
+    FactorResult,
+    GaussianPredictionEvidence,
+    Transition,
+    TransitionEvidence,
 )
 
 
@@ -248,7 +248,7 @@ def test_stratified_distance_is_at_least_the_pooled_one() -> None:
     for e in ("expected", "randomised"):
         assert window_distance(less, tie, si, strata, e).plugin >= \
             window_distance(less, tie, si, one, e).plugin
-    (t0, p0), (t1, p1) = stratum_tests(si, strata)[0]
+    (_t0, p0), (_t1, p1) = stratum_tests(si, strata)[0]
     assert stratum_tests(si, strata)[1] == pytest.approx(fisher_combination(np.array([p0, p1])))
 
 

@@ -6,10 +6,6 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
-from scipy import stats
-
 from famsec_model_validity import (
     gaussian_surprise,
     randomised_surprise,
@@ -17,6 +13,9 @@ from famsec_model_validity import (
     tie_structure,
 )
 from famsec_model_validity.surprise import SurpriseParts, tie_classes
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy import stats
 
 # Probabilities drawn from a few levels, so ties are common.
 weights = st.lists(st.sampled_from([1, 1, 2, 3, 5, 8]), min_size=1, max_size=8)
@@ -43,7 +42,7 @@ def test_parts_are_consistent(w: list[int]) -> None:
     for y, py in zip(ys, p):
         q = surprise_parts(ys, p, y)
         assert q.probability == pytest.approx(py)
-        assert 0.0 <= q.less and q.less + q.tie <= 1.0 + 1e-12
+        assert q.less >= 0.0 and q.less + q.tie <= 1.0 + 1e-12
         assert q.tie >= py - 1e-12
         # the less probable outcomes' mass, by direct count
         assert q.less == pytest.approx(float(p[p < py - 1e-12].sum()))

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
-
-import famsec_core as fc
-from famsec_core import EvidenceError, Transition, TransitionEvidence
 from famsec_model_validity import (
     SurpriseIndexFactor,
     TabularTransitionModel,
     random_action_walks,
     score_transitions,
 )
+
+import famsec_core as fc
+from famsec_core import EvidenceError, Transition, TransitionEvidence
 
 TRUE_P = 0.7
 
@@ -110,7 +112,7 @@ NOISE = 0.03
 def _assert_falls_both_ways(curve: dict[float, float]) -> None:
     for sign in (1, -1):
         path = [curve[round(sign * d, 2)] for d in GRID if d >= 0]
-        assert all(b <= a + NOISE for a, b in zip(path, path[1:])), (sign, path)
+        assert all(b <= a + NOISE for a, b in itertools.pairwise(path)), (sign, path)
         # and it really falls: each 0.1 further away is clearly lower, down to near -1
         assert path[0] > 0.95 and path[2] < path[0] - 0.3
         assert path[4] < path[2] - 0.3 and path[6] < path[4] - 0.1 and path[6] < -0.9

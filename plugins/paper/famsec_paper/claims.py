@@ -15,9 +15,8 @@ did not simulate is listed as such; a claim none of whose settings was simulated
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import math
+from collections.abc import Sequence
 
 import attrs
 

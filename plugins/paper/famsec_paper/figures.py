@@ -9,10 +9,10 @@ from typing import TYPE_CHECKING, Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from famsec_core.store import atomic_write_bytes  # noqa: E402
+from famsec_core.store import atomic_write_bytes
 
 if TYPE_CHECKING:
     from .surrogate_experiments import SurrogateResult

@@ -16,9 +16,7 @@ from famsec_core.values import to_jsonable
 
 __all__ = ["write_csv", "write_json", "package_versions"]
 
-_PACKAGES = ("famsec-core", "famsec-factors", "famsec-vip-escort", "famsec-mcts",
-             "famsec-value-iteration", "famsec-gp", "famsec-xgboost", "famsec-mlp",
-             "famsec-paper", "numpy", "scipy", "numba", "networkx", "scikit-learn",
+_PACKAGES = ("famsec", "numpy", "scipy", "numba", "networkx", "scikit-learn",
              "xgboost-cpu", "matplotlib")
 
 

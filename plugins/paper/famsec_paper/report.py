@@ -63,7 +63,7 @@ def markdown(sections: Sequence[Section], header: Mapping[str, Any], root: Path)
     counts, other = _summary_counts(sections), _summary_counts(sections, paper=False)
     lines = [f"# famsec reproduction report ({header['preset']} preset)", "",
              f"Seed {header['seed']}, {header['workers']} worker(s), "
-             f"{header['seconds']:.0f} s. famsec-core {header['versions'].get('famsec-core')}, "
+             f"{header['seconds']:.0f} s. famsec {header['versions'].get('famsec')}, "
              f"Python {header['versions'].get('python')}.", "",
              f"The paper's claims: {counts['agrees']} agree, {counts['within noise']} within "
              f"noise, {counts['disagrees']} disagree, {counts['not tested']} not tested by this "
@@ -111,7 +111,7 @@ def html_report(sections: Sequence[Section], header: Mapping[str, Any]) -> str:
         "</style></head><body>",
         f"<h1>famsec reproduction report <small>({e(header['preset'])} preset)</small></h1>",
         f"<p>Seed {header['seed']}, {header['workers']} worker(s), {header['seconds']:.0f} s; "
-        f"famsec-core {e(str(header['versions'].get('famsec-core')))}, Python "
+        f"famsec {e(str(header['versions'].get('famsec')))}, Python "
         f"{e(str(header['versions'].get('python')))}.</p>",
         "<p>The paper's claims: " + ", ".join(
             f"<span class='badge' style='background:{_BADGE[k]}'>{v} {e(k)}</span>"

@@ -20,7 +20,7 @@ def comparison_table(reproduction: Any) -> str:
     from .sweeps import SweepResult
 
     out = []
-    for key, result in reproduction.results.items():
+    for result in reproduction.results.values():
         out.append(f"\n{result.config.title}")
         if isinstance(result, SweepResult):
             rows = [["solver", "mean", "std", "P(exit)", "P(caught)", "x_Q", "x_Q 95%",

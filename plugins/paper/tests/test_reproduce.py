@@ -13,14 +13,14 @@ import time
 from pathlib import Path
 
 import pytest
+from famsec_paper.claims import BANDS, Check, judge
+from famsec_paper.experiments import check_request, reproduce
+from famsec_paper.presets import EXPERIMENTS, PRESETS, preset
 
 from famsec_core.cli import main
 from famsec_core.errors import ParameterError
 from famsec_core.store import DISTRIBUTIONS, ResultStore
 from famsec_core.values import FactorResult, Interval
-from famsec_paper.claims import BANDS, Check, judge
-from famsec_paper.presets import EXPERIMENTS, PRESETS, preset
-from famsec_paper.experiments import check_request, reproduce
 
 FIGURES = {"1": ("xq.png", "distributions.png"), "2": ("xq.png", "distributions.png"),
            "3": ("surrogate.png", "candidates.png"), "4": ("surrogate.png", "candidates.png"),
@@ -147,7 +147,7 @@ def test_smoke_preset_end_to_end_writes_everything(smoke):
             rows = list(csv.DictReader(fh))
         assert rows
         summary = json.loads((folder / "summary.json").read_text())
-        assert summary["seed"] == 3 and summary["versions"]["famsec-core"]
+        assert summary["seed"] == 3 and summary["versions"]["famsec"]
         assert summary["reward_range"]["low"] < summary["reward_range"]["high"]
         assert summary["claims"], key
 
@@ -217,7 +217,7 @@ def test_killed_run_resumes_and_equals_an_uninterrupted_run(smoke, tmp_path):
     done_before = len(ResultStore(store).keys(DISTRIBUTIONS))
     assert killed_midway and 1 <= done_before < 10
     assert not (tmp_path / "killed" / "report.html").exists()
-    resumed = subprocess.run([*cmd, "--out", str(tmp_path / "resumed")], env=env,
+    resumed = subprocess.run([*cmd, "--out", str(tmp_path / "resumed")], env=env, check=False,
                              capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     with (tmp_path / "resumed" / "experiment-1" / "samples.csv").open() as fh:

@@ -23,11 +23,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+from famsec_past_performance import HistoryStore
 
 import famsec_core as fc
 from famsec_core import HistoryRecord, OutcomeEvidence
 from famsec_core.engine import simulate
-from famsec_past_performance import HistoryStore
 
 SOLVER = {"kind": "solver", "name": "bench", "version": "1", "params": {}}
 

@@ -35,6 +35,9 @@ from typing import Any
 
 import attrs
 import numpy as np
+from famsec_factors.bootstrap import BOOTSTRAP_PARAMS, bootstrap, percentile_interval
+from famsec_factors.outcome import UpmLpmFactor, partial_moments, upm_lpm_score
+from famsec_factors.scales import OUTCOME_SCALE_PARAMS, outcome_scale
 
 from famsec_core import (
     EvidenceError,
@@ -47,9 +50,6 @@ from famsec_core import (
     ParameterError,
     ParamSpec,
 )
-from famsec_factors.bootstrap import BOOTSTRAP_PARAMS, bootstrap, percentile_interval
-from famsec_factors.outcome import UpmLpmFactor, partial_moments, upm_lpm_score
-from famsec_factors.scales import OUTCOME_SCALE_PARAMS, outcome_scale
 
 from .store import canonical_json
 
@@ -226,9 +226,9 @@ class SimilarityWeightedFactor(Factor):
         for r in evidence.history:
             if not set(names) <= set(r.feature_names):
                 excluded["other_features"] += 1
-            elif want is not None and mode == "config" and canonical_json(r.solver) != key:
-                excluded["other_solver"] += 1
-            elif want is not None and mode == "name" and r.solver.get("name") != want.get("name"):
+            elif want is not None and (
+                    (mode == "config" and canonical_json(r.solver) != key)
+                    or (mode == "name" and r.solver.get("name") != want.get("name"))):
                 excluded["other_solver"] += 1
             else:
                 out.append(r)
@@ -237,7 +237,7 @@ class SimilarityWeightedFactor(Factor):
     def _moments(self, runs: Sequence[HistoryRecord]) -> tuple[np.ndarray, np.ndarray]:
         o = self.options
         pairs = [partial_moments(r.outcomes, o["theta"], o["form"]) for r in runs]
-        return (np.array([float(u) for u, _ in pairs]), np.array([float(l) for _, l in pairs]))
+        return (np.array([float(u) for u, _ in pairs]), np.array([float(lpm) for _, lpm in pairs]))
 
     def _interval(self, runs: Sequence[HistoryRecord], w: np.ndarray) -> Interval:
         o = self.options

@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from famsec_past_performance import SimilarityWeightedFactor
 
 from famsec_core import HistoryEvidence, HistoryRecord
 from famsec_core.testing import check_factor
-from famsec_past_performance import SimilarityWeightedFactor
 
 DOCS = Path(__file__).resolve().parents[3] / "docs" / "past-performance.md"
 SOLVER = {"kind": "solver", "name": "s", "version": "1", "params": {}}

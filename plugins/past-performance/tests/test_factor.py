@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+from famsec_past_performance import NO_INFORMATION, SimilarityWeightedFactor, kernel_weights
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -19,7 +20,6 @@ from famsec_core import (
     ParameterError,
     RewardDistribution,
 )
-from famsec_past_performance import NO_INFORMATION, SimilarityWeightedFactor, kernel_weights
 
 NAMES = ("p_trans", "n_nodes")
 SOLVER = {"kind": "solver", "name": "mcts", "version": "1", "params": {"depth": 3}}

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from famsec_past_performance import APPLICATION_ID, SCHEMA_VERSION, HistoryStore
 
 import famsec_core as fc
 from famsec_core import EvidenceError, HistoryRecord, StoreError
-from famsec_past_performance import APPLICATION_ID, SCHEMA_VERSION, HistoryStore
 
 SOLVER = {"kind": "solver", "name": "mcts", "version": "1", "params": {"depth": 3}}
 

@@ -214,7 +214,7 @@ class TraceRecorder:
         if rec is not None:
             try:
                 rec.disconnect()
-            except Exception:  # noqa: BLE001 - discarding must not mask the original error
+            except Exception:
                 pass
         if self._tmp is not None:
             _remove(self._tmp)

@@ -11,11 +11,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from famsec_core.errors import EvidenceError, FamsecError, ParameterError
 from famsec_rerun import TraceRecorder, component_rows, read_recording
 from famsec_rerun.geometry import ViewFrame, agent_offset
 from famsec_rerun.recorder import AGENT_DISTANCE
+
+from famsec_core.errors import EvidenceError, FamsecError, ParameterError
 
 DEPTHS = [1, 2, 3, 5, 8]
 XQ = [0.41, 0.77, float("nan"), 0.98, 1.0]
@@ -151,7 +151,8 @@ def test_rerun_cli_verifies_the_file(recording):
         exe = Path(shutil.which("rerun") or "")
     if not exe.is_file():
         pytest.skip("the rerun CLI is not installed next to this Python")
-    out = subprocess.run([str(exe), "rrd", "verify", str(recording)], capture_output=True,
+    out = subprocess.run([str(exe), "rrd", "verify", str(recording)], check=False,
+                         capture_output=True,
                          text=True, timeout=60)
     assert out.returncode == 0, out.stderr
 
@@ -411,7 +412,6 @@ def test_bar_chart_fallback_matches_columns(tmp_path, monkeypatch, network, agen
 
 def test_bar_chart_column_handles_ragged_rows(tmp_path):
     import rerun as rr
-
     from famsec_rerun.columns import bar_chart_column
 
     vectors = [np.array([1.0, np.nan]), np.array([3.0]), np.arange(5.0)]
@@ -426,6 +426,6 @@ def test_bar_chart_column_handles_ragged_rows(tmp_path):
     rec.flush()
     rec.disconnect()
     got = component_rows(tmp_path / "b.rrd", "/bars", "BarChart:values", "step")
-    for (t, v), want in zip(got, vectors, strict=True):
+    for (_t, v), want in zip(got, vectors, strict=True):
         assert v[0]["shape"] == [want.size]
         np.testing.assert_array_equal(v[0]["buffer"], want)

@@ -7,13 +7,13 @@ import subprocess
 import sys
 
 import pytest
+from famsec_rerun import TraceRecorder, check_recording_path, recording_enabled
+from famsec_rerun.entities import check_timeline, entity_path
+from famsec_rerun.geometry import VIEW_EXTENT, ViewFrame, node_key
 from hypothesis import given
 from hypothesis import strategies as st
 
 from famsec_core.errors import EvidenceError, ParameterError
-from famsec_rerun import TraceRecorder, check_recording_path, recording_enabled
-from famsec_rerun.entities import check_timeline, entity_path
-from famsec_rerun.geometry import VIEW_EXTENT, ViewFrame, node_key
 
 
 @pytest.mark.parametrize("value, on", [
@@ -116,7 +116,7 @@ def test_plugin_import_does_not_load_rerun():
     code = ("import sys, famsec_rerun.plugin, famsec_rerun; "
             "assert 'rerun' not in sys.modules, 'rerun imported'; "
             "famsec_rerun.TraceRecorder; assert 'rerun' in sys.modules")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False,
                          timeout=60)
     assert out.returncode == 0, out.stderr
 
@@ -125,6 +125,7 @@ def test_plugin_registers_without_failure():
     from importlib import metadata
 
     import famsec_rerun.plugin
+
     from famsec_core.plugins import load_registry
 
     (ep,) = [e for e in metadata.entry_points(group="famsec") if e.name == "rerun"]

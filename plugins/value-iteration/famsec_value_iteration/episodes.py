@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+
 from famsec_core.pcg64_numba import next_double
 
 __all__ = ["run_fixed_policy"]

@@ -19,6 +19,7 @@ from collections.abc import Callable, Hashable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
+
 from famsec_core import EpisodeRecord, Param, ParameterError, ParamSpec, Policy, Solver, Task
 from famsec_core.seeding import EpisodeSeeds, pcg64_states
 from famsec_core.tabular import TabularMDP

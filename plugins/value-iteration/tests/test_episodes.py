@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from famsec_value_iteration import ValueIterationSolver
+
 from famsec_core import create
 from famsec_core.engine import episode_seeds, run_episode, simulate
 from famsec_core.seeding import EpisodeSeeds
-from famsec_value_iteration import ValueIterationSolver
 
 
 @pytest.mark.parametrize("kw", [

@@ -9,10 +9,11 @@ import mdptoolbox.example
 import mdptoolbox.mdp
 import numpy as np
 import pytest
-from famsec_core import ParameterError, Task, TabularMDP, create, get_registry
 from famsec_value_iteration import ValueIterationSolver, stopping_threshold
 from hypothesis import given
 from hypothesis import strategies as st
+
+from famsec_core import ParameterError, TabularMDP, Task, create, get_registry
 
 
 def _identity(i):
@@ -43,7 +44,7 @@ def toolbox_reference(P: np.ndarray, R: np.ndarray, discount: float
     """
     vi = mdptoolbox.mdp.ValueIteration(P, R, discount)
     vi.thresh = -1.0  # a span is never negative
-    vi.max_iter = int(math.ceil(math.log(1e-17) / math.log(discount))) + 10
+    vi.max_iter = math.ceil(math.log(1e-17) / math.log(discount)) + 10
     vi.run()
     return np.array(vi.V), np.array(vi.policy)
 

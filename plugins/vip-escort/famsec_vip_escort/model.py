@@ -29,6 +29,7 @@ from __future__ import annotations
 import attrs
 import networkx as nx
 import numpy as np
+
 from famsec_core.tabular import readonly_array
 
 __all__ = ["ACTION_MODES", "Kernels", "build_kernels", "intended_neighbour", "n_actions_for",
@@ -99,7 +100,7 @@ def build_kernels(graph: nx.Graph, p_trans: float, mode: str) -> Kernels:
             u_ptr.append(len(u_next))
     p_ptr, p_next, p_prob = [0], [], []
     for p, near in enumerate(nbrs):
-        choices = sorted(near + [p])
+        choices = sorted([*near, p])
         p_next.extend(choices)
         p_prob.extend([1.0 / len(choices)] * len(choices))
         p_ptr.append(len(p_next))

@@ -190,9 +190,9 @@ def check_graph(g: nx.Graph, where: str = "network") -> None:
         raise ValueError(f"{where}: node {bad[0]!r} is not an integer; nodes must be "
                          f"1..N (relabel with networkx.convert_node_labels_to_integers("
                          f"G, first_label=1))")
-    missing = sorted(set(range(1, n + 1)) - set(int(v) for v in g.nodes))
+    missing = sorted(set(range(1, n + 1)) - {int(v) for v in g.nodes})
     if missing:
-        extra = sorted(set(int(v) for v in g.nodes) - set(range(1, n + 1)))
+        extra = sorted({int(v) for v in g.nodes} - set(range(1, n + 1)))
         raise ValueError(f"{where}: nodes must be exactly 1..{n}; node(s) {missing[:5]} are "
                          f"missing and {extra[:5]} are out of range")
     loops = sorted(int(v) for v, _ in nx.selfloop_edges(g))

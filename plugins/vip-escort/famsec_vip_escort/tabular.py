@@ -16,6 +16,7 @@ import functools
 
 import attrs
 import numpy as np
+
 from famsec_core import TabularMDP
 
 from .model import Kernels, ro_array

@@ -16,6 +16,7 @@ from typing import Any
 
 import networkx as nx
 import numpy as np
+
 from famsec_core import Features, Param, ParameterError, ParamSpec, TabularMDP, Task
 from famsec_core.params import suggest
 

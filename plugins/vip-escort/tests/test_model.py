@@ -7,11 +7,12 @@ import pickle
 import networkx as nx
 import numpy as np
 import pytest
-from famsec_core import create
-from famsec_core.tabular import sample_row
 from famsec_vip_escort import VipEscortTask
 from hypothesis import given
 from hypothesis import strategies as st
+
+from famsec_core import create
+from famsec_core.tabular import sample_row
 
 
 class FixedDraw:

@@ -7,11 +7,12 @@ import math
 import networkx as nx
 import numpy as np
 import pytest
-from famsec_core import ParameterError, create, get_registry
 from famsec_vip_escort import FEATURE_NAMES, VipEscortTask
 from famsec_vip_escort.networks import default_roles, load_named
 from hypothesis import given
 from hypothesis import strategies as st
+
+from famsec_core import ParameterError, create, get_registry
 
 ORIGINAL_EDGES = [(1, 2), (1, 10), (2, 3), (2, 9), (3, 4), (4, 5), (4, 7), (5, 6), (6, 7),
                   (6, 8), (7, 8), (7, 11), (8, 12), (8, 13), (9, 10), (9, 11), (10, 12),

@@ -1,4 +1,5 @@
-"""famsec surrogate: gradient-boosted trees (XGBoost) of the trusted solver's reward distribution."""
+"""famsec surrogate: gradient-boosted trees (XGBoost) of the trusted solver's reward
+distribution."""
 
 from .surrogate import XGBoostSurrogate
 

@@ -6,10 +6,10 @@ import json
 
 import numpy as np
 import pytest
+from famsec_xgboost import XGBoostSurrogate
 from scipy.stats import qmc
 
 from famsec_core.errors import ParameterError
-from famsec_xgboost import XGBoostSurrogate
 
 #: Episode rewards span more than the means do; the uncertainty threshold is relative to r.
 META = {"reward_range": (-1500.0, 2500.0)}
