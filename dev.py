@@ -32,9 +32,9 @@ LOG = VENV / "install.log"
 EXAMPLE_PLUGINS = sorted(p.parent for p in (ROOT / "examples").glob("*/pyproject.toml"))
 #: What `python3 dev.py lint` (and so `test`) checks before the tests.
 LINT_STEPS = (
-    ("ruff", ["-m", "ruff", "check", "--quiet", "."]),
-    ("import-linter", ["-m", "importlinter.cli", "--no-cache"]),
-    ("mypy (famsec_core)", ["-m", "mypy", "--no-error-summary", "famsec_core"]),
+    ("ruff", ["ruff", "check", "--quiet", "."]),
+    ("import-linter", ["lint-imports", "--no-cache", "--no-logo"]),
+    ("mypy (famsec_core)", ["mypy", "famsec_core"]),
 )
 
 
@@ -90,7 +90,8 @@ def install() -> None:
 def lint() -> int:
     """The architecture and style checks CI runs; 0 when all pass."""
     for title, args in LINT_STEPS:
-        done = subprocess.run([str(PY), *args], cwd=ROOT, check=False)
+        exe, *rest = args
+        done = subprocess.run([str(BIN / exe), *rest], cwd=ROOT, check=False)
         if done.returncode != 0:
             print(f"dev.py: {title} failed", file=sys.stderr)
             return done.returncode
