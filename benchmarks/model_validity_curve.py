@@ -47,7 +47,7 @@ import time
 from collections import defaultdict
 
 import numpy as np
-from famsec_model_validity import SurpriseIndexFactor, TabularTransitionModel
+from famsec_model_validity import SurpriseIndexFactor
 from famsec_model_validity.strata import strata_from_ids, window_distance
 from famsec_model_validity.uniformity import (
     cvm_batch,
@@ -59,6 +59,7 @@ from famsec_model_validity.walks import random_action_walks
 from scipy import stats
 
 import famsec_core as fc
+from famsec_core import TabularTransitionModel
 
 WINDOWS = (100, 200, 500, 1000, 2000)
 VARIANTS = ("stratified-expected", "stratified-randomised", "pooled-expected", "pooled",

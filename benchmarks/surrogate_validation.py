@@ -71,7 +71,7 @@ def _rmse(y: np.ndarray, p: np.ndarray) -> float:
 def _xq_mc_sd(trusted: np.ndarray, cand: RewardDistribution, r: float, B: int = 1000,
               seed: int = 0) -> float:
     """sd of the direct x_Q over bootstrap resamples of the trusted samples only."""
-    from famsec_factors.solver_quality import solver_quality
+    from famsec_solver_quality.solver_quality import solver_quality
 
     rng = np.random.default_rng(seed)
     idx = rng.integers(0, trusted.size, size=(B, trusted.size))

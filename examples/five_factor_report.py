@@ -20,7 +20,7 @@ line::
         -t p_trans=0.8 --solver mcts -s depth=3 -s iterations=200 -s exploration=1000 \\
         --trusted-solver value-iteration --simulate-observations 2000 \\
         --world-param p_trans=0.7 --history FILE --episodes 100 --seed 1 \\
-        -F x_Q:bootstrap=200 -F x_O:bootstrap=200 -F x_P:bootstrap=200 --no-store
+        -F x_Q:resamples=200 -F x_O:resamples=200 -F x_P:resamples=200 --no-store
 
 Run it with
 
@@ -40,10 +40,9 @@ from pathlib import Path
 from typing import Any
 
 from famsec_mission import FieldSimulation, assess_mission, configure_task
-from famsec_past_performance import HistoryStore
 
 import famsec_core as fc
-from famsec_core import SelfConfidenceReport
+from famsec_core import HistoryStore, SelfConfidenceReport
 from famsec_core.engine import simulate
 
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"
@@ -72,7 +71,7 @@ def five_factor_report(history_path: Path) -> SelfConfidenceReport:
         COMMAND, candidate=candidate, trusted=trusted,
         observations=FieldSimulation(FIELD_TRANSITIONS, {"p_trans": WORLD_P}),
         history=store, task_params={"p_trans": MODEL_P}, episodes=EPISODES, seed=1,
-        factor_params={kind: {"bootstrap": 200} for kind in ("x_Q", "x_O", "x_P")},
+        factor_params={kind: {"resamples": 200} for kind in ("x_Q", "x_O", "x_P")},
         workers=1)
 
 

@@ -47,13 +47,16 @@ from .evidence import (
     TransitionEvidence,
     TransitionModel,
 )
+from .history import HistoryStore
 from .hookspecs import hookimpl
 from .params import Param, ParamSpec
 from .plugins import get_registry, load_registry, reset_registry
 from .registry import Registry
 from .seeding import EpisodeSeeds
 from .store import ResultStore, StoreWarning
+from .surprise import SurpriseModel, SurpriseParts
 from .tabular import TabularMDP
+from .tabular_model import TabularTransitionModel
 from .values import (
     FACTOR_KINDS,
     EpisodeRecord,
@@ -73,13 +76,14 @@ __all__ = [
     "Param", "ParamSpec", "RewardRange", "RewardDistribution", "EpisodeRecord", "Interval",
     "VerbalScale", "FactorResult", "SelfConfidenceReport",
     "Evidence", "SolverQualityEvidence", "OutcomeEvidence", "Transition", "TransitionModel",
-    "TransitionEvidence", "GaussianPredictionEvidence", "HistoryRecord", "HistoryEvidence",
+    "TransitionEvidence", "TabularTransitionModel", "SurpriseParts", "SurpriseModel",
+    "GaussianPredictionEvidence", "HistoryRecord", "HistoryEvidence",
     "Interpretation", "InterpretationEvidence",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError",
     "hookimpl", "Registry", "get_registry", "load_registry", "reset_registry", "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",
-    "ResultStore", "StoreWarning",
+    "ResultStore", "StoreWarning", "HistoryStore",
     "__version__",
 ]
 

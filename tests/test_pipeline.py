@@ -179,11 +179,11 @@ def test_cli_dataset_fit_show_assess(tmp_path, capsys):
     assert "x_Q" in out and "x_O" in out and "trusted (predicted)" in out
     code, out, err = _run(capsys, "assess", "--surrogate", m, "--task", "coin-test", "-t",
                           "p=0.4", "--solver", "risk-test", "--episodes", 30, "--seed", 2,
-                          "--no-store", "--json", "-F", "x_Q:bootstrap=200")
+                          "--no-store", "--json", "-F", "x_Q:resamples=200")
     assert code == 0, err
     doc = json.loads(out)
     xq = next(f for f in doc["factors"] if f["kind"] == "x_Q")
-    assert xq["inputs"]["surrogate"]["in_domain"] is True and xq["params"]["bootstrap"] == 200
+    assert xq["inputs"]["surrogate"]["in_domain"] is True and xq["params"]["resamples"] == 200
     code, out, _ = _run(capsys, "surrogate", "describe", "mlp")
     assert code == 0 and "`hidden`" in out
 
@@ -204,7 +204,7 @@ def test_cli_dataset_fit_show_assess(tmp_path, capsys):
     (["assess", "--surrogate", "{d}", "--task", "coin-test", "--solver", "risk-test",
       "--episodes", "5", "--seed", "0"], "not a famsec surrogate model file"),
     (["assess", "--surrogate", "{m}", "--task", "coin-test", "--solver", "risk-test",
-      "--episodes", "5", "--seed", "0", "-F", "x_Q:bootstrap=lots"], "cannot parse 'lots'"),
+      "--episodes", "5", "--seed", "0", "-F", "x_Q:resamples=lots"], "cannot parse 'lots'"),
     (["assess", "--surrogate", "{m}", "--task", "coin-test", "--solver", "risk-test",
       "--episodes", "5", "--seed", "0", "--solver-input", "risk=high"], "is not a number"),
 ])

@@ -73,7 +73,7 @@ def parse_factor_params(items: Sequence[str], known: Mapping[str, str], *,
         name, sep, assignment = item.partition(":")
         if not sep:
             raise FamsecError(f"--factor-param {item!r}: expected {what}:KEY=VALUE, e.g. "
-                              "x_Q:bootstrap=2000")
+                              "x_Q:resamples=2000")
         if name not in known:
             raise FamsecError(f"--factor-param {item!r}: {name!r} is not one of "
                               f"{', '.join(known)}")

@@ -39,7 +39,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="a factor to compute (repeatable; default "
                         f"{' and '.join(DEFAULT_FACTORS)})")
     p.add_argument("--factor-param", "-F", action="append", default=[], metavar="NAME:KEY=VALUE",
-                   help="a factor parameter, e.g. x_Q:bootstrap=2000 or x_O:theta=0")
+                   help="a factor parameter, e.g. x_Q:resamples=2000 or x_O:theta=0")
     p.add_argument("--workers", metavar="W", help="worker processes for the candidate's run")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--store", metavar="DIR", help="the result store folder")

@@ -102,7 +102,7 @@ def _xo(samples: np.ndarray, theta: float) -> float:
 def test_outcome_assessment_of_simulated_rewards(probs: str, sign: int) -> None:
     reg = fc.get_registry()
     if not reg.factors_of("x_O"):
-        pytest.skip("no x_O factor installed (famsec-factors)")
+        pytest.skip("no x_O factor installed (the outcome-assessment plugin)")
     task = fc.create("task", "bandit", probs=probs, pulls=10)
     solver = fc.create("solver", "epsilon-greedy", epsilon=0.1)
     dist = simulate(task, solver, episodes=400, seed=11, workers=1, progress=False)

@@ -23,10 +23,9 @@ import sys
 from typing import Any
 
 from famsec_mission import configure_task, simulate_observations
-from famsec_model_validity import TabularTransitionModel
 
 import famsec_core as fc
-from famsec_core import TransitionEvidence
+from famsec_core import TabularTransitionModel, TransitionEvidence
 
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"
 WORLDS = (0.8, 0.7, 0.6)
@@ -39,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     model = configure_task(COMMAND, task_params={"p_trans": 0.8}).task
     scored = TabularTransitionModel.from_task(model)
-    factor = fc.create("factor", "x_M", bootstrap=0)
+    factor = fc.create("factor", "x_M", resamples=0)
     policies = {"mcts": fc.create("solver", "mcts", depth=3, iterations=200,
                                   exploration=1000.0),
                 "value-iteration": fc.create("solver", "value-iteration")}

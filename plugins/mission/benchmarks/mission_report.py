@@ -29,11 +29,16 @@ from pathlib import Path
 from typing import Any
 
 from famsec_mission import FieldSimulation, assess_mission, configure_task, simulate_observations
-from famsec_model_validity import TabularTransitionModel
-from famsec_past_performance import HistoryStore
 
 import famsec_core as fc
-from famsec_core import OutcomeEvidence, RewardRange, SolverQualityEvidence, TransitionEvidence
+from famsec_core import (
+    HistoryStore,
+    OutcomeEvidence,
+    RewardRange,
+    SolverQualityEvidence,
+    TabularTransitionModel,
+    TransitionEvidence,
+)
 from famsec_core.engine import simulate
 
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"

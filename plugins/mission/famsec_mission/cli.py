@@ -81,7 +81,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="the implementation of a factor kind, e.g. x_O=goa (repeatable)")
     p.add_argument("-F", "--factor-param", action="append", default=[],
                    metavar="KIND:KEY=VALUE",
-                   help="a factor parameter, e.g. x_Q:bootstrap=2000 (repeatable)")
+                   help="a factor parameter, e.g. x_Q:resamples=2000 (repeatable)")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--store", metavar="DIR", help="the result store folder")
     where.add_argument("--no-store", action="store_true", help="do not use the result store")

@@ -30,8 +30,6 @@ from typing import Any
 
 import attrs
 import numpy as np
-from famsec_model_validity import TabularTransitionModel
-from famsec_past_performance import HistoryStore, canonical_json
 
 from famsec_core import (
     FACTOR_KINDS,
@@ -40,6 +38,7 @@ from famsec_core import (
     FactorResult,
     HistoryEvidence,
     HistoryRecord,
+    HistoryStore,
     Interpretation,
     InterpretationEvidence,
     Interpreter,
@@ -51,6 +50,7 @@ from famsec_core import (
     Solver,
     SolverQualityEvidence,
     StoreError,
+    TabularTransitionModel,
     Task,
     Transition,
     TransitionEvidence,
@@ -58,7 +58,7 @@ from famsec_core import (
 from famsec_core.engine import simulate
 from famsec_core.pipeline import assess as assess_with_surrogate
 from famsec_core.pipeline import predict_trusted
-from famsec_core.store import ResultStore
+from famsec_core.store import ResultStore, canonical_json
 from famsec_core.surrogates import FittedSurrogate, load_surrogate
 
 from .observations import (
@@ -415,7 +415,7 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
     the same ``seed``), a fitted surrogate or a surrogate file (``solver_inputs`` are
     its trusted-solver inputs), or None (no x_Q). ``observations``: transitions, an
     :class:`Observations`, a JSON Lines file, a :class:`FieldSimulation`, or None (no
-    x_M). ``history``: a :class:`~famsec_past_performance.HistoryStore` or its file
+    x_M). ``history``: a :class:`~famsec_core.HistoryStore` or its file
     (which must exist unless ``record_history``), or None (no x_P); x_P leaves out the
     records identical to this run. With ``record_history`` the candidate's run is appended
     after every factor is assessed (unless the identical run is already there); a new

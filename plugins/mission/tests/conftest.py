@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 from famsec_mission import configure_task
-from famsec_past_performance import HistoryStore
 
 import famsec_core as fc
+from famsec_core import HistoryStore
 from famsec_core.datasets import build_dataset
 from famsec_core.engine import simulate
 

@@ -8,16 +8,15 @@ from pathlib import Path
 
 import pytest
 from famsec_mission import read_observations
-from famsec_past_performance import HistoryStore
 
 import famsec_core as fc
-from famsec_core import FACTOR_KINDS, SelfConfidenceReport
+from famsec_core import FACTOR_KINDS, HistoryStore, SelfConfidenceReport
 from famsec_core.cli import main
 
 BASE = ["mission", "--solver", "mcts", "-s", "depth=3", "-s", "iterations=60",
         "-s", "exploration=1000", "--trusted-solver", "value-iteration",
         "--episodes", "20", "--seed", "1", "--workers", "1", "--no-store",
-        "-F", "x_Q:bootstrap=100", "-F", "x_O:bootstrap=100", "-F", "x_P:bootstrap=100"]
+        "-F", "x_Q:resamples=100", "-F", "x_O:resamples=100", "-F", "x_P:resamples=100"]
 
 
 def test_command_is_registered() -> None:

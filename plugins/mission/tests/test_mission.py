@@ -11,13 +11,13 @@ import famsec_mission.mission as mission_mod
 import numpy as np
 import pytest
 from famsec_mission import FieldSimulation, Observations, assess_mission, configure_task
-from famsec_past_performance import HistoryStore
 
 import famsec_core as fc
 from famsec_core import (
     FACTOR_KINDS,
     EvidenceError,
     FamsecError,
+    HistoryStore,
     ParameterError,
     RewardRange,
     SelfConfidenceReport,
@@ -26,7 +26,7 @@ from famsec_core import (
 )
 
 FIELD = FieldSimulation(300, {"p_trans": 0.7})
-SMALL = {kind: {"bootstrap": 100} for kind in ("x_Q", "x_O", "x_P", "x_M")}
+SMALL = {kind: {"resamples": 100} for kind in ("x_Q", "x_O", "x_P", "x_M")}
 
 
 def _report(command, candidate, trusted, history, **kw) -> SelfConfidenceReport:
@@ -140,7 +140,7 @@ def test_trusted_surrogate(command, candidate, surrogate_file) -> None:
 def test_record_history_appends_once(tmp_path, command, candidate) -> None:
     path = tmp_path / "new.db"
     args = dict(candidate=candidate, history=path, record_history=True, episodes=20,
-                workers=1, factor_params={"x_O": {"bootstrap": 0}, "x_P": {"bootstrap": 0}})
+                workers=1, factor_params={"x_O": {"resamples": 0}, "x_P": {"resamples": 0}})
     first = assess_mission(command, seed=1, **args)
     assert path.exists() and len(HistoryStore(path)) == 1
     assert first["x_P"].label == "no information" and first["x_P"].value == 0.0
@@ -174,7 +174,7 @@ def test_identical_run_left_out_without_recording(tmp_path, command, candidate,
     path = tmp_path / "past.db"
     shutil.copy(history_file, path)
     args = dict(candidate=candidate, history=path, episodes=20, seed=1, workers=1,
-                factor_params={"x_O": {"bootstrap": 0}, "x_P": {"bootstrap": 0}})
+                factor_params={"x_O": {"resamples": 0}, "x_P": {"resamples": 0}})
     before = assess_mission(command, **args)
     assert before["x_P"].inputs["history"] == 3
     run = mission_mod.simulate(configure_task(command).task, candidate, episodes=20, seed=1,
@@ -222,7 +222,7 @@ def test_zero_reward_range_leaves_x_q_out(candidate, trusted) -> None:
 
 def test_chosen_factor_implementations(command, candidate) -> None:
     rep = assess_mission(command, candidate=candidate, factors={"x_O": "goa"}, episodes=10,
-                         seed=0, workers=1, factor_params={"x_O": {"bootstrap": 0}})
+                         seed=0, workers=1, factor_params={"x_O": {"resamples": 0}})
     assert rep["x_O"].factor == "goa"
 
 
@@ -334,5 +334,5 @@ def test_bad_observations_file_fails_before_simulating(tmp_path, no_simulation, 
 def test_observations_object_passes_through(command, candidate) -> None:
     window = Observations([Transition((1, 4), 0, (2, 5))] * 30, source="a test window")
     rep = assess_mission(command, candidate=candidate, observations=window, episodes=5,
-                         workers=1, factor_params={"x_M": {"bootstrap": 0}})
+                         workers=1, factor_params={"x_M": {"resamples": 0}})
     assert rep["x_M"].inputs["source"] == "a test window"

@@ -14,12 +14,17 @@ from famsec_mission import (
     simulate_observations,
     write_observations,
 )
-from famsec_model_validity import TabularTransitionModel
 from hypothesis import given
 from hypothesis import strategies as st
 
 import famsec_core as fc
-from famsec_core import EvidenceError, FamsecError, ParameterError, Transition
+from famsec_core import (
+    EvidenceError,
+    FamsecError,
+    ParameterError,
+    TabularTransitionModel,
+    Transition,
+)
 
 node = st.integers(1, 13)
 state = st.tuples(node, node)
@@ -114,7 +119,7 @@ def test_simulated_observations_are_deterministic_and_exactly_n() -> None:
 
 def test_x_m_sees_a_world_that_differs_from_the_model() -> None:
     vi = fc.create("solver", "value-iteration")
-    xm = fc.create("factor", "x_M", bootstrap=0)
+    xm = fc.create("factor", "x_M", resamples=0)
     values = {}
     for world_p in (0.8, 0.4):
         model, world = _tasks(world_p)

@@ -83,7 +83,7 @@ class MLPSurrogate(FittedSurrogate):
         Param("alpha", float, 1e-3, "L2 penalty on the weights", low=0.0),
         Param("max_iter", int, 500, "optimiser iterations per network", low=1),
         Param("n_members", int, 5, "ensemble size (network pairs)", low=2),
-        Param("bootstrap", bool, True, "fit each member on a bootstrap resample of the "
+        Param("bagging", bool, True, "fit each member on a bootstrap resample of the "
               "training tasks (otherwise members differ only by initialisation)"),
     )
 
@@ -92,7 +92,7 @@ class MLPSurrogate(FittedSurrogate):
         from sklearn.neural_network import MLPRegressor
 
         o = self.options
-        members = ensemble_members(Z.shape[0], o["n_members"], o["seed"], o["bootstrap"])
+        members = ensemble_members(Z.shape[0], o["n_members"], o["seed"], o["bagging"])
         out: dict[str, Any] = {"activation": o["activation"], "mean": [], "std": []}
         for rows, seed in members:
             for target, y in zip(_TARGETS, (y_mean, y_std), strict=True):

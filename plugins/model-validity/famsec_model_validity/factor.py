@@ -25,12 +25,14 @@ from famsec_core import (
     Interval,
     Param,
     ParamSpec,
+    SurpriseParts,
     Transition,
     TransitionEvidence,
     TransitionModel,
     VerbalScale,
 )
 from famsec_core.components import Factor
+from famsec_core.surprise import tie_structure
 
 from .strata import (
     ESTIMATES,
@@ -40,7 +42,7 @@ from .strata import (
     stratum_tests,
     window_distance,
 )
-from .surprise import SurpriseParts, gaussian_surprise, surprise_parts, tie_structure
+from .surprise import gaussian_surprise, surprise_parts
 from .uniformity import half_distance_for_detection, to_confidence, uniformity_tests
 
 __all__ = ["SCALE", "COMMON_PARAMS", "TRANSITION_PARAMS", "STRATA_CHOICES",
@@ -67,7 +69,7 @@ COMMON_PARAMS = ParamSpec((
           "observations'", low=2),
     Param("alpha", float, 0.05, "significance level of the uniformity test whose verdict "
           "is flagged", low=0.0, high=1.0, low_open=True, high_open=True),
-    Param("bootstrap", int, 200, "bootstrap resamples for the interval (0: no interval)",
+    Param("resamples", int, 200, "bootstrap resamples for the interval (0: no interval)",
           low=0),
     Param("level", float, 0.95, "level of the bootstrap interval", low=0.0, high=1.0,
           low_open=True, high_open=True),
@@ -150,13 +152,13 @@ def window_result(factor: str, options: Mapping[str, Any], si: np.ndarray, *,
         flags.append(f"departure from the model is significant ({inputs['test']}: p = "
                      f"{p_value:.3g} < {options['alpha']:g})")
     interval = None
-    if options["bootstrap"] > 0:
+    if options["resamples"] > 0:
         rng = np.random.default_rng((options["seed"], 1))
         lo, hi = stratified_bootstrap(less, tie, si, strata, estimate,
-                                      options["half_distance"], options["bootstrap"], rng,
+                                      options["half_distance"], options["resamples"], rng,
                                       options["level"])
         interval = Interval(min(lo, value), max(hi, value), options["level"],
-                            f"basic bootstrap over the window, {options['bootstrap']} resamples"
+                            f"basic bootstrap over the window, {options['resamples']} resamples"
                             + (f" within {strata.count} strata" if strata.count > 1 else ""))
     return FactorResult(factor, "x_M", value, SCALE.label(value), inputs, params, interval,
                         tuple(flags))
@@ -203,7 +205,7 @@ def score_transitions(model: TransitionModel, observations: Sequence[Transition]
     """Surprise ingredients of each observation (EvidenceError naming a bad one).
 
     Uses the model's own ``surprise_parts`` when it has one (e.g.
-    :class:`~famsec_model_validity.TabularTransitionModel`), else its
+    :class:`~famsec_core.TabularTransitionModel`), else its
     ``next_state_distribution``. Each result carries the row's tie structure; a fast
     path that gives none gets it from ``next_state_distribution`` (once per row) when
     the model has that method. ``first`` offsets the positions named in errors.

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from famsec_core import EvidenceError, FactorResult, Transition, TransitionModel
+from famsec_core import EvidenceError, FactorResult, SurpriseParts, Transition, TransitionModel
 
 from .factor import (
     GaussianSurpriseFactor,
@@ -25,7 +25,7 @@ from .factor import (
     transitions_result,
     window_result,
 )
-from .surprise import SurpriseParts, gaussian_surprise
+from .surprise import gaussian_surprise
 
 __all__ = ["TransitionMonitor", "GaussianMonitor"]
 

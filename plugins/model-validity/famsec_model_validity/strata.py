@@ -5,7 +5,7 @@ model need not push all rows the same way: on the VIP escort, a model with p_tra
 (the world's is 0.7) thinks the intended move the *least* likely on a node of degree 2,
 so the world's frequent intended moves get small indices, and the *most* likely on a
 node of degree 3, where they get large ones. Pooled, the two departures cancel. Grouped
-by the model's tie structure (:func:`~famsec_model_validity.surprise.tie_structure`,
+by the model's tie structure (:func:`~famsec_core.surprise.tie_structure`,
 the partition of [0, 1] its outcomes' indices fill) they do not: x_M's distance is the
 observation-weighted mean of the strata's distances::
 

@@ -19,7 +19,9 @@ increasing probability: the lengths of the intervals of [0, 1] that its outcomes
 indices fill (``(0.3, 0.7)`` for a row whose most probable outcome has 0.7 and whose
 others tie at 0.1 each). Two rows with the same tie structure give the same partition of
 [0, 1]; x_M compares the surprise indices of such rows with each other (see
-:mod:`.strata`).
+:mod:`.strata`). The ingredients (:class:`~famsec_core.surprise.SurpriseParts`), the tie
+tolerance and the tie structure are the core's (:mod:`famsec_core.surprise`), since a
+transition model such as :class:`~famsec_core.TabularTransitionModel` computes them too.
 
 Continuous predictions ``N(mu, sigma)`` and an observed ``x``::
 
@@ -33,65 +35,11 @@ from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
 
-import attrs
 import numpy as np
 
-__all__ = ["TIE_RTOL", "SurpriseParts", "surprise_parts", "tie_classes", "tie_structure",
-           "randomised_surprise", "gaussian_surprise"]
+from famsec_core.surprise import TIE_RTOL, SurpriseParts, tie_structure
 
-#: Two outcome probabilities ``a`` and ``b`` tie when ``|a - b| <= TIE_RTOL * max(a, b)``.
-TIE_RTOL = 1e-9
-
-
-@attrs.frozen
-class SurpriseParts:
-    """The ingredients of one observation's randomised surprise index.
-
-    ``probability`` is the model's probability of the observed outcome, ``less`` the
-    total probability of strictly less probable outcomes and ``tie`` the total
-    probability of its tie class (``0 <= less``, ``less + tie <= 1``). ``structure`` is
-    the tie structure of the model's distribution for this (state, action) (see the
-    module docstring), or None when the model did not give it.
-    """
-
-    probability: float
-    less: float
-    tie: float
-    structure: tuple[float, ...] | None = None
-
-    def index(self, u: float) -> float:
-        """The randomised surprise index for a uniform draw ``u`` in [0, 1)."""
-        return min(1.0, self.less + u * self.tie)
-
-
-def tie_classes(p: np.ndarray) -> np.ndarray:
-    """The tie class of each probability in ``p``: 0 for the least probable, 1 for the next.
-
-    Sorted probabilities join the current class while within ``TIE_RTOL`` (relative) of
-    the class's smallest member, so rounding in a model's arithmetic does not split a class.
-    """
-    p = np.asarray(p, dtype=float)
-    order = np.argsort(p, kind="stable")
-    cls = np.empty(p.size, dtype=np.int64)
-    k, start = -1, -np.inf
-    for i in order.tolist():
-        if not abs(p[i] - start) <= TIE_RTOL * max(p[i], start):
-            k, start = k + 1, p[i]
-        cls[i] = k
-    return cls
-
-
-def tie_structure(probs: np.ndarray) -> tuple[float, ...]:
-    """Tie-class masses of a distribution in order of increasing probability.
-
-    Outcomes of probability 0 are left out (they form no interval of [0, 1]).
-    """
-    p = np.asarray(probs, dtype=float)
-    p = p[p > 0.0]
-    if p.size == 0:
-        return ()
-    cls = tie_classes(p)
-    return tuple(np.bincount(cls, weights=p).tolist())
+__all__ = ["surprise_parts", "randomised_surprise", "gaussian_surprise"]
 
 
 def surprise_parts(outcomes: Sequence[Hashable], probs: np.ndarray,

@@ -5,7 +5,7 @@
 ``rng.random()`` per walk and the inverse CDF over the row's transitions in stored order
 (the tabular sampling convention); a walk that reaches a terminal state restarts from
 the initial state. The result holds state indices, so it scores in bulk with
-:meth:`~famsec_model_validity.TabularTransitionModel.surprise_parts_indices`.
+:meth:`~famsec_core.TabularTransitionModel.surprise_parts_indices`.
 """
 
 from __future__ import annotations

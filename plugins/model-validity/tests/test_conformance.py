@@ -5,22 +5,23 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from famsec_model_validity import (
-    GaussianSurpriseFactor,
-    SurpriseIndexFactor,
-    TabularTransitionModel,
-)
+from famsec_model_validity import GaussianSurpriseFactor, SurpriseIndexFactor
 
 import famsec_core as fc
-from famsec_core import GaussianPredictionEvidence, Transition, TransitionEvidence
+from famsec_core import (
+    GaussianPredictionEvidence,
+    TabularTransitionModel,
+    Transition,
+    TransitionEvidence,
+)
 from famsec_core.testing import check_factor
 
 DOCS = Path(__file__).resolve().parents[3] / "docs" / "model-validity.md"
 
 
 def test_conformance() -> None:
-    check_factor(SurpriseIndexFactor(bootstrap=50))
-    check_factor(GaussianSurpriseFactor(bootstrap=50))
+    check_factor(SurpriseIndexFactor(resamples=50))
+    check_factor(GaussianSurpriseFactor(resamples=50))
     task = fc.create("task", "vip-escort", p_trans=0.8)
     rng = np.random.default_rng(5)
     s, obs = task.initial_state(), []
@@ -30,7 +31,7 @@ def test_conformance() -> None:
         obs.append(Transition(s, a, s2))
         s = task.initial_state() if term else s2
     model = TabularTransitionModel.from_task(task)
-    check_factor(SurpriseIndexFactor(bootstrap=50),
+    check_factor(SurpriseIndexFactor(resamples=50),
                  [TransitionEvidence(obs[:5], model), TransitionEvidence(obs, model)])
     x = rng.normal(size=40)
     check_factor(GaussianSurpriseFactor(), GaussianPredictionEvidence(x, x * 0, x * 0 + 1))

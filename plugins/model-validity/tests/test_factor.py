@@ -22,7 +22,6 @@ from famsec_model_validity.strata import (
     stratum_tests,
     window_distance,
 )
-from famsec_model_validity.surprise import SurpriseParts
 from famsec_model_validity.uniformity import (
     bootstrap_confidence,
     cvm_parts,
@@ -41,6 +40,7 @@ from famsec_core import (
     EvidenceError,
     FactorResult,
     GaussianPredictionEvidence,
+    SurpriseParts,
     Transition,
     TransitionEvidence,
 )
@@ -80,7 +80,7 @@ TRUE = {0: {"a": 0.5, "b": 0.3, "c": 0.2}, 1: {"a": 0.1, "b": 0.1, "c": 0.8}}
 def test_value_and_interval_within_range(si: list[float], half: float) -> None:
     from famsec_model_validity.factor import window_result
 
-    f = SurpriseIndexFactor(half_distance=half, min_window=2, bootstrap=20)
+    f = SurpriseIndexFactor(half_distance=half, min_window=2, resamples=20)
     r = window_result(f.name, f.options, np.array(si), total=len(si))
     assert -1.0 <= r.value <= 1.0 and r.in_range
     assert r.interval is not None and -1.0 <= r.interval.low <= r.value <= r.interval.high <= 1.0
@@ -91,7 +91,7 @@ def test_value_and_interval_within_range(si: list[float], half: float) -> None:
 def test_gaussian_factor_within_range(x: list[float], mu: float, sd: float) -> None:
     n = len(x)
     ev = GaussianPredictionEvidence(np.array(x), np.full(n, mu), np.full(n, sd))
-    r = GaussianSurpriseFactor(bootstrap=10, min_window=2).assess(ev)
+    r = GaussianSurpriseFactor(resamples=10, min_window=2).assess(ev)
     assert r.in_range
     assert len(r.inputs["surprise"]) == n
 
@@ -225,8 +225,8 @@ def test_strata_stop_opposite_departures_from_cancelling() -> None:
                        (0, 1): {"x": 0.4, "y": 0.3, "z": 0.3}})
     world = {0: {"x": 0.7, "y": 0.3}, 1: {"x": 0.7, "y": 0.15, "z": 0.15}}
     ev = TransitionEvidence(_observations(2000, world, seed=12), model)
-    strat = SurpriseIndexFactor(bootstrap=0).assess(ev)
-    pooled = SurpriseIndexFactor(bootstrap=0, strata="none").assess(ev)
+    strat = SurpriseIndexFactor(resamples=0).assess(ev)
+    pooled = SurpriseIndexFactor(resamples=0, strata="none").assess(ev)
     assert strat.inputs["omega2"] == pytest.approx(0.03, rel=0.15)
     assert strat.value < -0.9
     assert pooled.inputs["omega2"] < 0.4 * strat.inputs["omega2"]

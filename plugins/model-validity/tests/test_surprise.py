@@ -6,16 +6,13 @@ import math
 
 import numpy as np
 import pytest
-from famsec_model_validity import (
-    gaussian_surprise,
-    randomised_surprise,
-    surprise_parts,
-    tie_structure,
-)
-from famsec_model_validity.surprise import SurpriseParts, tie_classes
+from famsec_model_validity import gaussian_surprise, randomised_surprise, surprise_parts
 from hypothesis import given
 from hypothesis import strategies as st
 from scipy import stats
+
+from famsec_core import SurpriseParts
+from famsec_core.surprise import tie_classes, tie_structure
 
 # Probabilities drawn from a few levels, so ties are common.
 weights = st.lists(st.sampled_from([1, 1, 2, 3, 5, 8]), min_size=1, max_size=8)
@@ -92,14 +89,6 @@ def test_tie_structure_is_the_partition_the_indices_fill(w: list[int]) -> None:
         assert q.structure == st
     levels = [p[tie_classes(p) == k][0] for k in range(len(st))]
     assert levels == sorted(levels) and len(set(np.round(levels, 12))) == len(levels)
-
-
-def test_tie_structure_examples() -> None:
-    assert tie_structure(np.array([0.1, 0.7, 0.1, 0.1])) == pytest.approx((0.3, 0.7))
-    assert tie_structure(np.array([0.4, 0.3, 0.3])) == pytest.approx((0.6, 0.4))
-    assert tie_structure(np.array([0.5, 0.5])) == (1.0,)
-    assert tie_structure(np.array([1 / 3, 1 - 2 / 3, 1 / 3, 0.0])) == pytest.approx((1.0,))
-    assert tie_structure(np.array([0.0])) == ()
 
 
 def test_zero_probability_outcome_has_surprise_zero() -> None:

@@ -1,4 +1,4 @@
-"""x_M on the VIP escort: the tabular adapter, and x_M against the p_trans mismatch."""
+"""x_M on the VIP escort: the tabular model's fast path, and x_M against the p_trans mismatch."""
 
 from __future__ import annotations
 
@@ -6,15 +6,10 @@ import itertools
 
 import numpy as np
 import pytest
-from famsec_model_validity import (
-    SurpriseIndexFactor,
-    TabularTransitionModel,
-    random_action_walks,
-    score_transitions,
-)
+from famsec_model_validity import SurpriseIndexFactor, random_action_walks, score_transitions
 
 import famsec_core as fc
-from famsec_core import EvidenceError, Transition, TransitionEvidence
+from famsec_core import EvidenceError, TabularTransitionModel, Transition, TransitionEvidence
 
 TRUE_P = 0.7
 
@@ -40,22 +35,14 @@ def observed() -> list[Transition]:
     return walk(vip(TRUE_P), 3000, seed=2024)
 
 
-def test_adapter_rejects_states_and_actions_outside_the_task() -> None:
+def test_an_observation_outside_the_task_is_named() -> None:
     m = TabularTransitionModel.from_task(vip(TRUE_P))
-    assert m.contains((1, 4)) and not m.contains((14, 1))
-    for bad in [(0, 5), (14, 1), (1, 14), (1,), "start", (1.5, 2)]:
-        with pytest.raises(EvidenceError, match="not a state of task 'vip-escort'"):
-            m.next_state_distribution(bad, 0)
-    for bad in [4, -1, 1.5, True, "0"]:
-        with pytest.raises(EvidenceError, match=r"not an action .*0\.\.3"):
-            m.next_state_distribution((1, 4), bad)
-    with pytest.raises(EvidenceError, match="observation 0 .*not a state"):
+    with pytest.raises(EvidenceError, match="observation 0 .*not a state of task 'vip-escort'"):
         SurpriseIndexFactor().assess(TransitionEvidence([Transition((1, 4), 0, (1, 99))], m))
 
 
-def test_adapter_distribution_matches_the_tabular_row() -> None:
-    task = vip(TRUE_P)
-    m = TabularTransitionModel.from_task(task)
+def test_vip_rows_match_the_task() -> None:
+    m = TabularTransitionModel.from_task(vip(TRUE_P))
     states, probs = m.next_state_distribution((1, 4), 0)
     assert probs.sum() == pytest.approx(1.0)
     # UGV heads for node 2 (first neighbour of 1) with p_trans; pursuer at 4 has 3 neighbours
@@ -99,7 +86,7 @@ def _windows(world_p: float, reps: int, length: int, seed: int) -> list[list[Tra
 
 def _median_x_m(windows: list[list[Transition]], model_p: float, **params) -> float:
     model = TabularTransitionModel.from_task(vip(model_p))
-    f = SurpriseIndexFactor(bootstrap=0, seed=3, **params)
+    f = SurpriseIndexFactor(resamples=0, seed=3, **params)
     return float(np.median([f.assess(TransitionEvidence(w, model)).value for w in windows]))
 
 
@@ -147,7 +134,7 @@ def test_single_window_falls_and_flags_zero_probability(observed) -> None:
 
 def test_correct_model_is_near_plus_one_at_every_window_size() -> None:
     model = TabularTransitionModel.from_task(vip(TRUE_P))
-    f = SurpriseIndexFactor(bootstrap=0, seed=5)
+    f = SurpriseIndexFactor(resamples=0, seed=5)
     for n, reps in ((20, 60), (50, 60), (100, 40), (500, 20), (2000, 10)):
         values = [f.assess(TransitionEvidence(w, model)).value
                   for w in _windows(TRUE_P, reps, n, seed=n)]

@@ -23,10 +23,9 @@ import time
 from pathlib import Path
 
 import numpy as np
-from famsec_past_performance import HistoryStore
 
 import famsec_core as fc
-from famsec_core import HistoryRecord, OutcomeEvidence
+from famsec_core import HistoryRecord, HistoryStore, OutcomeEvidence
 from famsec_core.engine import simulate
 
 SOLVER = {"kind": "solver", "name": "bench", "version": "1", "params": {}}
@@ -64,7 +63,7 @@ def throughput(tmp: Path) -> dict[str, float]:
     t = time.perf_counter()
     n = len(store.records())
     read = n / (time.perf_counter() - t)
-    factor = fc.create("factor", "x_P", bootstrap=0)
+    factor = fc.create("factor", "x_P", resamples=0)
     ev = fc.HistoryEvidence(store.records()[:1000], ("p_trans", "n_nodes"), (0.8, 13.0), SOLVER)
     t = time.perf_counter()
     factor.assess(ev)
@@ -87,10 +86,10 @@ def behaviour(tmp: Path) -> list[dict]:
                           ("medium p=0.8", {"network": "medium", "p_trans": 0.8})):
         task = fc.create("task", "vip-escort", **params)
         own = simulate(task, solver, episodes=200, seed=999, workers=1, progress=False)
-        x_o = fc.create("factor", "x_O", bootstrap=0).assess(OutcomeEvidence(own)).value
+        x_o = fc.create("factor", "x_O", resamples=0).assess(OutcomeEvidence(own)).value
         ev = store.evidence(task, solver)
         for h in (0.02, 0.05, 0.1, 0.2):
-            r = fc.create("factor", "x_P", bandwidth=h, bootstrap=0).assess(ev)
+            r = fc.create("factor", "x_P", bandwidth=h, resamples=0).assess(ev)
             rows.append({"task": label, "bandwidth": h, "x_p": round(r.value, 3),
                          "label": r.label, "weighted_n": round(r.inputs["weighted_n"], 1),
                          "ess_kish": round(r.inputs["ess_kish"], 1),

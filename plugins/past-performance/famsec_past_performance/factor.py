@@ -19,8 +19,8 @@ features ``x_i``, outcome samples ``R_i1 .. R_in_i`` and a solver configuration:
    sum w_i^2 n_i`` is reported too; it is scale-free, so it cannot tell a few far runs
    from a few near ones, and it is never smaller than ``m``.)
 5. Otherwise the weighted partial moments ``UPM = sum_i w_i n_i UPM_i / m`` and
-   ``LPM = sum_i w_i n_i LPM_i / m`` (``UPM_i``, ``LPM_i`` of each run about ``theta``, as
-   SPEC section 3 and the x_O factor compute them) give
+   ``LPM = sum_i w_i n_i LPM_i / m`` (``UPM_i``, ``LPM_i`` of each run about ``theta``, by
+   :func:`famsec_core.stats.partial_moments`, as x_O computes them) give
    ``x_P = (rho^k - 1) / (rho^k + 1)``, ``rho = UPM / LPM``.
 
 Runs at zero similarity add exactly nothing, so far-away history leaves x_P unchanged;
@@ -35,9 +35,6 @@ from typing import Any
 
 import attrs
 import numpy as np
-from famsec_factors.bootstrap import BOOTSTRAP_PARAMS, bootstrap, percentile_interval
-from famsec_factors.outcome import UpmLpmFactor, partial_moments, upm_lpm_score
-from famsec_factors.scales import OUTCOME_SCALE_PARAMS, outcome_scale
 
 from famsec_core import (
     EvidenceError,
@@ -50,8 +47,17 @@ from famsec_core import (
     ParameterError,
     ParamSpec,
 )
-
-from .store import canonical_json
+from famsec_core.stats import (
+    BOOTSTRAP_PARAMS,
+    OUTCOME_SCALE_PARAMS,
+    UPM_LPM_PARAMS,
+    bootstrap,
+    outcome_scale,
+    partial_moments,
+    percentile_interval,
+    upm_lpm_score,
+)
+from famsec_core.store import canonical_json
 
 __all__ = ["KERNELS", "SOLVER_MATCH", "NO_INFORMATION", "SimilarityWeightedFactor",
            "kernel_weights", "parse_scales"]
@@ -95,7 +101,7 @@ def kernel_weights(u: np.ndarray, kernel: str, cutoff: float) -> np.ndarray:
     raise ParameterError(f"kernel {kernel!r}; expected one of {', '.join(KERNELS)}")
 
 
-_OUTCOME = UpmLpmFactor.params
+_THETA, _K, _FORM = UPM_LPM_PARAMS
 
 
 class SimilarityWeightedFactor(Factor):
@@ -108,9 +114,9 @@ class SimilarityWeightedFactor(Factor):
     summary = ("past performance: the UPM/LPM outcome assessment of past runs, each "
                "weighted by a kernel of its task-feature distance to the new task")
     params = ParamSpec((
-        _OUTCOME["theta"],
-        attrs.evolve(_OUTCOME["k"], doc="slope: x_P = (rho^k - 1) / (rho^k + 1), as x_O"),
-        _OUTCOME["form"],
+        _THETA,
+        attrs.evolve(_K, doc="slope: x_P = (rho^k - 1) / (rho^k + 1), as x_O"),
+        _FORM,
         Param("bandwidth", float, 0.1, "kernel bandwidth h, in units of the scaled "
               "feature distance", low=0.0, low_open=True),
         Param("kernel", str, "gaussian", "'gaussian': exp(-u^2/2) up to u = cutoff, 0 "
@@ -197,7 +203,7 @@ class SimilarityWeightedFactor(Factor):
                        "theta": o["theta"], "k": o["k"],
                        "weighted_mean": float(np.sum(wu * np.array(
                            [r.outcomes.sum() for r in runs])) / m)})
-        interval = self._interval(runs, wu) if o["bootstrap"] > 0 else None
+        interval = self._interval(runs, wu) if o["resamples"] > 0 else None
         return FactorResult(self.name, self.factor_kind, value, self._scale.label(value),
                             inputs, params, interval, tuple(flags))
 
@@ -254,10 +260,10 @@ class SimilarityWeightedFactor(Factor):
                 lpm += wi * ni * lo
             return upm_lpm_score(upm / m, lpm / m, o["k"])
 
-        values = bootstrap(stat, [s.size for s in samples], o["bootstrap"], o["seed"])
+        values = bootstrap(stat, [s.size for s in samples], o["resamples"], o["seed"])
         return percentile_interval(values, o["level"],
                                    f"percentile bootstrap over each run's outcomes "
-                                   f"({o['bootstrap']} resamples, seed {o['seed']})")
+                                   f"({o['resamples']} resamples, seed {o['seed']})")
 
     def _neighbours(self, runs: Sequence[HistoryRecord], w: np.ndarray, d: np.ndarray
                     ) -> list[dict[str, Any]]:

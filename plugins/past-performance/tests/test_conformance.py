@@ -15,12 +15,12 @@ SOLVER = {"kind": "solver", "name": "s", "version": "1", "params": {}}
 
 
 def test_conformance() -> None:
-    check_factor(SimilarityWeightedFactor(bootstrap=50))
+    check_factor(SimilarityWeightedFactor(resamples=50))
     rng = np.random.default_rng(2)
     history = [HistoryRecord(("p", "n"), (0.7 + 0.01 * i, 13.0), SOLVER,
                              rng.choice([2000.0, -2000.0], size=30), float(i), {"name": "t"})
                for i in range(5)]
-    check_factor(SimilarityWeightedFactor(bootstrap=50), [
+    check_factor(SimilarityWeightedFactor(resamples=50), [
         HistoryEvidence(history, ("p", "n"), (0.72, 13.0), SOLVER),
         HistoryEvidence(history, ("p", "n"), (0.1, 99.0), SOLVER),   # no information
         HistoryEvidence((), ("p", "n"), (0.72, 13.0), None),

@@ -40,7 +40,7 @@ def evidence(history, solver=SOLVER, query=QUERY) -> HistoryEvidence:
     return HistoryEvidence(history, NAMES, query, solver)
 
 
-FAST = {"bootstrap": 50, "min_ess": 1.0}
+FAST = {"resamples": 50, "min_ess": 1.0}
 
 
 @given(runs, st.floats(0.01, 2.0), st.sampled_from(["gaussian", "tricube"]),
@@ -77,7 +77,7 @@ def test_similar_history_pulls_towards_its_outcomes(history, added, dp) -> None:
     old = f.assess(evidence([rec(x, o) for x, o in history]))
     new_run = rec((QUERY[0] + dp, QUERY[1]), added)
     new = f.assess(evidence([rec(x, o) for x, o in history] + [new_run]))
-    target = float(fc.create("factor", "upm-lpm", bootstrap=0).assess(
+    target = float(fc.create("factor", "upm-lpm", resamples=0).assess(
         OutcomeEvidence(RewardDistribution.from_samples(added))).value)
     if old.label == NO_INFORMATION:
         return
@@ -89,9 +89,9 @@ def test_similar_history_pulls_towards_its_outcomes(history, added, dp) -> None:
 def test_one_identical_run_equals_its_outcome_assessment() -> None:
     outs = [2000.0] * 7 + [-2000.0] * 2 + [-500.0]
     for theta, k in ((0.0, 1.0), (100.0, 2.0)):
-        xp = SimilarityWeightedFactor(theta=theta, k=k, bootstrap=0).assess(
+        xp = SimilarityWeightedFactor(theta=theta, k=k, resamples=0).assess(
             evidence([rec(QUERY, outs)]))
-        xo = fc.create("factor", "upm-lpm", theta=theta, k=k, bootstrap=0).assess(
+        xo = fc.create("factor", "upm-lpm", theta=theta, k=k, resamples=0).assess(
             OutcomeEvidence(RewardDistribution.from_samples(outs)))
         assert xp.value == pytest.approx(xo.value, abs=1e-12)
         assert xp.inputs["weighted_n"] == 10 and xp.inputs["ess_kish"] == pytest.approx(10)
@@ -111,14 +111,14 @@ def test_no_information() -> None:
 
 
 def test_weights_and_distances() -> None:
-    f = SimilarityWeightedFactor(bootstrap=0, min_ess=1.0)
+    f = SimilarityWeightedFactor(resamples=0, min_ess=1.0)
     r = f.assess(evidence([rec((0.75, 13.0), [1.0] * 4), rec((0.7, 14.3), [-1.0] * 4)]))
     near = {round(n["distance"], 6): n["weight"] for n in r.inputs["neighbours"]}
     # p_trans scale 1 -> 0.05; n_nodes scale 13 -> 1.3/13 = 0.1
     assert near[0.05] == pytest.approx(np.exp(-0.5 * 0.5 ** 2))
     assert near[0.1] == pytest.approx(np.exp(-0.5))
     assert r.inputs["scales"] == [1.0, 13.0]
-    g = SimilarityWeightedFactor(bootstrap=0, min_ess=1.0, scales="n_nodes=1.3")
+    g = SimilarityWeightedFactor(resamples=0, min_ess=1.0, scales="n_nodes=1.3")
     r2 = g.assess(evidence([rec((0.7, 14.3), [1.0] * 4)]))
     assert r2.inputs["nearest_distance"] == pytest.approx(1.0)
     assert r2.inputs["used"] == 0  # 1.0 / 0.1 = 10 bandwidths: beyond the cutoff
@@ -128,12 +128,12 @@ def test_weights_and_distances() -> None:
 
 def test_solver_matching() -> None:
     history = [rec(QUERY, [2000.0] * 20), rec(QUERY, [-2000.0] * 20, solver=OTHER)]
-    by = {m: SimilarityWeightedFactor(solver_match=m, bootstrap=0).assess(evidence(history))
+    by = {m: SimilarityWeightedFactor(solver_match=m, resamples=0).assess(evidence(history))
           for m in ("config", "name", "any")}
     assert by["config"].value == 1.0 and by["config"].inputs["used"] == 1
     assert by["name"].value == 0.0 and by["name"].inputs["used"] == 2
     assert by["any"].inputs["used"] == 2
-    none = SimilarityWeightedFactor(bootstrap=0).assess(evidence(history, solver=None))
+    none = SimilarityWeightedFactor(resamples=0).assess(evidence(history, solver=None))
     assert none.inputs["used"] == 2 and any("no solver" in f for f in none.flags)
 
 
@@ -156,8 +156,8 @@ def test_bad_input() -> None:
 
 def test_feature_subset() -> None:
     history = [rec((0.7, 45.0), [2000.0] * 20)]
-    all_ = SimilarityWeightedFactor(bootstrap=0).assess(evidence(history))
-    p_only = SimilarityWeightedFactor(bootstrap=0, features="p_trans").assess(evidence(history))
+    all_ = SimilarityWeightedFactor(resamples=0).assess(evidence(history))
+    p_only = SimilarityWeightedFactor(resamples=0, features="p_trans").assess(evidence(history))
     assert all_.label == NO_INFORMATION and p_only.value == 1.0
 
 
@@ -165,8 +165,8 @@ def test_seeded_interval_and_json_round_trip() -> None:
     rng = np.random.default_rng(4)
     history = [rec((0.7 + 0.01 * i, 13.0), rng.choice([2000.0, -2000.0, -300.0], size=40))
                for i in range(6)]
-    a = SimilarityWeightedFactor(bootstrap=200).assess(evidence(history))
-    b = SimilarityWeightedFactor(bootstrap=200).assess(evidence(history))
+    a = SimilarityWeightedFactor(resamples=200).assess(evidence(history))
+    b = SimilarityWeightedFactor(resamples=200).assess(evidence(history))
     assert a == b and a.interval is not None
     assert a.interval.low <= a.value <= a.interval.high
     for r in (a, SimilarityWeightedFactor().assess(evidence([]))):

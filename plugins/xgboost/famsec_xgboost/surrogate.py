@@ -42,7 +42,7 @@ class XGBoostSurrogate(FittedSurrogate):
     min_tasks = 10
     params = COMMON_PARAMS.extend(
         Param("n_members", int, 8, "ensemble size (boosters per target)", low=2),
-        Param("bootstrap", bool, True, "fit each member on a bootstrap resample of the "
+        Param("bagging", bool, True, "fit each member on a bootstrap resample of the "
               "training tasks (otherwise members differ only by seed)"),
         Param("n_estimators", int, 300, "boosting rounds per booster", low=1),
         Param("learning_rate", float, 0.05, "shrinkage per round (eta)", low=0.0,
@@ -56,10 +56,10 @@ class XGBoostSurrogate(FittedSurrogate):
 
     def __init__(self, **values: Any) -> None:
         super().__init__(**values)
-        if not self.options["bootstrap"] and self.options["subsample"] == 1.0:
-            raise ParameterError(f"{self.label()}: with bootstrap=false and subsample=1 every "
+        if not self.options["bagging"] and self.options["subsample"] == 1.0:
+            raise ParameterError(f"{self.label()}: with bagging=false and subsample=1 every "
                                  "ensemble member would be the same booster (no uncertainty); "
-                                 "set bootstrap=true or subsample < 1")
+                                 "set bagging=true or subsample < 1")
 
     def _booster_params(self, seed: int) -> dict[str, Any]:
         o = self.options
@@ -73,7 +73,7 @@ class XGBoostSurrogate(FittedSurrogate):
         import xgboost as xgb
 
         o = self.options
-        members = ensemble_members(Z.shape[0], o["n_members"], o["seed"], o["bootstrap"])
+        members = ensemble_members(Z.shape[0], o["n_members"], o["seed"], o["bagging"])
         out: dict[str, Any] = {t: [] for t in _TARGETS}
         for rows, seed in members:
             for target, y in zip(_TARGETS, (y_mean, y_std), strict=True):

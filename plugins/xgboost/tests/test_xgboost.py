@@ -59,7 +59,7 @@ def test_ensemble_spread_is_positive_and_seeded(fitted):
     assert not np.array_equal(other.predict(X).mean, same.predict(X).mean)
 
 
-def test_members_without_bootstrap_or_subsample_are_refused():
+def test_members_without_bagging_or_subsample_are_refused():
     with pytest.raises(ParameterError, match="same booster"):
-        XGBoostSurrogate(bootstrap=False)
-    XGBoostSurrogate(bootstrap=False, subsample=0.8)
+        XGBoostSurrogate(bagging=False)
+    XGBoostSurrogate(bagging=False, subsample=0.8)
