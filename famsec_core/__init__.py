@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from .compat import PLUGIN_API_VERSION
 from .components import (
     COMPONENT_KINDS,
     Component,
@@ -47,6 +48,7 @@ from .evidence import (
     TransitionEvidence,
     TransitionModel,
 )
+from .extras import MissingExtraError, has_extra, require_extra
 from .hookspecs import hookimpl
 from .params import Param, ParamSpec
 from .plugins import get_registry, load_registry, reset_registry
@@ -65,7 +67,17 @@ from .values import (
     VerbalScale,
 )
 
-__version__ = "0.1.0"
+
+def _version() -> str:
+    from importlib import metadata
+
+    try:
+        return metadata.version("famsec")
+    except metadata.PackageNotFoundError:  # run from a source tree that is not installed
+        return "0+unknown"
+
+
+__version__ = _version()
 
 __all__ = [
     "COMPONENT_KINDS", "FACTOR_KINDS", "Component", "Task", "Policy", "Solver", "Surrogate",
@@ -80,6 +92,7 @@ __all__ = [
     "hookimpl", "Registry", "get_registry", "load_registry", "reset_registry", "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",
     "ResultStore", "StoreWarning",
+    "MissingExtraError", "has_extra", "require_extra", "PLUGIN_API_VERSION",
     "__version__",
 ]
 

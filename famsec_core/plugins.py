@@ -19,6 +19,7 @@ from typing import Any
 import pluggy
 
 from . import hookspecs
+from .compat import PLUGIN_API_ATTRIBUTE, check_plugin_api
 from .errors import FamsecError, PluginError
 from .params import suggest
 from .registry import KindRegistrar, PluginFailure, Registry
@@ -56,6 +57,7 @@ def _register_one(registry: Registry, name: str, plugin: Any, dist: str | None,
     pm = pluggy.PluginManager(hookspecs.PROJECT)
     pm.add_hookspecs(hookspecs)
     try:
+        check_plugin_api(getattr(plugin, PLUGIN_API_ATTRIBUTE, None))
         pm.register(plugin, name=name)
         unknown = _unknown_hooks(plugin)
         if unknown:

@@ -12,7 +12,10 @@ from famsec_core.registry import KindRegistrar
 from .solver import EpsilonGreedySolver
 from .task import BanditTask
 
-__all__ = ["famsec_register_tasks", "famsec_register_solvers"]
+__all__ = ["FAMSEC_PLUGIN_API", "famsec_register_tasks", "famsec_register_solvers"]
+
+#: The famsec plugin API this plugin is written against (see the plugin guide).
+FAMSEC_PLUGIN_API = "1.0"
 
 
 @hookimpl

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from famsec_core.errors import ParameterError
+from famsec_core.extras import missing_modules
 
 from .presets import EXPERIMENTS, PRESETS
 
@@ -47,6 +48,10 @@ def run(args: argparse.Namespace) -> int:
     from .experiments import reproduce
     from .tables import comparison_table
 
+    missing = missing_modules("figures")
+    if missing:
+        print(f"famsec: note: no figures will be drawn: {', '.join(missing)} is not "
+              "installed (pip install 'famsec[figures]')", file=sys.stderr)
     result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
                        workers=_integer(args.workers, "--workers"),
                        seed=_integer(args.seed, "--seed"), rerun=args.rerun,

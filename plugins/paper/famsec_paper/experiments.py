@@ -24,8 +24,7 @@ from famsec_core.progress import Progress
 from famsec_core.seeding import check_seed
 from famsec_core.store import ResultStore
 
-from . import figures
-from .outputs import package_versions, write_csv, write_json
+from .outputs import draw_figures, package_versions, write_csv, write_json
 from .paper_claims import claims_for
 from .presets import EXPERIMENTS, Preset, SurrogateConfig, SweepConfig, preset
 from .report import Section, write_report
@@ -230,9 +229,9 @@ def _write_sweep(folder: Path, result: SweepResult, seed: int, seconds: float) -
     write_json(folder / "summary.json", _summary(
         result.config, seed, seconds, reward_range=rr.to_json(), trusted=result.config.trusted,
         results=rows, claims=[attrs.asdict(c) for c in claims]))
-    figs = [figures.save(figures.sweep_xq_figure(result), folder / "xq.png"),
-            figures.save(figures.sweep_distribution_figure(result),
-                         folder / "distributions.png")]
+    figs = draw_figures(lambda figures: [
+        figures.save(figures.sweep_xq_figure(result), folder / "xq.png"),
+        figures.save(figures.sweep_distribution_figure(result), folder / "distributions.png")])
     task = ", ".join(f"{k}={v}" for k, v in result.config.task.items())
     intro = (f"Task: vip-escort ({task}); {result.config.episodes} episodes per setting; "
              f"trusted solver: {result.config.trusted}. Reward range used for x_Q: "

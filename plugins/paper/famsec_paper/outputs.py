@@ -1,4 +1,4 @@
-"""Writing an experiment's data files: CSV tables and a JSON summary, atomically."""
+"""Writing an experiment's outputs: CSV tables and a JSON summary (atomically), figures."""
 
 from __future__ import annotations
 
@@ -6,15 +6,17 @@ import csv
 import io
 import json
 import platform
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 from famsec_core import versions
+from famsec_core.extras import has_extra
 from famsec_core.store import atomic_write_text
 from famsec_core.values import to_jsonable
 
-__all__ = ["write_csv", "write_json", "package_versions"]
+__all__ = ["write_csv", "write_json", "package_versions", "draw_figures"]
 
 _PACKAGES = ("famsec", "numpy", "scipy", "numba", "networkx", "scikit-learn",
              "xgboost-cpu", "matplotlib")
@@ -47,3 +49,13 @@ def _cell(value: Any) -> Any:
 def write_json(path: Path, obj: Any) -> Path:
     return atomic_write_text(path, json.dumps(to_jsonable(obj), indent=2, allow_nan=False)
                              + "\n")
+
+
+def draw_figures(draw: Callable[[ModuleType], list[Path]]) -> list[Path]:
+    """The figures ``draw`` makes with :mod:`famsec_paper.figures`; none without matplotlib
+    (``famsec reproduce`` then says so once: the figures need the ``figures`` extra)."""
+    if not has_extra("figures"):
+        return []
+    from . import figures
+
+    return draw(figures)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import attrs
@@ -26,8 +27,7 @@ from famsec_core.evidence import SolverQualityEvidence
 from famsec_core.pipeline import assess, predict_trusted
 from famsec_core.store import ResultStore
 
-from . import figures
-from .outputs import write_csv, write_json
+from .outputs import draw_figures, write_csv, write_json
 from .paper_claims import claims_for
 from .presets import SurrogateConfig
 from .report import Section
@@ -206,12 +206,13 @@ def surrogate_section(folder: Path, result: SurrogateResult, seed: int, seconds:
         cfg, seed, seconds, reward_range=rr.to_json(), results=rows,
         points={label: dict(p) for label, p in cfg.points},
         claims=[attrs.asdict(c) for c in claims]))
-    if len(cfg.design) == 1:
-        figs = [figures.save(figures.surrogate_curve_figure(result), folder / "surrogate.png")]
-    else:
-        figs = [figures.save(figures.surrogate_heatmap_figure(result),
-                             folder / "surrogate.png")]
-    figs.append(figures.save(figures.candidates_figure(result), folder / "candidates.png"))
+    def draw(figures: ModuleType) -> list[Path]:
+        surrogate = (figures.surrogate_curve_figure if len(cfg.design) == 1
+                     else figures.surrogate_heatmap_figure)
+        return [figures.save(surrogate(result), folder / "surrogate.png"),
+                figures.save(figures.candidates_figure(result), folder / "candidates.png")]
+
+    figs = draw_figures(draw)
     pts = "; ".join(f"{label}: " + ", ".join(f"{k} = {v:g}" for k, v in p.items())
                     for label, p in cfg.points)
     intro = (f"Trusted solver MCTS depth {cfg.trusted['depth']} "

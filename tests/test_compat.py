@@ -1,0 +1,74 @@
+"""The plugin API version: a plugin written for another major (or a newer minor) is refused."""
+
+from __future__ import annotations
+
+import types
+from typing import Any
+
+import pytest
+
+from famsec_core import PLUGIN_API_VERSION, Task, hookimpl, load_registry
+from famsec_core.compat import check_plugin_api, parse_api_version
+from famsec_core.errors import PluginError
+
+
+class _OneStep(Task):
+    name = "one-step"
+    summary = "a single terminal step"
+    n_actions = 1
+    discount = 0.5
+    max_steps = 1
+
+    def initial_state(self) -> int:
+        return 0
+
+    def step(self, state: Any, action: int, rng: Any) -> tuple[Any, float, bool]:
+        return 1, 1.0, True
+
+    def is_terminal(self, state: Any) -> bool:
+        return state == 1
+
+
+def _plugin(api: str | None) -> types.ModuleType:
+    mod = types.ModuleType("fake_versioned")
+
+    @hookimpl
+    def famsec_register_tasks(registry: Any) -> None:
+        registry.add(_OneStep)
+
+    mod.famsec_register_tasks = famsec_register_tasks  # type: ignore[attr-defined]
+    if api is not None:
+        mod.FAMSEC_PLUGIN_API = api  # type: ignore[attr-defined]
+    return mod
+
+
+def test_this_famsec_provides_plugin_api_1_0() -> None:
+    assert PLUGIN_API_VERSION == "1.0"
+    assert parse_api_version(PLUGIN_API_VERSION) == (1, 0)
+
+
+@pytest.mark.parametrize("api", [None, "1.0"])
+def test_a_plugin_for_this_api_loads(api: str | None) -> None:
+    registry = load_registry(entry_points=False, plugins=[("versioned", _plugin(api))],
+                             warn=False)
+    assert registry.failures == []
+    assert registry.entry("task", "one-step").plugin == "versioned"
+
+
+@pytest.mark.parametrize(("api", "advice"), [("2.0", "upgrade famsec"),
+                                             ("1.7", "upgrade famsec"),
+                                             ("0.9", "use a release of the plugin for it")])
+def test_a_plugin_for_another_api_is_named_and_isolated(api: str, advice: str) -> None:
+    registry = load_registry(entry_points=False, plugins=[("versioned", _plugin(api))],
+                             warn=False)
+    (failure,) = registry.failures
+    assert failure.plugin == "versioned"
+    assert f"was written for famsec plugin API {api}; this famsec provides 1.0 ({advice})" \
+        in failure.error
+    assert "one-step" not in registry.names("task")
+
+
+@pytest.mark.parametrize("bad", ["1", "v1.0", "1.0.0", 1.0, ""])
+def test_a_malformed_api_version_is_refused(bad: object) -> None:
+    with pytest.raises(PluginError, match="is not a plugin API version; expected 'MAJOR.MINOR'"):
+        check_plugin_api(bad)
