@@ -42,9 +42,10 @@ def artifacts(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
             shutil.copy2(ROOT / rel, src / rel)
     dist = tmp_path_factory.mktemp("dist")
     # setuptools' PEP 517 hooks, called as a build frontend would; they return file names.
+    # (They rewrite sys.argv, so the arguments are read first.)
     code = ("import sys, pathlib; from setuptools import build_meta as b; "
-            "w = b.build_wheel(sys.argv[1]); s = b.build_sdist(sys.argv[1]); "
-            "pathlib.Path(sys.argv[2]).write_text(w + ' ' + s)")
+            "dist, names = sys.argv[1:3]; w = b.build_wheel(dist); s = b.build_sdist(dist); "
+            "pathlib.Path(names).write_text(w + ' ' + s)")
     names = tmp_path_factory.mktemp("names") / "built.txt"
     out = _run([sys.executable, "-c", code, dist, names], cwd=src)
     assert out.returncode == 0, out.stderr[-3000:]
