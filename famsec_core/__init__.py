@@ -53,6 +53,7 @@ from .history import HistoryStore
 from .hookspecs import hookimpl
 from .params import Param, ParamSpec
 from .plugins import get_registry, load_registry, reset_registry
+from .recorder import Recorder
 from .registry import Registry
 from .seeding import EpisodeSeeds
 from .store import ResultStore, StoreWarning
@@ -84,7 +85,7 @@ __version__ = _version()
 
 __all__ = [
     "COMPONENT_KINDS", "FACTOR_KINDS", "Component", "Task", "Policy", "Solver", "Surrogate",
-    "SurrogatePrediction", "Factor", "Interpreter", "Features", "TabularMDP",
+    "SurrogatePrediction", "Factor", "Interpreter", "Recorder", "Features", "TabularMDP",
     "Param", "ParamSpec", "RewardRange", "RewardDistribution", "EpisodeRecord", "Interval",
     "VerbalScale", "FactorResult", "SelfConfidenceReport",
     "Evidence", "SolverQualityEvidence", "OutcomeEvidence", "Transition", "TransitionModel",

@@ -1,5 +1,7 @@
 """The component interfaces: Task, Solver -> Policy, Surrogate, Factor, Interpreter.
 
+(The recorder kind, ``Recorder``, has its own module: :mod:`famsec_core.recorder`.)
+
 Each is an ``abc.ABC``, so a subclass that misses a method fails when constructed. All
 share :class:`Component`: a ``name``, a one-line ``summary`` and a declared
 :class:`~famsec_core.params.ParamSpec`; the constructor validates keyword parameters
@@ -37,7 +39,7 @@ __all__ = [
 ]
 
 #: Component kinds, each with its own registration hook ``famsec_register_<kind>s``.
-COMPONENT_KINDS = ("task", "solver", "surrogate", "factor", "interpreter")
+COMPONENT_KINDS = ("task", "solver", "surrogate", "factor", "interpreter", "recorder")
 
 State = Hashable
 

@@ -263,7 +263,8 @@ class HistoryStore:
                 row = self._row(rec, task_name, labels, prov)
                 cur = conn.execute(f"INSERT INTO runs ({', '.join(_COLUMNS)}) VALUES "
                                    f"({', '.join('?' * len(_COLUMNS))})", row)
-                ids.append(int(cur.lastrowid))
+                assert cur.lastrowid is not None  # set by every INSERT
+                ids.append(cur.lastrowid)
             conn.execute("COMMIT")
         except BaseException as exc:
             try:

@@ -54,6 +54,11 @@ def famsec_register_interpreters(registry: KindRegistrar) -> None:
 
 
 @hookspec
+def famsec_register_recorders(registry: KindRegistrar) -> None:
+    """Register Recorder subclasses (visual traces of a run): ``registry.add(MyRecorder)``."""
+
+
+@hookspec
 def famsec_register_commands(registry: KindRegistrar) -> None:
     """Register CLI subcommands: ``registry.add(name, add_parser, run, help="...")``.
 
@@ -69,5 +74,6 @@ HOOKS = {
     "famsec_register_surrogates": "surrogate",
     "famsec_register_factors": "factor",
     "famsec_register_interpreters": "interpreter",
+    "famsec_register_recorders": "recorder",
     "famsec_register_commands": "command",
 }

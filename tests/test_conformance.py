@@ -16,6 +16,7 @@ from famsec_core.registry import Entry
 from famsec_core.testing import (
     check_factor,
     check_interpreter,
+    check_recorder,
     check_solver,
     check_surrogate,
     check_task,
@@ -62,6 +63,11 @@ def test_factor_conforms(entry: Entry) -> None:
 @pytest.mark.parametrize("entry", _entries("interpreter"))
 def test_interpreter_conforms(entry: Entry) -> None:
     check_interpreter(entry.component(), commands=("reach the exit", "be very cautious"))
+
+
+@pytest.mark.parametrize("entry", _entries("recorder"))
+def test_recorder_conforms(entry: Entry) -> None:
+    check_recorder(entry.component)
 
 
 def test_every_installed_plugin_loads() -> None:

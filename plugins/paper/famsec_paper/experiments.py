@@ -17,7 +17,7 @@ from typing import Any
 
 import attrs
 
-from famsec_core.errors import ParameterError
+from famsec_core.errors import ParameterError, UnknownComponentError
 from famsec_core.params import suggest
 from famsec_core.plugins import get_registry
 from famsec_core.progress import Progress
@@ -30,6 +30,7 @@ from .presets import EXPERIMENTS, Preset, SurrogateConfig, SweepConfig, preset
 from .report import Section, write_report
 from .surrogate_experiments import SurrogateResult, run_surrogate_experiment
 from .sweeps import SweepResult, run_sweep
+from .traces import RECORDER
 
 __all__ = ["experiment_1", "experiment_2", "experiment_3", "experiment_4",
            "experiment_classes", "run_experiment", "reproduce", "Reproduction",
@@ -146,9 +147,11 @@ def check_request(which: str | Sequence[str], preset_name: str, out: str | os.Pa
         if not os.access(rerun_path.parent, os.W_OK):
             raise ParameterError(f"rerun folder {str(rerun_path.parent)!r} is not writable")
         try:
-            import famsec_rerun  # noqa: F401
-        except ImportError as exc:
-            raise ParameterError(f"--rerun needs the famsec-rerun plugin: {exc}") from None
+            recorder = get_registry().entry("recorder", RECORDER).component
+        except UnknownComponentError as exc:
+            raise ParameterError(f"--rerun needs the recorder {RECORDER!r} (the rerun "
+                                 f"plugin, extra 'traces'): {exc}") from None
+        recorder.check_path(rerun_path)
     return keys, out_path, rerun_path
 
 

@@ -1,5 +1,8 @@
 """The ``--rerun FILE`` recording of a reproduction: networks, episodes, histograms, sweeps.
 
+The recorder is the registry's ``rerun`` (:data:`RECORDER`); this module only says what to
+record, through the core's :class:`~famsec_core.Recorder` interface.
+
 For every direct sweep (experiments 1, 2 and classes) it records the road network, a few
 sample episodes of the trusted solver and of the weakest candidate (re-simulated with
 per-step records: positions over the ``step`` timeline, rewards and, for MCTS, each
@@ -14,13 +17,19 @@ from pathlib import Path
 from typing import Any
 
 import famsec_core as fc
+from famsec_core import Recorder
 from famsec_core.engine import simulate
 from famsec_core.store import ResultStore
 
 from .surrogate_experiments import SurrogateResult
 from .sweeps import SweepResult
 
-__all__ = ["write_traces", "SAMPLE_EPISODES"]
+__all__ = ["write_traces", "SAMPLE_EPISODES", "RECORDER", "APPLICATION_ID"]
+
+#: The recorder (a registry name) that writes ``--rerun FILE``.
+RECORDER = "rerun"
+#: The application id the recording carries.
+APPLICATION_ID = "famsec-reproduce"
 
 #: Episodes re-simulated with per-step records, per traced solver.
 SAMPLE_EPISODES = 3
@@ -30,7 +39,7 @@ def _agents(state: Any) -> dict[str, Any]:
     return {"ugv": state[0], "pursuer": state[1]}
 
 
-def _network(rec: Any, entity: str, task: Any) -> None:
+def _network(rec: Recorder, entity: str, task: Any) -> None:
     g = task.graph
     colors = {task.start: (230, 190, 20), task.pursuer_start: (214, 39, 40),
               task.exit: (44, 160, 44)}
@@ -38,7 +47,7 @@ def _network(rec: Any, entity: str, task: Any) -> None:
                   labels={n: str(n) for n in g.nodes}, colors=colors)
 
 
-def _trace_sweep(rec: Any, result: SweepResult, seed: int, store: ResultStore) -> None:
+def _trace_sweep(rec: Recorder, result: SweepResult, seed: int, store: ResultStore) -> None:
     key = result.config.key
     task = fc.create("task", "vip-escort", **result.config.task)
     net = f"experiment-{key}/network"
@@ -66,7 +75,7 @@ def _trace_sweep(rec: Any, result: SweepResult, seed: int, store: ResultStore) -
                  f"[{result.reward_range.low:g}, {result.reward_range.high:g}]")
 
 
-def _trace_surrogate(rec: Any, result: SurrogateResult) -> None:
+def _trace_surrogate(rec: Recorder, result: SurrogateResult) -> None:
     key = result.config.key
     for point in result.points:
         for label, dist in point.candidates.items():
@@ -77,10 +86,8 @@ def _trace_surrogate(rec: Any, result: SurrogateResult) -> None:
 
 def write_traces(path: Path, results: Mapping[str, SweepResult | SurrogateResult], *,
                  seed: int, store: ResultStore) -> Path:
-    """Write the recording for ``results`` to ``path`` (atomically; rerun plugin)."""
-    from famsec_rerun import TraceRecorder
-
-    with TraceRecorder(path, application_id="famsec-reproduce") as rec:
+    """Write the recording for ``results`` to ``path`` (atomically, with :data:`RECORDER`)."""
+    with fc.create("recorder", RECORDER, path=path, application_id=APPLICATION_ID) as rec:
         for result in results.values():
             if isinstance(result, SweepResult):
                 _trace_sweep(rec, result, seed, store)

@@ -17,6 +17,7 @@ from famsec_paper.claims import BANDS, Check, judge
 from famsec_paper.experiments import check_request, reproduce
 from famsec_paper.presets import EXPERIMENTS, PRESETS, preset
 
+import famsec_core as fc
 from famsec_core.cli import main
 from famsec_core.errors import ParameterError
 from famsec_core.store import DISTRIBUTIONS, ResultStore
@@ -61,6 +62,12 @@ def test_output_folder_that_is_a_file_and_rerun_in_a_missing_folder(tmp_path):
         check_request("1", "quick", f, None, None)
     with pytest.raises(ParameterError, match="does not exist"):
         check_request("1", "quick", tmp_path / "out", None, tmp_path / "missing" / "t.rrd")
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_rerun_file_the_recorder_cannot_write_fails_before_any_work(tmp_path):
+    with pytest.raises(ParameterError, match=r"must end in \.rrd"):
+        check_request("1", "quick", tmp_path / "out", None, tmp_path / "traces.txt")
     assert not (tmp_path / "out").exists()
 
 
@@ -170,11 +177,8 @@ def test_smoke_invariants(smoke):
 
 
 def test_rerun_recording_has_the_entities(smoke):
-    from famsec_rerun import read_recording
-
     rep, _ = smoke
-    contents = read_recording(rep.rerun)
-    paths = set(contents.entities)
+    paths = set(fc.get_registry().get("recorder", "rerun").entities(rep.rerun))
     assert any(p.startswith("/experiment-1/network") for p in paths)
     assert any("/experiment-classes/episodes/" in p for p in paths)
     assert any("/histograms/" in p for p in paths)

@@ -1,10 +1,11 @@
 """famsec visual traces: rerun recordings of episodes, MCTS decisions and factor sweeps.
 
-Quick use::
+The plugin registers :class:`TraceRecorder` as the recorder ``rerun``; whoever traces a run
+creates it from the registry without importing this package::
 
-    from famsec_rerun import TraceRecorder
+    import famsec_core as fc
 
-    with TraceRecorder("traces.rrd") as rec:      # written atomically on a clean exit
+    with fc.create("recorder", "rerun", path="traces.rrd") as rec:   # written on a clean exit
         rec.log_graph("network", nodes, edges, positions)
         rec.log_episode("episodes/ep0", episode, positions, lambda s: {"ugv": s[0],
                         "pursuer": s[1]})
@@ -12,36 +13,15 @@ Quick use::
         rec.log_sweep("sweeps/exp1", depths, xq_values, "x_Q vs depth 9")
 
 Then ``rerun traces.rrd``. ``RERUN=off`` turns recording off (calls are still checked).
-Importing this package does not import rerun; the recorder and reader load it on first use.
+Importing this package does not import rerun; a recorder loads it when it starts writing,
+the reader when it reads.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
 from .paths import RECORDING_SUFFIX, check_recording_path, recording_enabled
-
-if TYPE_CHECKING:
-    from .reading import RecordingContents, component_rows, read_recording
-    from .recorder import TraceRecorder
+from .reading import RecordingContents, component_rows, read_recording
+from .recorder import TraceRecorder
 
 __all__ = ["TraceRecorder", "RecordingContents", "read_recording", "component_rows",
            "check_recording_path", "recording_enabled", "RECORDING_SUFFIX"]
-
-_LAZY = {"TraceRecorder": "recorder", "RecordingContents": "reading",
-         "read_recording": "reading", "component_rows": "reading"}
-
-
-def __getattr__(name: str) -> Any:
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    from importlib import import_module
-
-    value = getattr(import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(__all__)

@@ -1,17 +1,16 @@
-"""What a recorder logged, and the viewer layout (rerun blueprint) built from it.
+"""What a recorder logged, by kind and in order: the input of the viewer layout.
 
-The recorder notes each graph, episode, histogram, sweep and note as it logs them; on close
-:func:`build_blueprint` turns that into a default layout, one tab per episode (the network
-with the agents on it beside its rewards, root Q values, visit counts and log), a tab of
-reward histograms, one tab per sweep timeline and a tab of notes.
+The recorder notes each graph, episode, histogram, sweep and note as it logs them (also
+with ``RERUN=off``, so the checks do not depend on it); on close
+:func:`~famsec_rerun.blueprint.build_blueprint` turns the :class:`Layout` into the
+viewer's default layout. Nothing here imports rerun.
 """
 
 from __future__ import annotations
 
 import attrs
-import rerun.blueprint as rrb
 
-__all__ = ["EpisodeEntry", "Layout", "build_blueprint"]
+__all__ = ["EpisodeEntry", "Layout"]
 
 
 @attrs.frozen
@@ -37,50 +36,3 @@ class Layout:
     def __bool__(self) -> bool:
         return any((self.graphs, self.episodes, self.histograms, self.sweeps, self.texts,
                     self.documents))
-
-
-def _episode_tab(ep: EpisodeEntry) -> rrb.Container:
-    contents = [f"{ep.path}/agents"]
-    if ep.graph is not None:
-        contents.insert(0, f"{ep.graph}/**")
-    graph = rrb.GraphView(origin="/", contents=contents,
-                          name=f"{ep.graph} and agents" if ep.graph else "agents")
-    panels: list[rrb.Container | rrb.View] = [
-        rrb.TimeSeriesView(origin=f"{ep.path}/reward", name="reward")]
-    if ep.decisions:
-        panels.append(rrb.Horizontal(
-            rrb.BarChartView(origin=f"{ep.path}/decision/q", name="root Q per action"),
-            rrb.BarChartView(origin=f"{ep.path}/decision/visits", name="root visits per action"),
-        ))
-    panels.append(rrb.TextLogView(origin=ep.path, name="log"))
-    return rrb.Horizontal(graph, rrb.Vertical(*panels), column_shares=[3, 2],
-                          name=ep.path.lstrip("/"))
-
-
-def build_blueprint(layout: Layout) -> rrb.Blueprint | None:
-    """The default viewer layout for what ``layout`` records (None when nothing was logged)."""
-    tabs: list[rrb.Container | rrb.View] = [_episode_tab(ep) for ep in layout.episodes]
-    drawn = {ep.graph for ep in layout.episodes}
-    tabs += [rrb.GraphView(origin=g, name=g.lstrip("/")) for g in layout.graphs
-             if g not in drawn]
-    if layout.histograms:
-        tabs.append(rrb.Grid(*(rrb.BarChartView(origin=h, contents=h, name=h.lstrip("/"))
-                               for h in layout.histograms), name="reward histograms"))
-    timelines = list(dict.fromkeys(tl for _, tl in layout.sweeps))
-    for tl in timelines:
-        tabs.append(rrb.TimeSeriesView(
-            origin="/", contents=[p for p, t in layout.sweeps if t == tl],
-            name=f"sweeps over {tl}"))
-    notes: list[rrb.View] = []
-    if layout.texts:
-        notes.append(rrb.TextLogView(origin="/", contents=list(layout.texts), name="notes"))
-    notes += [rrb.TextDocumentView(origin=d, name=d.lstrip("/")) for d in layout.documents]
-    if notes:
-        tabs.append(rrb.Vertical(*notes, name="notes"))
-    if not tabs:
-        return None
-    timeline = "step" if layout.episodes else (timelines[0] if timelines else None)
-    parts: list[rrb.BlueprintPart] = [rrb.Tabs(*tabs)]
-    if timeline is not None:
-        parts.append(rrb.TimePanel(timeline=timeline))
-    return rrb.Blueprint(*parts)

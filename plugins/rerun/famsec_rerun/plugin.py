@@ -1,11 +1,21 @@
-"""The ``rerun`` plugin's entry point.
+"""The ``rerun`` plugin's entry point: registers the recorder ``rerun``.
 
-famsec_rerun is a library (``famsec_rerun.TraceRecorder``) that ``famsec reproduce --rerun``
-calls; it registers no components or commands. This module exists so plugin discovery
-lists the distribution, and it stays import-light: rerun itself loads only when a
-recorder is made.
+It stays import-light: registering :class:`~famsec_rerun.TraceRecorder` imports no rerun;
+rerun loads only when a recorder starts writing a recording.
 """
 
 from __future__ import annotations
 
-__all__: list[str] = []
+from typing import Any
+
+from famsec_core import hookimpl
+
+from .recorder import TraceRecorder
+
+__all__ = ["famsec_register_recorders"]
+
+
+@hookimpl
+def famsec_register_recorders(registry: Any) -> None:
+    """Register the recorder ``rerun`` (:class:`~famsec_rerun.TraceRecorder`)."""
+    registry.add(TraceRecorder)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from famsec_rerun import TraceRecorder, component_rows, read_recording
 from famsec_rerun.geometry import ViewFrame, agent_offset
-from famsec_rerun.recorder import AGENT_DISTANCE
+from famsec_rerun.style import AGENT_DISTANCE
 
 from famsec_core.errors import EvidenceError, FamsecError, ParameterError
 
@@ -390,7 +390,7 @@ def test_bad_histograms_and_sweeps(tmp_path, distribution):
 
 def test_bar_chart_fallback_matches_columns(tmp_path, monkeypatch, network, agents_of,
                                             episode_exit):
-    import famsec_rerun.recorder as recorder_module
+    import famsec_rerun.drawing as drawing_module
 
     def rows(path):
         return [(t, v[0]["buffer"]) for t, v in
@@ -399,7 +399,7 @@ def test_bar_chart_fallback_matches_columns(tmp_path, monkeypatch, network, agen
     fast = tmp_path / "fast.rrd"
     with TraceRecorder(fast) as rec:
         rec.log_episode("ep", episode_exit, network.positions, agents_of)
-    monkeypatch.setattr(recorder_module, "bar_chart_column", lambda rows: None)
+    monkeypatch.setattr(drawing_module, "bar_chart_column", lambda rows: None)
     slow = tmp_path / "slow.rrd"
     with TraceRecorder(slow) as rec:
         rec.log_episode("ep", episode_exit, network.positions, agents_of)

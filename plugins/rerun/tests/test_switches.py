@@ -112,13 +112,20 @@ def test_view_frame_fits_and_flips(points):
     assert fb[0] > fa[0] and fb[1] < fa[1]
 
 
-def test_plugin_import_does_not_load_rerun():
-    code = ("import sys, famsec_rerun.plugin, famsec_rerun; "
-            "assert 'rerun' not in sys.modules, 'rerun imported'; "
-            "famsec_rerun.TraceRecorder; assert 'rerun' in sys.modules")
+def test_only_a_writing_recorder_loads_rerun(tmp_path):
+    code = ("import os, sys, famsec_rerun.plugin, famsec_rerun, famsec_core as fc; "
+            "fc.get_registry().entry('recorder', 'rerun'); "
+            "assert 'rerun' not in sys.modules, 'rerun imported by the plugin'; "
+            "os.environ['RERUN'] = 'off'; "
+            f"fc.create('recorder', 'rerun', path={str(tmp_path / 'off.rrd')!r}).close(); "
+            "assert 'rerun' not in sys.modules, 'rerun imported with RERUN=off'; "
+            "del os.environ['RERUN']; "
+            f"fc.create('recorder', 'rerun', path={str(tmp_path / 'on.rrd')!r}).close(); "
+            "assert 'rerun' in sys.modules")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False,
                          timeout=60)
     assert out.returncode == 0, out.stderr
+    assert (tmp_path / "on.rrd").is_file() and not (tmp_path / "off.rrd").exists()
 
 
 def test_plugin_registers_without_failure():
@@ -133,3 +140,4 @@ def test_plugin_registers_without_failure():
     registry = load_registry(entry_points=False, plugins=[("rerun", famsec_rerun.plugin)],
                              warn=False)
     assert registry.failures == []
+    assert registry.get("recorder", "rerun") is TraceRecorder
