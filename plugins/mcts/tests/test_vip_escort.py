@@ -10,7 +10,13 @@ from famsec_core.engine import run_episode, simulate
 from famsec_core.tabular import sample_row
 from famsec_core.testing import check_solver
 
-pytest.importorskip("famsec_vip_escort")
+if "vip-escort" not in fc.get_registry().names("task"):
+    pytest.skip("the vip-escort task is not installed", allow_module_level=True)
+
+
+def _needs_value_iteration() -> None:
+    if "value-iteration" not in fc.get_registry().names("solver"):
+        pytest.skip("the value-iteration solver is not installed")
 
 #: SPEC section 7, comparison across solver classes.
 CLASS_TASK = {"network": "original", "p_trans": 0.8, "discount": 0.95, "rwd_exit": 2000.0,
@@ -46,7 +52,7 @@ def test_compiled_episodes_equal_the_python_search_on_the_medium_network():
 
 
 def test_value_iteration_leaf():
-    pytest.importorskip("famsec_value_iteration")
+    _needs_value_iteration()
     task = vip(network="original", p_trans=0.7)
     check_solver(mcts(depth=2, iterations=30, leaf="value-iteration"), task)
     # One iteration: action 0, one sampled transition, q = r + d * V*(s').
@@ -64,7 +70,7 @@ def _agrees_with_value_iteration(depths, seeds, exploration=4000.0):
     # p_trans = 1 and the pursuer at node 5, four moves from the UGV: the exit is three
     # moves away (1 -> 10 -> 12 -> 13), so a search of depth 3 or more sees it. (Depths 1
     # and 2 see only step costs, all equal, and pick action 0 or stay.)
-    pytest.importorskip("famsec_value_iteration")
+    _needs_value_iteration()
     task = vip(network="original", p_trans=1.0, pursuer_start=5)
     s0 = task.initial_state()
     best = fc.create("solver", "value-iteration").solve(task, 0).act(s0, np.random.default_rng(0))
