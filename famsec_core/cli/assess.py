@@ -63,7 +63,7 @@ def _solver_inputs(items: Sequence[str]) -> dict[str, float]:
 
 def _text(report: Any) -> str:
     lines = [report.table()]
-    xq = report.get("x_Q", None)
+    xq = report["x_Q"] if "x_Q" in report else None
     if xq is not None:
         s, c = xq.inputs["surrogate"], xq.inputs["candidate"]
         lines.append(f"trusted (predicted): mean {s['predicted_mean']:.1f} +- "

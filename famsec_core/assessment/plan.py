@@ -1,0 +1,337 @@
+"""Planning an assessment: every input checked and every component built, no episode run.
+
+:func:`build_plan` turns an :class:`~famsec_core.assessment.Assessment` into a
+:class:`Plan`: per task point of the sweep (one point without a sweep) the built task, the
+trusted reference and the candidate solvers, plus the built factors. Every error names the
+key path of the value at fault (``candidates[2].params.depth``) and what is allowed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import attrs
+
+from ..components import Component, Factor, Solver, Task
+from ..errors import FamsecError
+from ..evidence import (
+    HistoryEvidence,
+    Interpretation,
+    InterpretationEvidence,
+    OutcomeEvidence,
+    SolverQualityEvidence,
+    TransitionEvidence,
+)
+from ..params import suggest
+from ..store import canonical_json
+from ..values import FACTOR_KINDS
+from .declaration import (
+    Assessment,
+    Candidate,
+    Command,
+    SimulatedTrusted,
+    SurrogateTrusted,
+    SweepPoint,
+)
+from .toml_format import AssessmentFileError
+
+__all__ = ["Plan", "TaskPoint", "PlannedCandidate", "build_plan", "brief", "EVIDENCE_OF_KIND"]
+
+#: The evidence an assessment supplies to each factor kind.
+EVIDENCE_OF_KIND: Mapping[str, type] = {
+    "x_I": InterpretationEvidence, "x_M": TransitionEvidence, "x_Q": SolverQualityEvidence,
+    "x_O": OutcomeEvidence, "x_P": HistoryEvidence,
+}
+
+
+@attrs.frozen
+class PlannedCandidate:
+    """A candidate at one sweep point: its label, its declaration and its built solver."""
+
+    label: str
+    declared: Candidate
+    solver: Solver
+    point: SweepPoint
+
+
+@attrs.frozen
+class TaskPoint:
+    """One task of the sweep with its trusted reference and candidates.
+
+    ``trusted`` is a built solver (simulated) or ``None``; a surrogate reference is the
+    plan's own (one for every point).
+    """
+
+    label: str
+    params: Mapping[str, Any]
+    task: Task
+    trusted: Solver | None
+    candidates: tuple[PlannedCandidate, ...]
+
+
+@attrs.frozen
+class Plan:
+    """What running the assessment will do, built and checked."""
+
+    assessment: Assessment
+    points: tuple[TaskPoint, ...]
+    factors: Mapping[str, Factor]
+    surrogate: Any = None
+    surrogate_path: Path | None = None
+    interpretation: Interpretation | None = None
+    notes: tuple[str, ...] = ()
+
+    @property
+    def runs(self) -> int:
+        """How many simulations the assessment makes (before the store serves any)."""
+        trusted = sum(p.trusted is not None for p in self.points)
+        return trusted + sum(len(p.candidates) for p in self.points)
+
+    def describe(self) -> str:
+        """The plan for people: what will be simulated and which factor computes what."""
+        a = self.assessment
+        lines = [f"assessment{': ' + a.title if a.title else ''}",
+                 f"  {a.episodes} episodes per run, seed {a.seed}; {self.runs} runs"]
+        for p in self.points:
+            lines.append(f"  task {brief(p.task)}")
+            if p.trusted is not None:
+                lines.append(f"    trusted: {brief(p.trusted)}")
+            elif self.surrogate is not None:
+                lines.append(f"    trusted: surrogate {self.surrogate.name!r} "
+                             f"({self.surrogate_path})")
+            lines += [f"    candidate {c.label!r}: {brief(c.solver)}" for c in p.candidates]
+        lines += [f"  {kind}: {brief(factor)}" for kind, factor in self.factors.items()]
+        lines += [f"  note: {n}" for n in self.notes]
+        return "\n".join(lines)
+
+
+def brief(component: Component) -> str:
+    """``name(param=value, ...)`` with the parameters that differ from their defaults."""
+    spec = component.params
+    changed = {k: v for k, v in component.params.to_json(component.options).items()
+               if v != spec[k].to_json(spec[k].default)}
+    return f"{component.name}(" + ", ".join(f"{k}={v!r}" for k, v in changed.items()) + ")"
+
+
+class _Checker:
+    def __init__(self, source: str, registry: Any) -> None:
+        self.source = source
+        self.registry = registry
+
+    def fail(self, key: str, message: str) -> AssessmentFileError:
+        return AssessmentFileError(self.source, key, message)
+
+    def component_class(self, kind: str, name: str, key: str) -> type[Component]:
+        try:
+            return self.registry.entry(kind, name).component
+        except FamsecError as exc:
+            raise self.fail(key, str(exc)) from None
+
+    def build(self, kind: str, name: str, params: Mapping[str, Any], key: str,
+              name_key: str | None = None) -> Any:
+        """The component ``name`` built with ``params`` (at ``key``.params); an unknown
+        name is reported at ``name_key`` (default ``key``.name, ``key``.solver for solvers)."""
+        default = f"{key}.solver" if kind == "solver" else f"{key}.name"
+        cls = self.component_class(kind, name, name_key or default)
+        spec = cls.params
+        for pname, value in params.items():
+            where = f"{key}.params.{pname}"
+            if pname not in spec:
+                known = ", ".join(spec.names) or "none"
+                raise self.fail(where, f"{cls.label()} has no parameter {pname!r}"
+                                f"{suggest(pname, spec.names)} (parameters: {known})")
+            try:
+                spec[pname].validate(value, owner=cls.label())
+            except FamsecError as exc:
+                raise self.fail(where, str(exc)) from None
+        try:
+            return cls(**params)
+        except FamsecError as exc:
+            raise self.fail(f"{key}.params", str(exc)) from None
+
+
+def _task_points(a: Assessment, from_command: Mapping[str, Any]
+                 ) -> list[tuple[str, dict[str, Any], list[SweepPoint]]]:
+    """The distinct task settings of the sweep, each with its sweep points, in order."""
+    points = list(a.sweep.expand()) if a.sweep is not None else [SweepPoint()]
+    groups: dict[str, tuple[str, dict[str, Any], list[SweepPoint]]] = {}
+    for point in points:
+        params = {**from_command, **a.task.params, **point.task}
+        key = canonical_json(params)
+        label = ", ".join(f"{k}={v}" for k, v in point.task.items())
+        groups.setdefault(key, (label, params, []))[2].append(point)
+    return list(groups.values())
+
+
+def _check_sweep(c: _Checker, a: Assessment) -> None:
+    if a.sweep is None:
+        return
+    task_cls = c.component_class("task", a.task.name, "task.name")
+    solvers = {cand.solver: c.component_class("solver", cand.solver,
+                                              f"candidates[{i}].solver")
+               for i, cand in enumerate(a.candidates)}
+    for name in a.sweep.axis_names():
+        target, _, param = name.partition(".")
+        if target == "task" and param not in task_cls.params:
+            raise c.fail(f'sweep."{name}"', f"{task_cls.label()} has no parameter {param!r}"
+                         f"{suggest(param, task_cls.params.names)} (parameters: "
+                         f"{', '.join(task_cls.params.names)})")
+        if target == "solver" and not any(param in s.params for s in solvers.values()):
+            raise c.fail(f'sweep."{name}"', f"no candidate's solver has a parameter "
+                         f"{param!r} (candidates' solvers: {', '.join(solvers)})")
+
+
+def _candidates_at(c: _Checker, a: Assessment, points: list[SweepPoint],
+                   task: Task) -> tuple[PlannedCandidate, ...]:
+    out: dict[str, PlannedCandidate] = {}
+    for i, cand in enumerate(a.candidates):
+        key = f"candidates[{i}]"
+        cls = c.component_class("solver", cand.solver, f"{key}.solver")
+        for point in points:
+            varied = {k: v for k, v in point.solver.items() if k in cls.params}
+            label = _label(c, cand.label, varied, f"{key}.label")
+            if label in out:
+                continue
+            solver = c.build("solver", cand.solver, {**cand.params, **varied}, key)
+            _check_supports(c, solver, task, f"{key}.solver")
+            out[label] = PlannedCandidate(label, cand, solver, point)
+    return tuple(out.values())
+
+
+def _label(c: _Checker, template: str, varied: Mapping[str, Any], key: str) -> str:
+    """A candidate's label at a sweep point: ``{name}`` fields filled with the swept values
+    (``"depth {depth}"``), else the swept values appended (``"mcts (depth=3)"``)."""
+    if "{" not in template:
+        if not varied:
+            return template
+        return f"{template} (" + ", ".join(f"{k}={v}" for k, v in varied.items()) + ")"
+    try:
+        return template.format_map(varied)
+    except (KeyError, IndexError, ValueError) as exc:
+        raise c.fail(key, f"label {template!r} has a field that is not a swept parameter of "
+                     f"this candidate ({exc}); swept here: "
+                     f"{', '.join(varied) or 'none'}") from None
+
+
+def _check_supports(c: _Checker, solver: Solver, task: Task, key: str) -> None:
+    supports = getattr(solver, "supports", None)
+    if callable(supports) and not supports(task):
+        raise c.fail(key, f"{solver.label()} cannot solve {task.label()}")
+
+
+def _factors(c: _Checker, a: Assessment) -> dict[str, Factor]:
+    out: dict[str, Factor] = {}
+    for kind in FACTOR_KINDS:
+        choice = a.factors.get(kind)
+        name = choice.name if choice is not None and choice.name is not None else kind
+        params = dict(choice.params) if choice is not None else {}
+        key = f"factors.{kind}"
+        factor = c.build("factor", name, params, key)
+        if factor.factor_kind != kind:
+            raise c.fail(f"{key}.name", f"factor {factor.name!r} measures "
+                         f"{factor.factor_kind}, not {kind}")
+        if not issubclass(factor.evidence, EVIDENCE_OF_KIND[kind]):
+            raise c.fail(f"{key}.name", f"{factor.label()} needs {factor.evidence.__name__} "
+                         f"evidence; an assessment supplies "
+                         f"{EVIDENCE_OF_KIND[kind].__name__} for {kind}")
+        out[kind] = factor
+    return out
+
+
+def _surrogate(c: _Checker, trusted: SurrogateTrusted) -> Any:
+    from ..surrogates import load_surrogate
+
+    path = trusted.path
+    if not path.is_file():
+        what = "is a folder" if path.is_dir() else "does not exist"
+        raise c.fail("trusted.surrogate", f"surrogate file {str(path)!r} {what}")
+    try:
+        surrogate = load_surrogate(path, registry=c.registry)
+    except FamsecError as exc:
+        raise c.fail("trusted.surrogate", str(exc)) from None
+    if surrogate.metadata.reward_range is None:
+        raise c.fail("trusted.surrogate", f"surrogate {surrogate.name!r} was fitted without "
+                     "a reward range (r_L, r_H); fit it on a famsec dataset")
+    return surrogate
+
+
+def _interpret(c: _Checker, a: Assessment) -> tuple[Interpretation | None, dict[str, Any],
+                                                   list[str]]:
+    """The command's reading, the task parameters it sets, and what the report says."""
+    command = a.evidence.get("x_I")
+    if not isinstance(command, Command):
+        return None, {}, []
+    names = c.registry.names("interpreter")
+    if command.interpreter is not None:
+        interpreter = c.build("interpreter", command.interpreter, {}, "evidence.x_I",
+                              "evidence.x_I.interpreter")
+    elif len(names) == 1:
+        interpreter = c.registry.create("interpreter", names[0])
+    else:
+        raise c.fail("evidence.x_I.interpreter", "name the interpreter that reads the "
+                     f"command (installed: {', '.join(names) or 'none'})")
+    try:
+        reading = interpreter.interpret(command.text)
+    except FamsecError as exc:
+        raise c.fail("evidence.x_I.command", str(exc)) from None
+    task_cls = c.component_class("task", a.task.name, "task.name")
+    spec = dict(reading.task_spec)
+    unknown = sorted(set(spec) - set(task_cls.params.names))
+    if unknown:
+        raise c.fail("evidence.x_I.interpreter", f"{interpreter.label()} sets "
+                     f"{', '.join(unknown)}, which {task_cls.label()} does not have (its "
+                     f"parameters: {', '.join(task_cls.params.names)})")
+    profile = reading.profiles[max(range(len(reading.profiles)),
+                                   key=lambda i: reading.probabilities[i])]
+    notes = [f"command {command.text!r}: {reading.message}"]
+    kept = {k: v for k, v in spec.items() if k not in a.task.params}
+    if kept:
+        notes.append("task: " + ", ".join(f"{k}={v}" for k, v in kept.items())
+                     + f" from the {profile!r} profile")
+    replaced = {k: v for k, v in spec.items() if k in a.task.params}
+    notes += [f"task: {k}={a.task.params[k]} declared, overriding the profile's {v}"
+              for k, v in replaced.items()]
+    if not reading.known:
+        notes.append(f"warning: the command was not understood; the task uses the closest "
+                     f"reading, {profile!r}")
+    return reading, {k: v for k, v in spec.items() if k in kept}, notes
+
+
+def build_plan(assessment: Assessment, *, registry: Any = None,
+               source: str = "assessment") -> Plan:
+    """Check ``assessment`` and build its components; raise on the first bad value."""
+    from ..plugins import get_registry
+
+    a = assessment
+    c = _Checker(source, registry or get_registry())
+    if not a.candidates:
+        raise c.fail("candidates", "give at least one candidate")
+    _check_sweep(c, a)
+    surrogate = None
+    if isinstance(a.trusted, SurrogateTrusted):
+        surrogate = _surrogate(c, a.trusted)
+    factors = _factors(c, a)
+    interpretation, from_command, notes = _interpret(c, a)
+    points: list[TaskPoint] = []
+    for label, params, sweep_points in _task_points(a, from_command):
+        task = c.build("task", a.task.name, params, "task")
+        trusted = None
+        if isinstance(a.trusted, SimulatedTrusted):
+            trusted = c.build("solver", a.trusted.solver, a.trusted.params, "trusted")
+            _check_supports(c, trusted, task, "trusted.solver")
+        candidates = _candidates_at(c, a, sweep_points, task)
+        if surrogate is not None:
+            from ..pipeline import predict_trusted
+
+            for cand in candidates:
+                try:  # the surrogate's inputs for this task and candidate, checked now
+                    predict_trusted(surrogate, task, cand.solver, a.trusted.solver_inputs)
+                except FamsecError as exc:
+                    raise c.fail("trusted.solver_inputs", str(exc)) from None
+        points.append(TaskPoint(label, params, task, trusted, candidates))
+    if a.trusted is None:
+        notes.append("x_Q is left out: no trusted reference is declared")
+    path = a.trusted.path if isinstance(a.trusted, SurrogateTrusted) else None
+    return Plan(a, tuple(points), factors, surrogate, path, interpretation, tuple(notes))

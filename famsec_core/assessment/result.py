@@ -1,0 +1,128 @@
+"""What running an assessment returns: a report per candidate, the trusted runs and the
+reward range they share, and every note; a table for people and JSON for machines."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from typing import Any
+
+import attrs
+
+from ..values import RewardDistribution, RewardRange, SelfConfidenceReport
+
+__all__ = ["CandidateResult", "TrustedResult", "AssessmentResult"]
+
+
+@attrs.frozen
+class CandidateResult:
+    """One candidate at one task point: its report and its simulated run."""
+
+    label: str
+    point: str
+    report: SelfConfidenceReport
+    run: RewardDistribution
+
+    def to_json(self) -> dict[str, Any]:
+        return {"label": self.label, "point": self.point, "report": self.report.to_json(),
+                "run": self.run.to_json(episodes=True)}
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> CandidateResult:
+        return cls(data["label"], data["point"], SelfConfidenceReport.from_json(data["report"]),
+                   RewardDistribution.from_json(data["run"]))
+
+
+@attrs.frozen
+class TrustedResult:
+    """The trusted reference at one task point: a simulated run or a surrogate's prediction
+    (a Gaussian summary with the surrogate's drill-down)."""
+
+    label: str
+    point: str
+    run: RewardDistribution
+
+    def to_json(self) -> dict[str, Any]:
+        return {"label": self.label, "point": self.point, "run": self.run.to_json(episodes=True)}
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> TrustedResult:
+        return cls(data["label"], data["point"], RewardDistribution.from_json(data["run"]))
+
+
+@attrs.frozen
+class AssessmentResult:
+    """Every candidate's report, the trusted runs, the shared reward range and the notes."""
+
+    title: str | None
+    candidates: tuple[CandidateResult, ...] = attrs.field(converter=tuple)
+    trusted: tuple[TrustedResult, ...] = attrs.field(converter=tuple)
+    reward_range: RewardRange | None
+    notes: tuple[str, ...] = attrs.field(default=(), converter=tuple)
+
+    def __getitem__(self, label: str) -> SelfConfidenceReport:
+        """The report of the candidate labelled ``label`` (the only point, or ``label @ point``)."""
+        for c in self.candidates:
+            if label in (c.label, f"{c.label} @ {c.point}"):
+                return c.report
+        known = ", ".join(self.labels())
+        raise KeyError(f"no candidate labelled {label!r} (candidates: {known})")
+
+    def labels(self) -> tuple[str, ...]:
+        points = {c.point for c in self.candidates}
+        if len(points) <= 1:
+            return tuple(c.label for c in self.candidates)
+        return tuple(f"{c.label} @ {c.point}" for c in self.candidates)
+
+    def summary_table(self) -> str:
+        """One line per candidate: each factor's value and verbal label, side by side."""
+        kinds = [k for k in ("x_I", "x_M", "x_Q", "x_O", "x_P")
+                 if any(k in c.report for c in self.candidates)]
+        labels = self.labels()
+        columns = [["candidate", *labels]]
+        for k in kinds:
+            cells = [f"{c.report[k].value:.3f} {c.report[k].label}" if k in c.report else "-"
+                     for c in self.candidates]
+            columns.append([k, *cells])
+        widths = [max(map(len, col)) for col in columns]
+        lines = ["  ".join(col[i].ljust(w) for col, w in zip(columns, widths, strict=True))
+                 .rstrip() for i in range(len(labels) + 1)]
+        lines.insert(1, "-" * min(len(lines[0]) if len(lines) < 2 else max(map(len, lines)),
+                                  100))
+        return "\n".join(lines)
+
+    def table(self) -> str:
+        """The summary, then the shared reward range and every note."""
+        out = [self.title or "assessment", "", self.summary_table()]
+        if self.reward_range is not None:
+            rr = self.reward_range
+            out += ["", f"reward range for x_Q: r_L = {rr.low:g}, r_H = {rr.high:g} "
+                    f"({rr.source})"]
+        if self.notes:
+            out += ["", *(f"note: {n}" for n in self.notes)]
+        return "\n".join(out)
+
+    def __str__(self) -> str:
+        return self.table()
+
+    def to_json(self) -> dict[str, Any]:
+        return {"format": "famsec-assessment-result", "format_version": 1,
+                "title": self.title,
+                "candidates": [c.to_json() for c in self.candidates],
+                "trusted": [t.to_json() for t in self.trusted],
+                "reward_range": None if self.reward_range is None
+                else self.reward_range.to_json(),
+                "notes": list(self.notes)}
+
+    def dumps(self, **kwargs: Any) -> str:
+        return json.dumps(self.to_json(), **kwargs)
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> AssessmentResult:
+        rr = data.get("reward_range")
+        return cls(data.get("title"),
+                   tuple(CandidateResult.from_json(c) for c in data["candidates"]),
+                   tuple(TrustedResult.from_json(t) for t in data["trusted"]),
+                   None if rr is None else RewardRange(rr["low"], rr["high"],
+                                                        rr.get("source", "given")),
+                   tuple(data.get("notes", ())))

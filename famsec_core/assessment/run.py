@@ -1,0 +1,159 @@
+"""Running a planned assessment: simulate every run once, then assess every candidate.
+
+The reward range follows the authors' rule for the whole assessment (one sweep): with a
+trusted solver simulated directly, r spans every episode of every run (trusted and
+candidates, at every task point); with a surrogate as the trusted reference, r is the
+range stored with the surrogate (r_L, r_H of its training data). Every candidate's x_Q
+uses that one range, so x_Q values are comparable across the sweep.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from concurrent.futures import Executor
+from typing import Any
+
+import attrs
+import numpy as np
+
+from ..components import Solver, Task
+from ..evidence import InterpretationEvidence, OutcomeEvidence, SolverQualityEvidence
+from ..store import ResultStore
+from ..values import (
+    FACTOR_KINDS,
+    FactorResult,
+    RewardDistribution,
+    RewardRange,
+    SelfConfidenceReport,
+)
+from .declaration import Assessment
+from .plan import Plan, TaskPoint, build_plan
+from .result import AssessmentResult, CandidateResult, TrustedResult
+
+__all__ = ["run_assessment", "run_summary"]
+
+
+def run_summary(dist: RewardDistribution) -> dict[str, Any]:
+    """A run's summary for drill-downs: n, mean, std, outcomes, seed, episodes, the store."""
+    prov = dist.provenance
+    out = dist.summary()
+    for key in ("seed", "episodes", "max_steps", "wall_time_s", "workers", "path"):
+        if key in prov:
+            out[key] = prov[key]
+    if prov.get("store"):
+        out["store"] = dict(prov["store"])
+    return out
+
+
+@attrs.frozen
+class _Runner:
+    episodes: int
+    seed: int
+    workers: int | None
+    executor: Executor | None
+    store: Any
+    progress: Any
+
+    def simulate(self, task: Task, solver: Solver) -> RewardDistribution:
+        from ..engine import simulate
+
+        return simulate(task, solver, episodes=self.episodes, seed=self.seed,
+                        workers=self.workers, executor=self.executor, store=self.store,
+                        progress=self.progress)
+
+
+def _reward_range(plan: Plan, runs: list[RewardDistribution]) -> RewardRange | None:
+    if plan.surrogate is not None:
+        return plan.surrogate.metadata.reward_range
+    if plan.assessment.trusted is None:
+        return None
+    both = np.concatenate([r.samples for r in runs if r.samples is not None])
+    if both.min() == both.max():
+        return None
+    return RewardRange(float(both.min()), float(both.max()),
+                       source="min/max over every episode of the trusted and candidate runs")
+
+
+def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
+                   executor: Executor | None = None,
+                   store: ResultStore | str | os.PathLike[str] | None = None,
+                   progress: Any = None, registry: Any = None,
+                   source: str = "assessment") -> AssessmentResult:
+    """Plan ``assessment`` (unless it is a plan already), simulate, assess.
+
+    ``workers`` / ``executor`` / ``store`` / ``progress`` say how the engine runs the
+    simulations; they never change the numbers.
+    """
+    from ..plugins import get_registry
+
+    reg = registry or get_registry()
+    plan = assessment if isinstance(assessment, Plan) else \
+        build_plan(assessment, registry=reg, source=source)
+    a = plan.assessment
+    runner = _Runner(a.episodes, a.seed, workers, executor, store, progress)
+    notes = list(plan.notes)
+    reading = plan.interpretation
+    x_i = plan.factors["x_I"].assess(InterpretationEvidence(reading)) \
+        if reading is not None else None
+    if x_i is None:
+        notes.append("x_I is left out: no command is declared")
+    simulated: list[tuple[TaskPoint, RewardDistribution | None,
+                          list[tuple[Any, RewardDistribution]]]] = []
+    for point in plan.points:
+        trusted = runner.simulate(point.task, point.trusted) \
+            if point.trusted is not None else None
+        cands = [(c, runner.simulate(point.task, c.solver)) for c in point.candidates]
+        simulated.append((point, trusted, cands))
+    all_runs = [r for _, t, cs in simulated for r in ([t] if t is not None else [])
+                + [run for _, run in cs]]
+    rr = _reward_range(plan, all_runs)
+    if a.trusted is not None and rr is None:
+        notes.append("x_Q is left out: every episode of every run scored the same reward, so "
+                     "the reward range r is 0")
+    results: list[CandidateResult] = []
+    trusted_results: list[TrustedResult] = []
+    for point, trusted, cands in simulated:
+        if trusted is not None:
+            trusted_results.append(TrustedResult(a.trusted.label, point.label, trusted))
+        for cand, run in cands:
+            factors: dict[str, FactorResult] = {}
+            if x_i is not None:
+                factors["x_I"] = x_i
+            factors.update(_quality_and_outcome(plan, point, cand.solver, run, trusted, rr,
+                                                trusted_results))
+            report = SelfConfidenceReport(
+                task=point.task.config(), solver=cand.solver.config(),
+                factors=tuple(factors[k] for k in FACTOR_KINDS if k in factors))
+            results.append(CandidateResult(cand.label, point.label, report, run))
+    return AssessmentResult(a.title, tuple(results), tuple(trusted_results), rr, tuple(notes))
+
+
+def _quality_and_outcome(plan: Plan, point: TaskPoint, solver: Solver,
+                         run: RewardDistribution, trusted: RewardDistribution | None,
+                         rr: RewardRange | None, trusted_results: list[TrustedResult]
+                         ) -> Mapping[str, FactorResult]:
+    out = {"x_O": plan.factors["x_O"].assess(OutcomeEvidence(run))}
+    if rr is None:
+        return out
+    if trusted is not None:
+        xq = plan.factors["x_Q"].assess(
+            SolverQualityEvidence(candidate=run, trusted=trusted, reward_range=rr))
+        out["x_Q"] = attrs.evolve(xq, inputs={
+            **xq.inputs, "trusted_solver": point.trusted.config() if point.trusted else None,
+            "trusted_run": run_summary(trusted), "candidate_run": run_summary(run)})
+        return out
+    if plan.surrogate is not None:
+        from ..pipeline import predict_trusted
+
+        prediction = predict_trusted(plan.surrogate, point.task, solver,
+                                     plan.assessment.trusted.solver_inputs)
+        dist = prediction.distribution()
+        trusted_results.append(TrustedResult(f"surrogate {plan.surrogate.name!r}",
+                                             point.label, dist))
+        xq = plan.factors["x_Q"].assess(
+            SolverQualityEvidence(candidate=run, trusted=dist, reward_range=rr))
+        out["x_Q"] = attrs.evolve(xq, inputs={
+            **xq.inputs, "surrogate": prediction.drilldown(str(plan.surrogate_path)),
+            "candidate_run": run_summary(run)})
+    return out

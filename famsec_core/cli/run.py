@@ -1,0 +1,74 @@
+"""``famsec run FILE.toml``: run a declared assessment (or only check it with ``--check``)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..assessment import load
+from ..assessment.plan import build_plan
+from ..assessment.run import run_assessment
+from ..errors import FamsecError
+from ..store import atomic_write_text, default_root
+from ._common import print_json
+from .simulate import _store
+from .solve import parse_int
+
+__all__ = ["NAME", "HELP", "add_parser", "run"]
+
+NAME = "run"
+HELP = "run an assessment file: every candidate's self-confidence report"
+
+
+def add_parser(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="FILE.toml", help="the assessment file (schema 1)")
+    p.add_argument("--check", action="store_true",
+                   help="check the file and build every component, print the plan, simulate "
+                        "nothing")
+    p.add_argument("--json", action="store_true",
+                   help="print the result as JSON (it round-trips: AssessmentResult.from_json)")
+    p.add_argument("--html", metavar="OUT", help="also write an HTML report to OUT")
+    p.add_argument("--workers", metavar="W",
+                   help="worker processes (default: the CPUs, in-process for small runs)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--store", metavar="DIR",
+                       help=f"the result store folder (default: $FAMSEC_STORE or "
+                            f"{default_root()})")
+    where.add_argument("--no-store", action="store_true",
+                       help="neither read nor write the result store")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def _html_path(text: str) -> Path:
+    out = Path(text)
+    if out.is_dir():
+        raise FamsecError(f"--html {text!r} is a folder; expected a file path")
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise FamsecError(f"--html {text!r}: folder {str(parent)!r} does not exist")
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None
+    html = _html_path(args.html) if args.html is not None else None
+    assessment = load(args.file)
+    plan = build_plan(assessment, source=args.file)
+    if args.check:
+        print(plan.describe())
+        return 0
+    store = _store(args)
+    result = run_assessment(plan, workers=workers, store=store,
+                            progress=False if args.quiet else None)
+    if html is not None:
+        from ..reports import assessment_page
+
+        atomic_write_text(html, assessment_page(result))
+    if args.json:
+        print_json(result.to_json())
+    else:
+        print(result.table())
+        if html is not None:
+            print(f"\nwrote {html}", file=sys.stdout)
+    return 0

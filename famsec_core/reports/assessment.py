@@ -1,0 +1,105 @@
+"""An assessment's HTML report: the candidates side by side, a figure of x_Q and x_O with
+their intervals, the shared reward range, the notes, and each candidate's drill-down."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from ..values import FACTOR_KINDS, FACTOR_RANGES, FactorResult, to_jsonable
+from .figures import IntervalPanel, IntervalRow, interval_chart
+from .page import bullet_list, details, escape, page, table
+
+__all__ = ["assessment_page", "FIGURE_KINDS"]
+
+#: The factors the report's figure shows, with the reference line of each.
+FIGURE_KINDS = {"x_Q": 1.0, "x_O": 0.0}
+
+
+def _flag_text(flag: Any) -> str:
+    return str(getattr(flag, "message", flag))
+
+
+def _cell(result: FactorResult) -> str:
+    text = f"{result.value:.3f} {escape(result.label)}"
+    if result.interval is not None:
+        text += (f" <span class='muted'>[{result.interval.low:.3f}, "
+                 f"{result.interval.high:.3f}]</span>")
+    if result.flags:
+        text += " <span class='flag' title='" + escape("; ".join(map(_flag_text,
+                                                                    result.flags))) + "'>!</span>"
+    return text
+
+
+def _panel(result: Any, kind: str) -> IntervalPanel | None:
+    rows = []
+    for label, c in zip(result.labels(), result.candidates, strict=True):
+        if kind not in c.report:
+            continue
+        r = c.report[kind]
+        iv = r.interval
+        rows.append(IntervalRow(label, r.value, iv.low if iv else None, iv.high if iv else None))
+    if not rows:
+        return None
+    rng = FACTOR_RANGES[kind]
+    return IntervalPanel(f"{kind} ({rng.low:g} to {rng.high:g})", (rng.low, rng.high),
+                         FIGURE_KINDS[kind], rows)
+
+
+def _drilldown(label: str, c: Any) -> str:
+    rows = []
+    for r in c.report.factors:
+        rows.append({"factor": r.kind, "implementation": r.factor,
+                     "value": r.value, "label": r.label,
+                     "interval": "" if r.interval is None else
+                     f"[{r.interval.low:.3f}, {r.interval.high:.3f}] ({r.interval.level:g}, "
+                     f"{r.interval.method})",
+                     "flags": "; ".join(map(_flag_text, r.flags))})
+    inputs = {r.kind: to_jsonable(r.inputs) for r in c.report.factors}
+    run = c.run.summary()
+    inner = (f"<p>solver {escape(json.dumps(to_jsonable(c.report.solver)))}<br>"
+             f"task {escape(json.dumps(to_jsonable(c.report.task)))}<br>"
+             f"run: {run['n']} episodes, mean {run['mean']:.4g}, std {run['std']:.4g}</p>"
+             + table(["factor", "implementation", "value", "label", "interval", "flags"],
+                     rows, left=["factor", "implementation", "label", "interval", "flags"])
+             + details("inputs of each factor (JSON)",
+                       f"<pre>{escape(json.dumps(inputs, indent=1, default=str))}</pre>"))
+    return details(f"{label}: drill-down", inner)
+
+
+def assessment_page(result: Any) -> str:
+    """The whole self-contained HTML page of an
+    :class:`~famsec_core.assessment.AssessmentResult`."""
+    title = result.title or "famsec assessment"
+    kinds = [k for k in FACTOR_KINDS if any(k in c.report for c in result.candidates)]
+    rows = []
+    for label, c in zip(result.labels(), result.candidates, strict=True):
+        row: dict[str, Any] = {"candidate": escape(label)}
+        for k in kinds:
+            row[k] = _cell(c.report[k]) if k in c.report else "-"
+        rows.append(row)
+    body = [f"<h1>{escape(title)}</h1>",
+            "<p>Each candidate's self-confidence: five factors of Factorized Machine "
+            "Self-Confidence, higher is more confident. x_Q compares the candidate with the "
+            "trusted reference on the same task (1: as capable), x_O says how favourable its "
+            "outcomes are (0: neutral); intervals are the factors' bootstrap intervals.</p>",
+            table(["candidate", *kinds], rows, left=["candidate", *kinds],
+                  raw=["candidate", *kinds])]
+    panels = [p for k in FIGURE_KINDS if (p := _panel(result, k)) is not None]
+    if panels:
+        body.append(interval_chart(panels, title="x_Q and x_O per candidate"))
+    if result.reward_range is not None:
+        rr = result.reward_range
+        body.append(f"<p>Reward range for x_Q: r_L = {rr.low:g}, r_H = {rr.high:g}, r = "
+                    f"{rr.width:g} ({escape(rr.source)}).</p>")
+    if result.trusted:
+        trows = [{"trusted": t.label, "point": t.point, "n": t.run.n, "mean": t.run.mean,
+                  "std": t.run.std} for t in result.trusted]
+        body.append(table(["trusted", "point", "n", "mean", "std"], trows,
+                          left=["trusted", "point"]))
+    if result.notes:
+        body += ["<h2>Notes</h2>", bullet_list(result.notes)]
+    body.append("<h2>Drill-down</h2>")
+    body += [_drilldown(label, c)
+             for label, c in zip(result.labels(), result.candidates, strict=True)]
+    return page(title, body)
