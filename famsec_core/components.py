@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import attrs
 import numpy as np
 
+from .converters import str_tuple
 from .params import ParamSpec
 from .values import FACTOR_KINDS, EpisodeRecord, FactorResult, RewardDistribution, frozen_array
 
@@ -93,7 +94,7 @@ def _rebuild(cls: type[Component], options: dict[str, Any]) -> Component:
 class Features:
     """A task's feature vector with one name per entry (surrogate inputs)."""
 
-    names: tuple[str, ...] = attrs.field(converter=tuple)
+    names: tuple[str, ...] = attrs.field(converter=str_tuple)
     values: np.ndarray = attrs.field(converter=frozen_array,
                                      eq=attrs.cmp_using(eq=np.array_equal))
 

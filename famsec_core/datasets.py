@@ -5,9 +5,10 @@ features plus any varied solver parameters), the trusted solver's per-episode re
 their mean and std, and the global reward range r_L, r_H = min and max of ALL trusted
 episode rewards in the data (SPEC section 2). It is built by :func:`build_dataset`:
 
-1. the design: ``points`` points over the varied parameters (:class:`Axis`), from a seeded
-   scrambled Sobol or Halton sequence, a Latin hypercube, plain uniform draws, or a grid
-   (``points`` per axis), on a linear or log scale per axis;
+1. the design (:mod:`famsec_core.designs`): ``points`` points over the varied parameters
+   (:class:`~famsec_core.designs.Axis`), from a seeded scrambled Sobol or Halton sequence,
+   a Latin hypercube, plain uniform draws, or a grid (``points`` per axis), on a linear or
+   log scale per axis;
 2. at each point the task and the trusted solver are built from the registry with the
    fixed parameters plus the point's values, and simulated for ``episodes`` episodes
    through :func:`famsec_core.engine.simulate` with the point's own seed (derived from the
@@ -23,141 +24,41 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import os
-import re
-import warnings
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 import attrs
 import numpy as np
 
-from .components import Features, Solver, Task
+from .atomic_files import atomic_write_bytes
+from .components import Component, Features, Solver, Task
+from .converters import str_tuple
+from .designs import Axis, design_points
 from .errors import EvidenceError, ParameterError, StoreError
 from .params import suggest
 from .seeding import check_seed
-from .store import ResultStore, atomic_write_bytes
-from .surrogates import package_versions
+from .store import ResultStore
+from .surrogates.metadata import package_versions
 from .values import RewardRange, to_jsonable
+
+if TYPE_CHECKING:
+    from .registry import Registry
 
 __all__ = [
     "DATASET_FORMAT",
     "DATASET_FORMAT_VERSION",
-    "DESIGNS",
-    "Axis",
     "SurrogateInputs",
     "Dataset",
-    "design_unit",
-    "design_points",
     "point_seed",
     "build_dataset",
 ]
 
 DATASET_FORMAT = "famsec-dataset"
 DATASET_FORMAT_VERSION = 1
-#: Design methods: scrambled Sobol, scrambled Halton, Latin hypercube, uniform, grid.
-DESIGNS = ("sobol", "halton", "lhs", "random", "grid")
 
-_AXIS_RE = re.compile(r"^\s*(?:(task|solver)\.)?([A-Za-z_][A-Za-z0-9_]*)\s*=\s*([^:]+):([^:]+)"
-                      r"(?::(lin|log))?\s*$")
-
-
-# --------------------------------------------------------------------------- design
-
-
-@attrs.frozen
-class Axis:
-    """One varied parameter: ``target`` (task or solver), its name and its range.
-
-    ``log`` spaces the design on a log scale (``low`` must then be > 0).
-    """
-
-    target: str
-    name: str
-    low: float = attrs.field(converter=float)
-    high: float = attrs.field(converter=float)
-    log: bool = False
-
-    def __attrs_post_init__(self) -> None:
-        if self.target not in ("task", "solver"):
-            raise ParameterError(f"axis {self.name!r}: target {self.target!r} must be 'task' "
-                                 "or 'solver'")
-        if not (math.isfinite(self.low) and math.isfinite(self.high)) or self.low >= self.high:
-            raise ParameterError(f"axis {self.label}: range {self.low!r}:{self.high!r} must be "
-                                 "two finite numbers, low < high")
-        if self.log and self.low <= 0:
-            raise ParameterError(f"axis {self.label}: a log axis needs low > 0; got "
-                                 f"{self.low!r}")
-
-    @property
-    def label(self) -> str:
-        return f"{self.target}.{self.name}"
-
-    @classmethod
-    def parse(cls, text: str) -> Axis:
-        """``[task.|solver.]NAME=LOW:HIGH[:lin|log]``; a bare name is a task parameter."""
-        m = _AXIS_RE.match(text)
-        if not m:
-            raise ParameterError(f"cannot read axis {text!r}; expected "
-                                 "[task.|solver.]NAME=LOW:HIGH[:log], e.g. p_trans=0:1 or "
-                                 "solver.exploration=10:1000:log")
-        target, name, lo, hi, scale = m.groups()
-        try:
-            low, high = float(lo), float(hi)
-        except ValueError:
-            raise ParameterError(f"axis {text!r}: {lo!r} and {hi!r} must be numbers") from None
-        return cls(target or "task", name, low, high, scale == "log")
-
-    def values(self, unit: np.ndarray) -> np.ndarray:
-        """Map unit-interval coordinates to parameter values on this axis."""
-        u = np.asarray(unit, dtype=float)
-        if self.log:
-            return np.exp(np.log(self.low) + u * (np.log(self.high) - np.log(self.low)))
-        return self.low + u * (self.high - self.low)
-
-    def to_json(self) -> dict[str, Any]:
-        return attrs.asdict(self)
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> Axis:
-        return cls(data["target"], data["name"], data["low"], data["high"],
-                   bool(data.get("log", False)))
-
-
-def design_unit(method: str, points: int, dims: int, seed: int) -> np.ndarray:
-    """``points`` x ``dims`` coordinates in [0, 1] (grid: ``points`` per axis)."""
-    from scipy.stats import qmc
-
-    if method not in DESIGNS:
-        raise ParameterError(f"design {method!r}{suggest(method, DESIGNS)} is not one of "
-                             f"{', '.join(DESIGNS)}")
-    if method == "grid":
-        if points < 2:
-            raise ParameterError(f"a grid needs at least 2 points per axis; got {points}")
-        axes = np.meshgrid(*([np.linspace(0.0, 1.0, points)] * dims), indexing="ij")
-        return np.column_stack([a.ravel() for a in axes])
-    if points < 1:
-        raise ParameterError(f"a design needs at least 1 point; got {points}")
-    rng = np.random.default_rng(seed)
-    if method == "random":
-        return rng.random((points, dims))
-    engine = {"sobol": qmc.Sobol, "halton": qmc.Halton, "lhs": qmc.LatinHypercube}[method]
-    with warnings.catch_warnings():
-        # Sobol's balance properties need a power of 2; other sizes are still space-filling.
-        warnings.filterwarnings("ignore", "The balance properties", UserWarning)
-        return engine(dims, rng=rng).random(points)
-
-
-def design_points(axes: Sequence[Axis], method: str, points: int, seed: int,
-                  integer: Sequence[bool] | None = None) -> np.ndarray:
-    """The design in parameter units; integer axes are rounded."""
-    unit = design_unit(method, points, len(axes), seed)
-    cols = [ax.values(unit[:, j]) for j, ax in enumerate(axes)]
-    if integer is not None:
-        cols = [np.rint(c) if is_int else c for c, is_int in zip(cols, integer, strict=True)]
-    return np.column_stack(cols) if cols else np.zeros((points, 0))
+C = TypeVar("C", bound=Component)
 
 
 def point_seed(seed: int, index: int) -> int:
@@ -179,9 +80,9 @@ class SurrogateInputs:
     then each varied solver parameter (named ``solver.NAME``).
     """
 
-    task_features: tuple[str, ...] = attrs.field(converter=tuple)
-    task_params: tuple[str, ...] = attrs.field(converter=tuple, default=())
-    solver_params: tuple[str, ...] = attrs.field(converter=tuple, default=())
+    task_features: tuple[str, ...] = attrs.field(converter=str_tuple)
+    task_params: tuple[str, ...] = attrs.field(converter=str_tuple, default=())
+    solver_params: tuple[str, ...] = attrs.field(converter=str_tuple, default=())
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -201,7 +102,7 @@ class SurrogateInputs:
         if self.task_features:
             feats = task.features()
             if tuple(feats.names) != self.task_features:
-                from .surrogates import check_feature_names
+                from .surrogates.training_data import check_feature_names
 
                 check_feature_names(self.task_features, feats.names,
                                     what=f"{task.label()}'s features()")
@@ -233,6 +134,10 @@ def _task_feature_names(task: Task) -> tuple[str, ...]:
 
 # --------------------------------------------------------------------------- dataset
 
+def _axis_tuple(axes: Iterable[Axis]) -> tuple[Axis, ...]:
+    return tuple(axes)
+
+
 _ARRAYS = ("X", "samples", "mean", "std", "design", "seeds", "outcome_counts")
 
 
@@ -240,16 +145,16 @@ _ARRAYS = ("X", "samples", "mean", "std", "design", "seeds", "outcome_counts")
 class Dataset:
     """Trusted-solver reward samples over a design, with inputs and provenance."""
 
-    feature_names: tuple[str, ...] = attrs.field(converter=tuple)
+    feature_names: tuple[str, ...] = attrs.field(converter=str_tuple)
     X: np.ndarray
     samples: np.ndarray
     design: np.ndarray
     seeds: np.ndarray
-    axes: tuple[Axis, ...] = attrs.field(converter=tuple)
+    axes: tuple[Axis, ...] = attrs.field(converter=_axis_tuple)
     inputs: SurrogateInputs
     task: Mapping[str, Any]
     solver: Mapping[str, Any]
-    outcome_labels: tuple[str, ...] = attrs.field(converter=tuple, default=())
+    outcome_labels: tuple[str, ...] = attrs.field(converter=str_tuple, default=())
     outcome_counts: np.ndarray | None = None
     provenance: Mapping[str, Any] = attrs.field(factory=dict)
 
@@ -323,8 +228,9 @@ class Dataset:
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write one NPZ file: the arrays and a ``metadata`` JSON string. No pickle."""
-        arrays = {"X": self.X, "samples": self.samples, "mean": self.mean, "std": self.std,
-                  "design": self.design, "seeds": self.seeds.astype(np.uint64)}
+        arrays: dict[str, Any] = {"X": self.X, "samples": self.samples, "mean": self.mean,
+                                  "std": self.std, "design": self.design,
+                                  "seeds": self.seeds.astype(np.uint64)}
         if self.outcome_counts is not None:
             arrays["outcome_counts"] = self.outcome_counts
         meta = json.dumps(self.metadata_json(), allow_nan=False, sort_keys=True)
@@ -379,10 +285,10 @@ class Dataset:
 # --------------------------------------------------------------------------- building
 
 
-def _component_class(registry: Any, kind: str, component: str | type) -> type:
+def _component_class(registry: Registry, kind: str, component: str | type[C]) -> type[C]:
     if isinstance(component, type):
         return component
-    return registry.get(kind, component)
+    return cast("type[C]", registry.get(kind, component))
 
 
 def _check_axes(axes: Sequence[Axis], task_cls: type[Task], solver_cls: type[Solver],
@@ -426,7 +332,7 @@ def build_dataset(task: str | type[Task], solver: str | type[Solver],
                   store: ResultStore | str | os.PathLike[str] | None = None,
                   workers: int | None = None,
                   progress: Callable[[int, int], Any] | bool | None = None,
-                  registry: Any = None) -> Dataset:
+                  registry: Registry | None = None) -> Dataset:
     """Simulate the trusted ``solver`` at every point of a design over ``axes``.
 
     ``task_params`` and ``solver_params`` are the fixed parameters; each axis varies one
@@ -446,24 +352,24 @@ def build_dataset(task: str | type[Task], solver: str | type[Solver],
                              "two episodes)")
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)):
         raise ParameterError(f"points {points!r} must be an integer")
-    axes = tuple(a if isinstance(a, Axis) else Axis.parse(a) for a in axes)
-    if not axes:
+    varied = tuple(a if isinstance(a, Axis) else Axis.parse(a) for a in axes)
+    if not varied:
         raise ParameterError("a dataset needs at least one varied parameter (axis)")
-    task_cls = _component_class(reg, "task", task)
-    solver_cls = _component_class(reg, "solver", solver)
+    task_cls: type[Task] = _component_class(reg, "task", task)
+    solver_cls: type[Solver] = _component_class(reg, "solver", solver)
     fixed = {"task": dict(task_params or {}), "solver": dict(solver_params or {})}
-    integer = _check_axes(axes, task_cls, solver_cls, fixed)
-    design = design_points(axes, method, int(points), seed, integer)
+    integer = _check_axes(varied, task_cls, solver_cls, fixed)
+    design = design_points(varied, method, int(points), seed, integer)
 
     def components(row: np.ndarray) -> tuple[Task, Solver]:
         values: dict[str, dict[str, Any]] = {"task": dict(fixed["task"]),
                                              "solver": dict(fixed["solver"])}
-        for ax, v, is_int in zip(axes, row, integer, strict=True):
+        for ax, v, is_int in zip(varied, row, integer, strict=True):
             values[ax.target][ax.name] = int(v) if is_int else float(v)
         return task_cls(**values["task"]), solver_cls(**values["solver"])
 
     first_task, first_solver = components(design[0])
-    inputs = SurrogateInputs.for_design(first_task, axes)
+    inputs = SurrogateInputs.for_design(first_task, varied)
     labels = tuple(getattr(first_task, "outcomes", ()) or ())
     n = design.shape[0]
     X = np.empty((n, len(inputs.names)))
@@ -475,7 +381,7 @@ def build_dataset(task: str | type[Task], solver: str | type[Solver],
                   unit="task") as bar:
         for i, row in enumerate(design):
             t, s = (first_task, first_solver) if i == 0 else components(row)
-            solver_values = {ax.name: s.options[ax.name] for ax in axes
+            solver_values = {ax.name: s.options[ax.name] for ax in varied
                              if ax.target == "solver"}
             X[i] = inputs.features(t, solver_values).values
             dist = simulate(t, s, episodes=int(episodes), seed=int(seeds[i]), workers=workers,
@@ -493,6 +399,7 @@ def build_dataset(task: str | type[Task], solver: str | type[Solver],
                   "point_seeds": "SeedSequence(seed, spawn_key=(i,)).generate_state(1)[0]"}
     return Dataset(
         feature_names=inputs.names, X=X, samples=samples, design=design, seeds=seeds,
-        axes=axes, inputs=inputs, task=_varied_config(first_task.config(), axes, "task"),
-        solver=_varied_config(first_solver.config(), axes, "solver"), outcome_labels=labels,
+        axes=varied, inputs=inputs,
+        task=_varied_config(first_task.config(), varied, "task"),
+        solver=_varied_config(first_solver.config(), varied, "solver"), outcome_labels=labels,
         outcome_counts=outcome_counts, provenance=provenance)

@@ -37,7 +37,7 @@ from .datasets import SurrogateInputs
 from .errors import EvidenceError, ParameterError
 from .evidence import OutcomeEvidence, SolverQualityEvidence
 from .store import ResultStore
-from .surrogates import FittedSurrogate, check_feature_names, load_surrogate
+from .surrogates import SurrogateTemplate, check_feature_names, load_surrogate
 from .values import FactorResult, RewardDistribution, RewardRange, SelfConfidenceReport
 
 __all__ = ["TrustedPrediction", "predict_trusted", "assess", "DEFAULT_FACTORS"]
@@ -53,7 +53,7 @@ class TrustedPrediction:
     features: Features
     prediction: SurrogatePrediction
     solver_inputs: Mapping[str, Any]
-    surrogate: FittedSurrogate
+    surrogate: SurrogateTemplate
 
     @property
     def in_domain(self) -> bool:
@@ -86,7 +86,7 @@ class TrustedPrediction:
                     meta.feature_names, meta.feature_low, meta.feature_high, strict=True)}}
 
 
-def _inputs_of(surrogate: FittedSurrogate) -> SurrogateInputs:
+def _inputs_of(surrogate: SurrogateTemplate) -> SurrogateInputs:
     meta = surrogate.metadata
     if meta.inputs is not None:
         return SurrogateInputs.from_json(meta.inputs)
@@ -94,7 +94,7 @@ def _inputs_of(surrogate: FittedSurrogate) -> SurrogateInputs:
     return SurrogateInputs(meta.feature_names)
 
 
-def predict_trusted(surrogate: FittedSurrogate, task: Task, candidate: Solver | None = None,
+def predict_trusted(surrogate: SurrogateTemplate, task: Task, candidate: Solver | None = None,
                     solver_inputs: Mapping[str, Any] | None = None) -> TrustedPrediction:
     """Predict the trusted solver's distribution on ``task``.
 
@@ -168,7 +168,7 @@ def _trusted_domain_flag(flag: str) -> bool:
     return flag.startswith("trusted") and "domain" in flag
 
 
-def assess(surrogate: FittedSurrogate | str | os.PathLike[str], task: Task,
+def assess(surrogate: SurrogateTemplate | str | os.PathLike[str], task: Task,
            candidate: Solver, *, episodes: int, seed: int,
            solver_inputs: Mapping[str, Any] | None = None,
            factors: Sequence[str | Factor] = DEFAULT_FACTORS,
@@ -195,7 +195,7 @@ def assess(surrogate: FittedSurrogate | str | os.PathLike[str], task: Task,
     if isinstance(surrogate, (str, os.PathLike)):
         path = str(Path(surrogate))
         surrogate = load_surrogate(surrogate, registry=reg)
-    if not isinstance(surrogate, FittedSurrogate):
+    if not isinstance(surrogate, SurrogateTemplate):
         raise ParameterError(f"surrogate {surrogate!r} must be a fitted famsec surrogate or "
                              "the path of a saved one")
     rr = reward_range or surrogate.metadata.reward_range

@@ -1,9 +1,9 @@
 """The project's one result store: finished work kept on disk as (gzipped) JSON.
 
 Entries live under ``<root>/<namespace>/<key[:2]>/<key>.json.gz`` (or ``.json`` when
-written uncompressed). A key is normally :func:`make_key` of the full description of
-the work (configuration, seed, sizes, code versions), so any change to any of them is a
-different entry. The simulation engine keeps reward distributions in the
+written uncompressed). A key is normally :func:`~famsec_core.keys.make_key` of the full
+description of the work (configuration, seed, sizes, code versions), so any change to any
+of them is a different entry. The simulation engine keeps reward distributions in the
 ``distributions`` namespace; other parts of famsec (surrogate datasets, resumable
 experiments) keep their own JSON payloads in namespaces of their own.
 
@@ -12,12 +12,13 @@ Each entry is one JSON document, an envelope around the payload::
     {"format": "famsec-store", "format_version": 1, "namespace": ..., "key": ...,
      "written": "2026-01-01T00:00:00Z", "payload": ...}
 
-Writes are atomic: the bytes go to a temporary file in the entry's folder, are flushed
-and fsynced, and the file is renamed over the entry (``os.replace``), so readers see the
-old entry or the new one, never a mixture, and a killed writer leaves at most a stray
-temporary file (removed by :meth:`ResultStore.clear`). An entry that cannot be read
-(truncated by a disk fault, edited by hand, written by a newer famsec) is a miss: it is
-reported with a :class:`StoreWarning` and listed in :attr:`ResultStore.problems`, and the
+Writes are atomic (:mod:`famsec_core.atomic_files`): the bytes go to a temporary file in
+the entry's folder, are flushed and fsynced, and the file is renamed over the entry
+(``os.replace``), so readers see the old entry or the new one, never a mixture, and a
+killed writer leaves at most a stray temporary file (removed by
+:meth:`ResultStore.clear`). An entry that cannot be read (truncated by a disk fault,
+edited by hand, written by a newer famsec) is a miss: it is reported with a
+:class:`StoreWarning` and listed in :attr:`ResultStore.problems`, and the
 next write replaces it. Nothing is ever pickled.
 """
 
@@ -25,14 +26,11 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
-import functools
 import gzip
-import hashlib
 import json
 import os
 import re
 import sys
-import tempfile
 import warnings
 import zlib
 from collections.abc import Mapping
@@ -41,6 +39,7 @@ from typing import Any
 
 import attrs
 
+from .atomic_files import atomic_write_bytes, is_temporary_file
 from .errors import StoreError
 from .values import EpisodeRecord, FrozenMapping, RewardDistribution, to_jsonable
 
@@ -53,10 +52,6 @@ __all__ = [
     "StoreInfo",
     "ResultStore",
     "default_root",
-    "canonical_json",
-    "make_key",
-    "atomic_write_bytes",
-    "atomic_write_text",
 ]
 
 #: Environment variable naming the store's root folder.
@@ -69,7 +64,6 @@ DISTRIBUTIONS = "distributions"
 _NAMESPACE_RE = re.compile(r"^[a-z0-9][a-z0-9_.-]{0,63}$")
 _KEY_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,127}$")
 _SUFFIXES = (".json.gz", ".json")
-_TMP_SUFFIX = ".tmp"
 _READ_ERRORS = (OSError, EOFError, zlib.error, UnicodeDecodeError, ValueError, KeyError,
                 TypeError)
 
@@ -94,84 +88,6 @@ def default_root() -> Path:
     else:
         base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     return base / "famsec" / "store"
-
-
-def canonical_json(obj: Any, *, ascii: bool = False) -> str:
-    """The canonical JSON text of ``obj``: sorted keys, no spaces, no NaN.
-
-    ``obj`` goes through :func:`~famsec_core.values.to_jsonable` first. ``ascii``
-    escapes every non-ASCII character (``\\uXXXX``); store keys use the default (UTF-8
-    text), the content hash of surrogate model files and the past-performance history's
-    configuration keys use ``ascii=True``, so their saved hashes and keys stay valid.
-    """
-    return json.dumps(to_jsonable(obj), sort_keys=True, separators=(",", ":"),
-                      ensure_ascii=ascii, allow_nan=False)
-
-
-def make_key(obj: Any) -> str:
-    """The sha256 hex digest of :func:`canonical_json` of ``obj``: a store key."""
-    return hashlib.sha256(canonical_json(obj).encode("utf-8")).hexdigest()
-
-
-def _fsync_dir(folder: Path) -> None:
-    if os.name != "posix":  # pragma: no cover - directories cannot be fsynced there
-        return
-    fd = os.open(folder, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _read_umask() -> int:
-    """The process umask, read without changing it where the OS allows."""
-    # Linux >= 4.7: no race with threads
-    with contextlib.suppress(OSError, ValueError), open("/proc/self/status",
-                                                        encoding="ascii") as fh:
-            for line in fh:
-                if line.startswith("Umask:"):
-                    return int(line.split()[1], 8)
-    old = os.umask(0)  # elsewhere: the only portable way is to set it and put it back
-    os.umask(old)
-    return old
-
-
-@functools.cache
-def _new_file_mode() -> int:
-    """The mode ``open()`` gives a new file: ``0o666`` less the umask (read once)."""
-    return 0o666 & ~_read_umask()
-
-
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (temp file in the same folder, fsync, rename).
-
-    The folder must exist. Either the old file or the complete new one is visible at
-    every moment, and a process killed midway leaves no partial ``path``. The file gets
-    the permissions of an ordinarily created one (``0o666`` less the umask), not the
-    private ``0o600`` of a temporary file.
-    """
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=_TMP_SUFFIX,
-                               dir=target.parent)
-    try:
-        if hasattr(os, "fchmod"):  # pragma: no branch - absent on Windows before 3.13
-            os.fchmod(fd, _new_file_mode())
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    _fsync_dir(target.parent)
-    return target
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
-    """:func:`atomic_write_bytes` of ``text`` encoded as UTF-8."""
-    return atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def _episode_json(e: EpisodeRecord) -> dict[str, Any]:
@@ -388,7 +304,7 @@ class ResultStore:
             for path in folder.glob("*/*"):
                 if not path.is_file():
                     continue
-                if path.name.endswith(_TMP_SUFFIX) and path.name.startswith("."):
+                if is_temporary_file(path.name):
                     path.unlink(missing_ok=True)
                 elif path.name.endswith(_SUFFIXES):
                     path.unlink(missing_ok=True)
@@ -416,7 +332,7 @@ class ResultStore:
             for path in folder.glob("*/*"):
                 if not path.is_file():
                     continue
-                if path.name.endswith(_TMP_SUFFIX) and path.name.startswith("."):
+                if is_temporary_file(path.name):
                     temps += 1
                 elif path.name.endswith(_SUFFIXES):
                     n += 1

@@ -18,7 +18,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from famsec_core import engine
+from famsec_core import chunk_runner, engine
 from famsec_core.components import Policy, Solver, Task
 from famsec_core.engine import episode_seeds, outcome_counts, run_episode, simulate
 from famsec_core.errors import FamsecError, ParameterError
@@ -357,16 +357,17 @@ def test_samples_do_not_depend_on_workers_or_executor(monkeypatch):
         # The parent may steal any chunk no child has taken yet (on a loaded machine all
         # of them), so only the total is fixed: the pilot episode plus the pool's chunks.
         chunks = other.provenance["chunks"]
-        pool_chunks = len(engine._split(1, 41, workers * engine.CHUNKS_PER_WORKER))
+        pool_chunks = len(chunk_runner._split(1, 41, workers * chunk_runner.CHUNKS_PER_WORKER))
         assert chunks["local"] + chunks["worker"] == 1 + pool_chunks
         assert [e.to_json() for e in other.episodes] == [e.to_json() for e in base.episodes]
     # Without stealing every pool chunk runs in a child: children's records are the same.
-    submit_all = engine._Runner.submit_all
-    monkeypatch.setattr(engine._Runner, "submit_all",
+    submit_all = chunk_runner._Runner.submit_all
+    monkeypatch.setattr(chunk_runner._Runner, "submit_all",
                         lambda self, ex, job, ranges, steal=False: submit_all(self, ex, job,
                                                                                ranges))
     children = simulate(task, solver, episodes=41, seed=11, workers=2)
-    assert children.provenance["chunks"] == {"local": 1, "worker": 2 * engine.CHUNKS_PER_WORKER}
+    assert children.provenance["chunks"] == {"local": 1,
+                                             "worker": 2 * chunk_runner.CHUNKS_PER_WORKER}
     assert [e.to_json() for e in children.episodes] == [e.to_json() for e in base.episodes]
     monkeypatch.undo()
     with cf.ThreadPoolExecutor(3) as ex:
@@ -417,18 +418,18 @@ def test_compiled_path_on_two_workers(monkeypatch):
     assert two.provenance["workers"] == 2 and two.provenance["path"] == "batch"
     # workers=None: in-process or a pool by the pilot's projected time; pin the rule's
     # threshold both ways (the pilot's timing depends on the machine's load).
-    monkeypatch.setattr(engine, "default_workers", lambda: 2)
-    monkeypatch.setattr(engine, "IN_PROCESS_BELOW_S", math.inf)
+    monkeypatch.setattr(chunk_runner, "default_workers", lambda: 2)
+    monkeypatch.setattr(chunk_runner, "IN_PROCESS_BELOW_S", math.inf)
     stay = simulate(task, solver, episodes=300, seed=2)
-    monkeypatch.setattr(engine, "IN_PROCESS_BELOW_S", 0.0)
+    monkeypatch.setattr(chunk_runner, "IN_PROCESS_BELOW_S", 0.0)
     pooled = simulate(task, solver, episodes=300, seed=2)
     assert stay.provenance["workers"] == 1 and pooled.provenance["workers"] == 2
     assert _samples(one) == _samples(two) == _samples(stay) == _samples(pooled)
 
 
 def test_auto_workers_uses_a_pool_for_slow_runs(monkeypatch):
-    monkeypatch.setattr(engine, "IN_PROCESS_BELOW_S", 0.0)
-    monkeypatch.setattr(engine, "default_workers", lambda: 2)
+    monkeypatch.setattr(chunk_runner, "IN_PROCESS_BELOW_S", 0.0)
+    monkeypatch.setattr(chunk_runner, "default_workers", lambda: 2)
     task, solver = ChainTask(), RandomSolver()
     auto = simulate(task, solver, episodes=80, seed=4)
     assert auto.provenance["workers"] == 2
@@ -571,23 +572,24 @@ def test_store_accepts_a_folder_path(tmp_path):
 
 
 def test_start_method_rule(monkeypatch):
-    assert engine.start_method() == "fork"
-    monkeypatch.setenv(engine.START_METHOD_ENV, "nonsense")
+    assert chunk_runner.start_method() == "fork"
+    monkeypatch.setenv(chunk_runner.START_METHOD_ENV, "nonsense")
     with pytest.raises(ParameterError, match="nonsense"):
-        engine.start_method()
-    monkeypatch.delenv(engine.START_METHOD_ENV)
+        chunk_runner.start_method()
+    monkeypatch.delenv(chunk_runner.START_METHOD_ENV)
     stop = threading.Event()
     t = threading.Thread(target=stop.wait)
     t.start()
     try:
-        assert engine.start_method() in {"forkserver", "spawn"}
+        assert chunk_runner.start_method() in {"forkserver", "spawn"}
     finally:
         stop.set()
         t.join()
 
 
 def test_default_workers_bounds():
-    assert 1 <= engine.default_workers() <= min(os.cpu_count() or 1, engine.MAX_AUTO_WORKERS)
+    assert 1 <= chunk_runner.default_workers() <= min(os.cpu_count() or 1,
+                                                      chunk_runner.MAX_AUTO_WORKERS)
 
 
 # -- store keys ----------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""The result store: round trips, keys, atomic writes under kill, corrupt entries."""
+"""The result store: round trips, atomic entries under kill, corrupt entries, housekeeping."""
 
 from __future__ import annotations
 
@@ -24,10 +24,7 @@ from famsec_core.store import (
     DISTRIBUTIONS,
     ResultStore,
     StoreWarning,
-    atomic_write_text,
-    canonical_json,
     default_root,
-    make_key,
 )
 from famsec_core.values import EpisodeRecord, RewardDistribution
 from famsec_core.versions import code_versions, component_fingerprint, package_fingerprint
@@ -101,27 +98,6 @@ def test_switching_compression_replaces_the_other_form(tmp_path):
     files = sorted(p.name for p in (tmp_path / "ns").rglob("*") if p.is_file())
     assert files == ["k.json.gz"]
     assert ResultStore(tmp_path, compress=False).get("ns", "k") == 2
-
-
-def test_keys_are_canonical():
-    a = {"x": 1, "y": [1.5, {"b": 2, "a": 1}]}
-    b = {"y": [1.5, {"a": 1, "b": 2}], "x": 1}
-    assert canonical_json(a) == canonical_json(b)
-    assert make_key(a) == make_key(b) and len(make_key(a)) == 64
-    assert make_key(a) != make_key({**a, "x": 2})
-    assert make_key({"v": 1}) != make_key({"v": 1.0000001})
-
-
-
-def test_canonical_json_ascii_flag():
-    obj = {"b": (1, np.float64(0.5)), "a": "p\u2265 0.5", "c": np.arange(2)}
-    text = canonical_json(obj)
-    assert text == '{"a":"p\u2265 0.5","b":[1,0.5],"c":[0,1]}'
-    assert canonical_json(obj, ascii=True) == '{"a":"p\\u2265 0.5","b":[1,0.5],"c":[0,1]}'
-    # ascii=True is exactly the text the surrogate model files have always hashed
-    plain = json.loads(text)
-    assert canonical_json(plain, ascii=True) == json.dumps(
-        plain, sort_keys=True, separators=(",", ":"), ensure_ascii=True, allow_nan=False)
 
 
 @pytest.mark.parametrize(("namespace", "key"), [
@@ -275,32 +251,6 @@ def test_writer_killed_at_random_moments_never_leaves_a_partial_entry(tmp_path):
             got = s.get("ns", "k")
         if got is not None:
             assert len(got["values"]) == 300_000 and got["values"][-1] == 299_999
-
-
-def test_atomic_write_text_replaces_whole_file(tmp_path):
-    target = tmp_path / "out.json"
-    atomic_write_text(target, "old")
-    atomic_write_text(target, "new")
-    assert target.read_text() == "new"
-    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
-    with pytest.raises(FileNotFoundError):
-        atomic_write_text(tmp_path / "missing" / "x.json", "data")
-
-
-@pytest.mark.skipif(os.name != "posix", reason="POSIX permissions")
-@pytest.mark.parametrize(("umask", "mode"), [(0o022, 0o644), (0o027, 0o640), (0o077, 0o600)])
-def test_written_files_get_the_umask_mode_not_mkstemps_0600(tmp_path, umask, mode):
-    old = os.umask(umask)
-    store_mod._new_file_mode.cache_clear()
-    try:
-        assert store_mod._read_umask() == umask
-        target = atomic_write_text(tmp_path / "out.txt", "x")
-        path = ResultStore(tmp_path / "store").put("ns", "k", 1)
-    finally:
-        os.umask(old)
-        store_mod._new_file_mode.cache_clear()
-    assert target.stat().st_mode & 0o777 == mode
-    assert Path(path).stat().st_mode & 0o777 == mode
 
 
 def test_failed_write_leaves_no_temp_file(tmp_path, monkeypatch):

@@ -19,8 +19,8 @@ from famsec_core.surrogates import (
     COMMON_PARAMS,
     FORMAT_VERSION,
     FeatureDomain,
-    FittedSurrogate,
     Standardizer,
+    SurrogateTemplate,
     ensemble_members,
     load_surrogate,
     read_model_file,
@@ -44,7 +44,7 @@ def design(n: int, seed: int = 0) -> np.ndarray:
     return qmc.Halton(2, seed=seed).random(n)
 
 
-class LinearSurrogate(FittedSurrogate):
+class LinearSurrogate(SurrogateTemplate):
     """A least-squares plane: exercises the template without any plugin."""
 
     name = "linear-test"

@@ -8,9 +8,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..atomic_files import atomic_write_text
 from ..engine import MAX_EPISODES, outcome_counts, simulate
 from ..errors import FamsecError, ParameterError, StoreError
-from ..store import ResultStore, atomic_write_text, default_root
+from ..store import ResultStore, default_root
 from ..values import RewardDistribution, to_jsonable
 from ._common import print_json
 from .solve import add_component_arguments, build_component, parse_int

@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from ..datasets import DESIGNS, Axis, Dataset, build_dataset
+from ..datasets import Dataset, build_dataset
+from ..designs import DESIGNS, Axis
 from ..engine import MAX_EPISODES
 from ..errors import ParameterError
 from ..plugins import get_registry

@@ -25,7 +25,7 @@ import numpy as np
 
 from famsec_core.errors import ParameterError
 from famsec_core.params import Param
-from famsec_core.surrogates import COMMON_PARAMS, FittedSurrogate
+from famsec_core.surrogates import COMMON_PARAMS, SurrogateTemplate
 
 __all__ = ["GaussianProcessSurrogate"]
 
@@ -58,7 +58,7 @@ def _kernels(h: Mapping[str, Any]) -> tuple[Any, Any]:
     return signal, signal + WhiteKernel(h["noise_level"], "fixed")
 
 
-class GaussianProcessSurrogate(FittedSurrogate):
+class GaussianProcessSurrogate(SurrogateTemplate):
     """scikit-learn GaussianProcessRegressor (ARD RBF + White) for mean and std."""
 
     name = "gp"

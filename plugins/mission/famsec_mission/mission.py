@@ -59,7 +59,7 @@ from famsec_core.engine import simulate
 from famsec_core.pipeline import assess as assess_with_surrogate
 from famsec_core.pipeline import predict_trusted
 from famsec_core.store import ResultStore
-from famsec_core.surrogates import FittedSurrogate, load_surrogate
+from famsec_core.surrogates import SurrogateTemplate, load_surrogate
 
 from .observations import (
     FieldSimulation,
@@ -234,7 +234,7 @@ def _check_solver(solver: Any, task: Task, what: str) -> Solver:
 @attrs.frozen
 class _Trusted:
     solver: Solver | None = None
-    surrogate: FittedSurrogate | None = None
+    surrogate: SurrogateTemplate | None = None
     path: str | None = None
 
 
@@ -255,7 +255,7 @@ def _trusted(trusted: Any, task: Task, candidate: Solver, solver_inputs: Mapping
             raise StoreError(f"surrogate file {path!r} does not exist" if not
                              Path(trusted).exists() else f"surrogate {path!r} is not a file")
         trusted = load_surrogate(trusted, registry=registry)
-    if not isinstance(trusted, FittedSurrogate):
+    if not isinstance(trusted, SurrogateTemplate):
         raise ParameterError(f"trusted {trusted!r} must be a famsec Solver, a fitted surrogate "
                              "or the path of a saved one")
     if reward_range is None and trusted.metadata.reward_range is None:
@@ -393,7 +393,7 @@ def _run_summary(dist: RewardDistribution) -> dict[str, Any]:
 
 
 def assess_mission(command: str | None = None, *, candidate: Solver,
-                   trusted: Solver | FittedSurrogate | str | os.PathLike[str] | None = None,
+                   trusted: Solver | SurrogateTemplate | str | os.PathLike[str] | None = None,
                    observations: Observations | FieldSimulation | Sequence[Transition]
                    | str | os.PathLike[str] | None = None,
                    history: HistoryStore | str | os.PathLike[str] | None = None,

@@ -30,8 +30,8 @@ import numpy as np
 from famsec_model_validity import TabularTransitionModel
 
 from famsec_core import EvidenceError, FamsecError, ParameterError, Solver, Task, Transition
+from famsec_core.atomic_files import atomic_write_text
 from famsec_core.engine import run_episode
-from famsec_core.store import atomic_write_text
 from famsec_core.values import FrozenMapping, to_jsonable
 
 __all__ = [

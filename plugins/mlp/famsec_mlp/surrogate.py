@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from famsec_core.params import Param
-from famsec_core.surrogates import COMMON_PARAMS, FittedSurrogate, ensemble_members
+from famsec_core.surrogates import COMMON_PARAMS, SurrogateTemplate, ensemble_members
 
 __all__ = ["MLPSurrogate", "parse_hidden", "forward"]
 
@@ -65,7 +65,7 @@ def forward(weights: Sequence[np.ndarray], biases: Sequence[np.ndarray], activat
     return a[:, 0]
 
 
-class MLPSurrogate(FittedSurrogate):
+class MLPSurrogate(SurrogateTemplate):
     """Two MLPRegressor networks (mean, std), uncertainty from a seeded ensemble."""
 
     name = "mlp"

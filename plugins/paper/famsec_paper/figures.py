@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from famsec_core.store import atomic_write_bytes
+from famsec_core.atomic_files import atomic_write_bytes
 
 if TYPE_CHECKING:
     from .surrogate_experiments import SurrogateResult

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from famsec_core import versions
-from famsec_core.store import atomic_write_text
+from famsec_core.atomic_files import atomic_write_text
 from famsec_core.values import to_jsonable
 
 __all__ = ["write_csv", "write_json", "package_versions"]

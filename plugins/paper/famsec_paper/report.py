@@ -10,7 +10,7 @@ from typing import Any
 
 import attrs
 
-from famsec_core.store import atomic_write_text
+from famsec_core.atomic_files import atomic_write_text
 
 from .claims import ClaimVerdict
 

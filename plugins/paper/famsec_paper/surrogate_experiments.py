@@ -20,7 +20,8 @@ import attrs
 import numpy as np
 
 import famsec_core as fc
-from famsec_core.datasets import Axis, Dataset, build_dataset
+from famsec_core.datasets import Dataset, build_dataset
+from famsec_core.designs import Axis
 from famsec_core.engine import simulate
 from famsec_core.evidence import SolverQualityEvidence
 from famsec_core.pipeline import assess, predict_trusted

@@ -44,7 +44,7 @@ from famsec_core import (
     StoreError,
     Task,
 )
-from famsec_core.store import canonical_json as _core_canonical_json
+from famsec_core.keys import canonical_json as _core_canonical_json
 
 __all__ = ["APPLICATION_ID", "SCHEMA_VERSION", "HistoryStore", "canonical_json"]
 
@@ -84,7 +84,7 @@ _COLUMNS = ("time", "task_name", "task_config", "feature_names", "features", "so
 def canonical_json(value: Any) -> str:
     """Sorted-key, compact, ASCII-only JSON: the key a solver configuration is matched by.
 
-    :func:`famsec_core.store.canonical_json` with ``ascii=True`` (the form histories
+    :func:`famsec_core.keys.canonical_json` with ``ascii=True`` (the form histories
     have always stored, so existing keys still match).
     """
     return _core_canonical_json(value, ascii=True)

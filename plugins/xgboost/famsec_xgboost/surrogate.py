@@ -22,7 +22,7 @@ import numpy as np
 
 from famsec_core.errors import ParameterError
 from famsec_core.params import Param
-from famsec_core.surrogates import COMMON_PARAMS, FittedSurrogate, ensemble_members
+from famsec_core.surrogates import COMMON_PARAMS, SurrogateTemplate, ensemble_members
 
 if TYPE_CHECKING:
     import xgboost as xgb
@@ -32,7 +32,7 @@ __all__ = ["XGBoostSurrogate"]
 _TARGETS = ("mean", "std")
 
 
-class XGBoostSurrogate(FittedSurrogate):
+class XGBoostSurrogate(SurrogateTemplate):
     """XGBoost regression trees for mean and std, uncertainty from a bootstrap ensemble."""
 
     name = "xgboost"

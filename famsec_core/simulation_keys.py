@@ -1,0 +1,36 @@
+"""What identifies a simulation: its spec (configuration, seed, sizes, code versions) and
+the result-store key made from it."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from .components import Solver, Task
+from .keys import canonical_json, make_key
+from .versions import code_versions
+
+__all__ = ["simulation_spec", "simulation_key", "key_is_stable"]
+
+
+def simulation_spec(task: Task, solver: Solver, *, seed: int, episodes: int,
+                    record: bool = False) -> dict[str, Any]:
+    """Everything that determines a simulation's result (what its store key hashes)."""
+    return {"kind": "simulation", "task": task.config(), "solver": solver.config(),
+            "seed": int(seed), "episodes": int(episodes), "max_steps": int(task.max_steps),
+            "record": bool(record), "versions": code_versions(task=task, solver=solver)}
+
+
+def simulation_key(task: Task, solver: Solver, *, seed: int, episodes: int,
+                   record: bool = False) -> str:
+    """The result-store key of a simulation: sha256 of its canonical :func:`simulation_spec`."""
+    return make_key(simulation_spec(task, solver, seed=seed, episodes=episodes, record=record))
+
+
+def key_is_stable(spec: Mapping[str, Any]) -> bool:
+    """Whether ``spec`` keys the same run in every process.
+
+    A parameter without a canonical encoding (the repr of an object: ``... at 0x7f...``)
+    would give a different key in every process; such runs are not stored.
+    """
+    return " at 0x" not in canonical_json(spec)
