@@ -50,7 +50,7 @@ from .evidence import (
 from .hookspecs import hookimpl
 from .params import Param, ParamSpec
 from .plugins import get_registry, load_registry, reset_registry
-from .registry import Registry
+from .registry import Registrar, Registry
 from .seeding import EpisodeSeeds
 from .store import ResultStore, StoreWarning
 from .tabular import TabularMDP
@@ -77,7 +77,8 @@ __all__ = [
     "Interpretation", "InterpretationEvidence",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError",
-    "hookimpl", "Registry", "get_registry", "load_registry", "reset_registry", "create",
+    "hookimpl", "Registry", "Registrar", "get_registry", "load_registry", "reset_registry",
+    "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",
     "ResultStore", "StoreWarning",
     "__version__",

@@ -1,14 +1,16 @@
 """The pluggy hook specifications a famsec plugin may implement.
 
 One ``famsec_register_<kind>s(registry)`` hook per component kind, plus
-``famsec_register_commands`` for CLI subcommands. Each receives a registrar bound to
-that kind: call ``registry.add(ComponentClass)`` for each component you provide.
-Implement them with the ``famsec_core.hookimpl`` marker::
+``famsec_register_commands`` for CLI subcommands. Each receives a
+:class:`~famsec_core.registry.Registrar` bound to that kind: call
+``registry.add(ComponentClass)`` for each component you provide (commands:
+``registry.add_command(name, add_parser, run, help=...)``). Implement them with the
+``famsec_core.hookimpl`` marker::
 
-    from famsec_core import hookimpl
+    from famsec_core import Registrar, hookimpl
 
     @hookimpl
-    def famsec_register_solvers(registry):
+    def famsec_register_solvers(registry: Registrar) -> None:
         registry.add(MySolver)
 """
 
@@ -19,7 +21,7 @@ from typing import TYPE_CHECKING
 import pluggy
 
 if TYPE_CHECKING:
-    from .registry import KindRegistrar
+    from .registry import Registrar
 
 __all__ = ["PROJECT", "hookspec", "hookimpl", "HOOKS"]
 
@@ -29,33 +31,33 @@ hookimpl = pluggy.HookimplMarker(PROJECT)
 
 
 @hookspec
-def famsec_register_tasks(registry: KindRegistrar) -> None:
+def famsec_register_tasks(registry: Registrar) -> None:
     """Register Task subclasses: ``registry.add(MyTask)``."""
 
 
 @hookspec
-def famsec_register_solvers(registry: KindRegistrar) -> None:
+def famsec_register_solvers(registry: Registrar) -> None:
     """Register Solver subclasses: ``registry.add(MySolver)``."""
 
 
 @hookspec
-def famsec_register_surrogates(registry: KindRegistrar) -> None:
+def famsec_register_surrogates(registry: Registrar) -> None:
     """Register Surrogate subclasses: ``registry.add(MySurrogate)``."""
 
 
 @hookspec
-def famsec_register_factors(registry: KindRegistrar) -> None:
+def famsec_register_factors(registry: Registrar) -> None:
     """Register Factor subclasses (any of x_I, x_M, x_Q, x_O, x_P): ``registry.add(MyFactor)``."""
 
 
 @hookspec
-def famsec_register_interpreters(registry: KindRegistrar) -> None:
+def famsec_register_interpreters(registry: Registrar) -> None:
     """Register Interpreter subclasses (command -> mission profiles, for x_I)."""
 
 
 @hookspec
-def famsec_register_commands(registry: KindRegistrar) -> None:
-    """Register CLI subcommands: ``registry.add(name, add_parser, run, help="...")``.
+def famsec_register_commands(registry: Registrar) -> None:
+    """Register CLI subcommands: ``registry.add_command(name, add_parser, run, help="...")``.
 
     ``add_parser(parser)`` adds arguments to an ``argparse`` subparser; ``run(args)``
     executes the command and returns an exit code.

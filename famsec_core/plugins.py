@@ -21,7 +21,7 @@ import pluggy
 from . import hookspecs
 from .errors import FamsecError, PluginError
 from .params import suggest
-from .registry import KindRegistrar, PluginFailure, Registry
+from .registry import PluginFailure, Registrar, Registry
 
 __all__ = ["ENTRY_POINT_GROUP", "DISABLE_ENV", "load_registry", "get_registry",
            "reset_registry", "disabled_plugins"]
@@ -68,7 +68,7 @@ def _register_one(registry: Registry, name: str, plugin: Any, dist: str | None,
     try:
         for hook_name, kind in hookspecs.HOOKS.items():
             for impl in getattr(pm.hook, hook_name).get_hookimpls():
-                impl.function(registry=KindRegistrar(staged, kind, name, dist, version))
+                impl.function(registry=Registrar(staged, kind, name, dist, version))
     except Exception as exc:
         return PluginFailure(name, dist, "register", f"{type(exc).__name__}: {exc}")
     try:

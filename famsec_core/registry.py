@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import Any, cast
 
 import attrs
 
@@ -13,7 +14,7 @@ from .evidence import Evidence
 from .params import suggest
 from .values import FACTOR_KINDS
 
-__all__ = ["Entry", "Command", "PluginFailure", "Registry", "KindRegistrar"]
+__all__ = ["Entry", "Command", "PluginFailure", "Registry", "Registrar"]
 
 
 @attrs.frozen
@@ -28,10 +29,10 @@ class Entry:
     version: str | None = None
 
     def to_json(self) -> dict[str, Any]:
-        out = {"kind": self.kind, "name": self.name, "plugin": self.plugin,
-               "distribution": self.distribution, "version": self.version,
-               "summary": self.component.summary,
-               "component_version": self.component.version}
+        out: dict[str, Any] = {
+            "kind": self.kind, "name": self.name, "plugin": self.plugin,
+            "distribution": self.distribution, "version": self.version,
+            "summary": self.component.summary, "component_version": self.component.version}
         if issubclass(self.component, Factor):
             out["factor_kind"] = self.component.factor_kind
             out["default"] = self.component.default
@@ -44,8 +45,8 @@ class Command:
 
     name: str
     help: str
-    add_parser: Callable[[Any], None]
-    run: Callable[[Any], int]
+    add_parser: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
     plugin: str
     distribution: str | None = None
 
@@ -65,6 +66,11 @@ class PluginFailure:
 
     def to_json(self) -> dict[str, Any]:
         return attrs.asdict(self)
+
+
+def _factor_class(entry: Entry) -> type[Factor]:
+    """The class of an entry in the factor table (:meth:`Registry.add` checked it)."""
+    return cast("type[Factor]", entry.component)
 
 
 class Registry:
@@ -150,11 +156,11 @@ class Registry:
     def default_factor(self, factor_kind: str) -> Entry:
         """The implementation a bare factor kind picks (the one marked ``default``)."""
         cands = [e for e in self._entries["factor"].values()
-                 if e.component.factor_kind == factor_kind]
+                 if _factor_class(e).factor_kind == factor_kind]
         if not cands:
             raise UnknownComponentError(f"no factor of kind {factor_kind!r} is installed"
                                         f"{self._failure_note()}")
-        defaults = [e for e in cands if e.component.default]
+        defaults = [e for e in cands if _factor_class(e).default]
         if len(defaults) == 1:
             return defaults[0]
         if len(cands) == 1:
@@ -164,7 +170,7 @@ class Registry:
                                     f"({names}) and no single default; name one")
 
     def factors_of(self, factor_kind: str) -> list[Entry]:
-        return [e for e in self.entries("factor") if e.component.factor_kind == factor_kind]
+        return [e for e in self.entries("factor") if _factor_class(e).factor_kind == factor_kind]
 
     def commands(self) -> list[Command]:
         return [self._commands[k] for k in sorted(self._commands)]
@@ -184,24 +190,33 @@ class Registry:
         return kind
 
 
-class KindRegistrar:
-    """What a ``famsec_register_<kind>s`` hook receives: ``registry.add(cls)``."""
+class Registrar:
+    """What every ``famsec_register_<kind>s`` hook receives, bound to that hook's kind.
+
+    ``add(ComponentClass)`` registers a component of the hook's kind (a task in
+    ``famsec_register_tasks``, ...); in ``famsec_register_commands``,
+    ``add_command(name, add_parser, run, help=...)`` registers a CLI subcommand. Each
+    registration records the plugin and distribution it came from. famsec builds the
+    registrar; a plugin only calls it.
+    """
 
     def __init__(self, registry: Registry, kind: str, plugin: str,
                  distribution: str | None, version: str | None) -> None:
         self._registry, self._kind = registry, kind
         self._plugin, self._dist, self._version = plugin, distribution, version
+        #: Names registered through this registrar, in order.
         self.added: list[str] = []
 
-    def add(self, component: Any, add_parser: Callable[[Any], None] | None = None,
-            run: Callable[[Any], int] | None = None, help: str = "") -> None:
+    @property
+    def kind(self) -> str:
+        """The kind this registrar registers (``"command"`` in the commands hook)."""
+        return self._kind
+
+    def add(self, component: type[Component]) -> None:
+        """Register ``component``, a class of this registrar's kind."""
         if self._kind == "command":
-            if not isinstance(component, str) or add_parser is None or run is None:
-                raise PluginError("commands are registered as add(name, add_parser, run, help=)")
-            self._registry.add_command(Command(component, help, add_parser, run, self._plugin,
-                                               self._dist))
-            self.added.append(component)
-            return
+            raise PluginError("the commands hook registers subcommands with "
+                              "registry.add_command(name, add_parser, run, help=...)")
         kind = getattr(component, "kind", None)
         if kind != self._kind:
             raise PluginError(f"{getattr(component, '__name__', component)!r} has kind "
@@ -209,3 +224,20 @@ class KindRegistrar:
         self._registry.add(component, plugin=self._plugin, distribution=self._dist,
                            version=self._version)
         self.added.append(component.name)
+
+    def add_command(self, name: str, add_parser: Callable[[argparse.ArgumentParser], None],
+                    run: Callable[[argparse.Namespace], int], *, help: str = "") -> None:
+        """Register the subcommand ``famsec NAME``: ``add_parser(parser)`` adds its
+        arguments to an argparse subparser, ``run(args)`` does the work and returns the
+        exit status."""
+        if self._kind != "command":
+            raise PluginError(f"command {name!r} was added in the {self._kind} hook; "
+                              "register commands in famsec_register_commands")
+        if not isinstance(name, str) or not name:
+            raise PluginError(f"command name {name!r} must be a non-empty string")
+        if not (callable(add_parser) and callable(run)):
+            raise PluginError(f"command {name!r} needs callables add_parser(parser) and "
+                              "run(args)")
+        self._registry.add_command(Command(name, help, add_parser, run, self._plugin,
+                                           self._dist))
+        self.added.append(name)

@@ -36,7 +36,8 @@ def test_every_hook_is_documented_with_its_signature(hook: str) -> None:
     assert signature in GUIDE, f"docs/plugin-guide.md lacks the signature {signature!r}"
     assert f"### `{hook}`" in GUIDE, f"docs/plugin-guide.md has no section for {hook}"
     section = GUIDE.split(f"### `{hook}`", 1)[1].split("\n### ", 1)[0]
-    assert f"def {hook}(registry):" in section, f"the {hook} section has no example"
+    assert f"def {hook}(registry: Registrar) -> None:" in section, \
+        f"the {hook} section has no typed example"
 
 
 def test_documented_hooks_exist() -> None:
@@ -46,7 +47,7 @@ def test_documented_hooks_exist() -> None:
 
 def test_hook_signature_format() -> None:
     assert hook_signature("famsec_register_tasks") == \
-        "famsec_register_tasks(registry: KindRegistrar) -> None"
+        "famsec_register_tasks(registry: Registrar) -> None"
 
 
 @pytest.mark.parametrize("kind", FACTOR_KINDS)

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import famsec_core
-from famsec_core import Policy, Solver, Task, hookimpl, load_registry
+from famsec_core import Policy, Registrar, Solver, Task, hookimpl, load_registry
 from famsec_core.cli import main
 from famsec_core.hookspecs import HOOKS
 from famsec_core.plugins import DISABLE_ENV, ENTRY_POINT_GROUP, get_registry, reset_registry
@@ -63,7 +63,7 @@ def plugin(name: str, **hooks: Any) -> tuple[str, types.ModuleType]:
 
 def registers(*components: type, kind: str = "task") -> Any:
     @hookimpl
-    def hook(registry: Any) -> None:
+    def hook(registry: Registrar) -> None:
         for c in components:
             registry.add(c)
     hook.__name__ = f"famsec_register_{kind}s"
@@ -91,7 +91,7 @@ def test_good_plugin_loads() -> None:
 
 def test_plugin_raising_in_its_hook_is_isolated_and_all_or_nothing() -> None:
     @hookimpl
-    def famsec_register_tasks(registry: Any) -> None:
+    def famsec_register_tasks(registry: Registrar) -> None:
         raise RuntimeError("database unavailable")
 
     reg = load(
@@ -107,7 +107,7 @@ def test_plugin_raising_in_its_hook_is_isolated_and_all_or_nothing() -> None:
 
 @pytest.mark.parametrize("marked", [True, False])
 def test_misspelt_hook_fails_loudly_with_suggestion(marked: bool) -> None:
-    def famsec_register_solver(registry: Any) -> None:
+    def famsec_register_solver(registry: Registrar) -> None:
         registry.add(ZeroSolver)
 
     fn = hookimpl(famsec_register_solver) if marked else famsec_register_solver
@@ -179,8 +179,9 @@ def test_failures_warn_when_asked() -> None:
 
 def test_commands_hook() -> None:
     @hookimpl
-    def famsec_register_commands(registry: Any) -> None:
-        registry.add("hello", lambda p: p.add_argument("--name"), lambda a: 0, help="greet")
+    def famsec_register_commands(registry: Registrar) -> None:
+        registry.add_command("hello", lambda p: p.add_argument("--name"), lambda a: 0,
+                             help="greet")
 
     reg = load(plugin("cmds", famsec_register_commands=famsec_register_commands))
     (cmd,) = reg.commands()

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import inspect
 from typing import Any
 
 import numpy as np
 import pytest
 
+import famsec_core
 from famsec_core import (
     DuplicateComponentError,
     Factor,
@@ -21,8 +23,10 @@ from famsec_core import (
     Solver,
     Task,
     UnknownComponentError,
+    hookspecs,
 )
-from famsec_core.registry import KindRegistrar, PluginFailure
+from famsec_core.hookspecs import HOOKS
+from famsec_core.registry import PluginFailure, Registrar
 
 
 class LineTask(Task):
@@ -247,18 +251,35 @@ def test_entries_sorted_and_filtered() -> None:
     assert [e.name for e in reg] == ["line", "right", "alpha", "zeta"]
 
 
-def test_kind_registrar() -> None:
+def test_registrar() -> None:
     reg = Registry()
-    tasks = KindRegistrar(reg, "task", "p", "p-dist", "0.3")
+    tasks = Registrar(reg, "task", "p", "p-dist", "0.3")
+    assert tasks.kind == "task"
     tasks.add(LineTask)
     assert tasks.added == ["line"]
     assert reg.entry("task", "line").distribution == "p-dist"
     with pytest.raises(PluginError, match=r"has kind 'solver' but was added in the task hook"):
         tasks.add(RightSolver)
-    cmds = KindRegistrar(reg, "command", "p", None, None)
-    cmds.add("hello", lambda parser: None, lambda args: 0, help="say hello")
-    assert [c.name for c in reg.commands()] == ["hello"]
-    with pytest.raises(PluginError, match=r"add\(name, add_parser, run, help=\)"):
-        cmds.add("bye")
+    with pytest.raises(PluginError, match=r"register commands in famsec_register_commands"):
+        tasks.add_command("hello", lambda parser: None, lambda args: 0)
+    assert reg.commands() == []
+    cmds = Registrar(reg, "command", "p", None, None)
+    cmds.add_command("hello", lambda parser: None, lambda args: 0, help="say hello")
+    assert [(c.name, c.help, c.plugin) for c in reg.commands()] == [("hello", "say hello", "p")]
+    assert cmds.added == ["hello"]
+    with pytest.raises(PluginError, match=r"add_command\(name, add_parser, run, help=\.\.\.\)"):
+        cmds.add(LineTask)  # type: ignore[arg-type]
+    with pytest.raises(PluginError, match=r"needs callables add_parser\(parser\) and run"):
+        cmds.add_command("bye", None, lambda args: 0)  # type: ignore[arg-type]
+    with pytest.raises(PluginError, match=r"command name '' must be a non-empty string"):
+        cmds.add_command("", lambda parser: None, lambda args: 0)
     with pytest.raises(DuplicateComponentError, match="command 'hello'"):
-        cmds.add("hello", lambda parser: None, lambda args: 0)
+        cmds.add_command("hello", lambda parser: None, lambda args: 0)
+    assert cmds.added == ["hello"]
+
+
+def test_registrar_is_the_public_hook_argument() -> None:
+    assert famsec_core.Registrar is Registrar and "Registrar" in famsec_core.__all__
+    for name in HOOKS:
+        assert inspect.signature(getattr(hookspecs, name)).parameters["registry"].annotation \
+            == "Registrar"

@@ -6,8 +6,7 @@ plugin implements only the hooks it needs, marked with ``famsec_core.hookimpl``.
 
 from __future__ import annotations
 
-from famsec_core import hookimpl
-from famsec_core.registry import KindRegistrar
+from famsec_core import Registrar, hookimpl
 
 from .solver import EpsilonGreedySolver
 from .task import BanditTask
@@ -16,12 +15,12 @@ __all__ = ["famsec_register_tasks", "famsec_register_solvers"]
 
 
 @hookimpl
-def famsec_register_tasks(registry: KindRegistrar) -> None:
+def famsec_register_tasks(registry: Registrar) -> None:
     """Register the bandit task."""
     registry.add(BanditTask)
 
 
 @hookimpl
-def famsec_register_solvers(registry: KindRegistrar) -> None:
+def famsec_register_solvers(registry: Registrar) -> None:
     """Register the epsilon-greedy solver."""
     registry.add(EpsilonGreedySolver)

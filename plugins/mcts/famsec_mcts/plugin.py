@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-from famsec_core import hookimpl
+from famsec_core import Registrar, hookimpl
 
 from .solver import MCTSSolver
 
@@ -12,5 +10,5 @@ __all__ = ["famsec_register_solvers"]
 
 
 @hookimpl
-def famsec_register_solvers(registry: Any) -> None:
+def famsec_register_solvers(registry: Registrar) -> None:
     registry.add(MCTSSolver)

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-from famsec_core import hookimpl
+from famsec_core import Registrar, hookimpl
 
 
 @hookimpl
-def famsec_register_commands(registry: Any) -> None:
+def famsec_register_commands(registry: Registrar) -> None:
     from . import cli
 
-    registry.add(cli.NAME, cli.add_parser, cli.run, help=cli.HELP)
+    registry.add_command(cli.NAME, cli.add_parser, cli.run, help=cli.HELP)

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-from famsec_core import hookimpl
+from famsec_core import Registrar, hookimpl
 
 from . import cli
 
 
 @hookimpl
-def famsec_register_commands(registry: Any) -> None:
-    registry.add("reproduce", cli.add_parser, cli.run, help=cli.HELP)
+def famsec_register_commands(registry: Registrar) -> None:
+    registry.add_command("reproduce", cli.add_parser, cli.run, help=cli.HELP)

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-from famsec_core import hookimpl
+from famsec_core import Registrar, hookimpl
 
 from .task import VipEscortTask
 
@@ -12,5 +10,5 @@ __all__ = ["famsec_register_tasks"]
 
 
 @hookimpl
-def famsec_register_tasks(registry: Any) -> None:
+def famsec_register_tasks(registry: Registrar) -> None:
     registry.add(VipEscortTask)

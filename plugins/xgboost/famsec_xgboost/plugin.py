@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-from famsec_core import hookimpl
+from famsec_core import Registrar, hookimpl
 
 from .surrogate import XGBoostSurrogate
 
@@ -12,5 +10,5 @@ __all__ = ["famsec_register_surrogates"]
 
 
 @hookimpl
-def famsec_register_surrogates(registry: Any) -> None:
+def famsec_register_surrogates(registry: Registrar) -> None:
     registry.add(XGBoostSurrogate)
