@@ -13,7 +13,8 @@ episode rewards in the data (SPEC section 2). It is built by :func:`build_datase
    fixed parameters plus the point's values, and simulated for ``episodes`` episodes
    through :func:`famsec_core.engine.simulate` with the point's own seed (derived from the
    dataset's seed), so a result store reuses every point already simulated;
-3. the inputs are computed by :class:`SurrogateInputs`, which is stored with the dataset
+3. the inputs are computed by :class:`~famsec_core.surrogates.SurrogateInputs`, which is
+   stored with the dataset
    and with every surrogate fitted on it, so a new task's inputs are computed the same way.
 
 Datasets are saved as one NPZ file (numeric arrays plus a JSON metadata string; loaded
@@ -33,13 +34,14 @@ import attrs
 import numpy as np
 
 from .atomic_files import atomic_write_bytes
-from .components import Component, Features, Solver, Task
+from .components import Component, Solver, Task
 from .converters import str_tuple
 from .designs import Axis, design_points
 from .errors import EvidenceError, ParameterError, StoreError
 from .params import suggest
 from .seeding import check_seed
 from .store import ResultStore
+from .surrogates.inputs import SurrogateInputs
 from .surrogates.metadata import package_versions
 from .values import RewardRange, to_jsonable
 
@@ -49,7 +51,6 @@ if TYPE_CHECKING:
 __all__ = [
     "DATASET_FORMAT",
     "DATASET_FORMAT_VERSION",
-    "SurrogateInputs",
     "Dataset",
     "point_seed",
     "build_dataset",
@@ -65,71 +66,6 @@ def point_seed(seed: int, index: int) -> int:
     """The simulation seed of design point ``index`` of a dataset with seed ``seed``."""
     state = np.random.SeedSequence(seed, spawn_key=(index,)).generate_state(1, np.uint32)
     return int(state[0])
-
-
-# --------------------------------------------------------------------------- inputs
-
-
-@attrs.frozen
-class SurrogateInputs:
-    """How a (task, trusted solver) pair becomes a surrogate's named input vector.
-
-    The inputs are the task's own :meth:`~famsec_core.Task.features` (all of them, so a
-    task unlike the training tasks in any feature is out of the surrogate's domain),
-    then each varied task parameter the features do not contain (named ``task.NAME``),
-    then each varied solver parameter (named ``solver.NAME``).
-    """
-
-    task_features: tuple[str, ...] = attrs.field(converter=str_tuple)
-    task_params: tuple[str, ...] = attrs.field(converter=str_tuple, default=())
-    solver_params: tuple[str, ...] = attrs.field(converter=str_tuple, default=())
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        return (self.task_features + tuple(f"task.{p}" for p in self.task_params)
-                + tuple(f"solver.{p}" for p in self.solver_params))
-
-    @classmethod
-    def for_design(cls, task: Task, axes: Sequence[Axis]) -> SurrogateInputs:
-        names = _task_feature_names(task)
-        return cls(names,
-                   tuple(a.name for a in axes if a.target == "task" and a.name not in names),
-                   tuple(a.name for a in axes if a.target == "solver"))
-
-    def features(self, task: Task, solver_values: Mapping[str, Any]) -> Features:
-        """The inputs of ``task`` with the trusted solver's varied parameters ``solver_values``."""
-        values: list[float] = []
-        if self.task_features:
-            feats = task.features()
-            if tuple(feats.names) != self.task_features:
-                from .surrogates.training_data import check_feature_names
-
-                check_feature_names(self.task_features, feats.names,
-                                    what=f"{task.label()}'s features()")
-            values += [float(v) for v in feats.values]
-        values += [float(task.options[p]) for p in self.task_params]
-        missing = [p for p in self.solver_params if p not in solver_values]
-        if missing:
-            raise ParameterError(f"the surrogate also takes the trusted solver's "
-                                 f"{', '.join(missing)}; give a value for each")
-        values += [float(solver_values[p]) for p in self.solver_params]
-        return Features(self.names, np.array(values, dtype=float))
-
-    def to_json(self) -> dict[str, Any]:
-        return {"task_features": list(self.task_features), "task_params": list(self.task_params),
-                "solver_params": list(self.solver_params)}
-
-    @classmethod
-    def from_json(cls, data: Mapping[str, Any]) -> SurrogateInputs:
-        return cls(data["task_features"], data.get("task_params", ()),
-                   data.get("solver_params", ()))
-
-
-def _task_feature_names(task: Task) -> tuple[str, ...]:
-    try:
-        return tuple(task.features().names)
-    except NotImplementedError:
-        return ()
 
 
 # --------------------------------------------------------------------------- dataset

@@ -5,7 +5,7 @@ solver S* on the new task, predict its reward distribution with the surrogate M*
 offline, simulate the candidate, and compare:
 
 1. the surrogate's inputs for the task are computed as at training time
-   (:class:`~famsec_core.datasets.SurrogateInputs`: the task's features, plus the trusted
+   (:class:`~famsec_core.surrogates.SurrogateInputs`: the task's features, plus the trusted
    solver's varied parameters, taken from ``solver_inputs`` or else from the candidate's
    parameters of the same name);
 2. the surrogate predicts the trusted mean and std, its own uncertainty about each
@@ -33,11 +33,10 @@ from typing import Any
 import attrs
 
 from .components import Factor, Features, Solver, SurrogatePrediction, Task
-from .datasets import SurrogateInputs
 from .errors import EvidenceError, ParameterError
 from .evidence import OutcomeEvidence, SolverQualityEvidence
 from .store import ResultStore
-from .surrogates import SurrogateTemplate, check_feature_names, load_surrogate
+from .surrogates import SurrogateInputs, SurrogateTemplate, check_feature_names, load_surrogate
 from .values import FactorResult, RewardDistribution, RewardRange, SelfConfidenceReport
 
 __all__ = ["TrustedPrediction", "predict_trusted", "assess", "DEFAULT_FACTORS"]

@@ -10,11 +10,12 @@ import pytest
 
 import famsec_core as fc
 from famsec_core.components import Features, Policy, Solver, Task
-from famsec_core.datasets import Dataset, SurrogateInputs, build_dataset, point_seed
+from famsec_core.datasets import Dataset, build_dataset, point_seed
 from famsec_core.errors import ParameterError, StoreError
 from famsec_core.params import Param, ParamSpec
 from famsec_core.registry import Registry
 from famsec_core.store import ResultStore
+from famsec_core.surrogates import SurrogateInputs
 
 
 class CoinTask(Task):

@@ -8,6 +8,8 @@ learning method lives here, once, one module per concept:
   features or targets, wrong feature count or names, too few training tasks, constant
   targets, negative std targets: one clear :class:`~famsec_core.errors.EvidenceError`
   before any fitting starts; :func:`check_feature_names` for queries and files;
+- :mod:`~famsec_core.surrogates.inputs` -- :class:`SurrogateInputs`, how a (task, trusted
+  solver) pair becomes the named input vector (stored with data and model);
 - :mod:`~famsec_core.surrogates.scaling` -- :class:`Standardizer`, per-column
   ``(x - loc) / scale`` for inputs and targets;
 - :mod:`~famsec_core.surrogates.domain` -- :class:`FeatureDomain`, per-feature training
@@ -33,6 +35,7 @@ from __future__ import annotations
 
 from .domain import FeatureDomain
 from .ensembles import ensemble_members, member_seed
+from .inputs import SurrogateInputs
 from .loader import load_surrogate
 from .metadata import SurrogateMetadata, package_versions
 from .model_file import FORMAT, FORMAT_VERSION, ModelFile, read_model_file, write_model_file
@@ -48,6 +51,7 @@ __all__ = [
     "TrainingData",
     "validate_training_data",
     "check_feature_names",
+    "SurrogateInputs",
     "Standardizer",
     "FeatureDomain",
     "SurrogateMetadata",
