@@ -24,8 +24,8 @@ from ..evidence import (
     SolverQualityEvidence,
     TransitionEvidence,
 )
+from ..keys import canonical_json
 from ..params import suggest
-from ..store import canonical_json
 from ..values import FACTOR_KINDS
 from .declaration import (
     Assessment,

@@ -9,8 +9,9 @@ from pathlib import Path
 from ..assessment import load
 from ..assessment.plan import build_plan
 from ..assessment.run import run_assessment
+from ..atomic_files import atomic_write_text
 from ..errors import FamsecError
-from ..store import atomic_write_text, default_root
+from ..store import default_root
 from ._common import print_json
 from .simulate import _store
 from .solve import parse_int
