@@ -54,7 +54,7 @@ from .hookspecs import hookimpl
 from .params import Param, ParamSpec
 from .plugins import get_registry, load_registry, reset_registry
 from .recorder import Recorder
-from .registry import Registry
+from .registry import Registrar, Registry
 from .seeding import EpisodeSeeds
 from .store import ResultStore, StoreWarning
 from .surprise import SurpriseModel, SurpriseParts
@@ -94,7 +94,8 @@ __all__ = [
     "Interpretation", "InterpretationEvidence",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError",
-    "hookimpl", "Registry", "get_registry", "load_registry", "reset_registry", "create",
+    "hookimpl", "Registry", "Registrar", "get_registry", "load_registry", "reset_registry",
+    "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",
     "ResultStore", "StoreWarning", "HistoryStore",
     "MissingExtraError", "has_extra", "require_extra", "PLUGIN_API_VERSION",

@@ -40,7 +40,7 @@ import numpy as np
 from .components import Solver, Task
 from .errors import EvidenceError, FamsecError, StoreError
 from .evidence import HistoryEvidence, HistoryRecord
-from .store import canonical_json
+from .keys import canonical_json
 from .values import RewardDistribution
 
 __all__ = ["APPLICATION_ID", "SCHEMA_VERSION", "HistoryStore"]
@@ -79,7 +79,7 @@ _COLUMNS = ("time", "task_name", "task_config", "feature_names", "features", "so
 
 
 def _stored_json(value: Any) -> str:
-    """:func:`famsec_core.store.canonical_json` with ``ascii=True``: the form histories
+    """:func:`famsec_core.keys.canonical_json` with ``ascii=True``: the form histories
     have always stored, so the solver key of an existing file still matches."""
     return canonical_json(value, ascii=True)
 

@@ -7,7 +7,7 @@ from typing import Any
 
 import pytest
 
-from famsec_core import PLUGIN_API_VERSION, Task, hookimpl, load_registry
+from famsec_core import PLUGIN_API_VERSION, Registrar, Task, hookimpl, load_registry
 from famsec_core.compat import check_plugin_api, parse_api_version
 from famsec_core.errors import PluginError
 
@@ -33,7 +33,7 @@ def _plugin(api: str | None) -> types.ModuleType:
     mod = types.ModuleType("fake_versioned")
 
     @hookimpl
-    def famsec_register_tasks(registry: Any) -> None:
+    def famsec_register_tasks(registry: Registrar) -> None:
         registry.add(_OneStep)
 
     mod.famsec_register_tasks = famsec_register_tasks  # type: ignore[attr-defined]

@@ -37,8 +37,8 @@ from famsec_core import (
     Task,
     Transition,
 )
+from famsec_core.atomic_files import atomic_write_text
 from famsec_core.engine import run_episode
-from famsec_core.store import atomic_write_text
 from famsec_core.values import FrozenMapping, to_jsonable
 
 __all__ = [

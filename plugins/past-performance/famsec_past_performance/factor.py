@@ -47,6 +47,7 @@ from famsec_core import (
     ParameterError,
     ParamSpec,
 )
+from famsec_core.keys import canonical_json
 from famsec_core.stats import (
     BOOTSTRAP_PARAMS,
     OUTCOME_SCALE_PARAMS,
@@ -57,7 +58,6 @@ from famsec_core.stats import (
     percentile_interval,
     upm_lpm_score,
 )
-from famsec_core.store import canonical_json
 
 __all__ = ["KERNELS", "SOLVER_MATCH", "NO_INFORMATION", "SimilarityWeightedFactor",
            "kernel_weights", "parse_scales"]
