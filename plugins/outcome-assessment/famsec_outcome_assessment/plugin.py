@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-from famsec_core import hookimpl
+from famsec_core import Registrar, hookimpl
 
 from .goa import GoaFactor
 from .outcome import UpmLpmFactor
@@ -16,7 +14,7 @@ FACTORS = (UpmLpmFactor, GoaFactor)
 
 
 @hookimpl
-def famsec_register_factors(registry: Any) -> None:
+def famsec_register_factors(registry: Registrar) -> None:
     """Register upm-lpm and goa (x_O)."""
     for factor in FACTORS:
         registry.add(factor)

@@ -6,9 +6,7 @@ rerun loads only when a recorder starts writing a recording.
 
 from __future__ import annotations
 
-from typing import Any
-
-from famsec_core import hookimpl
+from famsec_core import Registrar, hookimpl
 
 from .recorder import TraceRecorder
 
@@ -16,6 +14,6 @@ __all__ = ["famsec_register_recorders"]
 
 
 @hookimpl
-def famsec_register_recorders(registry: Any) -> None:
+def famsec_register_recorders(registry: Registrar) -> None:
     """Register the recorder ``rerun`` (:class:`~famsec_rerun.TraceRecorder`)."""
     registry.add(TraceRecorder)

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-from famsec_core import hookimpl
+from famsec_core import Registrar, hookimpl
 
 from .empirical import EmpiricalSolverQualityFactor
 from .solver_quality import SolverQualityFactor
@@ -16,7 +14,7 @@ FACTORS = (SolverQualityFactor, EmpiricalSolverQualityFactor)
 
 
 @hookimpl
-def famsec_register_factors(registry: Any) -> None:
+def famsec_register_factors(registry: Registrar) -> None:
     """Register solver-quality and solver-quality-empirical (x_Q)."""
     for factor in FACTORS:
         registry.add(factor)
