@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import itertools
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -138,6 +138,14 @@ class SweepPoint:
         return ", ".join(parts)
 
 
+def _point_tables(points: Iterable[Mapping[str, Any]]) -> tuple[Mapping[str, Any], ...]:
+    return tuple(_frozen(p) for p in points)
+
+
+def _candidate_tuple(candidates: Iterable[Candidate]) -> tuple[Candidate, ...]:
+    return tuple(candidates)
+
+
 def _axes(values: Mapping[str, Any] | None) -> FrozenMapping:
     return _frozen({k: tuple(v) for k, v in dict(values or {}).items()})
 
@@ -152,8 +160,7 @@ class Sweep:
     """
 
     grid: Mapping[str, tuple[Any, ...]] = attrs.field(factory=FrozenMapping, converter=_axes)
-    points: tuple[Mapping[str, Any], ...] = attrs.field(
-        default=(), converter=lambda ps: tuple(_frozen(p) for p in ps))
+    points: tuple[Mapping[str, Any], ...] = attrs.field(default=(), converter=_point_tables)
 
     def axis_names(self) -> tuple[str, ...]:
         names = dict.fromkeys(self.grid)
@@ -193,7 +200,7 @@ class Assessment:
     """
 
     task: ComponentChoice
-    candidates: tuple[Candidate, ...] = attrs.field(converter=tuple)
+    candidates: tuple[Candidate, ...] = attrs.field(converter=_candidate_tuple)
     trusted: Trusted | None = None
     factors: Mapping[str, FactorChoice] = attrs.field(factory=FrozenMapping,
                                                       converter=_factors)

@@ -322,7 +322,7 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
             trusted = c.build("solver", a.trusted.solver, a.trusted.params, "trusted")
             _check_supports(c, trusted, task, "trusted.solver")
         candidates = _candidates_at(c, a, sweep_points, task)
-        if surrogate is not None:
+        if isinstance(a.trusted, SurrogateTrusted) and surrogate is not None:
             from ..pipeline import predict_trusted
 
             for cand in candidates:

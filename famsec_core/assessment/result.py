@@ -9,6 +9,7 @@ from typing import Any
 
 import attrs
 
+from ..converters import str_tuple
 from ..values import RewardDistribution, RewardRange, SelfConfidenceReport
 
 __all__ = ["CandidateResult", "TrustedResult", "AssessmentResult"]
@@ -55,10 +56,10 @@ class AssessmentResult:
     """Every candidate's report, the trusted runs, the shared reward range and the notes."""
 
     title: str | None
-    candidates: tuple[CandidateResult, ...] = attrs.field(converter=tuple)
-    trusted: tuple[TrustedResult, ...] = attrs.field(converter=tuple)
+    candidates: tuple[CandidateResult, ...]
+    trusted: tuple[TrustedResult, ...]
     reward_range: RewardRange | None
-    notes: tuple[str, ...] = attrs.field(default=(), converter=tuple)
+    notes: tuple[str, ...] = attrs.field(default=(), converter=str_tuple)
 
     def __getitem__(self, label: str) -> SelfConfidenceReport:
         """The report of the candidate labelled ``label`` (the only point, or ``label @ point``)."""

@@ -27,7 +27,7 @@ from ..values import (
     RewardRange,
     SelfConfidenceReport,
 )
-from .declaration import Assessment
+from .declaration import Assessment, SimulatedTrusted, SurrogateTrusted
 from .plan import Plan, TaskPoint, build_plan
 from .result import AssessmentResult, CandidateResult, TrustedResult
 
@@ -114,7 +114,7 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
     results: list[CandidateResult] = []
     trusted_results: list[TrustedResult] = []
     for point, trusted, cands in simulated:
-        if trusted is not None:
+        if trusted is not None and isinstance(a.trusted, SimulatedTrusted):
             trusted_results.append(TrustedResult(a.trusted.label, point.label, trusted))
         for cand, run in cands:
             factors: dict[str, FactorResult] = {}
@@ -126,7 +126,7 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
                 task=point.task.config(), solver=cand.solver.config(),
                 factors=tuple(factors[k] for k in FACTOR_KINDS if k in factors))
             results.append(CandidateResult(cand.label, point.label, report, run))
-    return AssessmentResult(a.title, tuple(results), tuple(trusted_results), rr, tuple(notes))
+    return AssessmentResult(a.title, tuple(results), tuple(trusted_results), rr, notes)
 
 
 def _quality_and_outcome(plan: Plan, point: TaskPoint, solver: Solver,
@@ -143,11 +143,11 @@ def _quality_and_outcome(plan: Plan, point: TaskPoint, solver: Solver,
             **xq.inputs, "trusted_solver": point.trusted.config() if point.trusted else None,
             "trusted_run": run_summary(trusted), "candidate_run": run_summary(run)})
         return out
-    if plan.surrogate is not None:
+    declared = plan.assessment.trusted
+    if plan.surrogate is not None and isinstance(declared, SurrogateTrusted):
         from ..pipeline import predict_trusted
 
-        prediction = predict_trusted(plan.surrogate, point.task, solver,
-                                     plan.assessment.trusted.solver_inputs)
+        prediction = predict_trusted(plan.surrogate, point.task, solver, declared.solver_inputs)
         dist = prediction.distribution()
         trusted_results.append(TrustedResult(f"surrogate {plan.surrogate.name!r}",
                                              point.label, dist))

@@ -236,7 +236,7 @@ def _evidence(r: _Reader, value: Any) -> dict[str, EvidenceSource]:
         name = item.get("source")
         if len(sources) == 1 and name is None:
             name = next(iter(sources))
-        if name not in sources:
+        if not isinstance(name, str) or name not in sources:
             raise r.fail(f"{key}.source", f"got {_show(name)}; expected one of "
                          f"{', '.join(map(repr, sources))}{suggest(str(name), sources)}")
         cls = sources[name]
