@@ -58,10 +58,12 @@ from .values import (
     FACTOR_KINDS,
     EpisodeRecord,
     FactorResult,
+    Flag,
     Interval,
     RewardDistribution,
     RewardRange,
     SelfConfidenceReport,
+    SurrogateEstimate,
     VerbalScale,
 )
 
@@ -71,7 +73,7 @@ __all__ = [
     "COMPONENT_KINDS", "FACTOR_KINDS", "Component", "Task", "Policy", "Solver", "Surrogate",
     "SurrogatePrediction", "Factor", "Interpreter", "Features", "TabularMDP",
     "Param", "ParamSpec", "RewardRange", "RewardDistribution", "EpisodeRecord", "Interval",
-    "VerbalScale", "FactorResult", "SelfConfidenceReport",
+    "VerbalScale", "Flag", "FactorResult", "SelfConfidenceReport", "SurrogateEstimate",
     "Evidence", "SolverQualityEvidence", "OutcomeEvidence", "Transition", "TransitionModel",
     "TransitionEvidence", "GaussianPredictionEvidence", "HistoryRecord", "HistoryEvidence",
     "Interpretation", "InterpretationEvidence",

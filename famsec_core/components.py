@@ -17,7 +17,14 @@ import attrs
 import numpy as np
 
 from .params import ParamSpec
-from .values import FACTOR_KINDS, EpisodeRecord, FactorResult, RewardDistribution, frozen_array
+from .values import (
+    FACTOR_KINDS,
+    EpisodeRecord,
+    FactorResult,
+    RewardDistribution,
+    SurrogateEstimate,
+    frozen_array,
+)
 
 if TYPE_CHECKING:
     from .evidence import Evidence, Interpretation
@@ -243,12 +250,18 @@ class SurrogatePrediction:
                                         eq=attrs.cmp_using(eq=np.array_equal))
     reasons: tuple[str, ...] = ()
 
-    def distribution(self, i: int = 0) -> RewardDistribution:
-        """The i-th prediction as a summary-only RewardDistribution."""
-        return RewardDistribution.gaussian(
-            float(self.mean[i]), float(self.std[i]),
-            provenance={"surrogate": True, "mean_sd": float(self.mean_sd[i]),
-                        "std_sd": float(self.std_sd[i]), "in_domain": bool(self.in_domain[i])})
+    def estimate(self, i: int = 0, surrogate: str = "") -> SurrogateEstimate:
+        """The surrogate's uncertainty and domain verdict for the i-th query."""
+        return SurrogateEstimate(float(self.mean_sd[i]), float(self.std_sd[i]),
+                                 bool(self.in_domain[i]),
+                                 self.reasons[i] if i < len(self.reasons) else "", surrogate)
+
+    def distribution(self, i: int = 0, surrogate: str = "",
+                     provenance: Mapping[str, Any] | None = None) -> RewardDistribution:
+        """The i-th prediction as a summary-only RewardDistribution with its estimate."""
+        return RewardDistribution.gaussian(float(self.mean[i]), float(self.std[i]),
+                                           provenance=provenance,
+                                           prediction=self.estimate(i, surrogate))
 
 
 class Surrogate(Component):
@@ -300,13 +313,23 @@ class Factor(Component):
             raise TypeError(f"{cls.__name__}.factor_kind = {fk!r}; expected one of {FACTOR_KINDS}")
 
     def assess(self, evidence: Evidence) -> FactorResult:
-        """Check the evidence type, then :meth:`compute`."""
+        """Check the evidence type, then :meth:`compute`; check that it gave a FactorResult.
+
+        An unexpected exception in ``compute``, or a result that is not a
+        :class:`~famsec_core.values.FactorResult`, raises a PluginError naming the factor.
+        """
+        from . import contracts
         from .errors import EvidenceError
 
         if not isinstance(evidence, self.evidence):
             raise EvidenceError(f"{self.label()} needs {self.evidence.__name__} evidence, got "
                                 f"{type(evidence).__name__}")
-        return self.compute(evidence)
+        with contracts.calling(self, "compute()"):
+            result = self.compute(evidence)
+        if not isinstance(result, FactorResult):
+            raise contracts.broken(self, f"compute() returned {type(result).__name__}; "
+                                         "expected a FactorResult")
+        return result
 
     @abc.abstractmethod
     def compute(self, evidence: Any) -> FactorResult:

@@ -35,6 +35,7 @@ from typing import Any, Protocol, runtime_checkable
 import attrs
 import numpy as np
 
+from . import contracts
 from .components import Policy, Solver, Task
 from .errors import FamsecError, ParameterError
 from .progress import Progress, ProgressSpec
@@ -96,8 +97,23 @@ def episode_seeds(seed: int, n: int) -> list[np.random.SeedSequence]:
     return np.random.SeedSequence(seed).spawn(n)
 
 
+#: The types an action may have (a policy's ``act`` result): Python or numpy integers.
+_ACTION_TYPES = (int, np.integer)
+# What run_episode is calling, for the error report when plugin code fails: whose code
+# (the task's or the policy's), the call, and the contract it must keep.
+_RESET = ("policy", "reset()", "")
+_ACT = ("policy", "act(state, rng)", "")
+_DECISION = ("policy", "last_decision()", "")
+_INITIAL = ("task", "initial_state()", "")
+_IS_TERMINAL = ("task", "is_terminal(state)", "")
+_STEP = ("task", "step(state, action, rng)",
+         "; it must return (next_state, reward, terminal) with a number as reward")
+_OUTCOME = ("task", "outcome(state, steps)", "")
+
+
 def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, index: int,
-                max_steps: int, record: bool) -> EpisodeRecord:
+                max_steps: int, record: bool, *, solver: Solver | None = None
+                ) -> EpisodeRecord:
     """Simulate one episode in Python from ``default_rng(seed_seq)``.
 
     Each step draws the policy's action, then the environment's transition, from the
@@ -105,37 +121,61 @@ def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, in
     undiscounted, ``discounted_return`` uses ``task.discount``. ``record`` keeps the
     states (the initial one included), actions, rewards and the policy's per-decision
     statistics (``policy.last_decision()``).
+
+    A task or policy that breaks its contract (an action that is not an integer in
+    ``0 .. n_actions - 1``, a ``step`` result that is not ``(state, reward, terminal)``,
+    an unexpected exception) raises a :class:`~famsec_core.errors.PluginError` naming
+    the task, or the ``solver`` whose policy it is.
     """
     rng = np.random.default_rng(seed_seq)
-    policy.reset()
-    n_actions, gamma = task.n_actions, task.discount
-    state = task.initial_state()
-    terminal = task.is_terminal(state)
-    total = disc = 0.0
-    weight = 1.0
-    steps = 0
-    states: list[Any] = [state]
-    actions: list[int] = []
-    rewards: list[float] = []
-    decisions: list[Mapping[str, Any] | None] = []
-    while not terminal and steps < max_steps:
-        action = policy.act(state, rng)
-        if not 0 <= action < n_actions:
-            raise FamsecError(f"policy of {type(policy).__name__} chose action {action!r} in "
-                              f"state {state!r}; {task.label()} has actions 0..{n_actions - 1}")
-        if record:
-            decisions.append(policy.last_decision())
-        state, reward, terminal = task.step(state, action, rng)
-        reward = float(reward)
-        total += reward
-        disc += weight * reward
-        weight *= gamma
-        steps += 1
-        if record:
-            states.append(state)
-            actions.append(int(action))
-            rewards.append(reward)
-    outcome = task.outcome(state, steps)
+    phase = _RESET
+    state: Any = None
+    try:
+        policy.reset()
+        phase = _INITIAL
+        n_actions, gamma = task.n_actions, task.discount
+        state = task.initial_state()
+        phase = _IS_TERMINAL
+        terminal = task.is_terminal(state)
+        total = disc = 0.0
+        weight = 1.0
+        steps = 0
+        states: list[Any] = [state]
+        actions: list[int] = []
+        rewards: list[float] = []
+        decisions: list[Mapping[str, Any] | None] = []
+        while not terminal and steps < max_steps:
+            phase = _ACT
+            action = policy.act(state, rng)
+            if not (isinstance(action, _ACTION_TYPES) and 0 <= action < n_actions):
+                raise contracts.broken(
+                    solver or policy, f"its policy ({type(policy).__name__}) chose action "
+                    f"{action!r} in state {state!r}; {task.label()} has the integer actions "
+                    f"0..{n_actions - 1}")
+            if record:
+                phase = _DECISION
+                decisions.append(policy.last_decision())
+            phase = _STEP
+            state, reward, terminal = task.step(state, action, rng)
+            reward = float(reward)
+            total += reward
+            disc += weight * reward
+            weight *= gamma
+            steps += 1
+            if record:
+                states.append(state)
+                actions.append(int(action))
+                rewards.append(reward)
+        phase = _OUTCOME
+        outcome = task.outcome(state, steps)
+    except contracts.PASSED_THROUGH:
+        raise
+    except Exception as exc:
+        owner, call, contract = phase
+        if owner == "task":
+            raise contracts.broken(task, f"{call} in state {state!r} failed: "
+                                   f"{type(exc).__name__}: {exc}{contract}") from exc
+        raise contracts.raised(solver or policy, f"its policy's {call}", exc) from exc
     if not record:
         return EpisodeRecord(index, total, disc, steps, outcome)
     decided = None
@@ -189,10 +229,7 @@ class _RunState:
 
     def get_policy(self) -> Policy:
         if self.policy is None:
-            self.policy = self.solver.solve(self.task, self.seed)
-            if not isinstance(self.policy, Policy):
-                raise FamsecError(f"{self.solver.label()}.solve returned "
-                                  f"{type(self.policy).__name__}; expected a Policy")
+            self.policy = contracts.solve(self.solver, self.task, self.seed)
         return self.policy
 
 
@@ -239,16 +276,17 @@ def _simulate_range(state: _RunState, job: _Job, lo: int, hi: int
                     ) -> tuple[list[EpisodeRecord], str]:
     """Episodes ``lo .. hi - 1``: the solver's batch path if it has one, else Python."""
     seeds = EpisodeSeeds(job.seed, lo, hi)
-    batch = state.solver.run_episodes(state.task, seeds, job.max_steps, job.record)
-    if batch is not None:
-        records = list(batch)
+    with contracts.calling(state.solver, "run_episodes()"):
+        batch = state.solver.run_episodes(state.task, seeds, job.max_steps, job.record)
+        records = None if batch is None else list(batch)
+    if records is not None:
         if len(records) != hi - lo:
-            raise FamsecError(f"{state.solver.label()}.run_episodes returned "
-                              f"{len(records)} records for {hi - lo} seeds")
+            raise contracts.broken(state.solver, f"run_episodes() returned {len(records)} "
+                                   f"records for {hi - lo} seeds")
         for i, rec in enumerate(records):
             if type(rec) is not EpisodeRecord and not isinstance(rec, EpisodeRecord):
-                raise FamsecError(f"{state.solver.label()}.run_episodes returned a "
-                                  f"{type(rec).__name__}; expected EpisodeRecord")
+                raise contracts.broken(state.solver, f"run_episodes() returned a "
+                                       f"{type(rec).__name__}; expected EpisodeRecord")
             if rec.index != lo + i:
                 # Records come back indexed by position in ``seeds``; these objects are
                 # fresh and the engine's alone, so the offset is set in place (attrs.evolve
@@ -256,7 +294,8 @@ def _simulate_range(state: _RunState, job: _Job, lo: int, hi: int
                 object.__setattr__(rec, "index", lo + i)
         return records, "batch"
     policy = state.get_policy()
-    return [run_episode(state.task, policy, seeds[i], lo + i, job.max_steps, job.record)
+    return [run_episode(state.task, policy, seeds[i], lo + i, job.max_steps, job.record,
+                        solver=state.solver)
             for i in range(hi - lo)], "python"
 
 

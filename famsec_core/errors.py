@@ -38,7 +38,18 @@ class DuplicateComponentError(FamsecError):
 
 
 class PluginError(FamsecError):
-    """A plugin failed to import, to register, or implements an unknown hook."""
+    """A plugin is broken: it failed to import or register, implements an unknown hook, or
+    one of its components broke its contract (returned the wrong type, raised an
+    unexpected exception). The CLI exits with status 3 (docs/cli.md).
+
+    ``plugin`` and ``distribution`` name the plugin when known (None otherwise);
+    ``component`` is e.g. ``"solver 'mcts'"``.
+    """
+
+    def __init__(self, message: str, *, plugin: str | None = None,
+                 distribution: str | None = None, component: str | None = None) -> None:
+        super().__init__(message)
+        self.plugin, self.distribution, self.component = plugin, distribution, component
 
 
 class StoreError(FamsecError):

@@ -15,12 +15,14 @@ offline, simulate the candidate, and compare:
    reward range r_L, r_H stored with the surrogate; its bootstrap interval resamples the
    candidate's episodes and, in the same resamples, draws the trusted mean and std from
    the surrogate's predictive uncertainty (done by the x_Q factor itself, from the
-   trusted distribution's ``mean_sd`` / ``std_sd`` provenance); x_O assesses the
-   candidate's outcomes.
+   trusted distribution's ``prediction``, a
+   :class:`~famsec_core.values.SurrogateEstimate`); x_O assesses the candidate's
+   outcomes.
 
 The result is a :class:`~famsec_core.values.SelfConfidenceReport`; x_Q's drill-down has a
 ``surrogate`` section (inputs, prediction, domain, trusted solver) and a ``candidate_run``
-section, and an out-of-domain query puts a flag on the factor result.
+section, and an out-of-domain query puts a flag (code ``out-of-domain``) on the factor
+result and on the report.
 """
 
 from __future__ import annotations
@@ -38,7 +40,14 @@ from .errors import EvidenceError, ParameterError
 from .evidence import OutcomeEvidence, SolverQualityEvidence
 from .store import ResultStore
 from .surrogates import FittedSurrogate, check_feature_names, load_surrogate
-from .values import FactorResult, RewardDistribution, RewardRange, SelfConfidenceReport
+from .values import (
+    OUT_OF_DOMAIN,
+    FactorResult,
+    Flag,
+    RewardDistribution,
+    RewardRange,
+    SelfConfidenceReport,
+)
 
 __all__ = ["TrustedPrediction", "predict_trusted", "assess", "DEFAULT_FACTORS"]
 
@@ -64,14 +73,11 @@ class TrustedPrediction:
         return self.prediction.reasons[0] if self.prediction.reasons else ""
 
     def distribution(self) -> RewardDistribution:
-        """The predicted trusted distribution (a summary; carries mean_sd and std_sd)."""
-        p = self.prediction
-        return RewardDistribution.gaussian(
-            float(p.mean[0]), float(p.std[0]),
-            provenance={"surrogate": self.surrogate.name, "mean_sd": float(p.mean_sd[0]),
-                        "std_sd": float(p.std_sd[0]), "in_domain": self.in_domain,
-                        "reasons": self.reason,
-                        "trusted_solver": self.surrogate.metadata.trusted_solver})
+        """The predicted trusted distribution: a summary whose ``prediction`` carries the
+        surrogate's uncertainty (mean_sd, std_sd) and domain verdict."""
+        return self.prediction.distribution(
+            0, self.surrogate.name,
+            provenance={"trusted_solver": self.surrogate.metadata.trusted_solver})
 
     def drilldown(self, path: str | None = None) -> dict[str, Any]:
         p, s = self.prediction, self.surrogate
@@ -161,13 +167,6 @@ def _run_summary(dist: RewardDistribution) -> dict[str, Any]:
     return out
 
 
-def _trusted_domain_flag(flag: str) -> bool:
-    """Whether ``flag`` is a factor's note that the trusted distribution lies outside the
-    surrogate's domain (e.g. famsec_factors' "trusted distribution is a surrogate
-    prediction outside its training domain")."""
-    return flag.startswith("trusted") and "domain" in flag
-
-
 def assess(surrogate: FittedSurrogate | str | os.PathLike[str], task: Task,
            candidate: Solver, *, episodes: int, seed: int,
            solver_inputs: Mapping[str, Any] | None = None,
@@ -227,9 +226,9 @@ def assess(surrogate: FittedSurrogate | str | os.PathLike[str], task: Task,
             flags = result.flags
             if not trusted.in_domain:
                 # One domain flag: this one, which names the reason, replaces the x_Q
-                # factor's own (it sees only the trusted distribution's in_domain=False).
-                flags = (*(f for f in flags if not _trusted_domain_flag(f)),
-                         f"surrogate out of domain: {trusted.reason}")
+                # factor's own (it sees only the trusted distribution's estimate).
+                flags = (*(f for f in flags if f.code != OUT_OF_DOMAIN),
+                         Flag(OUT_OF_DOMAIN, f"surrogate out of domain: {trusted.reason}"))
             result = attrs.evolve(result, flags=flags, inputs={
                 **result.inputs, "surrogate": trusted.drilldown(path),
                 "candidate_run": _run_summary(cand)})
@@ -237,8 +236,7 @@ def assess(surrogate: FittedSurrogate | str | os.PathLike[str], task: Task,
     notes = [f"trusted solver: surrogate {surrogate.name!r}"
              + (f" ({path})" if path else "")
              + f"; reward range r_L = {rr.low:g}, r_H = {rr.high:g} ({rr.source})"]
-    if not trusted.in_domain:
-        notes.append(f"warning: the task is outside the surrogate's training domain: "
-                     f"{trusted.reason}")
+    flags = () if trusted.in_domain else (Flag(
+        OUT_OF_DOMAIN, f"the task is outside the surrogate's training domain: {trusted.reason}"),)
     return SelfConfidenceReport(task=task.config(), solver=candidate.config(),
-                                factors=tuple(results), notes=tuple(notes))
+                                factors=tuple(results), notes=tuple(notes), flags=flags)

@@ -169,6 +169,26 @@ class Registry:
     def commands(self) -> list[Command]:
         return [self._commands[k] for k in sorted(self._commands)]
 
+    def origin(self, component: type[Component]) -> Entry | None:
+        """The entry that registered exactly the class ``component``, if any."""
+        for table in self._entries.values():
+            for entry in table.values():
+                if entry.component is component:
+                    return entry
+        return None
+
+    def plugin_of_module(self, module: str) -> tuple[str, str | None] | None:
+        """``(plugin, distribution)`` whose components or commands live in the top-level
+        package of ``module``; None when no plugin, or more than one, does."""
+        top = module.partition(".")[0]
+        if top == "famsec_core":
+            return None
+        found = {(e.plugin, e.distribution) for e in self.entries()
+                 if e.component.__module__.partition(".")[0] == top}
+        found |= {(c.plugin, c.distribution) for c in self._commands.values()
+                  if getattr(c.run, "__module__", "").partition(".")[0] == top}
+        return found.pop() if len(found) == 1 else None
+
     def _failure_note(self) -> str:
         """A hint for lookup errors: plugins that failed to load may be the cause."""
         if not self.failures:

@@ -69,7 +69,7 @@ from .components import (
     SurrogatePrediction,
     Task,
 )
-from .errors import EvidenceError, FamsecError
+from .errors import EvidenceError, FamsecError, PluginError
 from .evidence import (
     Evidence,
     GaussianPredictionEvidence,
@@ -447,7 +447,13 @@ def python_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence,
     """
     from .engine import run_episode
 
-    return run_episode(task, _CheckedPolicy(policy, task), seed_seq, index, max_steps, record)
+    try:
+        return run_episode(task, _CheckedPolicy(policy, task), seed_seq, index, max_steps,
+                           record)
+    except PluginError as exc:  # the engine wraps what the checked policy raises
+        if isinstance(exc.__cause__, ConformanceError):
+            raise exc.__cause__ from None
+        raise
 
 
 def _episodes(task: Task, policy: Policy, seeds: Sequence[np.random.SeedSequence],

@@ -16,7 +16,7 @@ from famsec_core.datasets import build_dataset
 from famsec_core.errors import EvidenceError, ParameterError
 from famsec_core.pipeline import assess, predict_trusted
 from famsec_core.store import ResultStore
-from famsec_core.values import SelfConfidenceReport
+from famsec_core.values import OUT_OF_DOMAIN, SelfConfidenceReport
 
 _spec = importlib.util.spec_from_file_location(
     "famsec_test_datasets_helpers", Path(__file__).with_name("test_datasets.py"))
@@ -96,11 +96,15 @@ def test_out_of_domain_task_is_flagged(coin_gp):
     rep = assess(gp, CoinTask(p=0.5, stake=30.0), RiskSolver(), episodes=20, seed=1, workers=1)
     xq = rep["x_Q"]
     assert not xq.inputs["surrogate"]["in_domain"]
-    domain = [f for f in xq.flags if "domain" in f]
+    domain = [f for f in xq.flags if f.code == OUT_OF_DOMAIN]
     assert len(domain) == 1  # the factor's own flag is replaced, not repeated
-    assert domain[0].startswith("surrogate out of domain: ") and "stake = 30" in domain[0]
-    assert any("outside the surrogate's training domain" in n for n in rep.notes)
+    assert domain[0].message.startswith("surrogate out of domain: ")
+    assert "stake = 30" in domain[0].message
+    assert [f.code for f in rep.flags] == [OUT_OF_DOMAIN]
+    assert "outside the surrogate's training domain" in rep.flags[0].message
     assert "out of domain" in rep.table()
+    assert f"warning: {rep.flags[0].message}" in rep.table().splitlines()
+    assert SelfConfidenceReport.from_json(json.loads(rep.dumps())).flags == rep.flags
 
 
 def test_solver_inputs_come_from_candidate_or_override(risk_gp):

@@ -12,17 +12,20 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from famsec_core import EvidenceError
+from famsec_core import EvidenceError, FamsecError
 from famsec_core.values import (
     FACTOR_KINDS,
     FACTOR_RANGES,
+    OUT_OF_DOMAIN,
     EpisodeRecord,
     FactorResult,
+    Flag,
     FrozenMapping,
     Interval,
     RewardDistribution,
     RewardRange,
     SelfConfidenceReport,
+    SurrogateEstimate,
     VerbalScale,
     to_jsonable,
 )
@@ -96,8 +99,22 @@ def test_json_round_trip_with_episodes() -> None:
 def test_json_round_trip_gaussian() -> None:
     d = RewardDistribution.gaussian(1.5, 0.25, provenance={"surrogate": True})
     data = json.loads(json.dumps(d.to_json()))
-    assert data["samples"] is None and data["n"] == 0
+    assert data["samples"] is None and data["n"] == 0 and "prediction" not in data
     assert RewardDistribution.from_json(data) == d
+
+
+def test_predicted_distribution_carries_a_typed_estimate() -> None:
+    est = SurrogateEstimate(60, 30.0, in_domain=False, reasons="p beyond 1", surrogate="gp")
+    d = RewardDistribution.gaussian(1.5, 0.25, prediction=est)
+    assert (d.prediction.mean_sd, d.prediction.std_sd) == (60.0, 30.0)
+    back = RewardDistribution.from_json(json.loads(json.dumps(d.to_json())))
+    assert back == d and back.prediction == est
+    assert back != RewardDistribution.gaussian(1.5, 0.25)
+    for bad in (-1.0, math.nan, math.inf, "sixty", None):
+        with pytest.raises(EvidenceError, match="surrogate estimate mean_sd"):
+            SurrogateEstimate(bad, 0.0)  # type: ignore[arg-type]
+    with pytest.raises(EvidenceError, match="must be a SurrogateEstimate"):
+        RewardDistribution.gaussian(0.0, 1.0, prediction={"mean_sd": 1.0})  # type: ignore[arg-type]
 
 
 @given(samples)
@@ -242,7 +259,7 @@ def _xq_result() -> FactorResult:
         inputs={"mu_t": 0.0, "s_t": 1.0, "mu_c": np.float64(1.0), "s_c": 1.0,
                 "H2": 1 - math.exp(-1 / 8), "f": 0.25, "q": 0.1714, "range": (0.0, 4.0)},
         params={"alpha": 0.5, "L": 2.0, "k": 5.0}, interval=Interval(1.2, 1.6),
-        flags=("surrogate outside its domain",))
+        flags=(Flag(OUT_OF_DOMAIN, "surrogate outside its domain"),))
 
 
 def test_factor_result_json_round_trip() -> None:
@@ -254,7 +271,23 @@ def test_factor_result_json_round_trip() -> None:
     assert (back.factor, back.kind, back.value, back.label) == (r.factor, r.kind, r.value,
                                                                 r.label)
     assert back.interval == r.interval and back.flags == r.flags
+    assert data["flags"] == [{"code": "out-of-domain", "message": "surrogate outside its domain"}]
     assert back.inputs["range"] == [0.0, 4.0]
+    assert back.has_flag(OUT_OF_DOMAIN) and not back.has_flag("timeouts")
+
+
+def test_flag_codes_and_messages_are_checked() -> None:
+    assert str(Flag("no-solver", "no solver given")) == "no solver given"
+    for code in ("Out-of-domain", "out of domain", "-x", "x-", "", "x--y", None):
+        with pytest.raises(ValueError, match="flag code"):
+            Flag(code, "message")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="flag message"):
+        Flag("x", "")
+    with pytest.raises(TypeError, match="flags are famsec_core.values.Flag"):
+        FactorResult("x", "x_O", 0.0, "x", flags=("a plain string",))  # type: ignore[arg-type]
+    with pytest.raises(FamsecError, match="must be an object with a 'code'"):
+        Flag.from_json("surrogate outside its domain")
+    assert Flag.from_json({"code": "x", "message": "y"}) == Flag("x", "y")
 
 
 def test_factor_result_nan_value_round_trip() -> None:
@@ -286,7 +319,8 @@ def _report() -> SelfConfidenceReport:
     xo = FactorResult("upm-lpm", "x_O", 0.5, "favourable", inputs={"UPM": 3.0, "LPM": 1.0})
     return SelfConfidenceReport(task={"name": "vip-escort", "params": {"p_trans": 0.8}},
                                 solver={"name": "mcts", "params": {"depth": 3}},
-                                factors=[xo, _xq_result()], notes=("reward range: sweep",))
+                                factors=[xo, _xq_result()], notes=("reward range: sweep",),
+                                flags=(Flag(OUT_OF_DOMAIN, "the task is outside the domain"),))
 
 
 def test_report_json_round_trip_and_lookup() -> None:
@@ -296,6 +330,8 @@ def test_report_json_round_trip_and_lookup() -> None:
     assert back.to_json() == data
     assert back["x_Q"].value == 1.4041 and back["upm-lpm"].kind == "x_O"
     assert "x_O" in back and "x_M" not in back
+    assert back.flags == rep.flags and back.has_flag(OUT_OF_DOMAIN)
+    assert not attrs.evolve(back, flags=(), factors=[back["x_O"]]).has_flag(OUT_OF_DOMAIN)
     with pytest.raises(KeyError, match="no factor 'x_M' in this report; it has x_O, x_Q"):
         back["x_M"]
 
@@ -310,7 +346,7 @@ def test_report_table() -> None:
     assert lines[3].split()[:3] == ["x_Q", "hellinger", "1.404"]
     assert "[1.200, 1.600]" in lines[3] and "(surrogate outside its domain)" in lines[3]
     assert lines[4].split()[:4] == ["x_O", "upm-lpm", "0.500", "-"]
-    assert lines[-1] == "reward range: sweep"
+    assert lines[-2:] == ["reward range: sweep", "warning: the task is outside the domain"]
     assert str(_report()) == _report().table()
 
 

@@ -1,20 +1,41 @@
-"""The ``famsec`` command line: built-in subcommands plus those plugins register."""
+"""The ``famsec`` command line: built-in subcommands plus those plugins register.
+
+Exit statuses (docs/cli.md): 0 success; 1 a check that ran and failed; 2 bad input; 3 a
+bug (a plugin breaking its contract, or an unexpected exception); 130 interrupted. Every
+error is one line ``famsec: error: ...``; ``FAMSEC_DEBUG=1`` or ``--traceback`` adds the
+traceback.
+"""
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+import traceback
 from collections.abc import Sequence
 
-from ..errors import FamsecError
+from .. import contracts
+from ..errors import FamsecError, PluginError
 from ..plugins import get_registry
 from ._common import fail
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT", "EXIT_BUG",
+           "EXIT_INTERRUPTED", "DEBUG_ENV"]
 
 #: Modules under famsec_core.cli, each with ``NAME``, ``HELP``, ``add_parser`` and ``run``.
 BUILTIN_COMMANDS = ("plugins", "factor", "solve", "simulate", "surrogate", "assess")
+
+EXIT_OK = 0
+#: A check or assessment ran and failed (e.g. ``famsec plugins --strict``).
+EXIT_FAILED = 1
+#: Bad input: a FamsecError (parameters, evidence, files), an argparse error, sizes too large.
+EXIT_BAD_INPUT = 2
+#: A bug: a plugin's component broke its contract or raised unexpectedly (PluginError).
+EXIT_BUG = 3
+EXIT_INTERRUPTED = 130
+#: Set to 1 to print the traceback of an error after its one-line message.
+DEBUG_ENV = "FAMSEC_DEBUG"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -24,42 +45,69 @@ def build_parser() -> argparse.ArgumentParser:
     from .. import __version__
 
     parser.add_argument("--version", action="version", version=f"famsec {__version__}")
+    parser.add_argument("--traceback", action="store_true",
+                        help=f"print the traceback of an error (as {DEBUG_ENV}=1 does)")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for modname in BUILTIN_COMMANDS:
         mod = importlib.import_module(f"{__name__}.{modname}")
         p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP)
         mod.add_parser(p)
-        p.set_defaults(_run=mod.run)
+        p.set_defaults(_run=mod.run, _command=None)
     for cmd in get_registry().commands():
         p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help)
         cmd.add_parser(p)
-        p.set_defaults(_run=cmd.run)
+        p.set_defaults(_run=cmd.run, _command=cmd)
     return parser
+
+
+def _debug(args: argparse.Namespace | None) -> bool:
+    return os.environ.get(DEBUG_ENV, "") not in ("", "0") or bool(
+        getattr(args, "traceback", False))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``famsec`` console script; returns the exit code."""
     command = "famsec"
+    args: argparse.Namespace | None = None
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
         command = f"famsec {args.command}"
         return int(args._run(args) or 0)
-    except FamsecError as exc:
-        return fail(str(exc))
-    except MemoryError as exc:
+    except (Exception, KeyboardInterrupt) as exc:  # argparse's SystemExit passes (2, or 0)
+        code, message = _exit_status(exc, command, args)
+        if _debug(args) and code != EXIT_INTERRUPTED:
+            traceback.print_exception(exc, file=sys.stderr)
+        return fail(message, code=code)
+
+
+def _exit_status(exc: BaseException, command: str, args: argparse.Namespace | None
+                 ) -> tuple[int, str]:
+    """The exit status and the one-line message for an exception that reached ``main``."""
+    hint = "" if _debug(args) else f" (set {DEBUG_ENV}=1 for the traceback)"
+    if isinstance(exc, PluginError):
+        return EXIT_BUG, f"{exc}{hint}"
+    if isinstance(exc, FamsecError):
+        return EXIT_BAD_INPUT, str(exc)
+    if isinstance(exc, MemoryError):
         detail = f" ({exc})" if str(exc) else ""
-        return fail(f"out of memory in {command!r}{detail}: the sizes asked for (episodes, "
-                    "iterations, depth, data or grid size) are too large for this machine; "
-                    "ask for less")
-    except OverflowError as exc:
-        return fail(f"a number in {command!r} is too large to compute with ({exc}); "
-                    "ask for smaller sizes or values")
-    except (OSError, KeyboardInterrupt) as exc:
-        if isinstance(exc, KeyboardInterrupt):
-            return fail("interrupted", code=130)
-        return fail(f"{exc.strerror or exc}: {exc.filename}" if exc.filename else str(exc))
+        return EXIT_BAD_INPUT, (f"out of memory in {command!r}{detail}: the sizes asked for "
+                                "(episodes, iterations, depth, data or grid size) are too "
+                                "large for this machine; ask for less")
+    if isinstance(exc, OverflowError):
+        return EXIT_BAD_INPUT, (f"a number in {command!r} is too large to compute with "
+                                f"({exc}); ask for smaller sizes or values")
+    if isinstance(exc, KeyboardInterrupt):
+        return EXIT_INTERRUPTED, "interrupted"
+    if isinstance(exc, OSError):
+        return EXIT_BAD_INPUT, (f"{exc.strerror or exc}: {exc.filename}" if exc.filename
+                                else str(exc))
+    blamed = contracts.unexpected(exc, getattr(args, "_command", None))
+    if blamed is not None:
+        return EXIT_BUG, f"{blamed}{hint}"
+    detail = f"{type(exc).__name__}" + (f": {exc}" if str(exc) else "")
+    return EXIT_BUG, f"internal error in {command!r}: {detail}; this is a bug in famsec{hint}"
 
 
 if __name__ == "__main__":  # pragma: no cover

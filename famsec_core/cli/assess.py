@@ -63,8 +63,8 @@ def _solver_inputs(items: Sequence[str]) -> dict[str, float]:
 
 def _text(report: Any) -> str:
     lines = [report.table()]
-    xq = report.get("x_Q", None)
-    if xq is not None:
+    if "x_Q" in report:
+        xq = report["x_Q"]
         s, c = xq.inputs["surrogate"], xq.inputs["candidate"]
         lines.append(f"trusted (predicted): mean {s['predicted_mean']:.1f} +- "
                      f"{s['mean_sd']:.1f}, std {s['predicted_std']:.1f} +- {s['std_sd']:.1f}"

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import contracts
 from ..components import Component
 from ..errors import ParameterError
 from ..plugins import get_registry
@@ -79,9 +80,10 @@ def run(args: argparse.Namespace) -> int:
     if callable(supports) and not supports(task):
         raise ParameterError(f"{solver.label()} cannot solve {task.label()}")
     t0 = time.perf_counter()
-    policy = solver.solve(task, seed)  # type: ignore[attr-defined]
+    policy = contracts.solve(solver, task, seed)
     wall = time.perf_counter() - t0
-    info = dict(policy.info())
+    with contracts.calling(solver, "its policy's info()"):
+        info = dict(policy.info())
     if args.json:
         print_json({"task": task.config(), "solver": solver.config(), "seed": seed,
                     "info": to_jsonable(info), "wall_time_s": round(wall, 6)})

@@ -28,6 +28,7 @@ from famsec_core import (
     EvidenceError,
     Factor,
     FactorResult,
+    Flag,
     Interval,
     Param,
     ParameterError,
@@ -36,6 +37,7 @@ from famsec_core import (
     RewardRange,
     SolverQualityEvidence,
 )
+from famsec_core.values import OUT_OF_DOMAIN
 
 from .bootstrap import BOOTSTRAP_PARAMS, bootstrap, percentile_interval, sample_std
 from .scales import SOLVER_QUALITY_SCALE_PARAMS, solver_quality_scale
@@ -50,7 +52,11 @@ __all__ = [
     "solver_quality_from_h2",
     "SolverQualityBase",
     "SolverQualityFactor",
+    "REWARDS_OUTSIDE_RANGE",
 ]
+
+#: Flag code: a distribution's samples fall outside the reward range [r_L, r_H].
+REWARDS_OUTSIDE_RANGE = "rewards-outside-range"
 
 #: The constants of the q -> x_Q mapping and the sigma floor, with SPEC's defaults.
 MAPPING_PARAMS = (
@@ -199,27 +205,17 @@ def _distribution_inputs(d: RewardDistribution) -> dict[str, Any]:
     """Drill-down summary of one distribution: mean, std, n and where it came from."""
     out: dict[str, Any] = {"mean": d.mean, "std": d.std, "n": d.n,
                            "source": "samples" if d.samples is not None else "summary"}
-    for key in ("surrogate", "mean_sd", "std_sd", "in_domain", "file"):
-        if key in d.provenance:
-            out[key] = d.provenance[key]
+    est = d.prediction
+    if est is not None:
+        out.update(surrogate=est.surrogate, mean_sd=est.mean_sd, std_sd=est.std_sd,
+                   in_domain=est.in_domain)
+    if "file" in d.provenance:
+        out["file"] = d.provenance["file"]
     return out
 
 
 def _range_inputs(rr: RewardRange) -> dict[str, Any]:
     return {"low": rr.low, "high": rr.high, "width": rr.width, "source": rr.source}
-
-
-def _surrogate_sd(d: RewardDistribution, key: str) -> float:
-    value = d.provenance.get(key, 0.0)
-    try:
-        sd = float(value)
-    except (TypeError, ValueError):
-        raise EvidenceError(f"trusted provenance {key} = {value!r}; expected a number "
-                            ">= 0") from None
-    if not (math.isfinite(sd) and sd >= 0):
-        raise EvidenceError(f"trusted provenance {key} = {sd!r}; expected a finite number "
-                            ">= 0")
-    return sd
 
 
 class SolverQualityBase(Factor):
@@ -240,16 +236,17 @@ class SolverQualityBase(Factor):
         return {k: self.options[k] for k in ("alpha", "L", "k")}
 
     @staticmethod
-    def _flags(ev: SolverQualityEvidence) -> tuple[str, ...]:
+    def _flags(ev: SolverQualityEvidence) -> tuple[Flag, ...]:
         flags = []
         rr = ev.reward_range
         for who, d in (("trusted", ev.trusted), ("candidate", ev.candidate)):
             if d.samples is not None and (d.samples.min() < rr.low or d.samples.max() > rr.high):
-                flags.append(f"{who} rewards [{d.samples.min():g}, {d.samples.max():g}] fall "
-                             f"outside the reward range [{rr.low:g}, {rr.high:g}]")
-            if d.provenance.get("in_domain") is False:
-                flags.append(f"{who} distribution is a surrogate prediction outside its "
-                             "training domain")
+                flags.append(Flag(REWARDS_OUTSIDE_RANGE,
+                                  f"{who} rewards [{d.samples.min():g}, {d.samples.max():g}] "
+                                  f"fall outside the reward range [{rr.low:g}, {rr.high:g}]"))
+            if d.prediction is not None and not d.prediction.in_domain:
+                flags.append(Flag(OUT_OF_DOMAIN, f"{who} distribution is a surrogate "
+                                  "prediction outside its training domain"))
         return tuple(flags)
 
     def _result(self, ev: SolverQualityEvidence, x_q: float, inputs: Mapping[str, Any],
@@ -270,7 +267,7 @@ class SolverQualityFactor(SolverQualityBase):
     trusted solver's samples are resampled independently. When the trusted distribution
     is a summary (a surrogate prediction, no samples) only the candidate's episodes are
     resampled; if the summary carries the surrogate's own predictive uncertainty
-    (``mean_sd``, ``std_sd`` in its provenance) and ``surrogate_uncertainty`` is on, the
+    (``mean_sd``, ``std_sd`` of its ``prediction``) and ``surrogate_uncertainty`` is on, the
     trusted mean and std are also drawn from N(mean, mean_sd) and N(std, std_sd)
     (truncated at 0) in each resample.
     """
@@ -281,7 +278,7 @@ class SolverQualityFactor(SolverQualityBase):
     params = SolverQualityBase.params.extend(
         Param("surrogate_uncertainty", bool, True,
               "with a summary-only trusted distribution, also draw its mean and std from "
-              "the surrogate's predictive sd (provenance mean_sd, std_sd) in the bootstrap"),
+              "the surrogate's predictive sd (its prediction's mean_sd, std_sd) in the bootstrap"),
     )
 
     def compute(self, evidence: SolverQualityEvidence) -> FactorResult:
@@ -325,8 +322,9 @@ class SolverQualityFactor(SolverQualityBase):
                       f"and candidate samples, seed {o['seed']})")
             return percentile_interval(values, o["level"], method), info
 
-        mean_sd = _surrogate_sd(t, "mean_sd") if o["surrogate_uncertainty"] else 0.0
-        std_sd = _surrogate_sd(t, "std_sd") if o["surrogate_uncertainty"] else 0.0
+        est = t.prediction if o["surrogate_uncertainty"] else None
+        mean_sd = est.mean_sd if est is not None else 0.0
+        std_sd = est.std_sd if est is not None else 0.0
         parametric = mean_sd > 0 or std_sd > 0
 
         def draw(rows: int, rngs: list[np.random.Generator]) -> tuple[np.ndarray, np.ndarray]:

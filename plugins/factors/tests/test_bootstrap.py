@@ -11,6 +11,7 @@ from famsec_factors.outcome import UpmLpmFactor
 from famsec_factors.solver_quality import SolverQualityFactor
 
 from famsec_core import OutcomeEvidence, RewardDistribution, RewardRange, SolverQualityEvidence
+from famsec_core.values import OUT_OF_DOMAIN, SurrogateEstimate
 
 
 def xq_evidence(seed: int, n_t: int = 250, n_c: int = 250) -> SolverQualityEvidence:
@@ -80,8 +81,8 @@ def test_summary_trusted_resamples_the_candidate_only():
 
 def test_summary_trusted_with_surrogate_uncertainty_widens_the_interval():
     C = xq_evidence(0).candidate
-    sur = RewardDistribution.gaussian(10.0, 200.0, provenance={
-        "surrogate": True, "mean_sd": 60.0, "std_sd": 30.0, "in_domain": False})
+    sur = RewardDistribution.gaussian(10.0, 200.0, prediction=SurrogateEstimate(
+        60.0, 30.0, in_domain=False, surrogate="gp"))
     ev = SolverQualityEvidence(C, sur, RewardRange(-3000, 3000))
     with_sd = SolverQualityFactor().assess(ev)
     without = SolverQualityFactor(surrogate_uncertainty=False).assess(ev)
@@ -90,7 +91,9 @@ def test_summary_trusted_with_surrogate_uncertainty_widens_the_interval():
     assert without.inputs["bootstrap"]["resampled"] == ["candidate"]
     assert (with_sd.interval.high - with_sd.interval.low) > (without.interval.high
                                                              - without.interval.low)
-    assert any("outside its training domain" in f for f in with_sd.flags)
+    assert [f.code for f in with_sd.flags] == [OUT_OF_DOMAIN]
+    assert with_sd.inputs["trusted"] == {**with_sd.inputs["trusted"], "surrogate": "gp",
+                                         "mean_sd": 60.0, "std_sd": 30.0, "in_domain": False}
 
 
 def test_bootstrap_helper_streams_and_chunks(monkeypatch):

@@ -25,11 +25,13 @@ from famsec_core import (
     EvidenceError,
     Factor,
     FactorResult,
+    Flag,
     InterpretationEvidence,
     Param,
     ParamSpec,
     VerbalScale,
 )
+from famsec_core.values import NOT_UNDERSTOOD as FLAG_NOT_UNDERSTOOD
 
 __all__ = ["MEASURES", "SCALE", "ProfileSharpnessFactor", "sharpness"]
 
@@ -90,10 +92,11 @@ class ProfileSharpnessFactor(Factor):
         p = it.probabilities
         s = sharpness(p, self.options["measure"])
         value = 2.0 * s - 1.0
-        flags: list[str] = []
+        flags: list[Flag] = []
         if not it.known:
             value = min(value, self.options["unknown_cap"])
-            flags.append(it.message or "the interpreter did not understand the command")
+            flags.append(Flag(FLAG_NOT_UNDERSTOOD,
+                              it.message or "the interpreter did not understand the command"))
         label = SCALE.label(value) if it.known else NOT_UNDERSTOOD
         order = np.argsort(-p, kind="stable")
         inputs: dict[str, Any] = {

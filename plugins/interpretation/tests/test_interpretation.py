@@ -29,6 +29,7 @@ from famsec_core import (
     InterpretationEvidence,
     ParameterError,
 )
+from famsec_core.values import NOT_UNDERSTOOD
 
 INTERPRETER = VipEscortProfileInterpreter()
 FACTOR = ProfileSharpnessFactor()
@@ -52,7 +53,9 @@ def test_clear_commands_score_above_ambiguous_above_unknown() -> None:
     assert min(r.value for r in ambiguous) > max(r.value for r in unknown)
     assert all(r.label in {"understood", "clearly understood"} for r in clear)
     assert all(r.label == "not understood" and not r.inputs["known"] for r in unknown)
-    assert all(r.value <= -0.5 and r.flags for r in unknown)
+    assert all(r.value <= -0.5 and [f.code for f in r.flags] == [NOT_UNDERSTOOD]
+               for r in unknown)
+    assert not any(r.flags for r in clear)
     assert {r.inputs["top"] for r in clear} == {"cautious", "balanced", "aggressive"}
 
 

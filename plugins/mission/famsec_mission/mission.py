@@ -38,6 +38,7 @@ from famsec_core import (
     EvidenceError,
     Factor,
     FactorResult,
+    Flag,
     HistoryEvidence,
     HistoryRecord,
     Interpretation,
@@ -60,6 +61,7 @@ from famsec_core.pipeline import assess as assess_with_surrogate
 from famsec_core.pipeline import predict_trusted
 from famsec_core.store import ResultStore
 from famsec_core.surrogates import FittedSurrogate, load_surrogate
+from famsec_core.values import NOT_UNDERSTOOD
 
 from .observations import (
     FieldSimulation,
@@ -134,9 +136,6 @@ class MissionTask:
             if kept:
                 out.append(f"task: {', '.join(f'{k}={_fmt(v)}' for k, v in kept.items())} "
                            f"from the {profile!r} profile")
-            if not it.known:
-                out.append(f"warning: the command was not understood; the task uses the "
-                           f"closest reading, {profile!r}")
         for k, v in self.overridden.items():
             out.append(f"task: {k}={_fmt(self.given[k])} given, overriding the profile's "
                        f"{_fmt(v)}")
@@ -144,6 +143,15 @@ class MissionTask:
         if extra:
             out.append(f"task: {', '.join(f'{k}={_fmt(v)}' for k, v in extra.items())} given")
         return tuple(out)
+
+    def flags(self) -> tuple[Flag, ...]:
+        """The report's warnings about the command: not understood (code not-understood)."""
+        it = self.interpretation
+        if it is None or it.known:
+            return ()
+        profile = it.profiles[int(np.argmax(it.probabilities))]
+        return (Flag(NOT_UNDERSTOOD, f"the command was not understood; the task uses the "
+                                     f"closest reading, {profile!r}"),)
 
 
 def configure_task(command: str | None, *, task: str = DEFAULT_TASK,
@@ -477,6 +485,7 @@ def _assess(plan: _Plan) -> SelfConfidenceReport:
                                                plan.reward_range)
     the_task = mission.task
     notes = list(mission.notes())
+    flags = list(mission.flags())
     results: dict[str, FactorResult] = {}
     if mission.interpretation is not None:
         results["x_I"] = built["x_I"].assess(InterpretationEvidence(mission.interpretation))
@@ -499,6 +508,7 @@ def _assess(plan: _Plan) -> SelfConfidenceReport:
                                     registry=plan.registry)
         results.update((r.kind, r) for r in rep.factors)
         notes += [f"x_Q: {n}" for n in rep.notes]
+        flags += rep.flags
     else:
         results["x_O"] = built["x_O"].assess(OutcomeEvidence(cand))
         notes.append("x_Q not assessed: no trusted solver or surrogate was given")
@@ -518,7 +528,7 @@ def _assess(plan: _Plan) -> SelfConfidenceReport:
         notes.append("x_P not assessed: no history store was given")
     return SelfConfidenceReport(task=the_task.config(), solver=candidate.config(),
                                 factors=tuple(results[k] for k in FACTOR_KINDS if k in results),
-                                notes=tuple(notes))
+                                notes=tuple(notes), flags=tuple(flags))
 
 
 @attrs.frozen

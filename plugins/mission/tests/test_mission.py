@@ -24,6 +24,7 @@ from famsec_core import (
     StoreError,
     Transition,
 )
+from famsec_core.values import NOT_UNDERSTOOD
 
 FIELD = FieldSimulation(300, {"p_trans": 0.7})
 SMALL = {kind: {"bootstrap": 100} for kind in ("x_Q", "x_O", "x_P", "x_M")}
@@ -121,7 +122,9 @@ def test_unknown_command_is_reported_not_refused(candidate) -> None:
     rep = assess_mission("flibber the wotsit quarkly", candidate=candidate, episodes=5,
                          seed=0, workers=1)
     assert not rep["x_I"].inputs["known"] and rep["x_I"].value < 0
-    assert any("was not understood" in n for n in rep.notes)
+    assert [f.code for f in rep.flags] == [NOT_UNDERSTOOD]
+    assert rep["x_I"].has_flag(NOT_UNDERSTOOD) and "was not understood" in rep.flags[0].message
+    assert f"warning: {rep.flags[0].message}" in rep.table().splitlines()
 
 
 def test_trusted_surrogate(command, candidate, surrogate_file) -> None:

@@ -21,6 +21,7 @@ from famsec_core import (
     EvidenceError,
     FactorResult,
     FamsecError,
+    Flag,
     GaussianPredictionEvidence,
     Interval,
     Param,
@@ -31,6 +32,7 @@ from famsec_core import (
     VerbalScale,
 )
 from famsec_core.components import Factor
+from famsec_core.values import TOO_LITTLE_EVIDENCE
 
 from .strata import (
     ESTIMATES,
@@ -45,7 +47,13 @@ from .uniformity import half_distance_for_detection, to_confidence, uniformity_t
 
 __all__ = ["SCALE", "COMMON_PARAMS", "TRANSITION_PARAMS", "STRATA_CHOICES",
            "SurpriseIndexFactor", "GaussianSurpriseFactor", "score_transitions",
-           "transitions_result", "window_result", "zero_flag"]
+           "transitions_result", "window_result", "zero_flag",
+           "MODEL_DEPARTURE", "ZERO_PROBABILITY"]
+
+#: Flag codes of x_M results besides the core's TOO_LITTLE_EVIDENCE (all listed with their
+#: meanings in docs/architecture.md).
+MODEL_DEPARTURE = "model-departure"
+ZERO_PROBABILITY = "zero-probability"
 
 #: Verbal labels of x_M (value <= bound gets the label).
 SCALE = VerbalScale(bounds=(-0.5, 0.0, 0.5, 0.8),
@@ -96,7 +104,7 @@ def window_result(factor: str, options: Mapping[str, Any], si: np.ndarray, *,
                   total: int, less: np.ndarray | None = None, tie: np.ndarray | None = None,
                   structures: Sequence[tuple[float, ...] | None] | None = None,
                   extra: Mapping[str, Any] | None = None,
-                  flags: Sequence[str] = ()) -> FactorResult:
+                  flags: Sequence[Flag] = ()) -> FactorResult:
     """The x_M result of a window of surprise indices ``si`` (already windowed).
 
     ``less`` and ``tie`` give each index's randomisation interval (default: the index
@@ -112,8 +120,8 @@ def window_result(factor: str, options: Mapping[str, Any], si: np.ndarray, *,
     flags = list(flags)
     inputs["mean_surprise"] = float(si.mean()) if n else None
     if n < options["min_window"]:
-        flags.append(f"window of {n} observation(s) is below min_window = "
-                     f"{options['min_window']}: no information")
+        flags.append(Flag(TOO_LITTLE_EVIDENCE, f"window of {n} observation(s) is below "
+                          f"min_window = {options['min_window']}: no information"))
         return FactorResult(factor, "x_M", 0.0, "too few observations", inputs, params,
                             None, tuple(flags))
     less = si if less is None else np.asarray(less, dtype=float)
@@ -147,8 +155,8 @@ def window_result(factor: str, options: Mapping[str, Any], si: np.ndarray, *,
         "half_distance": options["half_distance"],
         "direction": _direction(described, p_value, options["alpha"])})
     if p_value < options["alpha"]:
-        flags.append(f"departure from the model is significant ({inputs['test']}: p = "
-                     f"{p_value:.3g} < {options['alpha']:g})")
+        flags.append(Flag(MODEL_DEPARTURE, f"departure from the model is significant "
+                          f"({inputs['test']}: p = {p_value:.3g} < {options['alpha']:g})"))
     interval = None
     if options["bootstrap"] > 0:
         rng = np.random.default_rng((options["seed"], 1))
@@ -189,13 +197,13 @@ def _direction(strata: Sequence[Mapping[str, Any]], p_value: float, alpha: float
             f"{names(under)}")
 
 
-def zero_flag(zero: list[int]) -> list[str]:
+def zero_flag(zero: list[int]) -> list[Flag]:
     """The flag naming window positions whose observed outcome had probability 0."""
     if not zero:
         return []
     head = ", ".join(map(str, zero[:5])) + (", ..." if len(zero) > 5 else "")
-    return [f"{len(zero)} observation(s) had probability 0 under the model (surprise 0; "
-            f"window positions {head})"]
+    return [Flag(ZERO_PROBABILITY, f"{len(zero)} observation(s) had probability 0 under the "
+                 f"model (surprise 0; window positions {head})")]
 
 
 def score_transitions(model: TransitionModel, observations: Sequence[Transition],

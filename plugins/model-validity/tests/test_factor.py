@@ -16,6 +16,7 @@ from famsec_model_validity import (
     surprise_parts,
     to_confidence,
 )
+from famsec_model_validity.factor import MODEL_DEPARTURE, ZERO_PROBABILITY
 from famsec_model_validity.strata import (
     Strata,
     assign_strata,
@@ -44,6 +45,7 @@ from famsec_core import (
     Transition,
     TransitionEvidence,
 )
+from famsec_core.values import TOO_LITTLE_EVIDENCE
 
 
 class DictModel:
@@ -281,7 +283,8 @@ def test_correct_model_scores_high_and_wrong_model_low() -> None:
     bad = SurpriseIndexFactor().assess(TransitionEvidence(_observations(1500, wrong_world),
                                                           MODEL))
     assert bad.value < -0.5 and bad.inputs["p_value"] < 1e-6
-    assert any("significant" in f for f in bad.flags)
+    assert bad.has_flag(MODEL_DEPARTURE) and not good.has_flag(MODEL_DEPARTURE)
+    assert any("significant" in f.message for f in bad.flags)
     assert "over-confident" in bad.inputs["direction"]
 
 
@@ -319,7 +322,8 @@ def test_zero_probability_is_reported_not_fatal() -> None:
     r = SurpriseIndexFactor().assess(TransitionEvidence(obs, model))
     assert r.inputs["zero_probability"] == [30, 31, 32]
     assert [r.inputs["surprise"][i] for i in (30, 31, 32)] == [0.0, 0.0, 0.0]
-    assert any("probability 0" in f for f in r.flags)
+    assert [f.code for f in r.flags] == [ZERO_PROBABILITY]
+    assert "probability 0" in r.flags[0].message
     assert r.in_range
 
 
@@ -327,7 +331,8 @@ def test_too_few_observations_is_labelled() -> None:
     obs = _observations(5, TRUE)
     r = SurpriseIndexFactor().assess(TransitionEvidence(obs, MODEL))
     assert r.value == 0.0 and r.label == "too few observations"
-    assert r.interval is None and any("min_window" in f for f in r.flags)
+    assert r.interval is None and [f.code for f in r.flags] == [TOO_LITTLE_EVIDENCE]
+    assert "min_window" in r.flags[0].message
     assert len(r.inputs["surprise"]) == 5
 
 

@@ -23,20 +23,24 @@ from famsec_core.plugins import get_registry
 from famsec_core.progress import Progress
 from famsec_core.seeding import check_seed
 from famsec_core.store import ResultStore
+from famsec_core.values import Flag
 
 from . import figures
 from .outputs import package_versions, write_csv, write_json
 from .paper_claims import claims_for
 from .presets import EXPERIMENTS, Preset, SurrogateConfig, SweepConfig, preset
-from .report import Section, write_report
+from .report import Section, result_flags, write_report
 from .surrogate_experiments import SurrogateResult, run_surrogate_experiment
 from .sweeps import SweepResult, run_sweep
 
 __all__ = ["experiment_1", "experiment_2", "experiment_3", "experiment_4",
            "experiment_classes", "run_experiment", "reproduce", "Reproduction",
-           "check_request"]
+           "check_request", "sweep_notes", "sweep_flags", "TIMEOUTS"]
 
 Result = SweepResult | SurrogateResult
+
+#: Flag code of a sweep in which some episodes timed out after max_steps.
+TIMEOUTS = "timeouts"
 
 
 def run_experiment(key: str, preset_name: str = "quick", *, seed: int = 0,
@@ -240,21 +244,30 @@ def _write_sweep(folder: Path, result: SweepResult, seed: int, seconds: float) -
     cols = ["setting", "mean", "std", "p_exit", "p_caught", "p_timeout", "x_q", "x_q_low",
             "x_q_high", "x_q_label", "x_o", "x_o_label"]
     return Section(result.config.key, result.config.title, intro, rows, cols, figs, claims,
-                   notes=sweep_notes(result), seconds=seconds)
+                   notes=sweep_notes(result), seconds=seconds, flags=sweep_flags(result))
 
 
 def sweep_notes(result: SweepResult) -> list[str]:
-    """What the data say about the verdicts: timeouts, where r_L comes from, P(exit)."""
+    """What the data say about the verdicts: where r_L comes from, P(exit)."""
     eps = [(s.label, ep) for s in result.settings for ep in (s.distribution.episodes or ())]
     if not eps:
         return []
-    timeouts = sum(ep.outcome == "timeout" for _, ep in eps)
     label, low = min(eps, key=lambda item: item[1].reward)
     exits = ", ".join(f"{s.label} {s.outcome_rate('exit'):.2f}" for s in result.settings)
-    return [f"{timeouts} of {len(eps)} episodes ({timeouts / len(eps):.0%}) timed out after "
-            f"max_steps; r_L = {low.reward:g} comes from a {low.outcome} episode of "
-            f"{low.steps} steps ({label}). A wide r pulls every x_Q toward 1.",
+    return [f"r_L = {low.reward:g} comes from a {low.outcome} episode of {low.steps} steps "
+            f"({label}). A wide r pulls every x_Q toward 1.",
             f"P(exit) per setting: {exits}."]
+
+
+def sweep_flags(result: SweepResult) -> list[Flag]:
+    """The sweep's warnings: episodes that timed out, and every factor result's flags."""
+    eps = [ep for s in result.settings for ep in (s.distribution.episodes or ())]
+    timeouts = sum(ep.outcome == "timeout" for ep in eps)
+    out = [Flag(TIMEOUTS, f"{timeouts} of {len(eps)} episodes ({timeouts / len(eps):.0%}) "
+                "timed out after max_steps")] if timeouts else []
+    for s in result.settings:
+        out += result_flags(s.label, s.x_q, s.x_o)
+    return out
 
 
 def _write_surrogate(folder: Path, result: SurrogateResult, seed: int, seconds: float

@@ -11,10 +11,11 @@ from typing import Any
 import attrs
 
 from famsec_core.store import atomic_write_text
+from famsec_core.values import FactorResult, Flag
 
 from .claims import ClaimVerdict
 
-__all__ = ["Section", "write_report"]
+__all__ = ["Section", "result_flags", "write_report"]
 
 _BADGE = {"agrees": "#2ca02c", "within noise": "#ff7f0e", "disagrees": "#d62728",
           "not tested": "#7f7f7f"}
@@ -33,6 +34,13 @@ class Section:
     claims: Sequence[ClaimVerdict]
     notes: Sequence[str] = ()
     seconds: float = 0.0
+    #: Warnings (their messages are shown after the notes).
+    flags: Sequence[Flag] = ()
+
+
+def result_flags(where: str, *results: FactorResult) -> list[Flag]:
+    """The flags of ``results``, each message prefixed with ``where`` and the factor kind."""
+    return [Flag(f.code, f"{where}, {r.kind}: {f.message}") for r in results for f in r.flags]
 
 
 def _fmt(value: Any) -> str:
@@ -87,6 +95,7 @@ def markdown(sections: Sequence[Section], header: Mapping[str, Any], root: Path)
                 lines.append(f"| {c.source} | {c.claim} | **{c.verdict}** | {ev} |")
             lines.append("")
         lines += [f"- {n}" for n in s.notes]
+        lines += [f"- **warning**: {f.message}" for f in s.flags]
         lines.append("")
     return "\n".join(lines)
 
@@ -143,8 +152,10 @@ def html_report(sections: Sequence[Section], header: Mapping[str, Any]) -> str:
                 parts.append("<tr>" + "".join(f"<td>{e(_fmt(row.get(c)))}</td>"
                                               for c in s.columns) + "</tr>")
             parts.append("</table></details>")
-        if s.notes:
-            parts.append("<ul>" + "".join(f"<li>{e(n)}</li>" for n in s.notes) + "</ul>")
+        if s.notes or s.flags:
+            parts.append("<ul>" + "".join(f"<li>{e(n)}</li>" for n in s.notes)
+                         + "".join(f"<li><b>warning</b>: {e(f.message)}</li>" for f in s.flags)
+                         + "</ul>")
     parts.append("</body></html>")
     return "\n".join(parts)
 

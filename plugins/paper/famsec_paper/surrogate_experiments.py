@@ -30,7 +30,7 @@ from . import figures
 from .outputs import write_csv, write_json
 from .paper_claims import claims_for
 from .presets import SurrogateConfig
-from .report import Section
+from .report import Section, result_flags
 
 __all__ = ["PointResult", "SurrogateResult", "run_surrogate_experiment", "axes"]
 
@@ -232,8 +232,10 @@ def surrogate_section(folder: Path, result: SurrogateResult, seed: int, seconds:
     cols = ["point", "candidate", "mean", "std", "trusted_pred_mean", "trusted_pred_std",
             "trusted_direct_mean", "x_q", "x_q_low", "x_q_high", "x_q_label", "x_q_direct",
             "x_o"]
+    flags = [f for p in result.points for c in p.candidates
+             for f in result_flags(f"{c} @ {p.label}", p.x_q[c], p.x_o[c])]
     return Section(cfg.key, cfg.title, intro, rows, cols, figs, claims, notes=notes,
-                   seconds=seconds)
+                   seconds=seconds, flags=flags)
 
 
 def _exit_rate(dist: fc.RewardDistribution) -> float:

@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import attrs
 import pytest
 from famsec_paper.claims import BANDS, Check, judge
 from famsec_paper.experiments import check_request, reproduce
@@ -20,7 +21,7 @@ from famsec_paper.presets import EXPERIMENTS, PRESETS, preset
 from famsec_core.cli import main
 from famsec_core.errors import ParameterError
 from famsec_core.store import DISTRIBUTIONS, ResultStore
-from famsec_core.values import FactorResult, Interval
+from famsec_core.values import FactorResult, Flag, Interval
 
 FIGURES = {"1": ("xq.png", "distributions.png"), "2": ("xq.png", "distributions.png"),
            "3": ("surrogate.png", "candidates.png"), "4": ("surrogate.png", "candidates.png"),
@@ -104,6 +105,27 @@ def test_a_claim_without_simulated_settings_is_not_tested():
     assert part.verdict == "agrees" and "not simulated" in part.details[1]
 
 
+def test_report_shows_flag_messages_in_markdown_and_html(tmp_path):
+    from famsec_paper.report import Section, html_report, markdown, result_flags
+
+    flagged = attrs.evolve(_result(0.8, 0.7, 0.9), flags=(
+        Flag("rewards-outside-range", "candidate rewards [-5, 1] fall outside [-4, 1]"),))
+    flags = result_flags("depth 2", flagged)
+    assert flags == [Flag("rewards-outside-range",
+                          "depth 2, x_Q: candidate rewards [-5, 1] fall outside [-4, 1]")]
+    flags.append(Flag("timeouts", "3 of 40 episodes (8%) timed out after max_steps"))
+    section = Section("1", "Experiment 1: depth", "intro", [], [], [], [], notes=("a note",),
+                      flags=flags)
+    header = {"preset": "smoke", "seed": 0, "workers": 1, "seconds": 1.0,
+              "versions": {"famsec": "0", "python": "3"}}
+    md = markdown([section], header, tmp_path)
+    assert "- a note\n- **warning**: depth 2, x_Q: candidate rewards [-5, 1] fall outside" in md
+    assert "- **warning**: 3 of 40 episodes (8%) timed out after max_steps" in md
+    page = html_report([section], header)
+    assert "<li><b>warning</b>: 3 of 40 episodes (8%) timed out after max_steps</li>" in page
+    assert "rewards-outside-range" not in md + page  # people read the message, not the code
+
+
 def _result(value, lo, hi):
     return FactorResult("solver-quality", "x_Q", value, "label",
                         interval=Interval(lo, hi))
@@ -161,6 +183,12 @@ def test_smoke_invariants(smoke):
             assert 0 < s.x_q.value < 2 and -1 <= s.x_o.value <= 1
             assert s.distribution.n == 8
             assert result.reward_range.low <= s.distribution.samples.min()
+        section = next(sec for sec in rep.sections if sec.key == key)
+        timed_out = any(ep.outcome == "timeout" for s in result.settings
+                        for ep in s.distribution.episodes)
+        assert any(f.code == "timeouts" for f in section.flags) == timed_out
+        flagged = sum(len(s.x_q.flags) + len(s.x_o.flags) for s in result.settings)
+        assert sum(f.code != "timeouts" for f in section.flags) == flagged
     for key in ("3", "4"):
         result = rep.results[key]
         assert len(result.points) == 2

@@ -43,6 +43,7 @@ from famsec_core import (
     EvidenceError,
     Factor,
     FactorResult,
+    Flag,
     HistoryEvidence,
     HistoryRecord,
     Interval,
@@ -50,15 +51,18 @@ from famsec_core import (
     ParameterError,
     ParamSpec,
 )
+from famsec_core.values import TOO_LITTLE_EVIDENCE
 
 from .store import canonical_json
 
 __all__ = ["KERNELS", "SOLVER_MATCH", "NO_INFORMATION", "SimilarityWeightedFactor",
-           "kernel_weights", "parse_scales"]
+           "kernel_weights", "parse_scales", "ALL_SOLVERS"]
 
 KERNELS = ("gaussian", "tricube")
 SOLVER_MATCH = ("config", "name", "any")
 NO_INFORMATION = "no information"
+#: Flag code: no solver was given, so past runs of every solver count.
+ALL_SOLVERS = "all-solvers"
 
 
 def parse_scales(text: str) -> dict[str, float]:
@@ -179,12 +183,13 @@ class SimilarityWeightedFactor(Factor):
             "solver": dict(evidence.solver) if evidence.solver is not None else None,
         }
         params = self.params.to_json(o)
-        flags: list[str] = []
+        flags: list[Flag] = []
         if evidence.solver is None and o["solver_match"] != "any":
-            flags.append("no solver given: past runs of every solver count")
+            flags.append(Flag(ALL_SOLVERS, "no solver given: past runs of every solver count"))
         if m < o["min_ess"]:
-            flags.append(f"similarity-weighted sample count {m:.3g} is below min_ess = "
-                         f"{o['min_ess']:g}: the history says nothing about this task")
+            flags.append(Flag(TOO_LITTLE_EVIDENCE, f"similarity-weighted sample count {m:.3g} "
+                              f"is below min_ess = {o['min_ess']:g}: the history says nothing "
+                              "about this task"))
             return FactorResult(self.name, self.factor_kind, 0.0, NO_INFORMATION, inputs,
                                 params, None, tuple(flags))
 

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 from famsec_past_performance import NO_INFORMATION, SimilarityWeightedFactor, kernel_weights
+from famsec_past_performance.factor import ALL_SOLVERS
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -20,6 +21,7 @@ from famsec_core import (
     ParameterError,
     RewardDistribution,
 )
+from famsec_core.values import TOO_LITTLE_EVIDENCE
 
 NAMES = ("p_trans", "n_nodes")
 SOLVER = {"kind": "solver", "name": "mcts", "version": "1", "params": {"depth": 3}}
@@ -102,7 +104,8 @@ def test_no_information() -> None:
     for history in ([], [rec((0.1, 40.0), [2000.0] * 50)], [rec(QUERY, [2000.0] * 5)]):
         r = f.assess(evidence(history))
         assert (r.value, r.label, r.interval) == (0.0, NO_INFORMATION, None)
-        assert any("min_ess" in flag for flag in r.flags)
+        assert r.has_flag(TOO_LITTLE_EVIDENCE)
+        assert any("min_ess" in flag.message for flag in r.flags)
         assert r.inputs["weighted_n"] < 10
     # Kish's ESS alone would call one far-ish run with many samples "full information"
     far_ish = SimilarityWeightedFactor().assess(evidence([rec((0.95, 13.0), [2000.0] * 200)]))
@@ -134,7 +137,8 @@ def test_solver_matching() -> None:
     assert by["name"].value == 0.0 and by["name"].inputs["used"] == 2
     assert by["any"].inputs["used"] == 2
     none = SimilarityWeightedFactor(bootstrap=0).assess(evidence(history, solver=None))
-    assert none.inputs["used"] == 2 and any("no solver" in f for f in none.flags)
+    assert none.inputs["used"] == 2 and none.has_flag(ALL_SOLVERS)
+    assert not by["config"].has_flag(ALL_SOLVERS)
 
 
 def test_bad_input() -> None:

@@ -1,0 +1,135 @@
+"""A distribution of episode rewards: simulated samples or a (predicted) Gaussian summary."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import attrs
+import numpy as np
+
+from ..errors import EvidenceError
+from .episode import EpisodeRecord
+from .frozen import frozen_array, frozen_mapping
+from .jsonable import to_jsonable
+from .surrogate_estimate import SurrogateEstimate
+
+__all__ = ["RewardDistribution"]
+
+
+def _array_eq(a: Any, b: Any) -> bool:
+    if a is None or b is None:
+        return a is b
+    return bool(np.array_equal(a, b))
+
+
+def _check_samples(samples: Any) -> np.ndarray:
+    arr = np.asarray(samples, dtype=float).ravel()
+    if arr.size == 0:
+        raise EvidenceError("reward samples are empty; at least one sample is needed")
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        raise EvidenceError(
+            f"reward sample {bad[0]} is {float(arr[bad[0]])!r}; rewards must be finite numbers")
+    return frozen_array(arr)
+
+
+def _check_prediction(_instance: Any, _attribute: Any, value: Any) -> None:
+    if value is not None and not isinstance(value, SurrogateEstimate):
+        raise EvidenceError(f"prediction {value!r} must be a SurrogateEstimate or None")
+
+
+@attrs.frozen
+class RewardDistribution:
+    """A distribution of episode rewards: samples (when simulated) or a Gaussian summary.
+
+    ``std`` is the sample standard deviation with ``n - 1`` in the denominator (as the
+    authors' Julia code computes it); a single sample has std 0. Surrogate predictions
+    carry no samples, only ``mean`` and ``std``, and ``prediction``: the surrogate's own
+    uncertainty and domain (:class:`SurrogateEstimate`). ``provenance`` says where it
+    came from (task and solver configuration, seed, package versions).
+    """
+
+    mean: float
+    std: float
+    samples: np.ndarray | None = attrs.field(default=None, eq=attrs.cmp_using(eq=_array_eq))
+    provenance: Mapping[str, Any] = attrs.field(factory=dict, converter=frozen_mapping,
+                                                eq=False)
+    episodes: tuple[EpisodeRecord, ...] | None = attrs.field(default=None, eq=False,
+                                                             repr=False)
+    prediction: SurrogateEstimate | None = attrs.field(default=None,
+                                                       validator=_check_prediction)
+
+    def __attrs_post_init__(self) -> None:
+        if not math.isfinite(self.mean):
+            raise EvidenceError(f"distribution mean {self.mean!r} must be a finite number")
+        if not math.isfinite(self.std) or self.std < 0:
+            raise EvidenceError(
+                f"distribution std {self.std!r} must be a finite number >= 0")
+
+    @classmethod
+    def from_samples(cls, samples: Iterable[float], *, provenance: Mapping[str, Any] | None
+                     = None, episodes: Sequence[EpisodeRecord] | None = None
+                     ) -> RewardDistribution:
+        """Build from per-episode rewards; rejects empty, NaN or infinite samples."""
+        arr = _check_samples(list(samples) if not isinstance(samples, np.ndarray) else samples)
+        std = float(arr.std(ddof=1)) if arr.size > 1 else 0.0
+        return cls(float(arr.mean()), std, arr, provenance or {},
+                   tuple(episodes) if episodes is not None else None)
+
+    @classmethod
+    def gaussian(cls, mean: float, std: float, *, provenance: Mapping[str, Any] | None = None,
+                 prediction: SurrogateEstimate | None = None) -> RewardDistribution:
+        """A summary-only distribution (e.g. a surrogate's prediction)."""
+        return cls(float(mean), float(std), None, provenance or {}, prediction=prediction)
+
+    @property
+    def n(self) -> int:
+        """Number of samples (0 for a summary-only distribution)."""
+        return 0 if self.samples is None else int(self.samples.size)
+
+    def quantiles(self, qs: Sequence[float] = (0.05, 0.25, 0.5, 0.75, 0.95)) -> dict[float, float]:
+        """Empirical quantiles (linear interpolation); needs samples."""
+        if self.samples is None:
+            raise EvidenceError("quantiles need samples; this distribution is a summary only")
+        return {float(q): float(np.quantile(self.samples, q)) for q in qs}
+
+    def outcome_counts(self) -> dict[str, int]:
+        """Counts of episode outcomes (needs per-episode records)."""
+        counts: dict[str, int] = {}
+        for ep in self.episodes or ():
+            counts[ep.outcome] = counts.get(ep.outcome, 0) + 1
+        return counts
+
+    def summary(self) -> dict[str, Any]:
+        """Mean, std, n and quantiles, JSON-able."""
+        out: dict[str, Any] = {"n": self.n, "mean": self.mean, "std": self.std}
+        if self.samples is not None:
+            out["quantiles"] = {str(k): v for k, v in self.quantiles().items()}
+            out["min"] = float(self.samples.min())
+            out["max"] = float(self.samples.max())
+        if self.episodes:
+            out["outcomes"] = self.outcome_counts()
+        return out
+
+    def to_json(self, *, episodes: bool = False) -> dict[str, Any]:
+        out = self.summary()
+        out["samples"] = None if self.samples is None else self.samples.tolist()
+        out["provenance"] = to_jsonable(self.provenance)
+        if self.prediction is not None:
+            out["prediction"] = self.prediction.to_json()
+        if episodes and self.episodes is not None:
+            out["episodes"] = [e.to_json() for e in self.episodes]
+        return out
+
+    @classmethod
+    def from_json(cls, data: Mapping[str, Any]) -> RewardDistribution:
+        episodes = data.get("episodes")
+        eps = tuple(EpisodeRecord.from_json(e) for e in episodes) if episodes else None
+        if data.get("samples") is not None:
+            return cls.from_samples(data["samples"], provenance=data.get("provenance"),
+                                    episodes=eps)
+        pred = data.get("prediction")
+        return cls.gaussian(data["mean"], data["std"], provenance=data.get("provenance"),
+                            prediction=SurrogateEstimate.from_json(pred) if pred else None)
