@@ -152,7 +152,7 @@ def _hook(kind: str, *components: Any) -> Any:
 
 @hookimpl
 def famsec_register_commands(registry: Any) -> None:
-    registry.add("explode", lambda p: None, _explode, help="raises RuntimeError")
+    registry.add_command("explode", lambda p: None, _explode, help="raises RuntimeError")
 
 
 def _kit() -> types.ModuleType:

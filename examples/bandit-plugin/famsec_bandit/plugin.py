@@ -6,22 +6,24 @@ plugin implements only the hooks it needs, marked with ``famsec_core.hookimpl``.
 
 from __future__ import annotations
 
-from famsec_core import hookimpl
-from famsec_core.registry import KindRegistrar
+from famsec_core import Registrar, hookimpl
 
 from .solver import EpsilonGreedySolver
 from .task import BanditTask
 
-__all__ = ["famsec_register_tasks", "famsec_register_solvers"]
+__all__ = ["FAMSEC_PLUGIN_API", "famsec_register_tasks", "famsec_register_solvers"]
+
+#: The famsec plugin API this plugin is written against (see the plugin guide).
+FAMSEC_PLUGIN_API = "1.0"
 
 
 @hookimpl
-def famsec_register_tasks(registry: KindRegistrar) -> None:
+def famsec_register_tasks(registry: Registrar) -> None:
     """Register the bandit task."""
     registry.add(BanditTask)
 
 
 @hookimpl
-def famsec_register_solvers(registry: KindRegistrar) -> None:
+def famsec_register_solvers(registry: Registrar) -> None:
     """Register the epsilon-greedy solver."""
     registry.add(EpsilonGreedySolver)
