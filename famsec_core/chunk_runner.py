@@ -29,6 +29,7 @@ from typing import Any
 
 import attrs
 
+from . import contracts
 from .components import Policy, Solver, Task
 from .episode_runner import run_episode
 from .errors import FamsecError, ParameterError
@@ -72,10 +73,7 @@ class _RunState:
 
     def get_policy(self) -> Policy:
         if self.policy is None:
-            self.policy = self.solver.solve(self.task, self.seed)
-            if not isinstance(self.policy, Policy):
-                raise FamsecError(f"{self.solver.label()}.solve returned "
-                                  f"{type(self.policy).__name__}; expected a Policy")
+            self.policy = contracts.solve(self.solver, self.task, self.seed)
         return self.policy
 
 
@@ -122,16 +120,17 @@ def _simulate_range(state: _RunState, job: _Job, lo: int, hi: int
                     ) -> tuple[list[EpisodeRecord], str]:
     """Episodes ``lo .. hi - 1``: the solver's batch path if it has one, else Python."""
     seeds = EpisodeSeeds(job.seed, lo, hi)
-    batch = state.solver.run_episodes(state.task, seeds, job.max_steps, job.record)
-    if batch is not None:
-        records = list(batch)
+    with contracts.calling(state.solver, "run_episodes()"):
+        batch = state.solver.run_episodes(state.task, seeds, job.max_steps, job.record)
+        records = None if batch is None else list(batch)
+    if records is not None:
         if len(records) != hi - lo:
-            raise FamsecError(f"{state.solver.label()}.run_episodes returned "
-                              f"{len(records)} records for {hi - lo} seeds")
+            raise contracts.broken(state.solver, f"run_episodes() returned {len(records)} "
+                                   f"records for {hi - lo} seeds")
         for i, rec in enumerate(records):
             if type(rec) is not EpisodeRecord and not isinstance(rec, EpisodeRecord):
-                raise FamsecError(f"{state.solver.label()}.run_episodes returned a "
-                                  f"{type(rec).__name__}; expected EpisodeRecord")
+                raise contracts.broken(state.solver, f"run_episodes() returned a "
+                                       f"{type(rec).__name__}; expected EpisodeRecord")
             if rec.index != lo + i:
                 # Records come back indexed by position in ``seeds``; these objects are
                 # fresh and the engine's alone, so the offset is set in place (attrs.evolve
@@ -139,7 +138,8 @@ def _simulate_range(state: _RunState, job: _Job, lo: int, hi: int
                 object.__setattr__(rec, "index", lo + i)
         return records, "batch"
     policy = state.get_policy()
-    return [run_episode(state.task, policy, seeds[i], lo + i, job.max_steps, job.record)
+    return [run_episode(state.task, policy, seeds[i], lo + i, job.max_steps, job.record,
+                        solver=state.solver)
             for i in range(hi - lo)], "python"
 
 
