@@ -28,6 +28,7 @@ from famsec_core.assessment import (
     loads,
 )
 from famsec_core.errors import ParameterError
+from famsec_core.values import RewardRange
 
 MINIMAL = """
 schema = 1
@@ -91,6 +92,13 @@ points = [{ "task.p_trans" = 0.5 }]
     assert a.evidence["x_I"] == Command("get out fast", "vip-escort-profiles")
     assert a.sweep == Sweep({"solver.depth": (1, 3)}, ({"task.p_trans": 0.5},))
     assert [p.label() for p in a.sweep.expand()] == ["depth=1", "depth=3", "p_trans=0.5"]
+
+
+def test_a_declared_reward_range_is_read_and_written() -> None:
+    a = loads("reward_range = { low = -100, high = 50.5 }\n" + MINIMAL)
+    assert (a.reward_range.low, a.reward_range.high, a.reward_range.source) == \
+        (-100.0, 50.5, "declared")
+    assert loads(a.to_toml()) == a
 
 
 def test_relative_paths_are_relative_to_the_file(tmp_path: Path) -> None:
@@ -157,6 +165,13 @@ BAD = [
     (MINIMAL + "[sweep]\ngrid = { \"solver.depth\" = [1] }\npointz = []",
      "a.toml: sweep.pointz: unknown key; did you mean 'points'?"),
     ("schema = 1\n[task\n", "a.toml: not valid TOML"),
+    ("reward_range = { low = 1 }\n" + MINIMAL, "a.toml: reward_range.high: is required"),
+    ("reward_range = { low = 'a', high = 2 }\n" + MINIMAL,
+     "a.toml: reward_range.low: expected a finite number, got \"a\""),
+    ("reward_range = { low = 3, high = 2 }\n" + MINIMAL,
+     "a.toml: reward_range: low 3 must be below high 2"),
+    ("reward_range = { low = -inf, high = 2 }\n" + MINIMAL,
+     "a.toml: reward_range.low: expected a finite number, got -Infinity"),
 ]
 
 
@@ -223,13 +238,16 @@ def assessments(draw: st.DrawFn) -> Assessment:
         Sweep, st.dictionaries(st.sampled_from(["task.a", "solver.b", "solver.c-d"]),
                                st.lists(_scalars, min_size=1, max_size=3).map(tuple),
                                min_size=1))))
+    rr = draw(st.one_of(st.none(), st.tuples(st.floats(-1e9, 1e9), st.floats(1e-3, 1e9)).map(
+        lambda lw: RewardRange(lw[0], lw[0] + lw[1], source="declared"))))
     return Assessment(ComponentChoice(draw(_names), draw(_params)), cands, trusted, factors,
                       evidence, sweep, draw(st.integers(1, 10**9)), draw(st.integers(0, 2**63)),
-                      draw(st.one_of(st.none(), st.text(min_size=1).filter(str.strip))))
+                      draw(st.one_of(st.none(), st.text(min_size=1).filter(str.strip))), rr)
 
 
 @given(assessments())
 def test_to_toml_round_trips(a: Assessment) -> None:
+    # Any text, DEL and control characters included, is written as valid TOML.
     text = a.to_toml()
     assert text.startswith(f"schema = {SCHEMA_VERSION}\n")
     assert loads(text) == a

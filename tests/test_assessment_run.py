@@ -23,6 +23,7 @@ from famsec_core.assessment import (
 )
 from famsec_core.assessment.result import AssessmentResult
 from famsec_core.engine import simulate
+from famsec_core.values import NOT_UNDERSTOOD
 
 TASK = ComponentChoice("vip-escort", {"network": "original", "p_trans": 0.8,
                                       "discount": 0.95, "rwd_sense": -100.0})
@@ -35,7 +36,7 @@ def _assessment(**changes: Any) -> Assessment:
                       SimulatedTrusted("value-iteration", label="vi"), episodes=12, seed=4)
     return Assessment(**{**{f: getattr(base, f) for f in
                             ("task", "candidates", "trusted", "factors", "evidence", "sweep",
-                             "episodes", "seed", "title")}, **changes})
+                             "episodes", "seed", "title", "reward_range")}, **changes})
 
 
 PLAN_ERRORS = [
@@ -143,6 +144,24 @@ def test_a_command_configures_the_task_and_gives_x_i() -> None:
     x_i = result["shallow"]["x_I"]
     assert x_i.kind == "x_I" and -1 <= x_i.value <= 1
     assert any("from the 'cautious' profile" in n for n in plan.notes)
+
+
+def test_a_command_not_understood_is_a_flag_on_every_report() -> None:
+    a = _assessment(evidence={"x_I": Command("florble the quux", "vip-escort-profiles")})
+    result = a.run(progress=False, store=None)
+    for c in result.candidates:
+        assert [f.code for f in c.report.flags] == [NOT_UNDERSTOOD]
+        assert c.report["x_I"].has_flag(NOT_UNDERSTOOD)
+    assert "the command was not understood" in result.table() or \
+        "was not understood" in result.candidates[0].report.table()
+
+
+def test_a_declared_reward_range_is_used_for_every_x_q() -> None:
+    rr = fc.RewardRange(-20000.0, 2000.0, source="declared")
+    result = _assessment(reward_range=rr).run(progress=False, store=None)
+    assert result.reward_range == rr
+    assert all(c.report["x_Q"].inputs["reward_range"]["low"] == -20000.0
+               for c in result.candidates)
 
 
 def test_the_result_round_trips_through_json() -> None:

@@ -16,7 +16,7 @@ from typing import Any
 
 import attrs
 
-from ..values import FACTOR_KINDS, FrozenMapping
+from ..values import FACTOR_KINDS, FrozenMapping, RewardRange
 
 __all__ = [
     "ComponentChoice", "Candidate", "SimulatedTrusted", "SurrogateTrusted", "Trusted",
@@ -196,7 +196,8 @@ class Assessment:
     (kinds left out use their default implementation); ``evidence`` maps ``x_M``, ``x_P``
     and ``x_I`` to their evidence source. x_Q needs ``trusted``; x_O needs nothing more
     than the candidates' runs. A factor without evidence is left out of the report, and a
-    note says so.
+    note says so. ``reward_range`` fixes x_Q's r_L and r_H instead of the rule (the
+    runs' extremes, or the surrogate's stored range).
     """
 
     task: ComponentChoice
@@ -210,6 +211,7 @@ class Assessment:
     episodes: int = 250
     seed: int = 0
     title: str | None = None
+    reward_range: RewardRange | None = None
 
     def factor_kinds(self) -> tuple[str, ...]:
         """The kinds this assessment computes, in the report's order."""

@@ -26,7 +26,7 @@ from ..evidence import (
 )
 from ..keys import canonical_json
 from ..params import suggest
-from ..values import FACTOR_KINDS
+from ..values import FACTOR_KINDS, NOT_UNDERSTOOD, Flag
 from .declaration import (
     Assessment,
     Candidate,
@@ -82,6 +82,7 @@ class Plan:
     surrogate_path: Path | None = None
     interpretation: Interpretation | None = None
     notes: tuple[str, ...] = ()
+    flags: tuple[Flag, ...] = ()
 
     @property
     def runs(self) -> int:
@@ -293,10 +294,16 @@ def _interpret(c: _Checker, a: Assessment) -> tuple[Interpretation | None, dict[
     replaced = {k: v for k, v in spec.items() if k in a.task.params}
     notes += [f"task: {k}={a.task.params[k]} declared, overriding the profile's {v}"
               for k, v in replaced.items()]
-    if not reading.known:
-        notes.append(f"warning: the command was not understood; the task uses the closest "
-                     f"reading, {profile!r}")
     return reading, {k: v for k, v in spec.items() if k in kept}, notes
+
+
+def _command_flags(reading: Interpretation | None) -> tuple[Flag, ...]:
+    if reading is None or reading.known:
+        return ()
+    profile = reading.profiles[max(range(len(reading.profiles)),
+                                   key=lambda i: reading.probabilities[i])]
+    return (Flag(NOT_UNDERSTOOD, f"the command was not understood; the task uses the "
+                                 f"closest reading, {profile!r}"),)
 
 
 def build_plan(assessment: Assessment, *, registry: Any = None,
@@ -334,4 +341,5 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
     if a.trusted is None:
         notes.append("x_Q is left out: no trusted reference is declared")
     path = a.trusted.path if isinstance(a.trusted, SurrogateTrusted) else None
-    return Plan(a, tuple(points), factors, surrogate, path, interpretation, tuple(notes))
+    return Plan(a, tuple(points), factors, surrogate, path, interpretation, tuple(notes),
+                _command_flags(interpretation))

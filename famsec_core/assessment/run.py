@@ -22,7 +22,9 @@ from ..evidence import InterpretationEvidence, OutcomeEvidence, SolverQualityEvi
 from ..store import ResultStore
 from ..values import (
     FACTOR_KINDS,
+    OUT_OF_DOMAIN,
     FactorResult,
+    Flag,
     RewardDistribution,
     RewardRange,
     SelfConfidenceReport,
@@ -64,6 +66,8 @@ class _Runner:
 
 
 def _reward_range(plan: Plan, runs: list[RewardDistribution]) -> RewardRange | None:
+    if plan.assessment.reward_range is not None:
+        return plan.assessment.reward_range
     if plan.surrogate is not None:
         return plan.surrogate.metadata.reward_range
     if plan.assessment.trusted is None:
@@ -120,11 +124,13 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
             factors: dict[str, FactorResult] = {}
             if x_i is not None:
                 factors["x_I"] = x_i
-            factors.update(_quality_and_outcome(plan, point, cand.solver, run, trusted, rr,
-                                                trusted_results))
+            quality, flags = _quality_and_outcome(plan, point, cand.solver, run, trusted, rr,
+                                                  trusted_results)
+            factors.update(quality)
             report = SelfConfidenceReport(
                 task=point.task.config(), solver=cand.solver.config(),
-                factors=tuple(factors[k] for k in FACTOR_KINDS if k in factors))
+                factors=tuple(factors[k] for k in FACTOR_KINDS if k in factors),
+                flags=(*plan.flags, *flags))
             results.append(CandidateResult(cand.label, point.label, report, run))
     return AssessmentResult(a.title, tuple(results), tuple(trusted_results), rr, notes)
 
@@ -132,17 +138,18 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
 def _quality_and_outcome(plan: Plan, point: TaskPoint, solver: Solver,
                          run: RewardDistribution, trusted: RewardDistribution | None,
                          rr: RewardRange | None, trusted_results: list[TrustedResult]
-                         ) -> Mapping[str, FactorResult]:
+                         ) -> tuple[Mapping[str, FactorResult], tuple[Flag, ...]]:
+    """x_O, and x_Q against the trusted run or the surrogate; the report's own flags."""
     out = {"x_O": plan.factors["x_O"].assess(OutcomeEvidence(run))}
     if rr is None:
-        return out
+        return out, ()
     if trusted is not None:
         xq = plan.factors["x_Q"].assess(
             SolverQualityEvidence(candidate=run, trusted=trusted, reward_range=rr))
         out["x_Q"] = attrs.evolve(xq, inputs={
             **xq.inputs, "trusted_solver": point.trusted.config() if point.trusted else None,
             "trusted_run": run_summary(trusted), "candidate_run": run_summary(run)})
-        return out
+        return out, ()
     declared = plan.assessment.trusted
     if plan.surrogate is not None and isinstance(declared, SurrogateTrusted):
         from ..pipeline import predict_trusted
@@ -153,7 +160,16 @@ def _quality_and_outcome(plan: Plan, point: TaskPoint, solver: Solver,
                                              point.label, dist))
         xq = plan.factors["x_Q"].assess(
             SolverQualityEvidence(candidate=run, trusted=dist, reward_range=rr))
-        out["x_Q"] = attrs.evolve(xq, inputs={
+        flags = xq.flags
+        if not prediction.in_domain:
+            # One domain flag on x_Q, naming the reasons (the factor's own sees only the
+            # estimate), and one on the report.
+            flags = (*(f for f in flags if f.code != OUT_OF_DOMAIN),
+                     Flag(OUT_OF_DOMAIN, f"surrogate out of domain: {prediction.reason}"))
+        out["x_Q"] = attrs.evolve(xq, flags=flags, inputs={
             **xq.inputs, "surrogate": prediction.drilldown(str(plan.surrogate_path)),
             "candidate_run": run_summary(run)})
-    return out
+        if not prediction.in_domain:
+            return out, (Flag(OUT_OF_DOMAIN, "the task is outside the surrogate's training "
+                                             f"domain: {prediction.reason}"),)
+    return out, ()

@@ -6,6 +6,7 @@ The file's keys (schema 1)::
     title = "..."                   # optional
     episodes = 250                  # per run (default 250)
     seed = 0                        # default 0
+    reward_range = { low = -1e4, high = 2e3 }   # optional: fixes x_Q's r_L and r_H
 
     [task]                          # required
     name = "vip-escort"
@@ -57,7 +58,7 @@ from typing import Any
 
 from ..errors import ParameterError
 from ..params import suggest
-from ..values import FACTOR_KINDS
+from ..values import FACTOR_KINDS, RewardRange
 from .declaration import (
     AXIS_TARGETS,
     Assessment,
@@ -291,8 +292,19 @@ def _sweep(r: _Reader, value: Any) -> Sweep:
     return Sweep(grid, tuple(points))
 
 
-_TOP = ("schema", "title", "episodes", "seed", "task", "candidates", "trusted", "factors",
-        "evidence", "sweep")
+_TOP = ("schema", "title", "episodes", "seed", "reward_range", "task", "candidates", "trusted",
+        "factors", "evidence", "sweep")
+
+
+def _reward_range(r: _Reader, value: Any) -> RewardRange:
+    t = r.table(value, "reward_range", ("low", "high"), required=("low", "high"))
+    for key in ("low", "high"):
+        v = t[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise r.fail(f"reward_range.{key}", f"expected a finite number, got {_show(v)}")
+    if t["low"] >= t["high"]:
+        raise r.fail("reward_range", f"low {t['low']} must be below high {t['high']}")
+    return RewardRange(float(t["low"]), float(t["high"]), source="declared")
 
 
 def _assessment(doc: dict[str, Any], r: _Reader) -> Assessment:
@@ -314,6 +326,7 @@ def _assessment(doc: dict[str, Any], r: _Reader) -> Assessment:
         episodes=r.integer(t.get("episodes", 250), "episodes", 1),
         seed=r.integer(t.get("seed", 0), "seed", 0),
         title=r.string(t["title"], "title") if "title" in t else None,
+        reward_range=_reward_range(r, t["reward_range"]) if "reward_range" in t else None,
     )
 
 
@@ -359,9 +372,9 @@ class _Writer:
                 return "inf" if value > 0 else "-inf"
             return repr(value)
         if isinstance(value, str):
-            return json.dumps(value, ensure_ascii=False)
+            return _string(value)
         if isinstance(value, Path):
-            return json.dumps(str(value), ensure_ascii=False)
+            return _string(str(value))
         if isinstance(value, (list, tuple)):
             return "[" + ", ".join(self.value(v, f"{key}[{i}]")
                                    for i, v in enumerate(value)) + "]"
@@ -385,9 +398,14 @@ class _Writer:
         self.lines.append(text)
 
 
+def _string(text: str) -> str:
+    # JSON's escapes are TOML's, but TOML also forbids a raw DEL (U+007F) in a string.
+    return json.dumps(text, ensure_ascii=False).replace("\x7f", "\\u007f")
+
+
 def _key(name: str) -> str:
     bare = name.replace("-", "").replace("_", "").isalnum() and name.isascii()
-    return name if bare else json.dumps(name)
+    return name if bare else _string(name)
 
 
 _SOURCE_WRITERS: Mapping[type, Callable[[Any], dict[str, Any]]] = {
@@ -411,6 +429,9 @@ def dumps(assessment: Assessment) -> str:
         w.set("title", a.title, "title")
     w.set("episodes", a.episodes, "episodes")
     w.set("seed", a.seed, "seed")
+    if a.reward_range is not None:
+        w.set("reward_range", {"low": a.reward_range.low, "high": a.reward_range.high},
+              "reward_range")
     w.header("[task]")
     w.set("name", a.task.name, "task.name")
     w.set("params", dict(a.task.params), "task.params")
