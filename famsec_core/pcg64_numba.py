@@ -5,15 +5,15 @@ itself does not require). Two forms of the same stream, both equal to what
 ``numpy.random.Generator.random()`` returns for the generator the state came from, bit
 for bit:
 
-- :func:`next_double` steps a state held in a ``uint64[4]`` array (one row of
+- :func:`next_double_in_place` steps a state held in a ``uint64[4]`` array (one row of
   ``EpisodeSeeds.pcg64_states()``) in place::
 
-      states = seeds.pcg64_states()          # one row per episode
-      u = next_double(states[i])             # == default_rng(seeds[i]).random()
+      states = seeds.pcg64_states()             # one row per episode
+      u = next_double_in_place(states[i])       # == default_rng(seeds[i]).random()
 
-- :func:`advance` threads the state through local values, ``(hi, lo, u) =
-  advance(hi, lo, inc_hi, inc_lo)``, for innermost loops (MCTS search) that keep it in
-  registers.
+- :func:`next_double_from_words` threads the state through local values, ``(hi, lo, u) =
+  next_double_from_words(hi, lo, inc_hi, inc_lo)``, for innermost loops (MCTS search)
+  that keep it in registers.
 
 State words: ``(state_hi, state_lo, inc_hi, inc_lo)``: PCG64's 128-bit LCG state and
 increment. The 64 x 64 -> 128-bit product is one LLVM ``mul i128`` (:func:`mul128`).
@@ -30,7 +30,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-__all__ = ["mul128", "advance", "next_uint64", "next_double"]
+__all__ = ["mul128", "next_double_from_words", "next_uint64", "next_double_in_place"]
 
 _M_HI = np.uint64(0x2360ED051FC65DA4)
 _M_LO = np.uint64(0x4385DF649FCCF645)
@@ -72,8 +72,8 @@ def _step(hi, lo, inc_hi, inc_lo):  # type: ignore[no-untyped-def]
 
 
 @numba.njit(cache=True, inline="always")
-def advance(hi, lo, inc_hi, inc_lo):  # type: ignore[no-untyped-def]
-    """Advance the state one step: ``(new_hi, new_lo, uniform in [0, 1))``."""
+def next_double_from_words(hi, lo, inc_hi, inc_lo):  # type: ignore[no-untyped-def]
+    """The next uniform in [0, 1) of the state held in words: ``(new_hi, new_lo, u)``."""
     out_hi, out_lo, word = _step(hi, lo, inc_hi, inc_lo)
     return out_hi, out_lo, np.float64(word >> _S11) * _TO_DOUBLE
 
@@ -88,6 +88,7 @@ def next_uint64(state: np.ndarray) -> np.uint64:
 
 
 @numba.njit(cache=True)
-def next_double(state: np.ndarray) -> float:
-    """A uniform double in [0, 1): the next ``Generator.random()`` of this stream."""
+def next_double_in_place(state: np.ndarray) -> float:
+    """A uniform double in [0, 1), the next ``Generator.random()`` of the stream held in
+    ``state`` (uint64[4]), which is stepped in place."""
     return np.float64(next_uint64(state) >> _S11) * _TO_DOUBLE

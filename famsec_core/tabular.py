@@ -6,13 +6,18 @@ transitions of row ``r`` are ``next_state[row_ptr[r]:row_ptr[r + 1]]`` with prob
 states absorb: their rows hold a single self-transition with probability 1 and reward 0.
 
 Sampling convention: a transition is drawn with one ``rng.random()`` call and inverse
-CDF over the row's transitions in stored order. Tasks whose generative ``step`` draws the
-same way produce the same trajectories from a tabular and a generic solver path.
+CDF over the row's transitions in stored order (:func:`sample_row`; compiled loops use its
+twin :func:`famsec_core.tabular_numba.sample_transition`). Tasks whose generative ``step``
+draws the same way produce the same trajectories from a tabular and a generic solver path.
+
+A task may attach a :class:`FactoredLayout` to its export (``TabularMDP.factored``): a
+declared structure (states as pairs of independently moving parts) that solvers may
+exploit; every solver must give the same answers without it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Iterable
 from typing import Any
 
 import attrs
@@ -20,7 +25,7 @@ import numpy as np
 
 from .errors import EvidenceError
 
-__all__ = ["TabularMDP", "sample_row", "readonly_array"]
+__all__ = ["TabularMDP", "FactoredLayout", "sample_row", "readonly_array"]
 
 
 def readonly_array(dtype: Any) -> Callable[[Any], np.ndarray]:
@@ -38,17 +43,94 @@ def readonly_array(dtype: Any) -> Callable[[Any], np.ndarray]:
 
 
 @attrs.frozen(eq=False)
+class FactoredLayout:
+    """An MDP whose states are pairs of parts that move independently, one by the action.
+
+    State ``(i, j)`` has index ``i * n_uncontrolled + j``. The *controlled* part ``i``
+    moves under action ``a`` by the kernel ``K_a(i, i')``; the *uncontrolled* part ``j``
+    moves by itself by ``M(j, j')``, independently; a transition's reward depends only on
+    the state it lands in. For a non-terminal ``(i, j)``::
+
+        P((i', j') | (i, j), a) = K_a(i, i') M(j, j'),   reward = arrival_reward[i', j']
+
+    With ``swap_to_diagonal`` (both parts move on one space, so the two sizes agree), the
+    outcome in which the parts swap (``i' = j`` and ``j' = i``) lands on ``(i', i')``
+    instead (the VIP escort: meeting the pursuer on an edge is a capture). Terminal
+    states (``terminal[i, j]``) absorb with reward 0.
+
+    Kernels are CSR arrays: row ``i * n_actions + a`` of ``controlled_*`` lists ``K_a(i, .)``
+    and row ``j`` of ``uncontrolled_*`` lists ``M(j, .)``. :meth:`joint_row` enumerates a
+    row's outcomes controlled-outer, uncontrolled-inner. A solver can back up values in
+    ``O(n^2 d)`` per sweep instead of over every joint transition.
+    """
+
+    n_actions: int
+    controlled_ptr: np.ndarray = attrs.field(converter=readonly_array(np.int64))
+    controlled_next: np.ndarray = attrs.field(converter=readonly_array(np.int64))
+    controlled_prob: np.ndarray = attrs.field(converter=readonly_array(np.float64))
+    uncontrolled_ptr: np.ndarray = attrs.field(converter=readonly_array(np.int64))
+    uncontrolled_next: np.ndarray = attrs.field(converter=readonly_array(np.int64))
+    uncontrolled_prob: np.ndarray = attrs.field(converter=readonly_array(np.float64))
+    arrival_reward: np.ndarray = attrs.field(converter=readonly_array(np.float64))
+    terminal: np.ndarray = attrs.field(converter=readonly_array(np.bool_))
+    swap_to_diagonal: bool = False
+
+    def __attrs_post_init__(self) -> None:
+        if self.arrival_reward.ndim != 2 or self.terminal.shape != self.arrival_reward.shape:
+            raise EvidenceError(f"factored layout: arrival_reward {self.arrival_reward.shape} "
+                                f"and terminal {self.terminal.shape} must be one 2-d shape")
+        n_c, n_u = self.arrival_reward.shape
+        for name, rows, n_next in (("controlled", n_c * self.n_actions, n_c),
+                                   ("uncontrolled", n_u, n_u)):
+            ptr = getattr(self, f"{name}_ptr")
+            nxt, prob = getattr(self, f"{name}_next"), getattr(self, f"{name}_prob")
+            if ptr.shape != (rows + 1,) or nxt.shape != (int(ptr[-1]),) or \
+                    prob.shape != nxt.shape:
+                raise EvidenceError(f"factored layout: the {name} kernel needs {rows + 1} row "
+                                    f"pointers and one probability per next index")
+            if nxt.size and (nxt.min() < 0 or nxt.max() >= n_next):
+                raise EvidenceError(f"factored layout: a {name} next index is outside "
+                                    f"[0, {n_next})")
+        if self.swap_to_diagonal and n_c != n_u:
+            raise EvidenceError(f"factored layout: swap_to_diagonal needs both parts on one "
+                                f"space; they have {n_c} and {n_u} states")
+
+    @property
+    def n_controlled(self) -> int:
+        return int(self.arrival_reward.shape[0])
+
+    @property
+    def n_uncontrolled(self) -> int:
+        return int(self.arrival_reward.shape[1])
+
+    def joint_row(self, state: int, action: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(next states, probabilities, rewards) of one state-action pair, controlled
+        outcome outer, uncontrolled inner (a terminal state: its self-loop)."""
+        n_u = self.n_uncontrolled
+        i, j = divmod(int(state), n_u)
+        if self.terminal[i, j]:
+            return (np.array([state], dtype=np.int64), np.ones(1), np.zeros(1))
+        r = i * self.n_actions + action
+        lo, hi = self.controlled_ptr[r], self.controlled_ptr[r + 1]
+        ci, cp = self.controlled_next[lo:hi], self.controlled_prob[lo:hi]
+        lo, hi = self.uncontrolled_ptr[j], self.uncontrolled_ptr[j + 1]
+        uj, up = self.uncontrolled_next[lo:hi], self.uncontrolled_prob[lo:hi]
+        i2, j2 = np.repeat(ci, uj.size), np.tile(uj, ci.size)
+        prob = np.repeat(cp, up.size) * np.tile(up, cp.size)
+        if self.swap_to_diagonal:
+            j2 = np.where((i2 == j) & (j2 == i), i2, j2)
+        return i2 * n_u + j2, prob, self.arrival_reward[i2, j2]
+
+
+@attrs.frozen(eq=False)
 class TabularMDP:
     """A finite MDP in sparse CSR form (see the module docstring for the layout).
 
     ``decode(i)`` gives the task's state for index ``i`` and ``encode(state)`` the index.
-    ``factored`` optionally carries task-specific structure (e.g. the VIP escort's UGV
-    and pursuer kernels) for solvers that exploit it; generic solvers ignore it.
-    Convention: a ``factored`` object has a string attribute ``kind`` naming its layout
-    (``"<task>/<structure>"``, e.g. ``"vip-escort/ugv-pursuer"``). A solver recognises a
-    structure by comparing ``getattr(mdp.factored, "kind", None)`` with the string it
-    implements, never by importing the task's plugin; the string is the shared contract
-    and changes when the layout does.
+    ``factored`` is an optional :class:`FactoredLayout` of the same MDP, for solvers that
+    exploit it (value iteration's factored backup); a solver recognises it by type and
+    ignores it otherwise. Construction checks that its sizes and terminal mask agree
+    with the export; :meth:`check` also compares its rows with the CSR rows.
     """
 
     n_states: int
@@ -62,7 +144,9 @@ class TabularMDP:
     discount: float
     decode: Callable[[int], Hashable] = attrs.field(repr=False)
     encode: Callable[[Hashable], int] = attrs.field(repr=False)
-    factored: Any = attrs.field(default=None, repr=False)
+    factored: FactoredLayout | None = attrs.field(
+        default=None, repr=False,
+        validator=attrs.validators.optional(attrs.validators.instance_of(FactoredLayout)))
 
     def __attrs_post_init__(self) -> None:
         rows = self.n_states * self.n_actions
@@ -79,6 +163,16 @@ class TabularMDP:
         if not 0 <= self.initial_state < self.n_states:
             raise EvidenceError(f"initial state index {self.initial_state} is not in "
                                 f"[0, {self.n_states})")
+        if self.factored is not None:
+            self._check_layout_shape(self.factored)
+
+    def _check_layout_shape(self, f: FactoredLayout) -> None:
+        if (f.n_controlled * f.n_uncontrolled, f.n_actions) != (self.n_states, self.n_actions):
+            raise EvidenceError(f"factored layout has {f.n_controlled} x {f.n_uncontrolled} "
+                                f"states and {f.n_actions} actions; the export has "
+                                f"{self.n_states} states and {self.n_actions} actions")
+        if not np.array_equal(f.terminal.ravel(), self.terminal):
+            raise EvidenceError("factored layout's terminal mask differs from the export's")
 
     @property
     def nnz(self) -> int:
@@ -132,13 +226,29 @@ class TabularMDP:
                 ns, _p, r = self.row(int(s), a)
                 if not (np.all(ns == s) and np.all(r == 0)):
                     raise EvidenceError(f"terminal state {int(s)} does not absorb under action {a}")
+        if self.factored is not None:
+            self._check_layout_rows(self.factored, atol)
+
+    def _check_layout_rows(self, f: FactoredLayout, atol: float) -> None:
+        """The layout's rows give the CSR rows' distributions and rewards (first 1,000
+        non-terminal states, every action)."""
+        for s in np.flatnonzero(~self.terminal)[:1000]:
+            for a in range(self.n_actions):
+                ns, p, r = self.row(int(s), a)
+                f_ns, f_p, _f_r = f.joint_row(int(s), a)
+                want = np.bincount(ns, weights=p, minlength=self.n_states)
+                got = np.bincount(f_ns, weights=f_p, minlength=self.n_states)
+                arrival = f.arrival_reward.ravel()[ns]
+                if np.any(np.abs(want - got) > atol) or not np.array_equal(r, arrival):
+                    raise EvidenceError(f"factored layout disagrees with the transition row "
+                                        f"(state {int(s)}, action {a})")
 
     def sample(self, state: int, action: int, rng: np.random.Generator) -> tuple[int, float]:
         """Draw ``(next state index, reward)`` by the sampling convention: one
         ``rng.random()`` and inverse CDF over the row in stored order (:func:`sample_row`).
         """
         ns, p, r = self.row(state, action)
-        i = sample_row(ns, p, rng.random())
+        i = sample_row(p, rng.random())
         return int(ns[i]), float(r[i])
 
     def to_scipy(self) -> list[Any]:
@@ -152,15 +262,21 @@ class TabularMDP:
                 for k in range(self.n_actions)]
 
 
-def sample_row(next_states: np.ndarray, probs: np.ndarray, u: float) -> int:
+def sample_row(probs: Iterable[float], u: float) -> int:
     """Inverse-CDF pick of a position in a row, given one uniform draw ``u`` in [0, 1).
 
-    The reference for the sampling convention: the first position whose cumulative
-    probability exceeds ``u``; rounding slack falls on the last position.
+    The reference of the sampling convention: the first position whose cumulative
+    probability (summed left to right from 0.0) exceeds ``u``; rounding slack falls on the
+    last position. ``probs`` may be any iterable of floats (it is read only up to the
+    pick). Compiled loops use the twin :func:`famsec_core.tabular_numba.sample_transition`,
+    which picks the same position.
     """
     acc = 0.0
-    for i in range(len(probs)):
-        acc += probs[i]
+    i = -1
+    for i, p in enumerate(probs):
+        acc += p
         if u < acc:
             return i
-    return len(probs) - 1
+    if i < 0:
+        raise EvidenceError("cannot sample from an empty row")
+    return i

@@ -31,7 +31,8 @@ from famsec_core.values import EpisodeRecord
 try:  # numba comes with the compiled plugins; famsec_core itself does not need it
     import numba
 
-    from famsec_core.pcg64_numba import next_double
+    from famsec_core.pcg64_numba import next_double_in_place
+    from famsec_core.tabular_numba import cumulative_rows, sample_transition
 except ImportError:  # pragma: no cover
     numba = None
 needs_numba = pytest.mark.skipif(numba is None, reason="numba is not installed")
@@ -185,7 +186,7 @@ class RandomSolver(Solver):
             while not mdp.terminal[s] and steps < max_steps:
                 a = int(rng.integers(mdp.n_actions))
                 ns, p, r = mdp.row(s, a)
-                j = sample_row(ns, p, rng.random())
+                j = sample_row(p, rng.random())
                 s, rr = int(ns[j]), float(r[j])
                 total += rr
                 disc += w * rr
@@ -203,7 +204,7 @@ class FixedPolicy(Policy):
         return int(self.actions[state])
 
 
-def _compiled_episodes(states, row_ptr, next_state, prob, reward, terminal, actions,
+def _compiled_episodes(states, row_ptr, next_state, cdf, reward, terminal, actions,
                        n_actions, start, max_steps, gamma):
     n = states.shape[0]
     totals = np.zeros(n)
@@ -213,15 +214,8 @@ def _compiled_episodes(states, row_ptr, next_state, prob, reward, terminal, acti
     for i in range(n):
         s, total, disc, w, steps = start, 0.0, 0.0, 1.0, 0
         while not terminal[s] and steps < max_steps:
-            r = s * n_actions + actions[s]
-            u = next_double(states[i])
-            lo, hi = row_ptr[r], row_ptr[r + 1]
-            acc, j = 0.0, hi - 1
-            for k in range(lo, hi):
-                acc += prob[k]
-                if u < acc:
-                    j = k
-                    break
+            u = next_double_in_place(states[i])
+            j = sample_transition(row_ptr, cdf, s * n_actions + actions[s], u)
             s = next_state[j]
             total += reward[j]
             disc += w * reward[j]
@@ -254,7 +248,8 @@ class FixedSolver(Solver):
             return None
         m = task.tabular()
         tot, disc, steps, final = _compiled_episodes(
-            pcg64_states(seeds), m.row_ptr, m.next_state, m.prob, m.reward, m.terminal,
+            pcg64_states(seeds), m.row_ptr, m.next_state, cumulative_rows(m.row_ptr, m.prob),
+            m.reward, m.terminal,
             self._actions(task), m.n_actions, m.initial_state, max_steps, m.discount)
         return [EpisodeRecord(i, float(tot[i]), float(disc[i]), int(steps[i]),
                               task.outcome(int(final[i]), int(steps[i])))
@@ -289,7 +284,7 @@ def test_bulk_pcg64_states_match_numpy(seed, start, n):
     assert np.array_equal(bulk, one_by_one)
     for i in {0, n // 2, n - 1}:
         ref = np.random.default_rng(seeds[i]).random(3)
-        got = [next_double(bulk[i]) for _ in range(3)]
+        got = [next_double_in_place(bulk[i]) for _ in range(3)]
         assert ref.tolist() == got
 
 

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 from typing import Any
 
+import attrs
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from famsec_core import EvidenceError, TabularMDP
-from famsec_core.tabular import readonly_array, sample_row
+from famsec_core.tabular import FactoredLayout, readonly_array, sample_row
 
 # States 0, 1 and the terminal 2; actions 0 and 1. Rows are s * 2 + a.
 ROWS = [
@@ -108,14 +109,13 @@ def test_layout_validated_at_construction(kw: dict[str, Any], match: str) -> Non
 
 
 def test_sample_row_inverse_cdf() -> None:
-    ns = np.array([4, 5, 6])
     p = np.array([0.25, 0.5, 0.25])
-    assert [sample_row(ns, p, u) for u in (0.0, 0.2499, 0.25, 0.7499, 0.75, 0.9999)] == \
+    assert [sample_row(p, u) for u in (0.0, 0.2499, 0.25, 0.7499, 0.75, 0.9999)] == \
         [0, 0, 1, 1, 2, 2]
     # rounding slack (probabilities summing to slightly under 1) falls on the last entry
-    assert sample_row(ns, np.array([0.3, 0.3, 0.3999999]), 0.99999999) == 2
+    assert sample_row(np.array([0.3, 0.3, 0.3999999]), 0.99999999) == 2
     # a zero-probability entry is never picked
-    assert sample_row(ns, np.array([0.0, 1.0, 0.0]), 0.0) == 1
+    assert sample_row(np.array([0.0, 1.0, 0.0]), 0.0) == 1
 
 
 @given(st.integers(min_value=0, max_value=2**32 - 1), st.integers(0, 1), st.integers(0, 1))
@@ -126,7 +126,7 @@ def test_sample_uses_one_uniform_draw(seed: int, s: int, a: int) -> None:
     got = mdp.sample(s, a, rng)
     u = ref.random()
     ns, p, r = mdp.row(s, a)
-    i = sample_row(ns, p, u)
+    i = sample_row(p, u)
     assert got == (int(ns[i]), float(r[i]))
     assert rng.random() == ref.random()  # exactly one draw consumed
 
@@ -148,3 +148,86 @@ def test_readonly_array_is_contiguous_read_only_and_does_not_copy_a_fitting_arra
     assert convert(fitting) is fitting and not fitting.flags.writeable
     with pytest.raises(ValueError, match="read-only"):
         build().prob[0] = 1.0
+
+
+def test_sample_row_reads_any_iterable_up_to_the_pick() -> None:
+    seen: list[float] = []
+
+    def probs() -> Any:
+        for p in (0.5, 0.25, 0.25):
+            seen.append(p)
+            yield p
+
+    assert sample_row(probs(), 0.6) == 1 and seen == [0.5, 0.25]
+    with pytest.raises(EvidenceError, match="empty row"):
+        sample_row([], 0.5)
+
+
+# -- the factored layout: 2 controlled x 2 uncontrolled states, 2 actions ----------------
+
+def layout(**kw: Any) -> FactoredLayout:
+    args: dict[str, Any] = dict(
+        n_actions=2,
+        controlled_ptr=[0, 1, 3, 4, 5], controlled_next=[0, 0, 1, 1, 0],
+        controlled_prob=[1.0, 0.5, 0.5, 1.0, 1.0],
+        uncontrolled_ptr=[0, 2, 3], uncontrolled_next=[0, 1, 1], uncontrolled_prob=[0.5, 0.5, 1.0],
+        arrival_reward=[[-10.0, 1.0], [5.0, -10.0]], terminal=[[True, False], [False, True]])
+    args.update(kw)
+    return FactoredLayout(**args)
+
+
+def export_of(f: FactoredLayout) -> TabularMDP:
+    rows = [f.joint_row(s, a) for s in range(4) for a in range(2)]
+    ptr = np.cumsum([0] + [r[0].size for r in rows])
+    return TabularMDP(n_states=4, n_actions=2, row_ptr=ptr,
+                      next_state=np.concatenate([r[0] for r in rows]),
+                      prob=np.concatenate([r[1] for r in rows]),
+                      reward=np.concatenate([r[2] for r in rows]),
+                      terminal=f.terminal.ravel(), initial_state=1, discount=0.9,
+                      decode=int, encode=int, factored=f)
+
+
+def test_layout_joint_rows() -> None:
+    f = layout()
+    ns, p, r = f.joint_row(1, 1)  # (0, 1) under action 1: controlled to 0 or 1, free stays 1
+    assert ns.tolist() == [1, 3] and p.tolist() == [0.5, 0.5] and r.tolist() == [1.0, -10.0]
+    ns, p, r = f.joint_row(0, 0)  # terminal: a self loop
+    assert (ns.tolist(), p.tolist(), r.tolist()) == ([0], [1.0], [0.0])
+    export_of(f).check()
+    # From (1, 0) under action 1 the parts reach (0, 0) or (0, 1); the latter is a swap,
+    # which swap_to_diagonal lands on (0, 0) instead.
+    assert layout().joint_row(2, 1)[0].tolist() == [0, 1]
+    swapped = layout(swap_to_diagonal=True)
+    ns, p, r = swapped.joint_row(2, 1)
+    assert ns.tolist() == [0, 0] and p.tolist() == [0.5, 0.5] and r.tolist() == [-10.0, -10.0]
+    assert swapped.joint_row(1, 1)[0].tolist() == [1, 3]  # no swap from (0, 1)
+    export_of(swapped).check()
+
+
+@pytest.mark.parametrize(("kw", "match"), [
+    ({"terminal": [[True, False]]}, "must be one 2-d shape"),
+    ({"controlled_ptr": [0, 1, 3, 4]}, "controlled kernel needs 5 row pointers"),
+    ({"uncontrolled_next": [0, 2, 1]}, r"uncontrolled next index is outside \[0, 2\)"),
+    ({"arrival_reward": np.zeros((2, 3)), "terminal": np.zeros((2, 3), bool),
+      "uncontrolled_ptr": [0, 1, 2, 3], "uncontrolled_next": [0, 1, 2],
+      "uncontrolled_prob": [1.0, 1.0, 1.0], "swap_to_diagonal": True}, "one space"),
+])
+def test_factored_layout_validated_at_construction(kw: dict[str, Any], match: str) -> None:
+    with pytest.raises(EvidenceError, match=match):
+        layout(**kw)
+
+
+def test_export_checks_its_layout() -> None:
+    mdp = export_of(layout())
+    with pytest.raises(TypeError):
+        attrs.evolve(mdp, factored=object())
+    with pytest.raises(EvidenceError, match="terminal mask differs"):
+        attrs.evolve(mdp, factored=layout(terminal=[[True, False], [False, False]]))
+    with pytest.raises(EvidenceError, match="the export has 3 states and 2 actions"):
+        attrs.evolve(build(), factored=layout())
+    wrong = attrs.evolve(mdp, factored=layout(arrival_reward=[[-10.0, 2.0], [5.0, -10.0]]))
+    with pytest.raises(EvidenceError, match="disagrees with the transition row"):
+        wrong.check()
+    moved = attrs.evolve(mdp, factored=layout(uncontrolled_prob=[0.4, 0.6, 1.0]))
+    with pytest.raises(EvidenceError, match=r"row \(state 2, action 0\)"):
+        moved.check()

@@ -11,6 +11,7 @@ import numpy as np
 
 from famsec_core import EpisodeRecord, Policy, TabularMDP, Task
 from famsec_core.seeding import pcg64_states
+from famsec_core.tabular_numba import cumulative_rows
 
 from . import kernels
 from .config import Leaf, SearchConfig, decision_stats
@@ -41,7 +42,7 @@ class CompiledModel:
         if leaf.mode == "values":
             values = np.ascontiguousarray(leaf.values, dtype=np.float64)
         return cls(mdp=mdp, row_ptr=mdp.row_ptr, next_state=mdp.next_state,
-                   cdf=kernels.cumulative_rows(mdp.row_ptr, mdp.prob), reward=mdp.reward,
+                   cdf=cumulative_rows(mdp.row_ptr, mdp.prob), reward=mdp.reward,
                    terminal=mdp.terminal, leaf=leaf, leaf_values=values)
 
     @property

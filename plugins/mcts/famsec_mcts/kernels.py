@@ -1,10 +1,10 @@
 """Compiled (numba) MCTS over a tabular MDP: the search and whole episodes, array-only.
 
 Layout. The MDP is the core's CSR export (:class:`famsec_core.TabularMDP`) with the row
-probabilities replaced by their running sums (``cdf``), so a transition is one uniform
-draw and a scan for the first position whose cumulative probability exceeds it -- the
-same positions, from the same sums in the same order, as
-:func:`famsec_core.tabular.sample_row`.
+probabilities replaced by their running sums (``cdf``,
+:func:`famsec_core.tabular_numba.cumulative_rows`), so a transition is one uniform draw
+and :func:`famsec_core.tabular_numba.sample_transition` -- the core's one compiled row
+sampler, which picks as :func:`famsec_core.tabular.sample_row` does.
 
 The tree is a set of state nodes, at most one per state (a transposition table):
 
@@ -19,8 +19,9 @@ The tree is a set of state nodes, at most one per state (a transposition table):
 and rollout steps: its work). Every buffer is preallocated by the caller (see
 :mod:`famsec_mcts.compiled`); nothing is allocated per simulation.
 
-Random numbers: ``rng`` is a PCG64 state ``uint64[4]`` (:mod:`famsec_mcts.pcg`), held in
-registers while a search runs and written back at its end; each draw equals the next
+Random numbers: ``rng`` is a PCG64 state ``uint64[4]``
+(:func:`famsec_core.pcg64_numba.next_double_from_words`), held in registers while a search
+runs and written back at its end; each draw equals the next
 ``Generator.random()`` of the generator it came from. Draws happen in this order and
 nowhere else: one per tree transition; per rollout step one for the action
 (``int(u * A)``) and then one for the transition.
@@ -38,31 +39,20 @@ import numpy as np
 
 # Leaf estimator codes shared with the Python path (defined in config, which imports no
 # numba; global ints are compile-time constants in the kernels).
+from famsec_core.pcg64_numba import next_double_from_words
+from famsec_core.tabular_numba import sample_transition
+
 from .config import LEAF_ROLLOUT, LEAF_VALUES, LEAF_ZERO
-from .pcg import next_double
 
 __all__ = [
     "LEAF_ROLLOUT",
     "LEAF_ZERO",
     "LEAF_VALUES",
-    "cumulative_rows",
     "log_table",
     "search",
     "best_q_action",
     "run_episode",
 ]
-
-
-@nb.njit(cache=True)
-def cumulative_rows(row_ptr: np.ndarray, prob: np.ndarray) -> np.ndarray:
-    """Per-row running sums of ``prob``, accumulated left to right from 0."""
-    cdf = np.empty(prob.shape[0])
-    for r in range(row_ptr.shape[0] - 1):
-        acc = 0.0
-        for j in range(row_ptr[r], row_ptr[r + 1]):
-            acc += prob[j]
-            cdf[j] = acc
-    return cdf
 
 
 @nb.njit(cache=True)
@@ -72,17 +62,6 @@ def log_table(n: int) -> np.ndarray:
     for i in range(1, n):
         out[i] = math.log(i)
     return out
-
-
-@nb.njit(cache=True)
-def _draw(row_ptr, cdf, row, u):
-    """Position of the sampled transition in ``row`` for the uniform draw ``u``."""
-    lo = row_ptr[row]
-    last = row_ptr[row + 1] - 1
-    for j in range(lo, last):
-        if u < cdf[j]:
-            return j
-    return last
 
 
 @nb.njit(cache=True)
@@ -104,7 +83,8 @@ _ix = np.uint64
 
 # The search loop is written out in one body: numba keeps reference counting on arrays
 # passed to helper functions, even inlined ones, and atomic increments per tree step cost
-# more than the step itself. Helpers in the loop take scalars only (next_double).
+# more than the step itself. Helpers in the loop take scalars only
+# (next_double_from_words), besides the core's row sampler, inlined (sample_transition).
 @nb.njit(cache=True, error_model="numpy")
 def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
            root_state, depth, iterations, c, leaf_mode, leaf_values, logs,
@@ -166,12 +146,8 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
                         best_u = score[_ix(b)]
                         a = b
             # Sample (s', r): one draw, inverse CDF over the row in stored order.
-            hi, lo, u = next_double(hi, lo, inc_hi, inc_lo)
-            row = s * A + a
-            j = row_ptr[_ix(row)]
-            last = row_ptr[_ix(row + 1)] - 1
-            while j < last and u >= cdf[_ix(j)]:
-                j += 1
+            hi, lo, u = next_double_from_words(hi, lo, inc_hi, inc_lo)
+            j = sample_transition(row_ptr, cdf, s * A + a, u)
             s2 = next_state[_ix(j)]
             n_steps += 1
             path_node[_ix(k)] = node
@@ -198,16 +174,12 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
                 for _step in range(left - 1):
                     if terminal[_ix(x)]:
                         break
-                    hi, lo, u = next_double(hi, lo, inc_hi, inc_lo)
+                    hi, lo, u = next_double_from_words(hi, lo, inc_hi, inc_lo)
                     b = int(u * A)
                     if b >= A:
                         b = A - 1
-                    hi, lo, u = next_double(hi, lo, inc_hi, inc_lo)
-                    row = x * A + b
-                    j = row_ptr[_ix(row)]
-                    last = row_ptr[_ix(row + 1)] - 1
-                    while j < last and u >= cdf[_ix(j)]:
-                        j += 1
+                    hi, lo, u = next_double_from_words(hi, lo, inc_hi, inc_lo)
+                    j = sample_transition(row_ptr, cdf, x * A + b, u)
                     leaf += disc * reward[_ix(j)]
                     n_steps += 1
                     disc *= discount
@@ -264,10 +236,10 @@ def run_episode(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, disc
                       node_of, node_state, total, visits, q, meta, path_node, path_act,
                       path_rew, score)
         a = best_q_action(q, root, n_actions)
-        hi, lo, u = next_double(rng[0], rng[1], rng[2], rng[3])
+        hi, lo, u = next_double_from_words(rng[0], rng[1], rng[2], rng[3])
         rng[0] = hi
         rng[1] = lo
-        j = _draw(row_ptr, cdf, s * n_actions + a, u)
+        j = sample_transition(row_ptr, cdf, s * n_actions + a, u)
         r = reward[j]
         if record:
             rec_state[steps] = s

@@ -1,7 +1,7 @@
 """Moving a numpy PCG64 generator's state in and out of compiled code.
 
-The kernels draw with :func:`famsec_core.pcg64_numba.next_double` from a ``uint64[4]``
-state ``(state_hi, state_lo, inc_hi, inc_lo)``, which equals ``Generator.random()`` on
+The kernels draw with :func:`famsec_core.pcg64_numba.next_double_from_words` from a
+``uint64[4]`` state ``(state_hi, state_lo, inc_hi, inc_lo)``, which equals ``Generator.random()`` on
 the generator that state came from. A policy's ``act(state, rng)`` receives a numpy
 ``Generator``: its PCG64 state is copied out, stepped by the search, and written back,
 so the generator continues exactly as if the search had called ``rng.random()``.

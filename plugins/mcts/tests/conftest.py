@@ -86,7 +86,7 @@ class TableTask(Task):
     def step(self, state: Hashable, action: int, rng: np.random.Generator
              ) -> tuple[Hashable, float, bool]:
         ns, p, r = self._mdp.row(self._mdp.encode(state), action)
-        j = sample_row(ns, p, rng.random())
+        j = sample_row(p, rng.random())
         nxt = int(ns[j])
         return self._mdp.decode(nxt), float(r[j]), bool(self._mdp.terminal[nxt])
 

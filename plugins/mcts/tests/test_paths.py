@@ -8,12 +8,12 @@ import pytest
 from famsec_mcts import MCTSSolver
 from famsec_mcts.compiled import CompiledPolicy
 from famsec_mcts.generic import GenericPolicy
-from famsec_mcts.pcg import next_double
 from famsec_mcts.rngstate import pcg64_words, store_pcg64_words
 from hypothesis import given
 from hypothesis import strategies as st
 
 from famsec_core.engine import run_episode
+from famsec_core.pcg64_numba import next_double_from_words
 from famsec_core.seeding import pcg64_states
 
 settings_space = st.fixed_dictionaries({
@@ -38,7 +38,7 @@ def _draws(words, n):
     hi, lo, inc_hi, inc_lo = words[0], words[1], words[2], words[3]
     out = np.empty(n)
     for i in range(n):
-        hi, lo, out[i] = next_double(hi, lo, inc_hi, inc_lo)
+        hi, lo, out[i] = next_double_from_words(hi, lo, inc_hi, inc_lo)
     words[0] = hi
     words[1] = lo
     return out

@@ -55,7 +55,7 @@ def test_value_iteration_leaf():
     mdp = task.tabular()
     policy.act(task.initial_state(), np.random.default_rng(5))
     ns, p, r = mdp.row(mdp.initial_state, 0)
-    j = sample_row(ns, p, np.random.default_rng(5).random())
+    j = sample_row(p, np.random.default_rng(5).random())
     expected = r[j] + task.discount * (0.0 if mdp.terminal[ns[j]] else values[ns[j]])
     assert policy.last_decision()["q"][0] == expected
 

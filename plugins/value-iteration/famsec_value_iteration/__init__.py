@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from .solver import (
-    FACTORED_KIND,
     METHODS,
     NotConvergedWarning,
     ValueIterationPolicy,
@@ -12,4 +11,4 @@ from .solver import (
 )
 
 __all__ = ["ValueIterationSolver", "ValueIterationPolicy", "NotConvergedWarning",
-           "FACTORED_KIND", "METHODS", "stopping_threshold"]
+           "METHODS", "stopping_threshold"]

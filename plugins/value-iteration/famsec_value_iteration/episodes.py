@@ -3,8 +3,10 @@
 Episode ``i`` steps its own PCG64 stream (row ``i`` of
 ``famsec_core.seeding.pcg64_states(seeds)``, the stream of
 ``numpy.random.default_rng(seeds[i])``): each step draws one uniform and inverts the
-CDF over the tabular row in stored order, as ``Task.step`` does on the Python path,
-so the two paths give the same trajectories draw for draw.
+CDF over the tabular row in stored order (the core's
+:func:`~famsec_core.tabular_numba.sample_transition` over the rows' running sums ``cdf``),
+as ``Task.step`` does on the Python path, so the two paths give the same trajectories
+draw for draw.
 """
 
 from __future__ import annotations
@@ -12,15 +14,17 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from famsec_core.pcg64_numba import next_double
+from famsec_core.pcg64_numba import next_double_in_place
+from famsec_core.tabular_numba import sample_transition
 
 __all__ = ["run_fixed_policy"]
 
 
 @numba.njit(cache=True)
-def run_fixed_policy(row_ptr, next_state, prob, reward, terminal, n_actions, policy,
+def run_fixed_policy(row_ptr, next_state, cdf, reward, terminal, n_actions, policy,
                      initial_state, discount, max_steps, rng_states, record):
-    """Simulate one episode per row of ``rng_states`` (stepped in place).
+    """Simulate one episode per row of ``rng_states`` (stepped in place); ``cdf`` holds
+    the rows' running sums (:func:`famsec_core.tabular_numba.cumulative_rows`).
 
     Returns ``(total, discounted, steps, final, trace_ptr, trace_states, trace_rewards)``;
     with ``record`` the visited states of episode ``i`` (the initial one first) are
@@ -46,16 +50,8 @@ def run_fixed_policy(row_ptr, next_state, prob, reward, terminal, n_actions, pol
         if record:
             trace_states[pos + e] = s
         while t < max_steps and not terminal[s]:
-            row = s * n_actions + policy[s]
-            lo, hi = row_ptr[row], row_ptr[row + 1]
-            x = next_double(state)
-            k = hi - 1  # rounding slack falls on the last transition
-            acc = 0.0
-            for j in range(lo, hi):
-                acc += prob[j]
-                if x < acc:
-                    k = j
-                    break
+            k = sample_transition(row_ptr, cdf, s * n_actions + policy[s],
+                                  next_double_in_place(state))
             r = reward[k]
             g += r
             discounted[e] += weight * r

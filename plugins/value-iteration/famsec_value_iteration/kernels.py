@@ -1,4 +1,4 @@
-"""Compiled value-iteration sweeps: over CSR rows, and over the VIP escort's factors.
+"""Compiled value-iteration sweeps: over CSR rows, and over a FactoredLayout's kernels.
 
 Both run Jacobi sweeps ``V_{k+1} = max_a Q_k(., a)`` from ``V_0 = 0`` until the
 sup-norm residual ``max |V_{k+1} - V_k|`` falls below ``threshold`` or ``max_sweeps``
@@ -97,86 +97,78 @@ def csr_q(row_ptr, next_state, prob, r_sa, n_states, n_actions, discount, v):
     return q
 
 
-# -- the VIP escort's factored model --------------------------------------------------
-# V and Q are indexed [u, p] (0-based nodes). For a non-terminal (u, p):
-#   G[u', p'] = R(u', p') + d V[u', p']           (R: caught if u' = p', exit, else sense)
-#   H[u', p]  = sum_j M(p, p'_j) G[u', p'_j]       (the pursuer's move, O(N^2 deg))
-#   Q[u, p, a] = sum_i K_a(u, u'_i) H[u'_i, p]     (the UGV's move, O(N^2 A deg))
-# With swap_is_capture, the outcome (u' = p, p' = u) is a capture into (u', u'); Q gets
-# K_a(u, p) M(p, u) (rc + d V[p, p] - G[p, u]) added.
-# ``canon[u * A + a]`` is the lowest action with the same UGV row as a at u (the stays
-# beyond deg(u)); a duplicate's Q equals its canonical action's, so sweeps skip it.
+# -- the factored model (famsec_core.tabular.FactoredLayout) ---------------------------
+# V and Q are indexed [u, p]: u the controlled part, p the uncontrolled one (0-based).
+# For a non-terminal (u, p):
+#   G[u', p'] = R[u', p'] + d V[u', p']           (R: the layout's arrival reward)
+#   H[u', p]  = sum_j M(p, p'_j) G[u', p'_j]       (the uncontrolled move, O(N^2 deg))
+#   Q[u, p, a] = sum_i K_a(u, u'_i) H[u'_i, p]     (the controlled move, O(N^2 A deg))
+# With swap (swap_to_diagonal), the outcome (u' = p, p' = u) lands on (u', u'); Q gets
+# K_a(u, p) M(p, u) (G[p, p] - G[p, u]) added.
+# ``canon[u * A + a]`` is the lowest action with the same controlled row as a at u (e.g.
+# the VIP escort's stays beyond deg(u)); a duplicate's Q equals its canonical action's,
+# so sweeps skip it.
 
 
-def canonical_actions(ugv_ptr: np.ndarray, ugv_next: np.ndarray, ugv_prob: np.ndarray,
-                      n_nodes: int, n_actions: int) -> np.ndarray:
-    """``canon[u * A + a]``: the lowest action whose UGV row at ``u`` equals ``a``'s."""
-    canon = np.empty(n_nodes * n_actions, dtype=np.int64)
-    for u in range(n_nodes):
+def canonical_actions(ctl_ptr: np.ndarray, ctl_next: np.ndarray, ctl_prob: np.ndarray,
+                      n_controlled: int, n_actions: int) -> np.ndarray:
+    """``canon[u * A + a]``: the lowest action whose controlled row at ``u`` equals ``a``'s."""
+    canon = np.empty(n_controlled * n_actions, dtype=np.int64)
+    for u in range(n_controlled):
         seen: dict[tuple, int] = {}
         for a in range(n_actions):
             r = u * n_actions + a
-            lo, hi = ugv_ptr[r], ugv_ptr[r + 1]
-            key = (ugv_next[lo:hi].tobytes(), ugv_prob[lo:hi].tobytes())
+            lo, hi = ctl_ptr[r], ctl_ptr[r + 1]
+            key = (ctl_next[lo:hi].tobytes(), ctl_prob[lo:hi].tobytes())
             canon[r] = seen.setdefault(key, a)
     return canon
 
 
 @numba.njit(cache=True)
-def _factored_h(pur_ptr, pur_next, pur_prob, exit_, rwd_exit, rwd_caught, rwd_sense,
-                discount, v, g, h):
-    n = v.shape[0]
-    for u2 in range(n):
-        for p2 in range(n):
-            if u2 == p2:
-                rew = rwd_caught
-            elif u2 == exit_:
-                rew = rwd_exit
-            else:
-                rew = rwd_sense
-            g[u2, p2] = rew + discount * v[u2, p2]
-    for u2 in range(n):
-        for p in range(n):
+def _factored_h(unc_ptr, unc_next, unc_prob, arrival, discount, v, g, h):
+    n_c, n_u = v.shape
+    for u2 in range(n_c):
+        for p2 in range(n_u):
+            g[u2, p2] = arrival[u2, p2] + discount * v[u2, p2]
+    for u2 in range(n_c):
+        for p in range(n_u):
             acc = 0.0
-            for k in range(pur_ptr[p], pur_ptr[p + 1]):
-                acc += pur_prob[k] * g[u2, pur_next[k]]
+            for k in range(unc_ptr[p], unc_ptr[p + 1]):
+                acc += unc_prob[k] * g[u2, unc_next[k]]
             h[u2, p] = acc
 
 
 @numba.njit(cache=True)
-def _factored_qsa(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_actions, swap,
-                  rwd_caught, discount, v, g, h, u, p, a):
+def _factored_qsa(ctl_ptr, ctl_next, ctl_prob, unc_ptr, unc_next, unc_prob, n_actions, swap,
+                  g, h, u, p, a):
     r = u * n_actions + a
     acc = 0.0
-    for k in range(ugv_ptr[r], ugv_ptr[r + 1]):
-        u2 = ugv_next[k]
-        acc += ugv_prob[k] * h[u2, p]
+    for k in range(ctl_ptr[r], ctl_ptr[r + 1]):
+        u2 = ctl_next[k]
+        acc += ctl_prob[k] * h[u2, p]
         if swap and u2 == p:
-            for m in range(pur_ptr[p], pur_ptr[p + 1]):
-                if pur_next[m] == u:
-                    acc += ugv_prob[k] * pur_prob[m] * (rwd_caught + discount * v[p, p]
-                                                        - g[p, u])
+            for m in range(unc_ptr[p], unc_ptr[p + 1]):
+                if unc_next[m] == u:
+                    acc += ctl_prob[k] * unc_prob[m] * (g[p, p] - g[p, u])
     return acc
 
 
 @numba.njit(cache=True)
-def factored_solve(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_actions,
-                   canon, terminal, exit_, rwd_exit, rwd_caught, rwd_sense, swap, discount,
-                   threshold, max_sweeps):
+def factored_solve(ctl_ptr, ctl_next, ctl_prob, unc_ptr, unc_next, unc_prob, n_actions,
+                   canon, terminal, arrival, swap, discount, threshold, max_sweeps):
     """Value iteration on the factored model; returns (V[u, p], sweeps, residual)."""
-    n = terminal.shape[0]
-    v = np.zeros((n, n))
-    v_new = np.zeros((n, n))
-    g = np.empty((n, n))
-    h = np.empty((n, n))
+    n_c, n_u = terminal.shape
+    v = np.zeros((n_c, n_u))
+    v_new = np.zeros((n_c, n_u))
+    g = np.empty((n_c, n_u))
+    h = np.empty((n_c, n_u))
     residual = np.inf
     sweeps = 0
     while sweeps < max_sweeps:
-        _factored_h(pur_ptr, pur_next, pur_prob, exit_, rwd_exit, rwd_caught, rwd_sense,
-                    discount, v, g, h)
+        _factored_h(unc_ptr, unc_next, unc_prob, arrival, discount, v, g, h)
         residual = 0.0
-        for u in range(n):
-            for p in range(n):
+        for u in range(n_c):
+            for p in range(n_u):
                 if terminal[u, p]:
                     v_new[u, p] = 0.0
                     continue
@@ -184,8 +176,8 @@ def factored_solve(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_a
                 for a in range(n_actions):
                     if canon[u * n_actions + a] != a:
                         continue
-                    q = _factored_qsa(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob,
-                                      n_actions, swap, rwd_caught, discount, v, g, h, u, p, a)
+                    q = _factored_qsa(ctl_ptr, ctl_next, ctl_prob, unc_ptr, unc_next, unc_prob,
+                                      n_actions, swap, g, h, u, p, a)
                     if q > best:
                         best = q
                 v_new[u, p] = best
@@ -200,27 +192,26 @@ def factored_solve(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_a
 
 
 @numba.njit(cache=True)
-def factored_q(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next, pur_prob, n_actions, canon,
-               terminal, exit_, rwd_exit, rwd_caught, rwd_sense, swap, discount, v):
-    """Q[(u * N + p), a] for values ``v[u, p]`` (terminal states: 0)."""
-    n = terminal.shape[0]
-    g = np.empty((n, n))
-    h = np.empty((n, n))
-    _factored_h(pur_ptr, pur_next, pur_prob, exit_, rwd_exit, rwd_caught, rwd_sense, discount,
-                v, g, h)
-    q = np.zeros((n * n, n_actions))
-    for u in range(n):
-        for p in range(n):
+def factored_q(ctl_ptr, ctl_next, ctl_prob, unc_ptr, unc_next, unc_prob, n_actions, canon,
+               terminal, arrival, swap, discount, v):
+    """Q[(u * n_u + p), a] for values ``v[u, p]`` (terminal states: 0)."""
+    n_c, n_u = terminal.shape
+    g = np.empty((n_c, n_u))
+    h = np.empty((n_c, n_u))
+    _factored_h(unc_ptr, unc_next, unc_prob, arrival, discount, v, g, h)
+    q = np.zeros((n_c * n_u, n_actions))
+    for u in range(n_c):
+        for p in range(n_u):
             if terminal[u, p]:
                 continue
             for a in range(n_actions):
                 c = canon[u * n_actions + a]
                 if c != a:
-                    q[u * n + p, a] = q[u * n + p, c]
+                    q[u * n_u + p, a] = q[u * n_u + p, c]
                     continue
-                q[u * n + p, a] = _factored_qsa(ugv_ptr, ugv_next, ugv_prob, pur_ptr, pur_next,
-                                                pur_prob, n_actions, swap, rwd_caught, discount,
-                                                v, g, h, u, p, a)
+                q[u * n_u + p, a] = _factored_qsa(ctl_ptr, ctl_next, ctl_prob, unc_ptr,
+                                                  unc_next, unc_prob, n_actions, swap, g, h,
+                                                  u, p, a)
     return q
 
 

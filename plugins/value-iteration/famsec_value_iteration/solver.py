@@ -22,13 +22,11 @@ import numpy as np
 
 from famsec_core import EpisodeRecord, Param, ParameterError, ParamSpec, Policy, Solver, Task
 from famsec_core.seeding import EpisodeSeeds, pcg64_states
-from famsec_core.tabular import TabularMDP
+from famsec_core.tabular import FactoredLayout, TabularMDP
 
 __all__ = ["ValueIterationSolver", "ValueIterationPolicy", "NotConvergedWarning",
-           "FACTORED_KIND", "METHODS", "stopping_threshold"]
+           "METHODS", "stopping_threshold"]
 
-#: The factored structure this solver can exploit (the VIP escort's ``VipFactored``).
-FACTORED_KIND = "vip-escort/ugv-pursuer"
 METHODS = ("auto", "csr", "factored")
 
 _PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
@@ -85,14 +83,16 @@ class ValueIterationSolver(Solver):
         Param("max_iterations", int, 100_000, "sweep limit; reaching it warns and reports "
               "converged = false", low=1),
         Param("method", str, "auto", "`csr`: sweeps over the sparse rows; `factored`: the "
-              "VIP escort's factored backup, O(N^2 d) per sweep; `auto`: factored when the "
-              "task exports that structure", choices=METHODS),
+              "backup over the export's FactoredLayout (e.g. the VIP escort's), O(N^2 d) per "
+              "sweep; `auto`: factored when the export carries a FactoredLayout",
+              choices=METHODS),
     ))
     version = "1"
 
     def __init__(self, **values: Any) -> None:
         super().__init__(**values)
         self._memo: tuple[str, ValueIterationPolicy, TabularMDP] | None = None
+        self._cdf: tuple[TabularMDP, np.ndarray] | None = None
 
     def supports(self, task: Task) -> bool:
         return _export(task, quiet=True) is not None
@@ -120,11 +120,11 @@ class ValueIterationSolver(Solver):
         o = self.options
         threshold = stopping_threshold(o["epsilon"], mdp.discount)
         method = o["method"]
-        structured = getattr(mdp.factored, "kind", None) == FACTORED_KIND
+        structured = isinstance(mdp.factored, FactoredLayout)
         if method == "factored" and not structured:
             raise ParameterError(f"{self.label()} parameter 'method': 'factored' needs a task "
-                                 f"exporting the {FACTORED_KIND!r} structure; use 'csr' or "
-                                 f"'auto'")
+                                 f"whose tabular export carries a FactoredLayout; use 'csr' "
+                                 f"or 'auto'")
         use_factored = structured and method in ("auto", "factored")
         t0 = time.perf_counter()
         if use_factored:
@@ -159,7 +159,8 @@ class ValueIterationSolver(Solver):
         policy, mdp = self._solve(task)
         states = np.array(pcg64_states(seeds), dtype=np.uint64).reshape(-1, 4)
         total, disc, steps, final, ptr, trace_s, trace_r = run_fixed_policy(
-            mdp.row_ptr, mdp.next_state, mdp.prob, mdp.reward, mdp.terminal, mdp.n_actions,
+            mdp.row_ptr, mdp.next_state, self._cumulative_rows(mdp), mdp.reward,
+            mdp.terminal, mdp.n_actions,
             policy.policy, mdp.initial_state, mdp.discount, int(max_steps), states,
             bool(record))
         # Episode indices: the run's own for EpisodeSeeds (so the engine keeps the records
@@ -187,6 +188,15 @@ class ValueIterationSolver(Solver):
                 actions=tuple(int(pol[s]) for s in visited[:-1]),
                 rewards=tuple(trace_r[lo:hi].tolist())))
         return out
+
+
+    def _cumulative_rows(self, mdp: TabularMDP) -> np.ndarray:
+        """The rows' running sums the compiled sampler reads (kept for the last MDP)."""
+        if self._cdf is None or self._cdf[0] is not mdp:
+            from famsec_core.tabular_numba import cumulative_rows
+
+            self._cdf = (mdp, cumulative_rows(mdp.row_ptr, mdp.prob))
+        return self._cdf[1]
 
 
 def _caller_stacklevel() -> int:
@@ -235,10 +245,10 @@ def _solve_factored(mdp: TabularMDP, threshold: float, max_sweeps: int
     from . import kernels
 
     f = mdp.factored
-    k = f.kernels
-    canon = kernels.canonical_actions(k.ugv_ptr, k.ugv_next, k.ugv_prob, k.n_nodes, k.n_actions)
-    args = (k.ugv_ptr, k.ugv_next, k.ugv_prob, k.pur_ptr, k.pur_next, k.pur_prob, k.n_actions,
-            canon, f.terminal, f.exit, f.rwd_exit, f.rwd_caught, f.rwd_sense, f.swap_is_capture,
-            mdp.discount)
+    canon = kernels.canonical_actions(f.controlled_ptr, f.controlled_next, f.controlled_prob,
+                                      f.n_controlled, f.n_actions)
+    args = (f.controlled_ptr, f.controlled_next, f.controlled_prob, f.uncontrolled_ptr,
+            f.uncontrolled_next, f.uncontrolled_prob, f.n_actions, canon, f.terminal,
+            f.arrival_reward, f.swap_to_diagonal, mdp.discount)
     v, sweeps, residual = kernels.factored_solve(*args, threshold, max_sweeps)
     return v.ravel().copy(), sweeps, residual, kernels.factored_q(*args, v)

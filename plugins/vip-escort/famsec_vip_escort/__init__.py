@@ -5,8 +5,8 @@ from __future__ import annotations
 from .generators import GENERATORS
 from .model import ACTION_MODES, Kernels
 from .networks import NAMED_NETWORKS, Network
-from .tabular import FACTORED_KIND, VipFactored
+from .tabular import VipFactored
 from .task import FEATURE_NAMES, VipEscortTask
 
-__all__ = ["VipEscortTask", "VipFactored", "Kernels", "Network", "FACTORED_KIND",
+__all__ = ["VipEscortTask", "VipFactored", "Kernels", "Network",
            "FEATURE_NAMES", "GENERATORS", "ACTION_MODES", "NAMED_NETWORKS"]

@@ -5,6 +5,10 @@ State ``(u, p)`` (1-based node ids) has index ``(u - 1) * N + (p - 1)``; CSR row
 pursuer-inner (see :mod:`famsec_vip_escort.model`); a terminal state (``u`` is the
 exit, or ``u = p``) absorbs with one self-transition of probability 1 and reward 0.
 
+The export carries the model's :class:`~famsec_core.tabular.FactoredLayout`
+(:meth:`VipFactored.layout`: the UGV controlled, the pursuer uncontrolled), which solvers
+such as value iteration exploit.
+
 The rows are filled in blocks of consecutive UGV nodes: within a block every array
 is computed at once from the kernels (``numpy.repeat`` over row lengths), so the
 only Python loop is over blocks, never over state-action pairs.
@@ -17,14 +21,11 @@ import functools
 import attrs
 import numpy as np
 
-from famsec_core import TabularMDP
+from famsec_core.tabular import FactoredLayout, TabularMDP
 
 from .model import Kernels, ro_array
 
-__all__ = ["FACTORED_KIND", "VipFactored", "export", "decode_state", "encode_state"]
-
-#: ``VipFactored.kind``: what a solver checks before using the factored structure.
-FACTORED_KIND = "vip-escort/ugv-pursuer"
+__all__ = ["VipFactored", "export", "decode_state", "encode_state"]
 
 #: Transitions computed per block; bounds the temporary memory of the export.
 BLOCK_TRANSITIONS = 2_000_000
@@ -48,11 +49,26 @@ class VipFactored:
     rwd_sense: float
     swap_is_capture: bool
     terminal: np.ndarray = attrs.field(converter=ro_array(np.bool_))
-    kind: str = FACTORED_KIND
 
     @property
     def n_nodes(self) -> int:
         return self.kernels.n_nodes
+
+    def arrival_reward(self) -> np.ndarray:
+        """``R[u', p']``: the reward of a transition into ``(u', p')`` (0-based nodes)."""
+        n = self.n_nodes
+        rew = np.full((n, n), self.rwd_sense)
+        rew[self.exit, :] = self.rwd_exit
+        rew[np.arange(n), np.arange(n)] = self.rwd_caught
+        return rew
+
+    def layout(self) -> FactoredLayout:
+        """The core's declared form of this structure: the UGV is the controlled part, the
+        pursuer the uncontrolled one, a swap of the two is a capture."""
+        k = self.kernels
+        return FactoredLayout(k.n_actions, k.ugv_ptr, k.ugv_next, k.ugv_prob, k.pur_ptr,
+                              k.pur_next, k.pur_prob, self.arrival_reward(), self.terminal,
+                              swap_to_diagonal=self.swap_is_capture)
 
 
 def decode_state(n_nodes: int, index: int) -> tuple[int, int]:
@@ -93,13 +109,14 @@ def export(factored: VipFactored, start: tuple[int, int], discount: float) -> Ta
 
     rows_per_u = n * n_act
     per_u = row_ptr[rows_per_u::rows_per_u] - row_ptr[:-1:rows_per_u]
+    arrival = factored.arrival_reward()
     u0 = 0
     while u0 < n:
         u1, size = u0 + 1, int(per_u[u0])
         while u1 < n and size + per_u[u1] <= BLOCK_TRANSITIONS:
             size += int(per_u[u1])
             u1 += 1
-        _fill_block(factored, row_ptr, counts, term_flat, u0 * rows_per_u, u1 * rows_per_u,
+        _fill_block(factored, arrival, row_ptr, term_flat, u0 * rows_per_u, u1 * rows_per_u,
                     next_state, prob, reward)
         u0 = u1
 
@@ -107,7 +124,7 @@ def export(factored: VipFactored, start: tuple[int, int], discount: float) -> Ta
         n_states=n * n, n_actions=n_act, row_ptr=row_ptr, next_state=next_state, prob=prob,
         reward=reward, terminal=term_flat, initial_state=encode_state(n, start),
         discount=discount, decode=functools.partial(decode_state, n),
-        encode=functools.partial(encode_state, n), factored=factored)
+        encode=functools.partial(encode_state, n), factored=factored.layout())
 
 
 def _expand(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -117,9 +134,9 @@ def _expand(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return owner, np.arange(owner.size, dtype=np.int64) - first[owner]
 
 
-def _fill_block(f: VipFactored, row_ptr: np.ndarray, counts: np.ndarray, term_flat: np.ndarray,
-                r0: int, r1: int, next_state: np.ndarray, prob: np.ndarray,
-                reward: np.ndarray) -> None:
+def _fill_block(f: VipFactored, arrival: np.ndarray, row_ptr: np.ndarray,
+                term_flat: np.ndarray, r0: int, r1: int, next_state: np.ndarray,
+                prob: np.ndarray, reward: np.ndarray) -> None:
     """Rows ``r0 .. r1 - 1``: expand rows to UGV outcomes, then to pursuer outcomes."""
     k = f.kernels
     n, n_act = k.n_nodes, k.n_actions
@@ -142,12 +159,10 @@ def _fill_block(f: VipFactored, row_ptr: np.ndarray, counts: np.ndarray, term_fl
     p2 = k.pur_next[ip]
     pr *= k.pur_prob[ip]
     del ip
-    caught = u2 == p2
     if f.swap_is_capture:
         swap = (u2 == p[rows]) & (p2 == u[rows])
-        caught |= swap
-        p2 = np.where(swap, u2, p2)
-    rew = np.where(caught, f.rwd_caught, np.where(u2 == f.exit, f.rwd_exit, f.rwd_sense))
+        p2 = np.where(swap, u2, p2)  # a swap lands on (u', u'): caught
+    rew = arrival[u2, p2]
     ns = u2 * n + p2
     t = term[rows]
     ns[t] = s[rows[t]]

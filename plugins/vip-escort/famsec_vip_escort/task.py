@@ -19,6 +19,7 @@ import numpy as np
 
 from famsec_core import Features, Param, ParameterError, ParamSpec, TabularMDP, Task
 from famsec_core.params import suggest
+from famsec_core.tabular import sample_row
 
 from . import generators, networks
 from .model import ACTION_MODES, Kernels, build_kernels
@@ -205,21 +206,12 @@ class VipEscortTask(Task):
             return (u, p), 0.0, True
         if not 0 <= action < self._kernels.n_actions:
             raise ParameterError(f"action {action!r} is outside [0, {self.n_actions})")
-        x = rng.random()
         ugv = self._ugv_rows[(u - 1) * self._kernels.n_actions + int(action)]
         pur = self._pur_rows[p - 1]
-        acc = 0.0
-        u2, p2 = ugv[-1][0], pur[-1][0]  # rounding slack falls on the last outcome
-        for cu, qu in ugv:
-            for cp, qp in pur:
-                acc += qu * qp
-                if x < acc:
-                    u2, p2 = cu, cp
-                    break
-            else:
-                continue
-            break
-        return self._transition(u, p, u2, p2)
+        # The joint row in stored order (UGV outer, pursuer inner), read up to the pick.
+        k = sample_row((qu * qp for _, qu in ugv for _, qp in pur), rng.random())
+        iu, ip = divmod(k, len(pur))
+        return self._transition(u, p, ugv[iu][0], pur[ip][0])
 
     def _transition(self, u: int, p: int, u2: int, p2: int
                     ) -> tuple[tuple[int, int], float, bool]:

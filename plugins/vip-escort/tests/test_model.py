@@ -12,7 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from famsec_core import create
-from famsec_core.tabular import sample_row
+from famsec_core.tabular import FactoredLayout, sample_row
 
 
 class FixedDraw:
@@ -44,7 +44,7 @@ def assert_step_matches_rows(task: VipEscortTask, draws: np.ndarray) -> None:
         for a in range(m.n_actions):
             ns, p, r = m.row(s, a)
             for x in draws:
-                i = sample_row(ns, p, float(x))
+                i = sample_row(p, float(x))
                 rng = FixedDraw(float(x))
                 s2, reward, term = task.step(state, a, rng)
                 assert m.encode(s2) == ns[i], (state, a, x)
@@ -170,7 +170,7 @@ def test_step_with_a_numpy_generator_matches_inverse_cdf() -> None:
         a = int(twin.integers(task.n_actions))
         assert int(rng.integers(task.n_actions)) == a
         ns, p, _ = m.row(m.encode(state), a)
-        expected = m.decode(int(ns[sample_row(ns, p, twin.random())]))
+        expected = m.decode(int(ns[sample_row(p, twin.random())]))
         state, _, _ = task.step(state, a, rng)
         assert state == expected
 
@@ -185,8 +185,8 @@ def test_terminal_state_absorbs_in_step() -> None:
 
 def test_factored_structure_reproduces_rows() -> None:
     task = create("task", "vip-escort", network="medium", p_trans=0.6)
-    f = task.tabular().factored
-    assert f.kind == "vip-escort/ugv-pursuer" and f.n_nodes == 45 and f.exit == 31
+    f = task.factored()
+    assert f.n_nodes == 45 and f.exit == 31
     k = f.kernels
     m = task.tabular()
     for (u, p) in [(1, 4), (26, 2), (32, 1), (9, 9)]:
@@ -198,6 +198,21 @@ def test_factored_structure_reproduces_rows() -> None:
             pn, pq = k.pursuer_row(p - 1)
             np.testing.assert_array_equal(ns, (un[:, None] * 45 + pn[None, :]).ravel())
             np.testing.assert_array_equal(q, (uq[:, None] * pq[None, :]).ravel())
+
+
+@pytest.mark.parametrize("swap", [False, True])
+def test_export_carries_the_layout_in_stored_order(swap: bool) -> None:
+    task = create("task", "vip-escort", network="medium", p_trans=0.6, swap_is_capture=swap)
+    m = task.tabular()
+    layout = m.factored
+    assert isinstance(layout, FactoredLayout) and layout.swap_to_diagonal is swap
+    assert (layout.n_controlled, layout.n_uncontrolled, layout.n_actions) == \
+        (45, 45, m.n_actions)
+    m.check()  # the layout's rows give the CSR rows' distributions and rewards
+    for s in range(0, m.n_states, 7):
+        for a in range(m.n_actions):
+            for got, want in zip(layout.joint_row(s, a), m.row(s, a), strict=True):
+                np.testing.assert_array_equal(got, want)
 
 
 def test_task_pickles_and_rebuilds() -> None:
