@@ -36,8 +36,8 @@ import numpy as np
 
 from .components import Features, Solver, Task
 from .errors import EvidenceError, ParameterError, StoreError
+from .integers import check_integer
 from .params import suggest
-from .seeding import check_seed
 from .store import ResultStore, atomic_write_bytes
 from .surrogates import package_versions
 from .values import RewardRange, to_jsonable
@@ -439,13 +439,9 @@ def build_dataset(task: str | type[Task], solver: str | type[Solver],
     from .progress import Progress
 
     reg = registry or get_registry()
-    seed = check_seed(seed)
-    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) \
-            or episodes < 2:
-        raise ParameterError(f"episodes {episodes!r} must be an integer >= 2 (a std needs "
-                             "two episodes)")
-    if isinstance(points, bool) or not isinstance(points, (int, np.integer)):
-        raise ParameterError(f"points {points!r} must be an integer")
+    seed = check_integer(seed, "seed")
+    check_integer(episodes, "episodes", 2, reason="a std needs two episodes")
+    check_integer(points, "points", None)
     axes = tuple(a if isinstance(a, Axis) else Axis.parse(a) for a in axes)
     if not axes:
         raise ParameterError("a dataset needs at least one varied parameter (axis)")

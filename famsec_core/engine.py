@@ -37,8 +37,9 @@ import numpy as np
 
 from .components import Policy, Solver, Task
 from .errors import FamsecError, ParameterError
+from .integers import check_integer
 from .progress import Progress, ProgressSpec
-from .seeding import EpisodeSeeds, check_seed
+from .seeding import EpisodeSeeds
 from .store import ResultStore, canonical_json, make_key
 from .values import EpisodeRecord, RewardDistribution
 from .versions import code_versions
@@ -91,8 +92,8 @@ class RunSink(Protocol):
 
 def episode_seeds(seed: int, n: int) -> list[np.random.SeedSequence]:
     """``SeedSequence(seed).spawn(n)``: the seed sequence of each of ``n`` episodes."""
-    seed = check_seed(seed)
-    n = _check_count(n, "number of episodes", low=0, high=MAX_EPISODES)
+    seed = check_integer(seed, "seed")
+    n = check_integer(n, "number of episodes", 0, MAX_EPISODES)
     return np.random.SeedSequence(seed).spawn(n)
 
 
@@ -316,15 +317,6 @@ def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, _Packed, str]:
 
 # -- the engine ----------------------------------------------------------------------------
 
-def _check_count(value: Any, what: str, low: int = 1, high: int | None = None) -> int:
-    allowed = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ParameterError(f"{what} {value!r} must be {allowed}")
-    if int(value) < low or (high is not None and int(value) > high):
-        raise ParameterError(f"{what} {value!r} must be {allowed}")
-    return int(value)
-
-
 def default_workers() -> int:
     """Workers for ``workers=None``: the usable CPUs, at most :data:`MAX_AUTO_WORKERS`."""
     try:
@@ -496,10 +488,10 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
         raise ParameterError(f"task {task!r} must be a famsec Task")
     if not isinstance(solver, Solver):
         raise ParameterError(f"solver {solver!r} must be a famsec Solver")
-    episodes = _check_count(episodes, "episodes", high=MAX_EPISODES)
-    seed = check_seed(seed)
+    episodes = check_integer(episodes, "episodes", 1, MAX_EPISODES)
+    seed = check_integer(seed, "seed")
     if workers is not None:
-        workers = _check_count(workers, "workers")
+        workers = check_integer(workers, "workers", 1)
     if executor is not None and not isinstance(executor, Executor):
         raise ParameterError(f"executor {executor!r} must be a concurrent.futures.Executor")
     if not isinstance(record, bool):
@@ -508,7 +500,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
         raise ParameterError(f"progress {progress!r} must be None, true, false or a callable")
     if sink is not None and not callable(getattr(sink, "record_run", None)):
         raise ParameterError(f"sink {sink!r} has no record_run(task, solver, distribution)")
-    max_steps = _check_count(task.max_steps, f"{task.label()} max_steps")
+    max_steps = check_integer(task.max_steps, f"{task.label()} max_steps", 1)
     supports = getattr(solver, "supports", None)
     if callable(supports) and not supports(task):
         raise ParameterError(f"{solver.label()} cannot solve {task.label()}")

@@ -23,8 +23,9 @@ from typing import overload
 import numpy as np
 
 from .errors import ParameterError
+from .integers import check_integer
 
-__all__ = ["EpisodeSeeds", "episode_seed", "pcg64_states", "check_seed"]
+__all__ = ["EpisodeSeeds", "episode_seed", "pcg64_states"]
 
 # Constants of numpy's SeedSequence (numpy/random/bit_generator.pyx) and PCG64.
 _INIT_A = 0x43B0D7E5
@@ -38,15 +39,6 @@ _POOL_SIZE = 4
 _PCG_MULT = 0x2360ED051FC65DA44385DF649FCCF645
 _U32 = np.uint32
 _U64 = np.uint64
-
-
-def check_seed(seed: object, what: str = "seed") -> int:
-    """Return ``seed`` as an int, or raise ParameterError unless it is an integer >= 0."""
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise ParameterError(f"{what} {seed!r} must be a non-negative integer")
-    if int(seed) < 0:
-        raise ParameterError(f"{what} {seed!r} must be a non-negative integer (>= 0)")
-    return int(seed)
 
 
 def episode_seed(seed: int, index: int) -> np.random.SeedSequence:
@@ -217,7 +209,7 @@ class EpisodeSeeds(Sequence[np.random.SeedSequence]):
     __slots__ = ("seed", "start", "stop")
 
     def __init__(self, seed: int, start: int, stop: int) -> None:
-        self.seed = check_seed(seed)
+        self.seed = check_integer(seed, "seed")
         if not 0 <= start <= stop:
             raise ParameterError(f"episode range [{start}, {stop}) must have 0 <= start <= stop")
         self.start, self.stop = int(start), int(stop)

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 from ..errors import FamsecError
 from ..plugins import get_registry
-from ._common import fail
+from .helpers import fail
 
 __all__ = ["main", "build_parser"]
 

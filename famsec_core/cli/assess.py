@@ -8,16 +8,21 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
 from typing import Any
 
 from ..engine import MAX_EPISODES
-from ..errors import ParameterError
 from ..pipeline import DEFAULT_FACTORS, assess
 from ..surrogates import load_surrogate
-from ._common import parse_factor_params, print_json
-from .simulate import _store
-from .solve import add_component_arguments, build_component, parse_int
+from .helpers import (
+    add_component_arguments,
+    add_store_arguments,
+    build_component,
+    parse_factor_params,
+    parse_int,
+    parse_number_assignments,
+    print_json,
+    result_store,
+)
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
@@ -41,29 +46,14 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--factor-param", "-F", action="append", default=[], metavar="NAME:KEY=VALUE",
                    help="a factor parameter, e.g. x_Q:bootstrap=2000 or x_O:theta=0")
     p.add_argument("--workers", metavar="W", help="worker processes for the candidate's run")
-    where = p.add_mutually_exclusive_group()
-    where.add_argument("--store", metavar="DIR", help="the result store folder")
-    where.add_argument("--no-store", action="store_true", help="do not use the result store")
+    add_store_arguments(p)
     p.add_argument("--json", action="store_true",
                    help="print the full report (every factor's drill-down) as JSON")
 
 
-def _solver_inputs(items: Sequence[str]) -> dict[str, float]:
-    out: dict[str, float] = {}
-    for item in items:
-        key, sep, text = item.partition("=")
-        if not sep or not key.strip():
-            raise ParameterError(f"--solver-input {item!r}: expected KEY=VALUE")
-        try:
-            out[key.strip()] = float(text)
-        except ValueError:
-            raise ParameterError(f"--solver-input {item!r}: {text!r} is not a number") from None
-    return out
-
-
 def _text(report: Any) -> str:
     lines = [report.table()]
-    xq = report.get("x_Q", None)
+    xq = next((f for f in report.factors if f.kind == "x_Q"), None)
     if xq is not None:
         s, c = xq.inputs["surrogate"], xq.inputs["candidate"]
         lines.append(f"trusted (predicted): mean {s['predicted_mean']:.1f} +- "
@@ -85,9 +75,10 @@ def run(args: argparse.Namespace) -> int:
     surrogate = load_surrogate(args.surrogate)
     task = build_component("task", args.task, args.task_param)
     solver = build_component("solver", args.solver, args.solver_param)
+    inputs = parse_number_assignments(args.solver_input, "--solver-input")
     report = assess(surrogate, task, solver, episodes=episodes, seed=seed,  # type: ignore[arg-type]
-                    solver_inputs=_solver_inputs(args.solver_input), factors=factors,
-                    factor_params=fparams, workers=workers, store=_store(args))
+                    solver_inputs=inputs, factors=factors, factor_params=fparams,
+                    workers=workers, store=result_store(args))
     if args.json:
         doc = report.to_json()
         doc["surrogate_file"] = args.surrogate

@@ -8,7 +8,7 @@ from ..errors import FamsecError
 from ..evidence import OutcomeEvidence, SolverQualityEvidence
 from ..plugins import get_registry
 from ..values import RewardDistribution, RewardRange
-from ._common import print_json, read_numbers
+from .helpers import print_json, read_numbers
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from ..plugins import DISABLE_ENV, get_registry
-from ._common import print_json
+from .helpers import print_json
 
 NAME = "plugins"
 HELP = "list installed components (kind, name, plugin, distribution, version)"

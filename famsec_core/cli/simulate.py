@@ -4,16 +4,21 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
-from pathlib import Path
 from typing import Any
 
 from ..engine import MAX_EPISODES, outcome_counts, simulate
-from ..errors import FamsecError, ParameterError, StoreError
-from ..store import ResultStore, atomic_write_text, default_root
+from ..errors import ParameterError
+from ..store import atomic_write_text
 from ..values import RewardDistribution, to_jsonable
-from ._common import print_json
-from .solve import add_component_arguments, build_component, parse_int
+from .helpers import (
+    add_component_arguments,
+    add_store_arguments,
+    build_component,
+    check_out_path,
+    parse_int,
+    print_json,
+    result_store,
+)
 
 __all__ = ["NAME", "HELP", "add_parser", "run", "result_json"]
 
@@ -31,40 +36,9 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="keep each episode's trajectory and decisions (written by --out)")
     p.add_argument("--out", metavar="FILE",
                    help="write the full distribution with episode records as JSON")
-    where = p.add_mutually_exclusive_group()
-    where.add_argument("--store", metavar="DIR",
-                       help=f"the result store folder (default: $FAMSEC_STORE or "
-                            f"{default_root()})")
-    where.add_argument("--no-store", action="store_true",
-                       help="neither read nor write the result store")
+    add_store_arguments(p)
     p.add_argument("--json", action="store_true",
                    help="print n, mean, std, samples, outcomes and provenance as JSON")
-
-
-def _check_out(path: str) -> Path:
-    out = Path(path)
-    if out.is_dir():
-        raise FamsecError(f"--out {path!r} is a folder; expected a file path")
-    parent = out.parent if str(out.parent) else Path(".")
-    if not parent.is_dir():
-        raise FamsecError(f"--out {path!r}: folder {str(parent)!r} does not exist")
-    return out
-
-
-def _store(args: argparse.Namespace) -> ResultStore | None:
-    if args.no_store:
-        return None
-    if args.store is not None:
-        store = ResultStore(args.store)
-        store.ensure_writable()
-        return store
-    try:  # the default store is optional: a root that is a file or unwritable only warns
-        store = ResultStore()
-        store.ensure_writable()
-    except StoreError as exc:
-        print(f"famsec: warning: {exc}; running without the result store", file=sys.stderr)
-        return None
-    return store
 
 
 def result_json(dist: RewardDistribution, task: Any) -> dict[str, Any]:
@@ -109,10 +83,10 @@ def run(args: argparse.Namespace) -> int:
     episodes = parse_int(args.episodes, "--episodes", low=1, high=MAX_EPISODES)
     seed = parse_int(args.seed, "--seed", low=0)
     workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None
-    out = _check_out(args.out) if args.out is not None else None
+    out = check_out_path(args.out) if args.out is not None else None
     task = build_component("task", args.task, args.task_param)
     solver = build_component("solver", args.solver, args.solver_param)
-    store = _store(args)
+    store = result_store(args)
     dist = simulate(task, solver, episodes=episodes, seed=seed, workers=workers,  # type: ignore[arg-type]
                     record=args.record, store=store)
     if out is not None:

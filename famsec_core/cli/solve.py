@@ -4,52 +4,19 @@ from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-from ..components import Component
 from ..errors import ParameterError
-from ..plugins import get_registry
 from ..values import to_jsonable
-from ._common import print_json
+from .helpers import add_component_arguments, build_component, parse_int, print_json
 
-__all__ = ["NAME", "HELP", "add_parser", "run", "add_component_arguments",
-           "build_component", "parse_int"]
+__all__ = ["NAME", "HELP", "add_parser", "run"]
 
 NAME = "solve"
 HELP = "solve a task once and report what the solver knows (e.g. the value at the start)"
-
-
-def parse_int(text: str, option: str, low: int = 0, high: int | None = None) -> int:
-    """An integer option's value, or a one-line ParameterError naming the option."""
-    allowed = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
-    try:
-        value = int(str(text).strip())
-    except ValueError:
-        raise ParameterError(f"{option} {text!r} is not an integer; expected {allowed}") \
-            from None
-    if value < low or (high is not None and value > high):
-        raise ParameterError(f"{option} {value} must be {allowed}")
-    return value
-
-
-def add_component_arguments(p: argparse.ArgumentParser) -> None:
-    """``--task NAME -t KEY=VALUE ... --solver NAME -s KEY=VALUE ...``."""
-    p.add_argument("--task", required=True, metavar="NAME", help="the task (see famsec plugins)")
-    p.add_argument("-t", "--task-param", action="append", default=[], metavar="KEY=VALUE",
-                   help="a task parameter (repeatable)")
-    p.add_argument("--solver", required=True, metavar="NAME", help="the solver")
-    p.add_argument("-s", "--solver-param", action="append", default=[], metavar="KEY=VALUE",
-                   help="a solver parameter (repeatable)")
-
-
-def build_component(kind: str, name: str, assignments: Sequence[str]) -> Component:
-    """Instantiate ``kind`` ``name`` from ``KEY=VALUE`` strings parsed by its ParamSpec."""
-    cls = get_registry().entry(kind, name).component
-    values = cls.params.parse_assignments(assignments, owner=cls.label())
-    return cls(**values)
 
 
 def _text(value: Any) -> str:

@@ -20,9 +20,14 @@ from ..engine import MAX_EPISODES
 from ..errors import ParameterError
 from ..plugins import get_registry
 from ..surrogates import load_surrogate
-from ._common import print_json
-from .simulate import _check_out, _store
-from .solve import add_component_arguments, parse_int
+from .helpers import (
+    add_component_arguments,
+    add_store_arguments,
+    check_out_path,
+    parse_int,
+    print_json,
+    result_store,
+)
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
@@ -51,9 +56,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="seed of the design and of every point's simulation (default 0)")
     d.add_argument("--workers", metavar="W", help="worker processes per simulation")
     d.add_argument("--out", required=True, metavar="FILE", help="the dataset file to write")
-    where = d.add_mutually_exclusive_group()
-    where.add_argument("--store", metavar="DIR", help="the result store folder")
-    where.add_argument("--no-store", action="store_true", help="do not use the result store")
+    add_store_arguments(d)
     d.add_argument("--json", action="store_true", help="print the dataset summary as JSON")
     d.set_defaults(_action=_dataset)
 
@@ -90,7 +93,7 @@ def _dataset(args: argparse.Namespace) -> int:
     episodes = parse_int(args.episodes, "--episodes", low=2, high=MAX_EPISODES)
     seed = parse_int(args.seed, "--seed", low=0)
     workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
-    out = _check_out(args.out)
+    out = check_out_path(args.out)
     reg = get_registry()
     task_cls = reg.entry("task", args.task).component
     solver_cls = reg.entry("solver", args.solver).component
@@ -101,7 +104,7 @@ def _dataset(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     ds = build_dataset(task_cls, solver_cls, axes, points=points, episodes=episodes,
                        seed=seed, method=args.design, task_params=task_params,
-                       solver_params=solver_params, store=_store(args), workers=workers)
+                       solver_params=solver_params, store=result_store(args), workers=workers)
     ds.save(out)
     elapsed = time.perf_counter() - t0
     if args.json:
@@ -126,7 +129,7 @@ def _fit(args: argparse.Namespace) -> int:
     cls = entry.component
     params = cls.params.parse_assignments(args.param, owner=cls.label())
     surrogate = cls(**params)
-    out = _check_out(args.out)
+    out = check_out_path(args.out)
     path = Path(args.dataset)
     if path.resolve() == out.resolve():
         raise ParameterError(f"--out {args.out!r} would overwrite the dataset")

@@ -18,9 +18,16 @@ from collections.abc import Sequence
 from typing import Any
 
 from famsec_core import FACTOR_KINDS, ParameterError
-from famsec_core.cli._common import parse_factor_params, print_json
-from famsec_core.cli.simulate import _store
-from famsec_core.cli.solve import build_component, parse_int
+from famsec_core.cli.helpers import (
+    add_store_arguments,
+    build_component,
+    parse_assignments,
+    parse_factor_params,
+    parse_int,
+    parse_number_assignments,
+    print_json,
+    result_store,
+)
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
@@ -82,40 +89,17 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("-F", "--factor-param", action="append", default=[],
                    metavar="KIND:KEY=VALUE",
                    help="a factor parameter, e.g. x_Q:bootstrap=2000 (repeatable)")
-    where = p.add_mutually_exclusive_group()
-    where.add_argument("--store", metavar="DIR", help="the result store folder")
-    where.add_argument("--no-store", action="store_true", help="do not use the result store")
+    add_store_arguments(p)
     p.add_argument("--json", action="store_true",
                    help="print the full report (every factor's drill-down) as JSON")
 
 
-def _assignments(items: Sequence[str], option: str) -> dict[str, str]:
-    out: dict[str, str] = {}
-    for item in items:
-        key, sep, value = item.partition("=")
-        if not sep or not key.strip():
-            raise ParameterError(f"{option} {item!r}: expected KEY=VALUE")
-        out[key.strip()] = value.strip()
-    return out
-
-
 def _factors(items: Sequence[str]) -> dict[str, str]:
-    out = _assignments(items, "--factor")
+    out = parse_assignments(items, "--factor")
     bad = sorted(set(out) - set(FACTOR_KINDS))
     if bad:
         raise ParameterError(f"--factor {bad[0]}={out[bad[0]]}: {bad[0]!r} is not a factor kind "
                              f"(kinds: {', '.join(FACTOR_KINDS)})")
-    return out
-
-
-def _solver_inputs(items: Sequence[str]) -> dict[str, float]:
-    out: dict[str, float] = {}
-    for key, text in _assignments(items, "--solver-input").items():
-        try:
-            out[key] = float(text)
-        except ValueError:
-            raise ParameterError(f"--solver-input {key}={text}: {text!r} is not a number"
-                                 ) from None
     return out
 
 
@@ -164,8 +148,9 @@ def run(args: argparse.Namespace) -> int:
         history=args.history, record_history=args.record_history, task=args.task,
         task_params=task_params, interpreter=args.interpreter, episodes=episodes,
         trusted_episodes=trusted_episodes, seed=seed,
-        solver_inputs=_solver_inputs(args.solver_input), factors=factors,
-        factor_params=fparams, workers=workers, store=_store(args), progress=None)
+        solver_inputs=parse_number_assignments(args.solver_input, "--solver-input"),
+        factors=factors, factor_params=fparams, workers=workers, store=result_store(args),
+        progress=None)
     if args.json:
         print_json(report.to_json())
     else:

@@ -56,6 +56,7 @@ from famsec_core import (
     TransitionEvidence,
 )
 from famsec_core.engine import simulate
+from famsec_core.integers import check_integer
 from famsec_core.pipeline import assess as assess_with_surrogate
 from famsec_core.pipeline import predict_trusted
 from famsec_core.store import ResultStore
@@ -92,12 +93,6 @@ def _registry(registry: Any) -> Any:
     from famsec_core.plugins import get_registry
 
     return registry or get_registry()
-
-
-def _count(value: Any, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise ParameterError(f"{name} {value!r} must be an integer >= {low}")
-    return int(value)
 
 
 def _fmt(value: Any) -> str:
@@ -424,11 +419,13 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
     ``workers``, ``store`` and ``progress`` go to the engine.
     """
     reg = _registry(registry)
-    episodes = _count(episodes, "episodes", 1)
+    episodes = check_integer(episodes, "episodes", 1)
     runs = _Simulations(
         episodes,
-        episodes if trusted_episodes is None else _count(trusted_episodes, "trusted_episodes", 1),
-        _count(seed, "seed", 0), None if workers is None else _count(workers, "workers", 1),
+        episodes if trusted_episodes is None
+        else check_integer(trusted_episodes, "trusted_episodes", 1),
+        check_integer(seed, "seed"),
+        None if workers is None else check_integer(workers, "workers", 1),
         store, progress)
     if reward_range is not None and not isinstance(reward_range, RewardRange):
         raise ParameterError(f"reward_range {reward_range!r} must be a RewardRange")

@@ -31,6 +31,7 @@ from famsec_model_validity import TabularTransitionModel
 
 from famsec_core import EvidenceError, FamsecError, ParameterError, Solver, Task, Transition
 from famsec_core.engine import run_episode
+from famsec_core.integers import check_integer
 from famsec_core.store import atomic_write_text
 from famsec_core.values import FrozenMapping, to_jsonable
 
@@ -105,13 +106,9 @@ class FieldSimulation:
     save_to: str | os.PathLike[str] | None = None
 
     def __attrs_post_init__(self) -> None:
-        n = self.transitions
-        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-            raise ParameterError(f"field simulation transitions {n!r} must be an integer >= 1")
-        s = self.seed
-        if s is not None and (isinstance(s, bool) or not isinstance(s, (int, np.integer))
-                              or s < 0):
-            raise ParameterError(f"field simulation seed {s!r} must be an integer >= 0")
+        check_integer(self.transitions, "field simulation transitions", 1)
+        if self.seed is not None:
+            check_integer(self.seed, "field simulation seed")
 
 
 # --------------------------------------------------------------------------- the file
@@ -242,9 +239,7 @@ def simulate_observations(model: Task, world: Task, solver: Solver, *, transitio
     (episode ``i`` draws from child ``i`` of ``SeedSequence((seed, OBSERVATION_STREAM))``)
     until ``transitions`` transitions are collected; the last episode is cut there.
     """
-    if isinstance(transitions, bool) or not isinstance(transitions, (int, np.integer)) \
-            or transitions < 1:
-        raise ParameterError(f"transitions {transitions!r} must be an integer >= 1")
+    check_integer(transitions, "transitions", 1)
     if model.n_actions != world.n_actions:
         raise ParameterError(f"the world ({world.label()}) has {world.n_actions} actions and "
                              f"the model ({model.label()}) {model.n_actions}; they must agree")

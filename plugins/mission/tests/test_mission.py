@@ -271,7 +271,7 @@ BAD = {
                                      Transition((1, 99), 0, (2, 4))]),
                   EvidenceError, r"observation 2: state \(1, 99\) is not a state"),
     "bad action": (dict(observations=[Transition((1, 4), 9, (2, 5))]), EvidenceError,
-                   "action 9 is not an action"),
+                   "action 9 must be an integer from 0 to 3"),
     "not a transition": (dict(observations=[((1, 4), 0, (2, 5))]), EvidenceError,
                          "expected a famsec Transition"),
     "empty window": (dict(observations=[]), EvidenceError, "window is empty"),

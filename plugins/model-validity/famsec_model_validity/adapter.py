@@ -15,6 +15,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from famsec_core import EvidenceError, TabularMDP, Task
+from famsec_core.integers import check_integer
 
 from .surprise import TIE_RTOL, SurpriseParts, tie_structure
 
@@ -109,11 +110,8 @@ class TabularTransitionModel:
 
     def check_action(self, action: Any) -> int:
         """``action`` as an int; EvidenceError unless it is in ``0 .. n_actions - 1``."""
-        if isinstance(action, bool) or not isinstance(action, (int, np.integer)) \
-                or not 0 <= int(action) < self.mdp.n_actions:
-            raise EvidenceError(f"action {action!r} is not an action of {self.label}; "
-                                f"expected an integer in 0..{self.mdp.n_actions - 1}")
-        return int(action)
+        return check_integer(action, "action", 0, self.mdp.n_actions - 1,
+                             reason=f"the actions of {self.label}", error=EvidenceError)
 
     # -- the TransitionModel protocol ---------------------------------------------------
     def next_state_distribution(self, state: Hashable, action: int

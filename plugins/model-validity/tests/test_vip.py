@@ -47,7 +47,8 @@ def test_adapter_rejects_states_and_actions_outside_the_task() -> None:
         with pytest.raises(EvidenceError, match="not a state of task 'vip-escort'"):
             m.next_state_distribution(bad, 0)
     for bad in [4, -1, 1.5, True, "0"]:
-        with pytest.raises(EvidenceError, match=r"not an action .*0\.\.3"):
+        with pytest.raises(EvidenceError, match=r"must be an integer from 0 to 3 \(the actions "
+                                                r"of task 'vip-escort'\)"):
             m.next_state_distribution((1, 4), bad)
     with pytest.raises(EvidenceError, match="observation 0 .*not a state"):
         SurpriseIndexFactor().assess(TransitionEvidence([Transition((1, 4), 0, (1, 99))], m))

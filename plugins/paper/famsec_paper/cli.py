@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from famsec_core.errors import ParameterError
+from famsec_core.cli.helpers import parse_int
 
 from .presets import EXPERIMENTS, PRESETS
 
@@ -34,22 +34,14 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bars, summary only")
 
 
-def _integer(text: str | None, flag: str) -> int | None:
-    if text is None:
-        return None
-    try:
-        return int(text)
-    except ValueError:
-        raise ParameterError(f"{flag} {text!r} is not an integer") from None
-
-
 def run(args: argparse.Namespace) -> int:
     from .experiments import reproduce
     from .tables import comparison_table
 
     result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
-                       workers=_integer(args.workers, "--workers"),
-                       seed=_integer(args.seed, "--seed"), rerun=args.rerun,
+                       workers=(None if args.workers is None
+                                else parse_int(args.workers, "--workers", low=1)),
+                       seed=parse_int(args.seed, "--seed"), rerun=args.rerun,
                        quiet=args.quiet, store=args.store, surrogate=args.surrogate)
     print(comparison_table(result), file=sys.stdout)
     return 0

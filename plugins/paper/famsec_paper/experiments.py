@@ -18,10 +18,10 @@ from typing import Any
 import attrs
 
 from famsec_core.errors import ParameterError
+from famsec_core.integers import check_integer
 from famsec_core.params import suggest
 from famsec_core.plugins import get_registry
 from famsec_core.progress import Progress
-from famsec_core.seeding import check_seed
 from famsec_core.store import ResultStore
 
 from . import figures
@@ -121,10 +121,9 @@ def check_request(which: str | Sequence[str], preset_name: str, out: str | os.Pa
                                  f"{suggest(name, (*EXPERIMENTS, 'all'))}; expected one of "
                                  f"{', '.join(EXPERIMENTS)} or all")
     preset(preset_name)
-    check_seed(seed)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
-                                or workers < 1):
-        raise ParameterError(f"workers {workers!r} must be an integer >= 1")
+    check_integer(seed, "seed")
+    if workers is not None:
+        check_integer(workers, "workers", 1)
     out_path = Path(out)
     if out_path.exists() and not out_path.is_dir():
         raise ParameterError(f"output folder {str(out_path)!r} is a file; expected a folder")

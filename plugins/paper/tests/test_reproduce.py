@@ -44,7 +44,7 @@ def test_every_preset_has_every_experiment_with_the_paper_parameters():
     ({"which": "clases"}, "did you mean 'classes'"),
     ({"preset_name": "fast"}, "unknown preset 'fast'"),
     ({"workers": 0}, "workers 0 must be an integer >= 1"),
-    ({"seed": -3}, "seed -3 must be a non-negative integer"),
+    ({"seed": -3}, "seed -3 must be an integer >= 0"),
 ])
 def test_bad_requests_fail_before_any_work(tmp_path, kwargs, match):
     args = {"which": "all", "preset_name": "quick", "out": tmp_path / "out", "workers": None,

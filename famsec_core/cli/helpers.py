@@ -1,0 +1,198 @@
+"""Helpers for ``famsec`` subcommands, the built-in ones and those plugins register.
+
+A plugin's command (``famsec_register_commands``) should parse and report the way the
+built-in commands do; these are the pieces they share (docs/plugin-guide.md):
+
+- output: :func:`fail` (the one-line error), :func:`print_json`;
+- arguments: :func:`add_component_arguments` (``--task``/``-t``, ``--solver``/``-s``),
+  :func:`add_store_arguments` (``--store``/``--no-store``);
+- parsing: :func:`parse_int`, :func:`parse_assignments` (``KEY=VALUE``),
+  :func:`parse_number_assignments` (``KEY=NUMBER``), :func:`parse_factor_params`
+  (``NAME:KEY=VALUE``), :func:`read_numbers` (a file of numbers),
+  :func:`check_out_path` (a file to write);
+- building: :func:`build_component` (a registered component from ``KEY=VALUE`` strings),
+  :func:`result_store` (the store that ``--store``/``--no-store`` ask for).
+
+Bad input raises a :class:`~famsec_core.FamsecError` naming the option and what is allowed;
+``famsec`` prints it as one line and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from ..components import Component
+from ..errors import FamsecError, ParameterError, StoreError
+from ..integers import allowed_integers, check_integer
+from ..store import ResultStore, default_root
+from ..values import to_jsonable
+
+__all__ = ["fail", "print_json", "add_component_arguments", "add_store_arguments",
+           "parse_int", "parse_assignments", "parse_number_assignments", "parse_factor_params",
+           "read_numbers", "check_out_path", "build_component", "result_store"]
+
+
+def fail(message: str, code: int = 2) -> int:
+    """Print ``famsec: error: message`` to stderr and return ``code``."""
+    print(f"famsec: error: {message}", file=sys.stderr)
+    return code
+
+
+def print_json(obj: Any) -> None:
+    """Print ``obj`` as indented JSON (numpy values converted; NaN refused)."""
+    print(json.dumps(to_jsonable(obj), indent=2, allow_nan=False))
+
+
+def add_component_arguments(p: argparse.ArgumentParser) -> None:
+    """``--task NAME -t KEY=VALUE ... --solver NAME -s KEY=VALUE ...``."""
+    p.add_argument("--task", required=True, metavar="NAME", help="the task (see famsec plugins)")
+    p.add_argument("-t", "--task-param", action="append", default=[], metavar="KEY=VALUE",
+                   help="a task parameter (repeatable)")
+    p.add_argument("--solver", required=True, metavar="NAME", help="the solver")
+    p.add_argument("-s", "--solver-param", action="append", default=[], metavar="KEY=VALUE",
+                   help="a solver parameter (repeatable)")
+
+
+def add_store_arguments(p: argparse.ArgumentParser) -> None:
+    """``--store DIR`` or ``--no-store`` (read by :func:`result_store`)."""
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--store", metavar="DIR",
+                       help=f"the result store folder (default: $FAMSEC_STORE or "
+                            f"{default_root()})")
+    where.add_argument("--no-store", action="store_true",
+                       help="neither read nor write the result store")
+
+
+def parse_int(text: str, option: str, low: int | None = 0, high: int | None = None) -> int:
+    """An integer option's value, or a one-line ParameterError naming the option."""
+    try:
+        value = int(str(text).strip())
+    except ValueError:
+        raise ParameterError(f"{option} {text!r} is not an integer; expected "
+                             f"{allowed_integers(low, high)}") from None
+    return check_integer(value, option, low, high)
+
+
+def parse_assignments(items: Sequence[str], option: str) -> dict[str, str]:
+    """``KEY=VALUE`` items of a repeatable option -> ``{key: value}`` (later ones win)."""
+    out: dict[str, str] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ParameterError(f"{option} {item!r}: expected KEY=VALUE")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def parse_number_assignments(items: Sequence[str], option: str) -> dict[str, float]:
+    """``KEY=NUMBER`` items (e.g. ``--solver-input exploration=100``) -> ``{key: number}``."""
+    out: dict[str, float] = {}
+    for key, text in parse_assignments(items, option).items():
+        try:
+            out[key] = float(text)
+        except ValueError:
+            raise ParameterError(f"{option} {key}={text}: {text!r} is not a number") from None
+    return out
+
+
+def read_numbers(path: str) -> list[float]:
+    """Read one number per line (an optional non-numeric header line; blank lines skipped).
+
+    For CSV files with several columns, the first column is read.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise FamsecError(f"file {path!r} does not exist")
+    if p.is_dir():
+        raise FamsecError(f"{path!r} is a folder; expected a text or CSV file of numbers")
+    out: list[float] = []
+    lines = p.read_text(encoding="utf-8", errors="replace").splitlines()
+    first = True
+    for lineno, line in enumerate(lines, start=1):
+        cell = line.split(",")[0].strip()
+        if not cell or cell.startswith("#"):
+            continue
+        try:
+            value = float(cell)
+        except ValueError:
+            if first:  # the optional header line
+                first = False
+                continue
+            raise FamsecError(f"{path}:{lineno}: {cell!r} is not a number") from None
+        first = False
+        if not math.isfinite(value):
+            raise FamsecError(f"{path}:{lineno}: {cell!r} is not a finite number")
+        out.append(value)
+    if not out:
+        raise FamsecError(f"file {path!r} holds no numbers; expected one number per line")
+    return out
+
+
+def parse_factor_params(items: Sequence[str], known: Mapping[str, str], *,
+                        what: str = "NAME") -> dict[str, dict[str, Any]]:
+    """``--factor-param WHAT:KEY=VALUE`` items -> ``{WHAT: {key: value}}``.
+
+    ``known`` maps each accepted ``WHAT`` (a factor name or kind) to the factor whose
+    parameter declaration parses its values.
+    """
+    from ..plugins import get_registry
+
+    reg = get_registry()
+    out: dict[str, dict[str, Any]] = {}
+    for item in items:
+        name, sep, assignment = item.partition(":")
+        if not sep:
+            raise FamsecError(f"--factor-param {item!r}: expected {what}:KEY=VALUE, e.g. "
+                              "x_Q:bootstrap=2000")
+        if name not in known:
+            raise FamsecError(f"--factor-param {item!r}: {name!r} is not one of "
+                              f"{', '.join(known)}")
+        cls = reg.entry("factor", known[name]).component
+        out.setdefault(name, {}).update(cls.params.parse_assignments([assignment],
+                                                                     owner=cls.label()))
+    return out
+
+
+def check_out_path(path: str, option: str = "--out") -> Path:
+    """``path`` as a file to write: not a folder, in a folder that exists."""
+    out = Path(path)
+    if out.is_dir():
+        raise FamsecError(f"{option} {path!r} is a folder; expected a file path")
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise FamsecError(f"{option} {path!r}: folder {str(parent)!r} does not exist")
+    return out
+
+
+def build_component(kind: str, name: str, assignments: Sequence[str]) -> Component:
+    """Instantiate ``kind`` ``name`` from ``KEY=VALUE`` strings parsed by its ParamSpec."""
+    from ..plugins import get_registry
+
+    cls = get_registry().entry(kind, name).component
+    values = cls.params.parse_assignments(assignments, owner=cls.label())
+    return cls(**values)
+
+
+def result_store(args: argparse.Namespace) -> ResultStore | None:
+    """The store of ``--store``/``--no-store`` (:func:`add_store_arguments`): none with
+    ``--no-store``; ``--store DIR`` must be writable; the default store is optional (a
+    warning, and no store, when it is unusable)."""
+    if args.no_store:
+        return None
+    if args.store is not None:
+        store = ResultStore(args.store)
+        store.ensure_writable()
+        return store
+    try:
+        store = ResultStore()
+        store.ensure_writable()
+    except StoreError as exc:
+        print(f"famsec: warning: {exc}; running without the result store", file=sys.stderr)
+        return None
+    return store
