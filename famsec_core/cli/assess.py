@@ -53,7 +53,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
 
 def _text(report: Any) -> str:
     lines = [report.table()]
-    xq = next((f for f in report.factors if f.kind == "x_Q"), None)
+    xq = report["x_Q"] if "x_Q" in report else None
     if xq is not None:
         s, c = xq.inputs["surrogate"], xq.inputs["candidate"]
         lines.append(f"trusted (predicted): mean {s['predicted_mean']:.1f} +- "

@@ -6,9 +6,9 @@ import argparse
 import json
 from typing import Any
 
+from ..atomic_files import atomic_write_text
 from ..engine import MAX_EPISODES, outcome_counts, simulate
 from ..errors import ParameterError
-from ..store import atomic_write_text
 from ..values import RewardDistribution, to_jsonable
 from .helpers import (
     add_component_arguments,

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from famsec_core.cli.helpers import parse_int
+from famsec_core.extras import missing_modules
 
 from .presets import EXPERIMENTS, PRESETS
 
@@ -38,6 +39,10 @@ def run(args: argparse.Namespace) -> int:
     from .experiments import reproduce
     from .tables import comparison_table
 
+    missing = missing_modules("figures")
+    if missing:
+        print(f"famsec: note: no figures will be drawn: {', '.join(missing)} is not "
+              "installed (pip install 'famsec[figures]')", file=sys.stderr)
     result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
                        workers=(None if args.workers is None
                                 else parse_int(args.workers, "--workers", low=1)),
