@@ -56,7 +56,8 @@ def test_states_and_actions_outside_the_task_are_refused(model: TabularTransitio
         with pytest.raises(EvidenceError, match="not a state of task 'toy'"):
             model.next_state_distribution(bad, 0)
     for bad in [2, -1, 1.5, True, "0"]:
-        with pytest.raises(EvidenceError, match=r"not an action of task 'toy'.*0\.\.1"):
+        with pytest.raises(EvidenceError, match=r"must be an integer from 0 to 1 \(the actions "
+                                                r"of task 'toy'\)"):
             model.next_state_distribution("a", bad)
     with pytest.raises(EvidenceError, match="outside task 'toy'"):
         model.surprise_parts_indices(np.array([3]), np.array([0]), np.array([0]))

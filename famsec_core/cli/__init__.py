@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from .. import contracts
 from ..errors import FamsecError, PluginError
 from ..plugins import get_registry
-from ._common import fail
+from .helpers import fail
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT", "EXIT_BUG",
            "EXIT_INTERRUPTED", "DEBUG_ENV"]
