@@ -39,11 +39,12 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from famsec_mission import FieldSimulation, assess_mission, configure_task
+from famsec_mission import assess_mission, configure_task
 
 import famsec_core as fc
 from famsec_core import HistoryStore, SelfConfidenceReport
 from famsec_core.engine import simulate
+from famsec_core.observations import FieldSimulation
 
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"
 MODEL_P, WORLD_P = 0.8, 0.7

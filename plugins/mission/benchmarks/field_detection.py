@@ -22,10 +22,11 @@ import statistics
 import sys
 from typing import Any
 
-from famsec_mission import configure_task, simulate_observations
+from famsec_mission import configure_task
 
 import famsec_core as fc
 from famsec_core import TabularTransitionModel, TransitionEvidence
+from famsec_core.observations import simulate_observations
 
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"
 WORLDS = (0.8, 0.7, 0.6)

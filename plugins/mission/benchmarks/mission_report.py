@@ -28,7 +28,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from famsec_mission import FieldSimulation, assess_mission, configure_task, simulate_observations
+from famsec_mission import assess_mission, configure_task
 
 import famsec_core as fc
 from famsec_core import (
@@ -40,6 +40,7 @@ from famsec_core import (
     TransitionEvidence,
 )
 from famsec_core.engine import simulate
+from famsec_core.observations import FieldSimulation, simulate_observations
 
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"
 EPISODES, FIELD = 100, 2000

@@ -6,10 +6,8 @@
   factor without evidence left out, with a note);
 - :func:`configure_task`: the task a command asks for (the interpreter's profile, then
   explicit parameters);
-- :class:`Observations`, :func:`read_observations`, :func:`write_observations`: observed
-  transitions and their JSON Lines file; :class:`FieldSimulation` and
-  :func:`simulate_observations`: simulated field observations from a world that differs
-  from the model;
+- observed transitions, their JSON Lines file and simulated fields are the core's
+  (:mod:`famsec_core.observations`);
 - the ``famsec mission`` command (:mod:`famsec_mission.cli`).
 """
 
@@ -21,15 +19,11 @@ from typing import Any
 _EXPORTS = {
     "mission": ("DEFAULT_INTERPRETER", "DEFAULT_TASK", "MissionTask", "assess_mission",
                 "build_factors", "configure_task"),
-    "observations": ("OBSERVATION_STREAM", "FieldSimulation", "Observations",
-                     "check_observations", "read_observations", "simulate_observations",
-                     "write_observations"),
 }
 
 __all__ = [
     "assess_mission", "configure_task", "build_factors", "MissionTask", "DEFAULT_TASK",
-    "DEFAULT_INTERPRETER", "Observations", "FieldSimulation", "OBSERVATION_STREAM",
-    "read_observations", "write_observations", "check_observations", "simulate_observations",
+    "DEFAULT_INTERPRETER",
 ]
 
 

@@ -119,10 +119,10 @@ def _check_combinations(args: argparse.Namespace) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from famsec_core.observations import FieldSimulation
     from famsec_core.plugins import get_registry
 
     from .mission import assess_mission
-    from .observations import FieldSimulation
 
     _check_combinations(args)
     episodes = parse_int(args.episodes, "--episodes", low=1)

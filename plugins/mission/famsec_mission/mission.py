@@ -59,13 +59,7 @@ from famsec_core import (
 from famsec_core.engine import simulate
 from famsec_core.integers import check_integer
 from famsec_core.keys import canonical_json
-from famsec_core.pipeline import assess as assess_with_surrogate
-from famsec_core.pipeline import predict_trusted
-from famsec_core.store import ResultStore
-from famsec_core.surrogates import SurrogateTemplate, load_surrogate
-from famsec_core.values import NOT_UNDERSTOOD
-
-from .observations import (
+from famsec_core.observations import (
     FieldSimulation,
     Observations,
     check_observations,
@@ -74,6 +68,11 @@ from .observations import (
     writable_path,
     write_observations,
 )
+from famsec_core.pipeline import assess as assess_with_surrogate
+from famsec_core.pipeline import predict_trusted
+from famsec_core.store import ResultStore
+from famsec_core.surrogates import SurrogateTemplate, load_surrogate
+from famsec_core.values import NOT_UNDERSTOOD
 
 __all__ = [
     "DEFAULT_TASK",

@@ -7,11 +7,11 @@ import shutil
 from pathlib import Path
 
 import pytest
-from famsec_mission import read_observations
 
 import famsec_core as fc
 from famsec_core import FACTOR_KINDS, HistoryStore, SelfConfidenceReport
 from famsec_core.cli import main
+from famsec_core.observations import read_observations
 
 BASE = ["mission", "--solver", "mcts", "-s", "depth=3", "-s", "iterations=60",
         "-s", "exploration=1000", "--trusted-solver", "value-iteration",

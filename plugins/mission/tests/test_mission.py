@@ -10,7 +10,7 @@ from pathlib import Path
 import famsec_mission.mission as mission_mod
 import numpy as np
 import pytest
-from famsec_mission import FieldSimulation, Observations, assess_mission, configure_task
+from famsec_mission import assess_mission, configure_task
 
 import famsec_core as fc
 from famsec_core import (
@@ -24,6 +24,7 @@ from famsec_core import (
     StoreError,
     Transition,
 )
+from famsec_core.observations import FieldSimulation, Observations
 from famsec_core.values import NOT_UNDERSTOOD
 
 FIELD = FieldSimulation(300, {"p_trans": 0.7})

@@ -6,14 +6,6 @@ import json
 from pathlib import Path
 
 import pytest
-from famsec_mission import (
-    FieldSimulation,
-    Observations,
-    check_observations,
-    read_observations,
-    simulate_observations,
-    write_observations,
-)
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -24,6 +16,15 @@ from famsec_core import (
     ParameterError,
     TabularTransitionModel,
     Transition,
+)
+from famsec_core.observations import (
+    FieldSimulation,
+    Observations,
+    check_observations,
+    read_observations,
+    simulate_observations,
+    transitions_of,
+    write_observations,
 )
 
 node = st.integers(1, 13)
@@ -147,3 +148,21 @@ def test_simulation_input_errors() -> None:
     for bad in (dict(transitions=0), dict(transitions=2.5), dict(transitions=5, seed=-1)):
         with pytest.raises(ParameterError):
             FieldSimulation(**bad)
+
+
+def test_transitions_of_a_recorded_run_follow_its_episodes() -> None:
+    from famsec_core.engine import simulate
+
+    task = fc.create("task", "vip-escort", network="original")
+    run = simulate(task, fc.create("solver", "value-iteration"), episodes=3, seed=2,
+                   record=True)
+    window = transitions_of(run)
+    steps = sum(ep.steps for ep in run.episodes)
+    assert len(window) == steps and window.source.startswith(f"recorded: {steps} transitions")
+    first = run.episodes[0]
+    assert window.transitions[0] == Transition(first.states[0], first.actions[0],
+                                               first.states[1])
+    check_observations(window, TabularTransitionModel.from_task(task))
+    with pytest.raises(EvidenceError, match="simulate with record=True"):
+        transitions_of(simulate(task, fc.create("solver", "value-iteration"), episodes=2,
+                                seed=2))

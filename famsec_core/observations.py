@@ -4,16 +4,17 @@ The file holds one JSON object per line, one per observed transition::
 
     {"state": [1, 4], "action": 0, "next_state": [2, 5]}
 
-``state`` and ``next_state`` are the task's states as JSON arrays (the VIP escort's
-``[u, p]``: UGV node and pursuer node, 1-based), ``action`` an integer action index.
-Blank lines are skipped; other keys (a time stamp, say) are allowed and ignored.
+``state`` and ``next_state`` are the task's states (a number, a string, or a JSON array
+for a tuple state such as the VIP escort's ``[u, p]``: UGV node and pursuer node),
+``action`` an integer action index. Blank lines are skipped; other keys (a time stamp,
+say) are allowed and ignored.
 
 :class:`Observations` is a window of transitions with a description of where it came
-from, which the mission report quotes. :class:`FieldSimulation` asks
-:func:`~famsec_mission.assess_mission` to *simulate* the field instead: the agent acts
-with its candidate policy (planned on its model) in a world whose parameters differ from
-the model's, and the transitions it sees are the window. The report says so; simulated
-observations stand in for field data, they are not field data.
+from, which reports quote. :func:`simulate_observations` *simulates* a field instead: the
+agent acts with its policy (planned on its model) in a world whose parameters differ from
+the model's, and the transitions it sees are the window; simulated observations stand in
+for field data, they are not field data. :func:`transitions_of` turns the recorded
+episodes of a run into a window.
 """
 
 from __future__ import annotations
@@ -28,19 +29,14 @@ from typing import Any
 import attrs
 import numpy as np
 
-from famsec_core import (
-    EvidenceError,
-    FamsecError,
-    ParameterError,
-    Solver,
-    TabularTransitionModel,
-    Task,
-    Transition,
-)
-from famsec_core.atomic_files import atomic_write_text
-from famsec_core.engine import run_episode
-from famsec_core.integers import check_integer
-from famsec_core.values import FrozenMapping, to_jsonable
+from .atomic_files import atomic_write_text
+from .components import Solver, Task
+from .episode_runner import run_episode
+from .errors import EvidenceError, FamsecError, ParameterError
+from .evidence import Transition
+from .integers import check_integer
+from .tabular_model import TabularTransitionModel
+from .values import FrozenMapping, RewardDistribution, to_jsonable
 
 __all__ = [
     "OBSERVATION_STREAM",
@@ -51,6 +47,7 @@ __all__ = [
     "check_observations",
     "writable_path",
     "simulate_observations",
+    "transitions_of",
 ]
 
 #: Second entropy word of the field simulation's seed sequence,
@@ -268,3 +265,20 @@ def simulate_observations(model: Task, world: Task, solver: Solver, *, transitio
     return Observations(out[:transitions], source=(
         f"simulated: {transitions} transitions in {episode} episodes of {solver.name} "
         f"acting in a world with {diff} (seed {seed})"))
+
+
+def transitions_of(run: RewardDistribution, *, source: str | None = None) -> Observations:
+    """The transitions of a run's recorded episodes (``simulate(..., record=True)``), in
+    episode order: x_M evidence from episodes any task with a tabular export recorded."""
+    episodes = run.episodes or ()
+    out: list[Transition] = []
+    for i, ep in enumerate(episodes):
+        if ep.states is None or ep.actions is None:
+            raise EvidenceError(f"episode {i} of the run has no recorded states and actions; "
+                                "simulate with record=True")
+        out += [Transition(s, a, s2) for s, a, s2 in zip(ep.states, ep.actions, ep.states[1:])]
+    if not out:
+        raise EvidenceError("the run holds no recorded transitions (no episodes, or every "
+                            "episode ended at its start)")
+    return Observations(out, source=source or f"recorded: {len(out)} transitions in "
+                        f"{len(episodes)} episodes")
