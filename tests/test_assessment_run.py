@@ -189,3 +189,67 @@ grid = { "solver.depth" = [1, 2] }
     described = loads(text).plan().describe()
     assert "5 episodes per run, seed 0; 3 runs" in described
     assert "candidate 'd (depth=1)': mcts(depth=1, iterations=50)" in described
+
+
+def test_x_m_from_a_simulated_field_and_from_a_file(tmp_path: Any) -> None:
+    from famsec_core.assessment import ObservationsFile, SimulatedField
+    from famsec_core.observations import write_observations
+
+    field = _assessment(evidence={"x_M": SimulatedField({"p_trans": 0.5}, 300)})
+    result = field.run(progress=False, store=None)
+    for c in result.candidates:
+        x_m = c.report["x_M"]
+        assert x_m.kind == "x_M" and x_m.inputs["source"].startswith("simulated: 300 transitions")
+    # The same transitions written to a file give the same x_M for every candidate.
+    from famsec_core.observations import simulate_observations
+
+    task = fc.create("task", "vip-escort", **TASK.params)
+    world = fc.create("task", "vip-escort", **{**TASK.params, "p_trans": 0.5})
+    window = simulate_observations(task, world, fc.create("solver", "mcts", **MCTS, depth=2),
+                                   transitions=300, seed=4)
+    path = write_observations(tmp_path / "obs.jsonl", window)
+    from_file = _assessment(evidence={"x_M": ObservationsFile(path)}).run(progress=False,
+                                                                           store=None)
+    assert from_file["shallow"]["x_M"].value == result["shallow"]["x_M"].value
+    assert from_file["deep"]["x_M"].value == from_file["shallow"]["x_M"].value
+
+
+def test_x_m_file_errors_name_the_key(tmp_path: Any) -> None:
+    from famsec_core.assessment import ObservationsFile, SimulatedField
+
+    bad = tmp_path / "obs.jsonl"
+    bad.write_text('{"state": [1, 99], "action": 0, "next_state": [2, 5]}\n')
+    with pytest.raises(AssessmentFileError, match=r"^assessment: evidence\.x_M\.path: .*obs"
+                       r"\.jsonl:1"):
+        _assessment(evidence={"x_M": ObservationsFile(bad)}).plan()
+    with pytest.raises(AssessmentFileError, match=r"evidence\.x_M\.world\.p_tran: task "
+                       r"'vip-escort' has no parameter 'p_tran'; did you mean 'p_trans'"):
+        _assessment(evidence={"x_M": SimulatedField({"p_tran": 0.5}, 10)}).plan()
+    with pytest.raises(AssessmentFileError, match=r"evidence\.x_M\.world: these world "
+                       "parameters change the task's states"):
+        _assessment(evidence={"x_M": SimulatedField({"network": "medium"}, 10)}).plan()
+
+
+def test_x_p_reads_the_history_before_and_records_after(tmp_path: Any) -> None:
+    from famsec_core.assessment import HistoryFile
+    from famsec_core.history import HistoryStore
+
+    path = tmp_path / "past.db"
+    with pytest.raises(AssessmentFileError, match=r"evidence\.x_P\.path: history file .* does "
+                       r"not exist"):
+        _assessment(evidence={"x_P": HistoryFile(path)}).plan()
+    first = _assessment(evidence={"x_P": HistoryFile(path, record=True)}).run(
+        progress=False, store=None)
+    assert first["shallow"]["x_P"].value == 0.0  # no past yet: "no information"
+    assert len(HistoryStore(path, create=False)) == 2
+    # A rerun of the same assessment is not its own past, and is not recorded twice.
+    again = _assessment(evidence={"x_P": HistoryFile(path, record=True)}).run(
+        progress=False, store=None)
+    assert len(HistoryStore(path, create=False)) == 2
+    assert any("identical to this one" in n for n in again.notes)
+    assert any("already recorded" in n for n in again.notes)
+    # Another seed's runs have a past: the two recorded runs on the same task.
+    other = _assessment(seed=5, evidence={"x_P": HistoryFile(path)}).run(progress=False,
+                                                                        store=None)
+    x_p = other["deep"]["x_P"].inputs
+    assert (x_p["history"], x_p["used"]) == (2, 1)  # the other solver's run is excluded

@@ -25,16 +25,22 @@ from ..evidence import (
     TransitionEvidence,
 )
 from ..keys import canonical_json
+from ..observations import Observations, check_observations, read_observations
 from ..params import suggest
+from ..tabular_model import TabularTransitionModel
 from ..values import FACTOR_KINDS, NOT_UNDERSTOOD, Flag
 from .declaration import (
     Assessment,
     Candidate,
     Command,
+    HistoryFile,
+    ObservationsFile,
+    SimulatedField,
     SimulatedTrusted,
     SurrogateTrusted,
     SweepPoint,
 )
+from .past_runs import PastRuns, open_history
 from .toml_format import AssessmentFileError
 
 __all__ = ["Plan", "TaskPoint", "PlannedCandidate", "build_plan", "brief", "EVIDENCE_OF_KIND"]
@@ -57,8 +63,19 @@ class PlannedCandidate:
 
 
 @attrs.frozen
+class Field:
+    """x_M's evidence at one task point: the model (the task's tabular export) and either
+    a window read from a file (checked against the model) or the world to simulate."""
+
+    model: TabularTransitionModel
+    window: Observations | None = None
+    world: Task | None = None
+    steps: int = 0
+
+
+@attrs.frozen
 class TaskPoint:
-    """One task of the sweep with its trusted reference and candidates.
+    """One task of the sweep with its trusted reference, candidates and x_M evidence.
 
     ``trusted`` is a built solver (simulated) or ``None``; a surrogate reference is the
     plan's own (one for every point).
@@ -69,6 +86,7 @@ class TaskPoint:
     task: Task
     trusted: Solver | None
     candidates: tuple[PlannedCandidate, ...]
+    field: Field | None = None
 
 
 @attrs.frozen
@@ -83,6 +101,16 @@ class Plan:
     interpretation: Interpretation | None = None
     notes: tuple[str, ...] = ()
     flags: tuple[Flag, ...] = ()
+    history: PastRuns | None = None
+
+    def _evidence_note(self, kind: str) -> str:
+        a = self.assessment
+        if kind == "x_Q" and a.trusted is None:
+            return " (left out: no trusted reference)"
+        if kind in ("x_M", "x_P", "x_I") and kind not in a.evidence:
+            return " (left out: no evidence declared)"
+        source = a.evidence.get(kind)
+        return f" from {source.kind}" if source is not None else ""
 
     @property
     def runs(self) -> int:
@@ -103,7 +131,8 @@ class Plan:
                 lines.append(f"    trusted: surrogate {self.surrogate.name!r} "
                              f"({self.surrogate_path})")
             lines += [f"    candidate {c.label!r}: {brief(c.solver)}" for c in p.candidates]
-        lines += [f"  {kind}: {brief(factor)}" for kind, factor in self.factors.items()]
+        lines += [f"  {kind}: {brief(factor)}{self._evidence_note(kind)}"
+                  for kind, factor in self.factors.items()]
         lines += [f"  note: {n}" for n in self.notes]
         return "\n".join(lines)
 
@@ -131,14 +160,16 @@ class _Checker:
             raise self.fail(key, str(exc)) from None
 
     def build(self, kind: str, name: str, params: Mapping[str, Any], key: str,
-              name_key: str | None = None) -> Any:
-        """The component ``name`` built with ``params`` (at ``key``.params); an unknown
-        name is reported at ``name_key`` (default ``key``.name, ``key``.solver for solvers)."""
+              name_key: str | None = None, params_key: str | None = None) -> Any:
+        """The component ``name`` built with ``params`` (at ``params_key``, default
+        ``key``.params); an unknown name is reported at ``name_key`` (default ``key``.name,
+        ``key``.solver for solvers)."""
         default = f"{key}.solver" if kind == "solver" else f"{key}.name"
         cls = self.component_class(kind, name, name_key or default)
         spec = cls.params
+        pkey = params_key or f"{key}.params"
         for pname, value in params.items():
-            where = f"{key}.params.{pname}"
+            where = f"{pkey}.{pname}"
             if pname not in spec:
                 known = ", ".join(spec.names) or "none"
                 raise self.fail(where, f"{cls.label()} has no parameter {pname!r}"
@@ -150,7 +181,7 @@ class _Checker:
         try:
             return cls(**params)
         except FamsecError as exc:
-            raise self.fail(f"{key}.params", str(exc)) from None
+            raise self.fail(pkey, str(exc)) from None
 
 
 def _task_points(a: Assessment, from_command: Mapping[str, Any]
@@ -306,6 +337,59 @@ def _command_flags(reading: Interpretation | None) -> tuple[Flag, ...]:
                                  f"closest reading, {profile!r}"),)
 
 
+def _field(c: _Checker, a: Assessment, task: Task, window: Observations | None) -> Field | None:
+    source = a.evidence.get("x_M")
+    if source is None:
+        return None
+    try:
+        model = TabularTransitionModel.from_task(task)
+    except FamsecError as exc:
+        raise c.fail("evidence.x_M", f"x_M needs the task's model as a table: {exc}") from None
+    if isinstance(source, ObservationsFile):
+        assert window is not None
+        try:
+            check_observations(window, model)
+        except FamsecError as exc:
+            raise c.fail("evidence.x_M.path", str(exc)) from None
+        return Field(model, window=window)
+    assert isinstance(source, SimulatedField)
+    unknown = [k for k in source.world if k not in task.params]
+    if unknown:
+        raise c.fail(f"evidence.x_M.world.{unknown[0]}", f"{task.label()} has no parameter "
+                     f"{unknown[0]!r}{suggest(unknown[0], task.params.names)}")
+    world = c.build("task", a.task.name, {**dict(task.options), **source.world},
+                    "evidence.x_M", name_key="task.name", params_key="evidence.x_M.world")
+    mdp, world_mdp = model.mdp, world.tabular()
+    if world_mdp is None or (world_mdp.n_states, world_mdp.n_actions) != (mdp.n_states,
+                                                                       mdp.n_actions):
+        got = "no tabular export" if world_mdp is None else \
+            f"{world_mdp.n_states} states and {world_mdp.n_actions} actions"
+        raise c.fail("evidence.x_M.world", f"these world parameters change the task's states "
+                     f"or actions (model: {mdp.n_states} states and {mdp.n_actions} actions; "
+                     f"world: {got}); the simulated world must share them")
+    return Field(model, world=world, steps=source.steps)
+
+
+def _window(c: _Checker, a: Assessment) -> Observations | None:
+    source = a.evidence.get("x_M")
+    if not isinstance(source, ObservationsFile):
+        return None
+    try:
+        return read_observations(source.path)
+    except FamsecError as exc:
+        raise c.fail("evidence.x_M.path", str(exc)) from None
+
+
+def _history(c: _Checker, a: Assessment) -> PastRuns | None:
+    source = a.evidence.get("x_P")
+    if not isinstance(source, HistoryFile):
+        return None
+    try:
+        return open_history(source.path, source.record)
+    except FamsecError as exc:
+        raise c.fail("evidence.x_P.path", str(exc)) from None
+
+
 def build_plan(assessment: Assessment, *, registry: Any = None,
                source: str = "assessment") -> Plan:
     """Check ``assessment`` and build its components; raise on the first bad value."""
@@ -321,6 +405,7 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
         surrogate = _surrogate(c, a.trusted)
     factors = _factors(c, a)
     interpretation, from_command, notes = _interpret(c, a)
+    window = _window(c, a)
     points: list[TaskPoint] = []
     for label, params, sweep_points in _task_points(a, from_command):
         task = c.build("task", a.task.name, params, "task")
@@ -337,9 +422,11 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
                     predict_trusted(surrogate, task, cand.solver, a.trusted.solver_inputs)
                 except FamsecError as exc:
                     raise c.fail("trusted.solver_inputs", str(exc)) from None
-        points.append(TaskPoint(label, params, task, trusted, candidates))
+        points.append(TaskPoint(label, params, task, trusted, candidates,
+                                _field(c, a, task, window)))
     if a.trusted is None:
         notes.append("x_Q is left out: no trusted reference is declared")
     path = a.trusted.path if isinstance(a.trusted, SurrogateTrusted) else None
+    history = _history(c, a)  # opened last: nothing after it can fail
     return Plan(a, tuple(points), factors, surrogate, path, interpretation, tuple(notes),
-                _command_flags(interpretation))
+                _command_flags(interpretation), history)

@@ -18,7 +18,13 @@ import attrs
 import numpy as np
 
 from ..components import Solver, Task
-from ..evidence import InterpretationEvidence, OutcomeEvidence, SolverQualityEvidence
+from ..evidence import (
+    InterpretationEvidence,
+    OutcomeEvidence,
+    SolverQualityEvidence,
+    TransitionEvidence,
+)
+from ..observations import simulate_observations
 from ..store import ResultStore
 from ..values import (
     FACTOR_KINDS,
@@ -94,14 +100,28 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
     reg = registry or get_registry()
     plan = assessment if isinstance(assessment, Plan) else \
         build_plan(assessment, registry=reg, source=source)
+    try:
+        return _run(plan, _Runner(plan.assessment.episodes, plan.assessment.seed, workers,
+                                  executor, store, progress))
+    finally:
+        if plan.history is not None:
+            plan.history.close()
+
+
+def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
     a = plan.assessment
-    runner = _Runner(a.episodes, a.seed, workers, executor, store, progress)
     notes = list(plan.notes)
     reading = plan.interpretation
     x_i = plan.factors["x_I"].assess(InterpretationEvidence(reading)) \
         if reading is not None else None
-    if x_i is None:
-        notes.append("x_I is left out: no command is declared")
+    for kind, what in (("x_I", "no command"), ("x_M", "no observations"),
+                       ("x_P", "no history")):
+        if kind not in a.evidence:
+            notes.append(f"{kind} is left out: {what} is declared")
+    # x_P reads the history as it is before this assessment's runs (and records after).
+    past = {(i, c.label): plan.history.evidence(p.task, c.solver)
+            for i, p in enumerate(plan.points) for c in p.candidates} \
+        if plan.history is not None else {}
     simulated: list[tuple[TaskPoint, RewardDistribution | None,
                           list[tuple[Any, RewardDistribution]]]] = []
     for point in plan.points:
@@ -117,22 +137,57 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
                      "the reward range r is 0")
     results: list[CandidateResult] = []
     trusted_results: list[TrustedResult] = []
-    for point, trusted, cands in simulated:
+    for i, (point, trusted, cands) in enumerate(simulated):
         if trusted is not None and isinstance(a.trusted, SimulatedTrusted):
             trusted_results.append(TrustedResult(a.trusted.label, point.label, trusted))
+        shared_x_m = _model_validity(plan, point, None, a.seed) \
+            if point.field is not None and point.field.window is not None else None
         for cand, run in cands:
             factors: dict[str, FactorResult] = {}
             if x_i is not None:
                 factors["x_I"] = x_i
+            if point.field is not None:
+                factors["x_M"] = shared_x_m or _model_validity(plan, point, cand.solver, a.seed)
             quality, flags = _quality_and_outcome(plan, point, cand.solver, run, trusted, rr,
                                                   trusted_results)
             factors.update(quality)
+            if plan.history is not None:
+                evidence, same = plan.history.without_run(past[(i, cand.label)], point.task,
+                                                          cand.solver, run)
+                factors["x_P"] = plan.factors["x_P"].assess(evidence)
+                if same:
+                    notes.append(f"x_P of {cand.label!r}: left out {same} recorded run(s) "
+                                 "identical to this one (a run is not its own past)")
             report = SelfConfidenceReport(
                 task=point.task.config(), solver=cand.solver.config(),
                 factors=tuple(factors[k] for k in FACTOR_KINDS if k in factors),
                 flags=(*plan.flags, *flags))
             results.append(CandidateResult(cand.label, point.label, report, run))
+    if plan.history is not None:
+        h = plan.history
+        notes.append(f"x_P: history {str(h.path)!r} ("
+                     + ("new, empty" if h.new else "as it was") + ") read before the runs")
+        if h.record:
+            for (point, _, cands) in simulated:
+                for cand, run in cands:
+                    notes.append(f"history: {cand.label!r}: "
+                                 + h.append(point.task, cand.solver, run))
     return AssessmentResult(a.title, tuple(results), tuple(trusted_results), rr, notes)
+
+
+def _model_validity(plan: Plan, point: TaskPoint, solver: Solver | None,
+                    seed: int) -> FactorResult:
+    """x_M at ``point``: the file's window, or the field ``solver``'s policy makes."""
+    field = point.field
+    assert field is not None
+    window = field.window
+    if window is None:
+        assert field.world is not None and solver is not None
+        window = simulate_observations(point.task, field.world, solver,
+                                       transitions=field.steps, seed=seed)
+    xm = plan.factors["x_M"].assess(TransitionEvidence(window.transitions, field.model))
+    return attrs.evolve(xm, inputs={**xm.inputs, "source": window.source,
+                                    "model": point.task.config()})
 
 
 def _quality_and_outcome(plan: Plan, point: TaskPoint, solver: Solver,
