@@ -234,6 +234,10 @@ class Solver(Component):
         return None
 
 
+def _bool_array(values: Any) -> np.ndarray:
+    return frozen_array(values, bool)
+
+
 @attrs.frozen
 class SurrogatePrediction:
     """A surrogate's prediction of the trusted solver's reward distribution.
@@ -249,7 +253,7 @@ class SurrogatePrediction:
                                       eq=attrs.cmp_using(eq=np.array_equal))
     std_sd: np.ndarray = attrs.field(converter=frozen_array,
                                      eq=attrs.cmp_using(eq=np.array_equal))
-    in_domain: np.ndarray = attrs.field(converter=lambda v: frozen_array(v, bool),
+    in_domain: np.ndarray = attrs.field(converter=_bool_array,
                                         eq=attrs.cmp_using(eq=np.array_equal))
     reasons: tuple[str, ...] = ()
 

@@ -19,6 +19,7 @@ from typing import Any, Protocol, runtime_checkable
 import attrs
 import numpy as np
 
+from .converters import item_tuple
 from .errors import EvidenceError
 from .values import RewardDistribution, RewardRange, frozen_array
 
@@ -87,7 +88,7 @@ class TransitionModel(Protocol):
 class TransitionEvidence(Evidence):
     """x_M evidence: a window of observed transitions scored against a model."""
 
-    observations: tuple[Transition, ...] = attrs.field(converter=tuple)
+    observations: tuple[Transition, ...] = attrs.field(converter=item_tuple)
     model: TransitionModel
 
     def __attrs_post_init__(self) -> None:
@@ -130,7 +131,7 @@ def _check_features(names: tuple[str, ...], values: np.ndarray, what: str) -> No
 class HistoryRecord:
     """One past run: task features, solver configuration, outcome samples, time."""
 
-    feature_names: tuple[str, ...] = attrs.field(converter=tuple)
+    feature_names: tuple[str, ...] = attrs.field(converter=item_tuple)
     features: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
     solver: Mapping[str, Any]
     outcomes: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
@@ -149,8 +150,8 @@ class HistoryRecord:
 class HistoryEvidence(Evidence):
     """x_P evidence: the history and the new task's named features."""
 
-    history: tuple[HistoryRecord, ...] = attrs.field(converter=tuple)
-    feature_names: tuple[str, ...] = attrs.field(converter=tuple)
+    history: tuple[HistoryRecord, ...] = attrs.field(converter=item_tuple)
+    feature_names: tuple[str, ...] = attrs.field(converter=item_tuple)
     features: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
     solver: Mapping[str, Any] | None = None
 
@@ -167,7 +168,7 @@ class Interpretation:
     """
 
     command: str
-    profiles: tuple[str, ...] = attrs.field(converter=tuple)
+    profiles: tuple[str, ...] = attrs.field(converter=item_tuple)
     probabilities: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
     task_spec: Mapping[str, Any] = attrs.field(factory=dict)
     message: str = ""

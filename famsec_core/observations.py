@@ -31,6 +31,7 @@ import numpy as np
 
 from .atomic_files import atomic_write_text
 from .components import Solver, Task
+from .converters import item_tuple
 from .episode_runner import run_episode
 from .errors import EvidenceError, FamsecError, ParameterError
 from .evidence import Transition
@@ -75,7 +76,7 @@ class Observations:
 
     transitions: tuple[Transition, ...] = attrs.field(converter=_transitions)
     source: str = "given"
-    locations: tuple[str, ...] = attrs.field(default=(), converter=tuple)
+    locations: tuple[str, ...] = attrs.field(default=(), converter=item_tuple)
 
     def __attrs_post_init__(self) -> None:
         if self.locations and len(self.locations) != len(self.transitions):

@@ -34,7 +34,7 @@ def progress_enabled(flag: bool | None, stream: TextIO | None = None) -> bool:
         return False
 
 
-class _Bar(tqdm):  # type: ignore[misc]
+class _Bar(tqdm):
     # No monitor thread: engines fork worker processes while a bar is open, and a
     # process that forks should have no other threads.
     monitor_interval = 0

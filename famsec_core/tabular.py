@@ -23,6 +23,7 @@ from typing import Any
 import attrs
 import numpy as np
 
+from .converters import bool_array, float64_array, int64_array
 from .errors import EvidenceError
 
 __all__ = ["TabularMDP", "FactoredLayout", "sample_row", "readonly_array"]
@@ -65,14 +66,14 @@ class FactoredLayout:
     """
 
     n_actions: int
-    controlled_ptr: np.ndarray = attrs.field(converter=readonly_array(np.int64))
-    controlled_next: np.ndarray = attrs.field(converter=readonly_array(np.int64))
-    controlled_prob: np.ndarray = attrs.field(converter=readonly_array(np.float64))
-    uncontrolled_ptr: np.ndarray = attrs.field(converter=readonly_array(np.int64))
-    uncontrolled_next: np.ndarray = attrs.field(converter=readonly_array(np.int64))
-    uncontrolled_prob: np.ndarray = attrs.field(converter=readonly_array(np.float64))
-    arrival_reward: np.ndarray = attrs.field(converter=readonly_array(np.float64))
-    terminal: np.ndarray = attrs.field(converter=readonly_array(np.bool_))
+    controlled_ptr: np.ndarray = attrs.field(converter=int64_array)
+    controlled_next: np.ndarray = attrs.field(converter=int64_array)
+    controlled_prob: np.ndarray = attrs.field(converter=float64_array)
+    uncontrolled_ptr: np.ndarray = attrs.field(converter=int64_array)
+    uncontrolled_next: np.ndarray = attrs.field(converter=int64_array)
+    uncontrolled_prob: np.ndarray = attrs.field(converter=float64_array)
+    arrival_reward: np.ndarray = attrs.field(converter=float64_array)
+    terminal: np.ndarray = attrs.field(converter=bool_array)
     swap_to_diagonal: bool = False
 
     def __attrs_post_init__(self) -> None:
@@ -135,11 +136,11 @@ class TabularMDP:
 
     n_states: int
     n_actions: int
-    row_ptr: np.ndarray = attrs.field(converter=readonly_array(np.int64))
-    next_state: np.ndarray = attrs.field(converter=readonly_array(np.int64))
-    prob: np.ndarray = attrs.field(converter=readonly_array(np.float64))
-    reward: np.ndarray = attrs.field(converter=readonly_array(np.float64))
-    terminal: np.ndarray = attrs.field(converter=readonly_array(np.bool_))
+    row_ptr: np.ndarray = attrs.field(converter=int64_array)
+    next_state: np.ndarray = attrs.field(converter=int64_array)
+    prob: np.ndarray = attrs.field(converter=float64_array)
+    reward: np.ndarray = attrs.field(converter=float64_array)
+    terminal: np.ndarray = attrs.field(converter=bool_array)
     initial_state: int
     discount: float
     decode: Callable[[int], Hashable] = attrs.field(repr=False)

@@ -38,8 +38,9 @@ def _package_files(top: str, fallback: Path | None) -> tuple[Path | None, list[P
     roots: list[Path] = []
     if module is not None:
         roots = [Path(p) for p in getattr(module, "__path__", []) or []]
-        if not roots and getattr(module, "__file__", None) and Path(module.__file__).is_file():
-            return Path(module.__file__).parent, [Path(module.__file__)]
+        file = getattr(module, "__file__", None)
+        if not roots and file and Path(file).is_file():
+            return Path(file).parent, [Path(file)]
     if not roots:
         # A class defined in a script has its file; one typed at a prompt or in a
         # notebook cell ("<stdin>", "<ipython-input-...>") has none to hash.

@@ -115,3 +115,13 @@ def test_the_core_docstring_example_runs() -> None:
     namespace: dict[str, object] = {}
     exec(compile(code, "famsec_core.__doc__", "exec"), namespace)
     assert type(namespace["xq"]).__name__ == "SolverQualityFactor"
+
+
+def test_every_core_module_has_a_layer() -> None:
+    contract = _contracts()["The core's layers: each imports only the layers below it"]
+    placed = {m.strip() for layer in contract["layers"] for m in layer.split(":")}
+    core = ROOT / "famsec_core"
+    modules = {f"famsec_core.{p.stem}" for p in core.glob("*.py") if p.stem != "__init__"}
+    modules |= {f"famsec_core.{p.parent.name}" for p in core.glob("*/__init__.py")}
+    assert modules - placed == set(), "core modules without a layer in the pyproject"
+    assert placed - modules == set(), "layers naming modules that do not exist"

@@ -21,6 +21,7 @@ class FrozenMapping(Mapping[str, Any]):
     """A read-only, picklable mapping (``MappingProxyType`` does not pickle)."""
 
     __slots__ = ("_data",)
+    _data: dict[str, Any]
 
     def __init__(self, data: Mapping[str, Any] | None = None) -> None:
         object.__setattr__(self, "_data", dict(data or {}))

@@ -8,6 +8,7 @@ from typing import Any
 
 import attrs
 
+from ..converters import item_tuple
 from .factor_kinds import FACTOR_KINDS
 from .factor_result import FactorResult
 from .flag import Flag, flag_tuple
@@ -33,7 +34,7 @@ class SelfConfidenceReport:
 
     task: Mapping[str, Any] = attrs.field(converter=frozen_mapping)
     solver: Mapping[str, Any] = attrs.field(converter=frozen_mapping)
-    factors: tuple[FactorResult, ...] = attrs.field(converter=tuple)
+    factors: tuple[FactorResult, ...] = attrs.field(converter=item_tuple)
     notes: tuple[str, ...] = ()
     flags: tuple[Flag, ...] = attrs.field(default=(), converter=flag_tuple)
 
