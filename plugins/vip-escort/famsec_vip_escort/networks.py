@@ -214,15 +214,32 @@ def check_connected(g: nx.Graph, where: str, start: int | None, exit: int | None
 
 
 def distance_matrix(g: nx.Graph) -> np.ndarray:
-    """All-pairs hop distances, ``D[u-1, v-1]``, as an int64 array (-1 = unreachable)."""
-    from scipy.sparse import csgraph, csr_matrix  # here: loading the plugin needs no scipy
+    """All-pairs hop distances, ``D[u-1, v-1]``, as an int64 array (-1 = unreachable).
 
+    A breadth-first search from every node at once: row ``s`` of the boolean frontier is
+    source ``s``'s frontier, and one level is one ``logical_or.reduceat`` over the
+    adjacency in CSR form (no SciPy: its import costs more than the search does on
+    road-network sizes).
+    """
     n = g.number_of_nodes()
     edges = np.array([(int(a) - 1, int(b) - 1) for a, b in g.edges], dtype=np.int64)
-    adj = csr_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
-    d = csgraph.shortest_path(adj, directed=False, unweighted=True)
-    out = np.where(np.isfinite(d), d, -1)
-    return out.astype(np.int64)
+    edges = edges.reshape(-1, 2)
+    heads = np.concatenate([edges[:, 0], edges[:, 1]])
+    tails = np.concatenate([edges[:, 1], edges[:, 0]])
+    neighbours = np.append(tails[np.argsort(heads, kind="stable")], n)  # n: a False column
+    degree = np.bincount(heads, minlength=n)
+    starts = np.concatenate([[0], np.cumsum(degree)[:-1]])
+    out = np.where(np.eye(n, dtype=bool), 0, -1).astype(np.int64)
+    frontier = np.eye(n, dtype=bool)
+    level = 0
+    while frontier.any():
+        level += 1
+        padded = np.concatenate([frontier, np.zeros((n, 1), dtype=bool)], axis=1)
+        reached = np.logical_or.reduceat(padded[:, neighbours], starts, axis=1)
+        reached[:, degree == 0] = False  # reduceat reads an empty segment's first element
+        frontier = reached & (out < 0)
+        out[frontier] = level
+    return out
 
 
 def default_roles(g: nx.Graph, dist: np.ndarray | None = None) -> tuple[int, int, int]:
