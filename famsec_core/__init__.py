@@ -27,6 +27,7 @@ from .components import (
 )
 from .engine import RunSink, episode_seeds, run_episode, simulate, simulation_key
 from .errors import (
+    ConformanceError,
     DuplicateComponentError,
     EvidenceError,
     FamsecError,
@@ -88,7 +89,7 @@ __all__ = [
     "TransitionEvidence", "GaussianPredictionEvidence", "HistoryRecord", "HistoryEvidence",
     "Interpretation", "InterpretationEvidence",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
-    "DuplicateComponentError", "PluginError", "StoreError",
+    "DuplicateComponentError", "PluginError", "StoreError", "ConformanceError",
     "hookimpl", "Registry", "get_registry", "load_registry", "reset_registry", "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",
     "ResultStore", "StoreWarning",

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 __all__ = [
     "FamsecError",
     "ParameterError",
@@ -10,6 +12,7 @@ __all__ = [
     "DuplicateComponentError",
     "PluginError",
     "StoreError",
+    "ConformanceError",
 ]
 
 
@@ -43,3 +46,18 @@ class PluginError(FamsecError):
 
 class StoreError(FamsecError):
     """The result store or a history file is unusable (corrupt, newer schema, ...)."""
+
+
+class ConformanceError(AssertionError):
+    """A component does not conform to its interface; ``problems`` lists what is wrong.
+
+    Raised by the testing kit (:mod:`famsec_core.testing`); an ``AssertionError``, not a
+    FamsecError, so pytest reports it as a failed test with every problem listed.
+    """
+
+    def __init__(self, component: str, problems: Sequence[str]) -> None:
+        self.component = component
+        self.problems = tuple(problems)
+        lines = "\n".join(f"  - {p}" for p in self.problems)
+        super().__init__(f"{component} fails {len(self.problems)} conformance "
+                         f"check{'s' if len(self.problems) != 1 else ''}:\n{lines}")

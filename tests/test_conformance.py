@@ -1,8 +1,11 @@
-"""Every installed component passes the conformance checkers of famsec_core.testing.
+"""Every installed component passes the testing kit: its conformance checker and its
+kind's contract property suites (what ``famsec check`` runs).
 
-The parameters come from the registry at collection time, so components appear here as
-their plugins are installed. A kind with nothing installed is skipped (and says so);
-a component that fails its checker fails the test.
+The checks come from the registry at collection time (:func:`installed_checks`), so
+components appear here as their plugins are installed; a solver is checked on every
+task, and a pair it does not support passes with a correct refusal. The property suites
+run at the active profile's examples times each suite's share (about 1.5 minutes for the
+built-ins at famsec-ci; see docs/plugin-guide.md, "Testing your plugin").
 """
 
 from __future__ import annotations
@@ -12,56 +15,22 @@ from typing import Any
 import pytest
 
 from famsec_core import get_registry
-from famsec_core.registry import Entry
-from famsec_core.testing import (
-    check_factor,
-    check_interpreter,
-    check_solver,
-    check_surrogate,
-    check_task,
-)
+from famsec_core.testing.installed import InstalledCheck, installed_checks
 
 REGISTRY = get_registry()
 
 
-def _entries(kind: str) -> list[Any]:
-    found = REGISTRY.entries(kind)
-    if not found:
-        return [pytest.param(None, marks=pytest.mark.skip(reason=f"no {kind} installed"))]
-    return [pytest.param(e, id=f"{e.name}[{e.plugin}]") for e in found]
+def _checks() -> list[Any]:
+    return [pytest.param(c, id=c.id) for c in installed_checks(REGISTRY)]
 
 
-def _pairs() -> list[Any]:
-    solvers, tasks = REGISTRY.entries("solver"), REGISTRY.entries("task")
-    if not (solvers and tasks):
-        return [pytest.param(None, None, marks=pytest.mark.skip(
-            reason="needs at least one solver and one task installed"))]
-    return [pytest.param(s, t, id=f"{s.name}-on-{t.name}") for s in solvers for t in tasks]
-
-
-@pytest.mark.parametrize("entry", _entries("task"))
-def test_task_conforms(entry: Entry) -> None:
-    check_task(entry.component())
-
-
-@pytest.mark.parametrize(("solver", "task"), _pairs())
-def test_solver_conforms(solver: Entry, task: Entry) -> None:
-    check_solver(solver.component(), task.component(), episodes=2, max_steps=15)
-
-
-@pytest.mark.parametrize("entry", _entries("surrogate"))
-def test_surrogate_conforms(entry: Entry) -> None:
-    check_surrogate(entry.component)
-
-
-@pytest.mark.parametrize("entry", _entries("factor"))
-def test_factor_conforms(entry: Entry) -> None:
-    check_factor(entry.component())
-
-
-@pytest.mark.parametrize("entry", _entries("interpreter"))
-def test_interpreter_conforms(entry: Entry) -> None:
-    check_interpreter(entry.component(), commands=("reach the exit", "be very cautious"))
+@pytest.mark.parametrize("check", _checks())
+def test_installed_component_passes_the_kit(check: InstalledCheck) -> None:
+    outcomes = check.run()
+    failed = [f"{o.check}: {o.detail}" for o in outcomes if o.status == "failed"]
+    assert failed == [], f"{check.component} fails:\n" + "\n".join(failed)
+    assert any(o.check == "conformance" and o.status == "passed" for o in outcomes) or \
+        check.id.endswith("-parameters")
 
 
 def test_every_installed_plugin_loads() -> None:

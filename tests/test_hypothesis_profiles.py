@@ -1,4 +1,4 @@
-"""The hypothesis profiles registered in the root conftest.py are the ones in effect."""
+"""The kit's hypothesis profiles, and the rule the root conftest.py picks one by."""
 
 from __future__ import annotations
 
@@ -9,6 +9,13 @@ from pathlib import Path
 
 import pytest
 from hypothesis import settings
+
+from famsec_core.testing.profiles import (
+    CI_PROFILE,
+    DEV_PROFILE,
+    profile_from_environment,
+    register_profiles,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -22,21 +29,14 @@ print(settings.get_current_profile_name(), s.max_examples, s.derandomize, s.dead
 """
 
 
-def _expected_profile() -> str:
-    explicit = os.environ.get("FAMSEC_HYPOTHESIS_PROFILE", "").strip()
-    if explicit:
-        return explicit
-    ci = os.environ.get("CI", "").strip().lower() not in {"", "0", "false", "no"}
-    return "ci" if ci else "dev"
-
-
 def test_this_run_uses_the_chosen_profile() -> None:
-    assert settings.get_current_profile_name() == _expected_profile()
+    assert settings.get_current_profile_name() == profile_from_environment()
 
 
 def test_ci_profile_settings() -> None:
-    ci = settings.get_profile("ci")
-    assert ci.max_examples >= 200
+    register_profiles()
+    ci = settings.get_profile(CI_PROFILE)
+    assert ci.max_examples == 200
     assert ci.derandomize is True
     assert ci.deadline is None
     assert ci.database is None
@@ -44,7 +44,8 @@ def test_ci_profile_settings() -> None:
 
 
 def test_dev_profile_is_fast() -> None:
-    dev = settings.get_profile("dev")
+    register_profiles()
+    dev = settings.get_profile(DEV_PROFILE)
     assert dev.max_examples <= 50
     assert dev.deadline is None
 
@@ -61,18 +62,25 @@ def _probe(env: dict[str, str]) -> list[str]:
 
 def test_ours_beats_hypothesis_builtin_ci_profile() -> None:
     # With CI set, hypothesis activates its own 'ci' profile (100 examples) at import;
-    # after our conftest runs, ours (>= 200 examples) must be the active one.
+    # after our conftest runs, the kit's famsec-ci (200 examples) must be the active one.
     name, examples, derandomize, deadline, database, blob = _probe({"CI": "true"})
-    assert name == "ci"
-    assert int(examples) >= 200
+    assert name == CI_PROFILE
+    assert int(examples) == 200
     assert (derandomize, deadline, database, blob) == ("True", "None", "None", "True")
 
 
 @pytest.mark.parametrize(("env", "profile"), [
-    ({}, "dev"),
-    ({"CI": "false"}, "dev"),
-    ({"CI": "1", "FAMSEC_HYPOTHESIS_PROFILE": "dev"}, "dev"),
-    ({"FAMSEC_HYPOTHESIS_PROFILE": "ci"}, "ci"),
+    ({}, DEV_PROFILE),
+    ({"CI": "false"}, DEV_PROFILE),
+    ({"CI": "1", "FAMSEC_HYPOTHESIS_PROFILE": DEV_PROFILE}, DEV_PROFILE),
+    ({"FAMSEC_HYPOTHESIS_PROFILE": CI_PROFILE}, CI_PROFILE),
 ])
 def test_profile_selection(env: dict[str, str], profile: str) -> None:
     assert _probe(env)[0] == profile
+    assert profile_from_environment(env) == profile
+
+
+def test_an_unknown_profile_is_refused() -> None:
+    with pytest.raises(subprocess.CalledProcessError) as err:
+        _probe({"FAMSEC_HYPOTHESIS_PROFILE": "nonsense"})
+    assert "is not a hypothesis profile" in err.value.stderr

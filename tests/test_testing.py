@@ -20,12 +20,12 @@ from famsec_core import (
     Features,
     OutcomeEvidence,
     Param,
+    ParameterError,
     ParamSpec,
     Policy,
     Solver,
     Surrogate,
     SurrogatePrediction,
-    TabularMDP,
     Task,
 )
 from famsec_core.evidence import (
@@ -36,72 +36,24 @@ from famsec_core.evidence import (
     TransitionEvidence,
 )
 from famsec_core.testing import (
+    EXAMPLE_OUTCOMES,
+    ChainTask,
     ConformanceError,
+    EpsilonPolicy,
+    EpsilonSolver,
     check_component,
     check_factor,
     check_solver,
     check_surrogate,
     check_task,
+    example_cases,
     example_evidence,
     python_episode,
 )
 
-# -- a conforming task: a slippery corridor ----------------------------------------------
+# -- tasks: the kit's toy chain and defective variants of it --------------------------
 
-
-class Corridor(Task):
-    """Cells 0..length; action 1 moves right with probability 1 - slip, action 0 stays.
-
-    Reaching the last cell ends the episode with ``goal``; every step costs 1.
-    """
-
-    name = "corridor"
-    summary = "a slippery corridor"
-    params = ParamSpec((
-        Param("length", int, 4, "number of moves to the goal", low=1),
-        Param("slip", float, 0.3, "probability that a move fails", low=0.0, high=1.0,
-              high_open=True),
-        Param("goal", float, 10.0, "reward for reaching the goal"),
-    ))
-    n_actions = 2
-    discount = 0.9
-    max_steps = 40
-
-    def initial_state(self) -> Any:
-        return 0
-
-    def is_terminal(self, state: Any) -> bool:
-        return state >= self.options["length"]
-
-    def step(self, state: Any, action: int, rng: np.random.Generator) -> tuple[Any, float, bool]:
-        i, r = self.tabular().sample(state, action, rng)
-        return i, r, self.is_terminal(i)
-
-    def tabular(self) -> TabularMDP:
-        n, slip, goal = self.options["length"], self.options["slip"], self.options["goal"]
-        ptr, ns, pr, rw = [0], [], [], []
-        for s in range(n + 1):
-            for a in range(2):
-                if s == n:
-                    row = [(s, 1.0, 0.0)]
-                elif a == 0:
-                    row = [(s, 1.0, -1.0)]
-                else:
-                    nxt = s + 1
-                    row = [(nxt, 1 - slip, -1.0 + (goal if nxt == n else 0.0)), (s, slip, -1.0)]
-                for t in row:
-                    ns.append(t[0])
-                    pr.append(t[1])
-                    rw.append(t[2])
-                ptr.append(len(ns))
-        return TabularMDP(n + 1, 2, ptr, ns, pr, rw, [s == n for s in range(n + 1)], 0,
-                          self.discount, decode=int, encode=int)
-
-    def features(self) -> Features:
-        return Features(("length", "slip"), [self.options["length"], self.options["slip"]])
-
-    def outcome(self, state: Any, steps: int) -> str:
-        return "goal" if self.is_terminal(state) else "timeout"
+Corridor = ChainTask
 
 
 def problems(excinfo: pytest.ExceptionInfo[ConformanceError]) -> str:
@@ -111,6 +63,34 @@ def problems(excinfo: pytest.ExceptionInfo[ConformanceError]) -> str:
 def test_conforming_task_passes() -> None:
     check_task(Corridor())
     check_task(Corridor(length=1, slip=0.0))
+
+
+def test_conformance_error_is_importable_from_the_core() -> None:
+    import famsec_core
+
+    assert famsec_core.ConformanceError is ConformanceError
+
+
+class UndeclaredOutcome(Corridor):
+    name = "undeclared-outcome"
+
+    def outcome(self, state: Any, steps: int) -> str:
+        return "arrived" if self.is_terminal(state) else "timeout"
+
+
+class DuplicateOutcomes(Corridor):
+    name = "duplicate-outcomes"
+    outcomes = ("goal", "goal", "timeout")
+
+
+def test_declared_outcomes_are_checked() -> None:
+    with pytest.raises(ConformanceError) as err:
+        check_task(UndeclaredOutcome(slip=0.0, length=1))
+    assert "outcome() returned 'arrived', which is not one of the declared outcomes" in \
+        problems(err)
+    with pytest.raises(ConformanceError) as err:
+        check_task(DuplicateOutcomes())
+    assert "outcomes lists a label twice" in problems(err)
 
 
 def test_conformance_error_lists_every_problem() -> None:
@@ -150,8 +130,8 @@ class LyingTerminal(Corridor):
     name = "lying-terminal"
 
     def step(self, state: Any, action: int, rng: np.random.Generator) -> tuple[Any, float, bool]:
-        s2, r, _ = super().step(state, action, rng)
-        return s2, r, False
+        s2, r, term = super().step(state, action, rng)
+        return s2, r, not term
 
 
 class BadTypes(Corridor):
@@ -199,7 +179,7 @@ class BadFeatures(Corridor):
     (GlobalRandom, "two rollouts with rng seed 0 differ"),
     (TwoDraws, "consumed other than exactly one rng.random() draw"),
     (ReversedRow, "the tabular row sampled by the convention"),
-    (LyingTerminal, "returned terminal=False but is_terminal(4) is True"),
+    (LyingTerminal, "returned terminal=True but is_terminal("),
     (BadTypes, "step(0, 1) returned an unhashable next state [0]"),
     (NanReward, "returned reward nan; expected a finite number"),
     (WrongTerminalMask, "tabular terminal[3] = False but is_terminal(3) = True"),
@@ -242,41 +222,16 @@ def test_component_checks() -> None:
 
 # -- solvers -----------------------------------------------------------------------------
 
-class _Greedy(Policy):
-    def __init__(self, n_actions: int, epsilon: float) -> None:
-        self.n_actions, self.epsilon = n_actions, epsilon
-        self._last: dict[str, Any] | None = None
-
-    def act(self, state: Any, rng: np.random.Generator) -> int:
-        u = rng.random()
-        a = int(u / self.epsilon * self.n_actions) if u < self.epsilon else self.n_actions - 1
-        self._last = {"explored": bool(u < self.epsilon)}
-        return a
-
-    def last_decision(self) -> Mapping[str, Any] | None:
-        return self._last
-
-    def info(self) -> Mapping[str, Any]:
-        return {"epsilon": self.epsilon}
-
-
-class Rightward(Solver):
-    """Epsilon-greedy towards the highest action; implements run_episodes for Corridor."""
+class Rightward(EpsilonSolver):
+    """Epsilon-greedy towards action 1, with the kit's batch path."""
 
     name = "rightward"
-    summary = "mostly the highest action"
-    params = ParamSpec((Param("epsilon", float, 0.2, "exploration rate", low=0.0, high=1.0,
-                              low_open=True),))
 
-    def solve(self, task: Task, seed: int) -> Policy:
-        return _Greedy(task.n_actions, self.options["epsilon"])
+    def __init__(self, **values: Any) -> None:
+        super().__init__(**{"action": 1, "batch": True, **values})
 
-    def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
-                     max_steps: int, record: bool) -> Sequence[EpisodeRecord] | None:
-        if not isinstance(task, Corridor):
-            return None
-        return [python_episode(task, self.solve(task, 0), ss, i, max_steps, record)
-                for i, ss in enumerate(seeds)]
+
+_Greedy = EpsilonPolicy
 
 
 class OutOfRange(Rightward):
@@ -350,7 +305,7 @@ class NumpyInfo(Rightward):
         class P(_Greedy):
             def info(self) -> Mapping[str, Any]:
                 return {"value": object()}
-        return P(task.n_actions, self.options["epsilon"])
+        return P(task.n_actions, 1, self.options["epsilon"])
 
 
 class Picky(Rightward):
@@ -360,8 +315,24 @@ class Picky(Rightward):
         return False
 
 
+class Refuses(Rightward):
+    """Supports no task, and refuses it correctly."""
+
+    name = "refuses"
+
+    def supports(self, task: Task) -> bool:
+        return False
+
+    def solve(self, task: Task, seed: int) -> Policy:
+        raise ParameterError(f"{self.label()} cannot solve {task.label()}")
+
+
 def test_conforming_solver_passes() -> None:
     check_solver(Rightward(), Corridor(slip=0.4), episodes=4)
+
+
+def test_a_correct_refusal_of_an_unsupported_task_passes() -> None:
+    check_solver(Refuses(), Corridor())  # no ConformanceError, and solve() is not retried
 
 
 @pytest.mark.parametrize(("cls", "expected"), [
@@ -380,7 +351,7 @@ def test_solver_defects_are_caught(cls: type[Solver], expected: str) -> None:
 
 
 def test_python_episode_follows_the_engine_contract() -> None:
-    task, policy = Corridor(slip=0.5), _Greedy(2, 0.3)
+    task, policy = Corridor(slip=0.5), _Greedy(2, 1, 0.3)
     ss = np.random.SeedSequence(5).spawn(1)[0]
     ep = python_episode(task, policy, ss, 0, 100, record=True)
     rng = np.random.default_rng(ss)
@@ -624,3 +595,54 @@ def test_example_evidence_unknown_class() -> None:
 
     with pytest.raises(TypeError, match="no example evidence for Custom; pass evidence="):
         example_evidence(Custom)
+
+
+class GoalRate(Factor):
+    """x_O = 2 P(goal) - 1 from the episodes' outcome labels; refuses unlabelled rewards."""
+
+    name = "test-goal-rate"
+    summary = "goal rate"
+    factor_kind = "x_O"
+    evidence = OutcomeEvidence
+
+    def compute(self, evidence: Any) -> FactorResult:
+        episodes = evidence.outcomes.episodes
+        if not episodes:
+            raise EvidenceError("needs outcome labels")
+        value = 2 * sum(e.outcome == "goal" for e in episodes) / len(episodes) - 1
+        return FactorResult(self.name, "x_O", value, "rate")
+
+
+class RefusesEverything(GoalRate):
+    name = "refuses-everything"
+
+    def compute(self, evidence: Any) -> FactorResult:
+        raise EvidenceError("never")
+
+
+def test_outcome_examples_carry_labels() -> None:
+    cases = example_cases(OutcomeEvidence)
+    labelled = [c for c in cases if c.evidence.outcomes.episodes]
+    assert len(labelled) == len(cases) - 1 and cases[-1].name == "unlabelled"
+    for case in labelled:
+        counts = case.evidence.outcomes.outcome_counts()
+        assert set(counts) <= set(EXAMPLE_OUTCOMES)
+        assert sum(counts.values()) == case.evidence.outcomes.n
+    assert {o for c in labelled for o in c.evidence.outcomes.outcome_counts()} == \
+        set(EXAMPLE_OUTCOMES)
+
+
+def test_a_factor_that_reads_labels_is_exercised() -> None:
+    check_factor(GoalRate())  # the unlabelled example is a legitimate refusal
+    with pytest.raises(ConformanceError) as err:
+        check_factor(RefusesEverything())
+    assert "every one of the 9 example cases was refused" in problems(err)
+    with pytest.raises(ConformanceError) as err:  # explicit evidence must be assessed
+        check_factor(GoalRate(), example_evidence(OutcomeEvidence)[-1])
+    assert "raised EvidenceError: needs outcome labels" in problems(err)
+
+
+def test_failures_name_the_example_case() -> None:
+    with pytest.raises(ConformanceError) as err:
+        check_factor(OutOfRangeFactor())
+    assert "evidence #0 'mixed' (OutcomeEvidence)" in problems(err)

@@ -14,7 +14,8 @@ from ._common import fail
 __all__ = ["main", "build_parser"]
 
 #: Modules under famsec_core.cli, each with ``NAME``, ``HELP``, ``add_parser`` and ``run``.
-BUILTIN_COMMANDS = ("plugins", "factor", "solve", "simulate", "surrogate", "assess")
+BUILTIN_COMMANDS = ("plugins", "factor", "solve", "simulate", "surrogate", "assess", "check",
+                    "new")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,191 @@
+"""Small tasks for tests: a chain, a coin and a random tabular MDP.
+
+Each has a tabular export and steps by the sampling convention (one ``rng.random()`` per
+step, inverse CDF over the export's row in stored order), declares its ``outcomes`` and
+passes :func:`~famsec_core.testing.check_task`. famsec's own tests use them; a plugin's
+tests can too (a solver checked on a task that is not its author's). They are not
+registered as plugins: add them to a :class:`~famsec_core.registry.Registry` to look them
+up by name.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..components import Features, Task
+from ..params import Param, ParamSpec
+from ..tabular import TabularMDP
+
+__all__ = ["ChainTask", "CoinTask", "RandomMDPTask", "random_mdp", "tabular_from_rows"]
+
+Row = list[tuple[int, float, float]]
+
+
+def tabular_from_rows(rows: list[Row], terminal: list[bool], discount: float,
+                      initial_state: int = 0) -> TabularMDP:
+    """A TabularMDP with integer states from one ``[(next, probability, reward), ...]`` row
+    per (state, action), in the order ``state * n_actions + action``."""
+    n_states = len(terminal)
+    flat = [t for row in rows for t in row]
+    return TabularMDP(
+        n_states=n_states, n_actions=len(rows) // n_states,
+        row_ptr=np.cumsum([0] + [len(r) for r in rows]),
+        next_state=[t[0] for t in flat], prob=[t[1] for t in flat],
+        reward=[t[2] for t in flat], terminal=terminal, initial_state=initial_state,
+        discount=discount, decode=int, encode=int)
+
+
+class _TabularTask(Task):
+    """A task stepped by its own tabular export (built once, in ``_build``)."""
+
+    def __init__(self, **values: Any) -> None:
+        super().__init__(**values)
+        self._mdp = self._build()
+
+    def _build(self) -> TabularMDP:
+        raise NotImplementedError
+
+    @property
+    def n_actions(self) -> int:
+        return self._mdp.n_actions
+
+    def initial_state(self) -> int:
+        return 0
+
+    def is_terminal(self, state: int) -> bool:
+        return bool(self._mdp.terminal[state])
+
+    def step(self, state: int, action: int, rng: np.random.Generator
+             ) -> tuple[int, float, bool]:
+        nxt, reward = self._mdp.sample(state, action, rng)
+        return nxt, reward, self.is_terminal(nxt)
+
+    def tabular(self) -> TabularMDP:
+        return self._mdp
+
+
+class ChainTask(_TabularTask):
+    """Cells ``0 .. length``: action 1 moves right (failing with probability ``slip``, which
+    leaves the walker in place), action 0 moves left (or stays at 0).
+
+    Every move costs ``cost``; the move into the last cell pays ``goal`` instead and ends
+    the episode (outcome ``goal``; ``timeout`` at the step limit).
+    """
+
+    name = "toy-chain"
+    summary = "a chain walk to a goal cell (a toy task for tests)"
+    params = ParamSpec((
+        Param("length", int, 4, "number of moves from the start to the goal", low=1,
+              high=10_000),
+        Param("slip", float, 0.3, "probability that a move right fails", low=0.0, high=1.0),
+        Param("goal", float, 10.0, "reward of the move into the goal"),
+        Param("cost", float, 1.0, "cost of every other move (its reward is -cost)"),
+        Param("horizon", int, 30, "episode length limit", low=1, high=100_000),
+        Param("discount", float, 0.9, "discount factor", low=0.0, high=1.0, low_open=True,
+              high_open=True),
+    ))
+    outcomes = ("goal", "timeout")
+
+    def _build(self) -> TabularMDP:
+        n, slip = self.options["length"], self.options["slip"]
+        goal, cost = self.options["goal"], self.options["cost"]
+        rows: list[Row] = []
+        for s in range(n + 1):
+            if s == n:
+                rows += [[(s, 1.0, 0.0)], [(s, 1.0, 0.0)]]
+                continue
+            rows.append([(max(s - 1, 0), 1.0, -cost)])
+            rows.append([(s + 1, 1.0 - slip, goal if s + 1 == n else -cost), (s, slip, -cost)])
+        return tabular_from_rows(rows, [s == n for s in range(n + 1)], self.discount)
+
+    @property
+    def discount(self) -> float:
+        return self.options["discount"]
+
+    @property
+    def max_steps(self) -> int:
+        return self.options["horizon"]
+
+    def features(self) -> Features:
+        return Features(("length", "slip"), [self.options["length"], self.options["slip"]])
+
+    def outcome(self, state: int, steps: int) -> str:
+        return "goal" if self.is_terminal(state) else "timeout"
+
+
+class CoinTask(_TabularTask):
+    """One step: action 0 bets ``stake`` on a coin that wins with probability ``p``;
+    action 1 keeps out (reward 0). Outcomes ``won``, ``lost``, ``safe``."""
+
+    name = "toy-coin"
+    summary = "a one-step gamble (a toy task for tests)"
+    params = ParamSpec((
+        Param("p", float, 0.5, "win probability", low=0.0, high=1.0),
+        Param("stake", float, 10.0, "amount won or lost", low=0.0, high=1e12),
+    ))
+    outcomes = ("won", "lost", "safe")
+    discount = 0.9
+    max_steps = 5
+    _LABELS: ClassVar[dict[int, str]] = {1: "won", 2: "lost", 3: "safe"}
+
+    def _build(self) -> TabularMDP:
+        p, stake = self.options["p"], self.options["stake"]
+        rows: list[Row] = [[(1, p, stake), (2, 1.0 - p, -stake)], [(3, 1.0, 0.0)]]
+        for s in (1, 2, 3):
+            rows += [[(s, 1.0, 0.0)], [(s, 1.0, 0.0)]]
+        return tabular_from_rows(rows, [False, True, True, True], self.discount)
+
+    def outcome(self, state: int, steps: int) -> str:
+        return self._LABELS.get(state, "timeout")
+
+    def features(self) -> Features:
+        return Features(("p", "stake"), [self.options["p"], self.options["stake"]])
+
+
+def random_mdp(n_states: int, n_actions: int, seed: int, discount: float = 0.95
+               ) -> TabularMDP:
+    """A random MDP: the last state (and the one before it, from 4 states) terminal; every
+    other row 1 to 4 successors (ascending) with Dirichlet probabilities and normal rewards
+    rounded to 3 decimals."""
+    rng = np.random.default_rng(seed)
+    terminal = np.zeros(n_states, dtype=bool)
+    terminal[n_states - 1] = True
+    if n_states > 3:
+        terminal[n_states - 2] = True
+    rows: list[Row] = []
+    for s in range(n_states):
+        for _ in range(n_actions):
+            if terminal[s]:
+                rows.append([(s, 1.0, 0.0)])
+                continue
+            m = int(rng.integers(1, min(n_states, 4) + 1))
+            targets = np.sort(rng.choice(n_states, size=m, replace=False))
+            p = rng.dirichlet(np.ones(m))
+            r = rng.normal(size=m).round(3)
+            rows.append([(int(t), float(q), float(w)) for t, q, w in zip(targets, p, r,
+                                                                          strict=True)])
+    return tabular_from_rows(rows, terminal.tolist(), discount)
+
+
+class RandomMDPTask(_TabularTask):
+    """A random tabular MDP drawn from ``mdp_seed`` (:func:`random_mdp`), starting in state 0."""
+
+    name = "toy-random-mdp"
+    summary = "a random tabular MDP (a toy task for tests)"
+    params = ParamSpec((
+        Param("n_states", int, 8, "number of states", low=2, high=100_000),
+        Param("actions", int, 3, "number of actions", low=1, high=64),
+        Param("mdp_seed", int, 0, "seed the MDP is drawn from", low=0),
+        Param("horizon", int, 25, "episode length limit", low=1, high=100_000),
+    ))
+    discount = 0.95
+
+    def _build(self) -> TabularMDP:
+        return random_mdp(self.options["n_states"], self.options["actions"],
+                          self.options["mdp_seed"], self.discount)
+
+    @property
+    def max_steps(self) -> int:
+        return self.options["horizon"]
