@@ -53,7 +53,7 @@ from .extras import MissingExtraError, has_extra, require_extra
 from .hookspecs import hookimpl
 from .params import Param, ParamSpec
 from .plugins import get_registry, load_registry, reset_registry
-from .registry import Registry
+from .registry import Registrar, Registry
 from .seeding import EpisodeSeeds
 from .store import ResultStore, StoreWarning
 from .tabular import TabularMDP
@@ -90,7 +90,8 @@ __all__ = [
     "Interpretation", "InterpretationEvidence",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError", "ConformanceError",
-    "hookimpl", "Registry", "get_registry", "load_registry", "reset_registry", "create",
+    "hookimpl", "Registry", "Registrar", "get_registry", "load_registry", "reset_registry",
+    "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",
     "ResultStore", "StoreWarning",
     "MissingExtraError", "has_extra", "require_extra", "PLUGIN_API_VERSION",

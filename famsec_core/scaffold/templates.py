@@ -80,7 +80,7 @@ PLUGIN = '''\
 
 from __future__ import annotations
 
-from famsec_core import hookimpl
+from famsec_core import Registrar, hookimpl
 
 $imports
 __all__ = [
@@ -94,7 +94,7 @@ $hooks'''
 HOOK = '''
 
 @hookimpl
-def famsec_register_${kind}s(registry):
+def famsec_register_${kind}s(registry: Registrar) -> None:
     """Register the ${kind}s of this plugin."""
     registry.add($cls)
 '''

@@ -12,8 +12,8 @@ from types import ModuleType
 from typing import Any
 
 from famsec_core import versions
+from famsec_core.atomic_files import atomic_write_text
 from famsec_core.extras import has_extra
-from famsec_core.store import atomic_write_text
 from famsec_core.values import to_jsonable
 
 __all__ = ["write_csv", "write_json", "package_versions", "draw_figures"]
