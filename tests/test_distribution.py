@@ -35,7 +35,7 @@ def test_every_plugin_folder_is_packaged_and_registered() -> None:
     setuptools = PYPROJECT["tool"]["setuptools"]
     entry_points = PYPROJECT["project"]["entry-points"]["famsec"]
     packages = {_package_of(folder): folder for folder in PLUGIN_DIRS}
-    assert set(setuptools["package-dir"]) == {"famsec_core", *packages}
+    assert set(setuptools["package-dir"]) == {"famsec_core", "famsec_pytest", *packages}
     for package, folder in packages.items():
         assert setuptools["package-dir"][package] == f"plugins/{folder.name}/{package}"
         assert package in setuptools["packages"]
@@ -58,9 +58,10 @@ def test_every_subpackage_is_listed() -> None:
 def test_the_import_contracts_cover_every_plugin() -> None:
     plugins = {_package_of(folder) for folder in PLUGIN_DIRS}
     contracts = _contracts()
-    assert set(PYPROJECT["tool"]["importlinter"]["root_packages"]) == {"famsec_core", *plugins}
+    assert set(PYPROJECT["tool"]["importlinter"]["root_packages"]) == {
+        "famsec_core", "famsec_pytest", *plugins}
     core = contracts["The core imports no plugin"]
-    assert core["source_modules"] == ["famsec_core"]
+    assert core["source_modules"] == ["famsec_core", "famsec_pytest"]
     assert set(core["forbidden_modules"]) == plugins
     assert set(contracts["No plugin imports another plugin"]["modules"]) == plugins
 
@@ -72,6 +73,8 @@ def test_the_installed_metadata_matches_the_pyproject() -> None:
     assert installed == PYPROJECT["project"]["entry-points"]["famsec"]
     scripts = {ep.name: ep.value for ep in dist.entry_points if ep.group == "console_scripts"}
     assert scripts == {"famsec": "famsec_core.cli:main"}
+    pytest_plugins = {ep.name: ep.value for ep in dist.entry_points if ep.group == "pytest11"}
+    assert pytest_plugins == {"famsec": "famsec_pytest"}
     extras = set(dist.metadata.get_all("Provides-Extra") or [])
     assert extras == {"figures", "traces", "test", "bench", "lint", "all"}
 

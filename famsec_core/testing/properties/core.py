@@ -10,7 +10,8 @@ Examples: a suite runs ``examples`` examples per property; by default the active
 hypothesis profile's ``max_examples`` times the suite's share (``share``: 1 for cheap
 properties, less for ones that solve or simulate), at least 1. A property runs
 derandomised when the profile is, without hypothesis's example database, without a
-deadline.
+deadline, and without hypothesis's explain phase (a failure is shrunk, not explained:
+explaining cost more than the rest of a failing suite).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import attrs
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from ...errors import ConformanceError
@@ -116,6 +117,7 @@ def _run_one(prop: Property, examples: int) -> PropertyResult:
         prop.check(example)
 
     test = settings(settings(), max_examples=examples, deadline=None, database=None,
+                    phases=[p for p in settings().phases if p is not Phase.explain],
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
                                            HealthCheck.large_base_example,
                                            HealthCheck.filter_too_much])(

@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 from ...components import Component
 from ...errors import ParameterError
 from ..strategies.params import InvalidParams, invalid_params, param_coverage, valid_params
-from .core import Property, PropertyResult, SuiteReport, run_suite
+from .core import Property, PropertyResult, PropertySkipped, SuiteReport, run_suite
 
 __all__ = ["param_properties", "param_suite", "check_param_properties"]
 
@@ -52,11 +52,22 @@ def param_properties(cls: type[Component],
         assert cls(**dict(c.options)).config() == c.config(), \
             f"rebuilt from its options, {values!r} gives another config()"
 
+    def generable(make: Any) -> Any:
+        def strategy() -> st.SearchStrategy:
+            stuck = [c for c in param_coverage(cls, strategies)
+                     if c.status == "default only" and cls.params[c.param].required]
+            if stuck:
+                raise PropertySkipped(
+                    f"the required parameter {stuck[0].param!r} cannot be generated "
+                    f"({stuck[0].reason}); no valid set to start from")
+            return make(cls, strategies)
+        return strategy
+
     return [
         Property("invalid values refused", "each invalid value refused, naming the parameter",
-                 lambda: invalid_params(cls, strategies), refused, share=0.5),
+                 generable(invalid_params), refused, share=0.5),
         Property("valid values accepted", "declared values build, or a cross rule refuses",
-                 lambda: valid_params(cls, strategies), accepted, share=0.1),
+                 generable(valid_params), accepted, share=0.1),
     ]
 
 

@@ -60,14 +60,16 @@ def reward_distributions(draw: st.DrawFn, *, min_size: int = 1, max_size: int = 
     """A RewardDistribution of :func:`reward_samples`.
 
     With ``labels``, every sample also has an :class:`EpisodeRecord` whose outcome is one
-    of ``labels`` (drawn per episode), as a simulated distribution has.
+    of ``labels`` (each episode's drawn from label weights of their own, so some
+    distributions lack a label), as a simulated distribution has.
     """
     samples = draw(reward_samples(min_size=min_size, max_size=max_size, shapes=shapes,
                                   scales=scales))
     if not labels:
         return RewardDistribution.from_samples(samples)
-    picks = draw(st.lists(st.sampled_from(list(labels)), min_size=samples.size,
-                          max_size=samples.size))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    weights = rng.dirichlet(np.full(len(labels), draw(st.sampled_from([0.2, 1.0, 10.0]))))
+    picks = [str(labels[i]) for i in rng.choice(len(labels), size=samples.size, p=weights)]
     episodes = [EpisodeRecord(i, float(r), float(r), 1, o)
                 for i, (r, o) in enumerate(zip(samples, picks, strict=True))]
     return RewardDistribution.from_samples(samples, episodes=episodes)
