@@ -19,7 +19,13 @@ from hypothesis import strategies as st
 
 from ...components import Component
 from ...errors import ParameterError
-from ..strategies.params import InvalidParams, invalid_params, param_coverage, valid_params
+from ..strategies.params import (
+    InvalidParams,
+    invalid_cases,
+    invalid_params,
+    param_coverage,
+    valid_params,
+)
 from .core import Property, PropertyResult, PropertySkipped, SuiteReport, run_suite
 
 __all__ = ["param_properties", "param_suite", "check_param_properties"]
@@ -54,6 +60,8 @@ def param_properties(cls: type[Component],
 
     def generable(make: Any) -> Any:
         def strategy() -> st.SearchStrategy:
+            if make is invalid_params and not invalid_cases(cls):
+                raise PropertySkipped("no parameter has a value its declaration refuses")
             stuck = [c for c in param_coverage(cls, strategies)
                      if c.status == "default only" and cls.params[c.param].required]
             if stuck:

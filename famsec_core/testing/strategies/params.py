@@ -25,7 +25,7 @@ from ...components import Component
 from ...params import Param
 
 __all__ = ["InvalidParams", "ParamCoverage", "component_strategies", "param_coverage",
-           "param_values", "valid_params", "invalid_params"]
+           "param_values", "valid_params", "invalid_params", "invalid_cases"]
 
 #: How far an unbounded numeric side reaches from the default (or the other bound).
 _REACH = 1000
@@ -192,9 +192,7 @@ def invalid_params(draw: st.DrawFn, cls: type[Component],
     """A valid keyword set of ``cls`` with one parameter's value invalid, or a required
     one left out."""
     base = dict(draw(valid_params(cls, strategies)))
-    cases = [(p.name, v, why) for p in cls.params for v, why in _invalid_values(p)]
-    cases += [(p.name, _MISSING, "a required value left out") for p in cls.params
-              if p.required]
+    cases = invalid_cases(cls)
     if not cases:
         return draw(st.nothing())
     name, value, why = draw(st.sampled_from(cases))
@@ -206,3 +204,11 @@ def invalid_params(draw: st.DrawFn, cls: type[Component],
 
 
 _MISSING = object()
+
+
+def invalid_cases(cls: type[Component]) -> list[tuple[str, Any, str]]:
+    """Every ``(parameter, invalid value, why)`` of ``cls``'s declaration (a required
+    parameter also with a marker for "left out")."""
+    cases = [(p.name, v, why) for p in cls.params for v, why in _invalid_values(p)]
+    return cases + [(p.name, _MISSING, "a required value left out") for p in cls.params
+                    if p.required]
