@@ -172,3 +172,18 @@ def test_unsupported_task_is_refused() -> None:
     assert not solver.supports(NoTable())
     with pytest.raises(fc.ParameterError, match="needs a task with a tabular export"):
         solver.solve(NoTable(), 0)
+
+
+def test_property_suites() -> None:
+    from famsec_core.testing import (
+        check_param_properties,
+        check_solver_properties,
+        check_task_properties,
+    )
+
+    task = BanditTask(probs="0.2,0.6,0.5", pulls=5)
+    check_task_properties(task)
+    check_solver_properties(EpsilonGreedySolver(epsilon=0.3), task)
+    report = check_param_properties(BanditTask)
+    assert "generating 'probs'" in {r.property for r in report.results if r.status == "skipped"}
+    check_param_properties(EpsilonGreedySolver)

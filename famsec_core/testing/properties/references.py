@@ -8,7 +8,8 @@ A factor suite runs them when named in ``reference=``:
   ``r^(-1/2)`` (the scaling the paper's worked example fixes); and SPEC's hand-computed
   value ``(mu_t, s_t, mu_c, s_c, r) = (0, 1, 1, 1, 4) -> 1.4041``.
 - ``"upm-lpm"``, Aitken's outcome assessment at theta = 0 and k = 1 (SPEC section 3):
-  the reference values of Aitken's thesis, and ``x_O(-R) = -x_O(R)``.
+  the reference values of Aitken's thesis, and ``x_O(-R) = -x_O(R)`` (unless every outcome
+  is 0, where LPM = 0 gives x_O = 1 both ways).
 
 Distributions with an exact mean and standard deviation are built from two samples
 ``mu -+ s / sqrt(2)``.
@@ -110,6 +111,8 @@ def _upm_lpm(factor: Factor) -> list[Property]:
 
     def mirrored(d: RewardDistribution) -> None:
         assert d.samples is not None
+        if not np.any(d.samples):
+            reject()  # every outcome at theta: LPM = 0 gives x_O = 1 either way (SPEC)
         a, b = _xo(factor, d.samples), _xo(factor, -d.samples)
         assert math.isclose(a, -b, abs_tol=1e-9), f"x_O(R) = {a!r} but x_O(-R) = {b!r}"
 
