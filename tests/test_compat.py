@@ -3,30 +3,13 @@
 from __future__ import annotations
 
 import types
-from typing import Any
 
 import pytest
 
-from famsec_core import PLUGIN_API_VERSION, Registrar, Task, hookimpl, load_registry
+from famsec_core import PLUGIN_API_VERSION, Registrar, hookimpl, load_registry
 from famsec_core.compat import check_plugin_api, parse_api_version
 from famsec_core.errors import PluginError
-
-
-class _OneStep(Task):
-    name = "one-step"
-    summary = "a single terminal step"
-    n_actions = 1
-    discount = 0.5
-    max_steps = 1
-
-    def initial_state(self) -> int:
-        return 0
-
-    def step(self, state: Any, action: int, rng: Any) -> tuple[Any, float, bool]:
-        return 1, 1.0, True
-
-    def is_terminal(self, state: Any) -> bool:
-        return state == 1
+from famsec_core.testing import ChainTask
 
 
 def _plugin(api: str | None) -> types.ModuleType:
@@ -34,7 +17,7 @@ def _plugin(api: str | None) -> types.ModuleType:
 
     @hookimpl
     def famsec_register_tasks(registry: Registrar) -> None:
-        registry.add(_OneStep)
+        registry.add(ChainTask)
 
     mod.famsec_register_tasks = famsec_register_tasks  # type: ignore[attr-defined]
     if api is not None:
@@ -52,7 +35,7 @@ def test_a_plugin_for_this_api_loads(api: str | None) -> None:
     registry = load_registry(entry_points=False, plugins=[("versioned", _plugin(api))],
                              warn=False)
     assert registry.failures == []
-    assert registry.entry("task", "one-step").plugin == "versioned"
+    assert registry.entry("task", "toy-chain").plugin == "versioned"
 
 
 @pytest.mark.parametrize(("api", "advice"), [("2.0", "upgrade famsec"),
@@ -65,7 +48,7 @@ def test_a_plugin_for_another_api_is_named_and_isolated(api: str, advice: str) -
     assert failure.plugin == "versioned"
     assert f"was written for famsec plugin API {api}; this famsec provides 1.0 ({advice})" \
         in failure.error
-    assert "one-step" not in registry.names("task")
+    assert "toy-chain" not in registry.names("task")
 
 
 @pytest.mark.parametrize("bad", ["1", "v1.0", "1.0.0", 1.0, ""])

@@ -9,45 +9,14 @@ import numpy as np
 import pytest
 
 import famsec_core as fc
-from famsec_core.components import Features, Policy, Solver, Task
+from famsec_core.components import Policy, Solver
 from famsec_core.datasets import Dataset, build_dataset, point_seed
 from famsec_core.errors import ParameterError, StoreError
 from famsec_core.params import Param, ParamSpec
 from famsec_core.registry import Registry
 from famsec_core.store import ResultStore
 from famsec_core.surrogates import SurrogateInputs
-
-
-class CoinTask(Task):
-    """One step: action 0 wins +10 with probability p (else -10); action 1 scores 0."""
-
-    name = "coin-test"
-    summary = "a one-step gamble"
-    params = ParamSpec((Param("p", float, 0.5, "win probability", low=0.0, high=1.0),
-                        Param("stake", float, 10.0, "amount won or lost", low=0.0)))
-    outcomes = ("won", "lost", "safe")
-    n_actions = 2
-    discount = 0.9
-    max_steps = 5
-
-    def initial_state(self):
-        return 0
-
-    def step(self, state, action, rng):
-        u = rng.random()
-        if action == 1:
-            return 3, 0.0, True
-        won = u < self.options["p"]
-        return (1 if won else 2), (1 if won else -1) * self.options["stake"], True
-
-    def is_terminal(self, state):
-        return state != 0
-
-    def outcome(self, state, steps):
-        return {1: "won", 2: "lost", 3: "safe"}.get(state, "timeout")
-
-    def features(self):
-        return Features(("p", "stake"), [self.options["p"], self.options["stake"]])
+from famsec_core.testing import CoinTask
 
 
 class _Risky(Policy):
@@ -82,7 +51,7 @@ def registry():
 def coin_dataset(registry, **kw):
     args = dict(points=8, episodes=40, seed=3, method="sobol", workers=1, registry=registry)
     args.update(kw)
-    return build_dataset("coin-test", "risk-test", ["p=0.1:0.9"], **args)
+    return build_dataset("toy-coin", "risk-test", ["p=0.1:0.9"], **args)
 
 
 # --------------------------------------------------------------------------- point seeds
@@ -125,7 +94,7 @@ def test_same_seed_same_dataset_and_store_reuse(registry, tmp_path):
 
 
 def test_solver_axis_becomes_a_prefixed_input(registry):
-    ds = build_dataset("coin-test", "risk-test", ["p=0.2:0.8", "solver.risk=0:1"], points=3,
+    ds = build_dataset("toy-coin", "risk-test", ["p=0.2:0.8", "solver.risk=0:1"], points=3,
                        episodes=30, method="grid", workers=1, registry=registry,
                        task_params={"stake": 5.0})
     assert ds.feature_names == ("p", "stake", "solver.risk") and ds.n == 9
@@ -169,7 +138,7 @@ def test_bad_builds_fail_before_simulating(registry, kwargs, message, monkeypatc
     axes = kwargs.pop("axes")
     args.update(kwargs)
     with pytest.raises(ParameterError, match=message):
-        build_dataset("coin-test", "risk-test", axes, **args)
+        build_dataset("toy-coin", "risk-test", axes, **args)
 
 
 # --------------------------------------------------------------------------- files

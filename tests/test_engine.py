@@ -1,7 +1,8 @@
 """The simulation engine: seeding, paths, workers, executors, provenance, progress, sink.
 
-Small tasks defined here (a chain, random tabular MDPs) and a random-policy solver with a
-batch path keep these tests independent of the plugins; tests with the VIP escort and
+The testing kit's toy components (a chain, random tabular MDPs, an epsilon solver with a
+batch path; a compiled fixed-policy solver is defined here) keep these tests independent
+of the plugins; tests with the VIP escort and
 value iteration run when those plugins are installed.
 """
 
@@ -25,7 +26,7 @@ from famsec_core.errors import FamsecError, ParameterError
 from famsec_core.params import Param, ParamSpec
 from famsec_core.seeding import EpisodeSeeds, pcg64_states
 from famsec_core.store import ResultStore
-from famsec_core.tabular import TabularMDP, sample_row
+from famsec_core.testing import ChainTask, EpsilonPolicy, EpsilonSolver, RandomMDPTask
 from famsec_core.values import EpisodeRecord
 
 try:  # numba comes with the compiled plugins; famsec_core itself does not need it
@@ -39,160 +40,9 @@ needs_numba = pytest.mark.skipif(numba is None, reason="numba is not installed")
 # -- small tasks and solvers ---------------------------------------------------------------
 
 
-class ChainTask(Task):
-    """States 0..n-1; action 1 moves right with probability p (else left), 0 moves left.
-
-    Reaching n-1 ends the episode with reward +10; every other step costs 1.
-    """
-
-    name = "test-chain"
-    summary = "a chain walk"
-    params = ParamSpec((
-        Param("n", int, 6, "chain length", low=2),
-        Param("p", float, 0.7, "success probability", low=0, high=1),
-        Param("horizon", int, 30, "max steps", low=1),
-    ))
-    outcomes = ("goal", "timeout")
-
-    @property
-    def n_actions(self) -> int:
-        return 2
-
-    @property
-    def discount(self) -> float:
-        return 0.9
-
-    @property
-    def max_steps(self) -> int:
-        return self.options["horizon"]
-
-    def initial_state(self) -> int:
-        return 0
-
-    def is_terminal(self, state: int) -> bool:
-        return state == self.options["n"] - 1
-
-    def step(self, state: int, action: int, rng: np.random.Generator) -> tuple[int, float, bool]:
-        u = rng.random()
-        right = action == 1 and u < self.options["p"]
-        nxt = state + 1 if right else max(state - 1, 0)
-        done = self.is_terminal(nxt)
-        return nxt, (10.0 if done else -1.0), done
-
-    def outcome(self, state: int, steps: int) -> str:
-        return "goal" if self.is_terminal(state) else "timeout"
-
-
-class RandomMDPTask(Task):
-    """A random tabular MDP (seeded), with terminal states, stepped by its tabular export."""
-
-    name = "test-random-mdp"
-    params = ParamSpec((
-        Param("n_states", int, 8, "states", low=2),
-        Param("n_actions_", int, 3, "actions", low=1),
-        Param("mdp_seed", int, 0, "generator seed", low=0),
-        Param("horizon", int, 25, "max steps", low=1),
-    ))
-
-    def __init__(self, **values: Any) -> None:
-        super().__init__(**values)
-        self._mdp = _random_mdp(self.options["n_states"], self.options["n_actions_"],
-                                self.options["mdp_seed"])
-
-    @property
-    def n_actions(self) -> int:
-        return self.options["n_actions_"]
-
-    @property
-    def discount(self) -> float:
-        return 0.95
-
-    @property
-    def max_steps(self) -> int:
-        return self.options["horizon"]
-
-    def tabular(self) -> TabularMDP:
-        return self._mdp
-
-    def initial_state(self) -> int:
-        return 0
-
-    def is_terminal(self, state: int) -> bool:
-        return bool(self._mdp.terminal[state])
-
-    def step(self, state: int, action: int, rng: np.random.Generator) -> tuple[int, float, bool]:
-        s2, r = self._mdp.sample(state, action, rng)
-        return s2, r, self.is_terminal(s2)
-
-
-def _random_mdp(n: int, k: int, seed: int) -> TabularMDP:
-    rng = np.random.default_rng(seed)
-    terminal = np.zeros(n, dtype=bool)
-    terminal[n - 1] = True
-    if n > 3:
-        terminal[n - 2] = True
-    ptr, nxt, prob, rew = [0], [], [], []
-    for s in range(n):
-        for _ in range(k):
-            if terminal[s]:
-                targets, p, r = np.array([s]), np.array([1.0]), np.array([0.0])
-            else:
-                m = int(rng.integers(1, min(n, 4) + 1))
-                targets = np.sort(rng.choice(n, size=m, replace=False))
-                p = rng.dirichlet(np.ones(m))
-                r = rng.normal(size=m).round(3)
-            nxt += targets.tolist()
-            prob += p.tolist()
-            rew += r.tolist()
-            ptr.append(len(nxt))
-    return TabularMDP(n, k, ptr, nxt, prob, rew, terminal, 0, 0.95, int, int)
-
-
-class RandomPolicy(Policy):
-    def __init__(self, n_actions: int) -> None:
-        self.n = n_actions
-        self.calls = 0
-
-    def act(self, state: Any, rng: np.random.Generator) -> int:
-        self.calls += 1
-        return int(rng.integers(self.n))
-
-    def reset(self) -> None:
-        self.calls = 0
-
-    def last_decision(self) -> dict[str, Any]:
-        return {"calls": self.calls}
-
-
-class RandomSolver(Solver):
-    """Uniformly random actions; ``batch=True`` runs whole episodes itself."""
-
-    name = "test-random"
-    params = ParamSpec((Param("batch", bool, False, "use the batch path"),))
-
-    def solve(self, task: Task, seed: int) -> Policy:
-        return RandomPolicy(task.n_actions)
-
-    def run_episodes(self, task: Task, seeds: Any, max_steps: int, record: bool
-                     ) -> list[EpisodeRecord] | None:
-        if not self.options["batch"]:
-            return None
-        mdp = task.tabular()
-        out = []
-        for i, seq in enumerate(seeds):
-            rng = np.random.default_rng(seq)
-            s, total, disc, w, steps = mdp.initial_state, 0.0, 0.0, 1.0, 0
-            while not mdp.terminal[s] and steps < max_steps:
-                a = int(rng.integers(mdp.n_actions))
-                ns, p, r = mdp.row(s, a)
-                j = sample_row(ns, p, rng.random())
-                s, rr = int(ns[j]), float(r[j])
-                total += rr
-                disc += w * rr
-                w *= mdp.discount
-                steps += 1
-            out.append(EpisodeRecord(i, total, disc, steps, task.outcome(s, steps)))
-        return out
+def RandomSolver(**values: Any) -> EpsilonSolver:
+    """The kit's epsilon solver, always exploring: uniformly random actions."""
+    return EpsilonSolver(epsilon=1.0, **values)
 
 
 class FixedPolicy(Policy):
@@ -315,7 +165,7 @@ def test_bad_seed(bad):
 
 
 def test_run_episode_records_trajectory():
-    task = ChainTask(n=4, p=1.0)
+    task = ChainTask(length=3, slip=0.0)
     rec = run_episode(task, FixedPolicy(np.ones(4, dtype=int)), episode_seeds(0, 1)[0], 3,
                       task.max_steps, True)
     assert rec.index == 3 and rec.steps == 3 and rec.outcome == "goal"
@@ -326,11 +176,12 @@ def test_run_episode_records_trajectory():
 
 
 def test_run_episode_timeout_and_decisions():
-    task = ChainTask(n=6, p=0.0, horizon=5)
-    policy = RandomPolicy(2)
+    task = ChainTask(length=5, slip=1.0, horizon=5)
+    policy = EpsilonPolicy(2, 0, 1.0)
     rec = run_episode(task, policy, episode_seeds(1, 1)[0], 0, 5, True)
     assert rec.steps == 5 and rec.outcome == "timeout" and rec.reward == -5.0
-    assert len(rec.decisions) == 5 and rec.decisions[-1]["calls"] == policy.calls
+    assert len(rec.decisions) == 5 and rec.decisions[-1] == policy.last_decision()
+    assert [d["action"] for d in rec.decisions] == list(rec.actions)
 
 
 def test_bad_action_is_reported():
@@ -382,7 +233,7 @@ def test_process_pool_executor_gets_components_by_options():
     # A user's process pool receives (task, solver) pickled: rebuilt from their options.
     import multiprocessing as mp
 
-    task, solver = ChainTask(p=0.55), RandomSolver()
+    task, solver = ChainTask(slip=0.45), RandomSolver()
     base = simulate(task, solver, episodes=12, seed=5, workers=1)
     with cf.ProcessPoolExecutor(2, mp_context=mp.get_context("fork")) as ex:
         other = simulate(task, solver, episodes=12, seed=5, executor=ex, workers=2)
@@ -447,7 +298,7 @@ def test_record_keeps_trajectories_on_all_paths():
 
 
 def test_provenance():
-    task, solver = ChainTask(p=0.6), RandomSolver()
+    task, solver = ChainTask(slip=0.4), RandomSolver()
     dist = simulate(task, solver, episodes=5, seed=9, workers=1)
     prov = dist.provenance
     assert prov["task"] == task.config() and prov["solver"] == solver.config()
@@ -461,7 +312,7 @@ def test_provenance():
 
 
 def test_outcome_counts_include_declared_outcomes():
-    task = ChainTask(p=1.0, n=3)
+    task = ChainTask(slip=0.0, length=2)
     dist = simulate(task, RandomSolver(), episodes=20, seed=0, workers=1)
     counts = outcome_counts(dist, task)
     assert set(counts) == {"goal", "timeout"} and sum(counts.values()) == 20
@@ -485,7 +336,7 @@ def test_outcome_counts_include_declared_outcomes():
 def test_bad_arguments_fail_before_work(kwargs, match):
     calls = []
 
-    class Spy(RandomSolver):
+    class Spy(EpsilonSolver):
         name = "spy"
 
         def solve(self, task, seed):
@@ -499,7 +350,7 @@ def test_bad_arguments_fail_before_work(kwargs, match):
 
 
 def test_unsupported_task_is_refused():
-    class Picky(RandomSolver):
+    class Picky(EpsilonSolver):
         name = "picky"
 
         def supports(self, task):
@@ -510,7 +361,7 @@ def test_unsupported_task_is_refused():
 
 
 def test_batch_path_with_wrong_record_count():
-    class Short(RandomSolver):
+    class Short(EpsilonSolver):
         name = "short"
 
         def run_episodes(self, task, seeds, max_steps, record):
@@ -521,7 +372,7 @@ def test_batch_path_with_wrong_record_count():
 
 
 def test_worker_errors_propagate():
-    class Boom(RandomSolver):
+    class Boom(EpsilonSolver):
         name = "boom"
 
         def run_episodes(self, task, seeds, max_steps, record):
@@ -559,7 +410,7 @@ def test_sink_receives_computed_runs_only(tmp_path):
     store = ResultStore(tmp_path)
     first = simulate(ChainTask(), RandomSolver(), episodes=6, seed=1, store=store, sink=sink)
     again = simulate(ChainTask(), RandomSolver(), episodes=6, seed=1, store=store, sink=sink)
-    assert sink.runs == [("test-chain", "test-random", 6)]
+    assert sink.runs == [("toy-chain", "toy-epsilon", 6)]
     assert first.provenance["store"]["hit"] is False and again.provenance["store"]["hit"]
     assert _samples(first) == _samples(again)
     assert [e.to_json() for e in again.episodes] == [e.to_json() for e in first.episodes]
@@ -601,7 +452,7 @@ def test_simulation_key_changes_with_everything_that_matters():
     assert key == engine.simulation_key(ChainTask(), RandomSolver(), **base)
     assert len({
         key,
-        engine.simulation_key(ChainTask(p=0.71), RandomSolver(), **base),
+        engine.simulation_key(ChainTask(slip=0.29), RandomSolver(), **base),
         engine.simulation_key(ChainTask(horizon=31), RandomSolver(), **base),
         engine.simulation_key(ChainTask(), RandomSolver(batch=True), **base),
         engine.simulation_key(ChainTask(), RandomSolver(), **{**base, "seed": 2}),

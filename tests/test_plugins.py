@@ -13,44 +13,16 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 
 import famsec_core
-from famsec_core import Policy, Registrar, Solver, Task, hookimpl, load_registry
+from famsec_core import Registrar, hookimpl, load_registry
 from famsec_core.cli import main
 from famsec_core.hookspecs import HOOKS
 from famsec_core.plugins import DISABLE_ENV, ENTRY_POINT_GROUP, get_registry, reset_registry
+from famsec_core.testing import ChainTask, ConstantSolver
 
-
-class DotTask(Task):
-    name = "dot"
-    summary = "a single terminal step"
-    n_actions = 1
-    discount = 0.5
-    max_steps = 1
-
-    def initial_state(self) -> int:
-        return 0
-
-    def step(self, state: Any, action: int, rng: np.random.Generator) -> tuple[Any, float, bool]:
-        return 1, 1.0, True
-
-    def is_terminal(self, state: Any) -> bool:
-        return state == 1
-
-
-class _Zero(Policy):
-    def act(self, state: Any, rng: np.random.Generator) -> int:
-        return 0
-
-
-class ZeroSolver(Solver):
-    name = "zero"
-    summary = "always action 0"
-
-    def solve(self, task: Task, seed: int) -> Policy:
-        return _Zero()
+DotTask, ZeroSolver = ChainTask, ConstantSolver  # the testing kit's toy components
 
 
 def plugin(name: str, **hooks: Any) -> tuple[str, types.ModuleType]:
@@ -85,8 +57,8 @@ def test_good_plugin_loads() -> None:
     reg = load(plugin("good", famsec_register_tasks=registers(DotTask),
                       famsec_register_solvers=registers(ZeroSolver, kind="solver")))
     assert reg.failures == []
-    assert reg.entry("task", "dot").plugin == "good"
-    assert reg.entry("solver", "zero").plugin == "good"
+    assert reg.entry("task", "toy-chain").plugin == "good"
+    assert reg.entry("solver", "toy-constant").plugin == "good"
 
 
 def test_plugin_raising_in_its_hook_is_isolated_and_all_or_nothing() -> None:
@@ -101,7 +73,7 @@ def test_plugin_raising_in_its_hook_is_isolated_and_all_or_nothing() -> None:
     )
     assert [(f.plugin, f.stage) for f in reg.failures] == [("raiser", "register")]
     assert "RuntimeError: database unavailable" in reg.failures[0].error
-    assert reg.names("task") == ["dot"]
+    assert reg.names("task") == ["toy-chain"]
     assert reg.names("solver") == []  # the raiser's solver hook ran, but nothing is kept
 
 
@@ -122,7 +94,7 @@ def test_misspelt_hook_fails_loudly_with_suggestion(marked: bool) -> None:
     assert "unknown hook 'famsec_register_solver'; did you mean 'famsec_register_solvers'?" \
         in text
     assert reg.names("task") == []  # nothing from the broken plugin
-    assert reg.entry("solver", "zero").plugin == "good"  # the others still load
+    assert reg.entry("solver", "toy-constant").plugin == "good"  # the others still load
 
 
 def test_hook_with_wrong_argument_name_fails_validation() -> None:
@@ -142,11 +114,11 @@ def test_duplicate_name_across_two_plugins() -> None:
     reg = load(plugin("first", famsec_register_tasks=registers(DotTask)),
                plugin("second", famsec_register_tasks=registers(OtherDot),
                       famsec_register_solvers=registers(ZeroSolver, kind="solver")))
-    assert reg.get("task", "dot") is DotTask
+    assert reg.get("task", "toy-chain") is DotTask
     assert reg.names("solver") == []  # the clashing plugin is rolled back entirely
     (failure,) = reg.failures
     assert failure.plugin == "second" and failure.stage == "register"
-    assert "task 'dot' from plugin 'second' clashes with the one from plugin 'first'" \
+    assert "task 'toy-chain' from plugin 'second' clashes with the one from plugin 'first'" \
         in failure.error
 
 
@@ -167,7 +139,7 @@ def test_disable_env(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv(DISABLE_ENV, "first, third")
     reg = load(plugin("first", famsec_register_tasks=registers(DotTask)),
                plugin("second", famsec_register_solvers=registers(ZeroSolver, kind="solver")))
-    assert reg.names("task") == [] and reg.names("solver") == ["zero"]
+    assert reg.names("task") == [] and reg.names("solver") == ["toy-constant"]
     assert reg.disabled == ["first"]
 
 
@@ -348,5 +320,5 @@ def test_in_process_cli_json(capsys: pytest.CaptureFixture[str],
         warnings.simplefilter("error")
         assert main(["plugins", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
-    assert rows == [{"kind": "task", "name": "dot", "plugin": "good", "distribution": None,
+    assert rows == [{"kind": "task", "name": "toy-chain", "plugin": "good", "distribution": None,
                      "version": None, "summary": DotTask.summary, "component_version": "1"}]

@@ -14,52 +14,18 @@ from famsec_core import (
     Factor,
     FactorResult,
     OutcomeEvidence,
-    Param,
     ParameterError,
-    ParamSpec,
     PluginError,
-    Policy,
     Registry,
-    Solver,
     Task,
     UnknownComponentError,
     hookspecs,
 )
 from famsec_core.hookspecs import HOOKS
 from famsec_core.registry import PluginFailure, Registrar
+from famsec_core.testing import ChainTask, ConstantSolver
 
-
-class LineTask(Task):
-    name = "line"
-    summary = "walk right along a line of cells"
-    params = ParamSpec((Param("length", int, 3, "number of cells", low=1),))
-
-    n_actions = 1
-    discount = 0.9
-    max_steps = 10
-
-    def initial_state(self) -> int:
-        return 0
-
-    def step(self, state: Any, action: int, rng: np.random.Generator) -> tuple[Any, float, bool]:
-        nxt = state + 1
-        return nxt, -1.0, nxt >= self.options["length"]
-
-    def is_terminal(self, state: Any) -> bool:
-        return state >= self.options["length"]
-
-
-class _Right(Policy):
-    def act(self, state: Any, rng: np.random.Generator) -> int:
-        return 0
-
-
-class RightSolver(Solver):
-    name = "right"
-    summary = "always action 0"
-
-    def solve(self, task: Task, seed: int) -> Policy:
-        return _Right()
+LineTask, RightSolver = ChainTask, ConstantSolver  # the testing kit's toy components
 
 
 def make_factor(name: str, default: bool = False, kind: str = "x_O") -> type[Factor]:
@@ -82,14 +48,14 @@ def test_add_and_find() -> None:
     reg = Registry()
     entry = reg.add(LineTask, plugin="demo", distribution="demo-dist", version="1.2")
     assert (entry.kind, entry.name, entry.plugin, entry.distribution, entry.version) == \
-        ("task", "line", "demo", "demo-dist", "1.2")
-    assert reg.get("task", "line") is LineTask
-    assert reg.names("task") == ["line"]
-    task = reg.create("task", "line", length=5)
+        ("task", "toy-chain", "demo", "demo-dist", "1.2")
+    assert reg.get("task", "toy-chain") is LineTask
+    assert reg.names("task") == ["toy-chain"]
+    task = reg.create("task", "toy-chain", length=5)
     assert task.options["length"] == 5
     js = entry.to_json()
     assert {k: js[k] for k in ("kind", "name", "plugin", "distribution", "version")} == \
-        {"kind": "task", "name": "line", "plugin": "demo", "distribution": "demo-dist",
+        {"kind": "task", "name": "toy-chain", "plugin": "demo", "distribution": "demo-dist",
          "version": "1.2"}
     assert js["summary"] == LineTask.summary and js["component_version"] == "1"
 
@@ -97,12 +63,12 @@ def test_add_and_find() -> None:
 def test_create_validates_parameters() -> None:
     reg = Registry()
     reg.add(LineTask)
-    with pytest.raises(ParameterError, match=r"task 'line' has no parameter 'lenght'; did you "
+    with pytest.raises(ParameterError, match=r"task 'toy-chain' has no parameter 'lenght'; did you "
                                              r"mean 'length'\?"):
-        reg.create("task", "line", lenght=3)
-    with pytest.raises(ParameterError, match=r"task 'line' parameter 'length': got 0; "
-                                             r"expected an integer >= 1"):
-        reg.create("task", "line", length=0)
+        reg.create("task", "toy-chain", lenght=3)
+    with pytest.raises(ParameterError, match=r"task 'toy-chain' parameter 'length': got 0; "
+                                             r"expected an integer in \[1, 10000\]"):
+        reg.create("task", "toy-chain", length=0)
 
 
 def test_duplicate_names_rejected() -> None:
@@ -113,10 +79,10 @@ def test_duplicate_names_rejected() -> None:
         pass
 
     with pytest.raises(DuplicateComponentError,
-                       match=r"task 'line' from plugin 'second' clashes with the one from "
+                       match=r"task 'toy-chain' from plugin 'second' clashes with the one from "
                              r"plugin 'first'"):
         reg.add(Other, plugin="second")
-    assert reg.get("task", "line") is LineTask
+    assert reg.get("task", "toy-chain") is LineTask
 
 
 def test_same_name_in_different_kinds_is_fine() -> None:
@@ -124,19 +90,19 @@ def test_same_name_in_different_kinds_is_fine() -> None:
     reg.add(LineTask)
 
     class LineSolver(RightSolver):
-        name = "line"
+        name = "toy-chain"
 
     reg.add(LineSolver)
-    assert reg.get("solver", "line") is LineSolver and reg.get("task", "line") is LineTask
+    assert reg.get("solver", "toy-chain") is LineSolver and reg.get("task", "toy-chain") is LineTask
 
 
 def test_unknown_name_with_did_you_mean() -> None:
     reg = Registry()
     reg.add(RightSolver)
     with pytest.raises(UnknownComponentError,
-                       match=r"no solver named 'rigth'; did you mean 'right'\? "
-                             r"\(available: right\)$"):
-        reg.get("solver", "rigth")
+                       match=r"no solver named 'toy-constnat'; did you mean 'toy-constant'\? "
+                             r"\(available: toy-constant\)$"):
+        reg.get("solver", "toy-constnat")
     with pytest.raises(UnknownComponentError, match=r"no task named 'x' \(available: none "
                                                     r"installed\)"):
         reg.get("task", "x")
@@ -246,9 +212,9 @@ def test_entries_sorted_and_filtered() -> None:
     reg.add(make_factor("alpha"))
     reg.add(LineTask)
     assert [(e.kind, e.name) for e in reg.entries()] == [
-        ("task", "line"), ("solver", "right"), ("factor", "alpha"), ("factor", "zeta")]
+        ("task", "toy-chain"), ("solver", "toy-constant"), ("factor", "alpha"), ("factor", "zeta")]
     assert [e.name for e in reg.entries("factor")] == ["alpha", "zeta"]
-    assert [e.name for e in reg] == ["line", "right", "alpha", "zeta"]
+    assert [e.name for e in reg] == ["toy-chain", "toy-constant", "alpha", "zeta"]
 
 
 def test_registrar() -> None:
@@ -256,8 +222,8 @@ def test_registrar() -> None:
     tasks = Registrar(reg, "task", "p", "p-dist", "0.3")
     assert tasks.kind == "task"
     tasks.add(LineTask)
-    assert tasks.added == ["line"]
-    assert reg.entry("task", "line").distribution == "p-dist"
+    assert tasks.added == ["toy-chain"]
+    assert reg.entry("task", "toy-chain").distribution == "p-dist"
     with pytest.raises(PluginError, match=r"has kind 'solver' but was added in the task hook"):
         tasks.add(RightSolver)
     with pytest.raises(PluginError, match=r"register commands in famsec_register_commands"):
