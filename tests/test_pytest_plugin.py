@@ -35,7 +35,8 @@ def _pytest(folder: Path, *args: str) -> subprocess.CompletedProcess[str]:
     # A project of its own (no famsec conftest, no famsec pyproject): what a user's looks like.
     (folder / "pytest.ini").write_text("[pytest]\n")
     return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                           *args], cwd=folder, capture_output=True, text=True, timeout=600)
+                           *args], cwd=folder, capture_output=True, text=True, timeout=600,
+                          check=False)
 
 
 def _write(folder: Path, name: str, code: str) -> None:
