@@ -27,9 +27,9 @@ from .chunk_runner import run_chunks
 from .components import Solver, Task
 from .episode_runner import run_episode
 from .errors import ParameterError
+from .integers import check_integer
 from .keys import make_key
 from .progress import Progress, ProgressSpec
-from .seeding import check_seed
 from .simulation_keys import key_is_stable, simulation_key, simulation_spec
 from .store import ResultStore
 from .values import RewardDistribution
@@ -65,8 +65,8 @@ class RunSink(Protocol):
 
 def episode_seeds(seed: int, n: int) -> list[np.random.SeedSequence]:
     """``SeedSequence(seed).spawn(n)``: the seed sequence of each of ``n`` episodes."""
-    seed = check_seed(seed)
-    n = _check_count(n, "number of episodes", low=0, high=MAX_EPISODES)
+    seed = check_integer(seed, "seed")
+    n = check_integer(n, "number of episodes", 0, MAX_EPISODES)
     return np.random.SeedSequence(seed).spawn(n)
 
 
@@ -82,15 +82,6 @@ def outcome_counts(distribution: RewardDistribution, task: Task | None = None
     for label, n in distribution.outcome_counts().items():
         counts[label] = counts.get(label, 0) + n
     return counts
-
-
-def _check_count(value: Any, what: str, low: int = 1, high: int | None = None) -> int:
-    allowed = f"an integer >= {low}" if high is None else f"an integer from {low} to {high}"
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise ParameterError(f"{what} {value!r} must be {allowed}")
-    if int(value) < low or (high is not None and int(value) > high):
-        raise ParameterError(f"{what} {value!r} must be {allowed}")
-    return int(value)
 
 
 def _as_store(store: Any) -> ResultStore | None:
@@ -133,10 +124,10 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
         raise ParameterError(f"task {task!r} must be a famsec Task")
     if not isinstance(solver, Solver):
         raise ParameterError(f"solver {solver!r} must be a famsec Solver")
-    episodes = _check_count(episodes, "episodes", high=MAX_EPISODES)
-    seed = check_seed(seed)
+    episodes = check_integer(episodes, "episodes", 1, MAX_EPISODES)
+    seed = check_integer(seed, "seed")
     if workers is not None:
-        workers = _check_count(workers, "workers")
+        workers = check_integer(workers, "workers", 1)
     if executor is not None and not isinstance(executor, Executor):
         raise ParameterError(f"executor {executor!r} must be a concurrent.futures.Executor")
     if not isinstance(record, bool):
@@ -145,7 +136,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
         raise ParameterError(f"progress {progress!r} must be None, true, false or a callable")
     if sink is not None and not callable(getattr(sink, "record_run", None)):
         raise ParameterError(f"sink {sink!r} has no record_run(task, solver, distribution)")
-    max_steps = _check_count(task.max_steps, f"{task.label()} max_steps")
+    max_steps = check_integer(task.max_steps, f"{task.label()} max_steps", 1)
     supports = getattr(solver, "supports", None)
     if callable(supports) and not supports(task):
         raise ParameterError(f"{solver.label()} cannot solve {task.label()}")

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import itertools
 import os
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 import attrs
 
-from ..values import FACTOR_KINDS, FrozenMapping
+from ..values import FACTOR_KINDS, FrozenMapping, RewardRange
 
 __all__ = [
     "ComponentChoice", "Candidate", "SimulatedTrusted", "SurrogateTrusted", "Trusted",
@@ -138,6 +138,14 @@ class SweepPoint:
         return ", ".join(parts)
 
 
+def _point_tables(points: Iterable[Mapping[str, Any]]) -> tuple[Mapping[str, Any], ...]:
+    return tuple(_frozen(p) for p in points)
+
+
+def _candidate_tuple(candidates: Iterable[Candidate]) -> tuple[Candidate, ...]:
+    return tuple(candidates)
+
+
 def _axes(values: Mapping[str, Any] | None) -> FrozenMapping:
     return _frozen({k: tuple(v) for k, v in dict(values or {}).items()})
 
@@ -152,8 +160,7 @@ class Sweep:
     """
 
     grid: Mapping[str, tuple[Any, ...]] = attrs.field(factory=FrozenMapping, converter=_axes)
-    points: tuple[Mapping[str, Any], ...] = attrs.field(
-        default=(), converter=lambda ps: tuple(_frozen(p) for p in ps))
+    points: tuple[Mapping[str, Any], ...] = attrs.field(default=(), converter=_point_tables)
 
     def axis_names(self) -> tuple[str, ...]:
         names = dict.fromkeys(self.grid)
@@ -189,11 +196,12 @@ class Assessment:
     (kinds left out use their default implementation); ``evidence`` maps ``x_M``, ``x_P``
     and ``x_I`` to their evidence source. x_Q needs ``trusted``; x_O needs nothing more
     than the candidates' runs. A factor without evidence is left out of the report, and a
-    note says so.
+    note says so. ``reward_range`` fixes x_Q's r_L and r_H instead of the rule (the
+    runs' extremes, or the surrogate's stored range).
     """
 
     task: ComponentChoice
-    candidates: tuple[Candidate, ...] = attrs.field(converter=tuple)
+    candidates: tuple[Candidate, ...] = attrs.field(converter=_candidate_tuple)
     trusted: Trusted | None = None
     factors: Mapping[str, FactorChoice] = attrs.field(factory=FrozenMapping,
                                                       converter=_factors)
@@ -203,6 +211,7 @@ class Assessment:
     episodes: int = 250
     seed: int = 0
     title: str | None = None
+    reward_range: RewardRange | None = None
 
     def factor_kinds(self) -> tuple[str, ...]:
         """The kinds this assessment computes, in the report's order."""

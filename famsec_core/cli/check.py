@@ -75,7 +75,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"famsec check: {counts['passed']} passed, {counts['skipped']} skipped, "
               f"{counts['failed']} failed ({len(checks)} components) in "
               f"{time.perf_counter() - start:.1f} s")
-    return 1 if counts["failed"] else 0
+    from . import EXIT_FAILED, EXIT_OK
+
+    return EXIT_FAILED if counts["failed"] else EXIT_OK
 
 
 def _print(component: str, plugin: str, outcomes: list) -> None:

@@ -16,18 +16,14 @@ __all__ = ["assessment_page", "FIGURE_KINDS"]
 FIGURE_KINDS = {"x_Q": 1.0, "x_O": 0.0}
 
 
-def _flag_text(flag: Any) -> str:
-    return str(getattr(flag, "message", flag))
-
-
 def _cell(result: FactorResult) -> str:
     text = f"{result.value:.3f} {escape(result.label)}"
     if result.interval is not None:
         text += (f" <span class='muted'>[{result.interval.low:.3f}, "
                  f"{result.interval.high:.3f}]</span>")
     if result.flags:
-        text += " <span class='flag' title='" + escape("; ".join(map(_flag_text,
-                                                                    result.flags))) + "'>!</span>"
+        messages = "; ".join(f.message for f in result.flags)
+        text += f" <span class='flag' title='{escape(messages)}'>!</span>"
     return text
 
 
@@ -54,7 +50,7 @@ def _drilldown(label: str, c: Any) -> str:
                      "interval": "" if r.interval is None else
                      f"[{r.interval.low:.3f}, {r.interval.high:.3f}] ({r.interval.level:g}, "
                      f"{r.interval.method})",
-                     "flags": "; ".join(map(_flag_text, r.flags))})
+                     "flags": "; ".join(f.message for f in r.flags)})
     inputs = {r.kind: to_jsonable(r.inputs) for r in c.report.factors}
     run = c.run.summary()
     inner = (f"<p>solver {escape(json.dumps(to_jsonable(c.report.solver)))}<br>"

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from ..components import Policy, Solver, Task
-from ..errors import ConformanceError, FamsecError
+from ..errors import ConformanceError, FamsecError, PluginError
 from ..values import EpisodeRecord
 from .component_checks import component_problems
 from .problems import Problems, component_name, is_bool, is_int, json_problem
@@ -52,7 +52,13 @@ def python_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence,
     """
     from ..engine import run_episode
 
-    return run_episode(task, _CheckedPolicy(policy, task), seed_seq, index, max_steps, record)
+    try:
+        return run_episode(task, _CheckedPolicy(policy, task), seed_seq, index, max_steps,
+                           record)
+    except PluginError as exc:  # the engine wraps what the checked policy raises
+        if isinstance(exc.__cause__, ConformanceError):
+            raise exc.__cause__ from None
+        raise
 
 
 def python_episodes(task: Task, policy: Policy, seeds: Sequence[np.random.SeedSequence],

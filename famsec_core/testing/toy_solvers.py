@@ -123,7 +123,7 @@ class EpsilonSolver(Solver):
             while not mdp.terminal[s] and steps < max_steps:
                 a, explored = policy.decide(rng.random() if explore else None)
                 ns, p, r = mdp.row(s, a)
-                j = sample_row(ns, p, rng.random())
+                j = sample_row(p, rng.random())
                 s, reward = int(ns[j]), float(r[j])
                 total += reward
                 disc += weight * reward

@@ -38,6 +38,7 @@ from famsec_core import (
     EvidenceError,
     Factor,
     FactorResult,
+    Flag,
     HistoryEvidence,
     HistoryRecord,
     Interpretation,
@@ -56,10 +57,12 @@ from famsec_core import (
     TransitionEvidence,
 )
 from famsec_core.engine import simulate
+from famsec_core.integers import check_integer
 from famsec_core.pipeline import assess as assess_with_surrogate
 from famsec_core.pipeline import predict_trusted
 from famsec_core.store import ResultStore
 from famsec_core.surrogates import SurrogateTemplate, load_surrogate
+from famsec_core.values import NOT_UNDERSTOOD
 
 from .observations import (
     FieldSimulation,
@@ -92,12 +95,6 @@ def _registry(registry: Any) -> Any:
     from famsec_core.plugins import get_registry
 
     return registry or get_registry()
-
-
-def _count(value: Any, name: str, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise ParameterError(f"{name} {value!r} must be an integer >= {low}")
-    return int(value)
 
 
 def _fmt(value: Any) -> str:
@@ -134,9 +131,6 @@ class MissionTask:
             if kept:
                 out.append(f"task: {', '.join(f'{k}={_fmt(v)}' for k, v in kept.items())} "
                            f"from the {profile!r} profile")
-            if not it.known:
-                out.append(f"warning: the command was not understood; the task uses the "
-                           f"closest reading, {profile!r}")
         for k, v in self.overridden.items():
             out.append(f"task: {k}={_fmt(self.given[k])} given, overriding the profile's "
                        f"{_fmt(v)}")
@@ -144,6 +138,15 @@ class MissionTask:
         if extra:
             out.append(f"task: {', '.join(f'{k}={_fmt(v)}' for k, v in extra.items())} given")
         return tuple(out)
+
+    def flags(self) -> tuple[Flag, ...]:
+        """The report's warnings about the command: not understood (code not-understood)."""
+        it = self.interpretation
+        if it is None or it.known:
+            return ()
+        profile = it.profiles[int(np.argmax(it.probabilities))]
+        return (Flag(NOT_UNDERSTOOD, f"the command was not understood; the task uses the "
+                                     f"closest reading, {profile!r}"),)
 
 
 def configure_task(command: str | None, *, task: str = DEFAULT_TASK,
@@ -424,11 +427,13 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
     ``workers``, ``store`` and ``progress`` go to the engine.
     """
     reg = _registry(registry)
-    episodes = _count(episodes, "episodes", 1)
+    episodes = check_integer(episodes, "episodes", 1)
     runs = _Simulations(
         episodes,
-        episodes if trusted_episodes is None else _count(trusted_episodes, "trusted_episodes", 1),
-        _count(seed, "seed", 0), None if workers is None else _count(workers, "workers", 1),
+        episodes if trusted_episodes is None
+        else check_integer(trusted_episodes, "trusted_episodes", 1),
+        check_integer(seed, "seed"),
+        None if workers is None else check_integer(workers, "workers", 1),
         store, progress)
     if reward_range is not None and not isinstance(reward_range, RewardRange):
         raise ParameterError(f"reward_range {reward_range!r} must be a RewardRange")
@@ -477,6 +482,7 @@ def _assess(plan: _Plan) -> SelfConfidenceReport:
                                                plan.reward_range)
     the_task = mission.task
     notes = list(mission.notes())
+    flags = list(mission.flags())
     results: dict[str, FactorResult] = {}
     if mission.interpretation is not None:
         results["x_I"] = built["x_I"].assess(InterpretationEvidence(mission.interpretation))
@@ -499,6 +505,7 @@ def _assess(plan: _Plan) -> SelfConfidenceReport:
                                     registry=plan.registry)
         results.update((r.kind, r) for r in rep.factors)
         notes += [f"x_Q: {n}" for n in rep.notes]
+        flags += rep.flags
     else:
         results["x_O"] = built["x_O"].assess(OutcomeEvidence(cand))
         notes.append("x_Q not assessed: no trusted solver or surrogate was given")
@@ -518,7 +525,7 @@ def _assess(plan: _Plan) -> SelfConfidenceReport:
         notes.append("x_P not assessed: no history store was given")
     return SelfConfidenceReport(task=the_task.config(), solver=candidate.config(),
                                 factors=tuple(results[k] for k in FACTOR_KINDS if k in results),
-                                notes=tuple(notes))
+                                notes=tuple(notes), flags=tuple(flags))
 
 
 @attrs.frozen
