@@ -16,13 +16,14 @@ from famsec_core.datasets import build_dataset
 from famsec_core.errors import EvidenceError, ParameterError
 from famsec_core.pipeline import assess, predict_trusted
 from famsec_core.store import ResultStore
+from famsec_core.testing import CoinTask
 from famsec_core.values import OUT_OF_DOMAIN, SelfConfidenceReport
 
 _spec = importlib.util.spec_from_file_location(
     "famsec_test_datasets_helpers", Path(__file__).with_name("test_datasets.py"))
 _helpers = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(_helpers)
-CoinTask, RiskSolver = _helpers.CoinTask, _helpers.RiskSolver
+RiskSolver = _helpers.RiskSolver
 
 pytestmark = pytest.mark.skipif(
     not {"gp", "xgboost", "mlp"} <= set(fc.get_registry().names("surrogate"))
@@ -45,14 +46,14 @@ def _use_registry(registry, monkeypatch):
 
 @pytest.fixture(scope="module")
 def coin_gp(registry):
-    ds = build_dataset("coin-test", "risk-test", ["p=0.1:0.9"], points=16, episodes=60,
+    ds = build_dataset("toy-coin", "risk-test", ["p=0.1:0.9"], points=16, episodes=60,
                        seed=2, workers=1, registry=registry)
     return ds, ds.fit(fc.create("surrogate", "gp", n_restarts=0))
 
 
 @pytest.fixture(scope="module")
 def risk_gp(registry):
-    ds = build_dataset("coin-test", "risk-test", ["p=0.2:0.8", "solver.risk=0.2:1"],
+    ds = build_dataset("toy-coin", "risk-test", ["p=0.2:0.8", "solver.risk=0.2:1"],
                        points=5, method="grid", episodes=60, seed=2, workers=1,
                        registry=registry)
     return ds, ds.fit(fc.create("surrogate", "gp", n_restarts=0))
@@ -159,7 +160,7 @@ def _run(capsys, *argv):
 
 def test_cli_dataset_fit_show_assess(tmp_path, capsys):
     d, m = tmp_path / "d.npz", tmp_path / "m.json"
-    code, out, err = _run(capsys, "surrogate", "dataset", "--task", "coin-test", "-t",
+    code, out, err = _run(capsys, "surrogate", "dataset", "--task", "toy-coin", "-t",
                           "stake=10", "--solver", "risk-test", "--vary", "p=0.1:0.9",
                           "--points", 12, "--episodes", 40, "--seed", 1, "--out", d,
                           "--store", tmp_path / "store")
@@ -176,12 +177,12 @@ def test_cli_dataset_fit_show_assess(tmp_path, capsys):
     (tmp_path / "gp.json").rename(m)
     code, out, _ = _run(capsys, "surrogate", "show", m)
     assert code == 0 and "reward range: r_L = -10, r_H = 10" in out and "risk-test" in out
-    code, out, err = _run(capsys, "assess", "--surrogate", m, "--task", "coin-test", "-t",
+    code, out, err = _run(capsys, "assess", "--surrogate", m, "--task", "toy-coin", "-t",
                           "p=0.4", "--solver", "risk-test", "--episodes", 30, "--seed", 2,
                           "--no-store")
     assert code == 0, err
     assert "x_Q" in out and "x_O" in out and "trusted (predicted)" in out
-    code, out, err = _run(capsys, "assess", "--surrogate", m, "--task", "coin-test", "-t",
+    code, out, err = _run(capsys, "assess", "--surrogate", m, "--task", "toy-coin", "-t",
                           "p=0.4", "--solver", "risk-test", "--episodes", 30, "--seed", 2,
                           "--no-store", "--json", "-F", "x_Q:bootstrap=200")
     assert code == 0, err
@@ -199,17 +200,17 @@ def test_cli_dataset_fit_show_assess(tmp_path, capsys):
       "bogus=1"], "has no parameter 'bogus'"),
     (["surrogate", "fit", "--surrogate", "gp", "--dataset", "{o}", "--out", "{o}"],
      "would overwrite the dataset"),
-    (["surrogate", "dataset", "--task", "coin-test", "--solver", "risk-test", "--vary",
+    (["surrogate", "dataset", "--task", "toy-coin", "--solver", "risk-test", "--vary",
       "p=0:2", "--points", "4", "--episodes", "5", "--out", "{o}"], "got 2.0"),
-    (["surrogate", "dataset", "--task", "coin-test", "--solver", "risk-test", "--vary",
+    (["surrogate", "dataset", "--task", "toy-coin", "--solver", "risk-test", "--vary",
       "p", "--points", "4", "--episodes", "5", "--out", "{o}"], "cannot read axis"),
-    (["assess", "--surrogate", "{t}", "--task", "coin-test", "--solver", "risk-test",
+    (["assess", "--surrogate", "{t}", "--task", "toy-coin", "--solver", "risk-test",
       "--episodes", "5", "--seed", "0"], "modified since it was written"),
-    (["assess", "--surrogate", "{d}", "--task", "coin-test", "--solver", "risk-test",
+    (["assess", "--surrogate", "{d}", "--task", "toy-coin", "--solver", "risk-test",
       "--episodes", "5", "--seed", "0"], "not a famsec surrogate model file"),
-    (["assess", "--surrogate", "{m}", "--task", "coin-test", "--solver", "risk-test",
+    (["assess", "--surrogate", "{m}", "--task", "toy-coin", "--solver", "risk-test",
       "--episodes", "5", "--seed", "0", "-F", "x_Q:bootstrap=lots"], "cannot parse 'lots'"),
-    (["assess", "--surrogate", "{m}", "--task", "coin-test", "--solver", "risk-test",
+    (["assess", "--surrogate", "{m}", "--task", "toy-coin", "--solver", "risk-test",
       "--episodes", "5", "--seed", "0", "--solver-input", "risk=high"], "is not a number"),
 ])
 def test_cli_errors_are_one_line(tmp_path, capsys, coin_gp, argv, message):
