@@ -23,6 +23,11 @@ __all__ = ["ChainTask", "CoinTask", "RandomMDPTask", "random_mdp", "tabular_from
 Row = list[tuple[int, float, float]]
 
 
+def _index(state: Any) -> int:
+    """A toy task's state is its index."""
+    return int(state)
+
+
 def tabular_from_rows(rows: list[Row], terminal: list[bool], discount: float,
                       initial_state: int = 0) -> TabularMDP:
     """A TabularMDP with integer states from one ``[(next, probability, reward), ...]`` row
@@ -34,7 +39,7 @@ def tabular_from_rows(rows: list[Row], terminal: list[bool], discount: float,
         row_ptr=np.cumsum([0] + [len(r) for r in rows]),
         next_state=[t[0] for t in flat], prob=[t[1] for t in flat],
         reward=[t[2] for t in flat], terminal=terminal, initial_state=initial_state,
-        discount=discount, decode=int, encode=int)
+        discount=discount, decode=int, encode=_index)
 
 
 class _TabularTask(Task):
@@ -54,12 +59,12 @@ class _TabularTask(Task):
     def initial_state(self) -> int:
         return 0
 
-    def is_terminal(self, state: int) -> bool:
+    def is_terminal(self, state: Any) -> bool:
         return bool(self._mdp.terminal[state])
 
-    def step(self, state: int, action: int, rng: np.random.Generator
+    def step(self, state: Any, action: int, rng: np.random.Generator
              ) -> tuple[int, float, bool]:
-        nxt, reward = self._mdp.sample(state, action, rng)
+        nxt, reward = self._mdp.sample(int(state), action, rng)
         return nxt, reward, self.is_terminal(nxt)
 
     def tabular(self) -> TabularMDP:
@@ -111,7 +116,7 @@ class ChainTask(_TabularTask):
     def features(self) -> Features:
         return Features(("length", "slip"), [self.options["length"], self.options["slip"]])
 
-    def outcome(self, state: int, steps: int) -> str:
+    def outcome(self, state: Any, steps: int) -> str:
         return "goal" if self.is_terminal(state) else "timeout"
 
 
@@ -137,8 +142,8 @@ class CoinTask(_TabularTask):
             rows += [[(s, 1.0, 0.0)], [(s, 1.0, 0.0)]]
         return tabular_from_rows(rows, [False, True, True, True], self.discount)
 
-    def outcome(self, state: int, steps: int) -> str:
-        return self._LABELS.get(state, "timeout")
+    def outcome(self, state: Any, steps: int) -> str:
+        return self._LABELS.get(int(state), "timeout")
 
     def features(self) -> Features:
         return Features(("p", "stake"), [self.options["p"], self.options["stake"]])
