@@ -50,13 +50,17 @@ from .evidence import (
     TransitionModel,
 )
 from .extras import MissingExtraError, has_extra, require_extra
+from .history import HistoryStore
 from .hookspecs import hookimpl
 from .params import Param, ParamSpec
 from .plugins import get_registry, load_registry, reset_registry
+from .recorder import Recorder
 from .registry import Registrar, Registry
 from .seeding import EpisodeSeeds
 from .store import ResultStore, StoreWarning
+from .surprise import SurpriseModel, SurpriseParts
 from .tabular import TabularMDP
+from .tabular_model import TabularTransitionModel
 from .values import (
     FACTOR_KINDS,
     EpisodeRecord,
@@ -84,18 +88,19 @@ __version__ = _version()
 
 __all__ = [
     "COMPONENT_KINDS", "FACTOR_KINDS", "Component", "Task", "Policy", "Solver", "Surrogate",
-    "SurrogatePrediction", "Factor", "Interpreter", "Features", "TabularMDP",
+    "SurrogatePrediction", "Factor", "Interpreter", "Recorder", "Features", "TabularMDP",
     "Param", "ParamSpec", "RewardRange", "RewardDistribution", "EpisodeRecord", "Interval",
     "VerbalScale", "Flag", "FactorResult", "SelfConfidenceReport", "SurrogateEstimate",
     "Evidence", "SolverQualityEvidence", "OutcomeEvidence", "Transition", "TransitionModel",
-    "TransitionEvidence", "GaussianPredictionEvidence", "HistoryRecord", "HistoryEvidence",
+    "TransitionEvidence", "TabularTransitionModel", "SurpriseParts", "SurpriseModel",
+    "GaussianPredictionEvidence", "HistoryRecord", "HistoryEvidence",
     "Interpretation", "InterpretationEvidence",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError", "ConformanceError",
     "hookimpl", "Registry", "Registrar", "get_registry", "load_registry", "reset_registry",
     "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",
-    "ResultStore", "StoreWarning",
+    "ResultStore", "StoreWarning", "HistoryStore",
     "MissingExtraError", "has_extra", "require_extra", "PLUGIN_API_VERSION",
     "__version__",
 ]

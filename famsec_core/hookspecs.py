@@ -56,6 +56,11 @@ def famsec_register_interpreters(registry: Registrar) -> None:
 
 
 @hookspec
+def famsec_register_recorders(registry: Registrar) -> None:
+    """Register Recorder subclasses (visual traces of a run): ``registry.add(MyRecorder)``."""
+
+
+@hookspec
 def famsec_register_commands(registry: Registrar) -> None:
     """Register CLI subcommands: ``registry.add_command(name, add_parser, run, help="...")``.
 
@@ -71,5 +76,6 @@ HOOKS = {
     "famsec_register_surrogates": "surrogate",
     "famsec_register_factors": "factor",
     "famsec_register_interpreters": "interpreter",
+    "famsec_register_recorders": "recorder",
     "famsec_register_commands": "command",
 }

@@ -39,6 +39,7 @@ from .component_checks import check_component
 from .examples import EXAMPLE_OUTCOMES, EvidenceCase, example_cases, example_evidence
 from .factor_checks import check_factor
 from .interpreter_checks import check_interpreter
+from .recorder_checks import check_recorder
 from .solver_checks import check_solver, python_episode
 from .surrogate_checks import check_surrogate
 from .task_checks import check_task
@@ -57,7 +58,7 @@ _LAZY = {**dict.fromkeys(_PROPERTIES, "properties"), **dict.fromkeys(_INSTALLED,
 __all__ = [
     "ConformanceError",
     "check_component", "check_task", "check_solver", "check_surrogate", "check_factor",
-    "check_interpreter", "python_episode",
+    "check_interpreter", "check_recorder", "python_episode",
     "EXAMPLE_OUTCOMES", "EvidenceCase", "example_cases", "example_evidence",
     "ChainTask", "CoinTask", "RandomMDPTask", "ConstantPolicy", "ConstantSolver",
     "EpsilonPolicy", "EpsilonSolver",

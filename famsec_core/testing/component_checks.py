@@ -19,7 +19,9 @@ def check_component(component: Component) -> None:
     problems.raise_if_any()
 
 
-def component_problems(c: Component, p: Problems) -> None:
+def component_problems(c: Component, p: Problems, *, rebuild: bool = True) -> None:
+    """The shared checks, added to ``p``; ``rebuild=False`` leaves out rebuilding and
+    pickling (a recorder owns a file, so it is neither rebuilt nor pickled)."""
     if not p.expect(isinstance(c, Component), f"{c!r} is not a famsec Component"):
         return
     cls = type(c)
@@ -53,6 +55,8 @@ def component_problems(c: Component, p: Problems) -> None:
         p.expect(c.config() == config, "config() differs between two calls")
         p.expect(list(config.get("params", {})) == list(spec.names),
                  "config()['params'] must list every declared parameter in order")
+        if not rebuild:
+            return
         with p.attempt("rebuilding from options"):
             p.expect(cls(**dict(c.options)).config() == config,
                      "a component rebuilt from its options has another config()")

@@ -20,6 +20,7 @@ from ..extras import missing_modules
 from ..registry import Entry, Registry
 from .factor_checks import check_factor
 from .interpreter_checks import check_interpreter
+from .recorder_checks import check_recorder
 from .solver_checks import check_solver
 from .surrogate_checks import check_surrogate
 from .task_checks import check_task
@@ -110,6 +111,9 @@ def _plan(entry: Entry, tasks: Sequence[Entry], properties: bool) -> Iterator[In
         if properties:
             steps.append(("factor properties", lambda: factor_suite(cls())))
         yield InstalledCheck(prefix, entry.plugin, label, tuple(steps + params))
+    elif entry.kind == "recorder":  # owns a file: no parameter suite (it is not rebuilt)
+        yield InstalledCheck(prefix, entry.plugin, label,
+                             (("conformance", lambda: check_recorder(cls)),))
     else:
         yield InstalledCheck(prefix, entry.plugin, label, (
             ("conformance", lambda: check_interpreter(cls(), commands=COMMANDS)), *params))

@@ -28,13 +28,19 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from famsec_mission import FieldSimulation, assess_mission, configure_task, simulate_observations
-from famsec_model_validity import TabularTransitionModel
-from famsec_past_performance import HistoryStore
+from famsec_mission import assess_mission, configure_task
 
 import famsec_core as fc
-from famsec_core import OutcomeEvidence, RewardRange, SolverQualityEvidence, TransitionEvidence
+from famsec_core import (
+    HistoryStore,
+    OutcomeEvidence,
+    RewardRange,
+    SolverQualityEvidence,
+    TabularTransitionModel,
+    TransitionEvidence,
+)
 from famsec_core.engine import simulate
+from famsec_core.observations import FieldSimulation, simulate_observations
 
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"
 EPISODES, FIELD = 100, 2000

@@ -88,7 +88,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="the implementation of a factor kind, e.g. x_O=goa (repeatable)")
     p.add_argument("-F", "--factor-param", action="append", default=[],
                    metavar="KIND:KEY=VALUE",
-                   help="a factor parameter, e.g. x_Q:bootstrap=2000 (repeatable)")
+                   help="a factor parameter, e.g. x_Q:resamples=2000 (repeatable)")
     add_store_arguments(p)
     p.add_argument("--json", action="store_true",
                    help="print the full report (every factor's drill-down) as JSON")
@@ -119,10 +119,10 @@ def _check_combinations(args: argparse.Namespace) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from famsec_core.observations import FieldSimulation
     from famsec_core.plugins import get_registry
 
     from .mission import assess_mission
-    from .observations import FieldSimulation
 
     _check_combinations(args)
     episodes = parse_int(args.episodes, "--episodes", low=1)

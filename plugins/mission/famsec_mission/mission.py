@@ -30,8 +30,6 @@ from typing import Any
 
 import attrs
 import numpy as np
-from famsec_model_validity import TabularTransitionModel
-from famsec_past_performance import HistoryStore, canonical_json
 
 from famsec_core import (
     FACTOR_KINDS,
@@ -41,6 +39,7 @@ from famsec_core import (
     Flag,
     HistoryEvidence,
     HistoryRecord,
+    HistoryStore,
     Interpretation,
     InterpretationEvidence,
     Interpreter,
@@ -52,19 +51,15 @@ from famsec_core import (
     Solver,
     SolverQualityEvidence,
     StoreError,
+    TabularTransitionModel,
     Task,
     Transition,
     TransitionEvidence,
 )
 from famsec_core.engine import simulate
 from famsec_core.integers import check_integer
-from famsec_core.pipeline import assess as assess_with_surrogate
-from famsec_core.pipeline import predict_trusted
-from famsec_core.store import ResultStore
-from famsec_core.surrogates import SurrogateTemplate, load_surrogate
-from famsec_core.values import NOT_UNDERSTOOD
-
-from .observations import (
+from famsec_core.keys import canonical_json
+from famsec_core.observations import (
     FieldSimulation,
     Observations,
     check_observations,
@@ -73,6 +68,11 @@ from .observations import (
     writable_path,
     write_observations,
 )
+from famsec_core.pipeline import assess as assess_with_surrogate
+from famsec_core.pipeline import predict_trusted
+from famsec_core.store import ResultStore
+from famsec_core.surrogates import SurrogateTemplate, load_surrogate
+from famsec_core.values import NOT_UNDERSTOOD
 
 __all__ = [
     "DEFAULT_TASK",
@@ -418,7 +418,7 @@ def assess_mission(command: str | None = None, *, candidate: Solver,
     the same ``seed``), a fitted surrogate or a surrogate file (``solver_inputs`` are
     its trusted-solver inputs), or None (no x_Q). ``observations``: transitions, an
     :class:`Observations`, a JSON Lines file, a :class:`FieldSimulation`, or None (no
-    x_M). ``history``: a :class:`~famsec_past_performance.HistoryStore` or its file
+    x_M). ``history``: a :class:`~famsec_core.HistoryStore` or its file
     (which must exist unless ``record_history``), or None (no x_P); x_P leaves out the
     records identical to this run. With ``record_history`` the candidate's run is appended
     after every factor is assessed (unless the identical run is already there); a new

@@ -6,7 +6,7 @@
 (the tabular sampling convention, by the core's compiled row sampler); a walk that
 reaches a terminal state restarts from the initial state. The result holds state
 indices, so it scores in bulk with
-:meth:`~famsec_model_validity.TabularTransitionModel.surprise_parts_indices`.
+:meth:`~famsec_core.TabularTransitionModel.surprise_parts_indices`.
 """
 
 from __future__ import annotations
