@@ -1,4 +1,4 @@
-"""``check_recorder``: a trace written whole on ``close()``, bad input refused, aborts leave nothing."""
+"""``check_recorder``: a trace written whole on ``close()``; bad input refused; no leftovers."""
 
 from __future__ import annotations
 
