@@ -30,7 +30,8 @@ def component_problems(c: Component, p: Problems, *, rebuild: bool = True) -> No
         p.expect(isinstance(value, str) and bool(value.strip()),
                  f"class attribute {attr!r} must be a non-empty string; got {value!r}")
     spec = getattr(cls, "params", None)
-    if not p.expect(isinstance(spec, ParamSpec), f"'params' must be a ParamSpec; got {spec!r}"):
+    if not isinstance(spec, ParamSpec):
+        p.add(f"'params' must be a ParamSpec; got {spec!r}")
         return
     for param in spec:
         if param.default is not None:

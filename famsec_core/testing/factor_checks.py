@@ -45,8 +45,9 @@ def check_factor(factor: Factor,
     p.expect(kind in FACTOR_KINDS, f"factor_kind {kind!r} is not one of {FACTOR_KINDS}")
     p.expect(isinstance(ev_cls, type) and issubclass(ev_cls, Evidence),
              f"'evidence' must be an Evidence subclass; got {ev_cls!r}")
-    if p.items:
+    if p.items or not (isinstance(ev_cls, type) and issubclass(ev_cls, Evidence)):
         p.raise_if_any()
+        return
     may_refuse = evidence is None
     cases = _cases(ev_cls, evidence)
     refused = 0
