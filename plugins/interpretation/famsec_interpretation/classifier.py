@@ -1,7 +1,9 @@
 """The phrase classifier: TF-IDF character and word n-grams, calibrated logistic regression.
 
-Trained on a phrase set (a CSV file ``profile,phrase``) at first use and cached in memory
-per (phrase set, settings); nothing is written to disk. Calibration is temperature
+Trained on a phrase set (a CSV file ``profile,phrase``) at first use, then kept in memory
+per (phrase set, settings) and on disk (:mod:`famsec_interpretation.model_cache`: the
+fitted weights as a checksummed NPZ file, no pickle), so a later process reads the model
+in a fraction of a second instead of training it again. Calibration is temperature
 scaling of out-of-fold logits (see :class:`PhraseClassifier`). Fitting and prediction run
 with one BLAS thread.
 """
@@ -22,6 +24,7 @@ import numpy as np
 from famsec_core import ParameterError
 
 from .text import normalise, words
+from .weights import FittedWeights
 
 __all__ = ["PHRASES_FILE", "PhraseSet", "load_phrases", "PhraseClassifier", "classifier_for"]
 
@@ -90,31 +93,17 @@ class PhraseClassifier:
     which profile ranks first.
     """
 
-    def __init__(self, phrases: PhraseSet, *, c: float, seed: int) -> None:
-        from sklearn.model_selection import StratifiedKFold
-
-        x, y = list(phrases.phrases), np.array(phrases.labels)
-        with _one_thread():
-            logits = np.zeros((len(x), len(set(y))))
-            folds = StratifiedKFold(5, shuffle=True, random_state=seed)
-            for train, held in folds.split(x, y):
-                fold = _pipeline(c).fit([x[i] for i in train], y[train])
-                logits[held] = fold.decision_function([x[i] for i in held])
-            self.pipeline = _pipeline(c).fit(x, y)
-        self.profiles: tuple[str, ...] = tuple(str(k) for k in self.pipeline.classes_)
-        target = np.searchsorted(np.array(self.profiles), y)
-        self.temperature = _fit_temperature(logits, target)
-        rows = np.arange(target.size)
-        before, after = _softmax(logits), _softmax(logits / self.temperature)
-        #: Out-of-fold quality of the calibration: accuracy and log loss at T = 1 and T.
-        self.calibration = {
-            "folds": 5, "seed": seed, "temperature": self.temperature,
-            "oof_accuracy": float(np.mean(logits.argmax(axis=1) == target)),
-            "oof_log_loss_uncalibrated": float(-np.mean(np.log(before[rows, target]))),
-            "oof_log_loss": float(-np.mean(np.log(after[rows, target]))),
-        }
+    def __init__(self, phrases: PhraseSet, *, c: float, seed: int,
+                 fitted: FittedWeights | None = None) -> None:
         self.phrases = phrases
         self.vocabulary = phrases.vocabulary
+        if fitted is None:
+            fitted = _fit(phrases, c=c, seed=seed)
+        self.weights = fitted
+        self.profiles: tuple[str, ...] = fitted.profiles
+        self.temperature = fitted.temperature
+        #: Out-of-fold quality of the calibration: accuracy and log loss at T = 1 and T.
+        self.calibration = dict(fitted.calibration)
 
     def probabilities(self, text: str) -> np.ndarray:
         """Calibrated probabilities of each profile for normalised ``text``."""
@@ -122,9 +111,34 @@ class PhraseClassifier:
 
     def probabilities_many(self, texts: Sequence[str]) -> np.ndarray:
         """One row of calibrated probabilities per normalised text."""
-        with _one_thread():
-            z = self.pipeline.decision_function(list(texts))
+        z = self.weights.logits(list(texts))
         return _softmax(np.atleast_2d(z) / self.temperature)
+
+
+def _fit(phrases: PhraseSet, *, c: float, seed: int) -> FittedWeights:
+    """Out-of-fold logits for the temperature, then the model on every phrase."""
+    from sklearn.model_selection import StratifiedKFold
+
+    x, y = list(phrases.phrases), np.array(phrases.labels)
+    with _one_thread():
+        logits = np.zeros((len(x), len(set(y))))
+        folds = StratifiedKFold(5, shuffle=True, random_state=seed)
+        for train, held in folds.split(x, y):
+            fold = _pipeline(c).fit([x[i] for i in train], y[train])
+            logits[held] = fold.decision_function([x[i] for i in held])
+        pipeline = _pipeline(c).fit(x, y)
+    profiles = tuple(str(k) for k in pipeline.classes_)
+    target = np.searchsorted(np.array(profiles), y)
+    temperature = _fit_temperature(logits, target)
+    rows = np.arange(target.size)
+    before, after = _softmax(logits), _softmax(logits / temperature)
+    calibration = {
+        "folds": 5, "seed": seed, "temperature": temperature,
+        "oof_accuracy": float(np.mean(logits.argmax(axis=1) == target)),
+        "oof_log_loss_uncalibrated": float(-np.mean(np.log(before[rows, target]))),
+        "oof_log_loss": float(-np.mean(np.log(after[rows, target]))),
+    }
+    return FittedWeights.from_pipeline(pipeline, temperature, calibration)
 
 
 def _pipeline(c: float) -> Any:
@@ -171,10 +185,17 @@ _LOCK = threading.Lock()
 
 
 def classifier_for(phrases: PhraseSet, *, c: float, seed: int) -> PhraseClassifier:
-    """The classifier of ``phrases`` with these settings, trained once per process."""
+    """The classifier of ``phrases`` with these settings: from memory, else from the disk
+    cache, else trained (and then written to the disk cache)."""
+    from .model_cache import read_weights, write_weights
+
     key = (phrases.digest, float(c), int(seed))
     with _LOCK:
         clf = _CACHE.get(key)
         if clf is None:
-            clf = _CACHE[key] = PhraseClassifier(phrases, c=c, seed=seed)
+            fitted = read_weights(phrases.digest, c, seed)
+            clf = PhraseClassifier(phrases, c=c, seed=seed, fitted=fitted)
+            if fitted is None:
+                write_weights(phrases.digest, c, seed, clf.weights)
+            _CACHE[key] = clf
     return clf
