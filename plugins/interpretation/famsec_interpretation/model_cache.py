@@ -34,9 +34,9 @@ def cache_folder() -> Path:
 
 
 def _key(digest: str, c: float, seed: int) -> str:
-    import sklearn
+    from importlib import metadata
 
-    text = json.dumps([FORMAT, digest, float(c), int(seed), sklearn.__version__,
+    text = json.dumps([FORMAT, digest, float(c), int(seed), metadata.version("scikit-learn"),
                        np.__version__])
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 

@@ -10,7 +10,9 @@ import pytest
 from famsec_interpretation import classifier as clf_module
 from famsec_interpretation.classifier import _pipeline, load_phrases
 from famsec_interpretation.model_cache import cache_path, read_weights, write_weights
-from famsec_interpretation.weights import FittedWeights
+from famsec_interpretation.weights import ANALYZERS, FittedWeights, char_ngrams, word_ngrams
+from hypothesis import given
+from hypothesis import strategies as st
 
 TEXTS = ["get the vip out fast", "no risks at all", "balance speed and safety", "qwerty",
          "", "Get out!! NOW"]
@@ -21,6 +23,15 @@ def cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     monkeypatch.setenv("FAMSEC_STORE", str(tmp_path / "store"))
     monkeypatch.setattr(clf_module, "_CACHE", {})
     return tmp_path / "interpreters"
+
+
+@given(st.text(max_size=40))
+def test_the_n_grams_are_scikit_learns(text: str) -> None:
+    from sklearn.feature_extraction.text import TfidfVectorizer
+
+    for (analyzer, ngrams), ours in zip(ANALYZERS, (char_ngrams, word_ngrams), strict=True):
+        theirs = TfidfVectorizer(analyzer=analyzer, ngram_range=ngrams).build_analyzer()
+        assert ours(text) == theirs(text)
 
 
 def test_the_weights_give_the_fitted_pipelines_logits() -> None:
