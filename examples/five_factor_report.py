@@ -1,7 +1,8 @@
-"""All five FaMSeC factors for one VIP-escort mission, with ``famsec_mission``.
+"""All five FaMSeC factors for one VIP-escort mission: one declared assessment.
 
 The story: an operator tells the UGV "get the VIP out, but no risks: being caught would
-be a disaster". :func:`famsec_mission.assess_mission` then
+be a disaster". One :class:`famsec_core.assessment.Assessment` declares what to assess,
+and running it
 
 1. interprets the command (x_I) and configures the task with the profile it read;
 2. simulates the candidate solver (MCTS, depth 3) on the agent's model of the world
@@ -11,7 +12,7 @@ be a disaster". :func:`famsec_mission.assess_mission` then
    more often (p_trans = 0.7): here the field is *simulated* (the candidate acting in a
    p_trans = 0.7 world), and the report says so (x_M);
 4. looks up how runs of the same solver went on similar tasks, recorded in a history
-   store by the simulation engine (x_P);
+   file by the simulation engine (x_P);
 
 and reports the five factors as a table and as JSON. The same report from the command
 line::
@@ -39,17 +40,25 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from famsec_mission import assess_mission, configure_task
-
 import famsec_core as fc
 from famsec_core import HistoryStore, SelfConfidenceReport
+from famsec_core.assessment import (
+    Assessment,
+    Candidate,
+    Command,
+    ComponentChoice,
+    FactorChoice,
+    HistoryFile,
+    SimulatedField,
+    SimulatedTrusted,
+)
 from famsec_core.engine import simulate
-from famsec_core.observations import FieldSimulation
 
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"
 MODEL_P, WORLD_P = 0.8, 0.7
 EPISODES = 100
 FIELD_TRANSITIONS = 2000
+CANDIDATE = {"depth": 3, "iterations": 200, "exploration": 1000.0}
 
 
 def fill_history(store: HistoryStore, spec: Mapping[str, Any], solver: fc.Solver) -> None:
@@ -62,18 +71,29 @@ def fill_history(store: HistoryStore, spec: Mapping[str, Any], solver: fc.Solver
     simulate(other, solver, episodes=20, seed=99, workers=1, progress=False, sink=store)
 
 
+def mission(history_path: Path) -> Assessment:
+    """The mission, declared: nothing is built or simulated yet."""
+    return Assessment(
+        task=ComponentChoice("vip-escort", {"p_trans": MODEL_P}),
+        candidates=(Candidate("mcts", "mcts", CANDIDATE),),
+        trusted=SimulatedTrusted("value-iteration", label="value iteration"),
+        factors={kind: FactorChoice(params={"resamples": 200})
+                 for kind in ("x_Q", "x_O", "x_P")},
+        evidence={"x_I": Command(COMMAND, "vip-escort-profiles"),
+                  "x_M": SimulatedField({"p_trans": WORLD_P}, steps=FIELD_TRANSITIONS),
+                  "x_P": HistoryFile(history_path)},
+        episodes=EPISODES, seed=1)
+
+
 def five_factor_report(history_path: Path) -> SelfConfidenceReport:
-    candidate = fc.create("solver", "mcts", depth=3, iterations=200, exploration=1000.0)
-    trusted = fc.create("solver", "value-iteration")
+    """Run the mission (filling a fresh history first); the candidate's report."""
     store = HistoryStore(history_path)
     if len(store) == 0:  # a fresh history: record some earlier missions first
-        fill_history(store, configure_task(COMMAND).from_profile, candidate)
-    return assess_mission(
-        COMMAND, candidate=candidate, trusted=trusted,
-        observations=FieldSimulation(FIELD_TRANSITIONS, {"p_trans": WORLD_P}),
-        history=store, task_params={"p_trans": MODEL_P}, episodes=EPISODES, seed=1,
-        factor_params={kind: {"resamples": 200} for kind in ("x_Q", "x_O", "x_P")},
-        workers=1)
+        profile = fc.create("interpreter", "vip-escort-profiles").interpret(COMMAND)
+        fill_history(store, profile.task_spec, fc.create("solver", "mcts", **CANDIDATE))
+    store.close()
+    result = mission(history_path).run(workers=1, progress=False)
+    return result.annotated_report()   # the candidate's report, with the run's notes
 
 
 def main(argv: list[str] | None = None) -> int:

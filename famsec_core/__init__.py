@@ -10,7 +10,7 @@ Quick use::
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal, overload
 
 from .compat import PLUGIN_API_VERSION
 from .components import (
@@ -105,6 +105,23 @@ __all__ = [
 ]
 
 
+@overload
+def create(kind: Literal["task"], name: str, **params: Any) -> Task: ...
+@overload
+def create(kind: Literal["solver"], name: str, **params: Any) -> Solver: ...
+@overload
+def create(kind: Literal["surrogate"], name: str, **params: Any) -> Surrogate: ...
+@overload
+def create(kind: Literal["factor"], name: str, **params: Any) -> Factor: ...
+@overload
+def create(kind: Literal["interpreter"], name: str, **params: Any) -> Interpreter: ...
+@overload
+def create(kind: Literal["recorder"], name: str, **params: Any) -> Recorder: ...
+@overload
+def create(kind: str, name: str, **params: Any) -> Any: ...
+
+
 def create(kind: str, name: str, **params: Any) -> Any:
-    """Instantiate an installed component by kind and name (factors also by kind)."""
+    """Instantiate an installed component by kind and name (factors also by kind); typed
+    by kind (``create("task", ...)`` is a :class:`Task`)."""
     return get_registry().create(kind, name, **params)

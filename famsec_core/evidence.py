@@ -13,12 +13,13 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Mapping, Sequence
 from typing import Any, Protocol, runtime_checkable
 
 import attrs
 import numpy as np
 
+from .converters import str_tuple
 from .errors import EvidenceError
 from .values import RewardDistribution, RewardRange, frozen_array
 
@@ -83,11 +84,15 @@ class TransitionModel(Protocol):
         ...
 
 
+def _transition_tuple(values: Iterable[Transition]) -> tuple[Transition, ...]:
+    return tuple(values)
+
+
 @attrs.frozen
 class TransitionEvidence(Evidence):
     """x_M evidence: a window of observed transitions scored against a model."""
 
-    observations: tuple[Transition, ...] = attrs.field(converter=tuple)
+    observations: tuple[Transition, ...] = attrs.field(converter=_transition_tuple)
     model: TransitionModel
 
     def __attrs_post_init__(self) -> None:
@@ -130,7 +135,7 @@ def _check_features(names: tuple[str, ...], values: np.ndarray, what: str) -> No
 class HistoryRecord:
     """One past run: task features, solver configuration, outcome samples, time."""
 
-    feature_names: tuple[str, ...] = attrs.field(converter=tuple)
+    feature_names: tuple[str, ...] = attrs.field(converter=str_tuple)
     features: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
     solver: Mapping[str, Any]
     outcomes: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
@@ -145,12 +150,16 @@ class HistoryRecord:
             raise EvidenceError("history record outcomes must be finite numbers")
 
 
+def _record_tuple(values: Iterable[HistoryRecord]) -> tuple[HistoryRecord, ...]:
+    return tuple(values)
+
+
 @attrs.frozen
 class HistoryEvidence(Evidence):
     """x_P evidence: the history and the new task's named features."""
 
-    history: tuple[HistoryRecord, ...] = attrs.field(converter=tuple)
-    feature_names: tuple[str, ...] = attrs.field(converter=tuple)
+    history: tuple[HistoryRecord, ...] = attrs.field(converter=_record_tuple)
+    feature_names: tuple[str, ...] = attrs.field(converter=str_tuple)
     features: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
     solver: Mapping[str, Any] | None = None
 
@@ -167,7 +176,7 @@ class Interpretation:
     """
 
     command: str
-    profiles: tuple[str, ...] = attrs.field(converter=tuple)
+    profiles: tuple[str, ...] = attrs.field(converter=str_tuple)
     probabilities: np.ndarray = attrs.field(converter=frozen_array, eq=_arr_eq)
     task_spec: Mapping[str, Any] = attrs.field(factory=dict)
     message: str = ""

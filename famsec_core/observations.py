@@ -22,7 +22,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Hashable, Iterable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -31,17 +31,17 @@ import numpy as np
 
 from .atomic_files import atomic_write_text
 from .components import Solver, Task
+from .converters import str_tuple
 from .episode_runner import run_episode
 from .errors import EvidenceError, FamsecError, ParameterError
 from .evidence import Transition
 from .integers import check_integer
 from .tabular_model import TabularTransitionModel
-from .values import FrozenMapping, RewardDistribution, to_jsonable
+from .values import RewardDistribution, to_jsonable
 
 __all__ = [
     "OBSERVATION_STREAM",
     "Observations",
-    "FieldSimulation",
     "read_observations",
     "write_observations",
     "check_observations",
@@ -75,7 +75,7 @@ class Observations:
 
     transitions: tuple[Transition, ...] = attrs.field(converter=_transitions)
     source: str = "given"
-    locations: tuple[str, ...] = attrs.field(default=(), converter=tuple)
+    locations: tuple[str, ...] = attrs.field(default=(), converter=str_tuple)
 
     def __attrs_post_init__(self) -> None:
         if self.locations and len(self.locations) != len(self.transitions):
@@ -87,32 +87,6 @@ class Observations:
     def location(self, i: int) -> str:
         """How an error message names transition ``i`` (0-based)."""
         return self.locations[i] if self.locations else f"observation {i + 1}"
-
-
-def _freeze(params: Mapping[str, Any] | None) -> Mapping[str, Any]:
-    return FrozenMapping(params or {})
-
-
-@attrs.frozen
-class FieldSimulation:
-    """Simulate ``transitions`` field observations instead of reading them.
-
-    The world is the mission's task with ``world_params`` changed (e.g.
-    ``{"p_trans": 0.7}`` when the model assumes 0.8); the agent acts with its candidate
-    policy, planned on the model. ``seed`` defaults to the mission's seed. ``save_to``:
-    also write the simulated transitions there (JSON Lines), so they can be inspected
-    or fed back with ``observations=PATH``.
-    """
-
-    transitions: int
-    world_params: Mapping[str, Any] = attrs.field(factory=dict, converter=_freeze)
-    seed: int | None = None
-    save_to: str | os.PathLike[str] | None = None
-
-    def __attrs_post_init__(self) -> None:
-        check_integer(self.transitions, "field simulation transitions", 1)
-        if self.seed is not None:
-            check_integer(self.seed, "field simulation seed")
 
 
 # --------------------------------------------------------------------------- the file

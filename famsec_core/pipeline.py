@@ -1,5 +1,10 @@
 """Assess a candidate solver on a new task against a surrogate of the trusted solver.
 
+Kept only for ``famsec_paper``'s surrogate experiments until they declare assessments;
+everything else (``famsec assess``, ``famsec mission``, ``famsec run``) assesses against
+a surrogate through :mod:`famsec_core.assessment` (``SurrogateTrusted``), and the
+prediction itself is :mod:`famsec_core.trusted_prediction`'s.
+
 The paper's online phase (its section 4.2.2, Fig. 3b): instead of running the trusted
 solver S* on the new task, predict its reward distribution with the surrogate M*(T) fitted
 offline, simulate the candidate, and compare:
@@ -34,11 +39,12 @@ from typing import Any
 
 import attrs
 
-from .components import Factor, Features, Solver, SurrogatePrediction, Task
+from .components import Factor, Solver, Task
 from .errors import EvidenceError, ParameterError
 from .evidence import OutcomeEvidence, SolverQualityEvidence
 from .store import ResultStore
-from .surrogates import SurrogateInputs, SurrogateTemplate, check_feature_names, load_surrogate
+from .surrogates import SurrogateTemplate, load_surrogate
+from .trusted_prediction import TrustedPrediction, predict_trusted
 from .values import (
     OUT_OF_DOMAIN,
     FactorResult,
@@ -52,82 +58,6 @@ __all__ = ["TrustedPrediction", "predict_trusted", "assess", "DEFAULT_FACTORS"]
 
 #: The factors :func:`assess` computes unless told otherwise.
 DEFAULT_FACTORS = ("x_Q", "x_O")
-
-
-@attrs.frozen
-class TrustedPrediction:
-    """The surrogate's prediction of the trusted solver on one task, with its inputs."""
-
-    features: Features
-    prediction: SurrogatePrediction
-    solver_inputs: Mapping[str, Any]
-    surrogate: SurrogateTemplate
-
-    @property
-    def in_domain(self) -> bool:
-        return bool(self.prediction.in_domain[0])
-
-    @property
-    def reason(self) -> str:
-        return self.prediction.reasons[0] if self.prediction.reasons else ""
-
-    def distribution(self) -> RewardDistribution:
-        """The predicted trusted distribution: a summary whose ``prediction`` carries the
-        surrogate's uncertainty (mean_sd, std_sd) and domain verdict."""
-        return self.prediction.distribution(
-            0, self.surrogate.name,
-            provenance={"trusted_solver": self.surrogate.metadata.trusted_solver})
-
-    def drilldown(self, path: str | None = None) -> dict[str, Any]:
-        p, s = self.prediction, self.surrogate
-        meta = s.metadata
-        return {"name": s.name, "file": path, "params": s.params.to_json(s.options),
-                "inputs": self.features.as_dict(), "solver_inputs": dict(self.solver_inputs),
-                "predicted_mean": float(p.mean[0]), "predicted_std": float(p.std[0]),
-                "mean_sd": float(p.mean_sd[0]), "std_sd": float(p.std_sd[0]),
-                "in_domain": self.in_domain, "domain_reasons": self.reason,
-                "trusted_solver": meta.trusted_solver, "n_train": meta.n_train,
-                "training_ranges": {n: [lo, hi] for n, lo, hi in zip(
-                    meta.feature_names, meta.feature_low, meta.feature_high, strict=True)}}
-
-
-def _inputs_of(surrogate: SurrogateTemplate) -> SurrogateInputs:
-    meta = surrogate.metadata
-    if meta.inputs is not None:
-        return SurrogateInputs.from_json(meta.inputs)
-    # Fitted outside famsec's datasets: its features must be the task's own features.
-    return SurrogateInputs(meta.feature_names)
-
-
-def predict_trusted(surrogate: SurrogateTemplate, task: Task, candidate: Solver | None = None,
-                    solver_inputs: Mapping[str, Any] | None = None) -> TrustedPrediction:
-    """Predict the trusted solver's distribution on ``task``.
-
-    A surrogate whose inputs include trusted-solver parameters (e.g. experiment 4's
-    exploration constant) takes each from ``solver_inputs``, else from ``candidate``'s
-    parameter of the same name.
-    """
-    inputs = _inputs_of(surrogate)
-    given = dict(solver_inputs or {})
-    unknown = sorted(set(given) - set(inputs.solver_params))
-    if unknown:
-        allowed = ", ".join(inputs.solver_params) or "none"
-        raise ParameterError(f"solver input(s) {', '.join(unknown)} are not inputs of this "
-                             f"surrogate (its trusted-solver inputs: {allowed})")
-    values: dict[str, Any] = {}
-    for name in inputs.solver_params:
-        if name in given:
-            values[name] = given[name]
-        elif candidate is not None and name in candidate.options:
-            values[name] = candidate.options[name]
-        else:
-            raise ParameterError(f"the surrogate takes the trusted solver's {name!r} as an "
-                                 f"input; give it (solver input {name}=VALUE)")
-    features = inputs.features(task, values)
-    check_feature_names(surrogate.feature_names, features.names,
-                        what=f"the inputs of {task.label()}")
-    return TrustedPrediction(features, surrogate.predict(features.values[None, :]), values,
-                             surrogate)
 
 
 def _factor(spec: str | Factor, params: Mapping[str, Any] | None, registry: Any) -> Factor:

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable, Iterator
-from typing import Any, cast
+from typing import Any, Literal, cast, overload
 
 import attrs
 
-from .components import COMPONENT_KINDS, Component, Factor
+from .components import COMPONENT_KINDS, Component, Factor, Interpreter, Solver, Surrogate, Task
 from .errors import DuplicateComponentError, PluginError, UnknownComponentError
 from .evidence import Evidence
 from .params import suggest
+from .recorder import Recorder
 from .values import FACTOR_KINDS
 
 __all__ = ["Entry", "Command", "PluginFailure", "Registry", "Registrar"]
@@ -68,6 +69,13 @@ class PluginFailure:
         return attrs.asdict(self)
 
 
+#: The base class of each component kind: a registered class of that kind subclasses it,
+#: so :meth:`Registry.get` and :meth:`Registry.create` are typed by kind.
+BASE_CLASSES: dict[str, type[Component]] = {
+    "task": Task, "solver": Solver, "surrogate": Surrogate, "factor": Factor,
+    "interpreter": Interpreter, "recorder": Recorder}
+
+
 def _factor_class(entry: Entry) -> type[Factor]:
     """The class of an entry in the factor table (:meth:`Registry.add` checked it)."""
     return cast("type[Factor]", entry.component)
@@ -96,6 +104,10 @@ class Registry:
                               f"{', '.join(COMPONENT_KINDS)}")
         if not isinstance(name, str) or not name:
             raise PluginError(f"{component.__name__} needs a non-empty string 'name'")
+        base = BASE_CLASSES[kind]
+        if not issubclass(component, base):
+            raise PluginError(f"{component.__name__} has kind {kind!r} but does not subclass "
+                              f"famsec's {base.__name__}")
         if getattr(component, "__abstractmethods__", None):
             missing = ", ".join(sorted(component.__abstractmethods__))
             raise PluginError(f"{kind} {name!r} ({component.__name__}) does not implement "
@@ -146,8 +158,40 @@ class Registry:
         raise UnknownComponentError(f"no {kind} named {name!r}{suggest(name, pool)} "
                                     f"(available: {known}){self._failure_note()}")
 
+    @overload
+    def get(self, kind: Literal["task"], name: str) -> type[Task]: ...
+    @overload
+    def get(self, kind: Literal["solver"], name: str) -> type[Solver]: ...
+    @overload
+    def get(self, kind: Literal["surrogate"], name: str) -> type[Surrogate]: ...
+    @overload
+    def get(self, kind: Literal["factor"], name: str) -> type[Factor]: ...
+    @overload
+    def get(self, kind: Literal["interpreter"], name: str) -> type[Interpreter]: ...
+    @overload
+    def get(self, kind: Literal["recorder"], name: str) -> type[Recorder]: ...
+    @overload
+    def get(self, kind: str, name: str) -> type[Component]: ...
+
     def get(self, kind: str, name: str) -> type[Component]:
+        """The class registered as ``name`` of ``kind``, typed by its kind
+        (:meth:`add` checked that it is a subclass of the kind's base class)."""
         return self.entry(kind, name).component
+
+    @overload
+    def create(self, kind: Literal["task"], name: str, **params: Any) -> Task: ...
+    @overload
+    def create(self, kind: Literal["solver"], name: str, **params: Any) -> Solver: ...
+    @overload
+    def create(self, kind: Literal["surrogate"], name: str, **params: Any) -> Surrogate: ...
+    @overload
+    def create(self, kind: Literal["factor"], name: str, **params: Any) -> Factor: ...
+    @overload
+    def create(self, kind: Literal["interpreter"], name: str, **params: Any) -> Interpreter: ...
+    @overload
+    def create(self, kind: Literal["recorder"], name: str, **params: Any) -> Recorder: ...
+    @overload
+    def create(self, kind: str, name: str, **params: Any) -> Any: ...
 
     def create(self, kind: str, name: str, **params: Any) -> Any:
         """Instantiate the component ``name`` of ``kind`` with validated parameters."""

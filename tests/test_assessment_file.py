@@ -252,3 +252,16 @@ def test_to_toml_round_trips(a: Assessment) -> None:
     assert text.startswith(f"schema = {SCHEMA_VERSION}\n")
     assert loads(text) == a
     assert dumps(loads(text)) == text
+
+
+def test_the_trusted_episodes_are_read_and_written() -> None:
+    text = ('schema = 1\nepisodes = 20\n[task]\nname = "vip-escort"\n[[candidates]]\n'
+            'solver = "mcts"\n[trusted]\nsolver = "value-iteration"\nepisodes = 50\n')
+    a = loads(text)
+    assert a.trusted == SimulatedTrusted("value-iteration", episodes=50)
+    assert loads(a.to_toml()) == a
+    with pytest.raises(AssessmentFileError, match="trusted.episodes: expected an integer >= 1"):
+        loads(text.replace("episodes = 50", "episodes = 0"))
+    with pytest.raises(AssessmentFileError, match="trusted.episodes: belongs to a trusted "
+                                                  "solver"):
+        loads(text.replace('solver = "value-iteration"', 'surrogate = "m.json"'))

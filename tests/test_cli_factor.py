@@ -1,4 +1,5 @@
-"""``famsec factor`` end to end: JSON output, --describe, and every bad input of issue 2."""
+"""``famsec factor`` end to end: every factor kind from files or arguments, JSON output,
+--describe, and the bad inputs."""
 
 from __future__ import annotations
 
@@ -32,6 +33,16 @@ def files(tmp_path: Path) -> dict[str, str]:
         "word": write(tmp_path / "word.csv", ["reward", "1", "two", "3"]),
         "same": write(tmp_path / "same.csv", ["5", "5"]),
         "missing": str(tmp_path / "nope.csv"),
+        "ragged": write(tmp_path / "ragged.csv", ["episode,reward", "0,5", "7"]),
+        "no_reward": write(tmp_path / "no_reward.csv", ["episode,score", "0,5"]),
+        "two_numbers": write(tmp_path / "two.csv", ["0,5", "1,7"]),
+        "bad_json": write(tmp_path / "bad.json", ["{samples: [1]}"]),
+        "no_samples": write(tmp_path / "none.json", ['{"mean": 3}']),
+        "obs": write(tmp_path / "obs.jsonl", ['{"state": [1, 4], "action": 0, '
+                                             '"next_state": [2, 5]}'] * 3),
+        "bad_obs": write(tmp_path / "bad.jsonl", [
+            '{"state": [1, 4], "action": 0, "next_state": [2, 5]}',
+            '{"state": [14, 5], "action": 0, "next_state": [2, 5]}']),
     }
 
 
@@ -94,8 +105,34 @@ def test_describe(name, capsys):
 BAD = [
     (["factor", "x_O", "--samples", "{nan}"], "not a finite number"),
     (["factor", "x_O", "--samples", "{inf}"], "not a finite number"),
-    (["factor", "x_O", "--samples", "{empty}"], "holds no numbers"),
-    (["factor", "x_O", "--samples", "{header_only}"], "holds no numbers"),
+    (["factor", "x_O", "--samples", "{empty}"], "holds no rewards; expected JSON from"),
+    (["factor", "x_O", "--samples", "{header_only}"], "holds no rewards"),
+    (["factor", "x_O", "--samples", "{ragged}"], "ragged.csv:3: 1 cells, but the header has 2"),
+    (["factor", "x_O", "--samples", "{no_reward}"],
+     "no_reward.csv:1: the header (episode, score) has no 'reward' column"),
+    (["factor", "x_O", "--samples", "{two_numbers}"],
+     "two.csv:1: 2 numbers and no header; a file without a header holds one number per line"),
+    (["factor", "x_O", "--samples", "{bad_json}"], "bad.json:1: not valid JSON"),
+    (["factor", "x_O", "--samples", "{no_samples}"], "has no 'samples' array"),
+    (["factor", "x_O", "--samples", "{r}", "--trusted", "{t}"],
+     "--trusted is x_Q evidence; factor 'upm-lpm' (x_O) takes --samples FILE"),
+    (["factor", "x_M", "--observations", "{obs}"],
+     "needs --observations FILE and --task NAME"),
+    (["factor", "x_M", "--observations", "{bad_obs}", "--task", "vip-escort"],
+     "bad.jsonl:2: state (14, 5) is not a state"),
+    (["factor", "x_M", "--observations", "{missing}", "--task", "vip-escort"],
+     "does not exist"),
+    (["factor", "x_M", "--observations", "{obs}", "--task", "vip-escort", "-t", "p_trans=2"],
+     "p_trans"),
+    (["factor", "x_P", "--history", "{missing}", "--task", "vip-escort"], "does not exist"),
+    (["factor", "x_P", "--task", "vip-escort"], "needs --history FILE and --task NAME"),
+    (["factor", "x_P", "--history", "{obs}", "--task", "vip-escort", "-s", "depth=3"],
+     "-s/--solver-param goes with --solver NAME"),
+    (["factor", "x_I"], "needs --command TEXT"),
+    (["factor", "x_I", "--command", "  "], "is empty"),
+    (["factor", "x_I", "--command", "go", "--interpreter", "vip"], "no interpreter named 'vip'"),
+    (["factor", "gaussian-surprise-index", "--observations", "{obs}"],
+     "cannot read from files or arguments"),
     (["factor", "x_O", "--samples", "{word}"], "'two' is not a number"),
     (["factor", "x_O", "--samples", "{missing}"], "does not exist"),
     (["factor", "x_Q", "--trusted", "{t}", "--candidate", "{c}", "--reward-range", "5", "5"],
@@ -139,3 +176,87 @@ def test_bad_input_exits_2_with_one_line(argv, message, files, capsys):
     assert len(lines) == 1, out.err
     assert lines[0].startswith("famsec: error: ") and message in lines[0]
     assert "Traceback" not in out.err and out.out == ""
+
+
+# --------------------------------------------------------------------------- reward files
+
+
+def test_a_csv_is_read_by_its_reward_column(tmp_path, files, capsys):
+    with_episodes = write(tmp_path / "e.csv", ["episode,reward", "0,-10", "1,10", "2,10",
+                                               "3,10"])
+    bare = write(tmp_path / "bare.txt", ["# rewards", "-10", "", "10", "10", "10"])
+    expected = run_json(["factor", "x_O", "--samples", files["r"], "--json"], capsys)
+    for path in (with_episodes, bare):
+        res = run_json(["factor", "x_O", "--samples", path, "--json"], capsys)
+        assert res["value"] == expected["value"] and res["inputs"]["n"] == 4
+
+
+def test_the_json_of_famsec_simulate_is_read(tmp_path, capsys):
+    out = tmp_path / "run.json"
+    sim = ["simulate", "--task", "vip-escort", "--solver", "value-iteration", "--episodes",
+           "30", "--seed", "3", "--no-store", "--workers", "1"]
+    assert main([*sim, "--out", str(out)]) == 0
+    capsys.readouterr()
+    samples = run_json([*sim, "--json"], capsys)["samples"]
+    csv = write(tmp_path / "run.csv", ["reward", *map(str, samples)])
+    from_out = run_json(["factor", "x_O", "--samples", str(out), "--json"], capsys)
+    from_csv = run_json(["factor", "x_O", "--samples", csv, "--json"], capsys)
+    assert from_out["value"] == from_csv["value"] and from_out["inputs"]["n"] == 30
+
+
+def test_the_formats_are_listed_in_the_help(capsys):
+    with pytest.raises(SystemExit):
+        main(["factor", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "JSON from `famsec simulate --out` or `--json`" in text and "'reward' column" in text
+
+
+# --------------------------------------------------------------------------- x_M, x_P, x_I
+
+
+def test_x_m_from_an_observations_file(tmp_path, capsys):
+    import famsec_core as fc
+    from famsec_core.observations import simulate_observations, write_observations
+
+    model = fc.create("task", "vip-escort")
+    window = simulate_observations(model, model, fc.create("solver", "value-iteration"),
+                                   transitions=300, seed=0)
+    path = tmp_path / "field.jsonl"
+    write_observations(path, window)
+    res = run_json(["factor", "x_M", "--observations", str(path), "--task", "vip-escort",
+                    "-p", "resamples=50", "--json"], capsys)
+    assert res["kind"] == "x_M" and res["inputs"]["window"] == 300
+    assert res["value"] > 0.5  # drawn from the model itself
+    slipped = run_json(["factor", "x_M", "--observations", str(path), "--task", "vip-escort",
+                        "-t", "p_trans=0.3", "-p", "resamples=50", "--json"], capsys)
+    assert slipped["value"] < res["value"]
+
+
+def test_x_p_from_a_history_file(tmp_path, capsys):
+    import famsec_core as fc
+    from famsec_core import HistoryStore
+    from famsec_core.engine import simulate
+
+    path = tmp_path / "past.db"
+    store = HistoryStore(path)
+    vi = fc.create("solver", "value-iteration")
+    for i, p in enumerate((0.7, 0.8, 0.9)):
+        simulate(fc.create("task", "vip-escort", p_trans=p), vi, episodes=20, seed=i,
+                 workers=1, progress=False, sink=store)
+    store.close()
+    res = run_json(["factor", "x_P", "--history", str(path), "--task", "vip-escort",
+                    "-t", "p_trans=0.8", "--solver", "value-iteration", "-p", "resamples=50",
+                    "--json"], capsys)
+    assert res["kind"] == "x_P" and res["inputs"]["used"] == 3
+    other = run_json(["factor", "x_P", "--history", str(path), "--task", "vip-escort",
+                      "--solver", "mcts", "--json"], capsys)
+    assert other["label"] == "no information"  # no run of that solver
+
+
+def test_x_i_from_a_command(capsys):
+    command = "Get the VIP out, but no risks: being caught would be a disaster"
+    res = run_json(["factor", "x_I", "--command", command, "--interpreter",
+                    "vip-escort-profiles", "--json"], capsys)
+    assert res["kind"] == "x_I" and res["inputs"]["top"] == "cautious"
+    assert main(["factor", "x_I", "--command", "get the VIP out fast"]) == 0
+    assert capsys.readouterr().out.startswith("x_I (")

@@ -29,16 +29,15 @@ def test_too_large_is_one_line_exit_2(capsys, monkeypatch, exc, words):
         assert w in err
 
 
-def test_factor_without_file_evidence_points_to_famsec_mission(capsys):
+def test_factor_without_cli_evidence_says_so(capsys):
     import famsec_core as fc
 
-    kinds = {e.component.factor_kind for e in fc.get_registry().entries("factor")}
-    others = sorted(kinds & {"x_M", "x_P", "x_I"})
-    if not others:
-        pytest.skip("needs a plugin with an x_M, x_P or x_I factor")
-    for kind in others:
-        code = main(["factor", kind])
-        out, err = capsys.readouterr()
-        assert code == 2 and out == "" and err.count("\n") == 1
-        assert f"({kind}) needs " in err and "cannot read from files" in err
-        assert "use `famsec mission`" in err and "famsec assess" not in err
+    unreadable = [e.name for e in fc.get_registry().entries("factor")
+                  if e.name == "gaussian-surprise-index"]
+    if not unreadable:
+        pytest.skip("needs the model-validity plugin")
+    code = main(["factor", unreadable[0]])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "needs GaussianPredictionEvidence evidence" in err
+    assert "cannot read from files or arguments" in err

@@ -109,3 +109,24 @@ def test_complete_example_runs_and_conforms(monkeypatch: pytest.MonkeyPatch) -> 
     assert rewards.mean == pytest.approx(5 * (0.7 - 0.3), abs=0.4)
     result = factor.assess(famsec_core.OutcomeEvidence(rewards))
     assert (result.value, result.label) == (1.0, "favourable")
+
+
+def _readme_python_example() -> str:
+    readme = (DOCS.parent / "README.md").read_text(encoding="utf-8")
+    section = readme.split("## In Python", 1)[1]
+    match = re.search(r"```python\n(.*?)\n```", section, flags=re.S)
+    assert match, "README's 'In Python' section must open with a python block"
+    return match.group(1)
+
+
+def test_readme_python_example_runs_one_assessment(capsys: pytest.CaptureFixture[str]
+                                                   ) -> None:
+    source = _readme_python_example()
+    assert "Assessment(" in source and ".run()" in source
+    namespace: dict[str, object] = {}
+    exec(compile(source, "README.md", "exec"), namespace)
+    out = capsys.readouterr().out
+    result = namespace["result"]
+    report = result["mcts depth 3"]  # type: ignore[index]
+    assert {f.kind for f in report.factors} == {"x_Q", "x_O"}
+    assert "reward range for x_Q" in out and "solver-quality" in out

@@ -18,7 +18,6 @@ from famsec_core import (
     Transition,
 )
 from famsec_core.observations import (
-    FieldSimulation,
     Observations,
     check_observations,
     read_observations,
@@ -145,9 +144,6 @@ def test_simulation_input_errors() -> None:
     stuck = Stuck()
     with pytest.raises(EvidenceError, match="starts in a terminal state"):
         simulate_observations(model, stuck, vi, transitions=5, seed=0)
-    for bad in (dict(transitions=0), dict(transitions=2.5), dict(transitions=5, seed=-1)):
-        with pytest.raises(ParameterError):
-            FieldSimulation(**bad)
 
 
 def test_transitions_of_a_recorded_run_follow_its_episodes() -> None:

@@ -55,11 +55,15 @@ class Candidate:
 
 @attrs.frozen
 class SimulatedTrusted:
-    """The trusted reference as a solver simulated on the same task (same seed, episodes)."""
+    """The trusted reference as a solver simulated on the same task, from the same seed.
+
+    ``episodes``: its episodes per run (``None``: the assessment's ``episodes``).
+    """
 
     solver: str
     params: Mapping[str, Any] = attrs.field(factory=FrozenMapping, converter=_frozen)
     label: str = "trusted"
+    episodes: int | None = None
 
 
 @attrs.frozen

@@ -118,6 +118,11 @@ class Plan:
         trusted = sum(p.trusted is not None for p in self.points)
         return trusted + sum(len(p.candidates) for p in self.points)
 
+    def close(self) -> None:
+        """Close what planning opened (the history file); running closes it itself."""
+        if self.history is not None:
+            self.history.close()
+
     def describe(self) -> str:
         """The plan for people: what will be simulated and which factor computes what."""
         a = self.assessment
@@ -126,7 +131,10 @@ class Plan:
         for p in self.points:
             lines.append(f"  task {brief(p.task)}")
             if p.trusted is not None:
-                lines.append(f"    trusted: {brief(p.trusted)}")
+                declared = a.trusted
+                own = declared.episodes if isinstance(declared, SimulatedTrusted) else None
+                lines.append(f"    trusted: {brief(p.trusted)}"
+                             + (f", {own} episodes per run" if own is not None else ""))
             elif self.surrogate is not None:
                 lines.append(f"    trusted: surrogate {self.surrogate.name!r} "
                              f"({self.surrogate_path})")
@@ -304,6 +312,9 @@ def _interpret(c: _Checker, a: Assessment) -> tuple[Interpretation | None, dict[
     else:
         raise c.fail("evidence.x_I.interpreter", "name the interpreter that reads the "
                      f"command (installed: {', '.join(names) or 'none'})")
+    if not command.text.strip():
+        raise c.fail("evidence.x_I.command", f"the command {command.text!r} is empty; give "
+                     "the user's command")
     try:
         reading = interpreter.interpret(command.text)
     except FamsecError as exc:
@@ -415,7 +426,7 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
             _check_supports(c, trusted, task, "trusted.solver")
         candidates = _candidates_at(c, a, sweep_points, task)
         if isinstance(a.trusted, SurrogateTrusted) and surrogate is not None:
-            from ..pipeline import predict_trusted
+            from ..trusted_prediction import predict_trusted
 
             for cand in candidates:
                 try:  # the surrogate's inputs for this task and candidate, checked now

@@ -69,6 +69,27 @@ class AssessmentResult:
         known = ", ".join(self.labels())
         raise KeyError(f"no candidate labelled {label!r} (candidates: {known})")
 
+    def annotated_report(self, label: str | None = None) -> SelfConfidenceReport:
+        """A candidate's report carrying the result's notes: the reward range x_Q used,
+        then every note of the run. ``label`` may be left out when there is one candidate."""
+        if label is None:
+            if len(self.candidates) != 1:
+                raise KeyError(f"name the candidate (candidates: {', '.join(self.labels())})")
+            report = self.candidates[0].report
+        else:
+            report = self[label]
+        notes = [*report.notes]
+        if self.reward_range is not None:
+            notes.append(self.reward_range_note())
+        return attrs.evolve(report, notes=(*notes, *self.notes))
+
+    def reward_range_note(self) -> str:
+        """``reward range for x_Q: r_L = ..., r_H = ... (where it came from)``."""
+        rr = self.reward_range
+        if rr is None:
+            return "no reward range: x_Q is left out"
+        return f"reward range for x_Q: r_L = {rr.low:g}, r_H = {rr.high:g} ({rr.source})"
+
     def labels(self) -> tuple[str, ...]:
         points = {c.point for c in self.candidates}
         if len(points) <= 1:
@@ -96,9 +117,7 @@ class AssessmentResult:
         """The summary, then the shared reward range and every note."""
         out = [self.title or "assessment", "", self.summary_table()]
         if self.reward_range is not None:
-            rr = self.reward_range
-            out += ["", f"reward range for x_Q: r_L = {rr.low:g}, r_H = {rr.high:g} "
-                    f"({rr.source})"]
+            out += ["", self.reward_range_note()]
         if self.notes:
             out += ["", *(f"note: {n}" for n in self.notes)]
         return "\n".join(out)

@@ -63,10 +63,11 @@ class _Runner:
     store: Any
     progress: Any
 
-    def simulate(self, task: Task, solver: Solver) -> RewardDistribution:
+    def simulate(self, task: Task, solver: Solver,
+                 episodes: int | None = None) -> RewardDistribution:
         from ..engine import simulate
 
-        return simulate(task, solver, episodes=self.episodes, seed=self.seed,
+        return simulate(task, solver, episodes=episodes or self.episodes, seed=self.seed,
                         workers=self.workers, executor=self.executor, store=self.store,
                         progress=self.progress)
 
@@ -104,8 +105,7 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
         return _run(plan, _Runner(plan.assessment.episodes, plan.assessment.seed, workers,
                                   executor, store, progress))
     finally:
-        if plan.history is not None:
-            plan.history.close()
+        plan.close()
 
 
 def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
@@ -125,7 +125,7 @@ def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
     simulated: list[tuple[TaskPoint, RewardDistribution | None,
                           list[tuple[Any, RewardDistribution]]]] = []
     for point in plan.points:
-        trusted = runner.simulate(point.task, point.trusted) \
+        trusted = runner.simulate(point.task, point.trusted, _trusted_episodes(a)) \
             if point.trusted is not None else None
         cands = [(c, runner.simulate(point.task, c.solver)) for c in point.candidates]
         simulated.append((point, trusted, cands))
@@ -140,14 +140,15 @@ def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
     for i, (point, trusted, cands) in enumerate(simulated):
         if trusted is not None and isinstance(a.trusted, SimulatedTrusted):
             trusted_results.append(TrustedResult(a.trusted.label, point.label, trusted))
-        shared_x_m = _model_validity(plan, point, None, a.seed) \
+        shared_x_m = _model_validity(plan, point, None, a.seed, notes) \
             if point.field is not None and point.field.window is not None else None
         for cand, run in cands:
             factors: dict[str, FactorResult] = {}
             if x_i is not None:
                 factors["x_I"] = x_i
             if point.field is not None:
-                factors["x_M"] = shared_x_m or _model_validity(plan, point, cand.solver, a.seed)
+                factors["x_M"] = shared_x_m or _model_validity(plan, point, cand.solver, a.seed,
+                                                               notes, cand.label)
             quality, flags = _quality_and_outcome(plan, point, cand.solver, run, trusted, rr,
                                                   trusted_results)
             factors.update(quality)
@@ -175,9 +176,14 @@ def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
     return AssessmentResult(a.title, tuple(results), tuple(trusted_results), rr, notes)
 
 
-def _model_validity(plan: Plan, point: TaskPoint, solver: Solver | None,
-                    seed: int) -> FactorResult:
-    """x_M at ``point``: the file's window, or the field ``solver``'s policy makes."""
+def _trusted_episodes(a: Assessment) -> int | None:
+    return a.trusted.episodes if isinstance(a.trusted, SimulatedTrusted) else None
+
+
+def _model_validity(plan: Plan, point: TaskPoint, solver: Solver | None, seed: int,
+                    notes: list[str], label: str | None = None) -> FactorResult:
+    """x_M at ``point``: the file's window, or the field ``solver``'s policy makes (and a
+    note of where the window came from)."""
     field = point.field
     assert field is not None
     window = field.window
@@ -186,6 +192,9 @@ def _model_validity(plan: Plan, point: TaskPoint, solver: Solver | None,
         window = simulate_observations(point.task, field.world, solver,
                                        transitions=field.steps, seed=seed)
     xm = plan.factors["x_M"].assess(TransitionEvidence(window.transitions, field.model))
+    whose = f" of {label!r}" if label is not None else ""
+    notes.append(f"x_M{whose}: {len(window)} transitions ({window.source}) scored against the "
+                 f"model, the transition table of {point.task.label()}")
     return attrs.evolve(xm, inputs={**xm.inputs, "source": window.source,
                                     "model": point.task.config()})
 
@@ -207,7 +216,7 @@ def _quality_and_outcome(plan: Plan, point: TaskPoint, solver: Solver,
         return out, ()
     declared = plan.assessment.trusted
     if plan.surrogate is not None and isinstance(declared, SurrogateTrusted):
-        from ..pipeline import predict_trusted
+        from ..trusted_prediction import predict_trusted
 
         prediction = predict_trusted(plan.surrogate, point.task, solver, declared.solver_inputs)
         dist = prediction.distribution()

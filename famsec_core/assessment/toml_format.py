@@ -21,6 +21,7 @@ The file's keys (schema 1)::
     solver = "value-iteration"
     params = {}
     label = "trusted"
+    episodes = 500                  # optional: its episodes (default: episodes)
     # ... or a saved surrogate: surrogate = "exp3-gp.json", solver_inputs = {...}
 
     [factors.x_Q]                   # optional per kind: implementation and parameters
@@ -92,12 +93,14 @@ EVIDENCE_SOURCES: Mapping[str, Mapping[str, type]] = {
 class AssessmentFileError(ParameterError):
     """A value in an assessment file is missing, of the wrong type or not allowed.
 
-    ``source`` is the file (or ``<string>``), ``key`` the key path of the value.
+    ``source`` is the file (or ``<string>``), ``key`` the key path of the value and
+    ``detail`` what is wrong with it (the message without source and key).
     """
 
     def __init__(self, source: str, key: str, message: str) -> None:
         self.source = source
         self.key = key
+        self.detail = message
         super().__init__(f"{source}: {key}: {message}" if key else f"{source}: {message}")
 
 
@@ -188,12 +191,13 @@ def _candidates(r: _Reader, value: Any) -> tuple[Candidate, ...]:
 
 
 def _trusted(r: _Reader, value: Any) -> Trusted:
-    t = r.table(value, "trusted", ("solver", "params", "label", "surrogate", "solver_inputs"))
+    t = r.table(value, "trusted", ("solver", "params", "label", "episodes", "surrogate",
+                                   "solver_inputs"))
     if ("solver" in t) == ("surrogate" in t):
         raise r.fail("trusted", "give either solver (a solver simulated on the task) or "
                      "surrogate (a saved surrogate's file), not both and not neither")
     if "surrogate" in t:
-        for key in ("params", "label"):
+        for key in ("params", "label", "episodes"):
             if key in t:
                 raise r.fail(f"trusted.{key}", "belongs to a trusted solver, not a surrogate")
         return SurrogateTrusted(r.path(t["surrogate"], "trusted.surrogate"),
@@ -204,7 +208,9 @@ def _trusted(r: _Reader, value: Any) -> Trusted:
     return SimulatedTrusted(r.string(t["solver"], "trusted.solver"),
                             r.params(t.get("params", {}), "trusted.params"),
                             r.string(t["label"], "trusted.label") if "label" in t
-                            else "trusted")
+                            else "trusted",
+                            r.integer(t["episodes"], "trusted.episodes", 1) if "episodes" in t
+                            else None)
 
 
 def _factors(r: _Reader, value: Any) -> dict[str, FactorChoice]:
@@ -445,6 +451,8 @@ def dumps(assessment: Assessment) -> str:
         w.set("solver", a.trusted.solver, "trusted.solver")
         w.set("params", dict(a.trusted.params), "trusted.params")
         w.set("label", a.trusted.label, "trusted.label")
+        if a.trusted.episodes is not None:
+            w.set("episodes", a.trusted.episodes, "trusted.episodes")
     elif isinstance(a.trusted, SurrogateTrusted):
         w.header("[trusted]")
         w.set("surrogate", a.trusted.path, "trusted.surrogate")

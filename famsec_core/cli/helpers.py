@@ -8,10 +8,12 @@ built-in commands do; these are the pieces they share (docs/plugin-guide.md):
   :func:`add_store_arguments` (``--store``/``--no-store``);
 - parsing: :func:`parse_int`, :func:`parse_assignments` (``KEY=VALUE``),
   :func:`parse_number_assignments` (``KEY=NUMBER``), :func:`parse_factor_params`
-  (``NAME:KEY=VALUE``), :func:`read_numbers` (a file of numbers),
+  (``NAME:KEY=VALUE``), :func:`read_rewards` (a file of episode rewards),
   :func:`check_out_path` (a file to write);
 - building: :func:`build_component` (a registered component from ``KEY=VALUE`` strings),
-  :func:`result_store` (the store that ``--store``/``--no-store`` ask for).
+  :func:`parse_component_params` (its parameters only), :func:`result_store` (the store
+  that ``--store``/``--no-store`` ask for), :func:`plan_from_options` (an assessment built
+  from options, checked, its errors naming the options).
 
 Bad input raises a :class:`~famsec_core.FamsecError` naming the option and what is allowed;
 ``famsec`` prints it as one line and exits with status 2.
@@ -21,21 +23,26 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal, overload
 
-from ..components import Component
+from ..components import Component, Factor, Interpreter, Solver, Surrogate, Task
 from ..errors import FamsecError, ParameterError, StoreError
 from ..integers import allowed_integers, check_integer
 from ..store import ResultStore, default_root
 from ..values import to_jsonable
+from .reward_files import read_rewards
+
+if TYPE_CHECKING:
+    from ..assessment import Assessment
+    from ..assessment.plan import Plan
 
 __all__ = ["fail", "print_json", "add_component_arguments", "add_store_arguments",
            "parse_int", "parse_assignments", "parse_number_assignments", "parse_factor_params",
-           "read_numbers", "check_out_path", "build_component", "result_store"]
+           "read_rewards", "check_out_path", "build_component", "parse_component_params",
+           "result_store", "plan_from_options"]
 
 
 def fail(message: str, code: int = 2) -> int:
@@ -101,39 +108,6 @@ def parse_number_assignments(items: Sequence[str], option: str) -> dict[str, flo
     return out
 
 
-def read_numbers(path: str) -> list[float]:
-    """Read one number per line (an optional non-numeric header line; blank lines skipped).
-
-    For CSV files with several columns, the first column is read.
-    """
-    p = Path(path)
-    if not p.exists():
-        raise FamsecError(f"file {path!r} does not exist")
-    if p.is_dir():
-        raise FamsecError(f"{path!r} is a folder; expected a text or CSV file of numbers")
-    out: list[float] = []
-    lines = p.read_text(encoding="utf-8", errors="replace").splitlines()
-    first = True
-    for lineno, line in enumerate(lines, start=1):
-        cell = line.split(",")[0].strip()
-        if not cell or cell.startswith("#"):
-            continue
-        try:
-            value = float(cell)
-        except ValueError:
-            if first:  # the optional header line
-                first = False
-                continue
-            raise FamsecError(f"{path}:{lineno}: {cell!r} is not a number") from None
-        first = False
-        if not math.isfinite(value):
-            raise FamsecError(f"{path}:{lineno}: {cell!r} is not a finite number")
-        out.append(value)
-    if not out:
-        raise FamsecError(f"file {path!r} holds no numbers; expected one number per line")
-    return out
-
-
 def parse_factor_params(items: Sequence[str], known: Mapping[str, str], *,
                         what: str = "NAME") -> dict[str, dict[str, Any]]:
     """``--factor-param WHAT:KEY=VALUE`` items -> ``{WHAT: {key: value}}``.
@@ -153,7 +127,7 @@ def parse_factor_params(items: Sequence[str], known: Mapping[str, str], *,
         if name not in known:
             raise FamsecError(f"--factor-param {item!r}: {name!r} is not one of "
                               f"{', '.join(known)}")
-        cls = reg.entry("factor", known[name]).component
+        cls = reg.get("factor", known[name])
         out.setdefault(name, {}).update(cls.params.parse_assignments([assignment],
                                                                      owner=cls.label()))
     return out
@@ -170,13 +144,58 @@ def check_out_path(path: str, option: str = "--out") -> Path:
     return out
 
 
+@overload
+def build_component(kind: Literal["task"], name: str, assignments: Sequence[str]) -> Task: ...
+@overload
+def build_component(kind: Literal["solver"], name: str, assignments: Sequence[str]
+                    ) -> Solver: ...
+@overload
+def build_component(kind: Literal["surrogate"], name: str, assignments: Sequence[str]
+                    ) -> Surrogate: ...
+@overload
+def build_component(kind: Literal["factor"], name: str, assignments: Sequence[str]
+                    ) -> Factor: ...
+@overload
+def build_component(kind: Literal["interpreter"], name: str, assignments: Sequence[str]
+                    ) -> Interpreter: ...
+@overload
+def build_component(kind: str, name: str, assignments: Sequence[str]) -> Component: ...
+
+
 def build_component(kind: str, name: str, assignments: Sequence[str]) -> Component:
     """Instantiate ``kind`` ``name`` from ``KEY=VALUE`` strings parsed by its ParamSpec."""
     from ..plugins import get_registry
 
-    cls = get_registry().entry(kind, name).component
+    cls = get_registry().get(kind, name)
     values = cls.params.parse_assignments(assignments, owner=cls.label())
     return cls(**values)
+
+
+def parse_component_params(kind: str, name: str, assignments: Sequence[str]
+                           ) -> dict[str, Any]:
+    """``KEY=VALUE`` strings -> the typed parameters of ``kind`` ``name`` (parsed and
+    checked by its ParamSpec; nothing is built)."""
+    from ..plugins import get_registry
+
+    cls = get_registry().get(kind, name)
+    return cls.params.parse_assignments(assignments, owner=cls.label())
+
+
+def plan_from_options(assessment: Assessment, options: Mapping[str, str]) -> Plan:
+    """Plan ``assessment`` built from command-line options; a bad value is one line naming
+    the option that gave it. ``options`` maps a key path of the assessment (or its start,
+    e.g. ``candidates[0].params``) to the option (``-s/--solver-param``)."""
+    from ..assessment import AssessmentFileError
+    from ..assessment.plan import build_plan
+
+    try:
+        return build_plan(assessment, source="options")
+    except AssessmentFileError as exc:
+        prefixes = [k for k in options if exc.key == k or exc.key.startswith(k + ".")]
+        if not prefixes:
+            raise ParameterError(f"{exc.key}: {exc.detail}" if exc.key else exc.detail
+                                 ) from None
+        raise ParameterError(f"{options[max(prefixes, key=len)]}: {exc.detail}") from None
 
 
 def result_store(args: argparse.Namespace) -> ResultStore | None:

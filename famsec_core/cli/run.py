@@ -37,6 +37,7 @@ def run(args: argparse.Namespace) -> int:
     assessment = load(args.file)
     plan = build_plan(assessment, source=args.file)
     if args.check:
+        plan.close()
         print(plan.describe())
         return 0
     store = result_store(args)

@@ -7,6 +7,7 @@ import json
 from typing import Any
 
 from ..atomic_files import atomic_write_text
+from ..components import Solver, Task
 from ..engine import MAX_EPISODES, outcome_counts, simulate
 from ..errors import ParameterError
 from ..values import RewardDistribution, to_jsonable
@@ -41,7 +42,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="print n, mean, std, samples, outcomes and provenance as JSON")
 
 
-def result_json(dist: RewardDistribution, task: Any) -> dict[str, Any]:
+def result_json(dist: RewardDistribution, task: Task) -> dict[str, Any]:
     """The ``--json`` object: summary, samples in episode order, outcomes, provenance."""
     prov = dist.provenance
     out = dist.summary()
@@ -60,12 +61,14 @@ def _describe(component: Any) -> str:
     return f"{component.name} ({inner})" if inner else component.name
 
 
-def _print_text(dist: RewardDistribution, task: Any, solver: Any) -> None:
+def _print_text(dist: RewardDistribution, task: Task, solver: Solver) -> None:
     prov = dist.provenance
     print(f"{_describe(solver)} on {_describe(task)}")
     print(f"{dist.n} episodes, seed {prov['seed']}, at most {prov['max_steps']} steps each")
-    print(f"  mean {dist.mean:.4g}   std {dist.std:.4g}   min {dist.samples.min():.4g}"
-          f"   max {dist.samples.max():.4g}")
+    samples = dist.samples
+    assert samples is not None  # a simulated run has its samples
+    print(f"  mean {dist.mean:.4g}   std {dist.std:.4g}   min {samples.min():.4g}"
+          f"   max {samples.max():.4g}")
     qs = "   ".join(f"{float(q) * 100:g}% {v:.4g}" for q, v in dist.quantiles().items())
     print(f"  quantiles  {qs}")
     counts = outcome_counts(dist, task)
@@ -87,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     task = build_component("task", args.task, args.task_param)
     solver = build_component("solver", args.solver, args.solver_param)
     store = result_store(args)
-    dist = simulate(task, solver, episodes=episodes, seed=seed, workers=workers,  # type: ignore[arg-type]
+    dist = simulate(task, solver, episodes=episodes, seed=seed, workers=workers,
                     record=args.record, store=store)
     if out is not None:
         doc = dist.to_json(episodes=True)

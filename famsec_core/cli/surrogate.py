@@ -20,7 +20,7 @@ from ..designs import DESIGNS, Axis
 from ..engine import MAX_EPISODES
 from ..errors import ParameterError
 from ..plugins import get_registry
-from ..surrogates import load_surrogate
+from ..surrogates import SurrogateTemplate, load_surrogate
 from .helpers import (
     add_component_arguments,
     add_store_arguments,
@@ -96,8 +96,8 @@ def _dataset(args: argparse.Namespace) -> int:
     workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
     out = check_out_path(args.out)
     reg = get_registry()
-    task_cls = reg.entry("task", args.task).component
-    solver_cls = reg.entry("solver", args.solver).component
+    task_cls = reg.get("task", args.task)
+    solver_cls = reg.get("solver", args.solver)
     task_params = task_cls.params.parse_assignments(args.task_param, owner=task_cls.label())
     solver_params = solver_cls.params.parse_assignments(args.solver_param,
                                                          owner=solver_cls.label())
@@ -126,8 +126,7 @@ def _r2(y: np.ndarray, pred: np.ndarray) -> float:
 
 
 def _fit(args: argparse.Namespace) -> int:
-    entry = get_registry().entry("surrogate", args.surrogate)
-    cls = entry.component
+    cls = get_registry().get("surrogate", args.surrogate)
     params = cls.params.parse_assignments(args.param, owner=cls.label())
     surrogate = cls(**params)
     out = check_out_path(args.out)
@@ -146,7 +145,8 @@ def _fit(args: argparse.Namespace) -> int:
         "fit_seconds": fit_s, "train_r2_mean": _r2(ds.mean, pred.mean),
         "train_r2_std": _r2(ds.std, pred.std),
         "params": surrogate.params.to_json(surrogate.options),
-        "fit_notes": list(surrogate.metadata.fit_notes)}
+        "fit_notes": list(surrogate.metadata.fit_notes)
+        if isinstance(surrogate, SurrogateTemplate) else []}
     if args.json:
         print_json(summary)
     else:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 import attrs
@@ -22,6 +22,10 @@ def _percent(level: float) -> str:
     return f"{level * 100:.4g}%"
 
 
+def _result_tuple(values: Iterable[FactorResult]) -> tuple[FactorResult, ...]:
+    return tuple(values)
+
+
 @attrs.frozen
 class SelfConfidenceReport:
     """The factors for one task and solver: prints as a table, serialises to JSON.
@@ -33,7 +37,7 @@ class SelfConfidenceReport:
 
     task: Mapping[str, Any] = attrs.field(converter=frozen_mapping)
     solver: Mapping[str, Any] = attrs.field(converter=frozen_mapping)
-    factors: tuple[FactorResult, ...] = attrs.field(converter=tuple)
+    factors: tuple[FactorResult, ...] = attrs.field(converter=_result_tuple)
     notes: tuple[str, ...] = ()
     flags: tuple[Flag, ...] = attrs.field(default=(), converter=flag_tuple)
 

@@ -22,8 +22,6 @@ import statistics
 import sys
 from typing import Any
 
-from famsec_mission import configure_task
-
 import famsec_core as fc
 from famsec_core import TabularTransitionModel, TransitionEvidence
 from famsec_core.observations import simulate_observations
@@ -37,7 +35,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=10)
     args = ap.parse_args(argv)
-    model = configure_task(COMMAND, task_params={"p_trans": 0.8}).task
+    spec = fc.create("interpreter", "vip-escort-profiles").interpret(COMMAND).task_spec
+    model = fc.create("task", "vip-escort", **spec, p_trans=0.8)
     scored = TabularTransitionModel.from_task(model)
     factor = fc.create("factor", "x_M", resamples=0)
     policies = {"mcts": fc.create("solver", "mcts", depth=3, iterations=200,

@@ -4,9 +4,9 @@ The mission of ``examples/five_factor_report.py`` (the cautious command, MCTS de
 200 iterations against value iteration, 100 episodes each, 2000 simulated field
 transitions, a history of six runs), measured
 
-1. in one process, warm (median of ``--repeat`` runs): the whole ``assess_mission`` and
-   its parts timed separately (interpretation, field simulation, x_M scoring, candidate
-   and trusted simulation, the factors);
+1. in one process, warm (median of ``--repeat`` runs): the whole assessment (planned and
+   run, as ``famsec mission`` does) and its parts timed separately (interpretation, field
+   simulation, x_M scoring, candidate and trusted simulation, the factors);
 2. as a fresh ``famsec mission`` process (median of three): imports and plugin loading
    included.
 
@@ -28,8 +28,6 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from famsec_mission import assess_mission, configure_task
-
 import famsec_core as fc
 from famsec_core import (
     HistoryStore,
@@ -39,8 +37,17 @@ from famsec_core import (
     TabularTransitionModel,
     TransitionEvidence,
 )
+from famsec_core.assessment import (
+    Assessment,
+    Candidate,
+    Command,
+    ComponentChoice,
+    HistoryFile,
+    SimulatedField,
+    SimulatedTrusted,
+)
 from famsec_core.engine import simulate
-from famsec_core.observations import FieldSimulation, simulate_observations
+from famsec_core.observations import simulate_observations
 
 COMMAND = "Get the VIP out, but no risks: being caught would be a disaster"
 EPISODES, FIELD = 100, 2000
@@ -76,26 +83,32 @@ def main(argv: list[str] | None = None) -> int:
                            "repeat": args.repeat}
     with tempfile.TemporaryDirectory() as tmp:
         history = Path(tmp) / "history.db"
-        spec = dict(configure_task(COMMAND).from_profile)
+        interpreter = fc.create("interpreter", "vip-escort-profiles")
+        spec = dict(interpreter.interpret(COMMAND).task_spec)
         fill(HistoryStore(history), spec)
         trusted = fc.create("solver", "value-iteration")
-        field = FieldSimulation(FIELD, {"p_trans": 0.7})
+        mission = Assessment(
+            task=ComponentChoice("vip-escort"),
+            candidates=(Candidate("mcts", "mcts", dict(candidate().options)),),
+            trusted=SimulatedTrusted("value-iteration"),
+            evidence={"x_I": Command(COMMAND, "vip-escort-profiles"),
+                      "x_M": SimulatedField({"p_trans": 0.7}, FIELD),
+                      "x_P": HistoryFile(history)},
+            episodes=EPISODES, seed=1)
 
         def whole() -> Any:
-            return assess_mission(COMMAND, candidate=candidate(), trusted=trusted,
-                                  observations=field, history=history, episodes=EPISODES,
-                                  seed=1, workers=1)
+            return mission.run(workers=1, progress=False, store=None)
 
         whole()  # compile and train once
-        out["assess_mission_s"] = median_time(whole, args.repeat)
-        task = configure_task(COMMAND).task
+        out["assessment_s"] = median_time(whole, args.repeat)
+        task = fc.create("task", "vip-escort", **spec)
         world = fc.create("task", "vip-escort", **{**task.options, "p_trans": 0.7})
         obs = simulate_observations(task, world, candidate(), transitions=FIELD, seed=1)
         cand = simulate(task, candidate(), episodes=EPISODES, seed=1, workers=1, progress=False)
         ref = simulate(task, trusted, episodes=EPISODES, seed=1, workers=1, progress=False)
         rr = RewardRange.spanning(cand, ref)
         parts = {
-            "interpret_and_configure": lambda: configure_task(COMMAND),
+            "interpret": lambda: interpreter.interpret(COMMAND),
             "field_simulation": lambda: simulate_observations(task, world, candidate(),
                                                               transitions=FIELD, seed=1),
             "x_M_scoring": lambda: fc.create("factor", "x_M").assess(
@@ -119,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
                "--workers", "1", "--no-store"]
         out["cli_process_s"] = median_time(
             lambda: subprocess.run(cli, check=True, capture_output=True), 3)
-    print(f"assess_mission (warm, median of {args.repeat}): {out['assess_mission_s']:.3f} s",
+    print(f"the assessment (warm, median of {args.repeat}): {out['assessment_s']:.3f} s",
           file=sys.stderr)
     for name, t in out["parts_s"].items():
         print(f"  {name:<24} {t * 1000:8.1f} ms", file=sys.stderr)

@@ -1,4 +1,4 @@
-"""``famsec mission``: the five-factor self-confidence report for one VIP-escort mission.
+"""``famsec mission``: the five-factor self-confidence report for one mission.
 
     famsec mission --command "get the VIP out, but no risks" \\
         --solver mcts -s depth=3 -s iterations=200 -s exploration=1000 \\
@@ -6,54 +6,91 @@
         --simulate-observations 500 --world-param p_trans=0.7 \\
         --history past.db --episodes 100 --seed 1
 
-Prints :meth:`~famsec_core.SelfConfidenceReport.table` (with the notes), or with
-``--json`` the whole report (every factor's drill-down), which
-``SelfConfidenceReport.from_json`` reads back.
+The options declare one :class:`~famsec_core.assessment.Assessment` (one candidate; the
+VIP escort and its command interpreter unless ``--task`` / ``--interpreter`` say
+otherwise), which the core plans and runs. Prints the candidate's
+:class:`~famsec_core.SelfConfidenceReport` with the notes, or with ``--json`` the whole
+report (every factor's drill-down), which ``SelfConfidenceReport.from_json`` reads back;
+``--toml`` prints the assessment as a file for ``famsec run`` instead.
 """
 
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Mapping, Sequence
 
 from famsec_core import FACTOR_KINDS, ParameterError
+from famsec_core.assessment import (
+    Assessment,
+    Candidate,
+    Command,
+    ComponentChoice,
+    EvidenceSource,
+    FactorChoice,
+    HistoryFile,
+    ObservationsFile,
+    SimulatedField,
+    SimulatedTrusted,
+    SurrogateTrusted,
+    Trusted,
+)
+from famsec_core.cli import assess
 from famsec_core.cli.helpers import (
     add_store_arguments,
-    build_component,
     parse_assignments,
+    parse_component_params,
     parse_factor_params,
     parse_int,
     parse_number_assignments,
+    plan_from_options,
     print_json,
     result_store,
 )
 
-__all__ = ["NAME", "HELP", "add_parser", "run"]
+__all__ = ["NAME", "HELP", "DEFAULT_TASK", "DEFAULT_INTERPRETER", "OPTIONS", "add_parser",
+           "assessment_of", "run"]
 
 NAME = "mission"
 HELP = ("the five-factor self-confidence report (x_I, x_M, x_Q, x_O, x_P) for one mission: "
         "a command, a candidate solver, a trusted solver or surrogate, observed transitions "
         "and a history of past runs")
 
+#: The task the mission assesses unless ``--task`` names another.
+DEFAULT_TASK = "vip-escort"
+#: The interpreter that reads the command of a mission on :data:`DEFAULT_TASK`.
+DEFAULT_INTERPRETER = "vip-escort-profiles"
+
+#: The assessment's key paths and the options that set them (for one-line errors).
+OPTIONS: Mapping[str, str] = {
+    **assess.OPTIONS,
+    "trusted": "--trusted-solver/--surrogate", "trusted.solver": "--trusted-solver",
+    "trusted.params": "--trusted-param", "trusted.surrogate": "--surrogate",
+    "evidence.x_I": "--command/--interpreter", "evidence.x_I.command": "--command",
+    "evidence.x_I.interpreter": "--interpreter",
+    "evidence.x_M": "--observations/--simulate-observations",
+    "evidence.x_M.path": "--observations", "evidence.x_M.world": "--world-param",
+    "evidence.x_P": "--history", "evidence.x_P.path": "--history",
+}
+
 
 def add_parser(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--command", required=True, metavar="TEXT",
+    p.add_argument("--command", metavar="TEXT",
                    help="the operator's command (interpreted for x_I; its profile sets the "
-                        "task's rewards)")
-    p.add_argument("--task", default="vip-escort", metavar="NAME",
-                   help="the task the command configures (default vip-escort)")
-    p.add_argument("--interpreter", default="vip-escort-profiles", metavar="NAME",
-                   help="the command interpreter (default vip-escort-profiles)")
+                        "task's rewards); without it x_I is left out")
+    p.add_argument("--task", default=DEFAULT_TASK, metavar="NAME",
+                   help=f"the task (default {DEFAULT_TASK}; any installed task)")
+    p.add_argument("--interpreter", metavar="NAME",
+                   help=f"the command interpreter (default {DEFAULT_INTERPRETER} for the "
+                        f"{DEFAULT_TASK} task, else the only one installed)")
     p.add_argument("-t", "--task-param", action="append", default=[], metavar="KEY=VALUE",
                    help="a task parameter (repeatable); overrides the command's profile")
     p.add_argument("--solver", required=True, metavar="NAME", help="the candidate solver")
     p.add_argument("-s", "--solver-param", action="append", default=[], metavar="KEY=VALUE",
                    help="a candidate solver parameter (repeatable)")
-    ref = p.add_mutually_exclusive_group(required=True)
+    ref = p.add_mutually_exclusive_group()
     ref.add_argument("--trusted-solver", metavar="NAME",
-                     help="the trusted solver, simulated on the same task (x_Q's r spans both "
-                          "solvers' episodes)")
+                     help="the trusted solver, simulated on the same task (x_Q's r spans every "
+                          "episode of both runs)")
     ref.add_argument("--surrogate", metavar="MODEL",
                      help="a surrogate of the trusted solver (`famsec surrogate fit`); r is "
                           "the one stored with it")
@@ -74,14 +111,12 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--world-param", action="append", default=[], metavar="KEY=VALUE",
                    help="how the simulated world differs from the model, e.g. p_trans=0.7 "
                         "(repeatable; with --simulate-observations)")
-    p.add_argument("--save-observations", metavar="FILE",
-                   help="write the simulated transitions to FILE as JSON Lines")
-    p.add_argument("--history", metavar="FILE", help="a history store of past runs for x_P")
+    p.add_argument("--history", metavar="FILE", help="a history file of past runs for x_P")
     p.add_argument("--record-history", action="store_true",
-                   help="append this candidate run to --history after x_P is assessed "
+                   help="append the candidate's run to --history after x_P is assessed "
                         "(creates the file if it does not exist)")
     p.add_argument("--episodes", default="100", metavar="N",
-                   help="candidate episodes (default 100)")
+                   help="episodes per run (default 100)")
     p.add_argument("--seed", default="0", metavar="S", help="the run seed (default 0)")
     p.add_argument("--workers", metavar="W", help="worker processes for the simulations")
     p.add_argument("--factor", action="append", default=[], metavar="KIND=NAME",
@@ -90,17 +125,12 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    metavar="KIND:KEY=VALUE",
                    help="a factor parameter, e.g. x_Q:resamples=2000 (repeatable)")
     add_store_arguments(p)
-    p.add_argument("--json", action="store_true",
-                   help="print the full report (every factor's drill-down) as JSON")
-
-
-def _factors(items: Sequence[str]) -> dict[str, str]:
-    out = parse_assignments(items, "--factor")
-    bad = sorted(set(out) - set(FACTOR_KINDS))
-    if bad:
-        raise ParameterError(f"--factor {bad[0]}={out[bad[0]]}: {bad[0]!r} is not a factor kind "
-                             f"(kinds: {', '.join(FACTOR_KINDS)})")
-    return out
+    out = p.add_mutually_exclusive_group()
+    out.add_argument("--json", action="store_true",
+                     help="print the full report (every factor's drill-down) as JSON")
+    out.add_argument("--toml", action="store_true",
+                     help="print the assessment these options declare, as a file for "
+                          "`famsec run`, and run nothing")
 
 
 def _check_combinations(args: argparse.Namespace) -> None:
@@ -111,48 +141,89 @@ def _check_combinations(args: argparse.Namespace) -> None:
                              "not simulated)")
     if args.solver_input and not args.surrogate:
         raise ParameterError("--solver-input goes with --surrogate")
-    if (args.world_param or args.save_observations) and args.simulate_observations is None:
-        raise ParameterError("--world-param and --save-observations go with "
-                             "--simulate-observations N")
+    if args.world_param and args.simulate_observations is None:
+        raise ParameterError("--world-param goes with --simulate-observations N")
     if args.record_history and not args.history:
         raise ParameterError("--record-history needs --history FILE")
+    if args.interpreter is not None and args.command is None:
+        raise ParameterError("--interpreter goes with --command TEXT")
+
+
+def _factors(chosen_items: Sequence[str], param_items: Sequence[str]
+             ) -> dict[str, FactorChoice]:
+    chosen = parse_assignments(chosen_items, "--factor")
+    bad = sorted(set(chosen) - set(FACTOR_KINDS))
+    if bad:
+        raise ParameterError(f"--factor {bad[0]}={chosen[bad[0]]}: {bad[0]!r} is not a factor "
+                             f"kind (kinds: {', '.join(FACTOR_KINDS)})")
+    params = parse_factor_params(param_items, {k: chosen.get(k, k) for k in FACTOR_KINDS},
+                                 what="KIND")
+    return {kind: FactorChoice(chosen.get(kind), params.get(kind, {}))
+            for kind in FACTOR_KINDS if kind in chosen or kind in params}
+
+
+def _trusted(args: argparse.Namespace, episodes: int | None) -> Trusted | None:
+    if args.trusted_solver:
+        return SimulatedTrusted(args.trusted_solver,
+                                parse_component_params("solver", args.trusted_solver,
+                                                       args.trusted_param),
+                                label=args.trusted_solver, episodes=episodes)
+    if args.surrogate:
+        return SurrogateTrusted(args.surrogate,
+                                parse_number_assignments(args.solver_input, "--solver-input"))
+    return None
+
+
+def _evidence(args: argparse.Namespace) -> dict[str, EvidenceSource]:
+    out: dict[str, EvidenceSource] = {}
+    if args.command is not None:
+        interpreter = args.interpreter or (DEFAULT_INTERPRETER if args.task == DEFAULT_TASK
+                                           else None)
+        out["x_I"] = Command(args.command, interpreter)
+    if args.observations is not None:
+        out["x_M"] = ObservationsFile(args.observations)
+    elif args.simulate_observations is not None:
+        steps = parse_int(args.simulate_observations, "--simulate-observations", low=1)
+        out["x_M"] = SimulatedField(parse_component_params("task", args.task,
+                                                           args.world_param), steps)
+    if args.history is not None:
+        out["x_P"] = HistoryFile(args.history, args.record_history)
+    return out
+
+
+def assessment_of(args: argparse.Namespace) -> Assessment:
+    """The assessment ``famsec mission``'s options declare (nothing is built yet)."""
+    _check_combinations(args)
+    episodes = parse_int(args.episodes, "--episodes", low=1)
+    trusted_episodes = (parse_int(args.trusted_episodes, "--trusted-episodes", low=1)
+                        if args.trusted_episodes is not None else None)
+    return Assessment(
+        task=ComponentChoice(args.task, parse_component_params("task", args.task,
+                                                               args.task_param)),
+        candidates=(Candidate(args.solver, args.solver,
+                              parse_component_params("solver", args.solver,
+                                                     args.solver_param)),),
+        trusted=_trusted(args, trusted_episodes),
+        factors=_factors(args.factor, args.factor_param),
+        evidence=_evidence(args),
+        episodes=episodes,
+        seed=parse_int(args.seed, "--seed", low=0))
 
 
 def run(args: argparse.Namespace) -> int:
-    from famsec_core.observations import FieldSimulation
-    from famsec_core.plugins import get_registry
+    from famsec_core.assessment.run import run_assessment
 
-    from .mission import assess_mission
-
-    _check_combinations(args)
-    episodes = parse_int(args.episodes, "--episodes", low=1)
-    seed = parse_int(args.seed, "--seed", low=0)
     workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
-    trusted_episodes = (parse_int(args.trusted_episodes, "--trusted-episodes", low=1)
-                        if args.trusted_episodes is not None else None)
-    factors = _factors(args.factor)
-    fparams = parse_factor_params(args.factor_param,
-                                  {k: factors.get(k, k) for k in FACTOR_KINDS}, what="KIND")
-    task_cls = get_registry().entry("task", args.task).component
-    task_params = task_cls.params.parse_assignments(args.task_param, owner=task_cls.label())
-    candidate = build_component("solver", args.solver, args.solver_param)
-    trusted: Any = (build_component("solver", args.trusted_solver, args.trusted_param)
-                    if args.trusted_solver else args.surrogate)
-    observations: Any = args.observations
-    if args.simulate_observations is not None:
-        n = parse_int(args.simulate_observations, "--simulate-observations", low=1)
-        world = task_cls.params.parse_assignments(args.world_param, owner=task_cls.label())
-        observations = FieldSimulation(n, world, save_to=args.save_observations)
-    report = assess_mission(
-        args.command, candidate=candidate, trusted=trusted, observations=observations,
-        history=args.history, record_history=args.record_history, task=args.task,
-        task_params=task_params, interpreter=args.interpreter, episodes=episodes,
-        trusted_episodes=trusted_episodes, seed=seed,
-        solver_inputs=parse_number_assignments(args.solver_input, "--solver-input"),
-        factors=factors, factor_params=fparams, workers=workers, store=result_store(args),
-        progress=None)
+    assessment = assessment_of(args)
+    plan = plan_from_options(assessment, OPTIONS)
+    if args.toml:
+        plan.close()
+        print(assessment.to_toml(), end="")
+        return 0
+    result = run_assessment(plan, workers=workers, store=result_store(args))
+    report = result.annotated_report()
     if args.json:
         print_json(report.to_json())
     else:
-        print(report.table())
+        print("\n".join([report.table(), *assess.surrogate_lines(report)]))
     return 0

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from famsec_mission import configure_task
 
 import famsec_core as fc
 from famsec_core import HistoryStore
@@ -39,7 +38,7 @@ def trusted() -> fc.Solver:
 
 @pytest.fixture(scope="session")
 def profile() -> dict:
-    spec = dict(configure_task(COMMAND).from_profile)
+    spec = dict(fc.create("interpreter", "vip-escort-profiles").interpret(COMMAND).task_spec)
     assert spec == CAUTIOUS
     return spec
 

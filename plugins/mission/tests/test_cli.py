@@ -10,8 +10,21 @@ import pytest
 
 import famsec_core as fc
 from famsec_core import FACTOR_KINDS, HistoryStore, SelfConfidenceReport
+from famsec_core.assessment import (
+    Assessment,
+    Candidate,
+    Command,
+    ComponentChoice,
+    FactorChoice,
+    HistoryFile,
+    SimulatedField,
+    SimulatedTrusted,
+    loads,
+)
 from famsec_core.cli import main
-from famsec_core.observations import read_observations
+from famsec_core.observations import simulate_observations, write_observations
+
+from .conftest import CAUTIOUS, small_mcts
 
 BASE = ["mission", "--solver", "mcts", "-s", "depth=3", "-s", "iterations=60",
         "-s", "exploration=1000", "--trusted-solver", "value-iteration",
@@ -23,23 +36,26 @@ def test_command_is_registered() -> None:
     assert "mission" in {c.name for c in fc.get_registry().commands()}
 
 
-def test_table_then_json_from_saved_observations(tmp_path, capsys, command,
-                                                 history_file) -> None:
+def test_table_then_json_from_an_observations_file(tmp_path, capsys, command,
+                                                   history_file) -> None:
     history = tmp_path / "past.db"
     shutil.copy(history_file, history)
-    obs = tmp_path / "field.jsonl"
     rc = main([*BASE, "--command", command, "--simulate-observations", "200",
-               "--world-param", "p_trans=0.7", "--save-observations", str(obs),
-               "--history", str(history), "--record-history"])
+               "--world-param", "p_trans=0.7", "--history", str(history), "--record-history"])
     out = capsys.readouterr().out
     assert rc == 0
     lines = out.splitlines()
     assert lines[0] == "task: vip-escort   solver: mcts"
     rows = [line.split()[0] for line in lines[3:8]]
     assert rows == list(FACTOR_KINDS)
-    assert "clearly understood" in out and "written to" in out and "appended" in out
-    assert len(read_observations(obs)) == 200
+    assert "clearly understood" in out and "simulated: 200 transitions" in out
+    assert "history: 'mcts': appended" in out
 
+    model = fc.create("task", "vip-escort", **CAUTIOUS)
+    world = fc.create("task", "vip-escort", **CAUTIOUS, p_trans=0.7)
+    obs = tmp_path / "field.jsonl"
+    write_observations(obs, simulate_observations(model, world, small_mcts(), transitions=200,
+                                                  seed=1))
     rc = main([*BASE, "--command", command, "--observations", str(obs),
                "--history", str(history), "--json"])
     doc = json.loads(capsys.readouterr().out)
@@ -52,8 +68,10 @@ def test_table_then_json_from_saved_observations(tmp_path, capsys, command,
     # the candidate's run is the one the first call recorded: it is not its own past
     assert len(HistoryStore(history)) == 4
     assert report["x_P"].inputs["history"] == 3  # the three earlier runs
-    assert any(n.startswith("x_P: left out 1 run identical to this one") for n in report.notes)
+    assert any(n.startswith("x_P of 'mcts': left out 1 recorded run(s) identical")
+               for n in report.notes)
     assert report["x_Q"].inputs["trusted_run"]["n"] == 20
+    assert any(n.startswith("reward range for x_Q: r_L = ") for n in report.notes)
     assert report.to_json() == doc
 
 
@@ -71,7 +89,8 @@ def test_rerun_with_record_history_is_not_its_own_past(tmp_path, capsys, command
     for rep in reports:
         assert rep["x_P"].label == "no information" and rep["x_P"].value == 0.0
     assert second["x_P"] == first["x_P"] and second["x_P"].value != second["x_O"].value
-    assert any(n.startswith("x_P: left out 1 run identical") for n in second.notes)
+    assert any(n.startswith("x_P of 'mcts': left out 1 recorded run(s) identical")
+               for n in second.notes)
 
 
 def test_surrogate_and_missing_evidence(capsys, command, surrogate_file) -> None:
@@ -81,15 +100,26 @@ def test_surrogate_and_missing_evidence(capsys, command, surrogate_file) -> None
     assert rc == 0
     assert [f.kind for f in report.factors] == ["x_I", "x_Q", "x_O"]
     assert report["x_Q"].inputs["surrogate"]["file"] == str(surrogate_file)
-    assert any(n.startswith("x_M not assessed") for n in report.notes)
-    assert any(n.startswith("x_P not assessed") for n in report.notes)
+    assert "x_M is left out: no observations is declared" in report.notes
+    assert "x_P is left out: no history is declared" in report.notes
 
 
 @pytest.mark.parametrize("extra, match", [
     (["--command", ""], "is empty"),
     (["--command", "go", "--history", "missing.db"], "does not exist"),
     (["--command", "go", "--observations", "missing.jsonl"], "does not exist"),
-    (["--command", "go", "--world-param", "p_trans=0.5"], "go with --simulate-observations"),
+    (["--command", "go", "--world-param", "p_trans=0.5"], "goes with --simulate-observations"),
+    (["--interpreter", "vip-escort-profiles"], "--interpreter goes with --command"),
+    (["--command", "go", "--interpreter", "vip"], "--interpreter: no interpreter named 'vip'"),
+    (["--command", "go", "--simulate-observations", "9", "--world-param", "p_tran=0.5"],
+     "did you mean 'p_trans'"),
+    (["--command", "go", "--simulate-observations", "9", "--world-param", "network=medium"],
+     "--world-param: these world parameters change the task's states or actions"),
+    (["--command", "go", "--trusted-solver", "mctz"], "did you mean 'mcts'"),
+    (["--command", "go", "--history", "no/such/past.db", "--record-history"],
+     "--history: cannot create history"),
+    (["--command", "go", "--factor", "x_O=solver-quality"],
+     "--factor/-F: factor 'solver-quality' measures x_Q, not x_O"),
     (["--command", "go", "--simulate-observations", "x"], "is not an integer"),
     (["--command", "go", "--simulate-observations", "9", "--world-param", "p_trans=2"],
      "p_trans"),
@@ -101,6 +131,7 @@ def test_surrogate_and_missing_evidence(capsys, command, surrogate_file) -> None
     (["--command", "go", "-t", "p_trans"], "p_trans"),
     (["--command", "go", "--episodes", "0"], "--episodes 0"),
     (["--command", "go", "--solver", "mctz"], "did you mean 'mcts'"),
+    (["--command", "go", "--trusted-episodes", "0"], "--trusted-episodes 0"),
 ])
 def test_errors_are_one_line_exit_2(tmp_path, monkeypatch, capsys, extra, match) -> None:
     monkeypatch.chdir(tmp_path)
@@ -108,6 +139,45 @@ def test_errors_are_one_line_exit_2(tmp_path, monkeypatch, capsys, extra, match)
     err = capsys.readouterr().err
     assert rc == 2
     assert err.count("\n") == 1 and err.startswith("famsec: error: ") and match in err, err
+
+
+def test_the_options_declare_one_assessment(tmp_path, capsys, command) -> None:
+    history = tmp_path / "past.db"
+    args = [*BASE, "--command", command, "--trusted-episodes", "40", "--simulate-observations",
+            "300", "--world-param", "p_trans=0.7", "--history", str(history),
+            "--record-history", "-t", "p_trans=0.8"]
+    assert main([*args, "--toml"]) == 0
+    declared = loads(capsys.readouterr().out)
+    assert declared == Assessment(
+        task=ComponentChoice("vip-escort", {"p_trans": 0.8}),
+        candidates=(Candidate("mcts", "mcts", {"depth": 3, "iterations": 60,
+                                                "exploration": 1000.0}),),
+        trusted=SimulatedTrusted("value-iteration", label="value-iteration", episodes=40),
+        factors={k: FactorChoice(params={"resamples": 100}) for k in ("x_Q", "x_O", "x_P")},
+        evidence={"x_I": Command(command, "vip-escort-profiles"),
+                  "x_M": SimulatedField({"p_trans": 0.7}, 300),
+                  "x_P": HistoryFile(history, record=True)},
+        episodes=20, seed=1)
+    assert not history.exists()  # --toml runs nothing
+
+
+def test_trusted_episodes_and_no_command(capsys) -> None:
+    assert main([*BASE, "--trusted-episodes", "30", "--json"]) == 0
+    report = SelfConfidenceReport.from_json(json.loads(capsys.readouterr().out))
+    assert [f.kind for f in report.factors] == ["x_Q", "x_O"]
+    assert report["x_Q"].inputs["trusted_run"]["n"] == 30
+    assert report["x_Q"].inputs["candidate_run"]["n"] == 20
+    assert "x_I is left out: no command is declared" in report.notes
+
+
+def test_any_task(capsys) -> None:
+    if "bandit" not in fc.get_registry().names("task"):
+        pytest.skip("needs the example bandit plugin")
+    assert main(["mission", "--task", "bandit", "--solver", "epsilon-greedy", "--episodes",
+                 "20", "--no-store", "--workers", "1", "--json"]) == 0
+    report = SelfConfidenceReport.from_json(json.loads(capsys.readouterr().out))
+    assert report.task["name"] == "bandit" and [f.kind for f in report.factors] == ["x_O"]
+    assert "x_Q is left out: no trusted reference is declared" in report.notes
 
 
 def test_unreadable_history_is_one_line(tmp_path: Path, capsys) -> None:

@@ -12,7 +12,7 @@ EXAMPLE = Path(__file__).resolve().parents[3] / "examples" / "five_factor_report
 
 
 def test_example_uses_the_library_and_reports_five_factors(tmp_path: Path, capsys) -> None:
-    assert "assess_mission(" in EXAMPLE.read_text(encoding="utf-8")
+    assert "Assessment(" in EXAMPLE.read_text(encoding="utf-8")
     spec = importlib.util.spec_from_file_location("five_factor_report_mission", EXAMPLE)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

@@ -1,4 +1,5 @@
-"""famsec_core.pipeline and the `famsec surrogate` / `famsec assess` commands."""
+"""Assessments against a saved surrogate, predict_trusted, and the `famsec surrogate` /
+`famsec assess` commands."""
 
 from __future__ import annotations
 
@@ -11,11 +12,19 @@ import pytest
 
 import famsec_core as fc
 import famsec_core.plugins as plugins_mod
+from famsec_core.assessment import (
+    Assessment,
+    AssessmentFileError,
+    Candidate,
+    ComponentChoice,
+    FactorChoice,
+    SurrogateTrusted,
+)
 from famsec_core.cli import main
 from famsec_core.datasets import build_dataset
-from famsec_core.errors import EvidenceError, ParameterError
-from famsec_core.pipeline import assess, predict_trusted
+from famsec_core.errors import ParameterError
 from famsec_core.store import ResultStore
+from famsec_core.trusted_prediction import predict_trusted
 from famsec_core.values import OUT_OF_DOMAIN, SelfConfidenceReport
 
 _spec = importlib.util.spec_from_file_location(
@@ -58,13 +67,36 @@ def risk_gp(registry):
     return ds, ds.fit(fc.create("surrogate", "gp", n_restarts=0))
 
 
-def test_report_has_x_q_and_x_o_with_drilldown(coin_gp):
-    ds, gp = coin_gp
-    rep = assess(gp, CoinTask(p=0.5), RiskSolver(), episodes=80, seed=1, workers=1)
+def saved(surrogate, folder: Path, name: str = "gp.json") -> Path:
+    path = folder / name
+    surrogate.save(str(path))
+    return path
+
+
+@pytest.fixture(scope="module")
+def coin_gp_file(coin_gp, tmp_path_factory):
+    return saved(coin_gp[1], tmp_path_factory.mktemp("surrogate"))
+
+
+def assess(path, task=None, solver=None, *, episodes, seed, factors=None, inputs=None,
+           task_name="coin-test", solver_name="risk-test"):
+    """The candidate's report of a one-candidate assessment against the surrogate file."""
+    result = Assessment(
+        task=ComponentChoice(task_name, task or {}),
+        candidates=(Candidate("candidate", solver_name, solver or {}),),
+        trusted=SurrogateTrusted(path, inputs or {}), factors=factors or {},
+        episodes=episodes, seed=seed).run(workers=1, progress=False)
+    return result.annotated_report()
+
+
+def test_report_has_x_q_and_x_o_with_drilldown(coin_gp, coin_gp_file):
+    ds, _ = coin_gp
+    rep = assess(coin_gp_file, {"p": 0.5}, episodes=80, seed=1)
     assert {f.kind for f in rep.factors} == {"x_Q", "x_O"}
     xq = rep["x_Q"]
     s = xq.inputs["surrogate"]
     assert s["name"] == "gp" and s["in_domain"] and s["inputs"]["p"] == 0.5
+    assert s["file"] == str(coin_gp_file)
     for key in ("predicted_mean", "predicted_std", "mean_sd", "std_sd"):
         assert np.isfinite(s[key])
     assert abs(s["predicted_mean"]) < 5.0 and 7.0 < s["predicted_std"] < 13.0
@@ -77,23 +109,22 @@ def test_report_has_x_q_and_x_o_with_drilldown(coin_gp):
     assert not xq.flags
     # Candidate = the trusted solver: about as capable.
     assert 0.8 < xq.value < 1.2
+    assert any(n.startswith("reward range for x_Q: r_L = -10") for n in rep.notes)
     again = SelfConfidenceReport.from_json(json.loads(rep.dumps()))
     assert again["x_Q"].value == xq.value
 
 
-def test_interval_combines_surrogate_and_sampling_uncertainty(coin_gp):
-    _, gp = coin_gp
-    args = dict(episodes=80, seed=1, workers=1, factors=("x_Q",))
-    both = assess(gp, CoinTask(p=0.5), RiskSolver(risk=0.6), **args)["x_Q"]
-    only_c = assess(gp, CoinTask(p=0.5), RiskSolver(risk=0.6), **args,
-                    factor_params={"x_Q": {"surrogate_uncertainty": False}})["x_Q"]
+def test_interval_combines_surrogate_and_sampling_uncertainty(coin_gp_file):
+    args = dict(episodes=80, seed=1)
+    both = assess(coin_gp_file, {"p": 0.5}, {"risk": 0.6}, **args)["x_Q"]
+    only_c = assess(coin_gp_file, {"p": 0.5}, {"risk": 0.6}, **args, factors={
+        "x_Q": FactorChoice(params={"surrogate_uncertainty": False})})["x_Q"]
     assert both.value == only_c.value
     assert (both.interval.high - both.interval.low) > (only_c.interval.high - only_c.interval.low)
 
 
-def test_out_of_domain_task_is_flagged(coin_gp):
-    _, gp = coin_gp
-    rep = assess(gp, CoinTask(p=0.5, stake=30.0), RiskSolver(), episodes=20, seed=1, workers=1)
+def test_out_of_domain_task_is_flagged(coin_gp_file):
+    rep = assess(coin_gp_file, {"p": 0.5, "stake": 30.0}, episodes=20, seed=1)
     xq = rep["x_Q"]
     assert not xq.inputs["surrogate"]["in_domain"]
     domain = [f for f in xq.flags if f.code == OUT_OF_DOMAIN]
@@ -119,33 +150,21 @@ def test_solver_inputs_come_from_candidate_or_override(risk_gp):
         predict_trusted(gp, CoinTask(p=0.5), None)
 
 
-def test_bad_requests_fail_before_simulating(coin_gp, monkeypatch):
+def test_bad_requests_fail_before_simulating(coin_gp_file, tmp_path, monkeypatch):
     import famsec_core.engine as engine
 
-    _, gp = coin_gp
     monkeypatch.setattr(engine, "simulate", lambda *a, **k: pytest.fail("simulated"))
-    task, solver = CoinTask(), RiskSolver()
-    with pytest.raises(ParameterError, match="not among the factors"):
-        assess(gp, task, solver, episodes=5, seed=0, factor_params={"x_P": {}})
-    with pytest.raises(ParameterError, match="has no parameter 'bogus'"):
-        assess(gp, task, solver, episodes=5, seed=0, factor_params={"x_Q": {"bogus": 1}})
-    with pytest.raises(ParameterError, match="x_Q and x_O evidence only"):
-        assess(gp, task, solver, episodes=5, seed=0, factors=("x_M",))
+    with pytest.raises(AssessmentFileError, match="factors.x_Q.params.bogus: .* has no "
+                                                  "parameter 'bogus'"):
+        assess(coin_gp_file, episodes=5, seed=0, factors={"x_Q": FactorChoice(
+            params={"bogus": 1})})
+    with pytest.raises(AssessmentFileError, match="trusted.solver_inputs: solver input"):
+        assess(coin_gp_file, episodes=5, seed=0, inputs={"depth": 3})
     bare = fc.create("surrogate", "gp", n_restarts=0).fit(
         np.linspace(0, 1, 8)[:, None], np.linspace(-5, 5, 8), np.full(8, 2.0) + np.arange(8),
         ["p"])
-    with pytest.raises(EvidenceError, match="without a reward range"):
-        assess(bare, task, solver, episodes=5, seed=0)
-
-
-def test_assess_from_a_saved_model(coin_gp, tmp_path):
-    _, gp = coin_gp
-    path = tmp_path / "gp.json"
-    gp.save(str(path))
-    a = assess(str(path), CoinTask(p=0.3), RiskSolver(), episodes=30, seed=4, workers=1)
-    b = assess(gp, CoinTask(p=0.3), RiskSolver(), episodes=30, seed=4, workers=1)
-    assert a["x_Q"].value == b["x_Q"].value and a["x_Q"].interval == b["x_Q"].interval
-    assert a["x_Q"].inputs["surrogate"]["file"] == str(path)
+    with pytest.raises(AssessmentFileError, match="without a reward range"):
+        assess(saved(bare, tmp_path), episodes=5, seed=0)
 
 
 # --------------------------------------------------------------------------- CLI
@@ -188,6 +207,22 @@ def test_cli_dataset_fit_show_assess(tmp_path, capsys):
     doc = json.loads(out)
     xq = next(f for f in doc["factors"] if f["kind"] == "x_Q")
     assert xq["inputs"]["surrogate"]["in_domain"] is True and xq["params"]["resamples"] == 200
+    code, out, err = _run(capsys, "assess", "--surrogate", m, "--task", "coin-test", "-t",
+                          "p=0.4", "--solver", "risk-test", "--episodes", 30, "--seed", 2,
+                          "--factor", "solver-quality-empirical", "-F",
+                          "solver-quality-empirical:bins=10", "--toml")
+    assert code == 0, err
+    from famsec_core.assessment import loads
+
+    declared = loads(out)
+    assert declared.trusted == SurrogateTrusted(m)
+    assert declared.factors == {"x_Q": FactorChoice("solver-quality-empirical",
+                                                    {"bins": 10})}
+    assert (declared.episodes, declared.seed) == (30, 2)
+    code, _, err = _run(capsys, "assess", "--surrogate", m, "--task", "coin-test",
+                        "--solver", "risk-test", "--episodes", 5, "--seed", 0, "--factor",
+                        "x_M")
+    assert code == 2 and "famsec assess computes x_Q and x_O" in err
     code, out, _ = _run(capsys, "surrogate", "describe", "mlp")
     assert code == 0 and "`hidden`" in out
 
@@ -230,7 +265,7 @@ def test_cli_errors_are_one_line(tmp_path, capsys, coin_gp, argv, message):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("surrogate", ["gp", "xgboost", "mlp"])
-def test_experiment_3_x_q_at_quarter_and_three_quarters(surrogate, monkeypatch):
+def test_experiment_3_x_q_at_quarter_and_three_quarters(surrogate, monkeypatch, tmp_path):
     """Paper scale: trusted MCTS depth 8 (1000 iterations, e = 1000), 250 episodes."""
     monkeypatch.setattr(plugins_mod, "_default", None)
     reg = fc.get_registry()
@@ -241,12 +276,11 @@ def test_experiment_3_x_q_at_quarter_and_three_quarters(surrogate, monkeypatch):
     ds = build_dataset("vip-escort", "mcts", ["p_trans=0:1"], points=64, episodes=250,
                        seed=0, task_params=task, solver_params={"depth": 8, **mcts},
                        store=ResultStore())
-    sur = ds.fit(fc.create("surrogate", surrogate))
+    path = saved(ds.fit(fc.create("surrogate", surrogate)), tmp_path)
     for p in (0.25, 0.75):
         for depth in (3, 1):
-            rep = assess(sur, fc.create("task", "vip-escort", p_trans=p, **task),
-                         fc.create("solver", "mcts", depth=depth, **mcts), episodes=250,
-                         seed=1)
+            rep = assess(path, {"p_trans": p, **task}, {"depth": depth, **mcts},
+                         episodes=250, seed=1, task_name="vip-escort", solver_name="mcts")
             xq = rep["x_Q"]
             assert xq.inputs["surrogate"]["in_domain"], xq.flags
             assert 0 < xq.value < 2 and xq.interval.low <= xq.value <= xq.interval.high
