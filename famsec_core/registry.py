@@ -12,7 +12,6 @@ from .components import COMPONENT_KINDS, Component, Factor, Interpreter, Solver,
 from .errors import DuplicateComponentError, PluginError, UnknownComponentError
 from .evidence import Evidence
 from .params import suggest
-from .recorder import Recorder
 from .values import FACTOR_KINDS
 
 __all__ = ["Entry", "Command", "PluginFailure", "Registry", "Registrar"]
@@ -69,11 +68,12 @@ class PluginFailure:
         return attrs.asdict(self)
 
 
-#: The base class of each component kind: a registered class of that kind subclasses it,
-#: so :meth:`Registry.get` and :meth:`Registry.create` are typed by kind.
+#: The base class of each component kind below the registry's layer: a registered class
+#: of that kind subclasses it, so :meth:`Registry.get` and :meth:`Registry.create` are
+#: typed by kind (a recorder, from a higher layer, is typed as a Component).
 BASE_CLASSES: dict[str, type[Component]] = {
     "task": Task, "solver": Solver, "surrogate": Surrogate, "factor": Factor,
-    "interpreter": Interpreter, "recorder": Recorder}
+    "interpreter": Interpreter}
 
 
 def _factor_class(entry: Entry) -> type[Factor]:
@@ -104,7 +104,7 @@ class Registry:
                               f"{', '.join(COMPONENT_KINDS)}")
         if not isinstance(name, str) or not name:
             raise PluginError(f"{component.__name__} needs a non-empty string 'name'")
-        base = BASE_CLASSES[kind]
+        base = BASE_CLASSES.get(kind, Component)
         if not issubclass(component, base):
             raise PluginError(f"{component.__name__} has kind {kind!r} but does not subclass "
                               f"famsec's {base.__name__}")
@@ -169,8 +169,6 @@ class Registry:
     @overload
     def get(self, kind: Literal["interpreter"], name: str) -> type[Interpreter]: ...
     @overload
-    def get(self, kind: Literal["recorder"], name: str) -> type[Recorder]: ...
-    @overload
     def get(self, kind: str, name: str) -> type[Component]: ...
 
     def get(self, kind: str, name: str) -> type[Component]:
@@ -188,8 +186,6 @@ class Registry:
     def create(self, kind: Literal["factor"], name: str, **params: Any) -> Factor: ...
     @overload
     def create(self, kind: Literal["interpreter"], name: str, **params: Any) -> Interpreter: ...
-    @overload
-    def create(self, kind: Literal["recorder"], name: str, **params: Any) -> Recorder: ...
     @overload
     def create(self, kind: str, name: str, **params: Any) -> Any: ...
 

@@ -43,14 +43,14 @@ __all__ = ["run_assessment", "run_summary"]
 
 
 def run_summary(dist: RewardDistribution) -> dict[str, Any]:
-    """A run's summary for drill-downs: n, mean, std, outcomes, seed, episodes, the store."""
+    """A run's summary for drill-downs: n, mean, std, quantiles, outcomes, seed, episodes,
+    max_steps. No timings, workers or store details (the run's provenance has them), so
+    the same inputs give an equal report however and whenever they ran."""
     prov = dist.provenance
     out = dist.summary()
-    for key in ("seed", "episodes", "max_steps", "wall_time_s", "workers", "path"):
+    for key in ("seed", "episodes", "max_steps"):
         if key in prov:
             out[key] = prov[key]
-    if prov.get("store"):
-        out["store"] = dict(prov["store"])
     return out
 
 

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 import attrs
 
+from ..converters import item_tuple
 from .factor_kinds import FACTOR_KINDS
 from .factor_result import FactorResult
 from .flag import Flag, flag_tuple
@@ -22,10 +23,6 @@ def _percent(level: float) -> str:
     return f"{level * 100:.4g}%"
 
 
-def _result_tuple(values: Iterable[FactorResult]) -> tuple[FactorResult, ...]:
-    return tuple(values)
-
-
 @attrs.frozen
 class SelfConfidenceReport:
     """The factors for one task and solver: prints as a table, serialises to JSON.
@@ -37,7 +34,7 @@ class SelfConfidenceReport:
 
     task: Mapping[str, Any] = attrs.field(converter=frozen_mapping)
     solver: Mapping[str, Any] = attrs.field(converter=frozen_mapping)
-    factors: tuple[FactorResult, ...] = attrs.field(converter=_result_tuple)
+    factors: tuple[FactorResult, ...] = attrs.field(converter=item_tuple)
     notes: tuple[str, ...] = ()
     flags: tuple[Flag, ...] = attrs.field(default=(), converter=flag_tuple)
 

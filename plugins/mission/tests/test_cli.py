@@ -200,3 +200,14 @@ def test_every_option_is_documented() -> None:
                if s.startswith("--") and s != "--help"]
     missing = [o for o in options if f"`{o}" not in doc]
     assert not missing, f"docs/mission.md does not document {missing}"
+
+
+def test_the_same_mission_gives_an_equal_report(tmp_path, capsys, command) -> None:
+    args = [a for a in BASE if a != "--no-store"]
+    reports = []
+    for workers in ("1", "2"):
+        argv = [*args, "--store", str(tmp_path / "store"), "--command", command, "--json"]
+        argv[argv.index("--workers") + 1] = workers
+        assert main(argv) == 0
+        reports.append(SelfConfidenceReport.from_json(json.loads(capsys.readouterr().out)))
+    assert reports[0] == reports[1]  # served by the store the second time, other workers
