@@ -12,11 +12,14 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Iterator, Sequence
+from typing import cast
 
 import attrs
 
+from ..components import Factor, Interpreter, Solver, Surrogate, Task
 from ..errors import ConformanceError
 from ..extras import missing_modules
+from ..recorder import Recorder
 from ..registry import Entry, Registry
 from .factor_checks import check_factor
 from .interpreter_checks import check_interpreter
@@ -93,10 +96,13 @@ def _plan(entry: Entry, tasks: Sequence[Entry], properties: bool) -> Iterator[In
         )
     params: list[tuple[str, Callable[[], object]]] = (
         [("parameter properties", lambda: param_suite(cls))] if properties else [])
+    # The registry refuses a class whose base does not match its kind, so each cast holds.
     if entry.kind == "task":
-        steps = [("conformance", lambda: check_task(cls()))]
+        task_cls = cast("type[Task]", cls)
+        steps: list[tuple[str, Callable[[], object]]] = [
+            ("conformance", lambda: check_task(task_cls()))]
         if properties:
-            steps.append(("task properties", lambda: task_suite(cls())))
+            steps.append(("task properties", lambda: task_suite(task_cls())))
         yield InstalledCheck(prefix, entry.plugin, label, tuple(steps + params))
     elif entry.kind == "solver":
         if params:
@@ -104,23 +110,29 @@ def _plan(entry: Entry, tasks: Sequence[Entry], properties: bool) -> Iterator[In
         for task in tasks:
             yield _solver_on(entry, task, properties)
     elif entry.kind == "surrogate":
+        surrogate_cls = cast("type[Surrogate]", cls)
         yield InstalledCheck(prefix, entry.plugin, label,
-                             (("conformance", lambda: check_surrogate(cls)), *params))
+                             (("conformance", lambda: check_surrogate(surrogate_cls)), *params))
     elif entry.kind == "factor":
-        steps = [("conformance", lambda: check_factor(cls()))]
+        factor_cls = cast("type[Factor]", cls)
+        steps = [("conformance", lambda: check_factor(factor_cls()))]
         if properties:
-            steps.append(("factor properties", lambda: factor_suite(cls())))
+            steps.append(("factor properties", lambda: factor_suite(factor_cls())))
         yield InstalledCheck(prefix, entry.plugin, label, tuple(steps + params))
     elif entry.kind == "recorder":  # owns a file: no parameter suite (it is not rebuilt)
+        recorder_cls = cast("type[Recorder]", cls)
         yield InstalledCheck(prefix, entry.plugin, label,
-                             (("conformance", lambda: check_recorder(cls)),))
+                             (("conformance", lambda: check_recorder(recorder_cls)),))
     else:
+        interpreter_cls = cast("type[Interpreter]", cls)
         yield InstalledCheck(prefix, entry.plugin, label, (
-            ("conformance", lambda: check_interpreter(cls(), commands=COMMANDS)), *params))
+            ("conformance", lambda: check_interpreter(interpreter_cls(), commands=COMMANDS)),
+            *params))
 
 
 def _solver_on(entry: Entry, task: Entry, properties: bool) -> InstalledCheck:
-    solver_cls, task_cls = entry.component, task.component
+    solver_cls = cast("type[Solver]", entry.component)
+    task_cls = cast("type[Task]", task.component)
     label = f"{solver_cls.label()} on {task_cls.label()}"
 
     def conformance() -> None:
