@@ -88,11 +88,15 @@ def install() -> None:
 
 
 def lint() -> int:
-    """The architecture and style checks CI runs; 0 when all pass."""
+    """The architecture and style checks CI runs; 0 when all pass. Each check's output is
+    shown only when it fails."""
     for title, args in LINT_STEPS:
         exe, *rest = args
-        done = subprocess.run([str(BIN / exe), *rest], cwd=ROOT, check=False)
+        done = subprocess.run([str(BIN / exe), *rest], cwd=ROOT, check=False,
+                              capture_output=True, text=True)
         if done.returncode != 0:
+            sys.stdout.write(done.stdout)
+            sys.stderr.write(done.stderr)
             print(f"dev.py: {title} failed", file=sys.stderr)
             return done.returncode
     print("checks passed: " + ", ".join(title for title, _ in LINT_STEPS), flush=True)
