@@ -17,7 +17,6 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from ..assessment import Assessment, Candidate, ComponentChoice, FactorChoice, SurrogateTrusted
-from ..assessment.run import run_assessment
 from ..engine import MAX_EPISODES
 from ..errors import ParameterError
 from ..plugins import get_registry
@@ -29,9 +28,8 @@ from .helpers import (
     parse_factor_params,
     parse_int,
     parse_number_assignments,
-    plan_from_options,
     print_json,
-    result_store,
+    run_one_candidate,
 )
 
 __all__ = ["NAME", "HELP", "OPTIONS", "add_parser", "run", "surrogate_lines"]
@@ -130,15 +128,9 @@ def surrogate_lines(report: SelfConfidenceReport) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
-    assessment = assessment_of(args)
-    plan = plan_from_options(assessment, OPTIONS)
-    if args.toml:
-        plan.close()
-        print(assessment.to_toml(), end="")
+    report = run_one_candidate(args, assessment_of(args), OPTIONS)
+    if report is None:  # --toml
         return 0
-    result = run_assessment(plan, workers=workers, store=result_store(args))
-    report = result.annotated_report()
     if args.json:
         doc = report.to_json()
         doc["surrogate_file"] = args.surrogate

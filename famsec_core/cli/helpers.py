@@ -38,11 +38,12 @@ from .reward_files import read_rewards
 if TYPE_CHECKING:
     from ..assessment import Assessment
     from ..assessment.plan import Plan
+    from ..values import SelfConfidenceReport
 
 __all__ = ["fail", "print_json", "add_component_arguments", "add_store_arguments",
            "parse_int", "parse_assignments", "parse_number_assignments", "parse_factor_params",
            "read_rewards", "check_out_path", "build_component", "parse_component_params",
-           "result_store", "plan_from_options"]
+           "result_store", "plan_from_options", "run_one_candidate"]
 
 
 def fail(message: str, code: int = 2) -> int:
@@ -196,6 +197,23 @@ def plan_from_options(assessment: Assessment, options: Mapping[str, str]) -> Pla
             raise ParameterError(f"{exc.key}: {exc.detail}" if exc.key else exc.detail
                                  ) from None
         raise ParameterError(f"{options[max(prefixes, key=len)]}: {exc.detail}") from None
+
+
+def run_one_candidate(args: argparse.Namespace, assessment: Assessment,
+                      options: Mapping[str, str]) -> SelfConfidenceReport | None:
+    """Plan an assessment of one candidate built from ``options`` (errors name the option),
+    then either print its TOML (``--toml``; None is returned) or run it (``--workers``,
+    ``--store``/``--no-store``) and return the candidate's report with the run's notes."""
+    from ..assessment.run import run_assessment
+
+    workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
+    plan = plan_from_options(assessment, options)
+    if args.toml:
+        plan.close()
+        print(assessment.to_toml(), end="")
+        return None
+    result = run_assessment(plan, workers=workers, store=result_store(args))
+    return result.annotated_report()
 
 
 def result_store(args: argparse.Namespace) -> ResultStore | None:

@@ -42,9 +42,8 @@ from famsec_core.cli.helpers import (
     parse_factor_params,
     parse_int,
     parse_number_assignments,
-    plan_from_options,
     print_json,
-    result_store,
+    run_one_candidate,
 )
 
 __all__ = ["NAME", "HELP", "DEFAULT_TASK", "DEFAULT_INTERPRETER", "OPTIONS", "add_parser",
@@ -211,17 +210,9 @@ def assessment_of(args: argparse.Namespace) -> Assessment:
 
 
 def run(args: argparse.Namespace) -> int:
-    from famsec_core.assessment.run import run_assessment
-
-    workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
-    assessment = assessment_of(args)
-    plan = plan_from_options(assessment, OPTIONS)
-    if args.toml:
-        plan.close()
-        print(assessment.to_toml(), end="")
+    report = run_one_candidate(args, assessment_of(args), OPTIONS)
+    if report is None:  # --toml
         return 0
-    result = run_assessment(plan, workers=workers, store=result_store(args))
-    report = result.annotated_report()
     if args.json:
         print_json(report.to_json())
     else:
