@@ -127,7 +127,9 @@ def test_a_solver_sweep_shares_the_trusted_run_and_a_task_sweep_does_not() -> No
     assert [[c.label for c in p.candidates] for p in plan.points] == \
         [["d (depth=1)", "d (depth=3)", "vi"]] * 2
     assert plan.runs == 2 * (1 + 3)
-    result = a.run(progress=False, store=None)
+    done: list[str] = []
+    result = a.run(progress=False, store=None, on_run=done.append)
+    assert done == ["vi", "d (depth=1)", "d (depth=3)", "vi"] * 2  # one call per simulation
     assert len(result.trusted) == 2 and len(result.candidates) == 6
     assert result.labels()[0] == "d (depth=1) @ p_trans=0.6"
     assert result["vi @ p_trans=0.9"]["x_Q"].value == pytest.approx(1.0)

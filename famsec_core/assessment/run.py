@@ -10,7 +10,7 @@ uses that one range, so x_Q values are comparable across the sweep.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from concurrent.futures import Executor
 from typing import Any
 
@@ -62,13 +62,17 @@ class _Runner:
     executor: Executor | None
     store: Any
     progress: Any
+    on_run: Callable[[str], Any] | None = None
 
-    def simulate(self, task: Task, solver: Solver) -> RewardDistribution:
+    def simulate(self, task: Task, solver: Solver, label: str) -> RewardDistribution:
         from ..engine import simulate
 
-        return simulate(task, solver, episodes=self.episodes, seed=self.seed,
-                        workers=self.workers, executor=self.executor, store=self.store,
-                        progress=self.progress)
+        run = simulate(task, solver, episodes=self.episodes, seed=self.seed,
+                       workers=self.workers, executor=self.executor, store=self.store,
+                       progress=self.progress)
+        if self.on_run is not None:
+            self.on_run(label)
+        return run
 
 
 def _reward_range(plan: Plan, runs: list[RewardDistribution]) -> RewardRange | None:
@@ -88,12 +92,14 @@ def _reward_range(plan: Plan, runs: list[RewardDistribution]) -> RewardRange | N
 def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
                    executor: Executor | None = None,
                    store: ResultStore | str | os.PathLike[str] | None = None,
-                   progress: Any = None, registry: Any = None,
-                   source: str = "assessment") -> AssessmentResult:
+                   progress: Any = None, on_run: Callable[[str], Any] | None = None,
+                   registry: Any = None, source: str = "assessment") -> AssessmentResult:
     """Plan ``assessment`` (unless it is a plan already), simulate, assess.
 
     ``workers`` / ``executor`` / ``store`` / ``progress`` say how the engine runs the
-    simulations; they never change the numbers.
+    simulations; ``on_run(label)`` is called after each simulation (the trusted solver's
+    or a candidate's, by label), e.g. to advance a bar of its own. None of them changes
+    the numbers.
     """
     from ..plugins import get_registry
 
@@ -102,7 +108,7 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
         build_plan(assessment, registry=reg, source=source)
     try:
         return _run(plan, _Runner(plan.assessment.episodes, plan.assessment.seed, workers,
-                                  executor, store, progress))
+                                  executor, store, progress, on_run))
     finally:
         if plan.history is not None:
             plan.history.close()
@@ -125,9 +131,10 @@ def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
     simulated: list[tuple[TaskPoint, RewardDistribution | None,
                           list[tuple[Any, RewardDistribution]]]] = []
     for point in plan.points:
-        trusted = runner.simulate(point.task, point.trusted) \
+        trusted = runner.simulate(point.task, point.trusted, _trusted_label(a)) \
             if point.trusted is not None else None
-        cands = [(c, runner.simulate(point.task, c.solver)) for c in point.candidates]
+        cands = [(c, runner.simulate(point.task, c.solver, c.label))
+                 for c in point.candidates]
         simulated.append((point, trusted, cands))
     all_runs = [r for _, t, cs in simulated for r in ([t] if t is not None else [])
                 + [run for _, run in cs]]
@@ -173,6 +180,10 @@ def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
                     notes.append(f"history: {cand.label!r}: "
                                  + h.append(point.task, cand.solver, run))
     return AssessmentResult(a.title, tuple(results), tuple(trusted_results), rr, notes)
+
+
+def _trusted_label(a: Assessment) -> str:
+    return a.trusted.label if isinstance(a.trusted, SimulatedTrusted) else "trusted"
 
 
 def _model_validity(plan: Plan, point: TaskPoint, solver: Solver | None,
