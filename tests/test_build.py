@@ -78,7 +78,7 @@ def test_the_wheel_holds_every_plugin_and_its_data(artifacts: dict[str, Path]) -
         (package,) = [p.name for p in folder.iterdir() if p.name.startswith("famsec_")]
         assert f"{package}/plugin.py" in names
         for data in (folder / package).rglob("*"):
-            if data.suffix in {".json", ".csv"}:
+            if data.suffix in {".json", ".csv", ".toml"}:
                 assert f"{package}/{data.relative_to(folder / package).as_posix()}" in names
     assert "famsec_core/py.typed" in names
     assert not any(n.startswith(("tests/", "plugins/")) or "/tests/" in n for n in names)

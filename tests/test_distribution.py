@@ -102,6 +102,28 @@ def test_the_core_ships_its_type_information() -> None:
     assert "py.typed" in PYPROJECT["tool"]["setuptools"]["package-data"]["*"]
 
 
+#: Files a package reads at run time, which the wheel must ship as package data.
+DATA_SUFFIXES = {".json", ".csv", ".toml", ".txt"}
+
+
+def test_every_data_file_of_a_package_is_package_data() -> None:
+    """Each data file in a package folder matches a [tool.setuptools.package-data] pattern
+    (globbed from its package's folder, as setuptools does); tests/test_build.py checks the
+    built wheel."""
+    setuptools = PYPROJECT["tool"]["setuptools"]
+    patterns = setuptools["package-data"]
+    for package in setuptools["packages"]:
+        top, *sub = package.split(".")
+        folder = ROOT / setuptools["package-dir"][top] / Path(*sub)
+        shipped = {f for pattern in (*patterns["*"], *patterns.get(package, ()))
+                   for f in folder.glob(pattern)}
+        data = {f for f in folder.iterdir() if f.suffix in DATA_SUFFIXES} | {
+            f for d in folder.iterdir() if d.is_dir() and not (d / "__init__.py").exists()
+            and d.name != "__pycache__" for f in d.rglob("*") if f.suffix in DATA_SUFFIXES}
+        missing = sorted(str(f.relative_to(ROOT)) for f in data - shipped)
+        assert not missing, f"not in [tool.setuptools.package-data]: {missing}"
+
+
 @pytest.mark.parametrize("folder", PLUGIN_DIRS, ids=lambda p: p.name)
 def test_a_built_in_plugin_has_no_distribution_of_its_own(folder: Path) -> None:
     assert not (folder / "pyproject.toml").exists()

@@ -1,8 +1,10 @@
 """``famsec reproduce``: run the paper's experiments, write data, figures and a report.
 
 Every experiment is a Python function returning its result (``experiment_1`` ...
-``experiment_classes``); :func:`reproduce` runs a selection, writes each experiment's
-folder (CSV data, a JSON summary, PNG figures), the report (HTML and Markdown) and,
+``experiment_classes``): experiments 1, 2 and classes run their shipped assessment files
+at the preset's size, 3 and 4 fit a surrogate and run assessments against it.
+:func:`reproduce` runs a selection, writes each experiment's folder (CSV data, a JSON
+summary, the assessment file it ran, PNG figures), the report (HTML and Markdown) and,
 optionally, a rerun recording. Each simulated setting is kept in the result store, so an
 interrupted run resumes where it stopped and a repeated run is near-instant.
 """
@@ -11,25 +13,28 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import attrs
 
+from famsec_core.atomic_files import atomic_write_text
 from famsec_core.errors import ParameterError, UnknownComponentError
+from famsec_core.extras import require_extra
 from famsec_core.integers import check_integer
 from famsec_core.params import suggest
 from famsec_core.plugins import get_registry
-from famsec_core.progress import Progress
+from famsec_core.progress import Progress, ProgressSpec
 from famsec_core.store import ResultStore
 from famsec_core.values import Flag
 
 from .outputs import draw_figures, package_versions, write_csv, write_json
 from .paper_claims import claims_for
-from .presets import EXPERIMENTS, Preset, SurrogateConfig, SweepConfig, preset
+from .presets import EXPERIMENTS, DirectExperiment, Preset, SurrogateConfig, preset
 from .report import Section, result_flags, write_report
-from .surrogate_experiments import SurrogateResult, run_surrogate_experiment
+from .shipped import ASSESSMENT_FILES
+from .surrogate_experiments import SurrogateResult, planned_runs, run_surrogate_experiment
 from .sweeps import SweepResult, run_sweep
 from .traces import RECORDER
 
@@ -45,20 +50,28 @@ TIMEOUTS = "timeouts"
 
 def run_experiment(key: str, preset_name: str = "quick", *, seed: int = 0,
                    workers: int | None = None, store: ResultStore | None = None,
-                   surrogate: str | None = None,
-                   on_setting: Callable[[str], None] | None = None) -> Result:
+                   surrogate: str | None = None, out: str | os.PathLike[str] | None = None,
+                   progress: ProgressSpec = False) -> Result:
     """Run experiment ``key`` (``1``-``4`` or ``classes``) of a preset and return it.
 
-    ``surrogate`` replaces the preset's surrogate (``gp``) in experiments 3 and 4.
+    ``surrogate`` replaces the preset's surrogate (``gp``) in experiments 3 and 4, which
+    save the fitted surrogate in ``out``/experiment-<key>/ (default: a temporary folder).
+    ``progress`` counts the experiment's simulations (a bar, or a callback ``f(done,
+    total)``; ``False``: silent).
     """
     config = _config(preset(preset_name), key)
-    if surrogate is not None and isinstance(config, SurrogateConfig):
+    if isinstance(config, DirectExperiment):
+        plan = config.assessment(seed).plan(source=config.file)
+        with Progress(plan.runs, progress, desc=f"experiment {key}", unit="run") as bar:
+            return run_sweep(key, plan, workers=workers, store=store,
+                             on_run=lambda _label: bar.update(1))
+    if surrogate is not None:
         config = attrs.evolve(config, surrogate=surrogate)
-    if isinstance(config, SweepConfig):
-        return run_sweep(config, seed=seed, workers=workers, store=store,
-                         on_setting=on_setting)
-    return run_surrogate_experiment(config, seed=seed, workers=workers, store=store,
-                                    on_setting=on_setting)
+    folder = None if out is None else Path(out) / f"experiment-{key}"
+    with Progress(planned_runs(config), progress, desc=f"experiment {key}",
+                  unit="run") as bar:
+        return run_surrogate_experiment(config, seed=seed, workers=workers, store=store,
+                                        folder=folder, on_run=lambda _label: bar.update(1))
 
 
 def experiment_1(preset_name: str = "quick", **kw: Any) -> SweepResult:
@@ -86,7 +99,7 @@ def experiment_classes(preset_name: str = "quick", **kw: Any) -> SweepResult:
     return run_experiment("classes", preset_name, **kw)  # type: ignore[return-value]
 
 
-def _config(p: Preset, key: str) -> SweepConfig | SurrogateConfig:
+def _config(p: Preset, key: str) -> DirectExperiment | SurrogateConfig:
     if key not in p.experiments:
         raise ParameterError(f"unknown experiment {key!r}{suggest(key, EXPERIMENTS)}; "
                              f"expected one of {', '.join(EXPERIMENTS)} or all")
@@ -139,6 +152,7 @@ def check_request(which: str | Sequence[str], preset_name: str, out: str | os.Pa
         raise ParameterError(f"output folder {str(out_path)!r} is not writable")
     rerun_path = None
     if rerun is not None:
+        require_extra("traces", "--rerun")
         rerun_path = Path(rerun)
         if not rerun_path.parent.is_dir():
             what = "is a file" if rerun_path.parent.exists() else "does not exist"
@@ -176,21 +190,14 @@ def reproduce(which: str | Sequence[str] = "all", *, preset_name: str = "quick",
     store = store if isinstance(store, ResultStore) else ResultStore(store)
     store.ensure_writable()
     t0 = time.perf_counter()
-    config = preset(preset_name)
-    progress: Any = False if quiet else None
+    progress: ProgressSpec = False if quiet else None
     results: dict[str, Result] = {}
     sections: list[Section] = []
     outer = Progress(len(keys), progress, desc="experiments", unit="exp")
     for key in keys:
-        cfg = config.experiments[key]
-        n_settings = (len(cfg.solvers) if isinstance(cfg, SweepConfig)
-                      else cfg.design_points + len(cfg.points) * (len(cfg.candidates) + 1))
-        inner = Progress(n_settings, progress, desc=f"experiment {key}", unit="setting")
         t1 = time.perf_counter()
         result = run_experiment(key, preset_name, seed=seed, workers=workers, store=store,
-                                surrogate=surrogate,
-                                on_setting=lambda _label, bar=inner: bar.update(1))
-        inner.close()
+                                surrogate=surrogate, out=out_path, progress=progress)
         results[key] = result
         sections.append(write_experiment(out_path / f"experiment-{key}", result, seed,
                                          time.perf_counter() - t1, out_path))
@@ -225,6 +232,7 @@ def _summary(config: Any, seed: int, seconds: float, **extra: Any) -> dict[str, 
 def _write_sweep(folder: Path, result: SweepResult, seed: int, seconds: float) -> Section:
     rows = result.rows()
     write_csv(folder / "results.csv", rows)
+    atomic_write_text(folder / "assessment.toml", result.assessment.to_toml())
     write_csv(folder / "samples.csv",
               [{"setting": s.label, "episode": i, "reward": float(r),
                 "outcome": s.distribution.episodes[i].outcome if s.distribution.episodes
@@ -239,7 +247,9 @@ def _write_sweep(folder: Path, result: SweepResult, seed: int, seconds: float) -
         figures.save(figures.sweep_xq_figure(result), folder / "xq.png"),
         figures.save(figures.sweep_distribution_figure(result), folder / "distributions.png")])
     task = ", ".join(f"{k}={v}" for k, v in result.config.task.items())
-    intro = (f"Task: vip-escort ({task}); {result.config.episodes} episodes per setting; "
+    intro = (f"Declared by the shipped assessment file {ASSESSMENT_FILES[result.config.key]} "
+             f"(as run here: assessment.toml). Task: vip-escort ({task}); "
+             f"{result.config.episodes} episodes per setting; "
              f"trusted solver: {result.config.trusted}. Reward range used for x_Q: "
              f"r = {rr.high:g} - ({rr.low:g}) = {rr.width:g} ({rr.source}).")
     cols = ["setting", "mean", "std", "p_exit", "p_caught", "p_timeout", "x_q", "x_q_low",

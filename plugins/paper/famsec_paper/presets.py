@@ -1,9 +1,12 @@
-"""The paper's experiments as data: SPEC section 7's Table 2, and the two presets.
+"""The paper's experiments (SPEC section 7's Table 2) at three sizes: the presets.
 
-``paper`` uses the paper's parameters and 250 episodes per setting. ``quick`` keeps every
-task and solver parameter the same and shrinks the episode counts, experiment 2's depth
-grid and the surrogate designs, so it shows the same shapes in about a minute. ``smoke`` is
-smaller still, for the test suite.
+Experiments 1, 2 and classes are the shipped assessment files (:mod:`.shipped`), at the
+paper's scale; a preset changes only their episodes per setting and, for experiment 2, the
+depths (a :class:`DirectExperiment`). Experiments 3 and 4 fit a surrogate of the trusted
+solver first (a :class:`SurrogateConfig`). ``paper`` uses the paper's parameters and 250
+episodes per setting. ``quick`` keeps every task and solver parameter the same and shrinks
+the episode counts, experiment 2's depth grid and the surrogate designs, so it shows the
+same shapes in about a minute. ``smoke`` is smaller still, for the test suite.
 """
 
 from __future__ import annotations
@@ -13,32 +16,47 @@ from typing import Any
 
 import attrs
 
+from famsec_core.assessment import Assessment
 from famsec_core.errors import ParameterError
 from famsec_core.params import suggest
 
-__all__ = ["EXPERIMENTS", "PRESETS", "SweepConfig", "SurrogateConfig", "Preset", "preset"]
+from .shipped import ASSESSMENT_FILES, load_shipped
+
+__all__ = ["EXPERIMENTS", "PRESETS", "DirectExperiment", "SurrogateConfig", "Preset",
+           "preset"]
 
 EXPERIMENTS = ("1", "2", "3", "4", "classes")
 
 
-@attrs.frozen
-class SweepConfig:
-    """A direct comparison: candidate solvers against a trusted one on one task.
+def _axes(values: Mapping[str, Any]) -> dict[str, tuple[Any, ...]]:
+    return {k: tuple(v) for k, v in values.items()}
 
-    ``trusted`` is the label of the trusted setting; ``solvers`` maps labels to
-    ``(solver name, solver params)``.
-    """
+
+@attrs.frozen
+class DirectExperiment:
+    """A direct experiment at a preset's size: its shipped assessment file, the episodes
+    per setting, and sweep axes whose values the preset replaces (``solver.depth``)."""
 
     key: str
-    title: str
-    task: Mapping[str, Any]
-    solvers: tuple[tuple[str, str, Mapping[str, Any]], ...]
-    trusted: str
     episodes: int
-    varies: str
+    axes: Mapping[str, tuple[Any, ...]] = attrs.field(factory=dict, converter=_axes)
 
-    def labels(self) -> tuple[str, ...]:
-        return tuple(label for label, _, _ in self.solvers)
+    @property
+    def file(self) -> str:
+        return ASSESSMENT_FILES[self.key]
+
+    def assessment(self, seed: int | None = None) -> Assessment:
+        """The shipped file with this preset's episodes and axes (and ``seed``, if given)."""
+        base = load_shipped(self.file)
+        sweep = base.sweep
+        if self.axes:
+            unknown = [a for a in self.axes if sweep is None or a not in sweep.grid]
+            if sweep is None or unknown:
+                raise ParameterError(f"{self.file} has no sweep axis {unknown[0]!r} for the "
+                                     "preset to change")
+            sweep = attrs.evolve(sweep, grid={**sweep.grid, **self.axes})
+        return attrs.evolve(base, episodes=self.episodes, sweep=sweep,
+                            seed=base.seed if seed is None else seed)
 
 
 @attrs.frozen
@@ -66,38 +84,23 @@ class SurrogateConfig:
 class Preset:
     name: str
     description: str
-    experiments: Mapping[str, SweepConfig | SurrogateConfig]
+    experiments: Mapping[str, DirectExperiment | SurrogateConfig]
 
 
-_ORIGINAL_1 = {"network": "original", "p_trans": 0.7, "discount": 0.90, "rwd_exit": 2000.0,
-               "rwd_caught": -2000.0, "rwd_sense": -200.0, "max_steps": 100}
-_MEDIUM_2 = {"network": "medium", "p_trans": 0.7, "discount": 0.95, "rwd_exit": 2000.0,
-             "rwd_caught": -2000.0, "rwd_sense": -200.0, "max_steps": 100}
 _ORIGINAL_34 = {"network": "original", "p_trans": 0.7, "discount": 0.95, "rwd_exit": 2000.0,
                 "rwd_caught": -2000.0, "rwd_sense": -100.0, "max_steps": 100}
-_CLASSES = {"network": "original", "p_trans": 0.8, "discount": 0.95, "rwd_exit": 2000.0,
-            "rwd_caught": -2000.0, "rwd_sense": -100.0, "max_steps": 100}
-
-
-def _mcts(depth: int, iterations: int, exploration: float) -> tuple[str, str, dict[str, Any]]:
-    return (f"depth {depth}", "mcts",
-            {"depth": depth, "iterations": iterations, "exploration": exploration})
 
 
 def _build(episodes: int, design_points_3: int, design_points_4: int,
-           exp2_depths: tuple[int, ...], surrogate: str) -> dict[str, Any]:
+           exp2_depths: tuple[int, ...] | None, surrogate: str) -> dict[str, Any]:
+    """A preset's experiments; ``exp2_depths`` None keeps experiment 2's file grid."""
     trusted_34 = {"depth": 8, "iterations": 1000, "exploration": 1000.0}
     cands = (("depth 3", {"depth": 3, "iterations": 1000, "exploration": 1000.0}),
              ("depth 1", {"depth": 1, "iterations": 1000, "exploration": 1000.0}))
     return {
-        "1": SweepConfig(
-            "1", "Experiment 1: MCTS depth on the original network", _ORIGINAL_1,
-            tuple(_mcts(d, 100, 1000.0) for d in range(1, 11)), "depth 9", episodes,
-            "depth"),
-        "2": SweepConfig(
-            "2", "Experiment 2: MCTS depth on the medium network", _MEDIUM_2,
-            tuple(_mcts(d, 1000, 2000.0) for d in exp2_depths), "depth 25", episodes,
-            "depth"),
+        "1": DirectExperiment("1", episodes),
+        "2": DirectExperiment("2", episodes, {} if exp2_depths is None
+                              else {"solver.depth": exp2_depths}),
         "3": SurrogateConfig(
             "3", "Experiment 3: varying p_trans, with a surrogate of the trusted solver",
             _ORIGINAL_34, trusted_34, cands, {"task.p_trans": (0.0, 1.0)}, design_points_3,
@@ -111,17 +114,13 @@ def _build(episodes: int, design_points_3: int, design_points_4: int,
             (("A", {"task.p_trans": 0.25, "solver.exploration": 50.0}),
              ("B", {"task.p_trans": 0.75, "solver.exploration": 800.0})), episodes,
             surrogate),
-        "classes": SweepConfig(
-            "classes", "Solver classes: MCTS depths against value iteration", _CLASSES,
-            (("value iteration", "value-iteration", {}),
-             *(_mcts(d, 2000, 2000.0) for d in (1, 3, 6, 10, 15, 30))),
-            "value iteration", episodes, "solver"),
+        "classes": DirectExperiment("classes", episodes),
     }
 
 
 PRESETS: dict[str, Preset] = {
     "paper": Preset("paper", "the paper's parameters, 250 episodes per setting",
-                    _build(250, 41, 96, tuple(range(1, 29, 3)), "gp")),
+                    _build(250, 41, 96, None, "gp")),
     "quick": Preset("quick", "the paper's parameters, 40 episodes per setting and small "
                     "surrogate designs", _build(40, 11, 24, (1, 7, 13, 19, 25, 28), "gp")),
     "smoke": Preset("smoke", "for tests: the paper's parameters, 8 episodes per setting, "

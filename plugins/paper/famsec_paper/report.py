@@ -1,9 +1,11 @@
-"""The reproduction report: one self-contained HTML file and a Markdown twin."""
+"""The reproduction report: one self-contained HTML file and a Markdown twin.
+
+The HTML page is built from the core's report pieces (:mod:`famsec_core.reports.page`), so
+it shares the look of every famsec report.
+"""
 
 from __future__ import annotations
 
-import base64
-import html
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -11,14 +13,12 @@ from typing import Any
 import attrs
 
 from famsec_core.atomic_files import atomic_write_text
+from famsec_core.reports.page import badge, details, escape, fmt, page, png_image, table
 from famsec_core.values import FactorResult, Flag
 
-from .claims import ClaimVerdict
+from .claims import VERDICT_ORDER, ClaimVerdict
 
-__all__ = ["Section", "result_flags", "write_report"]
-
-_BADGE = {"agrees": "#2ca02c", "within noise": "#ff7f0e", "disagrees": "#d62728",
-          "not tested": "#7f7f7f"}
+__all__ = ["Section", "result_flags", "write_report", "markdown", "html_report"]
 
 
 @attrs.frozen
@@ -43,15 +43,9 @@ def result_flags(where: str, *results: FactorResult) -> list[Flag]:
     return [Flag(f.code, f"{where}, {r.kind}: {f.message}") for r in results for f in r.flags]
 
 
-def _fmt(value: Any) -> str:
-    if isinstance(value, float):
-        return f"{value:.3f}" if abs(value) < 1e4 else f"{value:.1f}"
-    return "" if value is None else str(value)
-
-
 def _summary_counts(sections: Sequence[Section], paper: bool = True) -> dict[str, int]:
     """Verdict counts over the paper's own claims (``paper``) or over the other checks."""
-    counts = dict.fromkeys(_BADGE, 0)
+    counts = dict.fromkeys(VERDICT_ORDER, 0)
     for s in sections:
         for c in s.claims:
             if (c.source == "paper") == paper:
@@ -84,7 +78,7 @@ def markdown(sections: Sequence[Section], header: Mapping[str, Any], root: Path)
             lines.append("| " + " | ".join(s.columns) + " |")
             lines.append("|" + "---|" * len(s.columns))
             for row in s.table:
-                lines.append("| " + " | ".join(_fmt(row.get(c)) for c in s.columns) + " |")
+                lines.append("| " + " | ".join(fmt(row.get(c)) for c in s.columns) + " |")
             lines.append("")
         for fig in s.figures:
             lines += [f"![{fig.stem}]({fig.relative_to(root).as_posix()})", ""]
@@ -100,64 +94,51 @@ def markdown(sections: Sequence[Section], header: Mapping[str, Any], root: Path)
     return "\n".join(lines)
 
 
-def _img(path: Path) -> str:
-    data = base64.b64encode(path.read_bytes()).decode("ascii")
-    return f'<img alt="{html.escape(path.stem)}" src="data:image/png;base64,{data}">'
+def _badges(counts: Mapping[str, int]) -> str:
+    return ", ".join(badge(f"{n} {verdict}", verdict) for verdict, n in counts.items())
+
+
+def _claims_table(claims: Sequence[ClaimVerdict]) -> str:
+    def evidence(c: ClaimVerdict) -> str:
+        text = "<br>".join(escape(d) for d in c.details)
+        return text + (f"<br><i>note: {escape(c.why)}</i>" if c.why else "")
+
+    rows = [{"source": c.source, "claim": c.claim, "verdict": badge(c.verdict, c.verdict),
+             "our evidence": evidence(c)} for c in claims]
+    columns = ("source", "claim", "verdict", "our evidence")
+    return table(columns, rows, left=columns, raw=("verdict", "our evidence"))
+
+
+def _notes(section: Section) -> str:
+    items = [escape(n) for n in section.notes]
+    items += [f"<b>warning</b>: {escape(f.message)}" for f in section.flags]
+    return "<ul>" + "".join(f"<li>{i}</li>" for i in items) + "</ul>"
 
 
 def html_report(sections: Sequence[Section], header: Mapping[str, Any]) -> str:
     counts, other = _summary_counts(sections), _summary_counts(sections, paper=False)
-    e = html.escape
-    parts = [
-        "<!doctype html><html><head><meta charset='utf-8'>",
-        f"<title>famsec reproduction ({e(header['preset'])})</title><style>",
-        "body{font:14px/1.45 system-ui,sans-serif;max-width:1100px;margin:2em auto;"
-        "padding:0 1em;color:#222}table{border-collapse:collapse;margin:.8em 0;font-size:12px}"
-        "td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}th{background:#f3f3f3}"
-        "td.l,th.l{text-align:left}img{max-width:100%;margin:.5em 0}"
-        ".badge{color:#fff;border-radius:3px;padding:1px 6px;font-weight:600;white-space:nowrap}"
-        "details{margin:.4em 0}summary{cursor:pointer}nav a{margin-right:1em}",
-        "</style></head><body>",
+    e = escape
+    body = [
         f"<h1>famsec reproduction report <small>({e(header['preset'])} preset)</small></h1>",
         f"<p>Seed {header['seed']}, {header['workers']} worker(s), {header['seconds']:.0f} s; "
-        f"famsec {e(str(header['versions'].get('famsec')))}, Python "
-        f"{e(str(header['versions'].get('python')))}.</p>",
-        "<p>The paper's claims: " + ", ".join(
-            f"<span class='badge' style='background:{_BADGE[k]}'>{v} {e(k)}</span>"
-            for k, v in counts.items()) + "<br>Sanity checks and our expectations: "
-        + ", ".join(f"<span class='badge' style='background:{_BADGE[k]}'>{v} {e(k)}</span>"
-                    for k, v in other.items() if k != "not tested") + "</p>",
+        f"famsec {e(header['versions'].get('famsec'))}, Python "
+        f"{e(header['versions'].get('python'))}.</p>",
+        "<p>The paper's claims: " + _badges(counts) + "<br>Sanity checks and our "
+        "expectations: " + _badges({k: v for k, v in other.items() if k != "not tested"})
+        + "</p>",
         f"<p>{e(_RULES)}</p><nav>",
         *(f"<a href='#exp-{e(s.key)}'>{e(s.title.split(':')[0])}</a>" for s in sections),
         "</nav>"]
     for s in sections:
-        parts += [f"<h2 id='exp-{e(s.key)}'>{e(s.title)}</h2>", f"<p>{e(s.intro)}</p>"]
+        body += [f"<h2 id='exp-{e(s.key)}'>{e(s.title)}</h2>", f"<p>{e(s.intro)}</p>"]
         if s.claims:
-            parts.append("<table><tr><th class='l'>source</th><th class='l'>claim</th>"
-                         "<th class='l'>verdict</th><th class='l'>our evidence</th></tr>")
-            for c in s.claims:
-                detail = "<br>".join(e(d) for d in c.details)
-                if c.why:
-                    detail += f"<br><i>note: {e(c.why)}</i>"
-                parts.append(
-                    f"<tr><td class='l'>{e(c.source)}</td><td class='l'>{e(c.claim)}</td>"
-                    f"<td class='l'><span class='badge' style='background:{_BADGE[c.verdict]}'>"
-                    f"{e(c.verdict)}</span></td><td class='l'>{detail}</td></tr>")
-            parts.append("</table>")
-        parts += [_img(f) for f in s.figures]
+            body.append(_claims_table(s.claims))
+        body += [png_image(f) for f in s.figures]
         if s.table:
-            parts.append("<details><summary>data table</summary><table><tr>"
-                         + "".join(f"<th>{e(c)}</th>" for c in s.columns) + "</tr>")
-            for row in s.table:
-                parts.append("<tr>" + "".join(f"<td>{e(_fmt(row.get(c)))}</td>"
-                                              for c in s.columns) + "</tr>")
-            parts.append("</table></details>")
+            body.append(details("data table", table(s.columns, s.table)))
         if s.notes or s.flags:
-            parts.append("<ul>" + "".join(f"<li>{e(n)}</li>" for n in s.notes)
-                         + "".join(f"<li><b>warning</b>: {e(f.message)}</li>" for f in s.flags)
-                         + "</ul>")
-    parts.append("</body></html>")
-    return "\n".join(parts)
+            body.append(_notes(s))
+    return page(f"famsec reproduction ({header['preset']})", body)
 
 
 def write_report(out: Path, sections: Sequence[Section], header: Mapping[str, Any]

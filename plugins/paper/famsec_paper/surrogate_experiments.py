@@ -3,15 +3,20 @@
 The trusted solver (MCTS depth 8) is simulated at every point of a design over the varied
 parameters (``task.p_trans``, and ``solver.exploration`` in experiment 4); a surrogate
 learns its reward mean and std from the task's features plus the varied solver
-parameters; the candidates (depths 3 and 1) are simulated at the evaluation points and
-compared, by x_Q, with the surrogate's prediction there, with r = r_H - r_L over all
-trusted episode rewards of the training data (SPEC section 2). As a check on the
-surrogate, the trusted solver is also simulated directly at each evaluation point, and the
-report shows x_Q against that direct distribution beside the surrogate-based one.
+parameters and is saved as a model file. An assessment with that file as its trusted
+reference (:class:`~famsec_core.assessment.SurrogateTrusted`) and a sweep of the
+evaluation points simulates the candidates (depths 3 and 1) and compares them, by x_Q,
+with the surrogate's prediction there, with r = r_H - r_L over all trusted episode rewards
+of the training data (stored with the surrogate; SPEC section 2). As a check on the
+surrogate, one more assessment per evaluation point simulates the trusted solver itself
+there (with the point's exploration constant) and declares the training data's reward
+range, so its x_Q (``x_q_direct``) differs from the surrogate-based one only in the
+trusted distribution.
 """
 
 from __future__ import annotations
 
+import tempfile
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import ModuleType
@@ -21,21 +26,36 @@ import attrs
 import numpy as np
 
 import famsec_core as fc
+from famsec_core.assessment import (
+    Assessment,
+    Candidate,
+    ComponentChoice,
+    SimulatedTrusted,
+    SurrogateTrusted,
+    Sweep,
+)
+from famsec_core.assessment.result import AssessmentResult
+from famsec_core.assessment.run import run_assessment
+from famsec_core.atomic_files import atomic_write_text
 from famsec_core.datasets import Dataset, build_dataset
 from famsec_core.designs import Axis
-from famsec_core.engine import simulate
-from famsec_core.evidence import SolverQualityEvidence
-from famsec_core.pipeline import assess, predict_trusted
+from famsec_core.errors import ParameterError
+from famsec_core.pipeline import predict_trusted
 from famsec_core.store import ResultStore
+from famsec_core.values import OUT_OF_DOMAIN
 
 from .outputs import draw_figures, write_csv, write_json
 from .paper_claims import claims_for
 from .presets import SurrogateConfig
 from .report import Section, result_flags
 
-__all__ = ["PointResult", "SurrogateResult", "run_surrogate_experiment", "axes"]
+__all__ = ["PointResult", "SurrogateResult", "run_surrogate_experiment", "axes",
+           "surrogate_assessment", "direct_check", "planned_runs", "MODEL_FILE"]
 
 TASK, SOLVER = "task.", "solver."
+TRUSTED_SOLVER = "mcts"
+#: The fitted surrogate's model file, in the experiment's folder.
+MODEL_FILE = "surrogate-model.json"
 
 
 def axes(config: SurrogateConfig) -> list[Axis]:
@@ -70,7 +90,9 @@ class PointResult:
 
 @attrs.frozen
 class SurrogateResult:
-    """A surrogate experiment: training data, fitted surrogate, grid and point results."""
+    """A surrogate experiment: training data, the fitted surrogate and its model file, the
+    grid of its predictions, the point results and the assessments' own results (the
+    surrogate-based one, then one direct check per point)."""
 
     config: SurrogateConfig
     dataset: Dataset
@@ -79,6 +101,10 @@ class SurrogateResult:
     grid: Mapping[str, np.ndarray]
     points: tuple[PointResult, ...]
     seed: int
+    model_file: Path
+    assessment: Assessment
+    result: AssessmentResult
+    direct_results: tuple[AssessmentResult, ...]
 
     @property
     def train_points(self) -> list[dict[str, float]]:
@@ -125,8 +151,44 @@ def _fixed(params: Mapping[str, Any], prefix: str, config: SurrogateConfig
     return {k: v for k, v in params.items() if prefix + k not in config.design}
 
 
-def _task(config: SurrogateConfig, task_params: Mapping[str, float]) -> fc.Task:
-    return fc.create("task", "vip-escort", **{**config.task, **task_params})
+def _candidates(config: SurrogateConfig, solver_params: Mapping[str, Any]
+                ) -> tuple[Candidate, ...]:
+    return tuple(Candidate(label, TRUSTED_SOLVER, {**params, **solver_params})
+                 for label, params in config.candidates)
+
+
+def surrogate_assessment(config: SurrogateConfig, model_file: Path, seed: int) -> Assessment:
+    """The candidates at every evaluation point against the surrogate in ``model_file``.
+
+    A swept ``solver.exploration`` sets the candidates' exploration constant, and the
+    surrogate takes the trusted solver's from the candidate (the same value).
+    """
+    return Assessment(
+        ComponentChoice("vip-escort", config.task), _candidates(config, {}),
+        SurrogateTrusted(model_file), sweep=Sweep(points=[p for _, p in config.points]),
+        episodes=config.episodes, seed=seed, title=config.title)
+
+
+def direct_check(config: SurrogateConfig, label: str, point: Mapping[str, float],
+                 reward_range: fc.RewardRange, seed: int) -> Assessment:
+    """The candidates at ``point`` against the trusted solver simulated there, with the
+    surrogate's training range declared as x_Q's reward range."""
+    task_p, solver_p = _split(point)
+    trusted = {**config.trusted, **solver_p}
+    return Assessment(
+        ComponentChoice("vip-escort", {**config.task, **task_p}),
+        _candidates(config, solver_p),
+        SimulatedTrusted(TRUSTED_SOLVER, trusted, label=f"depth {trusted['depth']}"),
+        episodes=config.episodes, seed=seed, reward_range=reward_range,
+        title=f"{config.title}: the trusted solver simulated at {label}")
+
+
+def planned_runs(config: SurrogateConfig) -> int:
+    """The simulations of an experiment: the design, then the candidates at each point
+    (surrogate-based), then the trusted solver and the candidates there (direct check,
+    the candidates' runs read back from the store)."""
+    per_point = len(config.candidates)
+    return config.design_points + len(config.points) * (2 * per_point + 1)
 
 
 def _grid(config: SurrogateConfig, model: Any) -> dict[str, np.ndarray]:
@@ -137,8 +199,8 @@ def _grid(config: SurrogateConfig, model: Any) -> dict[str, np.ndarray]:
     preds = []
     for values in zip(*(m.ravel() for m in mesh), strict=True):
         task_p, solver_p = _split(dict(zip(names, map(float, values), strict=True)))
-        preds.append(predict_trusted(model, _task(config, task_p),
-                                     solver_inputs=solver_p).prediction)
+        task = fc.create("task", "vip-escort", **{**config.task, **task_p})
+        preds.append(predict_trusted(model, task, solver_inputs=solver_p).prediction)
     shape = mesh[0].shape
     out = dict(zip(names, grid_axes, strict=True))
     for key in ("mean", "std", "mean_sd"):
@@ -146,49 +208,83 @@ def _grid(config: SurrogateConfig, model: Any) -> dict[str, np.ndarray]:
     return out
 
 
+def _point_results(config: SurrogateConfig, result: AssessmentResult,
+                   direct: list[AssessmentResult]) -> tuple[PointResult, ...]:
+    """One :class:`PointResult` per evaluation point: the surrogate assessment's task
+    points are the evaluation points, in order (their task parameters differ)."""
+    out = []
+    point_labels = list(dict.fromkeys(c.point for c in result.candidates))
+    for (label, point), at, check in zip(config.points, point_labels, direct, strict=True):
+        cands = [c for c in result.candidates if c.point == at]
+        predicted = next(t.run for t in result.trusted if t.point == at)
+        names = [name for name, _ in config.candidates]
+        in_domain = not any(f.code == OUT_OF_DOMAIN for c in cands for f in c.report.flags)
+        out.append(PointResult(
+            label, dict(point), predicted, in_domain, check.trusted[0].run,
+            {n: c.run for n, c in zip(names, cands, strict=True)},
+            {n: c.report["x_Q"] for n, c in zip(names, cands, strict=True)},
+            {n: c.report["x_Q"] for n, c in zip(names, check.candidates, strict=True)},
+            {n: c.report["x_O"] for n, c in zip(names, cands, strict=True)}))
+    return tuple(out)
+
+
+def _check_points(config: SurrogateConfig) -> None:
+    tasks = [tuple(sorted(_split(p)[0].items())) for _, p in config.points]
+    if len(set(tasks)) != len(tasks):
+        raise ParameterError(f"experiment {config.key}: evaluation points must differ in "
+                             "their task parameters")
+
+
 def run_surrogate_experiment(config: SurrogateConfig, *, seed: int = 0,
                              workers: int | None = None, store: ResultStore | None = None,
-                             on_setting: Callable[[str], None] | None = None
+                             folder: Path | None = None,
+                             on_run: Callable[[str], Any] | None = None
                              ) -> SurrogateResult:
-    """Train the surrogate on the design, then evaluate the candidates at the points."""
+    """Train the surrogate on the design and save it in ``folder`` (default: a temporary
+    folder, removed afterwards), then run the assessments at the evaluation points."""
+    _check_points(config)
+    if folder is None:
+        with tempfile.TemporaryDirectory(prefix="famsec-surrogate-") as tmp:
+            return run_surrogate_experiment(config, seed=seed, workers=workers, store=store,
+                                            folder=Path(tmp), on_run=on_run)
+
     def tick(_done: int = 0, _total: int = 0) -> None:
-        if on_setting is not None:
-            on_setting("setting")
+        if on_run is not None:
+            on_run("design point")
 
     ds = build_dataset(
-        "vip-escort", "mcts", axes(config), points=config.design_points,
+        "vip-escort", TRUSTED_SOLVER, axes(config), points=config.design_points,
         episodes=config.episodes, seed=seed,
         method="grid" if len(config.design) == 1 else "halton",
         task_params=_fixed(config.task, TASK, config), solver_params=_fixed(
             config.trusted, SOLVER, config), store=store, workers=workers, progress=tick)
     model = ds.fit(fc.create("surrogate", config.surrogate,
                              **{"seed": seed, **config.surrogate_params}))
+    model_file = folder / MODEL_FILE
+    model.save(str(model_file))
+    assessment = surrogate_assessment(config, model_file, seed)
+    plan = assessment.plan(source=f"experiment {config.key}")
+    result = run_assessment(plan, workers=workers, store=store, progress=False,
+                            on_run=on_run)
     rr = ds.reward_range
-    xq_factor = fc.create("factor", "x_Q")
-    points = []
-    for label, point in config.points:
-        task_p, solver_p = _split(point)
-        task = _task(config, task_p)
-        trusted = simulate(task, fc.create("solver", "mcts", **{**config.trusted, **solver_p}),
-                           episodes=config.episodes, seed=seed, workers=workers, store=store,
-                           progress=False)
-        tick()
-        pred = predict_trusted(model, task, solver_inputs=solver_p)
-        cands, xq, xqd, xo = {}, {}, {}, {}
-        for cand_label, params in config.candidates:
-            cand = fc.create("solver", "mcts", **{**params, **solver_p})
-            dist = simulate(task, cand, episodes=config.episodes, seed=seed, workers=workers,
-                            store=store, progress=False)
-            report = assess(model, task, cand, episodes=config.episodes, seed=seed,
-                            solver_inputs=solver_p, candidate_distribution=dist)
-            tick()
-            cands[cand_label] = dist
-            xq[cand_label], xo[cand_label] = report["x_Q"], report["x_O"]
-            xqd[cand_label] = xq_factor.assess(SolverQualityEvidence(
-                candidate=dist, trusted=trusted, reward_range=rr))
-        points.append(PointResult(label, dict(point), pred.distribution(), pred.in_domain,
-                                  trusted, cands, xq, xqd, xo))
-    return SurrogateResult(config, ds, model, rr, _grid(config, model), tuple(points), seed)
+    direct = [run_assessment(direct_check(config, label, point, rr, seed), workers=workers,
+                             store=store, progress=False, on_run=on_run,
+                             source=f"experiment {config.key}, {label}")
+              for label, point in config.points]
+    return SurrogateResult(config, ds, plan.surrogate, rr, _grid(config, plan.surrogate),
+                           _point_results(config, result, direct), seed, model_file,
+                           assessment, result, tuple(direct))
+
+
+def _write_assessment(path: Path, result: SurrogateResult) -> None:
+    """The surrogate-based assessment as a file beside its model file (a relative path
+    when they share a folder, so ``famsec run`` can run it again from there)."""
+    a = result.assessment
+    model = result.model_file
+    if isinstance(a.trusted, SurrogateTrusted) and \
+            model.parent.resolve() == path.parent.resolve():
+        a = attrs.evolve(a, trusted=attrs.evolve(a.trusted, path=Path(model.name)))
+    atomic_write_text(path, a.to_toml())
 
 
 def surrogate_section(folder: Path, result: SurrogateResult, seed: int, seconds: float,
@@ -197,6 +293,7 @@ def surrogate_section(folder: Path, result: SurrogateResult, seed: int, seconds:
     cfg = result.config
     rows = result.rows()
     write_csv(folder / "results.csv", rows)
+    _write_assessment(folder / "assessment.toml", result)
     ds = result.dataset
     write_csv(folder / "training.csv",
               [{**p, "seed": int(seed_), "mean": float(m), "std": float(s)} for p, seed_, m, s in
@@ -218,7 +315,8 @@ def surrogate_section(folder: Path, result: SurrogateResult, seed: int, seconds:
                     for label, p in cfg.points)
     intro = (f"Trusted solver MCTS depth {cfg.trusted['depth']} "
              f"({cfg.trusted['iterations']} iterations), learned by the {cfg.surrogate} "
-             f"surrogate from {cfg.design_points} design points of {cfg.episodes} episodes; "
+             f"surrogate from {cfg.design_points} design points of {cfg.episodes} episodes "
+             f"(saved as {MODEL_FILE}, the trusted reference of assessment.toml); "
              f"evaluation points {pts}. Reward range for x_Q: r = {rr.high:g} - "
              f"({rr.low:g}) = {rr.width:g} ({rr.source}). 'x_q_direct' compares with the "
              "trusted solver simulated directly at the point (a check on the surrogate).")

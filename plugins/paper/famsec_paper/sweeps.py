@@ -1,8 +1,10 @@
-"""Direct sweeps (experiments 1, 2 and the solver-class comparison).
+"""Direct sweeps (experiments 1, 2 and the solver-class comparison) as assessments.
 
-Every candidate and the trusted solver are simulated on the same task; x_Q compares each
-against the trusted distribution with ``r`` over all episode rewards of the sweep (the
-authors' rule, SPEC section 7), and x_O scores each distribution against theta = 0.
+Each is a shipped assessment file (:mod:`.shipped`) at a preset's size: every candidate and
+the trusted solver are simulated on the same task; the assessment's x_Q compares each with
+the trusted run, with ``r`` over every episode reward of the sweep (the authors' rule,
+SPEC section 7), and x_O scores each run against theta = 0. This module reads what the
+plan declares (:class:`SweepConfig`) and what the run returned (:class:`SweepResult`).
 """
 
 from __future__ import annotations
@@ -11,16 +13,55 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 import attrs
-import numpy as np
 
 import famsec_core as fc
-from famsec_core.engine import simulate
-from famsec_core.evidence import OutcomeEvidence, SolverQualityEvidence
+from famsec_core.assessment import Assessment, SimulatedTrusted
+from famsec_core.assessment.plan import Plan, PlannedCandidate
+from famsec_core.assessment.result import AssessmentResult
+from famsec_core.assessment.run import run_assessment
+from famsec_core.errors import EvidenceError
 from famsec_core.store import ResultStore
 
-from .presets import SweepConfig
+__all__ = ["SweepConfig", "SettingResult", "SweepResult", "run_sweep"]
 
-__all__ = ["SettingResult", "SweepResult", "run_sweep"]
+
+def _solver_params(candidate: PlannedCandidate) -> dict[str, Any]:
+    """The declared and swept parameters of ``candidate``, in the solver's own order."""
+    given = {**candidate.declared.params,
+             **{k: v for k, v in candidate.point.solver.items()
+                if k in candidate.solver.params}}
+    return {k: given[k] for k in candidate.solver.params.names if k in given}
+
+
+@attrs.frozen
+class SweepConfig:
+    """What a direct experiment runs, as its plan says: the task's parameters, each
+    setting's ``(label, solver name, solver params)``, the trusted setting's label, the
+    episodes per setting, and what varies (``depth`` or ``solver``)."""
+
+    key: str
+    title: str
+    task: Mapping[str, Any]
+    solvers: tuple[tuple[str, str, Mapping[str, Any]], ...]
+    trusted: str
+    episodes: int
+    varies: str
+
+    @classmethod
+    def from_plan(cls, key: str, plan: Plan) -> SweepConfig:
+        a = plan.assessment
+        if len(plan.points) != 1 or not isinstance(a.trusted, SimulatedTrusted):
+            raise EvidenceError(f"experiment {key}: a direct sweep has one task and a "
+                                "simulated trusted solver")
+        (point,) = plan.points
+        solvers = tuple((c.label, c.declared.solver, _solver_params(c))
+                        for c in point.candidates)
+        varies = "depth" if all("depth" in p for _, _, p in solvers) else "solver"
+        return cls(key, a.title or f"experiment {key}", dict(point.params), solvers,
+                   a.trusted.label, a.episodes, varies)
+
+    def labels(self) -> tuple[str, ...]:
+        return tuple(label for label, _, _ in self.solvers)
 
 
 @attrs.frozen
@@ -55,12 +96,15 @@ class SettingResult:
 
 @attrs.frozen
 class SweepResult:
-    """All settings of one sweep, the trusted label and the reward range used."""
+    """All settings of one sweep, the reward range used, the seed, and the assessment
+    that ran it with its result."""
 
     config: SweepConfig
     settings: tuple[SettingResult, ...]
     reward_range: fc.RewardRange
     seed: int
+    assessment: Assessment
+    result: AssessmentResult
 
     def __getitem__(self, label: str) -> SettingResult:
         for s in self.settings:
@@ -70,45 +114,24 @@ class SweepResult:
 
     @property
     def trusted(self) -> SettingResult:
+        """The setting whose solver is the trusted one (x_Q = 1 by construction)."""
         return self[self.config.trusted]
 
     def rows(self) -> list[dict[str, Any]]:
         return [s.row() for s in self.settings]
 
 
-def simulate_setting(task_params: Mapping[str, Any], solver: str,
-                     solver_params: Mapping[str, Any], *, episodes: int, seed: int,
-                     workers: int | None, store: ResultStore | None) -> fc.RewardDistribution:
-    """Simulate one (task, solver) setting through the engine and the result store."""
-    task = fc.create("task", "vip-escort", **task_params)
-    solv = fc.create("solver", solver, **solver_params)
-    return simulate(task, solv, episodes=episodes, seed=seed, workers=workers, store=store,
-                    progress=False)
-
-
-def run_sweep(config: SweepConfig, *, seed: int = 0, workers: int | None = None,
+def run_sweep(key: str, plan: Plan, *, workers: int | None = None,
               store: ResultStore | None = None,
-              on_setting: Callable[[str], None] | None = None) -> SweepResult:
-    """Run every setting of ``config`` (cached settings are read from ``store``)."""
-    dists: dict[str, fc.RewardDistribution] = {}
-    for label, solver, params in config.solvers:
-        dists[label] = simulate_setting(config.task, solver, params, episodes=config.episodes,
-                                        seed=seed, workers=workers, store=store)
-        if on_setting is not None:
-            on_setting(label)
-    rr = fc.RewardRange.spanning(*dists.values(),
-                                 source="min and max of all episode rewards in the sweep")
-    xq, xo = fc.create("factor", "x_Q"), fc.create("factor", "x_O")
-    trusted = dists[config.trusted]
-    settings = []
-    for label, solver, params in config.solvers:
-        d = dists[label]
-        settings.append(SettingResult(
-            label, solver, dict(params), d,
-            xq.assess(SolverQualityEvidence(candidate=d, trusted=trusted, reward_range=rr)),
-            xo.assess(OutcomeEvidence(d))))
-    return SweepResult(config, tuple(settings), rr, seed)
-
-
-def xq_values(result: SweepResult) -> np.ndarray:
-    return np.array([s.x_q.value for s in result.settings])
+              on_run: Callable[[str], Any] | None = None) -> SweepResult:
+    """Run the planned assessment of experiment ``key`` (runs in ``store`` are read back)."""
+    config = SweepConfig.from_plan(key, plan)
+    result = run_assessment(plan, workers=workers, store=store, progress=False,
+                            on_run=on_run)
+    if result.reward_range is None:
+        raise EvidenceError(f"experiment {key}: " + "; ".join(result.notes))
+    settings = tuple(
+        SettingResult(c.label, solver, params, c.run, c.report["x_Q"], c.report["x_O"])
+        for c, (_, solver, params) in zip(result.candidates, config.solvers, strict=True))
+    return SweepResult(config, settings, result.reward_range, plan.assessment.seed,
+                       plan.assessment, result)

@@ -17,6 +17,8 @@ import pytest
 from famsec_paper.claims import BANDS, Check, judge
 from famsec_paper.experiments import check_request, reproduce
 from famsec_paper.presets import EXPERIMENTS, PRESETS, preset
+from famsec_paper.shipped import ASSESSMENT_FILES, load_shipped
+from famsec_paper.sweeps import SweepConfig
 
 import famsec_core as fc
 from famsec_core.cli import main
@@ -33,12 +35,71 @@ def test_every_preset_has_every_experiment_with_the_paper_parameters():
     for p in PRESETS.values():
         assert set(p.experiments) == set(EXPERIMENTS)
     paper = preset("paper").experiments
-    assert paper["1"].episodes == 250 and paper["1"].trusted == "depth 9"
-    assert [s[2]["depth"] for s in paper["2"].solvers] == list(range(1, 29, 3))
-    assert paper["2"].task["network"] == "medium" and paper["2"].trusted == "depth 25"
     assert paper["3"].trusted["depth"] == 8 and paper["4"].design["solver.exploration"] == (
         10.0, 1000.0)
-    assert paper["classes"].trusted == "value iteration"
+
+
+def _mcts(depths, iterations, exploration):
+    return tuple((f"depth {d}", "mcts", {"depth": d, "iterations": iterations,
+                                          "exploration": exploration}) for d in depths)
+
+
+#: SPEC section 7's Table 2 for the direct experiments, written out: the shipped files
+#: must expand to exactly these settings.
+TABLE_2 = {
+    "1": ({"network": "original", "p_trans": 0.7, "discount": 0.90, "rwd_exit": 2000.0,
+           "rwd_caught": -2000.0, "rwd_sense": -200.0, "max_steps": 100},
+          _mcts(range(1, 11), 100, 1000.0), "depth 9", "depth"),
+    "2": ({"network": "medium", "p_trans": 0.7, "discount": 0.95, "rwd_exit": 2000.0,
+           "rwd_caught": -2000.0, "rwd_sense": -200.0, "max_steps": 100},
+          _mcts(range(1, 29, 3), 1000, 2000.0), "depth 25", "depth"),
+    "classes": ({"network": "original", "p_trans": 0.8, "discount": 0.95, "rwd_exit": 2000.0,
+                 "rwd_caught": -2000.0, "rwd_sense": -100.0, "max_steps": 100},
+                (("value iteration", "value-iteration", {}),
+                 *_mcts((1, 3, 6, 10, 15, 30), 2000, 2000.0)), "value iteration", "solver"),
+}
+EPISODES = {"paper": 250, "quick": 40, "smoke": 8}
+EXP2_DEPTHS = {"paper": tuple(range(1, 29, 3)), "quick": (1, 7, 13, 19, 25, 28),
+               "smoke": (1, 13, 25)}
+
+
+@pytest.mark.parametrize("name", list(PRESETS))
+@pytest.mark.parametrize("key", list(TABLE_2))
+def test_the_shipped_files_expand_to_the_presets(name, key):
+    """A preset's direct experiment is its shipped file with only episodes (and, for
+    experiment 2, the depths) changed; the plan gives the paper's settings."""
+    experiment = preset(name).experiments[key]
+    assessment = experiment.assessment()
+    assert attrs.evolve(assessment, episodes=250, sweep=load_shipped(experiment.file).sweep) \
+        == load_shipped(experiment.file)
+    config = SweepConfig.from_plan(key, assessment.plan())
+    task, settings, trusted, varies = TABLE_2[key]
+    if key == "2":
+        settings = _mcts(EXP2_DEPTHS[name], 1000, 2000.0)
+    assert (config.task, config.solvers, config.trusted, config.varies) == (
+        task, settings, trusted, varies)
+    assert config.episodes == assessment.episodes == EPISODES[name]
+    assert assessment.seed == 0 and experiment.assessment(seed=5).seed == 5
+
+
+@pytest.mark.parametrize("key", list(ASSESSMENT_FILES))
+def test_each_shipped_file_runs_at_a_small_size(key):
+    """Each shipped file, with 3 episodes and two values per axis, runs as it is declared:
+    the trusted setting's x_Q is 1 and every setting has both factors."""
+    a = load_shipped(ASSESSMENT_FILES[key])
+    depths = {"1": (1, 9), "2": (1, 25), "classes": (1, 3)}[key]  # with the trusted depth
+    a = attrs.evolve(a, episodes=3, sweep=attrs.evolve(a.sweep, grid={"solver.depth": depths}))
+    result = a.run(progress=False, store=None)
+    trusted = a.trusted.label
+    assert trusted in result.labels() and result[trusted]["x_Q"].value == pytest.approx(1.0)
+    for c in result.candidates:
+        assert [f.kind for f in c.report.factors] == ["x_Q", "x_O"] and c.run.n == 3
+
+
+def test_a_shipped_file_name_must_be_shipped():
+    with pytest.raises(ParameterError, match="no shipped assessment file 'experiment-5.toml' "
+                       r"\(shipped: experiment-1.toml, experiment-2.toml, classes.toml\)"):
+        load_shipped("experiment-5.toml")
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -181,6 +242,29 @@ def test_smoke_preset_end_to_end_writes_everything(smoke):
         assert summary["claims"], key
 
 
+def test_each_experiment_folder_holds_the_assessment_it_ran(smoke):
+    """The direct experiments' assessment.toml is the declaration that ran; experiments 3
+    and 4 save their surrogate beside the assessment that used it as trusted reference."""
+    from famsec_core.assessment import SurrogateTrusted, load
+
+    rep, root = smoke
+    for key in ("1", "2", "classes"):
+        a = rep.results[key].assessment
+        assert a.seed == 3 and a.episodes == 8
+        assert load(root / "out" / f"experiment-{key}" / "assessment.toml") == a
+    for key in ("3", "4"):
+        folder = root / "out" / f"experiment-{key}"
+        result = rep.results[key]
+        assert result.model_file == folder / "surrogate-model.json"
+        again = load(folder / "assessment.toml")
+        assert again.trusted == SurrogateTrusted(folder / "surrogate-model.json")
+        assert again == attrs.evolve(result.assessment, trusted=again.trusted)
+        assert len(result.direct_results) == len(result.points) == 2
+        for point, check in zip(result.points, result.direct_results, strict=True):
+            assert check.reward_range == result.reward_range  # the training data's range
+            assert point.direct is check.trusted[0].run
+
+
 def test_smoke_invariants(smoke):
     rep, _ = smoke
     for key in ("1", "2", "classes"):
@@ -224,8 +308,12 @@ def test_a_rerun_of_the_same_configuration_is_served_by_the_store(smoke, tmp_pat
             assert new.distribution.samples.tolist() == old.distribution.samples.tolist()
     changed = reproduce("1", preset_name="smoke", out=tmp_path / "seed4", workers=2, seed=4,
                         quiet=True, store=root / "store")
-    assert not any(s.distribution.provenance["store"]["hit"]
-                   for s in changed.results["1"].settings)
+    # A new seed recomputes every setting; the trusted setting (depth 9) is read back from
+    # the trusted run this assessment made just before, with the same configuration.
+    trusted = changed.results["1"].config.trusted
+    hits = {s.label: s.distribution.provenance["store"]["hit"]
+            for s in changed.results["1"].settings}
+    assert hits.pop(trusted) is True and not any(hits.values())
 
 
 def test_killed_run_resumes_and_equals_an_uninterrupted_run(smoke, tmp_path):
@@ -257,3 +345,34 @@ def test_killed_run_resumes_and_equals_an_uninterrupted_run(smoke, tmp_path):
     expected = [(s.label, float(r)) for s in rep.results["1"].settings
                 for r in s.distribution.samples]
     assert [(r["setting"], float(r["reward"])) for r in rows] == expected
+
+
+def _in_ci() -> bool:
+    return os.environ.get("CI", "").strip().lower() not in {"", "0", "false", "no"}
+
+
+@pytest.fixture(scope="module")
+def browser() -> str:
+    from famsec_core.reports.browser import find_browser
+
+    path = find_browser()
+    if path is None:
+        if _in_ci():
+            pytest.fail("no Chromium on this CI machine: .ci/run installs Debian's chromium")
+        pytest.skip("no Chromium here (apt-get install chromium) to render the report")
+    return path
+
+
+def test_the_report_loads_in_a_browser_with_every_figure(smoke, browser, tmp_path):
+    from famsec_core.reports.browser import render
+
+    rep, _ = smoke
+    shown = render(rep.report_html, tmp_path / "report.png", browser=browser)
+    images = sum(len(names) for names in FIGURES.values())
+    assert shown.dom.count('src="data:image/png;base64,') == images
+    for section in rep.sections:
+        assert f'id="exp-{section.key}"' in shown.dom
+    assert shown.dom.count("class=\"badge\"") >= sum(len(s.claims) for s in rep.sections)
+    assert "<summary>data table</summary>" in shown.dom
+    data = (tmp_path / "report.png").read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 50_000  # a page was drawn

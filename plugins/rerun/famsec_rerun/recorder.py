@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from famsec_core.errors import ParameterError
+from famsec_core.extras import require_extra
 from famsec_core.params import Param
 from famsec_core.recorder import Recorder, StateToAgents
 from famsec_core.values import EpisodeRecord, RewardDistribution
@@ -60,7 +61,9 @@ class TraceRecorder(Recorder):
             rec.log_sweep("exp1/x_Q", depths, xq, "x_Q vs depth 9")
 
     The path is checked at construction (``ParameterError`` for a missing or unwritable
-    folder, a folder, or a name not ending in ``.rrd``) before anything is written. Each
+    folder, a folder, or a name not ending in ``.rrd``) before anything is written; without
+    rerun-sdk (famsec's ``traces`` extra) construction stops with
+    :class:`~famsec_core.MissingExtraError`, while registering the recorder needs nothing. Each
     entity path may be logged once (``log_text`` may repeat a path: notes accumulate).
     With ``RERUN=off`` the recorder still checks its arguments but writes nothing.
     """
@@ -87,6 +90,7 @@ class TraceRecorder(Recorder):
         if not recording_enabled():
             _log.warning("RERUN=off: no rerun recording will be written to %s", self._path)
             return
+        require_extra("traces", "the rerun trace recorder")
         from .drawing import Painter
         from .stream import RecordingFile
 
