@@ -24,7 +24,8 @@ __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT", "
            "EXIT_INTERRUPTED", "DEBUG_ENV"]
 
 #: Modules under famsec_core.cli, each with ``NAME``, ``HELP``, ``add_parser`` and ``run``.
-BUILTIN_COMMANDS = ("plugins", "factor", "solve", "simulate", "surrogate", "assess", "run")
+BUILTIN_COMMANDS = ("plugins", "factor", "solve", "simulate", "surrogate", "assess", "run",
+                    "check", "new")
 
 EXIT_OK = 0
 #: A check or assessment ran and failed (e.g. ``famsec plugins --strict``).
