@@ -15,9 +15,9 @@ exploration 1000; candidates MCTS depth 3 and depth 1 (same iterations and explo
    the coverage of the surrogate's own 95% band (predicted +- 1.96 sqrt(sd^2 + MC var)).
 4. x_Q agreement: at every held-out task, each candidate is simulated once; x_Q is
    computed (a) directly against the held-out trusted samples and (b) against the
-   surrogate's prediction (``famsec_core.pipeline.assess`` with the same candidate
-   samples), both with the surrogate's reward range. dx_Q = (b) - (a). Monte-Carlo noise
-   of (a) is measured by bootstrapping the trusted samples with the candidate fixed
+   surrogate's prediction (``famsec_core.trusted_prediction.predict_trusted``, with the same
+   candidate samples), both with the surrogate's reward range. dx_Q = (b) - (a). Monte-Carlo
+   noise of (a) is measured by bootstrapping the trusted samples with the candidate fixed
    (sd_mc); |dx_Q| / sd_mc tells surrogate error (large) from noise (about 1 or less).
    Also: whether (b) falls inside (a)'s 95% bootstrap interval.
 5. The paper's two evaluation points, p_trans = 0.25 and 0.75 (section 5, experiment 3):
@@ -49,8 +49,8 @@ import famsec_core as fc
 from famsec_core.datasets import build_dataset, point_seed
 from famsec_core.engine import simulate
 from famsec_core.evidence import SolverQualityEvidence
-from famsec_core.pipeline import assess
 from famsec_core.store import ResultStore
+from famsec_core.trusted_prediction import predict_trusted
 from famsec_core.values import RewardDistribution, to_jsonable
 
 TASK = {"network": "original", "discount": 0.95, "rwd_exit": 2000.0, "rwd_caught": -2000.0,
@@ -116,9 +116,9 @@ def agreement(sur: Any, held: Any, cands: dict[str, RewardDistribution], tasks: 
             trusted = RewardDistribution.from_samples(held.samples[i])
             direct = xq.assess(SolverQualityEvidence(candidate=cand, trusted=trusted,
                                                      reward_range=rr))
-            rep = assess(sur, task, solvers[label], episodes=cand.n, seed=0,
-                         candidate_distribution=cand, factors=("x_Q",))
-            via = rep["x_Q"]
+            predicted = predict_trusted(sur, task, solvers[label]).distribution()
+            via = xq.assess(SolverQualityEvidence(candidate=cand, trusted=predicted,
+                                                  reward_range=sur.metadata.reward_range))
             sd_mc = _xq_mc_sd(held.samples[i], cand, rr.width, seed=i)
             rows.append({"p_trans": float(held.design[i, 0]), "direct": direct.value,
                          "direct_label": direct.label, "surrogate_label": via.label,
