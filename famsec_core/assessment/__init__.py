@@ -27,7 +27,8 @@ from .declaration import (
     SweepPoint,
     Trusted,
 )
-from .toml_format import SCHEMA_VERSION, AssessmentFileError, dumps, load, loads
+from .toml_reader import SCHEMA_VERSION, AssessmentFileError, load, loads
+from .toml_writer import dumps
 
 __all__ = [
     "Assessment", "ComponentChoice", "Candidate", "SimulatedTrusted", "SurrogateTrusted",

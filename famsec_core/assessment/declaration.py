@@ -238,6 +238,6 @@ class Assessment:
 
     def to_toml(self) -> str:
         """The same pipeline as a TOML file (:func:`famsec_core.assessment.loads` reads it)."""
-        from .toml_format import dumps
+        from .toml_writer import dumps
 
         return dumps(self)

@@ -14,7 +14,7 @@ from typing import Any
 
 import attrs
 
-from ..components import Component, Factor, Solver, Task
+from ..components import Factor, Solver, Task
 from ..errors import FamsecError
 from ..evidence import (
     HistoryEvidence,
@@ -25,25 +25,28 @@ from ..evidence import (
     TransitionEvidence,
 )
 from ..keys import canonical_json
-from ..observations import Observations, check_observations, read_observations
 from ..params import suggest
-from ..tabular_model import TabularTransitionModel
-from ..values import FACTOR_KINDS, NOT_UNDERSTOOD, Flag
+from ..values import FACTOR_KINDS, Flag
+from .builder import Builder, brief
 from .declaration import (
     Assessment,
     Candidate,
-    Command,
-    HistoryFile,
-    ObservationsFile,
-    SimulatedField,
     SimulatedTrusted,
     SurrogateTrusted,
     SweepPoint,
 )
-from .past_runs import PastRuns, open_history
-from .toml_format import AssessmentFileError
+from .evidence_plan import (
+    Field,
+    command_flags,
+    interpret_command,
+    open_past_runs,
+    plan_field,
+    read_window,
+)
+from .past_runs import PastRuns
 
-__all__ = ["Plan", "TaskPoint", "PlannedCandidate", "build_plan", "brief", "EVIDENCE_OF_KIND"]
+__all__ = ["Plan", "TaskPoint", "PlannedCandidate", "Field", "build_plan", "brief",
+           "EVIDENCE_OF_KIND"]
 
 #: The evidence an assessment supplies to each factor kind.
 EVIDENCE_OF_KIND: Mapping[str, type] = {
@@ -60,17 +63,6 @@ class PlannedCandidate:
     declared: Candidate
     solver: Solver
     point: SweepPoint
-
-
-@attrs.frozen
-class Field:
-    """x_M's evidence at one task point: the model (the task's tabular export) and either
-    a window read from a file (checked against the model) or the world to simulate."""
-
-    model: TabularTransitionModel
-    window: Observations | None = None
-    world: Task | None = None
-    steps: int = 0
 
 
 @attrs.frozen
@@ -145,53 +137,6 @@ class Plan:
         return "\n".join(lines)
 
 
-def brief(component: Component) -> str:
-    """``name(param=value, ...)`` with the parameters that differ from their defaults."""
-    spec = component.params
-    changed = {k: v for k, v in component.params.to_json(component.options).items()
-               if v != spec[k].to_json(spec[k].default)}
-    return f"{component.name}(" + ", ".join(f"{k}={v!r}" for k, v in changed.items()) + ")"
-
-
-class _Checker:
-    def __init__(self, source: str, registry: Any) -> None:
-        self.source = source
-        self.registry = registry
-
-    def fail(self, key: str, message: str) -> AssessmentFileError:
-        return AssessmentFileError(self.source, key, message)
-
-    def component_class(self, kind: str, name: str, key: str) -> type[Component]:
-        try:
-            return self.registry.entry(kind, name).component
-        except FamsecError as exc:
-            raise self.fail(key, str(exc)) from None
-
-    def build(self, kind: str, name: str, params: Mapping[str, Any], key: str,
-              name_key: str | None = None, params_key: str | None = None) -> Any:
-        """The component ``name`` built with ``params`` (at ``params_key``, default
-        ``key``.params); an unknown name is reported at ``name_key`` (default ``key``.name,
-        ``key``.solver for solvers)."""
-        default = f"{key}.solver" if kind == "solver" else f"{key}.name"
-        cls = self.component_class(kind, name, name_key or default)
-        spec = cls.params
-        pkey = params_key or f"{key}.params"
-        for pname, value in params.items():
-            where = f"{pkey}.{pname}"
-            if pname not in spec:
-                known = ", ".join(spec.names) or "none"
-                raise self.fail(where, f"{cls.label()} has no parameter {pname!r}"
-                                f"{suggest(pname, spec.names)} (parameters: {known})")
-            try:
-                spec[pname].validate(value, owner=cls.label())
-            except FamsecError as exc:
-                raise self.fail(where, str(exc)) from None
-        try:
-            return cls(**params)
-        except FamsecError as exc:
-            raise self.fail(pkey, str(exc)) from None
-
-
 def _task_points(a: Assessment, from_command: Mapping[str, Any]
                  ) -> list[tuple[str, dict[str, Any], list[SweepPoint]]]:
     """The distinct task settings of the sweep, each with its sweep points, in order."""
@@ -205,7 +150,7 @@ def _task_points(a: Assessment, from_command: Mapping[str, Any]
     return list(groups.values())
 
 
-def _check_sweep(c: _Checker, a: Assessment) -> None:
+def _check_sweep(c: Builder, a: Assessment) -> None:
     if a.sweep is None:
         return
     task_cls = c.component_class("task", a.task.name, "task.name")
@@ -223,7 +168,7 @@ def _check_sweep(c: _Checker, a: Assessment) -> None:
                          f"{param!r} (candidates' solvers: {', '.join(solvers)})")
 
 
-def _candidates_at(c: _Checker, a: Assessment, points: list[SweepPoint],
+def _candidates_at(c: Builder, a: Assessment, points: list[SweepPoint],
                    task: Task) -> tuple[PlannedCandidate, ...]:
     out: dict[str, PlannedCandidate] = {}
     for i, cand in enumerate(a.candidates):
@@ -240,7 +185,7 @@ def _candidates_at(c: _Checker, a: Assessment, points: list[SweepPoint],
     return tuple(out.values())
 
 
-def _label(c: _Checker, template: str, varied: Mapping[str, Any], key: str) -> str:
+def _label(c: Builder, template: str, varied: Mapping[str, Any], key: str) -> str:
     """A candidate's label at a sweep point: ``{name}`` fields filled with the swept values
     (``"depth {depth}"``), else the swept values appended (``"mcts (depth=3)"``)."""
     if "{" not in template:
@@ -255,13 +200,13 @@ def _label(c: _Checker, template: str, varied: Mapping[str, Any], key: str) -> s
                      f"{', '.join(varied) or 'none'}") from None
 
 
-def _check_supports(c: _Checker, solver: Solver, task: Task, key: str) -> None:
+def _check_supports(c: Builder, solver: Solver, task: Task, key: str) -> None:
     supports = getattr(solver, "supports", None)
     if callable(supports) and not supports(task):
         raise c.fail(key, f"{solver.label()} cannot solve {task.label()}")
 
 
-def _factors(c: _Checker, a: Assessment) -> dict[str, Factor]:
+def _factors(c: Builder, a: Assessment) -> dict[str, Factor]:
     out: dict[str, Factor] = {}
     for kind in FACTOR_KINDS:
         choice = a.factors.get(kind)
@@ -280,7 +225,7 @@ def _factors(c: _Checker, a: Assessment) -> dict[str, Factor]:
     return out
 
 
-def _surrogate(c: _Checker, trusted: SurrogateTrusted) -> Any:
+def _surrogate(c: Builder, trusted: SurrogateTrusted) -> Any:
     from ..surrogates import load_surrogate
 
     path = trusted.path
@@ -297,117 +242,13 @@ def _surrogate(c: _Checker, trusted: SurrogateTrusted) -> Any:
     return surrogate
 
 
-def _interpret(c: _Checker, a: Assessment) -> tuple[Interpretation | None, dict[str, Any],
-                                                   list[str]]:
-    """The command's reading, the task parameters it sets, and what the report says."""
-    command = a.evidence.get("x_I")
-    if not isinstance(command, Command):
-        return None, {}, []
-    names = c.registry.names("interpreter")
-    if command.interpreter is not None:
-        interpreter = c.build("interpreter", command.interpreter, {}, "evidence.x_I",
-                              "evidence.x_I.interpreter")
-    elif len(names) == 1:
-        interpreter = c.registry.create("interpreter", names[0])
-    else:
-        raise c.fail("evidence.x_I.interpreter", "name the interpreter that reads the "
-                     f"command (installed: {', '.join(names) or 'none'})")
-    if not command.text.strip():
-        raise c.fail("evidence.x_I.command", f"the command {command.text!r} is empty; give "
-                     "the user's command")
-    try:
-        reading = interpreter.interpret(command.text)
-    except FamsecError as exc:
-        raise c.fail("evidence.x_I.command", str(exc)) from None
-    task_cls = c.component_class("task", a.task.name, "task.name")
-    spec = dict(reading.task_spec)
-    unknown = sorted(set(spec) - set(task_cls.params.names))
-    if unknown:
-        raise c.fail("evidence.x_I.interpreter", f"{interpreter.label()} sets "
-                     f"{', '.join(unknown)}, which {task_cls.label()} does not have (its "
-                     f"parameters: {', '.join(task_cls.params.names)})")
-    profile = reading.profiles[max(range(len(reading.profiles)),
-                                   key=lambda i: reading.probabilities[i])]
-    notes = [f"command {command.text!r}: {reading.message}"]
-    kept = {k: v for k, v in spec.items() if k not in a.task.params}
-    if kept:
-        notes.append("task: " + ", ".join(f"{k}={v}" for k, v in kept.items())
-                     + f" from the {profile!r} profile")
-    replaced = {k: v for k, v in spec.items() if k in a.task.params}
-    notes += [f"task: {k}={a.task.params[k]} declared, overriding the profile's {v}"
-              for k, v in replaced.items()]
-    return reading, {k: v for k, v in spec.items() if k in kept}, notes
-
-
-def _command_flags(reading: Interpretation | None) -> tuple[Flag, ...]:
-    if reading is None or reading.known:
-        return ()
-    profile = reading.profiles[max(range(len(reading.profiles)),
-                                   key=lambda i: reading.probabilities[i])]
-    return (Flag(NOT_UNDERSTOOD, f"the command was not understood; the task uses the "
-                                 f"closest reading, {profile!r}"),)
-
-
-def _field(c: _Checker, a: Assessment, task: Task, window: Observations | None) -> Field | None:
-    source = a.evidence.get("x_M")
-    if source is None:
-        return None
-    try:
-        model = TabularTransitionModel.from_task(task)
-    except FamsecError as exc:
-        raise c.fail("evidence.x_M", f"x_M needs the task's model as a table: {exc}") from None
-    if isinstance(source, ObservationsFile):
-        assert window is not None
-        try:
-            check_observations(window, model)
-        except FamsecError as exc:
-            raise c.fail("evidence.x_M.path", str(exc)) from None
-        return Field(model, window=window)
-    assert isinstance(source, SimulatedField)
-    unknown = [k for k in source.world if k not in task.params]
-    if unknown:
-        raise c.fail(f"evidence.x_M.world.{unknown[0]}", f"{task.label()} has no parameter "
-                     f"{unknown[0]!r}{suggest(unknown[0], task.params.names)}")
-    world = c.build("task", a.task.name, {**dict(task.options), **source.world},
-                    "evidence.x_M", name_key="task.name", params_key="evidence.x_M.world")
-    mdp, world_mdp = model.mdp, world.tabular()
-    if world_mdp is None or (world_mdp.n_states, world_mdp.n_actions) != (mdp.n_states,
-                                                                       mdp.n_actions):
-        got = "no tabular export" if world_mdp is None else \
-            f"{world_mdp.n_states} states and {world_mdp.n_actions} actions"
-        raise c.fail("evidence.x_M.world", f"these world parameters change the task's states "
-                     f"or actions (model: {mdp.n_states} states and {mdp.n_actions} actions; "
-                     f"world: {got}); the simulated world must share them")
-    return Field(model, world=world, steps=source.steps)
-
-
-def _window(c: _Checker, a: Assessment) -> Observations | None:
-    source = a.evidence.get("x_M")
-    if not isinstance(source, ObservationsFile):
-        return None
-    try:
-        return read_observations(source.path)
-    except FamsecError as exc:
-        raise c.fail("evidence.x_M.path", str(exc)) from None
-
-
-def _history(c: _Checker, a: Assessment) -> PastRuns | None:
-    source = a.evidence.get("x_P")
-    if not isinstance(source, HistoryFile):
-        return None
-    try:
-        return open_history(source.path, source.record)
-    except FamsecError as exc:
-        raise c.fail("evidence.x_P.path", str(exc)) from None
-
-
 def build_plan(assessment: Assessment, *, registry: Any = None,
                source: str = "assessment") -> Plan:
     """Check ``assessment`` and build its components; raise on the first bad value."""
     from ..plugins import get_registry
 
     a = assessment
-    c = _Checker(source, registry or get_registry())
+    c = Builder(source, registry or get_registry())
     if not a.candidates:
         raise c.fail("candidates", "give at least one candidate")
     _check_sweep(c, a)
@@ -415,8 +256,8 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
     if isinstance(a.trusted, SurrogateTrusted):
         surrogate = _surrogate(c, a.trusted)
     factors = _factors(c, a)
-    interpretation, from_command, notes = _interpret(c, a)
-    window = _window(c, a)
+    interpretation, from_command, notes = interpret_command(c, a)
+    window = read_window(c, a)
     points: list[TaskPoint] = []
     for label, params, sweep_points in _task_points(a, from_command):
         task = c.build("task", a.task.name, params, "task")
@@ -434,10 +275,10 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
                 except FamsecError as exc:
                     raise c.fail("trusted.solver_inputs", str(exc)) from None
         points.append(TaskPoint(label, params, task, trusted, candidates,
-                                _field(c, a, task, window)))
+                                plan_field(c, a, task, window)))
     if a.trusted is None:
         notes.append("x_Q is left out: no trusted reference is declared")
     path = a.trusted.path if isinstance(a.trusted, SurrogateTrusted) else None
-    history = _history(c, a)  # opened last: nothing after it can fail
+    history = open_past_runs(c, a)  # opened last: nothing after it can fail
     return Plan(a, tuple(points), factors, surrogate, path, interpretation, tuple(notes),
-                _command_flags(interpretation), history)
+                command_flags(interpretation), history)
