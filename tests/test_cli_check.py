@@ -61,6 +61,15 @@ def test_property_suites_and_json(registry: Registry,
     assert set(checks.values()) <= {"passed", "skipped"}
 
 
+def test_an_in_process_check_keeps_the_callers_profile(registry: Registry) -> None:
+    from hypothesis import settings
+
+    before = settings.get_current_profile_name()
+    assert main(["check", "toys", "--profile", "famsec-dev" if before != "famsec-dev"
+                 else "famsec-ci"]) == 0
+    assert settings.get_current_profile_name() == before
+
+
 def test_unknown_plugin_is_bad_input(registry: Registry,
                                      capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["check", "tosy"]) == 2

@@ -43,7 +43,7 @@ def _plugins() -> set[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..testing.installed import installed_checks, properties_available
+    from ..testing.installed import properties_available
 
     if args.plugin is not None and args.plugin not in _plugins():
         known = sorted(_plugins())
@@ -54,10 +54,26 @@ def run(args: argparse.Namespace) -> int:
         print("famsec: note: the property suites need hypothesis: pip install "
               "'famsec[test]'; running the conformance checkers only", file=sys.stderr)
         properties = False
+    previous = None
     if properties:
+        from hypothesis import settings
+
         from ..testing.profiles import load_profile
 
+        previous = settings.get_current_profile_name()
         load_profile(args.profile)
+    try:
+        return _check(args, properties)
+    finally:
+        if previous is not None:  # an in-process caller keeps its own profile
+            from hypothesis import settings
+
+            settings.load_profile(previous)
+
+
+def _check(args: argparse.Namespace, properties: bool) -> int:
+    from ..testing.installed import installed_checks
+
     start = time.perf_counter()
     checks = installed_checks(plugin=args.plugin, properties=properties)
     outcomes = []
