@@ -36,7 +36,10 @@ def register_profiles() -> None:
     settings.register_profile(CI_PROFILE, max_examples=CI_EXAMPLES, derandomize=True,
                               deadline=None, database=None, print_blob=True,
                               suppress_health_check=[HealthCheck.too_slow])
-    settings.register_profile(DEV_PROFILE, max_examples=DEV_EXAMPLES, deadline=None)
+    # Every setting that hypothesis's own CI defaults change is stated, so a profile means
+    # the same whether or not the CI environment variable is set.
+    settings.register_profile(DEV_PROFILE, max_examples=DEV_EXAMPLES, deadline=None,
+                              derandomize=False)
 
 
 def load_profile(name: str) -> None:
