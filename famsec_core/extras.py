@@ -19,6 +19,7 @@ __all__ = ["EXTRAS", "MissingExtraError", "missing_modules", "has_extra", "requi
 EXTRAS: Mapping[str, tuple[str, ...]] = {
     "figures": ("matplotlib",),
     "traces": ("rerun", "pyarrow"),
+    "gym": ("gymnasium",),
     "test": ("pytest", "hypothesis", "mdptoolbox"),
     "bench": ("pomdp_py",),
     "lint": ("ruff", "importlinter", "mypy"),

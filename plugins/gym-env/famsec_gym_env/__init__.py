@@ -1,0 +1,1 @@
+"""famsec's Gymnasium adapter: the ``gym-env`` task (an environment declared by id)."""
