@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -153,3 +154,13 @@ def test_without_gymnasium_the_task_names_the_extra(monkeypatch: pytest.MonkeyPa
     with pytest.raises(fc.MissingExtraError) as err:
         fc.create("task", "gym-env")
     assert "pip install 'famsec[gym]'" in str(err.value)
+
+
+@pytest.mark.parametrize("name", ["frozenlake.toml", "frozenlake-4x4.toml"])
+def test_the_example_assessments_plan(name: str, capsys: pytest.CaptureFixture[str]) -> None:
+    from famsec_core.cli import main
+
+    path = Path(__file__).resolve().parents[3] / "examples" / name
+    assert main(["run", str(path), "--check"]) == 0
+    out = capsys.readouterr().out
+    assert "x_O: upm-lpm(theta=0.5)" in out and "mcts" in out
