@@ -157,10 +157,18 @@ def test_without_gymnasium_the_task_names_the_extra(monkeypatch: pytest.MonkeyPa
 
 
 @pytest.mark.parametrize("name", ["frozenlake.toml", "frozenlake-4x4.toml"])
-def test_the_example_assessments_plan(name: str, capsys: pytest.CaptureFixture[str]) -> None:
-    from famsec_core.cli import main
+def test_the_example_assessments_run_at_a_small_size(name: str, tmp_path: Path) -> None:
+    import attrs
 
-    path = Path(__file__).resolve().parents[3] / "examples" / name
-    assert main(["run", str(path), "--check"]) == 0
-    out = capsys.readouterr().out
-    assert "x_O: upm-lpm(theta=0.5)" in out and "mcts" in out
+    from famsec_core.assessment import HistoryFile, load
+
+    a = load(Path(__file__).resolve().parents[3] / "examples" / name)
+    evidence = dict(a.evidence)
+    assert isinstance(evidence["x_P"], HistoryFile)
+    evidence["x_P"] = attrs.evolve(evidence["x_P"], path=tmp_path / "past.db")
+    evidence["x_M"] = attrs.evolve(evidence["x_M"], steps=40)
+    result = attrs.evolve(a, episodes=3, evidence=evidence).run(progress=False, store=None)
+    assert [c.label for c in result.candidates] == ["MCTS depth 10", "MCTS depth 40",
+                                                    "MCTS depth 100"]
+    for c in result.candidates:
+        assert {r.kind for r in c.report.factors} == {"x_M", "x_Q", "x_O", "x_P"}
