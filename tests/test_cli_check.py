@@ -84,3 +84,23 @@ def test_a_plugin_that_failed_to_load_fails_the_check(
                                            "ModuleNotFoundError: No module named 'scipy'"))
     assert main(["check", "dice"]) == 1
     assert "No module named 'scipy'" in capsys.readouterr().out
+
+
+class NeedsAnExtra(ChainTask):
+    name = "needs-an-extra"
+
+    def __init__(self, **values: Any) -> None:
+        from famsec_core.extras import MissingExtraError
+
+        raise MissingExtraError("figures", f"task {self.name!r}", ("matplotlib",))
+
+
+def test_a_component_whose_extra_is_missing_is_skipped_not_failed(
+        registry: Registry, capsys: pytest.CaptureFixture[str]) -> None:
+    registry.add(NeedsAnExtra, plugin="extras")
+    assert main(["check", "--no-properties", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    rows = rows["outcomes"] if isinstance(rows, dict) else rows
+    mine = [r for r in rows if "needs-an-extra" in r["component"]]
+    assert mine and {r["status"] for r in mine} == {"skipped"}
+    assert all("pip install 'famsec[figures]'" in r["detail"] for r in mine)

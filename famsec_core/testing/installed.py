@@ -18,7 +18,7 @@ import attrs
 
 from ..components import Factor, Interpreter, Solver, Surrogate, Task
 from ..errors import ConformanceError
-from ..extras import missing_modules
+from ..extras import MissingExtraError, missing_modules
 from ..recorder import Recorder
 from ..registry import Entry, Registry
 from .factor_checks import check_factor
@@ -69,6 +69,8 @@ def _run_step(component: str, name: str, step: Callable[[], object]) -> list[Che
     except ConformanceError as exc:
         return [CheckOutcome(component, name, FAILED, "\n".join(exc.problems),
                              time.perf_counter() - start)]
+    except MissingExtraError as exc:  # an optional part not installed here: not a failure
+        return [CheckOutcome(component, name, SKIPPED, str(exc), time.perf_counter() - start)]
     except Exception as exc:
         return [CheckOutcome(component, name, FAILED, f"{type(exc).__name__}: {exc}",
                              time.perf_counter() - start)]
