@@ -78,6 +78,24 @@ def famsec_registry() -> Any:
     return get_registry()
 
 
+@pytest.fixture(scope="session")
+def famsec_browser() -> str:
+    """The path of a headless Chromium for tests that look at a page
+    (``famsec_core.reports.browser.render``). Without one the test is skipped with a
+    one-line reason, except where the ``CI`` environment variable is set: there a missing
+    browser fails the test (install Debian's ``chromium`` package)."""
+    import os
+
+    from famsec_core.reports.browser import find_browser
+
+    path = find_browser()
+    if path is None:
+        if os.environ.get("CI", "").strip().lower() not in {"", "0", "false", "no"}:
+            pytest.fail("no Chromium on this CI machine: install Debian's chromium package")
+        pytest.skip("no Chromium here (apt-get install chromium) to render the page")
+    return path
+
+
 class ConformanceFailure(Exception):
     """The failed checks of one conformance item."""
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import re
 import struct
 import zlib
@@ -12,21 +11,7 @@ import pytest
 
 from famsec_core.assessment import Assessment, Candidate, ComponentChoice, SimulatedTrusted
 from famsec_core.reports import assessment_page
-from famsec_core.reports.browser import find_browser, render
-
-
-def _in_ci() -> bool:
-    return os.environ.get("CI", "").strip().lower() not in {"", "0", "false", "no"}
-
-
-@pytest.fixture(scope="module")
-def browser() -> str:
-    path = find_browser()
-    if path is None:
-        if _in_ci():
-            pytest.fail("no Chromium on this CI machine: .ci/run installs Debian's chromium")
-        pytest.skip("no Chromium here (apt-get install chromium) to render the report")
-    return path
+from famsec_core.reports.browser import render
 
 
 @pytest.fixture(scope="module")
@@ -62,11 +47,11 @@ def test_the_page_is_self_contained_and_escapes_labels(result) -> None:  # type:
     assert "two depths &amp; value iteration" in page
 
 
-def test_the_report_loads_in_a_browser_with_its_figure(browser: str, result, tmp_path: Path
-                                                       ) -> None:  # type: ignore[no-untyped-def]
+def test_the_report_loads_in_a_browser_with_its_figure(
+        famsec_browser: str, result, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     page = tmp_path / "report.html"
     page.write_text(assessment_page(result), encoding="utf-8")
-    shown = render(page, tmp_path / "report.png", browser=browser)
+    shown = render(page, tmp_path / "report.png", browser=famsec_browser)
     assert "<svg" in shown.dom and "famsec-figure" in shown.dom
     assert shown.dom.count("<circle") == 4
     assert "Drill-down" in shown.dom and "value iteration" in shown.dom

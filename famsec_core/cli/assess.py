@@ -23,6 +23,7 @@ from ..plugins import get_registry
 from ..values import SelfConfidenceReport
 from .helpers import (
     add_component_arguments,
+    add_report_arguments,
     add_store_arguments,
     parse_component_params,
     parse_factor_params,
@@ -65,12 +66,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                         "the kind or the implementation's name)")
     p.add_argument("--workers", metavar="W", help="worker processes for the candidate's run")
     add_store_arguments(p)
-    out = p.add_mutually_exclusive_group()
-    out.add_argument("--json", action="store_true",
-                     help="print the full report (every factor's drill-down) as JSON")
-    out.add_argument("--toml", action="store_true",
-                     help="print the assessment these options declare, as a file for "
-                          "`famsec run`, and run nothing")
+    add_report_arguments(p)
 
 
 def _factors(names: Sequence[str], items: Sequence[str]) -> dict[str, FactorChoice]:

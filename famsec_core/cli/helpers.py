@@ -43,7 +43,7 @@ if TYPE_CHECKING:
 __all__ = ["fail", "print_json", "add_component_arguments", "add_store_arguments",
            "parse_int", "parse_assignments", "parse_number_assignments", "parse_factor_params",
            "read_rewards", "check_out_path", "build_component", "parse_component_params",
-           "result_store", "plan_from_options", "run_one_candidate"]
+           "result_store", "plan_from_options", "add_report_arguments", "run_one_candidate"]
 
 
 def fail(message: str, code: int = 2) -> int:
@@ -197,6 +197,17 @@ def plan_from_options(assessment: Assessment, options: Mapping[str, str]) -> Pla
             raise ParameterError(f"{exc.key}: {exc.detail}" if exc.key else exc.detail
                                  ) from None
         raise ParameterError(f"{options[max(prefixes, key=len)]}: {exc.detail}") from None
+
+
+def add_report_arguments(p: argparse.ArgumentParser) -> None:
+    """``--json`` (the report as JSON) or ``--toml`` (the declared assessment as a file for
+    ``famsec run``, running nothing): the outputs of a one-candidate assessment command."""
+    out = p.add_mutually_exclusive_group()
+    out.add_argument("--json", action="store_true",
+                     help="print the full report (every factor's drill-down) as JSON")
+    out.add_argument("--toml", action="store_true",
+                     help="print the assessment these options declare, as a file for "
+                          "`famsec run`, and run nothing")
 
 
 def run_one_candidate(args: argparse.Namespace, assessment: Assessment,

@@ -36,6 +36,7 @@ from famsec_core.assessment import (
 )
 from famsec_core.cli import assess
 from famsec_core.cli.helpers import (
+    add_report_arguments,
     add_store_arguments,
     parse_assignments,
     parse_component_params,
@@ -124,12 +125,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    metavar="KIND:KEY=VALUE",
                    help="a factor parameter, e.g. x_Q:resamples=2000 (repeatable)")
     add_store_arguments(p)
-    out = p.add_mutually_exclusive_group()
-    out.add_argument("--json", action="store_true",
-                     help="print the full report (every factor's drill-down) as JSON")
-    out.add_argument("--toml", action="store_true",
-                     help="print the assessment these options declare, as a file for "
-                          "`famsec run`, and run nothing")
+    add_report_arguments(p)
 
 
 def _check_combinations(args: argparse.Namespace) -> None:

@@ -347,27 +347,13 @@ def test_killed_run_resumes_and_equals_an_uninterrupted_run(smoke, tmp_path):
     assert [(r["setting"], float(r["reward"])) for r in rows] == expected
 
 
-def _in_ci() -> bool:
-    return os.environ.get("CI", "").strip().lower() not in {"", "0", "false", "no"}
 
 
-@pytest.fixture(scope="module")
-def browser() -> str:
-    from famsec_core.reports.browser import find_browser
-
-    path = find_browser()
-    if path is None:
-        if _in_ci():
-            pytest.fail("no Chromium on this CI machine: .ci/run installs Debian's chromium")
-        pytest.skip("no Chromium here (apt-get install chromium) to render the report")
-    return path
-
-
-def test_the_report_loads_in_a_browser_with_every_figure(smoke, browser, tmp_path):
+def test_the_report_loads_in_a_browser_with_every_figure(smoke, famsec_browser, tmp_path):
     from famsec_core.reports.browser import render
 
     rep, _ = smoke
-    shown = render(rep.report_html, tmp_path / "report.png", browser=browser)
+    shown = render(rep.report_html, tmp_path / "report.png", browser=famsec_browser)
     images = sum(len(names) for names in FIGURES.values())
     assert shown.dom.count('src="data:image/png;base64,') == images
     for section in rep.sections:
