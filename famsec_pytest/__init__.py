@@ -84,13 +84,12 @@ def famsec_browser() -> str:
     (``famsec_core.reports.browser.render``). Without one the test is skipped with a
     one-line reason, except where the ``CI`` environment variable is set: there a missing
     browser fails the test (install Debian's ``chromium`` package)."""
-    import os
-
     from famsec_core.reports.browser import find_browser
+    from famsec_core.testing.profiles import in_ci
 
     path = find_browser()
     if path is None:
-        if os.environ.get("CI", "").strip().lower() not in {"", "0", "false", "no"}:
+        if in_ci():
             pytest.fail("no Chromium on this CI machine: install Debian's chromium package")
         pytest.skip("no Chromium here (apt-get install chromium) to render the page")
     return path

@@ -18,7 +18,8 @@ from collections.abc import Mapping
 from hypothesis import HealthCheck, settings
 
 __all__ = ["CI_PROFILE", "DEV_PROFILE", "PROFILES", "CI_EXAMPLES", "DEV_EXAMPLES",
-           "PROFILE_ENV", "register_profiles", "load_profile", "profile_from_environment"]
+           "PROFILE_ENV", "register_profiles", "load_profile", "profile_from_environment",
+           "in_ci"]
 
 CI_PROFILE = "famsec-ci"
 DEV_PROFILE = "famsec-dev"
@@ -48,7 +49,9 @@ def load_profile(name: str) -> None:
     settings.load_profile(name)
 
 
-def _in_ci(env: Mapping[str, str]) -> bool:
+def in_ci(env: Mapping[str, str] | None = None) -> bool:
+    """Whether the ``CI`` environment variable is set (and not 0, false or no)."""
+    env = os.environ if env is None else env
     return env.get("CI", "").strip().lower() not in {"", "0", "false", "no"}
 
 
@@ -59,4 +62,4 @@ def profile_from_environment(env: Mapping[str, str] | None = None) -> str:
     explicit = env.get(PROFILE_ENV, "").strip()
     if explicit:
         return explicit
-    return CI_PROFILE if _in_ci(env) else DEV_PROFILE
+    return CI_PROFILE if in_ci(env) else DEV_PROFILE

@@ -143,23 +143,26 @@ def _check_prediction(pred: Any, n: int, p: Problems) -> None:
     p.expect(pred.in_domain.dtype == np.bool_, "in_domain must be a bool array")
 
 
+def _expect_refused(cls: type[Surrogate], bad: Path, what: str,
+                    allowed: tuple[type[BaseException], ...], p: Problems,
+                    accepted: str | None = None) -> None:
+    try:
+        cls.load(str(bad))
+    except allowed:
+        pass
+    except Exception as exc:
+        p.add(f"load() of {what} must raise a FamsecError; raised {type(exc).__name__}: "
+              f"{exc}")
+    else:
+        p.add(accepted or f"load() of {what} did not refuse it")
+
+
 def _check_refusals(cls: type[Surrogate], path: Path, written: list[Path], p: Problems) -> None:
     foreign = path.with_name("foreign.json")
     foreign.write_text('{"this is": "not a famsec surrogate"}\n')
-    cases: tuple[tuple[Path, str, tuple[type[BaseException], ...]], ...] = (
-        (foreign, "a foreign file", (FamsecError,)),
-        (path.with_name("missing.json"), "a missing file", (FamsecError, OSError)),
-    )
-    for bad, what, allowed in cases:
-        try:
-            cls.load(str(bad))
-        except allowed:
-            pass
-        except Exception as exc:
-            p.add(f"load() of {what} must raise a FamsecError; raised {type(exc).__name__}: "
-                  f"{exc}")
-        else:
-            p.add(f"load() of {what} did not refuse it")
+    _expect_refused(cls, foreign, "a foreign file", (FamsecError,), p)
+    _expect_refused(cls, path.with_name("missing.json"), "a missing file",
+                    (FamsecError, OSError), p)
     if written == [path]:
         text = path.read_text(encoding="utf-8", errors="replace")
         digits = [i for i, ch in enumerate(text) if ch in "12345678"]
@@ -167,12 +170,6 @@ def _check_refusals(cls: type[Surrogate], path: Path, written: list[Path], p: Pr
             i = digits[len(digits) // 2]
             tampered = path.with_name("tampered.json")
             tampered.write_text(text[:i] + str(int(text[i]) + 1) + text[i + 1:])
-            try:
-                cls.load(str(tampered))
-            except FamsecError:
-                pass
-            except Exception as exc:
-                p.add(f"load() of a tampered file must raise a FamsecError; raised "
-                      f"{type(exc).__name__}: {exc}")
-            else:
-                p.add("load() accepted a tampered file (one digit changed); check a digest")
+            _expect_refused(cls, tampered, "a tampered file", (FamsecError,), p,
+                            "load() accepted a tampered file (one digit changed); check a "
+                            "digest")
