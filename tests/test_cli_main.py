@@ -41,3 +41,17 @@ def test_factor_without_cli_evidence_says_so(capsys):
     assert code == 2 and out == "" and err.count("\n") == 1
     assert "needs GaussianPredictionEvidence evidence" in err
     assert "cannot read from files or arguments" in err
+
+
+def test_a_reader_that_stops_early_is_not_an_error() -> None:
+    import subprocess
+    import sys
+
+    # The reader's end is closed before famsec writes, so every write meets a broken pipe.
+    proc = subprocess.Popen([sys.executable, "-m", "famsec_core.cli", "plugins"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    err = proc.stderr.read()
+    assert proc.wait(timeout=120) == 0
+    assert err == "", err

@@ -76,6 +76,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
         command = f"famsec {args.command}"
         return int(args._run(args) or 0)
+    except BrokenPipeError:
+        # The reader stopped reading (``famsec plugins | head``): not an error. Later writes,
+        # and the interpreter's flush at exit, go nowhere instead of failing again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
     except (Exception, KeyboardInterrupt) as exc:  # argparse's SystemExit passes (2, or 0)
         code, message = _exit_status(exc, command, args)
         if _debug(args) and code != EXIT_INTERRUPTED:
