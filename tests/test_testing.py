@@ -478,7 +478,7 @@ def test_surrogate_defects_are_caught(cls: type[Surrogate], expected: str) -> No
 # -- factors -----------------------------------------------------------------------------
 
 class UpmLpm(Factor):
-    """x_O by UPM/LPM (SPEC section 3), the plain formula, for checking the checker."""
+    """x_O by UPM/LPM (Aitken et al. 2016), the plain formula, for checking the checker."""
 
     name = "test-upm-lpm"
     summary = "x_O from UPM/LPM"

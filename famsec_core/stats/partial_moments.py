@@ -1,4 +1,4 @@
-"""Upper and lower partial moments of outcome samples about a threshold (SPEC section 3).
+"""Upper and lower partial moments of outcome samples about a threshold (Aitken et al. 2016).
 
 ::
 
@@ -23,7 +23,7 @@ from ..params import Param
 
 __all__ = ["FORMS", "UPM_LPM_PARAMS", "partial_moments", "upm_lpm_score"]
 
-#: ``shifted``: SPEC's (R_i - theta); ``absolute``: the authors' code's |R_i|.
+#: ``shifted``: Aitken et al. 2016's (R_i - theta); ``absolute``: the authors' code's |R_i|.
 FORMS = ("shifted", "absolute")
 
 #: The parameters of a UPM/LPM score: threshold ``theta``, slope ``k`` and ``form``.
@@ -31,8 +31,9 @@ UPM_LPM_PARAMS = (
     Param("theta", float, 0.0, "minimally acceptable cumulative reward"),
     Param("k", float, 1.0, "slope: x_O = (rho^k - 1) / (rho^k + 1)", low=0, high=1e6,
           low_open=True),
-    Param("form", str, "shifted", "'shifted': sums of (R_i - theta) (SPEC); 'absolute': "
-          "sums of |R_i| on each side of theta (the authors' code)", choices=FORMS),
+    Param("form", str, "shifted", "'shifted': sums of (R_i - theta) (Aitken et al. 2016); "
+          "'absolute': sums of |R_i| on each side of theta (the authors' code)",
+          choices=FORMS),
 )
 
 

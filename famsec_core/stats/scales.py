@@ -4,7 +4,7 @@ A scale is declared once as a tuple of :class:`~famsec_core.Param` (so the thres
 are ordinary factor parameters, validated, parsed from the CLI and listed in the docs)
 and built into a :class:`~famsec_core.VerbalScale` from a factor's options by
 :func:`ordered_thresholds`, which checks the thresholds are in order. The outcome scale
-(SPEC section 3) labels x_O and x_P alike.
+(famsec's default bands of x_O, see the outcome-assessment page) labels x_O and x_P alike.
 """
 
 from __future__ import annotations

@@ -87,7 +87,7 @@ def test_tabular_export() -> None:
 
 
 def _xo(samples: np.ndarray, theta: float) -> float:
-    """x_O by SPEC section 3, written out independently of the factor plugin."""
+    """x_O by UPM/LPM (Aitken et al. 2016), written out independently of the factor plugin."""
     upm = np.mean(np.maximum(samples - theta, 0))
     lpm = np.mean(np.maximum(theta - samples, 0))
     if lpm == 0:

@@ -1,4 +1,5 @@
-"""famsec factor x_O: outcome assessment of a policy's reward samples (SPEC section 3).
+"""famsec factor x_O: outcome assessment of a policy's reward samples (Aitken et al. 2016;
+generalized: Conlon et al. 2022).
 
 Factors (registered through the ``famsec`` entry point, see
 :mod:`famsec_outcome_assessment.plugin`):

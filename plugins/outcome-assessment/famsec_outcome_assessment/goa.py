@@ -1,4 +1,4 @@
-"""Generalized outcome assessment (Conlon et al. 2022; SPEC section 3), an x_O factor.
+"""Generalized outcome assessment (Conlon et al. 2022), an x_O factor.
 
 Ordinal outcome classes 1..M come from bin edges over the cumulative reward. The
 ``edges`` parameter lists the M - 1 finite interior edges ``e_1 < ... < e_(M-1)``; the

@@ -1,4 +1,6 @@
-"""The verbal scale of generalized outcome assessment (SPEC section 3), on (GOA + 1) / 2.
+"""The verbal scale of generalized outcome assessment, on (GOA + 1) / 2.
+
+The labels and default thresholds are those Conlon et al. 2022 use.
 
 The thresholds are ordinary factor parameters (:data:`GOA_SCALE_PARAMS`);
 :func:`goa_scale` builds the :class:`~famsec_core.VerbalScale` from a factor's options

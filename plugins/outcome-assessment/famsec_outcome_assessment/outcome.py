@@ -1,4 +1,4 @@
-"""Outcome assessment x_O by upper/lower partial moments (Aitken et al. 2016; SPEC section 3).
+"""Outcome assessment x_O by upper/lower partial moments (Aitken et al. 2016).
 
 ::
 
@@ -55,7 +55,7 @@ def outcome_assessment(samples: Any, theta: float = 0.0, k: float = 1.0,
 
 
 class UpmLpmFactor(Factor):
-    """x_O by the UPM/LPM ratio (SPEC section 3), the default x_O.
+    """x_O by the UPM/LPM ratio (Aitken et al. 2016), the default x_O.
 
     The interval is a percentile bootstrap over the episodes.
     """

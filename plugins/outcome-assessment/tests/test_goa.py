@@ -1,4 +1,4 @@
-"""Generalized outcome assessment (SPEC section 3): reduction to 2 P(success) - 1, edges."""
+"""Generalized outcome assessment (Conlon et al. 2022): reduction to 2 P(success) - 1, edges."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""x_O by UPM/LPM (SPEC section 3): Aitken's reference values, invariants, the two forms."""
+"""x_O by UPM/LPM (Aitken et al. 2016): Aitken's reference values, invariants, the two forms."""
 
 from __future__ import annotations
 
