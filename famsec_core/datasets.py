@@ -3,7 +3,7 @@
 A :class:`Dataset` holds, for each design point, the surrogate's inputs (the task's
 features plus any varied solver parameters), the trusted solver's per-episode rewards and
 their mean and std, and the global reward range r_L, r_H = min and max of ALL trusted
-episode rewards in the data (SPEC section 2). It is built by :func:`build_dataset`:
+episode rewards in the data (the paper's global reward range). It is built by :func:`build_dataset`:
 
 1. the design (:mod:`famsec_core.designs`): ``points`` points over the varied parameters
    (:class:`~famsec_core.designs.Axis`), from a seeded scrambled Sobol or Halton sequence,
@@ -123,7 +123,7 @@ class Dataset:
 
     @property
     def reward_range(self) -> RewardRange:
-        """r_L, r_H: min and max of all trusted episode rewards in the data (SPEC 2)."""
+        """r_L, r_H: min and max of all trusted episode rewards in the data."""
         return RewardRange(float(self.samples.min()), float(self.samples.max()),
                            source="min/max of all trusted-solver episode rewards in the "
                                   "surrogate's training data")

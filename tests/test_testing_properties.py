@@ -97,7 +97,7 @@ def _gaussian_xq(mu_t: float, s_t: float, mu_c: float, s_c: float, r: float, k: 
 
 
 class GaussianXQ(Factor):
-    """SPEC section 2 written out (k a parameter), to check the suites themselves."""
+    """The paper's x_Q written out (k a parameter), to check the suites themselves."""
 
     name = "gaussian-xq-test"
     summary = "x_Q, Gaussian"
@@ -137,7 +137,7 @@ def test_conforming_factors_pass() -> None:
     assert {r.property for r in report.results} == {"range", "determinism", "sample order"}
     report = check_factor_properties(GaussianXQ(), reference=("gaussian-x_Q",),
                                      examples=EXAMPLES)
-    assert "SPEC's pinned value" in {r.property for r in report.results}
+    assert "the hand-computed value" in {r.property for r in report.results}
 
 
 @pytest.mark.parametrize(("factor", "prop"), [
@@ -160,7 +160,7 @@ def test_reference_properties_are_opt_in() -> None:
     assert factor_suite(wrong_k, examples=EXAMPLES).ok
     with pytest.raises(ConformanceError) as err:
         check_factor_properties(wrong_k, reference=("gaussian-x_Q",), examples=EXAMPLES)
-    assert "property \"SPEC's pinned value\"" in failed(err)
+    assert "property 'the hand-computed value'" in failed(err)
     with pytest.raises(ValueError, match="no reference suite 'nope'"):
         factor_suite(MeanSign(), reference=("nope",))
 

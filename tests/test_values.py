@@ -201,12 +201,12 @@ def test_to_jsonable() -> None:
 
 # -- VerbalScale -------------------------------------------------------------------------
 
-#: The x_Q scale of SPEC section 2.
+#: The x_Q verbal scale (docs/solver-quality.md).
 XQ = VerbalScale((0.25, 0.6, 0.95, 1.05, 1.4, 1.75),
                  ("much less capable", "moderately less capable", "slightly less capable",
                   "about as capable", "slightly more capable", "moderately more capable"),
                  "much more capable", strict=(True, True, True, False, False, False))
-#: The x_O scale of SPEC section 3, written as ascending upper bounds.
+#: The x_O verbal scale (docs/outcome-assessment.md), written as ascending upper bounds.
 XO = VerbalScale((-0.5, -0.1, 0.1, 0.5),
                  ("very unfavourable", "unfavourable", "even", "favourable"),
                  "very favourable", strict=(True, True, False, False))

@@ -41,7 +41,7 @@ class SurrogateMetadata:
     """What a fitted surrogate knows about where its training data came from.
 
     ``reward_range`` is (r_L, r_H), the min and max of all trusted episode rewards in the
-    training data (SPEC section 2); ``trusted_solver`` and ``task`` are component
+    training data (the r of x_Q); ``trusted_solver`` and ``task`` are component
     configurations; ``inputs`` says how a new task's inputs are computed (see
     :mod:`famsec_core.datasets`); ``dataset`` is the training data's provenance.
     """

@@ -1,4 +1,4 @@
-"""The global reward range r = r_H - r_L that scales x_Q (SPEC section 2)."""
+"""The global reward range r = r_H - r_L that scales x_Q (Israelsen et al. 2018, 4.2)."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ __all__ = ["RewardRange"]
 
 @attrs.frozen
 class RewardRange:
-    """The global reward range ``r = high - low`` that scales x_Q (SPEC section 2)."""
+    """The global reward range ``r = high - low`` that scales x_Q (the paper's r_H - r_L)."""
 
     low: float = attrs.field(converter=float)
     high: float = attrs.field(converter=float)

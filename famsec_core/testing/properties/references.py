@@ -2,12 +2,13 @@
 
 A factor suite runs them when named in ``reference=``:
 
-- ``"gaussian-x_Q"``, the paper's Gaussian Hellinger x_Q (SPEC section 2) with its
+- ``"gaussian-x_Q"``, the paper's Gaussian Hellinger x_Q (Israelsen et al. 2018) with its
   default constants (alpha = 1/2, L = 2, k = 5): x_Q is non-decreasing in the candidate's
   mean; ``x_Q(C, T) + x_Q(T, C) = 2``; ``q = logit(x_Q / 2) / 5`` is proportional to
-  ``r^(-1/2)`` (the scaling the paper's worked example fixes); and SPEC's hand-computed
-  value ``(mu_t, s_t, mu_c, s_c, r) = (0, 1, 1, 1, 4) -> 1.4041``.
-- ``"upm-lpm"``, Aitken's outcome assessment at theta = 0 and k = 1 (SPEC section 3):
+  ``r^(-1/2)`` (the scaling the paper's worked example fixes); and the value computed by hand
+  from the formula, ``(mu_t, s_t, mu_c, s_c, r) = (0, 1, 1, 1, 4) -> 1.4041`` (H2 = 1 -
+  exp(-1/8), q = 0.1714; the paper's text's k = 1/5 would give 1.0171).
+- ``"upm-lpm"``, Aitken's outcome assessment (Aitken et al. 2016) at theta = 0 and k = 1:
   the reference values of Aitken's thesis, and ``x_O(-R) = -x_O(R)`` (unless every outcome
   is 0, where LPM = 0 gives x_O = 1 both ways).
 
@@ -77,7 +78,7 @@ def _gaussian_xq(factor: Factor) -> list[Property]:
     def pinned(_: None) -> None:
         value = _xq(factor, 0.0, 1.0, 1.0, 1.0, 4.0)
         assert abs(value - 1.4041) < 5e-5, \
-            f"(mu_t, s_t, mu_c, s_c, r) = (0, 1, 1, 1, 4) gives {value!r}; SPEC: 1.4041"
+            f"(mu_t, s_t, mu_c, s_c, r) = (0, 1, 1, 1, 4) gives {value!r}; the formula gives 1.4041"
 
     return [
         Property("monotone in the mean", "x_Q does not fall as the candidate's mean rises",
@@ -86,12 +87,12 @@ def _gaussian_xq(factor: Factor) -> list[Property]:
                  lambda: _PAIRS, antisymmetric, REFERENCE),
         Property("q proportional to r^(-1/2)", "the paper's scaling with the reward range",
                  lambda: _PAIRS, r_scaling, REFERENCE),
-        Property("SPEC's pinned value", "(0, 1, 1, 1, 4) -> x_Q = 1.4041",
+        Property("the hand-computed value", "(0, 1, 1, 1, 4) -> x_Q = 1.4041",
                  lambda: st.just(None), pinned, REFERENCE, share=0.0),
     ]
 
 
-#: Aitken's reference values at theta = 0 (SPEC section 3).
+#: The reference values of Aitken's thesis (Aitken 2016) at theta = 0.
 AITKEN_VALUES: tuple[tuple[tuple[float, ...], float], ...] = (
     ((10.0,), 1.0), ((-10.0,), -1.0), ((-5.0, 25.0), 2 / 3), ((-25.0, 5.0), -2 / 3),
     ((-10.0, 10.0), 0.0), ((-10.0, 10.0, 10.0, 10.0), 0.5), ((10.0, -10.0, -10.0, -10.0), -0.5),
@@ -112,7 +113,7 @@ def _upm_lpm(factor: Factor) -> list[Property]:
     def mirrored(d: RewardDistribution) -> None:
         assert d.samples is not None
         if not np.any(d.samples):
-            reject()  # every outcome at theta: LPM = 0 gives x_O = 1 either way (SPEC)
+            reject()  # every outcome at theta: LPM = 0 gives x_O = 1 either way
         a, b = _xo(factor, d.samples), _xo(factor, -d.samples)
         assert math.isclose(a, -b, abs_tol=1e-9), f"x_O(R) = {a!r} but x_O(-R) = {b!r}"
 

@@ -1,4 +1,5 @@
-"""famsec factor x_Q: solver quality against a trusted reference solver (SPEC section 2).
+"""famsec factor x_Q: solver quality against a trusted reference solver (Israelsen et al. 2018,
+section 4.2).
 
 Factors (registered through the ``famsec`` entry point, see
 :mod:`famsec_solver_quality.plugin`):

@@ -1,4 +1,4 @@
-"""x_Q with H2 computed on the empirical distributions (shared binning), SPEC section 2.
+"""x_Q with H2 computed on the empirical distributions (shared binning).
 
 The paper's form assumes both reward distributions are Gaussian. VIP-escort rewards are
 often bimodal (exit vs. caught), where two distributions with different shapes can share

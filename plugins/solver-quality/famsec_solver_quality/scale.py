@@ -1,4 +1,4 @@
-"""The verbal scale of x_Q (SPEC section 2), with configurable thresholds.
+"""The verbal scale of x_Q in the paper's words (famsec's thresholds), configurable.
 
 The thresholds are ordinary factor parameters (:data:`SOLVER_QUALITY_SCALE_PARAMS`);
 :func:`solver_quality_scale` builds the :class:`~famsec_core.VerbalScale` from a factor's

@@ -1,4 +1,4 @@
-"""Solver quality x_Q, the paper's Gaussian Hellinger form (SPEC section 2).
+"""Solver quality x_Q, the paper's Gaussian Hellinger form (Israelsen et al. 2018, 4.2).
 
 ::
 
@@ -58,7 +58,7 @@ __all__ = [
 #: Flag code: a distribution's samples fall outside the reward range [r_L, r_H].
 REWARDS_OUTSIDE_RANGE = "rewards-outside-range"
 
-#: The constants of the q -> x_Q mapping and the sigma floor, with SPEC's defaults.
+#: The constants of the q -> x_Q mapping (the authors' code's alpha, L, k) and the sigma floor.
 MAPPING_PARAMS = (
     Param("alpha", float, 0.5, "exponent of f = |dmu| / r in q", low=0, high=10),
     Param("L", float, 2.0, "numerator of the logistic: x_Q lies in (0, L), L/2 = as good",
@@ -261,7 +261,7 @@ class SolverQualityBase(Factor):
 
 
 class SolverQualityFactor(SolverQualityBase):
-    """x_Q by the paper's Gaussian Hellinger form (SPEC section 2), the default x_Q.
+    """x_Q by the paper's Gaussian Hellinger form (Israelsen et al. 2018), the default x_Q.
 
     The interval is a percentile bootstrap over the episodes: the candidate's and the
     trusted solver's samples are resampled independently. When the trusted distribution

@@ -1,4 +1,4 @@
-"""x_Q, Gaussian form: every invariant of SPEC section 2, its reference values, its errors."""
+"""x_Q, Gaussian form: every invariant of the paper's form, its reference values, its errors."""
 
 from __future__ import annotations
 
@@ -34,7 +34,7 @@ def test_spec_hand_computed_value_pins_k():
     res = solver_quality(0, 1, 1, 1, 4)
     assert float(res.h2) == pytest.approx(1 - math.exp(-1 / 8), rel=1e-14)
     assert float(res.f) == 0.25
-    assert round(float(res.q), 4) == 0.1714          # SPEC: 0.17140 (0.171394)
+    assert round(float(res.q), 4) == 0.1714          # by hand: 0.17140 (0.171394)
     assert float(res.x_q) == pytest.approx(1.4041, abs=5e-5)
     # dividing by 5, as the paper's text says, would give 1.0171: k = 5 multiplies.
     assert xq(0, 1, 1, 1, 4, k=1 / 5) == pytest.approx(1.0171, abs=5e-5)
@@ -73,7 +73,7 @@ def test_paper_worked_example_point_c(s_t, ratio):
     assert round(xq(0, s_t, dmu, s_c, 0.005), 3) == 1.995
 
 
-# -- properties (SPEC section 2) -----------------------------------------------------------
+# -- properties of the paper's form --------------------------------------------------------
 
 @given(mu=means, s=st.floats(0, 1e3), r=ranges)
 def test_identical_distributions_give_one(mu, s, r):
