@@ -1,4 +1,4 @@
-"""The VIP escort's mission profiles: what each sets in the task (SPEC section 4 rewards).
+"""The VIP escort's mission profiles: what each sets in the task (its three rewards).
 
 | profile | rwd_exit | rwd_caught | rwd_sense | meaning |
 |---|---|---|---|---|

@@ -1,4 +1,4 @@
-"""famsec task: the VIP-escort road-network pursuit-evasion MDP (SPEC section 4)."""
+"""famsec task: the VIP-escort road-network pursuit-evasion MDP (Israelsen et al. 2018)."""
 
 from __future__ import annotations
 

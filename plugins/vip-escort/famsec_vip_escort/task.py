@@ -1,9 +1,11 @@
 """The ``vip-escort`` task: a UGV leaving a road network while a pursuer roams it.
 
-SPEC section 4. States are ``(u, p)``, the 1-based nodes of the UGV and the pursuer;
-actions ``0 .. n_actions - 1`` (see :mod:`famsec_vip_escort.model` for the two action
-modes). ``step`` draws one ``rng.random()`` and inverts the CDF over the joint outcomes
-in the tabular row's order, so generic and compiled solvers see the same trajectory.
+The VIP escort of Israelsen et al. 2018 (section 2.3.1), fully observed, as in the
+paper's experiments; the vip-escort docs page states the model. States are ``(u, p)``,
+the 1-based nodes of the UGV and the pursuer; actions ``0 .. n_actions - 1`` (see
+:mod:`famsec_vip_escort.model` for the two action modes). ``step`` draws one
+``rng.random()`` and inverts the CDF over the joint outcomes in the tabular row's order,
+so generic and compiled solvers see the same trajectory.
 """
 
 from __future__ import annotations
@@ -98,10 +100,10 @@ PARAMS = ParamSpec((
 
 
 class VipEscortTask(Task):
-    """The VIP-escort road-network MDP of SPEC section 4."""
+    """The VIP-escort road-network MDP (Israelsen et al. 2018, section 2.3.1)."""
 
     name = "vip-escort"
-    summary = "UGV escaping a road network through an exit while a pursuer roams (SPEC 4)"
+    summary = "UGV escaping a road network through an exit while a pursuer roams (the VIP escort)"
     params = PARAMS
     version = "1"
     #: The labels :meth:`outcome` returns.
