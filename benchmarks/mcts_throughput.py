@@ -1,6 +1,7 @@
 """MCTS simulations per second (compiled famsec_mcts vs pomdp_py's POUCT) and episodes/s.
 
-Settings (SPEC sections 4, 5 and 7), each from the start state, one decision per run:
+Settings (the VIP escort of docs/vip-escort.md, the MCTS of docs/mcts.md), each from the
+start state, one decision per run:
 
 - ``original``: the original network, p_trans 0.7, discount 0.95, rewards 2000 / -2000 /
   -100, exploration 1000, depth 20;

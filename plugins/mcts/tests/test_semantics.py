@@ -1,4 +1,4 @@
-"""MCTS.jl vanilla semantics (SPEC section 5) on cases small enough to trace by hand.
+"""MCTS.jl vanilla semantics (August 2018, docs/mcts.md) on cases small enough to trace by hand.
 
 Every case runs on both paths (compiled and Python); they must agree with the hand
 trace, not merely with each other.

@@ -18,7 +18,7 @@ def _needs_value_iteration() -> None:
     if "value-iteration" not in fc.get_registry().names("solver"):
         pytest.skip("the value-iteration solver is not installed")
 
-#: SPEC section 7, comparison across solver classes.
+#: famsec's comparison across solver classes (docs/reproduce.md).
 CLASS_TASK = {"network": "original", "p_trans": 0.8, "discount": 0.95, "rwd_exit": 2000.0,
               "rwd_caught": -2000.0, "rwd_sense": -100.0, "max_steps": 100}
 CLASS_MCTS = {"iterations": 2000, "exploration": 2000.0}

@@ -1,4 +1,5 @@
-"""famsec solver: exact value iteration on tabular tasks (SPEC section 5)."""
+"""famsec solver: exact value iteration on tabular tasks (Puterman 1994's
+sup-norm stopping rule)."""
 
 from __future__ import annotations
 

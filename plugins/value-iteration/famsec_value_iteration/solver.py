@@ -1,4 +1,4 @@
-"""The ``value-iteration`` solver: the exact reference on tabular tasks (SPEC section 5).
+"""The ``value-iteration`` solver: the exact reference on tabular tasks.
 
 Jacobi value iteration from ``V = 0``, stopped when the sup-norm Bellman residual
 ``max_s |V_{k+1}(s) - V_k(s)|`` is below ``epsilon (1 - d) / (2 d)``: the greedy policy
