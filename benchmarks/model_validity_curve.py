@@ -6,7 +6,7 @@ after every episode). Two designs:
 - ``model``: the world has p_trans = P (0.7 by default) and is scored against models with
   p_trans = P + dp (the agent's model is wrong by dp);
 - ``world``: the agent's model has p_trans = P and the world's p_trans is P + dp (the
-  world drifts away from a fixed model, SPEC section 6's example).
+  world drifts away from a fixed model).
 
 For each (dp, window) the script reports, over independent windows, the median, mean and
 10%/90% quantiles of x_M and the detection rate (the fraction of windows whose uniformity

@@ -1,4 +1,7 @@
-"""The five FaMSeC factor kinds and the range of each kind's values (SPEC section 1)."""
+"""The five FaMSeC factor kinds and the range of each kind's values.
+
+x_I, x_M, x_O and x_P lie in [-1, 1]; x_Q in the open interval (0, 2), 1 meaning as good as
+the trusted solver (the factor table of the architecture docs page)."""
 
 from __future__ import annotations
 
@@ -16,7 +19,7 @@ FACTOR_KINDS = ("x_I", "x_M", "x_Q", "x_O", "x_P")
 
 @attrs.frozen
 class FactorRange:
-    """The range a factor kind's values lie in (SPEC section 1), open or closed at each end."""
+    """The range a factor kind's values lie in, open or closed at each end."""
 
     low: float
     high: float

@@ -117,7 +117,7 @@ def test_x_m_falls_both_ways_as_the_model_departs_from_the_world() -> None:
 
 
 def test_x_m_falls_both_ways_as_the_world_departs_from_the_model() -> None:
-    """A fixed model (p_trans = 0.7) scored on worlds 0.7 + dp (SPEC 6's example)."""
+    """A fixed model (p_trans = 0.7) scored on worlds 0.7 + dp (the world drifting)."""
     curve = {float(d): _median_x_m(_windows(TRUE_P + d, 30, 500, seed=43 + i), TRUE_P)
              for i, d in enumerate(GRID)}
     _assert_falls_both_ways(curve)
