@@ -1,4 +1,4 @@
-"""Validation of the surrogates on experiment 3 (SPEC section 7): accuracy, speed, x_Q.
+"""Validation of the surrogates on the paper's experiment 3: accuracy, speed, x_Q.
 
 Experiment 3: the original network, p_trans in [0, 1], discount 0.95, rewards
 2000 / -2000 / -100, at most 100 steps; trusted solver MCTS depth 8, 1000 iterations,

@@ -1,6 +1,6 @@
-"""The paper's claims (SPEC section 7) and how our results are judged against them.
+"""The paper's claims (its section 5) and how our results are judged against them.
 
-A claim names settings and the x_Q band the paper puts them in (SPEC section 2's verbal
+A claim names settings and the x_Q band the paper puts them in (the x_Q verbal
 scale). Each is judged with the factor's interval, not only its point value:
 
 - ``agrees``: our point value lies in the paper's band;
@@ -45,7 +45,7 @@ class Band:
         return f"{self.words} ({self.low:g} <= x_Q <= {self.high:g})"
 
 
-#: SPEC section 2's x_Q verbal scale as bands (closed at both ends, for judging).
+#: The x_Q verbal scale (solver-quality page) as bands (closed at both ends, for judging).
 BANDS = {
     "much less": Band("much less capable", 0.0, 0.25),
     "moderately less": Band("moderately less capable", 0.25, 0.6),
@@ -60,8 +60,9 @@ BANDS = {
 def range_for_band(result: FactorResult, band: Band) -> str:
     """What reward range ``r`` would put this x_Q in ``band``, in words.
 
-    q is proportional to r^(-alpha) (SPEC section 2), so from the factor's drill-down the
-    r that moves x_Q to the band's nearest edge is r (q / q*)^(1 / alpha).
+    q = sgn(dmu) (|dmu| / r)^alpha sqrt(H2) is proportional to r^(-alpha), so from the
+    factor's drill-down the r that moves x_Q to the band's nearest edge is
+    r (q / q*)^(1 / alpha).
     """
     inputs, params = result.inputs, result.params
     try:

@@ -1,4 +1,4 @@
-"""What the paper reports for each experiment (SPEC section 7), as judgeable claims."""
+"""What the paper reports for each experiment (its section 5), as judgeable claims."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The paper's experiments (SPEC section 7's Table 2) at three sizes: the presets.
+"""The paper's experiments (its Table 2) at three sizes: the presets.
 
 Experiments 1, 2 and classes are the shipped assessment files (:mod:`.shipped`), at the
 paper's scale; a preset changes only their episodes per setting and, for experiment 2, the

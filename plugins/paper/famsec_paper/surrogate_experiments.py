@@ -7,7 +7,7 @@ parameters and is saved as a model file. An assessment with that file as its tru
 reference (:class:`~famsec_core.assessment.SurrogateTrusted`) and a sweep of the
 evaluation points simulates the candidates (depths 3 and 1) and compares them, by x_Q,
 with the surrogate's prediction there, with r = r_H - r_L over all trusted episode rewards
-of the training data (stored with the surrogate; SPEC section 2). As a check on the
+of the training data (stored with the surrogate). As a check on the
 surrogate, one more assessment per evaluation point simulates the trusted solver itself
 there (with the point's exploration constant) and declares the training data's reward
 range, so its x_Q (``x_q_direct``) differs from the surrogate-based one only in the

@@ -2,8 +2,8 @@
 
 Each is a shipped assessment file (:mod:`.shipped`) at a preset's size: every candidate and
 the trusted solver are simulated on the same task; the assessment's x_Q compares each with
-the trusted run, with ``r`` over every episode reward of the sweep (the authors' rule,
-SPEC section 7), and x_O scores each run against theta = 0. This module reads what the
+the trusted run, with ``r`` over every episode reward of the sweep (the authors'
+rule), and x_O scores each run against theta = 0. This module reads what the
 plan declares (:class:`SweepConfig`) and what the run returned (:class:`SweepResult`).
 """
 

@@ -44,7 +44,7 @@ def _mcts(depths, iterations, exploration):
                                           "exploration": exploration}) for d in depths)
 
 
-#: SPEC section 7's Table 2 for the direct experiments, written out: the shipped files
+#: The paper's Table 2 for the direct experiments, written out: the shipped files
 #: must expand to exactly these settings.
 TABLE_2 = {
     "1": ({"network": "original", "p_trans": 0.7, "discount": 0.90, "rwd_exit": 2000.0,
