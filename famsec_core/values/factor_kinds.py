@@ -1,7 +1,8 @@
 """The five FaMSeC factor kinds and the range of each kind's values.
 
 x_I, x_M, x_O and x_P lie in [-1, 1]; x_Q in the open interval (0, 2), 1 meaning as good as
-the trusted solver (the factor table of the architecture docs page)."""
+the trusted solver (the paper's logistic numerator L = 2). The factor table of the
+architecture docs page says what each kind measures and who defines it."""
 
 from __future__ import annotations
 
