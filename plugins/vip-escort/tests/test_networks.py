@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import re
+from pathlib import Path
 
 import networkx as nx
 import numpy as np
@@ -196,3 +198,23 @@ def test_non_utf8_network_file_names_the_file_and_the_format(tmp_path, name: str
     message = str(err.value)
     assert repr(str(path)) in message and "not UTF-8 text" in message
     assert "edge list" in message and "codec" not in message
+
+
+def _documented_edges() -> dict[str, set[tuple[int, int]]]:
+    """The edge lists docs/vip-escort.md states for the shipped networks."""
+    page = Path(__file__).resolve().parents[3] / "docs" / "vip-escort.md"
+    block = page.read_text(encoding="utf-8").split("The edges (undirected)", 1)[1]
+    block = block.split("```", 2)[1]
+    lists = re.split(r"^(\w+) \(\d+ nodes\):", block, flags=re.M)[1:]
+    return {name: {(int(a), int(b)) for a, b in re.findall(r"(\d+)-(\d+)", text)}
+            for name, text in zip(lists[::2], lists[1::2], strict=True)}
+
+
+def test_the_docs_state_the_shipped_networks_edges() -> None:
+    documented = _documented_edges()
+    assert set(documented) == {"original", "medium"}
+    for name, edges in documented.items():
+        net = load_named(name)
+        shipped = {tuple(sorted(e)) for e in net.graph.edges()}
+        assert edges == shipped, f"docs/vip-escort.md's {name} edges differ from the data"
+        assert (len(edges), net.n_nodes) == {"original": (19, 13), "medium": (59, 45)}[name]
