@@ -1,0 +1,91 @@
+"""The compiled exact belief update (numba); :mod:`famsec_core.beliefs.exact` calls it.
+
+Import this module only from compiled code paths (it imports numba). The kernel works in
+log space for the sensor likelihood: with ``f_s = P(o_s | hidden elsewhere)`` and
+``g_s = P(o_s | hidden at s)``, ``log P(o | p') = sum_s log f_s`` off the sensors and
+``sum_s log f_s - log f_{p'} + log g_{p'}`` on one, so an update costs
+``O(nnz(T) + N + |S|)`` and no product underflows on large sensor fields; the weights
+are scaled by the largest log-likelihood on the prediction's support before
+exponentiating. A sensor with ``f_s = 0`` is counted, not logged (``-inf`` minus
+``-inf`` would be NaN).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+__all__ = ["exact_update_kernel"]
+
+
+@numba.njit(cache=True)
+def exact_update_kernel(belief: np.ndarray, u: int, u_next: int, bits: np.ndarray,
+                        ptr: np.ndarray, nxt: np.ndarray, prob: np.ndarray,
+                        terminal: np.ndarray, swap: bool, sensors: np.ndarray, tp: float,
+                        fp: float, out: np.ndarray) -> tuple[int, float]:
+    """Write the updated belief into ``out``; return (status code, log evidence)."""
+    n = belief.shape[0]
+    pred = np.zeros(n)
+    for p in range(n):
+        b = belief[p]
+        if b == 0.0 or terminal[u, p]:
+            continue
+        for j in range(ptr[p], ptr[p + 1]):
+            q = nxt[j]
+            if swap and p == u_next and q == u:
+                q = u_next
+            pred[q] += b * prob[j]
+    # log-likelihood of the bits at every hidden node
+    base = 0.0
+    n_zero = 0
+    k = sensors.shape[0]
+    off = np.empty(k)
+    on = np.empty(k)
+    for i in range(k):
+        f = fp if bits[i] else 1.0 - fp
+        g = tp if bits[i] else 1.0 - tp
+        on[i] = math.log(g) if g > 0.0 else -math.inf
+        if f > 0.0:
+            off[i] = math.log(f)
+            base += off[i]
+        else:
+            off[i] = -math.inf
+            n_zero += 1
+    ll = np.full(n, base if n_zero == 0 else -math.inf)
+    for i in range(k):
+        s = sensors[i]
+        if off[i] == -math.inf:
+            ll[s] = base + on[i] if n_zero == 1 else -math.inf
+        else:
+            ll[s] = base - off[i] + on[i] if n_zero == 0 else -math.inf
+    top = -math.inf
+    restricted = 0.0
+    for q in range(n):
+        if pred[q] > 0.0 and not terminal[u_next, q]:
+            restricted += pred[q]
+            if ll[q] > top:
+                top = ll[q]
+    if top > -math.inf:
+        total = 0.0
+        for q in range(n):
+            w = 0.0
+            if pred[q] > 0.0 and not terminal[u_next, q] and ll[q] > -math.inf:
+                w = pred[q] * math.exp(ll[q] - top)
+            out[q] = w
+            total += w
+        for q in range(n):
+            out[q] /= total
+        return 0, math.log(total) + top
+    if restricted > 0.0:
+        for q in range(n):
+            out[q] = pred[q] / restricted if not terminal[u_next, q] else 0.0
+        return 1, -math.inf
+    alive = 0
+    for q in range(n):
+        if not terminal[u_next, q]:
+            alive += 1
+    for q in range(n):
+        out[q] = 0.0 if terminal[u_next, q] else 1.0 / alive
+    return 2, -math.inf

@@ -1,0 +1,49 @@
+"""What one belief update returns: the new belief and how it was reached."""
+
+from __future__ import annotations
+
+import enum
+
+import attrs
+import numpy as np
+
+from ..converters import float64_array
+
+__all__ = ["BeliefStatus", "BeliefUpdate"]
+
+
+class BeliefStatus(enum.IntEnum):
+    """How an update reached its belief (the codes are the compiled kernels' too).
+
+    - ``OK``: Bayes' rule, the normaliser was positive;
+    - ``OBSERVATION_IMPOSSIBLE``: the model gives the observation probability 0 (e.g. a
+      false alarm with ``fp = 0``); the belief is the prediction restricted to the hidden
+      states that let the episode go on;
+    - ``PREDICTION_IMPOSSIBLE``: the model says the episode cannot have gone on (every
+      predicted hidden state ends it). Exact filter: uniform over the hidden states that
+      let it go on; particle filter: every particle ended it, kept with equal weights.
+    """
+
+    OK = 0
+    OBSERVATION_IMPOSSIBLE = 1
+    PREDICTION_IMPOSSIBLE = 2
+
+
+@attrs.frozen(eq=False)
+class BeliefUpdate:
+    """An exact update's result.
+
+    ``belief`` sums to 1 over the hidden nodes; ``log_evidence`` is the log-probability,
+    under the model and the prior belief, that the hidden part's move let the episode go
+    on and the sensors read what they read, given the observed part's move (``-inf``
+    unless ``status`` is OK).
+    """
+
+    belief: np.ndarray = attrs.field(converter=float64_array)
+    status: BeliefStatus = attrs.field(converter=BeliefStatus)
+    log_evidence: float
+
+    @property
+    def flagged(self) -> bool:
+        """Whether the update fell back (its status is not OK)."""
+        return self.status is not BeliefStatus.OK

@@ -1,0 +1,188 @@
+"""The exact belief: a distribution, 0 at the UGV's node, Bayes over the joint export,
+compiled = reference, and the flagged fallbacks."""
+
+from __future__ import annotations
+
+import functools
+
+import networkx as nx
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+import famsec_core as fc
+from famsec_core.beliefs import BeliefStatus, ExactBeliefFilter
+from famsec_core.errors import EvidenceError, ParameterError
+from famsec_core.observation_model import SensorObservationModel
+
+#: The authors' sensor nodes on the original network as 0-based indices (ids 1,3,5,...).
+AUTHORS = (0, 2, 4, 5, 6, 7, 8, 9, 11)
+
+NETWORKS = ("original", "medium", "random-9", "random-14")
+
+
+@functools.cache
+def escort(network: str, swap: bool) -> fc.Task:
+    if network.startswith("random-"):
+        return fc.create("task", "vip-escort", network="random",
+                         n_nodes=int(network.split("-")[1]), net_seed=3,
+                         swap_is_capture=swap)
+    return fc.create("task", "vip-escort", network=network, swap_is_capture=swap)
+
+
+@st.composite
+def steps(draw: st.DrawFn) -> tuple:
+    """(task, sensor model, belief, u, a, u', bits): u' a possible move of the UGV."""
+    task = escort(draw(st.sampled_from(NETWORKS)), draw(st.booleans()))
+    mdp = task.tabular()
+    lay = mdp.factored
+    n = lay.n_uncontrolled
+    if draw(st.booleans()) and n == 13:
+        sensors = AUTHORS
+    else:
+        sensors = tuple(sorted(draw(st.sets(st.integers(0, n - 1), max_size=n))))
+    prob = st.one_of(st.sampled_from([0.0, 1.0, 0.85, 0.15]), st.floats(0.0, 1.0))
+    model = SensorObservationModel(n, sensors, draw(prob), draw(prob), allow_inverted=True)
+    exit0 = task.exit - 1
+    u = draw(st.integers(0, n - 1).filter(lambda v: v != exit0))
+    a = draw(st.integers(0, lay.n_actions - 1))
+    row = u * lay.n_actions + a
+    lo, hi = lay.controlled_ptr[row], lay.controlled_ptr[row + 1]
+    u_next = int(draw(st.sampled_from(lay.controlled_next[lo:hi].tolist())))
+    assume(not lay.terminal[u_next].all())  # a move onto the exit ends the episode
+    support = draw(st.sets(st.integers(0, n - 1).filter(lambda p: p != u), min_size=1,
+                           max_size=4))
+    weights = np.zeros(n)
+    for p in support:
+        weights[p] = draw(st.floats(0.01, 1.0))
+    belief = weights / weights.sum()
+    bits = tuple(draw(st.lists(st.integers(0, 1), min_size=model.n_sensors,
+                               max_size=model.n_sensors)))
+    return task, model, belief, u, a, u_next, bits
+
+
+def _brute_force(task: fc.Task, model: SensorObservationModel, belief: np.ndarray, u: int,
+                 a: int, u_next: int, bits: tuple) -> np.ndarray | None:
+    """Bayes over the joint (u, p) transitions of the tabular export (None: impossible)."""
+    mdp = task.tabular()
+    n = task.n_nodes
+    post = np.zeros(n)
+    for p in range(n):
+        if belief[p] == 0.0:
+            continue
+        ns, prob, _ = mdp.row(mdp.encode((u + 1, p + 1)), a)
+        for s2, q in zip(np.asarray(ns).tolist(), np.asarray(prob).tolist()):
+            u2, p2 = mdp.decode(s2)
+            if u2 - 1 != u_next or mdp.terminal[s2]:
+                continue
+            lik = 1.0
+            for s, o in zip(model.sensors, bits):
+                d = model.tp if s == p2 - 1 else model.fp
+                lik *= d if o else 1.0 - d
+            post[p2 - 1] += belief[p] * q * lik
+    total = post.sum()
+    return post / total if total > 0 else None
+
+
+@settings(max_examples=150, deadline=None)
+@given(steps())
+def test_the_update_is_bayes_over_the_joint_model(step: tuple) -> None:
+    task, model, belief, u, a, u_next, bits = step
+    filt = ExactBeliefFilter(task.tabular().factored, model)
+    got = filt.update(belief, u, u_next, bits)
+    ref = filt.update_reference(belief, u, u_next, bits)
+    # a distribution, 0 at the UGV's node
+    assert got.belief.sum() == pytest.approx(1.0, abs=1e-12)
+    assert (got.belief >= 0).all()
+    assert got.belief[u_next] == 0.0
+    # compiled = numpy reference
+    assert got.status == ref.status
+    np.testing.assert_allclose(got.belief, ref.belief, rtol=1e-9, atol=1e-14)
+    if got.status is BeliefStatus.OK:
+        assert got.log_evidence == pytest.approx(ref.log_evidence, rel=1e-9, abs=1e-12)
+    else:
+        assert got.log_evidence == ref.log_evidence == -np.inf
+    # = Bayes over the joint export
+    bayes = _brute_force(task, model, belief, u, a, u_next, bits)
+    if bayes is None:
+        assert got.flagged
+    else:
+        assert got.status is BeliefStatus.OK
+        np.testing.assert_allclose(got.belief, bayes, rtol=1e-9, atol=1e-14)
+
+
+def test_the_swap_pair_is_left_out_only_with_swap_is_capture() -> None:
+    # UGV at 2 -> 3, pursuer surely at 3: the walk takes it to 2, 3 or 4 (path 1-2-3-4-5).
+    g = nx.path_graph(range(1, 6))
+    for swap, expected in ((False, [0, 0.5, 0, 0.5, 0]), (True, [0, 0, 0, 1.0, 0])):
+        task = fc.create("task", "vip-escort", network=g, ugv_start=1, pursuer_start=3,
+                         exit=5, swap_is_capture=swap)
+        model = SensorObservationModel(5, [])
+        filt = ExactBeliefFilter(task.tabular().factored, model)
+        out = filt.update([0, 0, 1.0, 0, 0], 1, 2, [])
+        np.testing.assert_allclose(out.belief, expected)
+        assert out.status is BeliefStatus.OK
+
+
+def test_an_impossible_observation_falls_back_to_the_prediction_and_flags() -> None:
+    task = escort("original", False)
+    model = SensorObservationModel(13, AUTHORS, tp=1.0, fp=0.0)
+    filt = ExactBeliefFilter(task.tabular().factored, model)
+    belief = np.zeros(13)
+    belief[3] = 1.0                     # pursuer surely at node 4: next at 3, 4, 5 or 7
+    bits = np.zeros(9, dtype=np.uint8)
+    bits[AUTHORS.index(11)] = 1         # a detection at node 12: impossible with fp = 0
+    for update in (filt.update, filt.update_reference):
+        out = update(belief, 0, 1, bits)
+        assert out.status is BeliefStatus.OBSERVATION_IMPOSSIBLE and out.flagged
+        np.testing.assert_allclose(out.belief[[2, 3, 4, 6]], 0.25)
+        assert out.log_evidence == -np.inf
+
+
+def test_a_prediction_that_cannot_go_on_flags_and_spreads_uniformly() -> None:
+    # Path 1-2-3, exit 3; UGV at 2 moves to 1 where the pursuer surely is: it stays
+    # (caught) or moves to 2 (a swap, caught).
+    task = fc.create("task", "vip-escort", network=nx.path_graph(range(1, 4)), ugv_start=2,
+                     pursuer_start=1, exit=3, swap_is_capture=True)
+    filt = ExactBeliefFilter(task.tabular().factored, SensorObservationModel(3, [0]))
+    for update in (filt.update, filt.update_reference):
+        out = update([1.0, 0, 0], 1, 0, [1])
+        assert out.status is BeliefStatus.PREDICTION_IMPOSSIBLE
+        np.testing.assert_allclose(out.belief, [0, 0.5, 0.5])
+
+
+def test_a_perfect_sensor_everywhere_makes_the_belief_the_true_node() -> None:
+    task = escort("original", False)
+    model = SensorObservationModel(13, range(13), tp=1.0, fp=0.0)
+    filt = ExactBeliefFilter(task.tabular().factored, model)
+    rng = np.random.default_rng(1)
+    belief = filt.start(np.eye(13)[3], 0)
+    u, p = 0, 3
+    for _ in range(20):
+        state, _, done = task.step((u + 1, p + 1), int(rng.integers(task.n_actions)), rng)
+        if done:
+            break
+        u2, p = state[0] - 1, state[1] - 1
+        out = filt.update(belief, u, u2, model.sample(p, rng))
+        assert out.status is BeliefStatus.OK
+        np.testing.assert_array_equal(out.belief, np.eye(13)[p])
+        belief, u = out.belief, u2
+
+
+def test_bad_steps_are_refused() -> None:
+    task = escort("original", False)
+    filt = ExactBeliefFilter(task.tabular().factored, SensorObservationModel(13, AUTHORS))
+    b = filt.start(np.full(13, 1 / 13), 0)
+    assert b[0] == 0.0 and b.sum() == pytest.approx(1.0)
+    bits = np.zeros(9)
+    with pytest.raises(EvidenceError, match="summing to 1"):
+        filt.update(b * 2, 0, 1, bits)
+    with pytest.raises(EvidenceError, match="u_next 13"):
+        filt.update(b, 0, 13, bits)
+    with pytest.raises(EvidenceError, match="ends the episode"):
+        filt.update(b, 7, 12, bits)      # node 13 is the exit
+    with pytest.raises(EvidenceError, match="zeros and ones"):
+        filt.update(b, 0, 1, bits[:3])
+    with pytest.raises(ParameterError, match="covers 5 nodes"):
+        ExactBeliefFilter(task.tabular().factored, SensorObservationModel(5, [0]))
