@@ -106,11 +106,14 @@ class SensorObservationModel:
     def check_bits(self, bits: Any) -> np.ndarray:
         """``bits`` as a ``uint8`` array; EvidenceError unless ``n_sensors`` zeros/ones."""
         arr = np.asarray(bits)
-        if arr.shape != (self.n_sensors,) or (arr.size and not np.isin(arr, (0, 1)).all()):
-            raise EvidenceError(f"sensor bits {np.asarray(bits).tolist()!r} are not "
-                                f"{self.n_sensors} zeros and ones (one per sensor, ascending "
-                                "node order)")
-        return arr.astype(np.uint8)
+        if arr.shape == (self.n_sensors,):
+            out = arr.astype(np.uint8)
+            if arr.dtype == np.uint8 and not (out > 1).any():
+                return out
+            if (out <= 1).all() and np.array_equal(out, arr):
+                return out
+        raise EvidenceError(f"sensor bits {arr.tolist()!r} are not {self.n_sensors} zeros "
+                            "and ones (one per sensor, ascending node order)")
 
     def likelihood(self, bits: Any) -> np.ndarray:
         """``P(bits | p')`` for every node ``p'``: the product over the sensors."""

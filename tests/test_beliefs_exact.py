@@ -42,7 +42,9 @@ def steps(draw: st.DrawFn) -> tuple:
         sensors = AUTHORS
     else:
         sensors = tuple(sorted(draw(st.sets(st.integers(0, n - 1), max_size=n))))
-    prob = st.one_of(st.sampled_from([0.0, 1.0, 0.85, 0.15]), st.floats(0.0, 1.0))
+    # exact 0 and 1 reach the fallbacks; tiny values would underflow the reference's
+    # product (the kernel's log-space likelihood does not), so they are left out
+    prob = st.one_of(st.sampled_from([0.0, 1.0, 0.85, 0.15]), st.floats(1e-3, 1.0 - 1e-3))
     model = SensorObservationModel(n, sensors, draw(prob), draw(prob), allow_inverted=True)
     exit0 = task.exit - 1
     u = draw(st.integers(0, n - 1).filter(lambda v: v != exit0))

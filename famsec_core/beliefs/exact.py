@@ -58,16 +58,18 @@ class ExactBeliefFilter:
         self.sensors = sensors
         self.n_nodes = layout.n_uncontrolled
         self._dense: np.ndarray | None = None
+        self._tol = SUM_TOLERANCE * self.n_nodes
+        self._ends = layout.terminal.all(axis=1)  # u' on which every move ends the episode
 
     # -- checks -----------------------------------------------------------------------
     def check_belief(self, belief: Any) -> np.ndarray:
         """``belief`` as float64; EvidenceError unless N non-negative numbers summing to 1."""
-        b = np.asarray(belief, dtype=np.float64)
-        if b.shape != (self.n_nodes,) or not np.isfinite(b).all() or (b < 0).any() \
-                or abs(b.sum() - 1.0) > SUM_TOLERANCE * self.n_nodes:
+        b = np.ascontiguousarray(belief, dtype=np.float64)
+        # NaN fails the sum test (every comparison with NaN is false), +inf too
+        if b.shape != (self.n_nodes,) or not abs(b.sum() - 1.0) <= self._tol or b.min() < 0:
             raise EvidenceError(f"belief of shape {b.shape} (sum {b.sum() if b.size else 0!r})"
                                 f" is not {self.n_nodes} non-negative numbers summing to 1")
-        return np.ascontiguousarray(b)
+        return b
 
     def _check_step(self, belief: Any, u: int, u_next: int, bits: Any
                     ) -> tuple[np.ndarray, int, int, np.ndarray]:
@@ -76,7 +78,7 @@ class ExactBeliefFilter:
                           error=EvidenceError)
         u_next = check_integer(u_next, "u_next", 0, n_c - 1,
                                reason="the controlled part's indices", error=EvidenceError)
-        if self.layout.terminal[u_next].all():
+        if self._ends[u_next]:
             raise EvidenceError(f"u_next {u_next} ends the episode whatever the hidden part "
                                 "does; a step that ends the episode gives no observation")
         return self.check_belief(belief), u, u_next, self.sensors.check_bits(bits)
