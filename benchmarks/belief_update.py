@@ -28,11 +28,11 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from famsec_vip_escort.sensors import sensor_model
 
 from famsec_core import create
 from famsec_core.beliefs import ExactBeliefFilter
 from famsec_core.beliefs.exact_numba import exact_update_kernel
-from famsec_vip_escort.sensors import sensor_model
 
 
 def _updates(task: Any, filt: ExactBeliefFilter, count: int, seed: int

@@ -59,7 +59,8 @@ class ExactBeliefFilter:
         self.n_nodes = layout.n_uncontrolled
         self._dense: np.ndarray | None = None
         self._tol = SUM_TOLERANCE * self.n_nodes
-        self._ends = layout.terminal.all(axis=1)  # u' on which every move ends the episode
+        # the u' on which every move ends the episode
+        self._ends: np.ndarray = np.asarray(layout.terminal.all(axis=1))
 
     # -- checks -----------------------------------------------------------------------
     def check_belief(self, belief: Any) -> np.ndarray:
