@@ -8,7 +8,7 @@ import functools
 import networkx as nx
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
 import famsec_core as fc
@@ -94,6 +94,7 @@ def test_the_update_is_bayes_over_the_joint_model(step: tuple) -> None:
     filt = ExactBeliefFilter(task.tabular().factored, model)
     got = filt.update(belief, u, u_next, bits)
     ref = filt.update_reference(belief, u, u_next, bits)
+    event(f"status {got.status.name}")
     # a distribution, 0 at the UGV's node
     assert got.belief.sum() == pytest.approx(1.0, abs=1e-12)
     assert (got.belief >= 0).all()
