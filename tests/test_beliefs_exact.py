@@ -65,8 +65,9 @@ def steps(draw: st.DrawFn) -> tuple:
 
 
 def _brute_force(task: fc.Task, model: SensorObservationModel, belief: np.ndarray, u: int,
-                 a: int, u_next: int, bits: tuple) -> np.ndarray | None:
-    """Bayes over the joint (u, p) transitions of the tabular export (None: impossible)."""
+                 a: int, u_next: int, bits: tuple) -> tuple[np.ndarray | None, float]:
+    """Bayes over the joint (u, p) transitions of the tabular export: the posterior (None:
+    impossible) and the normaliser P(u', o, episode goes on | b, a)."""
     mdp = task.tabular()
     n = task.n_nodes
     post = np.zeros(n)
@@ -84,7 +85,7 @@ def _brute_force(task: fc.Task, model: SensorObservationModel, belief: np.ndarra
                 lik *= d if o else 1.0 - d
             post[p2 - 1] += belief[p] * q * lik
     total = post.sum()
-    return post / total if total > 0 else None
+    return (post / total if total > 0 else None), float(total)
 
 
 @settings(max_examples=150, deadline=None)
@@ -107,12 +108,18 @@ def test_the_update_is_bayes_over_the_joint_model(step: tuple) -> None:
     else:
         assert got.log_evidence == ref.log_evidence == -np.inf
     # = Bayes over the joint export
-    bayes = _brute_force(task, model, belief, u, a, u_next, bits)
+    bayes, total = _brute_force(task, model, belief, u, a, u_next, bits)
     if bayes is None:
         assert got.flagged
     else:
         assert got.status is BeliefStatus.OK
         np.testing.assert_allclose(got.belief, bayes, rtol=1e-9, atol=1e-14)
+        # the evidence is the joint normaliser without the UGV's own move probability
+        lay = task.tabular().factored
+        lo, hi = lay.controlled_ptr[u * lay.n_actions + a], \
+            lay.controlled_ptr[u * lay.n_actions + a + 1]
+        k = lay.controlled_prob[lo:hi][lay.controlled_next[lo:hi] == u_next].sum()
+        assert got.log_evidence == pytest.approx(np.log(total / k), rel=1e-9, abs=1e-9)
 
 
 def test_the_swap_pair_is_left_out_only_with_swap_is_capture() -> None:
