@@ -33,6 +33,7 @@ from . import contracts
 from .components import Policy, Solver, Task
 from .episode_runner import run_episode
 from .errors import FamsecError, ParameterError
+from .parent_death import die_with_parent
 from .progress import Progress
 from .seeding import EpisodeSeeds
 from .values import EpisodeRecord
@@ -186,9 +187,14 @@ def _build(lo: int, packed: _Packed) -> list[EpisodeRecord]:
             for i in range(len(rewards))]
 
 
-def _worker_init() -> None:
-    """Local workers leave Ctrl-C to the parent, which stops them (no traceback each)."""
+def _worker_init(parent_pid: int) -> None:
+    """Local workers leave Ctrl-C to the parent, which stops them (no traceback each),
+    end at once on SIGTERM (the parent's way of stopping them; the command's own SIGTERM
+    handler, inherited by a fork, is undone) and die with the parent (no orphan keeps
+    computing after a ``kill -9`` of famsec)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    die_with_parent(parent_pid)
 
 
 def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, _Packed, str]:
@@ -304,7 +310,7 @@ class _Runner:
                                                              self.local.solver)))
         pool = ProcessPoolExecutor(max_workers=workers - 1,
                                    mp_context=multiprocessing.get_context(method),
-                                   initializer=_worker_init)
+                                   initializer=_worker_init, initargs=(os.getpid(),))
         self.workers_used, self.method = workers, method
         # Objects alive now are left out of garbage collection while the children run:
         # a collector pass in a forked child would write to every page it inherited

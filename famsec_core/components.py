@@ -320,23 +320,27 @@ class Factor(Component):
             raise TypeError(f"{cls.__name__}.factor_kind = {fk!r}; expected one of {FACTOR_KINDS}")
 
     def assess(self, evidence: Evidence) -> FactorResult:
-        """Check the evidence type, then :meth:`compute`; check that it gave a FactorResult.
+        """Check the evidence type and its minimums (:mod:`famsec_core.evidence_minimums`:
+        too little is refused, or flagged), then :meth:`compute`; check that it gave a
+        FactorResult.
 
         An unexpected exception in ``compute``, or a result that is not a
         :class:`~famsec_core.values.FactorResult`, raises a PluginError naming the factor.
         """
         from . import contracts
         from .errors import EvidenceError
+        from .evidence_minimums import apply_minimums, refuse_too_little
 
         if not isinstance(evidence, self.evidence):
             raise EvidenceError(f"{self.label()} needs {self.evidence.__name__} evidence, got "
                                 f"{type(evidence).__name__}")
+        refuse_too_little(evidence)
         with contracts.calling(self, "compute()"):
             result = self.compute(evidence)
         if not isinstance(result, FactorResult):
             raise contracts.broken(self, f"compute() returned {type(result).__name__}; "
                                          "expected a FactorResult")
-        return result
+        return apply_minimums(evidence, result)
 
     @abc.abstractmethod
     def compute(self, evidence: Any) -> FactorResult:

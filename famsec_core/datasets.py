@@ -26,6 +26,7 @@ from __future__ import annotations
 import io
 import json
 import os
+import zipfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar, cast
@@ -37,9 +38,10 @@ from .atomic_files import atomic_write_bytes
 from .components import Component, Solver, Task
 from .converters import str_tuple
 from .designs import Axis, design_points
-from .errors import EvidenceError, ParameterError, StoreError
+from .errors import EvidenceError, FamsecError, ParameterError, StoreError
 from .integers import check_integer
 from .params import suggest
+from .resources import check_fits
 from .store import ResultStore
 from .surrogates.inputs import SurrogateInputs
 from .surrogates.metadata import package_versions
@@ -176,23 +178,41 @@ class Dataset:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Dataset:
-        """Read a file written by :meth:`save`; refuse other files and format versions."""
+        """Read a file written by :meth:`save`; refuse other files and format versions.
+
+        Whatever is wrong with the file (not an NPZ archive, an ``.npy`` array, truncated,
+        arrays missing or of the wrong shape or type, metadata missing or malformed), the
+        refusal is one StoreError naming the file."""
         p = Path(path)
+        if p.is_dir():
+            raise StoreError(f"dataset file {str(p)!r} is a folder; expected a dataset file "
+                             "(famsec surrogate dataset --out)")
         if not p.is_file():
             raise StoreError(f"dataset file {str(p)!r} does not exist")
         try:
-            with np.load(p, allow_pickle=False) as z:
-                data = {k: z[k] for k in z.files}
-        except (OSError, ValueError, EOFError) as exc:
-            raise StoreError(f"{str(p)!r} is not a famsec dataset (not an NPZ file: "
-                             f"{exc})") from None
+            return cls._load(p)
+        except FamsecError:
+            raise
+        except (OSError, EOFError, ValueError, KeyError, TypeError, AttributeError,
+                IndexError, zipfile.BadZipFile) as exc:
+            raise StoreError(f"{str(p)!r} is not a famsec dataset, or is damaged "
+                             f"({type(exc).__name__}: {exc})") from None
+
+    @classmethod
+    def _load(cls, p: Path) -> Dataset:
+        loaded = np.load(p, allow_pickle=False)
+        if not isinstance(loaded, np.lib.npyio.NpzFile):
+            raise StoreError(f"{str(p)!r} is a single numpy array (.npy), not a famsec "
+                             "dataset (an NPZ archive from famsec surrogate dataset)")
+        with loaded as z:
+            data = {k: z[k] for k in z.files}
         try:
             meta = json.loads(str(data["metadata"]))
         except (KeyError, json.JSONDecodeError):
             raise StoreError(f"{str(p)!r} is not a famsec dataset (no metadata)") from None
-        if meta.get("format") != DATASET_FORMAT:
+        if not isinstance(meta, dict) or meta.get("format") != DATASET_FORMAT:
             raise StoreError(f"{str(p)!r} is not a famsec dataset (format "
-                             f"{meta.get('format')!r})")
+                             f"{meta.get('format') if isinstance(meta, dict) else meta!r})")
         if meta.get("format_version") != DATASET_FORMAT_VERSION:
             raise StoreError(f"{str(p)!r} is dataset format version "
                              f"{meta.get('format_version')!r}; this famsec reads version "
@@ -287,6 +307,9 @@ def build_dataset(task: str | type[Task], solver: str | type[Solver],
     varied = tuple(a if isinstance(a, Axis) else Axis.parse(a) for a in axes)
     if not varied:
         raise ParameterError("a dataset needs at least one varied parameter (axis)")
+    rows = int(points) ** len(varied) if method == "grid" else int(points)
+    check_fits(rows * (8.0 * episodes + 8.0 * (2 * len(varied) + 4)),
+               f"a dataset of {rows} design points x {episodes} episodes")
     task_cls: type[Task] = _component_class(reg, "task", task)
     solver_cls: type[Solver] = _component_class(reg, "solver", solver)
     fixed = {"task": dict(task_params or {}), "solver": dict(solver_params or {})}

@@ -30,6 +30,7 @@ from .errors import ParameterError
 from .integers import check_integer
 from .keys import make_key
 from .progress import Progress, ProgressSpec
+from .resources import EPISODE_BYTES, check_fits, check_workers
 from .simulation_keys import key_is_stable, simulation_key, simulation_spec
 from .store import ResultStore
 from .values import RewardDistribution
@@ -125,9 +126,10 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     if not isinstance(solver, Solver):
         raise ParameterError(f"solver {solver!r} must be a famsec Solver")
     episodes = check_integer(episodes, "episodes", 1, MAX_EPISODES)
+    check_fits(episodes * EPISODE_BYTES, f"a run of episodes={episodes}")
     seed = check_integer(seed, "seed")
     if workers is not None:
-        workers = check_integer(workers, "workers", 1)
+        workers = check_workers(check_integer(workers, "workers", 1), "workers")
     if executor is not None and not isinstance(executor, Executor):
         raise ParameterError(f"executor {executor!r} must be a concurrent.futures.Executor")
     if not isinstance(record, bool):

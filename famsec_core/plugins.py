@@ -5,7 +5,9 @@ loaded, checked against the hook specifications and asked to register its compon
 a plugin that fails at any stage is recorded in ``Registry.failures`` with its
 distribution name and skipped, and the others still load. A plugin's registrations are
 all-or-nothing. Set ``FAMSEC_DISABLE_PLUGINS=name,other`` (entry-point or distribution
-names) to skip plugins.
+names) to skip plugins: a name there that is no installed plugin is reported with one
+warning (:class:`PluginWarning`, with a did-you-mean), and a component of a disabled
+plugin is reported as disabled, not unknown.
 """
 
 from __future__ import annotations
@@ -24,13 +26,17 @@ from .errors import FamsecError, PluginError
 from .params import suggest
 from .registry import PluginFailure, Registrar, Registry
 
-__all__ = ["ENTRY_POINT_GROUP", "DISABLE_ENV", "load_registry", "get_registry",
-           "reset_registry", "disabled_plugins"]
+__all__ = ["ENTRY_POINT_GROUP", "DISABLE_ENV", "PluginWarning", "load_registry",
+           "get_registry", "reset_registry", "disabled_plugins"]
 
 ENTRY_POINT_GROUP = "famsec"
 DISABLE_ENV = "FAMSEC_DISABLE_PLUGINS"
 
 _default: Registry | None = None
+
+
+class PluginWarning(RuntimeWarning):
+    """A plugin could not be loaded, or ``FAMSEC_DISABLE_PLUGINS`` names no plugin."""
 
 
 def disabled_plugins() -> set[str]:
@@ -96,13 +102,17 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
     registry = Registry()
     skip = disabled_plugins()
     pending: list[tuple[str, Any, str | None, str | None]] = []
+    known: set[str] = set()
+    held_back: dict[str, Any] = {}  # disabled plugins: loaded only to explain a lookup
     if entry_points:
         eps = sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: e.name)
         for ep in eps:
             dist = ep.dist.name if ep.dist is not None else None
             version = ep.dist.version if ep.dist is not None else None
+            known.update(n for n in (ep.name, dist) if n)
             if ep.name in skip or (dist and dist in skip):
                 registry.disabled.append(ep.name)
+                held_back[ep.name] = (ep.load, dist, version)
                 continue
             try:
                 module = ep.load()
@@ -112,18 +122,48 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
                 continue
             pending.append((ep.name, module, dist, version))
     for name, plugin in plugins:
+        known.add(name)
         if name in skip:
             registry.disabled.append(name)
+            held_back[name] = (lambda plugin=plugin: plugin, None, None)
         else:
             pending.append((name, plugin, None, None))
+    if held_back:
+        registry.disabled_owner = _DisabledOwner(held_back)
     for name, plugin, dist, version in pending:
         failure = _register_one(registry, name, plugin, dist, version)
         if failure is not None:
             registry.failures.append(failure)
+    for name in sorted(skip - known):
+        warnings.warn(f"{DISABLE_ENV} names {name!r}, which is no installed plugin, so it "
+                      f"disables nothing{suggest(name, known)}", PluginWarning,
+                      stacklevel=2)
     if warn:
         for failure in registry.failures:
-            warnings.warn(str(failure), RuntimeWarning, stacklevel=2)
+            warnings.warn(str(failure), PluginWarning, stacklevel=2)
     return registry
+
+
+class _DisabledOwner:
+    """Which disabled plugin supplies a component: asked only when a lookup fails, it
+    loads the disabled plugins into a registry of their own (a failure there is ignored:
+    the answer is then "unknown")."""
+
+    def __init__(self, held_back: dict[str, Any]) -> None:
+        self._held_back = held_back
+        self._shadow: Registry | None = None
+
+    def __call__(self, kind: str, name: str) -> str | None:
+        if self._shadow is None:
+            self._shadow = Registry()
+            for plugin_name, (load, dist, version) in self._held_back.items():
+                try:
+                    _register_one(self._shadow, plugin_name, load(), dist, version)
+                except Exception:
+                    continue
+        table = self._shadow._entries.get(kind, {})
+        entry = table.get(name)
+        return entry.plugin if entry is not None else None
 
 
 def get_registry() -> Registry:

@@ -90,6 +90,9 @@ class Registry:
         self.failures: list[PluginFailure] = []
         #: Plugins skipped because ``FAMSEC_DISABLE_PLUGINS`` names them.
         self.disabled: list[str] = []
+        #: Asked, on a failed lookup, which disabled plugin would supply ``(kind, name)``
+        #: (set by :func:`famsec_core.plugins.load_registry`; None: no plugin is disabled).
+        self.disabled_owner: Callable[[str, str], str | None] | None = None
 
     # -- adding -------------------------------------------------------------------------
     def add(self, component: type[Component], *, plugin: str = "<direct>",
@@ -153,6 +156,10 @@ class Registry:
             return table[name]
         if kind == "factor" and name in FACTOR_KINDS:
             return self.default_factor(name)
+        owner = self.disabled_owner(kind, name) if self.disabled_owner is not None else None
+        if owner is not None:
+            raise UnknownComponentError(f"{kind} {name!r} is disabled: its plugin {owner!r} "
+                                        "is named in FAMSEC_DISABLE_PLUGINS")
         pool = list(table) + (list(FACTOR_KINDS) if kind == "factor" else [])
         known = ", ".join(sorted(table)) or "none installed"
         raise UnknownComponentError(f"no {kind} named {name!r}{suggest(name, pool)} "
@@ -236,11 +243,16 @@ class Registry:
         return found.pop() if len(found) == 1 else None
 
     def _failure_note(self) -> str:
-        """A hint for lookup errors: plugins that failed to load may be the cause."""
-        if not self.failures:
-            return ""
-        names = ", ".join(repr(f.plugin) for f in self.failures)
-        return f"; plugins that failed to load: {names} (see `famsec plugins`)"
+        """A hint for lookup errors: plugins that failed to load, or were disabled, may be
+        the cause."""
+        note = ""
+        if self.failures:
+            names = ", ".join(repr(f.plugin) for f in self.failures)
+            note = f"; plugins that failed to load: {names} (see `famsec plugins`)"
+        if self.disabled:
+            note += ("; plugins disabled by FAMSEC_DISABLE_PLUGINS: "
+                     + ", ".join(repr(n) for n in self.disabled))
+        return note
 
     def _kind(self, kind: str) -> str:
         if kind not in self._entries:

@@ -7,19 +7,22 @@ of them is a different entry. The simulation engine keeps reward distributions i
 ``distributions`` namespace; other parts of famsec (surrogate datasets, resumable
 experiments) keep their own JSON payloads in namespaces of their own.
 
-Each entry is one JSON document, an envelope around the payload::
+Each entry is one JSON document, an envelope around the payload, with a sha256 of the
+payload's bytes (:mod:`famsec_core.entry_checksum`)::
 
-    {"format": "famsec-store", "format_version": 1, "namespace": ..., "key": ...,
-     "written": "2026-01-01T00:00:00Z", "payload": ...}
+    {"format": "famsec-store", "format_version": 2, "namespace": ..., "key": ...,
+     "written": "2026-01-01T00:00:00Z", "checksum": "sha256:...", "payload": ...}
 
 Writes are atomic (:mod:`famsec_core.atomic_files`): the bytes go to a temporary file in
 the entry's folder, are flushed and fsynced, and the file is renamed over the entry
 (``os.replace``), so readers see the old entry or the new one, never a mixture, and a
 killed writer leaves at most a stray temporary file (removed by
 :meth:`ResultStore.clear`). An entry that cannot be read (truncated by a disk fault,
-edited by hand, written by a newer famsec) is a miss: it is reported with a
-:class:`StoreWarning` and listed in :attr:`ResultStore.problems`, and the
-next write replaces it. Nothing is ever pickled.
+edited by hand so its payload fails the checksum, written by an earlier famsec without a
+checksum or by a newer one) is a miss, and so is a reward distribution whose contents
+disagree with themselves (samples, episode records, outcome totals and the episode count
+of its provenance): it is reported with one :class:`StoreWarning` and listed in
+:attr:`ResultStore.problems`, and the next write replaces it. Nothing is ever pickled.
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ from typing import Any
 import attrs
 
 from .atomic_files import atomic_write_bytes, is_temporary_file
+from .entry_checksum import seal, unseal
 from .errors import StoreError
 from .values import EpisodeRecord, FrozenMapping, RewardDistribution, to_jsonable
 
@@ -57,7 +61,8 @@ __all__ = [
 #: Environment variable naming the store's root folder.
 STORE_ENV = "FAMSEC_STORE"
 FORMAT = "famsec-store"
-FORMAT_VERSION = 1
+#: 2: the payload is checksummed (entries of version 1 have no checksum and are misses).
+FORMAT_VERSION = 2
 #: Namespace of the simulation engine's reward distributions.
 DISTRIBUTIONS = "distributions"
 
@@ -97,6 +102,27 @@ def _episode_json(e: EpisodeRecord) -> dict[str, Any]:
                 "steps": e.steps, "outcome": e.outcome, "states": None, "actions": None,
                 "rewards": None, "decisions": None}
     return e.to_json()
+
+
+def _check_consistent(dist: RewardDistribution, payload: Any) -> None:
+    """ValueError unless a stored distribution agrees with itself: its samples with the
+    episode count of its provenance and with its episode records, its outcome totals with
+    the records, its mean with its samples."""
+    n = dist.n
+    stated = dist.provenance.get("episodes")
+    if isinstance(stated, int) and stated != n:
+        raise ValueError(f"it holds {n} samples for a run of {stated} episodes")
+    if dist.episodes is not None:
+        if len(dist.episodes) != n:
+            raise ValueError(f"it holds {len(dist.episodes)} episode records for {n} samples")
+        outcomes = payload.get("outcomes") if isinstance(payload, Mapping) else None
+        if outcomes is not None and outcomes != dist.outcome_counts():
+            raise ValueError(f"its outcome totals {outcomes} disagree with its episode "
+                             f"records {dist.outcome_counts()}")
+    mean = payload.get("mean") if isinstance(payload, Mapping) else None
+    if dist.samples is not None and isinstance(mean, int | float) and not \
+            abs(mean - dist.mean) <= 1e-9 * max(1.0, abs(dist.mean)):
+        raise ValueError(f"its mean {mean!r} is not the mean of its samples ({dist.mean!r})")
 
 
 @attrs.frozen
@@ -176,14 +202,15 @@ class ResultStore:
 
     def _write(self, namespace: str, key: str, payload: Any) -> Path:
         target = self.path_for(namespace, key)
-        doc = {"format": FORMAT, "format_version": FORMAT_VERSION, "namespace": namespace,
-               "key": key, "written": _dt.datetime.now(_dt.UTC)
-               .strftime("%Y-%m-%dT%H:%M:%SZ"), "payload": payload}
+        header: dict[str, str | int] = {
+            "format": FORMAT, "format_version": FORMAT_VERSION, "namespace": namespace,
+            "key": key, "written": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")}
         try:
-            data = json.dumps(doc, ensure_ascii=False, allow_nan=False,
+            body = json.dumps(payload, ensure_ascii=False, allow_nan=False,
                               separators=(",", ":")).encode("utf-8")
         except (TypeError, ValueError) as exc:
             raise StoreError(f"payload for store key {key!r} is not JSON-able: {exc}") from None
+        data = seal(header, body)
         if self.compress:
             data = gzip.compress(data, compresslevel=6, mtime=0)
         try:
@@ -239,8 +266,9 @@ class ResultStore:
             raw = path.read_bytes()
             if path.name.endswith(".gz"):
                 raw = gzip.decompress(raw)
-            doc = json.loads(raw.decode("utf-8"))
-            if not isinstance(doc, dict) or doc.get("format") != FORMAT:
+            header, body = unseal(raw)
+            doc = {**header, "payload": json.loads(body.decode("utf-8"))}
+            if doc.get("format") != FORMAT:
                 raise ValueError("not a famsec store entry")
             version = doc.get("format_version")
             if not isinstance(version, int) or version > FORMAT_VERSION:
@@ -284,7 +312,9 @@ class ResultStore:
             if doc is None:
                 continue
             try:
-                return RewardDistribution.from_json(doc["payload"])
+                dist = RewardDistribution.from_json(doc["payload"])
+                _check_consistent(dist, doc["payload"])
+                return dist
             except _READ_ERRORS as exc:
                 self._problem(path, f"not a reward distribution: {type(exc).__name__}: {exc}")
         return None

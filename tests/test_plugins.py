@@ -18,8 +18,15 @@ import pytest
 import famsec_core
 from famsec_core import Registrar, hookimpl, load_registry
 from famsec_core.cli import main
+from famsec_core.errors import UnknownComponentError
 from famsec_core.hookspecs import HOOKS
-from famsec_core.plugins import DISABLE_ENV, ENTRY_POINT_GROUP, get_registry, reset_registry
+from famsec_core.plugins import (
+    DISABLE_ENV,
+    ENTRY_POINT_GROUP,
+    PluginWarning,
+    get_registry,
+    reset_registry,
+)
 from famsec_core.testing import ChainTask, ConstantSolver
 
 DotTask, ZeroSolver = ChainTask, ConstantSolver  # the testing kit's toy components
@@ -137,10 +144,30 @@ def test_wrong_kind_in_hook() -> None:
 
 def test_disable_env(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv(DISABLE_ENV, "first, third")
-    reg = load(plugin("first", famsec_register_tasks=registers(DotTask)),
-               plugin("second", famsec_register_solvers=registers(ZeroSolver, kind="solver")))
+    # 'third' is no plugin: one warning says so, with a did-you-mean (issue 19).
+    with pytest.warns(PluginWarning, match="names 'third', which is no installed plugin"):
+        reg = load(plugin("first", famsec_register_tasks=registers(DotTask)),
+                   plugin("second", famsec_register_solvers=registers(ZeroSolver,
+                                                                      kind="solver")))
     assert reg.names("task") == [] and reg.names("solver") == ["toy-constant"]
     assert reg.disabled == ["first"]
+
+
+def test_misspelt_disabled_name_suggests_the_plugin(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(DISABLE_ENV, "secnd")
+    with pytest.warns(PluginWarning, match="did you mean 'second'"):
+        load(plugin("second", famsec_register_solvers=registers(ZeroSolver, kind="solver")))
+
+
+def test_component_of_a_disabled_plugin_is_reported_as_disabled(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(DISABLE_ENV, "first")
+    reg = load(plugin("first", famsec_register_tasks=registers(DotTask)))
+    with pytest.raises(UnknownComponentError, match="is disabled: its plugin 'first'"):
+        reg.get("task", DotTask.name)
+    with pytest.raises(UnknownComponentError, match="plugins disabled by "
+                                                    "FAMSEC_DISABLE_PLUGINS: 'first'"):
+        reg.get("task", "no-such-task")
 
 
 def test_failures_warn_when_asked() -> None:

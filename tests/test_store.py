@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import gzip
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -67,7 +66,9 @@ def test_payload_round_trip(tmp_path, compress):
     assert s.keys("datasets") == ["k1"]
     raw = path.read_bytes()
     doc = json.loads(gzip.decompress(raw) if compress else raw)
-    assert doc["format"] == "famsec-store" and doc["format_version"] == 1
+    # Version 2 (was 1): entries carry a checksum of their payload (issue 19).
+    assert doc["format"] == "famsec-store" and doc["format_version"] == 2
+    assert doc["checksum"].startswith("sha256:")
     assert doc["namespace"] == "datasets" and doc["key"] == "k1"
 
 
@@ -283,15 +284,18 @@ def test_info_and_clear(tmp_path):
     assert s.delete("b", "k1") is False
 
 
+UNWRITABLE = Path("/proc/self")
+
+
+@pytest.mark.skipif(not UNWRITABLE.is_dir(), reason="needs Linux's /proc")
 def test_ensure_writable(tmp_path):
     s = ResultStore(tmp_path / "new" / "root")
     s.ensure_writable()
     assert s.root.is_dir()
-    if os.geteuid() != 0:  # root can write anywhere
-        ro = tmp_path / "ro"
-        ro.mkdir(mode=0o500)
-        with pytest.raises(StoreError, match="not writable"):
-            ResultStore(ro).ensure_writable()
+    # /proc/self is a folder no one may create files in, root included (CI runs as root,
+    # and root ignores a folder's permission bits, so a chmod 0o500 folder proves nothing).
+    with pytest.raises(StoreError, match="not writable"):
+        ResultStore(UNWRITABLE).ensure_writable()
 
 
 # -- code versions -------------------------------------------------------------------------

@@ -234,7 +234,7 @@ def test_cli_dataset_fit_show_assess(tmp_path, capsys):
     (["surrogate", "fit", "--surrogate", "gp", "--dataset", "{d}", "--out", "{o}", "-p",
       "bogus=1"], "has no parameter 'bogus'"),
     (["surrogate", "fit", "--surrogate", "gp", "--dataset", "{o}", "--out", "{o}"],
-     "would overwrite the dataset"),
+     "name the same file"),  # the one check of every command's paths (cli.paths)
     (["surrogate", "dataset", "--task", "toy-coin", "--solver", "risk-test", "--vary",
       "p=0:2", "--points", "4", "--episodes", "5", "--out", "{o}"], "got 2.0"),
     (["surrogate", "dataset", "--task", "toy-coin", "--solver", "risk-test", "--vary",

@@ -225,6 +225,23 @@ def _factors(c: Builder, a: Assessment) -> dict[str, Factor]:
     return out
 
 
+def _check_x_q_minimum(c: Builder, a: Assessment) -> None:
+    """x_Q refuses fewer than MIN_SAMPLES episodes of a solver (a sample std needs two;
+    :mod:`famsec_core.evidence_minimums`): said now, before any episode is simulated."""
+    from ..evidence_minimums import MIN_SAMPLES
+
+    runs = [("episodes", a.episodes)]
+    if isinstance(a.trusted, SimulatedTrusted):
+        own = a.trusted.episodes
+        runs.append(("trusted.episodes" if own is not None else "episodes",
+                     own if own is not None else a.episodes))
+    for key, episodes in runs:
+        if episodes < MIN_SAMPLES:
+            raise c.fail(key, f"{episodes} episode{'s' if episodes != 1 else ''} per run; x_Q "
+                         f"needs at least {MIN_SAMPLES} of each solver (a sample standard "
+                         "deviation needs two)")
+
+
 def _surrogate(c: Builder, trusted: SurrogateTrusted) -> Any:
     from ..surrogates import load_surrogate
 
@@ -278,6 +295,8 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
                                 plan_field(c, a, task, window)))
     if a.trusted is None:
         notes.append("x_Q is left out: no trusted reference is declared")
+    else:
+        _check_x_q_minimum(c, a)
     path = a.trusted.path if isinstance(a.trusted, SurrogateTrusted) else None
     history = open_past_runs(c, a)  # opened last: nothing after it can fail
     return Plan(a, tuple(points), factors, surrogate, path, interpretation, tuple(notes),

@@ -1,9 +1,12 @@
 """The ``famsec`` command line: built-in subcommands plus those plugins register.
 
 Exit statuses (docs/cli.md): 0 success; 1 a check that ran and failed; 2 bad input; 3 a
-bug (a plugin breaking its contract, or an unexpected exception); 130 interrupted. Every
-error is one line ``famsec: error: ...``; ``FAMSEC_DEBUG=1`` or ``--traceback`` adds the
-traceback.
+bug (a plugin breaking its contract, or an unexpected exception); 130 interrupted (Ctrl-C),
+143 terminated (SIGTERM, handled as Ctrl-C is). Every error is one line ``famsec: error:
+...`` and every warning one line ``famsec: warning: ...`` (Python warnings from famsec,
+numpy, scikit-learn and the rest included); ``FAMSEC_DEBUG=1`` or ``--traceback`` adds the
+traceback. Before a command runs, the paths it declared (:mod:`famsec_core.cli.paths`) are
+checked: none it writes may name a file it reads or another it writes.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import sys
 import traceback
 from collections.abc import Sequence
@@ -19,9 +23,11 @@ from .. import contracts
 from ..errors import FamsecError, PluginError
 from ..plugins import get_registry
 from .helpers import fail
+from .paths import check_distinct, check_writable, declared_paths
+from .signals import Terminated, one_line_warnings, sigterm_as_interrupt
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT", "EXIT_BUG",
-           "EXIT_INTERRUPTED", "DEBUG_ENV"]
+           "EXIT_INTERRUPTED", "EXIT_TERMINATED", "DEBUG_ENV"]
 
 #: Modules under famsec_core.cli, each with ``NAME``, ``HELP``, ``add_parser`` and ``run``.
 BUILTIN_COMMANDS = ("plugins", "factor", "solve", "simulate", "surrogate", "assess", "run",
@@ -35,6 +41,8 @@ EXIT_BAD_INPUT = 2
 #: A bug: a plugin's component broke its contract or raised unexpectedly (PluginError).
 EXIT_BUG = 3
 EXIT_INTERRUPTED = 130
+#: Terminated by SIGTERM (128 + 15), handled as Ctrl-C is: finished work kept, no partial file.
+EXIT_TERMINATED = 143
 #: Set to 1 to print the traceback of an error after its one-line message.
 DEBUG_ENV = "FAMSEC_DEBUG"
 
@@ -59,7 +67,24 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help)
         cmd.add_parser(p)
         p.set_defaults(_run=cmd.run, _command=cmd)
+    _accept_negative_numbers(parser)
     return parser
+
+
+#: What argparse takes for a negative number rather than an option: ``-2000``, ``-1e4``,
+#: ``-.5``, ``-inf``, ``-2000,2000`` (no famsec option starts with a digit).
+_NEGATIVE_NUMBER = re.compile(r"^-(\.?\d|inf$|infinity$)", re.IGNORECASE)
+
+
+def _accept_negative_numbers(parser: argparse.ArgumentParser) -> None:
+    """Let option values be negative numbers in any float spelling (``--reward-range -1e4
+    1e4``): argparse's own rule only knows ``-123`` and ``-1.5``, and takes ``-1e4`` for an
+    unknown option. The rule is argparse's ``_negative_number_matcher``, on every parser."""
+    parser._negative_number_matcher = _NEGATIVE_NUMBER
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                _accept_negative_numbers(sub)
 
 
 def _debug(args: argparse.Namespace | None) -> bool:
@@ -72,10 +97,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = "famsec"
     args: argparse.Namespace | None = None
     try:
-        parser = build_parser()
-        args = parser.parse_args(argv)
-        command = f"famsec {args.command}"
-        return int(args._run(args) or 0)
+        with one_line_warnings(), sigterm_as_interrupt():
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            command = f"famsec {args.command}"
+            args._paths = declared_paths(args, parser)  # for a command that adds more
+            check_distinct(args._paths)
+            check_writable(args._paths)
+            return int(args._run(args) or 0)
     except BrokenPipeError:
         # The reader stopped reading (``famsec plugins | head``): not an error. Later writes,
         # and the interpreter's flush at exit, go nowhere instead of failing again.
@@ -83,7 +112,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_OK
     except (Exception, KeyboardInterrupt) as exc:  # argparse's SystemExit passes (2, or 0)
         code, message = _exit_status(exc, command, args)
-        if _debug(args) and code != EXIT_INTERRUPTED:
+        if _debug(args) and code not in (EXIT_INTERRUPTED, EXIT_TERMINATED):
             traceback.print_exception(exc, file=sys.stderr)
         return fail(message, code=code)
 
@@ -104,6 +133,8 @@ def _exit_status(exc: BaseException, command: str, args: argparse.Namespace | No
     if isinstance(exc, OverflowError):
         return EXIT_BAD_INPUT, (f"a number in {command!r} is too large to compute with "
                                 f"({exc}); ask for smaller sizes or values")
+    if isinstance(exc, Terminated):
+        return EXIT_TERMINATED, "terminated (SIGTERM)"
     if isinstance(exc, KeyboardInterrupt):
         return EXIT_INTERRUPTED, "interrupted"
     if isinstance(exc, OSError):

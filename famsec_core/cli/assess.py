@@ -32,6 +32,7 @@ from .helpers import (
     print_json,
     run_one_candidate,
 )
+from .paths import input_path
 
 __all__ = ["NAME", "HELP", "OPTIONS", "add_parser", "run", "surrogate_lines"]
 
@@ -45,12 +46,12 @@ OPTIONS: Mapping[str, str] = {
     "candidates[0]": "--solver/-s", "candidates[0].solver": "--solver",
     "candidates[0].params": "-s/--solver-param",
     "trusted": "--surrogate", "trusted.solver_inputs": "--solver-input",
-    "factors": "--factor/-F",
+    "factors": "--factor/-F", "episodes": "--episodes",
 }
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--surrogate", required=True, metavar="MODEL",
+    p.add_argument("--surrogate", required=True, type=input_path, metavar="MODEL",
                    help="a model file written by `famsec surrogate fit`")
     add_component_arguments(p)
     p.add_argument("--episodes", required=True, metavar="N", help="candidate episodes (>= 1)")

@@ -34,6 +34,7 @@ from ..evidence import (
 from ..plugins import get_registry
 from ..values import RewardDistribution, RewardRange
 from .helpers import build_component, print_json
+from .paths import input_path
 from .reward_files import REWARD_FILE_FORMATS, read_rewards
 
 __all__ = ["NAME", "HELP", "OPTIONS_OF_KIND", "add_parser", "run"]
@@ -69,19 +70,20 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                         "implementation) or an implementation's name")
     p.add_argument("--param", "-p", action="append", default=[], metavar="KEY=VALUE",
                    help="a factor parameter (repeatable); see `famsec factor NAME --describe`")
-    p.add_argument("--samples", metavar="FILE",
+    p.add_argument("--samples", type=input_path, metavar="FILE",
                    help=f"x_O: the outcome samples ({REWARD_FILE_FORMATS})")
-    p.add_argument("--trusted", metavar="FILE",
+    p.add_argument("--trusted", type=input_path, metavar="FILE",
                    help="x_Q: the trusted solver's rewards (a reward file, as --samples)")
-    p.add_argument("--candidate", metavar="FILE",
+    p.add_argument("--candidate", type=input_path, metavar="FILE",
                    help="x_Q: the candidate solver's rewards (a reward file, as --samples)")
     # Parsed in run(), not by argparse, so a non-number is one `famsec: error:` line.
-    p.add_argument("--reward-range", nargs=2, metavar=("LO", "HI"),
-                   help="x_Q: the global reward range (default: min and max of both files)")
-    p.add_argument("--observations", metavar="FILE",
+    p.add_argument("--reward-range", nargs="+", metavar="LO HI",
+                   help="x_Q: the global reward range, as LO HI or LO,HI (negative numbers "
+                        "as they are: -2000 2000; default: min and max of both files)")
+    p.add_argument("--observations", type=input_path, metavar="FILE",
                    help='x_M: observed transitions, JSON Lines: {"state": ..., "action": a, '
                         '"next_state": ...} per line, scored against --task\'s model')
-    p.add_argument("--history", metavar="FILE",
+    p.add_argument("--history", type=input_path, metavar="FILE",
                    help="x_P: a history file of past runs (famsec_core.HistoryStore)")
     p.add_argument("--task", metavar="NAME",
                    help="x_M: the task whose tabular model the observations are scored "
@@ -134,6 +136,17 @@ def _number(text: str, what: str) -> float:
         raise FamsecError(f"{what} {text!r} is not a number") from None
 
 
+def _range_bounds(values: list[str]) -> tuple[float, float]:
+    """``--reward-range``'s two numbers: ``LO HI`` or ``LO,HI``."""
+    parts = [p for v in values for p in v.split(",")] if len(values) == 1 else list(values)
+    if len(parts) != 2 or not all(p.strip() for p in parts):
+        raise FamsecError(f"--reward-range {' '.join(values)!r}: expected two numbers, "
+                          "LO HI or LO,HI (e.g. -2000 2000)")
+    low, high = (_number(v.strip(), f"--reward-range {w}")
+                 for v, w in zip(parts, ("LO", "HI"), strict=True))
+    return low, high
+
+
 def _rewards(path: str) -> RewardDistribution:
     return RewardDistribution.from_samples(read_rewards(path), provenance={"file": path})
 
@@ -141,8 +154,7 @@ def _rewards(path: str) -> RewardDistribution:
 def _quality(args: argparse.Namespace) -> SolverQualityEvidence:
     rr = None
     if args.reward_range is not None:
-        low, high = (_number(v, f"--reward-range {w}")
-                     for v, w in zip(args.reward_range, ("LO", "HI"), strict=True))
+        low, high = _range_bounds(args.reward_range)
         rr = RewardRange(low, high, source="--reward-range")
     trusted, candidate = _rewards(args.trusted), _rewards(args.candidate)
     if rr is None:
@@ -214,4 +226,6 @@ def run(args: argparse.Namespace) -> int:
         iv = (f"  {100 * result.interval.level:g}% interval [{result.interval.low:.4f}, "
               f"{result.interval.high:.4f}]" if result.interval else "")
         print(f"{result.kind} ({result.factor}) = {result.value:.4f}  {result.label}{iv}")
+        for flag in result.flags:  # what changes the number's meaning is never JSON-only
+            print(f"  warning ({flag.code}): {flag.message}")
     return 0

@@ -6,7 +6,8 @@ built-in commands do; these are the pieces they share (docs/plugin-guide.md):
 - output: :func:`fail` (the one-line error), :func:`print_json`;
 - arguments: :func:`add_component_arguments` (``--task``/``-t``, ``--solver``/``-s``),
   :func:`add_store_arguments` (``--store``/``--no-store``);
-- parsing: :func:`parse_int`, :func:`parse_assignments` (``KEY=VALUE``),
+- parsing: :func:`parse_int`, :func:`parse_workers` (``--workers``, bounded by the
+  machine), :func:`parse_assignments` (``KEY=VALUE``),
   :func:`parse_number_assignments` (``KEY=NUMBER``), :func:`parse_factor_params`
   (``NAME:KEY=VALUE``), :func:`read_rewards` (a file of episode rewards),
   :func:`check_out_path` (a file to write);
@@ -31,8 +32,10 @@ from typing import TYPE_CHECKING, Any, Literal, overload
 from ..components import Component, Factor, Interpreter, Solver, Surrogate, Task
 from ..errors import FamsecError, ParameterError, StoreError
 from ..integers import allowed_integers, check_integer
+from ..resources import check_workers
 from ..store import ResultStore, default_root
 from ..values import to_jsonable
+from .paths import update_path
 from .reward_files import read_rewards
 
 if TYPE_CHECKING:
@@ -41,7 +44,8 @@ if TYPE_CHECKING:
     from ..values import SelfConfidenceReport
 
 __all__ = ["fail", "print_json", "add_component_arguments", "add_store_arguments",
-           "parse_int", "parse_assignments", "parse_number_assignments", "parse_factor_params",
+           "parse_int", "parse_workers", "parse_assignments", "parse_number_assignments",
+           "parse_factor_params",
            "read_rewards", "check_out_path", "build_component", "parse_component_params",
            "result_store", "plan_from_options", "add_report_arguments", "run_one_candidate"]
 
@@ -70,7 +74,7 @@ def add_component_arguments(p: argparse.ArgumentParser) -> None:
 def add_store_arguments(p: argparse.ArgumentParser) -> None:
     """``--store DIR`` or ``--no-store`` (read by :func:`result_store`)."""
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--store", metavar="DIR",
+    where.add_argument("--store", type=update_path, metavar="DIR",
                        help=f"the result store folder (default: $FAMSEC_STORE or "
                             f"{default_root()})")
     where.add_argument("--no-store", action="store_true",
@@ -85,6 +89,15 @@ def parse_int(text: str, option: str, low: int | None = 0, high: int | None = No
         raise ParameterError(f"{option} {text!r} is not an integer; expected "
                              f"{allowed_integers(low, high)}") from None
     return check_integer(value, option, low, high)
+
+
+def parse_workers(text: str | None, option: str = "--workers") -> int | None:
+    """A ``--workers`` value: None when not given, else an integer from 1 up to this
+    machine's limit (:func:`famsec_core.resources.worker_limit`), or one ParameterError
+    line naming the option and the limit."""
+    if text is None:
+        return None
+    return check_workers(parse_int(text, option, low=1), option)
 
 
 def parse_assignments(items: Sequence[str], option: str) -> dict[str, str]:
@@ -217,7 +230,7 @@ def run_one_candidate(args: argparse.Namespace, assessment: Assessment,
     ``--store``/``--no-store``) and return the candidate's report with the run's notes."""
     from ..assessment.run import run_assessment
 
-    workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
+    workers = parse_workers(args.workers)
     plan = plan_from_options(assessment, options)
     if args.toml:
         plan.close()

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..scaffold import KINDS, create_plugin
+from .paths import output_path
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
@@ -26,7 +27,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     plugin.add_argument("--kinds", default=",".join(KINDS), metavar="KINDS",
                         help=f"comma-separated component kinds to write skeletons for "
                         f"(default: {','.join(KINDS)})")
-    plugin.add_argument("--dir", default=".", metavar="DIR",
+    plugin.add_argument("--dir", default=".", type=output_path, metavar="DIR",
                         help="the folder to create it in (default: the current one)")
 
 

@@ -5,11 +5,19 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..assessment import load
+from ..assessment import Assessment, load
+from ..assessment.declaration import HistoryFile, ObservationsFile, SurrogateTrusted
 from ..assessment.plan import build_plan
 from ..assessment.run import run_assessment
 from ..atomic_files import atomic_write_text
-from .helpers import add_store_arguments, check_out_path, parse_int, print_json, result_store
+from .helpers import (
+    add_store_arguments,
+    check_out_path,
+    parse_workers,
+    print_json,
+    result_store,
+)
+from .paths import NamedPath, check_distinct, declared_paths, input_path, output_path
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
@@ -18,23 +26,44 @@ HELP = "run an assessment file: every candidate's self-confidence report"
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="FILE.toml", help="the assessment file (schema 1)")
+    p.add_argument("file", type=input_path, metavar="FILE.toml",
+                   help="the assessment file (schema 1)")
     p.add_argument("--check", action="store_true",
                    help="check the file and build every component, print the plan, simulate "
                         "nothing")
     p.add_argument("--json", action="store_true",
                    help="print the result as JSON (it round-trips: AssessmentResult.from_json)")
-    p.add_argument("--html", metavar="OUT", help="also write an HTML report to OUT")
+    p.add_argument("--html", type=output_path, metavar="OUT",
+                   help="also write an HTML report to OUT")
     p.add_argument("--workers", metavar="W",
                    help="worker processes (default: the CPUs, in-process for small runs)")
     add_store_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
+def _declared_in(assessment: Assessment, source: str) -> list[NamedPath]:
+    """The files the assessment itself names: read (a surrogate, observations) or read
+    and written (a history it records to), each named by its key in ``source``."""
+    out = []
+    if isinstance(assessment.trusted, SurrogateTrusted):
+        out.append(NamedPath(f"{source}: trusted.surrogate", str(assessment.trusted.path),
+                             "input"))
+    for kind, evidence in assessment.evidence.items():
+        if isinstance(evidence, ObservationsFile):
+            out.append(NamedPath(f"{source}: evidence.{kind}.path", str(evidence.path),
+                                 "input"))
+        elif isinstance(evidence, HistoryFile):
+            out.append(NamedPath(f"{source}: evidence.{kind}.path", str(evidence.path),
+                                 "update" if evidence.record else "input"))
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
-    workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None
+    workers = parse_workers(args.workers)
     html = check_out_path(args.html, "--html") if args.html is not None else None
     assessment = load(args.file)
+    declared = getattr(args, "_paths", None) or declared_paths(args)
+    check_distinct([*declared, *_declared_in(assessment, args.file)])
     plan = build_plan(assessment, source=args.file)
     if args.check:
         plan.close()

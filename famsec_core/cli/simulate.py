@@ -17,9 +17,11 @@ from .helpers import (
     build_component,
     check_out_path,
     parse_int,
+    parse_workers,
     print_json,
     result_store,
 )
+from .paths import output_path
 
 __all__ = ["NAME", "HELP", "add_parser", "run", "result_json"]
 
@@ -35,7 +37,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="worker processes (default: the CPUs, in-process for small runs)")
     p.add_argument("--record", action="store_true",
                    help="keep each episode's trajectory and decisions (written by --out)")
-    p.add_argument("--out", metavar="FILE",
+    p.add_argument("--out", type=output_path, metavar="FILE",
                    help="write the full distribution with episode records as JSON")
     add_store_arguments(p)
     p.add_argument("--json", action="store_true",
@@ -85,7 +87,7 @@ def _print_text(dist: RewardDistribution, task: Task, solver: Solver) -> None:
 def run(args: argparse.Namespace) -> int:
     episodes = parse_int(args.episodes, "--episodes", low=1, high=MAX_EPISODES)
     seed = parse_int(args.seed, "--seed", low=0)
-    workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None
+    workers = parse_workers(args.workers)
     out = check_out_path(args.out) if args.out is not None else None
     task = build_component("task", args.task, args.task_param)
     solver = build_component("solver", args.solver, args.solver_param)

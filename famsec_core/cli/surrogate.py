@@ -18,7 +18,6 @@ import numpy as np
 from ..datasets import Dataset, build_dataset
 from ..designs import DESIGNS, Axis
 from ..engine import MAX_EPISODES
-from ..errors import ParameterError
 from ..plugins import get_registry
 from ..surrogates import SurrogateTemplate, load_surrogate
 from .helpers import (
@@ -26,9 +25,11 @@ from .helpers import (
     add_store_arguments,
     check_out_path,
     parse_int,
+    parse_workers,
     print_json,
     result_store,
 )
+from .paths import input_path, output_path
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
@@ -56,7 +57,8 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     d.add_argument("--seed", default="0", metavar="S",
                    help="seed of the design and of every point's simulation (default 0)")
     d.add_argument("--workers", metavar="W", help="worker processes per simulation")
-    d.add_argument("--out", required=True, metavar="FILE", help="the dataset file to write")
+    d.add_argument("--out", required=True, type=output_path, metavar="FILE",
+                   help="the dataset file to write")
     add_store_arguments(d)
     d.add_argument("--json", action="store_true", help="print the dataset summary as JSON")
     d.set_defaults(_action=_dataset)
@@ -66,8 +68,10 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                        "std on a dataset written by `famsec surrogate dataset`.")
     f.add_argument("--surrogate", required=True, metavar="NAME",
                    help="the surrogate (xgboost, gp, mlp, or another installed one)")
-    f.add_argument("--dataset", required=True, metavar="FILE", help="the training data (NPZ)")
-    f.add_argument("--out", required=True, metavar="MODEL", help="the model file to write")
+    f.add_argument("--dataset", required=True, type=input_path, metavar="FILE",
+                   help="the training data (NPZ)")
+    f.add_argument("--out", required=True, type=output_path, metavar="MODEL",
+                   help="the model file to write")
     f.add_argument("--param", "-p", action="append", default=[], metavar="KEY=VALUE",
                    help="a surrogate parameter (repeatable); see --describe")
     f.add_argument("--json", action="store_true", help="print the fit summary as JSON")
@@ -75,7 +79,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
 
     s = sub.add_parser("show", help="print a model file's metadata",
                        description="Print what a surrogate model file holds.")
-    s.add_argument("model", metavar="MODEL", help="the model file")
+    s.add_argument("model", type=input_path, metavar="MODEL", help="the model file")
     s.add_argument("--json", action="store_true", help="print the metadata as JSON")
     s.set_defaults(_action=_show)
 
@@ -93,7 +97,7 @@ def _dataset(args: argparse.Namespace) -> int:
     points = parse_int(args.points, "--points", low=1)
     episodes = parse_int(args.episodes, "--episodes", low=2, high=MAX_EPISODES)
     seed = parse_int(args.seed, "--seed", low=0)
-    workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
+    workers = parse_workers(args.workers)
     out = check_out_path(args.out)
     reg = get_registry()
     task_cls = reg.get("task", args.task)
@@ -130,9 +134,7 @@ def _fit(args: argparse.Namespace) -> int:
     params = cls.params.parse_assignments(args.param, owner=cls.label())
     surrogate = cls(**params)
     out = check_out_path(args.out)
-    path = Path(args.dataset)
-    if path.resolve() == out.resolve():
-        raise ParameterError(f"--out {args.out!r} would overwrite the dataset")
+    path = Path(args.dataset)  # --out over --dataset: refused by famsec_core.cli.paths
     ds = Dataset.load(path)
     t0 = time.perf_counter()
     ds.fit(surrogate, path=str(path))

@@ -4,8 +4,9 @@ Shared by every factor that reports an interval over finite samples (x_Q, x_O, x
 factor's statistic is written once, vectorised over rows: it receives, for each
 sample set, an integer array of shape ``(rows, n_i)`` of resampled episode indices and
 returns one value per row. :func:`bootstrap` draws the indices in chunks (so memory
-stays bounded for large sample sets) and :func:`percentile_interval` turns the
-resampled values into an :class:`~famsec_core.Interval`.
+stays bounded for large sample sets; a long one shows a progress bar on a terminal)
+and :func:`percentile_interval` turns the resampled values into an
+:class:`~famsec_core.Interval`.
 
 Determinism: sample set ``i`` draws from its own stream,
 ``default_rng(SeedSequence(seed).spawn(len(sizes))[i])``, and the chunk size depends
@@ -20,10 +21,12 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..params import Param
+from ..progress import Progress
 from ..values import Interval
 
 __all__ = [
     "CHUNK_ELEMENTS",
+    "PROGRESS_ELEMENTS",
     "BOOTSTRAP_PARAMS",
     "bootstrap",
     "bootstrap_rngs",
@@ -34,6 +37,9 @@ __all__ = [
 
 #: Upper bound on resampled indices held in memory at once (per sample set).
 CHUNK_ELEMENTS = 2_000_000
+#: A bootstrap drawing more indices than this in all shows a progress bar on a terminal
+#: (about a second of work on these machines; a 100 MB sample file is minutes).
+PROGRESS_ELEMENTS = 50_000_000
 
 #: The parameters of a factor's bootstrap interval: how many resamples (0: none), the
 #: confidence level and the seed.
@@ -72,12 +78,15 @@ def bootstrap(statistic: Callable[..., np.ndarray], sizes: Sequence[int], resamp
     index_rngs, extra_rngs = rngs[:len(sizes)], rngs[len(sizes):]
     chunk = max(1, CHUNK_ELEMENTS // max(sizes))
     out = np.empty(resamples, dtype=float)
-    for start in range(0, resamples, chunk):
-        rows = min(chunk, resamples - start)
-        idx = [rng.integers(0, n, size=(rows, n)) for rng, n in zip(index_rngs, sizes,
-                                                                     strict=True)]
-        more = list(extra(rows, extra_rngs)) if extra is not None else []
-        out[start:start + rows] = statistic(*idx, *more)
+    shown = None if resamples * sum(sizes) > PROGRESS_ELEMENTS else False
+    with Progress(resamples, shown, desc="bootstrap", unit="resample") as bar:
+        for start in range(0, resamples, chunk):
+            rows = min(chunk, resamples - start)
+            idx = [rng.integers(0, n, size=(rows, n)) for rng, n in zip(index_rngs, sizes,
+                                                                         strict=True)]
+            more = list(extra(rows, extra_rngs)) if extra is not None else []
+            out[start:start + rows] = statistic(*idx, *more)
+            bar.update(rows)
     return out
 
 

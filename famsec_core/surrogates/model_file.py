@@ -60,6 +60,9 @@ def write_model_file(path: str | os.PathLike[str], model: ModelFile) -> None:
 def read_model_file(path: str | os.PathLike[str]) -> ModelFile:
     """Read and verify a model file: format tag, format version, then the sha256."""
     p = Path(path)
+    if p.is_dir():
+        raise StoreError(f"surrogate model file {str(p)!r} is a folder; expected a model file "
+                         "(famsec surrogate fit --out)")
     if not p.exists():
         raise StoreError(f"surrogate model file {str(p)!r} does not exist")
     try:

@@ -20,7 +20,7 @@ import attrs
 import numpy as np
 
 from ..components import Features, Surrogate, SurrogatePrediction
-from ..errors import EvidenceError, StoreError
+from ..errors import EvidenceError, FamsecError, StoreError
 from ..keys import canonical_json
 from ..params import Param, ParamSpec
 from .domain import FeatureDomain
@@ -172,8 +172,27 @@ class SurrogateTemplate(Surrogate):
             check_feature_names(expect_features, model.metadata.feature_names,
                                 what=f"surrogate file {where}")
         obj = cls(**model.params)
-        obj._restore(model.metadata, model.scalers, model.payload)
+        try:
+            obj._restore(model.metadata, model.scalers, model.payload)
+            obj._probe()
+        except FamsecError:
+            raise
+        except Exception as exc:  # a payload that passed its checksum but is not a model
+            raise StoreError(f"{where} holds a damaged {cls.name!r} model: its payload does "
+                             f"not rebuild or predict ({type(exc).__name__}: {exc}); refit "
+                             "it") from None
         return obj
+
+    def _probe(self) -> None:
+        """Predict once at the centre of the training domain: a restored model whose
+        arrays have the wrong shapes fails here, at load, not in the middle of a run."""
+        meta = self._state().metadata
+        centre = (np.asarray(meta.feature_low) + np.asarray(meta.feature_high)) / 2.0
+        pred = self.predict(centre[None, :])
+        if pred.mean.shape != (1,) or not np.all(np.isfinite(pred.mean)) or \
+                not np.all(np.isfinite(pred.std)):
+            raise ValueError(f"it predicts mean {pred.mean!r}, std {pred.std!r} at the centre "
+                             "of its training domain")
 
     # -- internals ------------------------------------------------------------------------
     def _restore(self, meta: SurrogateMetadata, scalers: Mapping[str, Any],

@@ -26,6 +26,7 @@ from ...evidence import (
     Transition,
     TransitionEvidence,
 )
+from ...evidence_minimums import MIN_SAMPLES
 from ...values import RewardDistribution, RewardRange
 from ..examples import EXAMPLE_OUTCOMES
 from .rewards import reward_distributions
@@ -68,10 +69,14 @@ def reward_range_for(*distributions: RewardDistribution, widen: float = 1.0) -> 
 
 @st.composite
 def solver_quality_evidence(draw: st.DrawFn, *, max_size: int = 120) -> SolverQualityEvidence:
-    """A candidate and a trusted distribution at one scale, and a range spanning both."""
+    """A candidate and a trusted distribution at one scale, each of at least
+    :data:`~famsec_core.evidence_minimums.MIN_SAMPLES` samples (x_Q refuses fewer), and a
+    range spanning both."""
     scale = draw(st.sampled_from([1e-6, 1.0, 1e3, 1e8]))
-    candidate = draw(reward_distributions(max_size=max_size, scales=[scale]))
-    trusted = draw(reward_distributions(max_size=max_size, scales=[scale]))
+    candidate = draw(reward_distributions(min_size=MIN_SAMPLES, max_size=max_size,
+                                          scales=[scale]))
+    trusted = draw(reward_distributions(min_size=MIN_SAMPLES, max_size=max_size,
+                                        scales=[scale]))
     widen = draw(st.sampled_from([1.0, 1.5, 10.0]))
     return SolverQualityEvidence(candidate, trusted, reward_range_for(candidate, trusted,
                                                                       widen=widen))

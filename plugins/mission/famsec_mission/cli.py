@@ -46,6 +46,7 @@ from famsec_core.cli.helpers import (
     print_json,
     run_one_candidate,
 )
+from famsec_core.cli.paths import input_path, update_path
 
 __all__ = ["NAME", "HELP", "DEFAULT_TASK", "DEFAULT_INTERPRETER", "OPTIONS", "add_parser",
            "assessment_of", "run"]
@@ -65,6 +66,7 @@ OPTIONS: Mapping[str, str] = {
     **assess.OPTIONS,
     "trusted": "--trusted-solver/--surrogate", "trusted.solver": "--trusted-solver",
     "trusted.params": "--trusted-param", "trusted.surrogate": "--surrogate",
+    "trusted.episodes": "--trusted-episodes",
     "evidence.x_I": "--command/--interpreter", "evidence.x_I.command": "--command",
     "evidence.x_I.interpreter": "--interpreter",
     "evidence.x_M": "--observations/--simulate-observations",
@@ -91,7 +93,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     ref.add_argument("--trusted-solver", metavar="NAME",
                      help="the trusted solver, simulated on the same task (x_Q's r spans every "
                           "episode of both runs)")
-    ref.add_argument("--surrogate", metavar="MODEL",
+    ref.add_argument("--surrogate", type=input_path, metavar="MODEL",
                      help="a surrogate of the trusted solver (`famsec surrogate fit`); r is "
                           "the one stored with it")
     p.add_argument("--trusted-param", action="append", default=[], metavar="KEY=VALUE",
@@ -102,7 +104,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="a trusted-solver input of the surrogate (with --surrogate; default: "
                         "the candidate's parameter of the same name)")
     obs = p.add_mutually_exclusive_group()
-    obs.add_argument("--observations", metavar="FILE",
+    obs.add_argument("--observations", type=input_path, metavar="FILE",
                      help="observed transitions for x_M, JSON Lines: "
                           '{"state": [u, p], "action": a, "next_state": [u2, p2]} per line')
     obs.add_argument("--simulate-observations", metavar="N",
@@ -111,7 +113,8 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--world-param", action="append", default=[], metavar="KEY=VALUE",
                    help="how the simulated world differs from the model, e.g. p_trans=0.7 "
                         "(repeatable; with --simulate-observations)")
-    p.add_argument("--history", metavar="FILE", help="a history file of past runs for x_P")
+    p.add_argument("--history", type=update_path, metavar="FILE",
+                   help="a history file of past runs for x_P")
     p.add_argument("--record-history", action="store_true",
                    help="append the candidate's run to --history after x_P is assessed "
                         "(creates the file if it does not exist)")

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from famsec_core.cli.helpers import parse_int
+from famsec_core.cli.helpers import parse_int, parse_workers
+from famsec_core.cli.paths import output_path, update_path
 from famsec_core.extras import missing_modules
 
 from .presets import EXPERIMENTS, PRESETS
@@ -21,14 +22,14 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", default="quick",
                    help=f"{' | '.join(PRESETS)} (default quick: about a minute; paper: the "
                    "paper's 250 episodes per setting)")
-    p.add_argument("--out", default="famsec-results", metavar="DIR",
+    p.add_argument("--out", default="famsec-results", type=output_path, metavar="DIR",
                    help="output folder (default: famsec-results)")
     p.add_argument("--workers", default=None, metavar="N",
                    help="worker processes (default: the CPU count)")
     p.add_argument("--seed", default="0", metavar="S", help="run seed (default 0)")
-    p.add_argument("--rerun", default=None, metavar="FILE",
+    p.add_argument("--rerun", default=None, type=output_path, metavar="FILE",
                    help="also write a rerun recording (open it with `rerun FILE`)")
-    p.add_argument("--store", default=None, metavar="DIR",
+    p.add_argument("--store", default=None, type=update_path, metavar="DIR",
                    help="result store folder (default: $FAMSEC_STORE or the user cache)")
     p.add_argument("--surrogate", default=None, metavar="NAME",
                    help="surrogate for experiments 3 and 4 (default gp; also mlp, xgboost)")
@@ -45,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
               "installed (pip install 'famsec[figures]')", file=sys.stderr)
     result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
                        workers=(None if args.workers is None
-                                else parse_int(args.workers, "--workers", low=1)),
+                                else parse_workers(args.workers)),
                        seed=parse_int(args.seed, "--seed"), rerun=args.rerun,
                        quiet=args.quiet, store=args.store, surrogate=args.surrogate)
     print(comparison_table(result), file=sys.stdout)

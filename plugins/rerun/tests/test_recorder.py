@@ -258,18 +258,14 @@ def test_bad_paths(tmp_path, make, match):
     assert _listing(tmp_path) == before
 
 
-@pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0,
-                    reason="root may write into a read-only folder")
-def test_unwritable_folder(tmp_path):
-    folder = tmp_path / "ro"
-    folder.mkdir()
-    folder.chmod(0o500)
-    try:
-        with pytest.raises(ParameterError, match="not writable"):
-            TraceRecorder(folder / "t.rrd")
-        assert _listing(folder) == []
-    finally:
-        folder.chmod(0o700)
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux's /proc")
+def test_unwritable_folder():
+    # /proc/self: no one may create a file there, root included (CI runs as root, and
+    # root ignores the permission bits of a chmod 0o500 folder).
+    folder = Path("/proc/self")
+    with pytest.raises(ParameterError, match="not writable"):
+        TraceRecorder(folder / "t.rrd")
+    assert not (folder / "t.rrd").exists()
 
 
 def test_folder_that_refuses_the_file(tmp_path, monkeypatch):

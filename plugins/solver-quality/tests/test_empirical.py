@@ -23,7 +23,8 @@ from famsec_core import (
     SolverQualityEvidence,
 )
 
-samples = st.lists(st.floats(-1e4, 1e4), min_size=1, max_size=60)
+# min_size 2: x_Q refuses fewer than 2 samples of a solver (famsec_core.evidence_minimums)
+samples = st.lists(st.floats(-1e4, 1e4), min_size=2, max_size=60)
 
 
 def evidence(t, c, rr=None) -> SolverQualityEvidence:

@@ -95,8 +95,14 @@ def _from_json(data: Mapping[str, Any], where: str) -> Network:
         raise ValueError(f"{where}: a network JSON file needs an 'edges' list")
     g = _graph_from_edges(data["edges"], data.get("n_nodes"), where)
     check_graph(g, where)
-    roles = {k: (None if data.get(k) is None else int(data[k]))
-             for k in ("start", "pursuer", "exit")}
+    roles: dict[str, int | None] = {}
+    for k in ("start", "pursuer", "exit"):
+        value = data.get(k)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                                  or value not in g):
+            raise ValueError(f"{where}: {k!r} is {value!r}; expected a node id, an integer "
+                             f"in 1..{g.number_of_nodes()}")
+        roles[k] = value
     return Network(g, str(data.get("source", where)), **roles,
                    positions=_positions(data.get("positions")))
 
@@ -134,12 +140,12 @@ def _read_edge_list(path: str) -> list[tuple[int, int]]:
             continue
         parts = text.split()
         try:
-            if len(parts) < 2:
+            if len(parts) != 2:  # a third id would be dropped without a word
                 raise ValueError
             edges.append((int(parts[0]), int(parts[1])))
         except ValueError:
             raise ValueError(f"edge-list file {path!r} line {lineno}: cannot read "
-                             f"{line.strip()!r}; expected two integer node ids") from None
+                             f"{line.strip()!r}; expected exactly two integer node ids") from None
     if not edges:
         raise ValueError(f"edge-list file {path!r} holds no edges")
     return edges

@@ -1,0 +1,683 @@
+"""The bad-input and fault suite (issue 19): every command, every input file format.
+
+Each case is a command line, the exit status it must end with and the class of the error
+that reached ``famsec`` (an exception type, recorded as ``main`` maps it to a status;
+``SystemExit`` for argparse's usage errors; None for success), never the message's text.
+A case may also name a value the one error line must contain (the offending value).
+Every failing case must print exactly one ``famsec: error:`` line and no traceback.
+
+The cases run in-process (``famsec_core.cli.main``), so the whole table takes seconds;
+the process-level faults (a parent killed under its workers, SIGTERM) are at the end.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import attrs
+import numpy as np
+import pytest
+
+import famsec_core as fc
+from famsec_core import cli, plugins
+from famsec_core.cli.paths import PathClashError, UnwritablePathError
+from famsec_core.errors import (
+    EvidenceError,
+    FamsecError,
+    ParameterError,
+    StoreError,
+    UnknownComponentError,
+)
+from famsec_core.store import ResultStore, StoreWarning
+
+OK = None
+USAGE = SystemExit
+
+
+@attrs.frozen
+class Case:
+    """One command line (``{d}`` is the folder of :func:`files`), what it must end with."""
+
+    id: str
+    argv: tuple[str, ...]
+    status: int
+    error: type[BaseException] | None
+    names: str | None = None
+    env: tuple[tuple[str, str], ...] = ()
+
+
+def case(id: str, argv: str, status: int, error: type[BaseException] | None,
+         names: str | None = None, **env: str) -> Case:
+    return Case(id, tuple(argv.split()), status, error, names, tuple(env.items()))
+
+
+_TOML = ('schema = 1\nepisodes = 5\nseed = 0\n[task]\nname = "vip-escort"\n'
+         '[[candidates]]\nlabel = "vi"\nsolver = "value-iteration"\n')
+
+
+# -- the files the cases read ----------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("faults")
+    text = {
+        "r.txt": "1\n2\n3\n4\n", "r2.txt": "10\n12\n11\n9\n", "one.txt": "5\n",
+        "good.csv": "episode,reward\n0,1\n1,2\n2,3\n",
+        "ragged.csv": "episode,reward\n0,1,7\n1,2\n",
+        "nocol.csv": "episode,score\n0,1\n1,2\n", "empty.txt": "", "nan.txt": "1\nnan\n3\n",
+        "inf.txt": "1\ninf\n", "words.txt": "hello\nworld\n", "huge.txt": "1e308\n-1e308\n",
+        "neg.txt": "-5\n-6\n-7\n",
+        "garbage.npz": "not an archive", "garbage.json": "{not json",
+        "other.json": '{"a": 1}', "obs-bad.jsonl": "not json\n",
+        "obs-keys.jsonl": '{"state": [1, 1], "act": 0}\n', "hist.db": "not a database",
+        "bad.toml": "schema = [", "unknown.toml": "schema = 1\nbogus = 3\n",
+        "net-exit.json": '{"n_nodes": 3, "edges": [[1, 2], [2, 3]], "start": 1, "exit": 9}',
+        "net-noedges.json": '{"n_nodes": 3}', "edges3.txt": "1 2 3\n2 3\n",
+        "edges-word.txt": "1 x\n", "binary.txt": "",
+        "past.toml": _TOML + '[evidence.x_P]\nsource = "history-file"\npath = "past.db"\n'
+                     'record = true\n',
+        "one-episode.toml": _TOML.replace("episodes = 5", "episodes = 1")
+        + '[trusted]\nsolver = "value-iteration"\n',
+    }
+    for name, content in text.items():
+        (d / name).write_text(content)
+    (d / "binary.txt").write_bytes(b"\xff\xfe\x00\x01")
+    (d / "folder").mkdir()
+    (d / "afile").write_text("a regular file")
+    np.save(d / "array.npy", np.arange(4.0))
+    np.savez(d / "foreign.npz", x=np.arange(3))
+    raw = (d / "foreign.npz").read_bytes()
+    (d / "truncated.npz").write_bytes(raw[: len(raw) // 2])
+    (d / "link.txt").symlink_to(d / "r.txt")
+    _model_files(d)
+    return d
+
+
+def _model_files(d: Path) -> None:
+    """A real model file, one edited (checksum fails) and one whose payload is emptied
+    with its checksum recomputed (passes the checksum, cannot rebuild)."""
+    from famsec_core.surrogates.model_file import _hashed_text
+
+    rng = np.random.default_rng(0)
+    X = rng.uniform(0, 1, size=(12, 2))
+    model = fc.create("surrogate", "gp", n_restarts=0).fit(
+        X, X.sum(axis=1), 0.1 + X[:, 0], ("a", "b"), metadata={"reward_range": (0.0, 3.0)})
+    model.save(str(d / "model.json"))
+    doc = json.loads((d / "model.json").read_text())
+    edited = json.loads(json.dumps(doc))
+    edited["content"]["params"]["seed"] = 12345
+    (d / "model-edited.json").write_text(json.dumps(edited))
+    for name, payload in (("model-empty.json", {}), ("model-shape.json", None)):
+        damaged = json.loads(json.dumps(doc))
+        if payload is None:  # every array of the payload cut to its first element
+            damaged["content"]["payload"] = {
+                k: (v[:1] if isinstance(v, list) else v)
+                for k, v in damaged["content"]["payload"].items()}
+        else:
+            damaged["content"]["payload"] = payload
+        damaged["sha256"] = hashlib.sha256(
+            _hashed_text(damaged["content"]).encode("ascii")).hexdigest()
+        (d / name).write_text(json.dumps(damaged))
+
+
+# -- the table ---------------------------------------------------------------------------------
+
+VI = "--task vip-escort --solver value-iteration"
+SIM = f"simulate {VI} --episodes 5 --seed 0 --no-store"
+XQ = "factor x_Q --trusted {d}/r.txt --candidate {d}/r2.txt"
+DS = f"surrogate dataset {VI} --vary p_trans=0.6:0.9 --points 2 --episodes 2 --no-store"
+ASSESS = f"assess --surrogate {{d}}/model.json {VI} --episodes 5 --seed 0 --no-store"
+MISSION = "mission --solver value-iteration --trusted-solver value-iteration --episodes 5 " \
+          "--no-store"
+
+REWARD_FILES = [  # (file, exception, a value the line names)
+    ("empty.txt", FamsecError, "empty.txt"), ("nan.txt", FamsecError, "nan"),
+    ("inf.txt", FamsecError, "inf"), ("words.txt", FamsecError, "hello"),
+    ("ragged.csv", FamsecError, "ragged.csv"), ("nocol.csv", FamsecError, "reward"),
+    ("folder", FamsecError, "folder"), ("missing.txt", FamsecError, "missing.txt"),
+    ("binary.txt", FamsecError, "binary.txt"),
+]
+BAD_COUNTS = [("abc", "'abc'"), ("-3", "-3"), ("0", "0"), ("1.5", "1.5"),
+              ("1e400", "1e400"), ("10000000000000000000000000", "1000000000")]
+
+CASES: list[Case] = []
+
+# reward files, through every option that reads one
+for option, base in (("--samples", "factor x_O"), ("--trusted", "factor x_Q --candidate "
+                                                               "{d}/r.txt"),
+                     ("--candidate", "factor x_Q --trusted {d}/r.txt")):
+    for name, error, names in REWARD_FILES:
+        CASES.append(case(f"reward-file-{option[2:]}-{name}", f"{base} {option} {{d}}/{name}",
+                          2, error, names))
+
+# counts and seeds, on every command that takes them
+for command, option, base in (
+        ("simulate", "--episodes", f"simulate {VI} --seed 0 --no-store"),
+        ("simulate", "--workers", f"{SIM}"),
+        ("simulate", "--seed", f"simulate {VI} --episodes 5 --no-store"),
+        ("dataset", "--points", f"surrogate dataset {VI} --vary p_trans=0.6:0.9 --episodes 2 "
+                                "--no-store --out {d}/ds.npz"),
+        ("dataset", "--episodes", f"surrogate dataset {VI} --vary p_trans=0.6:0.9 --points 2 "
+                                  "--no-store --out {d}/ds.npz"),
+        ("assess", "--episodes", f"assess --surrogate {{d}}/model.json {VI} --seed 0 "
+                                 "--no-store"),
+        ("assess", "--workers", ASSESS),
+        ("mission", "--episodes", MISSION.replace("--episodes 5 ", "")),
+        ("mission", "--workers", MISSION),
+        ("reproduce", "--workers", "reproduce 1 --out {d}/rep --store {d}/store")):
+    for value, names in BAD_COUNTS:
+        if option == "--seed" and value in ("0", "10000000000000000000000000"):
+            continue  # a seed may be 0, or any integer below 2**128
+        CASES.append(case(f"{command}{option}={value}", f"{base} {option} {value}", 2,
+                          ParameterError, names if option != "--seed" else None))
+    CASES.append(case(f"{command}{option}-missing-value", f"{base} {option}", 2, USAGE))
+
+# more workers than the machine allows: one line saying the limit
+for command, base in (("simulate", SIM), ("assess", ASSESS), ("mission", MISSION),
+                      ("run", "run {d}/none.toml"), ("dataset", DS + " --out {d}/ds.npz"),
+                      ("reproduce", "reproduce 1 --out {d}/rep --store {d}/store")):
+    CASES.append(case(f"{command}-workers-400", f"{base} --workers 400", 2, ParameterError,
+                      "400"))
+
+# x_Q's reward range: negative numbers parse, in both spellings; bad ones are one line
+for spelling in ("-100 100", "-100,100", "-1e4 1e4", "-1e4,1e4", "-.5e3 5e3", "0 10"):
+    CASES.append(case(f"reward-range-ok-{spelling}", f"{XQ} --reward-range {spelling}", 0,
+                      OK))
+for spelling, error, names in (
+        ("1 2 3", FamsecError, "1 2 3"), ("a,b", FamsecError, "a"),
+        ("5 1", FamsecError, "5"), ("3 3", FamsecError, "3"), ("-inf 3", FamsecError, "inf"),
+        ("-1e4", FamsecError, "-1e4"), ("1,", FamsecError, "1,"), ("nan 1", FamsecError,
+                                                                    "nan")):
+    CASES.append(case(f"reward-range-bad-{spelling}", f"{XQ} --reward-range {spelling}", 2,
+                      error, names))
+
+# too little evidence: refused in one line, or flagged in the table
+CASES += [
+    case("xq-one-candidate-episode", "factor x_Q --trusted {d}/r.txt --candidate "
+         "{d}/one.txt", 2, EvidenceError, "one.txt"),
+    case("xq-one-trusted-episode", "factor x_Q --trusted {d}/one.txt --candidate {d}/r.txt",
+         2, EvidenceError, "one.txt"),
+    case("xq-range-excludes-every-reward", f"{XQ} --reward-range 100 200", 0, OK),
+    case("xo-one-episode", "factor x_O --samples {d}/one.txt", 0, OK),
+    case("xo-good-csv", "factor x_O --samples {d}/good.csv", 0, OK),
+    case("xq-symlinked-inputs", "factor x_Q --trusted {d}/link.txt --candidate {d}/r.txt",
+         0, OK),
+    case("xo-huge-values", "factor x_O --samples {d}/huge.txt", 2, FamsecError),
+    case("xq-huge-values", "factor x_Q --trusted {d}/huge.txt --candidate {d}/r.txt", 2,
+         FamsecError),
+    case("simulate-one-episode-ok", f"{SIM.replace('--episodes 5', '--episodes 1')}", 0, OK),
+    case("mission-one-episode", MISSION.replace("--episodes 5", "--episodes 1"), 2,
+         ParameterError, "--episodes"),
+    case("mission-one-trusted-episode", f"{MISSION} --trusted-episodes 1", 2, ParameterError,
+         "--trusted-episodes"),
+    case("mission-one-episode-x-o-only", "mission --solver value-iteration --episodes 1 "
+         "--no-store", 0, OK),
+]
+
+# factor options of another kind, and the evidence each kind needs
+CASES += [
+    case("xo-with-trusted", "factor x_O --samples {d}/r.txt --trusted {d}/r.txt", 2,
+         FamsecError, "--trusted"),
+    case("xo-with-reward-range", "factor x_O --samples {d}/r.txt --reward-range 0 1", 2,
+         FamsecError, "--reward-range"),
+    case("xq-with-samples", f"{XQ} --samples {{d}}/r.txt", 2, FamsecError, "--samples"),
+    case("xq-without-candidate", "factor x_Q --trusted {d}/r.txt", 2, FamsecError,
+         "--candidate"),
+    case("xo-without-samples", "factor x_O", 2, FamsecError, "--samples"),
+    case("xm-without-task", "factor x_M --observations {d}/obs-bad.jsonl", 2, FamsecError,
+         "--task"),
+    case("xm-bad-observations", "factor x_M --observations {d}/obs-bad.jsonl --task "
+         "vip-escort", 2, FamsecError, "obs-bad.jsonl"),
+    case("xm-observation-keys", "factor x_M --observations {d}/obs-keys.jsonl --task "
+         "vip-escort", 2, FamsecError, "obs-keys.jsonl"),
+    case("xm-missing-observations", "factor x_M --observations {d}/none.jsonl --task "
+         "vip-escort", 2, FamsecError, "none.jsonl"),
+    case("xp-not-a-database", "factor x_P --history {d}/hist.db --task vip-escort", 2,
+         FamsecError, "hist.db"),
+    case("xp-missing-history", "factor x_P --history {d}/none.db --task vip-escort", 2,
+         FamsecError, "none.db"),
+    case("xp-history-folder", "factor x_P --history {d}/folder --task vip-escort", 2,
+         FamsecError, "folder"),
+    case("xi-empty-command", "factor x_I --command", 2, USAGE),
+    case("xi-blank-command", "factor x_I --command=", 2, FamsecError),
+    case("factor-unknown-kind", "factor x_Z --samples {d}/r.txt", 2, UnknownComponentError,
+         "x_Z"),
+    case("factor-bad-param", "factor x_O --samples {d}/r.txt -p bogus=1", 2, ParameterError,
+         "bogus"),
+    case("factor-param-range", f"{XQ} -p resamples=-1", 2, ParameterError, "resamples"),
+    case("factor-param-not-kv", f"{XQ} -p resamples", 2, ParameterError, "resamples"),
+    case("factor-describe", "factor x_Q --describe", 0, OK),
+]
+
+# unknown components and parameters, on every command that builds them
+for command, base in (("solve", "solve --task {task} --solver {solver}"),
+                      ("simulate", "simulate --task {task} --solver {solver} --episodes 2 "
+                                   "--seed 0 --no-store"),
+                      ("assess", "assess --surrogate {{d}}/model.json --task {task} --solver "
+                                 "{solver} --episodes 2 --seed 0 --no-store"),
+                      ("mission", "mission --task {task} --solver {solver} --trusted-solver "
+                                  "value-iteration --episodes 2 --no-store"),
+                      ("dataset", "surrogate dataset --task {task} --solver {solver} --vary "
+                                  "p_trans=0.6:0.9 --points 2 --episodes 2 --no-store --out "
+                                  "{{d}}/ds.npz")):
+    CASES += [
+        case(f"{command}-unknown-task", base.format(task="vip-escrot",
+                                                    solver="value-iteration"),
+             2, UnknownComponentError, "vip-escrot"),
+        case(f"{command}-unknown-solver", base.format(task="vip-escort", solver="valu"), 2,
+             UnknownComponentError, "valu"),
+        case(f"{command}-unknown-task-param", base.format(task="vip-escort",
+                                                          solver="value-iteration")
+             + " -t p_tran=0.8", 2, ParameterError, "p_tran"),
+        case(f"{command}-task-param-out-of-range", base.format(
+            task="vip-escort", solver="value-iteration") + " -t p_trans=1.5", 2,
+            ParameterError, "1.5"),
+        case(f"{command}-solver-param-not-a-number", base.format(
+            task="vip-escort", solver="value-iteration") + " -s epsilon=abc", 2,
+            ParameterError, "abc"),
+    ]
+
+# the road network file of the vip-escort task
+for name, names in (("net-exit.json", "9"), ("net-noedges.json", "edges"),
+                    ("edges3.txt", "1 2 3"), ("edges-word.txt", "1 x"),
+                    ("garbage.json", "garbage.json"), ("binary.txt", "binary.txt"),
+                    ("missing-net.txt", "missing-net.txt")):
+    CASES.append(case(f"network-{name}", f"solve {VI} -t network={{d}}/{name}", 2,
+                      ParameterError, names))
+
+# datasets and model files, tampered, truncated or of another kind
+for name, names in (("garbage.npz", "garbage.npz"), ("array.npy", "array.npy"),
+                    ("foreign.npz", "foreign.npz"), ("truncated.npz", "truncated.npz"),
+                    ("folder", "folder"), ("missing.npz", "missing.npz"),
+                    ("model.json", "model.json")):
+    CASES.append(case(f"fit-dataset-{name}", f"surrogate fit --surrogate gp --dataset "
+                      f"{{d}}/{name} --out {{d}}/fitted.json", 2, StoreError, names))
+for name in ("garbage.json", "other.json", "model-edited.json", "model-empty.json",
+             "model-shape.json", "folder", "missing.json", "r.txt"):
+    CASES.append(case(f"show-model-{name}", f"surrogate show {{d}}/{name}", 2, StoreError,
+                      name))
+    CASES.append(case(f"assess-model-{name}", ASSESS.replace("model.json", name), 2,
+                      ParameterError, name))  # the model's StoreError, naming --surrogate
+CASES.append(case("show-model-ok", "surrogate show {d}/model.json", 0, OK))
+
+# assessment files
+for name, error in (("bad.toml", FamsecError), ("unknown.toml", FamsecError),
+                    ("none.toml", FamsecError), ("folder", FamsecError),
+                    ("r.txt", FamsecError)):
+    CASES.append(case(f"run-{name}", f"run {{d}}/{name}", 2, error, name))
+
+# no command writes over its own input or another of its outputs (links resolved)
+CASES += [
+    case("clash-fit-dataset-out", "surrogate fit --surrogate gp --dataset {d}/foreign.npz "
+         "--out {d}/foreign.npz", 2, PathClashError, "foreign.npz"),
+    case("clash-fit-through-link", "surrogate fit --surrogate gp --dataset {d}/r.txt "
+         "--out {d}/link.txt", 2, PathClashError, "link.txt"),
+    case("clash-run-html-over-toml", "run {d}/bad.toml --html {d}/bad.toml", 2,
+         PathClashError, "bad.toml"),
+    case("clash-mission-history-observations", f"{MISSION} --observations {{d}}/h.db "
+         "--history {d}/h.db --record-history", 2, PathClashError, "h.db"),
+    case("clash-mission-history-surrogate", "mission --solver value-iteration --surrogate "
+         "{d}/model.json --history {d}/model.json --record-history --no-store", 2,
+         PathClashError, "model.json"),
+    case("clash-reproduce-rerun-store", "reproduce 1 --out {d}/rep --rerun {d}/st "
+         "--store {d}/st", 2, PathClashError, "st"),
+    case("clash-reproduce-out-store", "reproduce 1 --out {d}/st --store {d}/st", 2,
+         PathClashError, "st"),
+    case("clash-simulate-out-store", f"simulate {VI} --episodes 2 --seed 0 --store "
+         "{d}/st --out {d}/st", 2, PathClashError, "st"),
+    case("clash-dataset-out-store", f"surrogate dataset {VI} --vary p_trans=0.6:0.9 --points 2 "
+         "--episodes 2 --store {d}/st --out {d}/st", 2, PathClashError, "st"),
+    case("clash-assess-store-surrogate", f"assess --surrogate {{d}}/model.json {VI} "
+         "--episodes 2 --seed 0 --store {d}/model.json", 2, PathClashError, "model.json"),
+    case("clash-run-html-over-its-history", "run {d}/past.toml --html {d}/past.db "
+         "--no-store", 2, PathClashError, "past.db"),
+    case("run-one-episode-with-x-q", "run {d}/one-episode.toml --no-store", 2, FamsecError,
+         "episodes"),
+    case("two-inputs-one-file-ok", "factor x_Q --trusted {d}/r.txt --candidate {d}/r.txt",
+         0, OK),
+]
+
+# outputs that cannot be written: under a regular file, in /proc (refused by root too),
+# said before any work
+U = UnwritablePathError
+CASES += [
+    case("simulate-out-under-a-file", f"{SIM} --out {{d}}/afile/x.json", 2, U, "afile"),
+    case("simulate-out-folder", f"{SIM} --out {{d}}/folder", 2, FamsecError, "folder"),
+    case("simulate-out-in-proc", f"{SIM} --out /proc/self/x.json", 2, U, "/proc/self"),
+    case("dataset-out-under-a-file", f"{DS} --out {{d}}/afile/ds.npz", 2, U, "afile"),
+    case("fit-out-under-a-file", "surrogate fit --surrogate gp --dataset {d}/foreign.npz "
+         "--out {d}/afile/m.json", 2, U, "afile"),
+    case("fit-out-in-proc", "surrogate fit --surrogate gp --dataset {d}/foreign.npz "
+         "--out /proc/self/m.json", 2, U, "/proc/self"),
+    case("run-html-under-a-file", "run {d}/bad.toml --html {d}/afile/r.html", 2, U, "afile"),
+    case("reproduce-out-under-a-file", "reproduce 1 --out {d}/afile/rep --store {d}/st", 2,
+         U, "afile"),
+    case("reproduce-rerun-in-proc", "reproduce 1 --out {d}/rep --rerun /proc/self/t.rrd "
+         "--store {d}/st", 2, U, "/proc/self"),
+    case("mission-history-in-proc", f"{MISSION} --history /proc/self/h.db --record-history",
+         2, U, "/proc/self"),
+    case("store-is-a-file", f"simulate {VI} --episodes 2 --seed 0 --store {{d}}/afile", 2,
+         StoreError, "afile"),
+    case("store-in-proc", f"simulate {VI} --episodes 2 --seed 0 --store /proc/self/st", 2,
+         U, "/proc/self"),
+    case("store-under-a-file", f"simulate {VI} --episodes 2 --seed 0 --store "
+         "{d}/afile/st", 2, U, "afile"),
+]
+
+# memory: a run that cannot fit is refused before it starts
+CASES.append(case("simulate-episodes-beyond-memory", f"simulate {VI} --episodes 1000000000 "
+                  "--seed 0 --no-store", 2, ParameterError, "1000000000"))
+
+# plugins disabled, or named wrongly in FAMSEC_DISABLE_PLUGINS
+CASES += [
+    case("disabled-solver", "solve --task vip-escort --solver mcts", 2,
+         UnknownComponentError, "mcts", FAMSEC_DISABLE_PLUGINS="mcts"),
+    case("disabled-task", f"solve {VI}", 2, UnknownComponentError, "vip-escort",
+         FAMSEC_DISABLE_PLUGINS="vip-escort"),
+    case("disabled-misspelt-still-runs", "factor x_O --samples {d}/r.txt", 0, OK,
+         FAMSEC_DISABLE_PLUGINS="mctz"),
+    case("disabled-by-distribution-name", "factor x_O --samples {d}/r.txt", 2,
+         UnknownComponentError, "x_O", FAMSEC_DISABLE_PLUGINS="famsec"),
+]
+
+# usage errors and the rest of the commands
+CASES += [
+    case("no-command", "", 2, USAGE),
+    case("unknown-command", "simulat", 2, USAGE),
+    case("unknown-option", f"{SIM} --episodez 3", 2, USAGE),
+    case("plugins-ok", "plugins", 0, OK),
+    case("plugins-json-ok", "plugins --json", 0, OK),
+    case("check-unknown-plugin", "check no-such-plugin --no-properties", 2, FamsecError,
+         "no-such-plugin"),
+    case("new-unknown-kind", "new plugin demo --kinds wheel --dir {d}/new", 2, FamsecError,
+         "wheel"),
+    case("new-dir-under-a-file", "new plugin demo --dir {d}/afile/x", 2, UnwritablePathError,
+         "afile"),
+    case("reproduce-unknown-experiment", "reproduce 9 --out {d}/rep --store {d}/store", 2,
+         FamsecError, "9"),
+    case("reproduce-unknown-preset", "reproduce 1 --preset huge --out {d}/rep --store "
+         "{d}/store", 2, FamsecError, "huge"),
+    case("mission-world-param-alone", f"{MISSION} --world-param p_trans=0.7", 2,
+         ParameterError, "--world-param"),
+    case("mission-trusted-param-alone", "mission --solver value-iteration --trusted-param "
+         "epsilon=0.1 --no-store", 2, ParameterError, "--trusted-param"),
+    case("mission-bad-simulated-observations", f"{MISSION} --simulate-observations -4", 2,
+         ParameterError, "-4"),
+    case("assess-unknown-solver-input", f"{ASSESS} --solver-input bogus=1", 2,
+         FamsecError, "bogus"),
+    case("solve-bad-seed", f"solve {VI} --seed x", 2, ParameterError, "x"),
+]
+
+
+# -- running a case ------------------------------------------------------------------------------
+
+@pytest.fixture()
+def famsec(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+           tmp_path: Path) -> Iterator[Any]:
+    """``famsec(argv, env) -> (status, error class, stderr)``, in-process."""
+    monkeypatch.setenv("FAMSEC_STORE", str(tmp_path / "default-store"))
+    seen: list[type[BaseException]] = []
+    real = cli._exit_status
+
+    def spy(exc: BaseException, command: str, args: Any) -> tuple[int, str]:
+        seen.append(type(exc))
+        return real(exc, command, args)
+
+    monkeypatch.setattr(cli, "_exit_status", spy)
+
+    def run(argv: list[str], env: tuple[tuple[str, str], ...] = ()) -> tuple[
+            int, type[BaseException] | None, str]:
+        seen.clear()
+        for key, value in env:
+            monkeypatch.setenv(key, value)
+        if env:  # the registry reads FAMSEC_DISABLE_PLUGINS when it loads
+            monkeypatch.setattr(plugins, "_default", None)
+        try:
+            status = cli.main(argv)
+        except SystemExit as exc:
+            status = int(exc.code or 0)
+            seen.append(SystemExit)
+        finally:
+            if env:
+                plugins.reset_registry()
+        captured = capsys.readouterr()
+        run.out = captured.out  # type: ignore[attr-defined]
+        return status, (seen[0] if seen else None), captured.err
+
+    yield run
+
+
+def test_the_suite_has_150_cases_across_every_command() -> None:
+    assert len(CASES) >= 150, len(CASES)
+    assert len({c.id for c in CASES}) == len(CASES), "case ids must be unique"
+    commands = {c.argv[0] for c in CASES if c.argv}
+    assert commands >= {"plugins", "factor", "solve", "simulate", "surrogate", "assess", "run",
+                        "check", "new", "mission", "reproduce"}, commands
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+@pytest.mark.parametrize("c", CASES, ids=[c.id for c in CASES])
+def test_fault(c: Case, files: Path, famsec: Any) -> None:
+    argv = [a.replace("{d}", str(files)) for a in c.argv]
+    status, error, err = famsec(argv, c.env)
+    assert "Traceback" not in err, err
+    assert status == c.status, (status, err)
+    if c.error is None:
+        assert error is None, err
+        assert "famsec: error:" not in err
+        return
+    assert error is not None and issubclass(error, c.error), (error, err)
+    if c.error is SystemExit:
+        return
+    lines = [line for line in err.splitlines() if line.startswith("famsec: error:")]
+    assert len(lines) == 1 and len(err.splitlines()) <= 2 + len(
+        [x for x in err.splitlines() if x.startswith("famsec: warning:")]), err
+    if c.names is not None:
+        assert c.names.replace("{d}", str(files)) in lines[0], lines[0]
+
+
+# -- outputs of the successful cases ------------------------------------------------------------
+
+def test_range_excluding_every_reward_is_flagged_in_the_table(files: Path, famsec: Any
+                                                             ) -> None:
+    status, _, _ = famsec(["factor", "x_Q", "--trusted", f"{files}/r.txt", "--candidate",
+                           f"{files}/r2.txt", "--reward-range", "100", "200"])
+    out = famsec.out
+    assert status == 0
+    # the factor's line; then the flag's code, in the table, not only in --json
+    assert "(range-excludes-rewards)" in out, out
+
+
+def test_one_outcome_episode_is_flagged_and_has_no_interval(files: Path) -> None:
+    from famsec_core.cli.reward_files import read_rewards
+
+    d = fc.RewardDistribution.from_samples(read_rewards(str(files / "one.txt")))
+    result = fc.create("factor", "x_O").assess(fc.OutcomeEvidence(d))
+    assert result.has_flag(fc.values.TOO_LITTLE_EVIDENCE) and result.interval is None
+
+
+# -- the result store: a corrupted entry is reported, recomputed, never used -----------------
+
+def _store_entry(root: Path) -> Path:
+    (entry,) = [p for p in (root / "distributions").rglob("*.json*") if p.is_file()]
+    return entry
+
+
+@pytest.mark.parametrize("damage", ["edit-sample", "cut-samples", "truncate", "empty"])
+def test_corrupted_store_entry_is_reported_and_recomputed(tmp_path: Path, damage: str,
+                                                          capsys: Any) -> None:
+    import gzip
+
+    root = tmp_path / "store"
+    argv = ["simulate", "--task", "vip-escort", "--solver", "value-iteration", "--episodes",
+            "20", "--seed", "3", "--store", str(root), "--json"]
+    assert cli.main(argv) == 0
+    first = json.loads(capsys.readouterr().out)
+    entry = _store_entry(root)
+    raw = gzip.decompress(entry.read_bytes())
+    if damage == "edit-sample":
+        samples_at = raw.index(b'"samples":[') + len(b'"samples":[')
+        end = raw.index(b",", samples_at)
+        doc = raw[:samples_at] + b"1234.5" + raw[end:]  # one sample changed, still JSON
+    elif damage == "cut-samples":
+        payload = json.loads(raw[raw.index(b',"payload":') + 11:-1])
+        payload["samples"] = payload["samples"][:10]
+        doc = raw[:raw.index(b',"payload":') + 11] + json.dumps(payload).encode() + b"}"
+    elif damage == "truncate":
+        doc = raw[: len(raw) // 2]
+    else:
+        doc = b""
+    entry.write_bytes(gzip.compress(doc))
+    with pytest.warns(StoreWarning, match="treating it as a miss"):
+        assert cli.main(argv) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["samples"] == first["samples"]  # recomputed, the same numbers
+    assert again["store"]["hit"] is False
+    assert ResultStore(root).get_distribution(_store_entry(root).name.split(".")[0]) \
+        is not None  # and written back whole
+
+
+def test_store_entry_that_disagrees_with_itself_is_a_miss(tmp_path: Path) -> None:
+    """An entry re-checksummed after an edit still fails the consistency check."""
+    store = ResultStore(tmp_path)
+    d = fc.RewardDistribution.from_samples([1.0, 2.0, 3.0], provenance={"episodes": 3})
+    store.put_distribution("k", d)
+    payload = store.get("distributions", "k")
+    payload["samples"] = payload["samples"][:2]
+    store.put("distributions", "k", payload)  # a valid checksum over a cut payload
+    with pytest.warns(StoreWarning, match="2 samples for a run of 3 episodes"):
+        assert store.get_distribution("k") is None
+
+
+# -- warnings, one line each -------------------------------------------------------------------
+
+def test_python_warnings_are_one_line(capsys: Any) -> None:
+    import warnings
+
+    from famsec_core.cli.signals import one_line_warnings
+
+    with one_line_warnings(force=True):
+        warnings.warn("two\nlines", RuntimeWarning, stacklevel=1)
+        np.array([1e308]) * 10  # numpy's overflow warning
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith("famsec: warning: two lines (RuntimeWarning")  # one line
+    assert err[1].startswith("famsec: warning: overflow encountered")
+    assert len(err) == 2
+
+
+def test_warning_line_from_famsec_has_no_category() -> None:
+    from famsec_core.cli.signals import warning_line
+
+    line = warning_line("x", UserWarning, "/a/site-packages/famsec_core/store.py")
+    assert line == "famsec: warning: x"
+    assert warning_line("y", RuntimeWarning, "/a/site-packages/numpy/core/x.py") == \
+        "famsec: warning: y (RuntimeWarning from numpy)"
+
+
+@pytest.mark.slow
+def test_warnings_print_one_line_through_the_console_script(tmp_path: Path) -> None:
+    famsec = Path(sys.executable).with_name("famsec")
+    proc = subprocess.run([str(famsec), "solve", "--task", "vip-escort", "--solver",
+                           "value-iteration", "-s", "max_iterations=1"], capture_output=True,
+                          text=True, timeout=120, check=False)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stderr.splitlines()
+    assert lines and all(line.startswith("famsec: warning:") for line in lines), lines
+    assert "max_iterations=1" in lines[0]
+
+
+# -- negative numbers: argparse's rule, widened ----------------------------------------------
+
+@pytest.mark.parametrize("token", ["-2000", "-1e4", "-.5", "-inf", "-2000,2000", "-1E+3"])
+def test_negative_numbers_are_values_not_options(token: str) -> None:
+    parser = cli.build_parser()
+    args = parser.parse_args(["factor", "x_Q", "--trusted", "a", "--candidate", "b",
+                              "--reward-range", token, "5"])
+    assert args.reward_range == [token, "5"]
+
+
+# -- workers die with their parent; SIGTERM is Ctrl-C --------------------------------------------
+
+_LONG = ["simulate", "--task", "vip-escort", "--solver", "value-iteration", "--episodes",
+         "3000000", "--seed", "1", "--workers", "2", "--no-store"]
+
+
+def _children(pid: int) -> list[int]:
+    out = subprocess.run(["ps", "-o", "pid=", "--ppid", str(pid)], capture_output=True,
+                         text=True, check=False).stdout
+    return [int(x) for x in out.split()]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    stat = Path(f"/proc/{pid}/stat")
+    return not (stat.exists() and stat.read_text().split(") ", 1)[1].startswith("Z"))
+
+
+def _start_with_workers(tmp_path: Path, extra: list[str] | None = None
+                        ) -> tuple[subprocess.Popen[bytes], list[int]]:
+    famsec = Path(sys.executable).with_name("famsec")
+    proc = subprocess.Popen([str(famsec), *_LONG, *(extra or [])], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, env={**os.environ,
+                                                         "FAMSEC_STORE": str(tmp_path)})
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline:
+        kids = [k for k in _children(proc.pid) if _alive(k)]
+        if kids:
+            return proc, kids
+        time.sleep(0.2)
+    proc.kill()
+    pytest.fail("no worker process started within 90 s")
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="uses /proc and ps")
+def test_workers_die_when_the_parent_is_killed(tmp_path: Path) -> None:
+    proc, kids = _start_with_workers(tmp_path)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(_alive(k) for k in kids):
+        time.sleep(0.1)
+    assert not any(_alive(k) for k in kids), "a worker outlived its killed parent"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="uses /proc and ps")
+def test_sigterm_is_handled_like_ctrl_c(tmp_path: Path) -> None:
+    out = tmp_path / "result.json"
+    proc, kids = _start_with_workers(tmp_path, ["--out", str(out)])
+    t0 = time.monotonic()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    elapsed = time.monotonic() - t0
+    assert proc.returncode == cli.EXIT_TERMINATED, err
+    assert err.decode().strip().splitlines()[-1] == "famsec: error: terminated (SIGTERM)"
+    assert elapsed < 20, elapsed
+    assert not out.exists() and not list(tmp_path.glob(".*.tmp"))  # no partial file
+    time.sleep(0.5)
+    assert not any(_alive(k) for k in kids)
+
+
+def test_die_with_parent_uses_the_kernel_on_linux() -> None:
+    from famsec_core.parent_death import die_with_parent
+
+    code = ("import os, sys; from famsec_core.parent_death import die_with_parent; "
+            "print(die_with_parent(os.getppid()))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60, check=False)
+    expected = "prctl" if sys.platform.startswith("linux") else "watchdog"
+    assert out.stdout.strip() == expected, out.stderr
+    assert callable(die_with_parent)

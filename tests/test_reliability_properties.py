@@ -1,0 +1,101 @@
+"""Properties of the reliability layer: the store entry checksum, the path check, the
+evidence minimums and the machine's limits (issue 19)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import famsec_core as fc
+from famsec_core.cli.paths import NamedPath, PathClashError, check_distinct
+from famsec_core.entry_checksum import ChecksumError, seal, unseal
+from famsec_core.errors import EvidenceError, ParameterError
+from famsec_core.evidence_minimums import MIN_SAMPLES, RANGE_EXCLUDES_REWARDS
+from famsec_core.resources import check_workers, worker_limit
+
+json_values = st.recursive(
+    st.none() | st.booleans() | st.integers(-10**6, 10**6)
+    | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=4), inner,
+                                                                max_size=4),
+    max_leaves=12)
+HEADER = {"format": "famsec-store", "format_version": 2, "namespace": "ns", "key": "k"}
+
+
+@given(payload=json_values)
+def test_seal_then_unseal_gives_the_payload_back(payload: object) -> None:
+    body = json.dumps(payload, separators=(",", ":")).encode()
+    header, back = unseal(seal(HEADER, body))
+    assert back == body and {k: header[k] for k in HEADER} == HEADER
+    assert json.loads(seal(HEADER, body))["payload"] == payload  # still one JSON document
+
+
+@given(payload=json_values, at=st.integers(0, 10**6), byte=st.integers(0, 255))
+def test_any_changed_payload_byte_fails_the_checksum(payload: object, at: int,
+                                                     byte: int) -> None:
+    body = json.dumps(payload, separators=(",", ":")).encode()
+    raw = bytearray(seal(HEADER, body))
+    start = raw.index(b',"payload":') + len(b',"payload":')
+    i = start + at % len(body)
+    if raw[i] == byte:
+        byte = (byte + 1) % 256
+    raw[i] = byte
+    with pytest.raises(ChecksumError):
+        unseal(bytes(raw))
+
+
+@given(cut=st.integers(1, 200))
+def test_a_truncated_entry_fails(cut: int) -> None:
+    raw = seal(HEADER, json.dumps(list(range(50))).encode())
+    with pytest.raises(ChecksumError):
+        unseal(raw[: max(0, len(raw) - cut)])
+
+
+def test_same_file_by_link_or_hard_link_clashes(tmp_path: Path) -> None:
+    a = tmp_path / "a.db"
+    a.write_text("x")
+    (tmp_path / "soft").symlink_to(a)
+    os.link(a, tmp_path / "hard")
+    for other in ("soft", "hard", "a.db", "./a.db"):
+        with pytest.raises(PathClashError):
+            check_distinct([NamedPath("--history", str(a), "update"),
+                            NamedPath("--observations", str(tmp_path / other), "input")])
+    check_distinct([NamedPath("--trusted", str(a), "input"),
+                    NamedPath("--candidate", str(tmp_path / "soft"), "input")])
+    check_distinct([NamedPath("--out", str(tmp_path / "x"), "output"),
+                    NamedPath("--html", str(tmp_path / "y"), "output")])
+
+
+@given(n=st.integers(1, MIN_SAMPLES - 1 + 3), m=st.integers(MIN_SAMPLES, 6))
+def test_x_q_refuses_exactly_below_the_minimum(n: int, m: int) -> None:
+    t = fc.RewardDistribution.from_samples([float(i) for i in range(n)])
+    c = fc.RewardDistribution.from_samples([float(i) + 0.5 for i in range(m)])
+    ev = fc.SolverQualityEvidence(c, t, fc.RewardRange(-1.0, 10.0))
+    factor = fc.create("factor", "x_Q", resamples=0)
+    if n < MIN_SAMPLES:
+        with pytest.raises(EvidenceError, match=f"which has {n}"):
+            factor.assess(ev)
+    else:
+        assert 0.0 < factor.assess(ev).value < 2.0
+
+
+@given(shift=st.floats(20.0, 1e6))
+def test_a_range_excluding_every_reward_is_always_flagged(shift: float) -> None:
+    t = fc.RewardDistribution.from_samples([1.0, 2.0, 3.0])
+    ev = fc.SolverQualityEvidence(t, t, fc.RewardRange(shift, shift + 5.0))
+    for name in ("solver-quality", "solver-quality-empirical"):
+        assert fc.create("factor", name, resamples=0).assess(ev).has_flag(
+            RANGE_EXCLUDES_REWARDS)
+
+
+def test_worker_limit_is_one_line_naming_the_limit() -> None:
+    limit, why = worker_limit()
+    assert limit >= 1 and why
+    assert check_workers(limit) == limit
+    with pytest.raises(ParameterError, match=f"at most {limit} worker"):
+        check_workers(limit + 1)
