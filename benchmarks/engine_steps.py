@@ -59,7 +59,7 @@ def _measure(task: Any, solver: Any, episodes: int, workers: int, repeats: int
         times.append(time.perf_counter() - t0)
         cpus.append(time.process_time() - c0 + _children_cpu() - k0)
         if r == 0:
-            steps = sum(e.steps for e in dist.episodes)
+            steps = int(dist.table.steps.sum())
             samples, prov = dist.samples.tolist(), dist.provenance
     wall, cpu = statistics.median(times), statistics.median(cpus)
     return {"workers": workers, "path": prov["path"], "episodes": episodes,

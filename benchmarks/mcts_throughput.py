@@ -297,7 +297,7 @@ def episode_rate(episodes: int, depth: int, workers: int) -> dict[str, Any]:
     c0, t0 = _cpu_seconds(), time.perf_counter()
     dist = simulate(task, solver, episodes=episodes, seed=0, workers=workers, progress=False)
     wall, cpu = time.perf_counter() - t0, _cpu_seconds() - c0
-    steps = sum(e.steps for e in dist.episodes)
+    steps = int(dist.table.steps.sum())
     return {"workers": workers, "episodes": episodes, "depth": depth, "iterations": 1000,
             "max_steps": 100, "wall_s": wall, "cpu_s": cpu, "episodes_per_s": episodes / wall,
             "episodes_per_cpu_s": episodes / cpu, "decisions_per_s": steps / wall,

@@ -64,6 +64,7 @@ from .tabular_model import TabularTransitionModel
 from .values import (
     FACTOR_KINDS,
     EpisodeRecord,
+    EpisodeTable,
     FactorResult,
     Flag,
     Interval,
@@ -89,7 +90,8 @@ __version__ = _version()
 __all__ = [
     "COMPONENT_KINDS", "FACTOR_KINDS", "Component", "Task", "Policy", "Solver", "Surrogate",
     "SurrogatePrediction", "Factor", "Interpreter", "Recorder", "Features", "TabularMDP",
-    "Param", "ParamSpec", "RewardRange", "RewardDistribution", "EpisodeRecord", "Interval",
+    "Param", "ParamSpec", "RewardRange", "RewardDistribution", "EpisodeRecord", "EpisodeTable",
+    "Interval",
     "VerbalScale", "Flag", "FactorResult", "SelfConfidenceReport", "SurrogateEstimate",
     "Evidence", "SolverQualityEvidence", "OutcomeEvidence", "Transition", "TransitionModel",
     "TransitionEvidence", "TabularTransitionModel", "SurpriseParts", "SurpriseModel",

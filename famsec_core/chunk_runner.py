@@ -6,8 +6,9 @@ the parent's warm state; see ``docs/engine.md`` for the rule and its reasons), o
 ``concurrent.futures.Executor``. With ``workers=None`` a short pilot decides whether a
 pool is worth its start-up; small runs stay in-process. Each chunk goes first to
 ``solver.run_episodes`` (the batch path) and, when that returns None, to
-:func:`~famsec_core.episode_runner.run_episode` (the Python path). Records travel
-between processes as columns and are put back in episode order. :func:`run_chunks` is
+:func:`~famsec_core.episode_runner.run_python_episodes` (the Python path). Each chunk
+gives an :class:`~famsec_core.values.EpisodeTable`; tables travel between processes as
+arrays and are concatenated in episode order. :func:`run_chunks` is
 what :func:`famsec_core.engine.simulate` calls.
 """
 
@@ -31,11 +32,11 @@ import attrs
 
 from . import contracts
 from .components import Policy, Solver, Task
-from .episode_runner import run_episode
-from .errors import FamsecError, ParameterError
+from .episode_runner import run_python_episodes
+from .errors import EvidenceError, FamsecError, ParameterError
 from .progress import Progress
 from .seeding import EpisodeSeeds
-from .values import EpisodeRecord
+from .values import EpisodeRecord, EpisodeTable
 
 __all__ = [
     "ChunkedRun",
@@ -117,50 +118,46 @@ def _state_for(job: _Job) -> _RunState:
 
 
 def _simulate_range(state: _RunState, job: _Job, lo: int, hi: int
-                    ) -> tuple[list[EpisodeRecord], str]:
+                    ) -> tuple[EpisodeTable, str]:
     """Episodes ``lo .. hi - 1``: the solver's batch path if it has one, else Python."""
     seeds = EpisodeSeeds(job.seed, lo, hi)
     with contracts.calling(state.solver, "run_episodes()"):
         batch = state.solver.run_episodes(state.task, seeds, job.max_steps, job.record)
-        records = None if batch is None else list(batch)
-    if records is not None:
-        if len(records) != hi - lo:
-            raise contracts.broken(state.solver, f"run_episodes() returned {len(records)} "
-                                   f"records for {hi - lo} seeds")
-        for i, rec in enumerate(records):
-            if type(rec) is not EpisodeRecord and not isinstance(rec, EpisodeRecord):
-                raise contracts.broken(state.solver, f"run_episodes() returned a "
-                                       f"{type(rec).__name__}; expected EpisodeRecord")
-            if rec.index != lo + i:
-                # Records come back indexed by position in ``seeds``; these objects are
-                # fresh and the engine's alone, so the offset is set in place (attrs.evolve
-                # would cost more than a compiled episode).
-                object.__setattr__(rec, "index", lo + i)
-        return records, "batch"
+        if batch is not None and not isinstance(batch, EpisodeTable):
+            batch = list(batch)
+    if batch is not None:
+        return _batch_table(state.solver, batch, lo, hi), "batch"
     policy = state.get_policy()
-    return [run_episode(state.task, policy, seeds[i], lo + i, job.max_steps, job.record,
-                        solver=state.solver)
-            for i in range(hi - lo)], "python"
+    return run_python_episodes(state.task, policy, seeds, lo, job.max_steps, job.record,
+                               solver=state.solver), "python"
 
 
-#: A chunk's records in transit between processes: columns, not objects (pickling one
-#: attrs object per episode costs more than simulating it).
-_Packed = tuple[list[float], list[float], list[int], list[str], tuple[list[Any], ...] | None]
-_TRACES = ("states", "actions", "rewards", "decisions")
-
-
-def _pack(records: Sequence[EpisodeRecord]) -> _Packed:
-    traces = None
-    if any(r.states is not None or r.decisions is not None for r in records):
-        traces = tuple([getattr(r, f) for r in records] for f in _TRACES)
-    return ([r.reward for r in records], [r.discounted_return for r in records],
-            [r.steps for r in records], [r.outcome for r in records], traces)
+def _batch_table(solver: Solver, batch: EpisodeTable | list[Any], lo: int, hi: int
+                 ) -> EpisodeTable:
+    """What ``run_episodes`` returned, checked, as the table of episodes ``lo .. hi - 1``."""
+    if len(batch) != hi - lo:
+        raise contracts.broken(solver, f"run_episodes() returned {len(batch)} "
+                               f"episodes for {hi - lo} seeds")
+    if isinstance(batch, EpisodeTable):
+        return batch.with_index(lo)
+    for rec in batch:
+        if type(rec) is not EpisodeRecord and not isinstance(rec, EpisodeRecord):
+            raise contracts.broken(solver, f"run_episodes() returned a "
+                                   f"{type(rec).__name__}; expected EpisodeRecord or an "
+                                   "EpisodeTable")
+    try:
+        with _gc_paused():
+            table = EpisodeTable.from_records(batch)
+    except EvidenceError as exc:
+        raise contracts.broken(solver, f"run_episodes() returned inconsistent records: "
+                               f"{exc}") from None
+    return table.with_index(lo)
 
 
 @contextlib.contextmanager
 def _gc_paused() -> Iterator[None]:
-    """Pause the cyclic garbage collector while building many acyclic records (its
-    repeated passes over the growing heap otherwise cost as much as the building)."""
+    """Pause the cyclic garbage collector while handling many acyclic objects (its
+    repeated passes over the growing heap otherwise cost as much as the work)."""
     was = gc.isenabled()
     gc.disable()
     try:
@@ -170,31 +167,16 @@ def _gc_paused() -> Iterator[None]:
             gc.enable()
 
 
-def _unpack(lo: int, packed: _Packed) -> list[EpisodeRecord]:
-    with _gc_paused():
-        return _build(lo, packed)
-
-
-def _build(lo: int, packed: _Packed) -> list[EpisodeRecord]:
-    rewards, discs, steps, outcomes, traces = packed
-    if traces is None:
-        return [EpisodeRecord(lo + i, rewards[i], discs[i], steps[i], outcomes[i])
-                for i in range(len(rewards))]
-    states, actions, step_rewards, decisions = traces
-    return [EpisodeRecord(lo + i, rewards[i], discs[i], steps[i], outcomes[i], states[i],
-                          actions[i], step_rewards[i], decisions[i])
-            for i in range(len(rewards))]
-
-
 def _worker_init() -> None:
     """Local workers leave Ctrl-C to the parent, which stops them (no traceback each)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, _Packed, str]:
-    """Entry point of a chunk in a worker (process or thread)."""
-    records, path = _simulate_range(_state_for(job), job, lo, hi)
-    return lo, _pack(records), path
+def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, EpisodeTable, str]:
+    """Entry point of a chunk in a worker (process or thread); the table travels back as
+    its arrays (pickling numpy arrays costs little, unlike one object per episode)."""
+    table, path = _simulate_range(_state_for(job), job, lo, hi)
+    return lo, table, path
 
 
 def default_workers() -> int:
@@ -236,27 +218,31 @@ class _Runner:
                  bar: Progress) -> None:
         self.local = _RunState(task, solver, job.seed)
         self.job, self.episodes, self.bar = job, episodes, bar
-        self.records: list[EpisodeRecord | None] = [None] * episodes
+        self.tables: dict[int, EpisodeTable] = {}
         self.paths: set[str] = set()
         self.workers_used = 1
         self.method = "in-process"
         self.chunks = {"local": 0, "worker": 0}
 
-    def _take(self, lo: int, records: Sequence[EpisodeRecord], path: str) -> None:
-        self.records[lo:lo + len(records)] = records
+    def _take(self, lo: int, table: EpisodeTable, path: str) -> None:
+        self.tables[lo] = table
         self.paths.add(path)
-        self.bar.update(len(records))
+        self.bar.update(table.n)
 
-    def _take_packed(self, result: tuple[int, _Packed, str]) -> None:
-        lo, packed, path = result
+    def _take_packed(self, result: tuple[int, EpisodeTable, str]) -> None:
+        lo, table, path = result
         self.chunks["worker"] += 1
-        self._take(lo, _unpack(lo, packed), path)
+        self._take(lo, table, path)
+
+    def table(self) -> EpisodeTable:
+        """The chunks' tables concatenated in episode order."""
+        return EpisodeTable.concatenate([self.tables[lo] for lo in sorted(self.tables)])
 
     def local_range(self, lo: int, hi: int) -> float:
         self.chunks["local"] += 1
         t0 = time.perf_counter()
-        records, path = _simulate_range(self.local, self.job, lo, hi)
-        self._take(lo, records, path)
+        table, path = _simulate_range(self.local, self.job, lo, hi)
+        self._take(lo, table, path)
         return time.perf_counter() - t0
 
     def local_ranges(self, ranges: Sequence[tuple[int, int]]) -> None:
@@ -356,9 +342,9 @@ def _run_local(runner: _Runner, episodes: int, workers: int | None) -> None:
 
 @attrs.frozen
 class ChunkedRun:
-    """The records of a run, in episode order, and how they were computed."""
+    """The episodes of a run, in episode order, and how they were computed."""
 
-    records: list[EpisodeRecord] = attrs.field(eq=False)
+    table: EpisodeTable = attrs.field(eq=False)
     #: Processes (or executor workers) that simulated.
     workers: int
     #: ``in-process``, ``fork``, ``forkserver``, ``spawn`` or ``executor``.
@@ -388,7 +374,7 @@ def run_chunks(task: Task, solver: Solver, *, episodes: int, seed: int, max_step
         runner.submit_all(executor, job, _split(0, episodes, parallel * CHUNKS_PER_WORKER))
     else:
         _run_local(runner, episodes, workers)
-    records = runner.records
-    assert all(r is not None for r in records)
-    return ChunkedRun(records, runner.workers_used, runner.method,  # type: ignore[arg-type]
-                      runner.path(), runner.chunks)
+    table = runner.table()
+    assert table.n == episodes
+    return ChunkedRun(table, runner.workers_used, runner.method, runner.path(),
+                      runner.chunks)

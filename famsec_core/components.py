@@ -23,6 +23,7 @@ from .params import ParamSpec
 from .values import (
     FACTOR_KINDS,
     EpisodeRecord,
+    EpisodeTable,
     FactorResult,
     RewardDistribution,
     SurrogateEstimate,
@@ -224,12 +225,15 @@ class Solver(Component):
         return True
 
     def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
-                     max_steps: int, record: bool) -> Sequence[EpisodeRecord] | None:
+                     max_steps: int, record: bool
+                     ) -> EpisodeTable | Sequence[EpisodeRecord] | None:
         """Simulate one episode per seed, or return None to let the engine step it.
 
         Episode ``i`` must draw all its randomness from
         ``numpy.random.default_rng(seeds[i])`` so results do not depend on batching.
         ``record`` asks for per-step states, actions, rewards and decision statistics.
+        Return an :class:`EpisodeTable` (row ``i`` for ``seeds[i]``: the fast form, no
+        object per episode) or, as before tables, one :class:`EpisodeRecord` per seed.
         """
         return None
 

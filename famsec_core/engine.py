@@ -46,7 +46,7 @@ __all__ = [
 ]
 
 #: Upper bound on the episodes of one run (or seeds of :func:`episode_seeds`): a run keeps
-#: every episode's record in memory (some hundred bytes each), so far larger counts are
+#: every episode's columns in memory (some tens of bytes each), so far larger counts are
 #: typing slips that would only end in a memory error.
 MAX_EPISODES = 10**9
 
@@ -109,7 +109,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     """Simulate ``episodes`` episodes of ``solver`` on ``task`` from run seed ``seed``.
 
     Returns a :class:`RewardDistribution` of the undiscounted episode rewards, in
-    episode order, with the :class:`EpisodeRecord` of each episode (with trajectories
+    episode order, with the :class:`EpisodeTable` of the episodes (with trajectories
     and per-decision statistics when ``record``) and a provenance: task and solver
     configuration, seed, episodes, max_steps, record, code versions, wall time, workers.
 
@@ -156,8 +156,6 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
         run = run_chunks(task, solver, episodes=episodes, seed=seed, max_steps=max_steps,
                          record=record, workers=workers, executor=executor, bar=bar)
 
-    records = run.records
-    samples = np.fromiter((r.reward for r in records), dtype=float, count=episodes)
     provenance = {
         **spec,
         "wall_time_s": round(time.perf_counter() - t0, 6),
@@ -166,7 +164,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
         "path": run.path,
         "chunks": run.chunks,
     }
-    dist = RewardDistribution.from_samples(samples, provenance=provenance, episodes=records)
+    dist = RewardDistribution.from_table(run.table, provenance=provenance)
     if result_store is not None and key is not None:
         result_store.put_distribution(key, dist)
         dist = _provenance_store(dist, result_store, key, hit=False)

@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from . import contracts
 from .components import Policy, Solver, Task
-from .values import EpisodeRecord
+from .values import EpisodeRecord, EpisodeTable, EpisodeTableBuilder
 
-__all__ = ["run_episode"]
+__all__ = ["run_episode", "run_python_episodes"]
 
 
 #: The types an action may have (a policy's ``act`` result): Python or numpy integers.
@@ -33,6 +33,19 @@ def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, in
                 ) -> EpisodeRecord:
     """Simulate one episode in Python from ``default_rng(seed_seq)``.
 
+    See :func:`run_python_episodes` (which fills an episode table directly) for what is
+    simulated and recorded.
+    """
+    total, disc, steps, outcome, traces = _simulate_episode(task, policy, seed_seq,
+                                                            max_steps, record, solver)
+    return EpisodeRecord(index, total, disc, steps, outcome, **traces)
+
+
+def run_python_episodes(task: Task, policy: Policy,
+                        seeds: Sequence[np.random.SeedSequence], start: int, max_steps: int,
+                        record: bool, *, solver: Solver | None = None) -> EpisodeTable:
+    """Episodes ``start, start + 1, ...``, one per seed, stepped in Python into a table.
+
     Each step draws the policy's action, then the environment's transition, from the
     one generator. Stops at a terminal state or after ``max_steps`` steps; the reward is
     undiscounted, ``discounted_return`` uses ``task.discount``. ``record`` keeps the
@@ -44,6 +57,18 @@ def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, in
     an unexpected exception) raises a :class:`~famsec_core.errors.PluginError` naming
     the task, or the ``solver`` whose policy it is.
     """
+    builder = EpisodeTableBuilder()
+    for k, seed_seq in enumerate(seeds):
+        total, disc, steps, outcome, traces = _simulate_episode(task, policy, seed_seq,
+                                                                max_steps, record, solver)
+        builder.add(total, disc, steps, outcome, index=start + k, **traces)
+    return builder.build()
+
+
+def _simulate_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence,
+                      max_steps: int, record: bool, solver: Solver | None
+                      ) -> tuple[float, float, int, str, dict[str, Any]]:
+    """One episode: (reward, discounted return, steps, outcome, trace columns)."""
     rng = np.random.default_rng(seed_seq)
     phase = _RESET
     state: Any = None
@@ -94,9 +119,9 @@ def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, in
                                    f"{type(exc).__name__}: {exc}{contract}") from exc
         raise contracts.raised(solver or policy, f"its policy's {call}", exc) from exc
     if not record:
-        return EpisodeRecord(index, total, disc, steps, outcome)
+        return total, disc, steps, outcome, {}
     decided = None
     if any(d is not None for d in decisions):
         decided = tuple(dict(d) if d is not None else {} for d in decisions)
-    return EpisodeRecord(index, total, disc, steps, outcome, tuple(states), tuple(actions),
-                         tuple(rewards), decided)
+    return total, disc, steps, outcome, {"states": tuple(states), "actions": tuple(actions),
+                                         "rewards": tuple(rewards), "decisions": decided}

@@ -244,15 +244,19 @@ def simulate_observations(model: Task, world: Task, solver: Solver, *, transitio
 def transitions_of(run: RewardDistribution, *, source: str | None = None) -> Observations:
     """The transitions of a run's recorded episodes (``simulate(..., record=True)``), in
     episode order: x_M evidence from episodes any task with a tabular export recorded."""
-    episodes = run.episodes or ()
+    table = run.table
+    n = 0 if table is None else table.n
     out: list[Transition] = []
-    for i, ep in enumerate(episodes):
-        if ep.states is None or ep.actions is None:
-            raise EvidenceError(f"episode {i} of the run has no recorded states and actions; "
+    if table is not None and n:
+        if "states" not in table.per_state or "actions" not in table.per_step:
+            raise EvidenceError("episode 0 of the run has no recorded states and actions; "
                                 "simulate with record=True")
-        out += [Transition(s, a, s2) for s, a, s2 in zip(ep.states, ep.actions, ep.states[1:])]
+        for i in range(n):
+            visited = table.values("states", i)
+            out += [Transition(s, a, s2) for s, a, s2 in
+                    zip(visited, table.values("actions", i), visited[1:])]
     if not out:
         raise EvidenceError("the run holds no recorded transitions (no episodes, or every "
                             "episode ended at its start)")
     return Observations(out, source=source or f"recorded: {len(out)} transitions in "
-                        f"{len(episodes)} episodes")
+                        f"{n} episodes")

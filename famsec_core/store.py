@@ -41,7 +41,7 @@ import attrs
 
 from .atomic_files import atomic_write_bytes, is_temporary_file
 from .errors import StoreError
-from .values import EpisodeRecord, FrozenMapping, RewardDistribution, to_jsonable
+from .values import FrozenMapping, RewardDistribution, to_jsonable
 
 __all__ = [
     "STORE_ENV",
@@ -88,15 +88,6 @@ def default_root() -> Path:
     else:
         base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     return base / "famsec" / "store"
-
-
-def _episode_json(e: EpisodeRecord) -> dict[str, Any]:
-    """``e.to_json()``, fast for the common record without traces."""
-    if e.states is None and e.actions is None and e.rewards is None and e.decisions is None:
-        return {"index": e.index, "reward": e.reward, "discounted_return": e.discounted_return,
-                "steps": e.steps, "outcome": e.outcome, "states": None, "actions": None,
-                "rewards": None, "decisions": None}
-    return e.to_json()
 
 
 @attrs.frozen
@@ -260,25 +251,24 @@ class ResultStore:
     def _problem(self, path: Path, reason: str) -> None:
         self.problems.append((str(path), reason))
         warnings.warn(f"result store entry {str(path)!r} is unreadable ({reason}); "
-                      "treating it as a miss", StoreWarning, stacklevel=4)
+                      "treating it as a miss: it will be recomputed", StoreWarning,
+                      stacklevel=4)
 
     # -- reward distributions ------------------------------------------------------------
     def put_distribution(self, key: str, distribution: RewardDistribution) -> Path:
-        """Store a distribution with its samples, provenance and episode records.
+        """Store a distribution with its samples, provenance and episode table.
 
-        The payload is ``distribution.to_json(episodes=True)``, built here without the
-        generic per-value conversion (that walk costs more than the write).
+        The payload is ``distribution.to_json(episodes=True)``: the episodes as columns
+        (``episode_table``).
         """
-        episodes = distribution.episodes
-        payload = RewardDistribution(distribution.mean, distribution.std,
-                                     distribution.samples, distribution.provenance).to_json()
-        if episodes is not None:
-            payload["outcomes"] = distribution.outcome_counts()
-            payload["episodes"] = [_episode_json(e) for e in episodes]
-        return self._write(DISTRIBUTIONS, key, payload)
+        return self._write(DISTRIBUTIONS, key, distribution.to_json(episodes=True))
 
     def get_distribution(self, key: str) -> RewardDistribution | None:
-        """The distribution stored under ``key``, or None (a corrupt entry is a miss)."""
+        """The distribution stored under ``key``, or None (a corrupt entry is a miss).
+
+        Entries written before episode tables (a list of episode records) are read too;
+        one that cannot be read is reported as a miss to be recomputed.
+        """
         for path in self._existing(DISTRIBUTIONS, key):
             doc = self._read(path, DISTRIBUTIONS, key)
             if doc is None:

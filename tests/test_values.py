@@ -79,9 +79,11 @@ def test_bad_gaussian_rejected(mean: float, std: float, match: str) -> None:
 
 def _episodes() -> tuple[EpisodeRecord, ...]:
     return (
-        EpisodeRecord(0, 10.0, 9.0, 3, "exit", states=((1, 2), (2, 3)), actions=(0, 1),
-                      rewards=(5.0, 5.0), decisions=({"q": [1.0, 2.0]},)),
-        EpisodeRecord(1, -4.0, -3.5, 100, "timeout"),
+        EpisodeRecord(0, 10.0, 9.0, 2, "exit", states=((1, 2), (2, 3), (3, 3)),
+                      actions=(0, 1), rewards=(5.0, 5.0),
+                      decisions=({"q": [1.0, 2.0]}, {"q": [0.5, 2.5]})),
+        EpisodeRecord(1, -4.0, -3.5, 1, "timeout", states=((1, 2), (1, 3)), actions=(2,),
+                      rewards=(-4.0,), decisions=({"q": [0.0, 0.0]},)),
     )
 
 
@@ -125,7 +127,7 @@ def test_json_round_trip_property(xs: list[float]) -> None:
 
 
 def test_pickle_round_trip() -> None:
-    d = RewardDistribution.from_samples([1.0, 2.0, 5.0], provenance={"a": 1},
+    d = RewardDistribution.from_samples([10.0, -4.0], provenance={"a": 1},
                                         episodes=_episodes())
     back = pickle.loads(pickle.dumps(d))
     assert back == d and back.episodes == d.episodes and dict(back.provenance) == {"a": 1}

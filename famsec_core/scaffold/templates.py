@@ -218,8 +218,8 @@ FACTOR = '''\
 """$Title factor: x_O as the goal rate, 2 P(goal) - 1 (replace with your factor).
 
 A Factor turns evidence into a FactorResult. This one reads the outcome labels of the
-episodes (``OutcomeEvidence.outcomes.episodes``): +1 when every episode reached the goal,
--1 when none did. Rewards without episode records carry no labels and are refused.
+episodes (``OutcomeEvidence.outcomes.table``, the episodes as columns): +1 when every
+episode reached the goal, -1 when none did. Rewards without episode records carry no labels and are refused.
 """
 
 from __future__ import annotations
@@ -249,14 +249,14 @@ class ${Title}Factor(Factor):
                                                   "favourable"), "very favourable")
 
     def compute(self, evidence: OutcomeEvidence) -> FactorResult:
-        episodes = evidence.outcomes.episodes
-        if not episodes:
+        table = evidence.outcomes.table  # the episodes as columns (EpisodeTable)
+        if table is None or not table.n:
             raise EvidenceError(f"{self.label()} needs episode records with outcome labels")
         goal = self.options["goal"]
-        rate = sum(e.outcome == goal for e in episodes) / len(episodes)
+        rate = table.outcome_counts().get(goal, 0) / table.n
         value = 2.0 * rate - 1.0
         return FactorResult(self.name, self.factor_kind, value, self.scale.label(value),
-                            inputs={"goal": goal, "rate": rate, "episodes": len(episodes)},
+                            inputs={"goal": goal, "rate": rate, "episodes": table.n},
                             params=self.params.to_json(self.options))
 '''
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..components import Policy, Solver, Task
 from ..errors import ConformanceError, FamsecError, PluginError
-from ..values import EpisodeRecord
+from ..values import EpisodeRecord, EpisodeTable
 from .component_checks import component_problems
 from .problems import Problems, component_name, is_bool, is_int, json_problem
 
@@ -175,8 +175,11 @@ def _compare(ref: Sequence[EpisodeRecord], got: Sequence[EpisodeRecord], what: s
 
 def _check_batch(ref: Sequence[EpisodeRecord], batch: Any, record: bool, p: Problems) -> None:
     where = f"run_episodes(record={record})"
+    if isinstance(batch, EpisodeTable):
+        batch = batch.records()
     if not p.expect(isinstance(batch, Sequence) and len(batch) == len(ref),
-                    f"{where} must return one EpisodeRecord per seed (or None); got "
+                    f"{where} must return an EpisodeTable or one EpisodeRecord per seed (or "
+                    f"None); got "
                     f"{type(batch).__name__} of length "
                     f"{len(batch) if hasattr(batch, '__len__') else '?'}"):
         return

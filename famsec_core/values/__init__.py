@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from .distribution import RewardDistribution
 from .episode import EpisodeRecord
+from .episode_table import EpisodeRecords, EpisodeTable, EpisodeTableBuilder, as_column
 from .factor_kinds import FACTOR_KINDS, FACTOR_RANGES, FactorRange
 from .factor_result import FactorResult
 from .flag import NOT_UNDERSTOOD, OUT_OF_DOMAIN, TOO_LITTLE_EVIDENCE, Flag
@@ -28,6 +29,10 @@ __all__ = [
     "RewardRange",
     "Interval",
     "EpisodeRecord",
+    "EpisodeTable",
+    "EpisodeTableBuilder",
+    "EpisodeRecords",
+    "as_column",
     "RewardDistribution",
     "SurrogateEstimate",
     "VerbalScale",

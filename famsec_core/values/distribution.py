@@ -11,6 +11,7 @@ import numpy as np
 
 from ..errors import EvidenceError
 from .episode import EpisodeRecord
+from .episode_table import EpisodeRecords, EpisodeTable
 from .frozen import frozen_array, frozen_mapping
 from .jsonable import to_jsonable
 from .surrogate_estimate import SurrogateEstimate
@@ -35,6 +36,19 @@ def _check_samples(samples: Any) -> np.ndarray:
     return frozen_array(arr)
 
 
+def _check_table(_instance: Any, _attribute: Any, value: Any) -> None:
+    if value is not None and not isinstance(value, EpisodeTable):
+        raise EvidenceError(f"episode table {value!r} must be an EpisodeTable or None")
+
+
+def _as_table(episodes: Sequence[EpisodeRecord] | EpisodeTable | None) -> EpisodeTable | None:
+    if episodes is None or isinstance(episodes, EpisodeTable):
+        return episodes
+    if isinstance(episodes, EpisodeRecords):
+        return episodes.table
+    return EpisodeTable.from_records(episodes)
+
+
 def _check_prediction(_instance: Any, _attribute: Any, value: Any) -> None:
     if value is not None and not isinstance(value, SurrogateEstimate):
         raise EvidenceError(f"prediction {value!r} must be a SurrogateEstimate or None")
@@ -49,6 +63,11 @@ class RewardDistribution:
     carry no samples, only ``mean`` and ``std``, and ``prediction``: the surrogate's own
     uncertainty and domain (:class:`SurrogateEstimate`). ``provenance`` says where it
     came from (task and solver configuration, seed, package versions).
+
+    Simulated runs keep their episodes as columns, ``table`` (an :class:`EpisodeTable`:
+    per-episode rewards, returns, steps, outcome codes, and per-step data when recorded).
+    ``episodes`` is a sequence view that builds an :class:`EpisodeRecord` when an episode
+    is indexed or iterated; ``episode(i)`` builds one.
     """
 
     mean: float
@@ -56,8 +75,8 @@ class RewardDistribution:
     samples: np.ndarray | None = attrs.field(default=None, eq=attrs.cmp_using(eq=_array_eq))
     provenance: Mapping[str, Any] = attrs.field(factory=dict, converter=frozen_mapping,
                                                 eq=False)
-    episodes: tuple[EpisodeRecord, ...] | None = attrs.field(default=None, eq=False,
-                                                             repr=False)
+    table: EpisodeTable | None = attrs.field(default=None, eq=False, repr=False,
+                                             validator=_check_table)
     prediction: SurrogateEstimate | None = attrs.field(default=None,
                                                        validator=_check_prediction)
 
@@ -67,22 +86,45 @@ class RewardDistribution:
         if not math.isfinite(self.std) or self.std < 0:
             raise EvidenceError(
                 f"distribution std {self.std!r} must be a finite number >= 0")
+        if self.table is not None and self.table.n != self.n:
+            raise EvidenceError(f"the episode table has {self.table.n} episodes for "
+                                f"{self.n} samples; expected one per sample")
 
     @classmethod
     def from_samples(cls, samples: Iterable[float], *, provenance: Mapping[str, Any] | None
-                     = None, episodes: Sequence[EpisodeRecord] | None = None
+                     = None, episodes: Sequence[EpisodeRecord] | EpisodeTable | None = None
                      ) -> RewardDistribution:
-        """Build from per-episode rewards; rejects empty, NaN or infinite samples."""
+        """Build from per-episode rewards; rejects empty, NaN or infinite samples.
+
+        ``episodes``: one :class:`EpisodeRecord` per sample, or an :class:`EpisodeTable`.
+        """
         arr = _check_samples(list(samples) if not isinstance(samples, np.ndarray) else samples)
         std = float(arr.std(ddof=1)) if arr.size > 1 else 0.0
-        return cls(float(arr.mean()), std, arr, provenance or {},
-                   tuple(episodes) if episodes is not None else None)
+        return cls(float(arr.mean()), std, arr, provenance or {}, _as_table(episodes))
+
+    @classmethod
+    def from_table(cls, table: EpisodeTable, *, provenance: Mapping[str, Any] | None = None
+                   ) -> RewardDistribution:
+        """Build from an :class:`EpisodeTable`; the samples are its episodes' rewards."""
+        return cls.from_samples(table.reward, provenance=provenance, episodes=table)
 
     @classmethod
     def gaussian(cls, mean: float, std: float, *, provenance: Mapping[str, Any] | None = None,
                  prediction: SurrogateEstimate | None = None) -> RewardDistribution:
         """A summary-only distribution (e.g. a surrogate's prediction)."""
         return cls(float(mean), float(std), None, provenance or {}, prediction=prediction)
+
+    @property
+    def episodes(self) -> EpisodeRecords | None:
+        """The episodes as :class:`EpisodeRecord` objects, built when read (None without a
+        table)."""
+        return None if self.table is None else EpisodeRecords(self.table)
+
+    def episode(self, i: int) -> EpisodeRecord:
+        """Episode ``i`` as an :class:`EpisodeRecord`; needs a table."""
+        if self.table is None:
+            raise EvidenceError("this distribution keeps no episodes")
+        return self.table.record(i)
 
     @property
     def n(self) -> int:
@@ -96,11 +138,8 @@ class RewardDistribution:
         return {float(q): float(np.quantile(self.samples, q)) for q in qs}
 
     def outcome_counts(self) -> dict[str, int]:
-        """Counts of episode outcomes (needs per-episode records)."""
-        counts: dict[str, int] = {}
-        for ep in self.episodes or ():
-            counts[ep.outcome] = counts.get(ep.outcome, 0) + 1
-        return counts
+        """Counts of episode outcomes (empty without an episode table)."""
+        return {} if self.table is None else self.table.outcome_counts()
 
     def summary(self) -> dict[str, Any]:
         """Mean, std, n and quantiles, JSON-able."""
@@ -109,24 +148,33 @@ class RewardDistribution:
             out["quantiles"] = {str(k): v for k, v in self.quantiles().items()}
             out["min"] = float(self.samples.min())
             out["max"] = float(self.samples.max())
-        if self.episodes:
+        if self.table is not None and self.table.n:
             out["outcomes"] = self.outcome_counts()
         return out
 
     def to_json(self, *, episodes: bool = False) -> dict[str, Any]:
+        """Summary, samples, provenance, prediction; with ``episodes`` also the episode
+        table's columns (``episode_table``, :meth:`EpisodeTable.to_json`)."""
         out = self.summary()
         out["samples"] = None if self.samples is None else self.samples.tolist()
         out["provenance"] = to_jsonable(self.provenance)
         if self.prediction is not None:
             out["prediction"] = self.prediction.to_json()
-        if episodes and self.episodes is not None:
-            out["episodes"] = [e.to_json() for e in self.episodes]
+        if episodes and self.table is not None:
+            out["episode_table"] = self.table.to_json()
         return out
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> RewardDistribution:
+        """The inverse of :meth:`to_json`; also reads the record list (``episodes``) that
+        famsec wrote before episode tables."""
+        table = data.get("episode_table")
         episodes = data.get("episodes")
-        eps = tuple(EpisodeRecord.from_json(e) for e in episodes) if episodes else None
+        eps: EpisodeTable | None = None
+        if table is not None:
+            eps = EpisodeTable.from_json(table)
+        elif episodes:
+            eps = EpisodeTable.from_records(EpisodeRecord.from_json(e) for e in episodes)
         if data.get("samples") is not None:
             return cls.from_samples(data["samples"], provenance=data.get("provenance"),
                                     episodes=eps)

@@ -33,7 +33,7 @@ from ...evidence import (
     OutcomeEvidence,
     SolverQualityEvidence,
 )
-from ...values import FACTOR_RANGES, EpisodeRecord, FactorResult, RewardDistribution, RewardRange
+from ...values import FACTOR_RANGES, FactorResult, RewardDistribution, RewardRange
 from ..problems import component_name
 from ..strategies.evidence import evidence_for, solver_quality_evidence
 from .core import Property, PropertySkipped, SuiteReport, run_suite
@@ -81,12 +81,9 @@ def _check_determinism(factor: Factor) -> Callable[[Evidence], None]:
 
 def _permuted_distribution(d: RewardDistribution, order: np.ndarray) -> RewardDistribution:
     assert d.samples is not None
-    episodes = None
-    if d.episodes is not None:
-        episodes = [EpisodeRecord(i, e.reward, e.discounted_return, e.steps, e.outcome)
-                    for i, e in enumerate(d.episodes[j] for j in order)]
+    table = None if d.table is None else d.table.take(order).with_index(0)
     return RewardDistribution.from_samples(d.samples[order], provenance=d.provenance,
-                                           episodes=episodes)
+                                           episodes=table)
 
 
 def _permute(ev: Evidence, seed: int) -> Evidence:

@@ -9,7 +9,8 @@ from typing import Any
 import attrs
 import numpy as np
 
-from famsec_core import EpisodeRecord, Policy, TabularMDP, Task
+from famsec_core import Policy, TabularMDP, Task
+from famsec_core.values import EpisodeTable, EpisodeTableBuilder
 from famsec_core.seeding import pcg64_states
 from famsec_core.tabular_numba import cumulative_rows
 
@@ -149,7 +150,7 @@ class CompiledPolicy(Policy):
 
 def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig,
                           seeds: Sequence[np.random.SeedSequence], max_steps: int,
-                          record: bool) -> list[EpisodeRecord]:
+                          record: bool) -> EpisodeTable:
     """Whole episodes in compiled code; episode ``i`` draws from ``default_rng(seeds[i])``.
 
     The draws come from the seeds' PCG64 states (:func:`famsec_core.seeding.pcg64_states`),
@@ -167,7 +168,7 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
     rec_nodes = np.zeros(n_rec, dtype=np.int64)
     rec_steps = np.zeros(n_rec, dtype=np.int64)
     start = int(mdp.encode(task.initial_state()))
-    out = []
+    out = EpisodeTableBuilder()
     streams = pcg64_states(seeds)
     for i in range(len(seeds)):
         rng = streams[i]
@@ -178,10 +179,11 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
             rec_nodes, rec_steps)
         steps = int(steps)
         extra: dict[str, Any] = {}
+        final_state = mdp.decode(int(final))
         if record:
             visited = [mdp.decode(int(x)) for x in rec_state[:steps]]
             extra = {
-                "states": (*visited, mdp.decode(int(final))),
+                "states": (*visited, final_state),
                 "actions": tuple(int(x) for x in rec_action[:steps]),
                 "rewards": tuple(float(x) for x in rec_reward[:steps]),
                 "decisions": tuple(
@@ -189,7 +191,6 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
                                    rec_steps[t])
                     for t in range(steps)),
             }
-        out.append(EpisodeRecord(index=i, reward=float(total),
-                                 discounted_return=float(discounted), steps=steps,
-                                 outcome=task.outcome(mdp.decode(int(final)), steps), **extra))
-    return out
+        out.add(float(total), float(discounted), steps, task.outcome(final_state, steps),
+                **extra)
+    return out.build()

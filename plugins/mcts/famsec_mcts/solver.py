@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from famsec_core import EpisodeRecord, ParameterError, Policy, Solver, TabularMDP, Task
+from famsec_core import EpisodeTable, ParameterError, Policy, Solver, TabularMDP, Task
 
 from .config import Leaf, SearchConfig
 from .generic import GenericPolicy
@@ -128,8 +128,9 @@ class MCTSSolver(Solver):
         return CompiledPolicy(task, self._model(task, seed, mdp), self.config_values)
 
     def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
-                     max_steps: int, record: bool) -> Sequence[EpisodeRecord] | None:
-        """Whole episodes in compiled code for tabular tasks; None (engine steps) otherwise.
+                     max_steps: int, record: bool) -> EpisodeTable | None:
+        """Whole episodes in compiled code for tabular tasks, as an episode table; None
+        (the engine steps the policy) otherwise.
 
         The seed only matters to a value-iteration leaf, and value iteration ignores it.
         """

@@ -234,10 +234,10 @@ def _write_sweep(folder: Path, result: SweepResult, seed: int, seconds: float) -
     write_csv(folder / "results.csv", rows)
     atomic_write_text(folder / "assessment.toml", result.assessment.to_toml())
     write_csv(folder / "samples.csv",
-              [{"setting": s.label, "episode": i, "reward": float(r),
-                "outcome": s.distribution.episodes[i].outcome if s.distribution.episodes
-                else ""}
-               for s in result.settings for i, r in enumerate(s.distribution.samples)])
+              [{"setting": s.label, "episode": i, "reward": r, "outcome": o}
+               for s in result.settings
+               for i, (r, o) in enumerate(zip(s.distribution.samples.tolist(),
+                                              _outcomes(s.distribution), strict=True))])
     claims = claims_for(result.config.key, {s.label: s.x_q for s in result.settings})
     rr = result.reward_range
     write_json(folder / "summary.json", _summary(
@@ -258,12 +258,19 @@ def _write_sweep(folder: Path, result: SweepResult, seed: int, seconds: float) -
                    notes=sweep_notes(result), seconds=seconds, flags=sweep_flags(result))
 
 
+def _outcomes(dist: Any) -> list[str]:
+    """Each episode's outcome label ("" for a distribution without an episode table)."""
+    return dist.table.outcomes() if dist.table is not None else [""] * dist.n
+
+
 def sweep_notes(result: SweepResult) -> list[str]:
     """What the data say about the verdicts: where r_L comes from, P(exit)."""
-    eps = [(s.label, ep) for s in result.settings for ep in (s.distribution.episodes or ())]
-    if not eps:
+    tables = [(s.label, s.distribution.table) for s in result.settings
+              if s.distribution.table is not None and s.distribution.table.n]
+    if not tables:
         return []
-    label, low = min(eps, key=lambda item: item[1].reward)
+    label, table = min(tables, key=lambda item: float(item[1].reward.min()))
+    low = table.record(int(table.reward.argmin()))
     exits = ", ".join(f"{s.label} {s.outcome_rate('exit'):.2f}" for s in result.settings)
     return [f"r_L = {low.reward:g} comes from a {low.outcome} episode of {low.steps} steps "
             f"({label}). A wide r pulls every x_Q toward 1.",
@@ -272,9 +279,11 @@ def sweep_notes(result: SweepResult) -> list[str]:
 
 def sweep_flags(result: SweepResult) -> list[Flag]:
     """The sweep's warnings: episodes that timed out, and every factor result's flags."""
-    eps = [ep for s in result.settings for ep in (s.distribution.episodes or ())]
-    timeouts = sum(ep.outcome == "timeout" for ep in eps)
-    out = [Flag(TIMEOUTS, f"{timeouts} of {len(eps)} episodes ({timeouts / len(eps):.0%}) "
+    counts = [s.distribution.outcome_counts() for s in result.settings
+              if s.distribution.table is not None]
+    episodes = sum(sum(c.values()) for c in counts)
+    timeouts = sum(c.get("timeout", 0) for c in counts)
+    out = [Flag(TIMEOUTS, f"{timeouts} of {episodes} episodes ({timeouts / episodes:.0%}) "
                 "timed out after max_steps")] if timeouts else []
     for s in result.settings:
         out += result_flags(s.label, s.x_q, s.x_o)

@@ -20,9 +20,10 @@ from typing import Any
 
 import numpy as np
 
-from famsec_core import EpisodeRecord, Param, ParameterError, ParamSpec, Policy, Solver, Task
+from famsec_core import EpisodeTable, Param, ParameterError, ParamSpec, Policy, Solver, Task
 from famsec_core.seeding import EpisodeSeeds, pcg64_states
 from famsec_core.tabular import FactoredLayout, TabularMDP
+from famsec_core.values import as_column
 
 __all__ = ["ValueIterationSolver", "ValueIterationPolicy", "NotConvergedWarning",
            "METHODS", "stopping_threshold"]
@@ -150,8 +151,9 @@ class ValueIterationSolver(Solver):
         return ValueIterationPolicy(values, policy, mdp.encode, mdp.decode, info)
 
     def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
-                     max_steps: int, record: bool) -> list[EpisodeRecord] | None:
-        """Whole episodes of the greedy policy in compiled code (same draws as Python)."""
+                     max_steps: int, record: bool) -> EpisodeTable | None:
+        """Whole episodes of the greedy policy in compiled code (same draws as Python),
+        as an episode table filled from the kernel's arrays."""
         if _export(task, quiet=True) is None:
             return None
         from .episodes import run_fixed_policy
@@ -163,32 +165,23 @@ class ValueIterationSolver(Solver):
             mdp.terminal, mdp.n_actions,
             policy.policy, mdp.initial_state, mdp.discount, int(max_steps), states,
             bool(record))
-        # Episode indices: the run's own for EpisodeSeeds (so the engine keeps the records
-        # as they are), else positions in ``seeds``.
-        index = seeds.indices if isinstance(seeds, EpisodeSeeds) else range(len(seeds))
+        # Episode indices: the run's own for EpisodeSeeds, else positions in ``seeds``.
+        start = seeds.start if isinstance(seeds, EpisodeSeeds) else 0
+        index = np.arange(start, start + len(total))
+        codes, names = _outcome_codes(task, mdp, final, steps, int(max_steps))
         if not record:
-            labels: dict[tuple[int, int], str] = {}  # outcome per (final state, steps)
-            out = []
-            for i, g, d, t, f in zip(index, total.tolist(), disc.tolist(), steps.tolist(),
-                                     final.tolist(), strict=True):
-                label = labels.get((f, t))
-                if label is None:
-                    label = labels[(f, t)] = task.outcome(mdp.decode(f), t)
-                out.append(EpisodeRecord(i, g, d, t, label))
-            return out
-        out = []
-        pol = policy.policy
-        for i in range(len(total)):
-            lo, hi = int(ptr[i]), int(ptr[i + 1])
-            visited = trace_s[lo + i:hi + i + 1].tolist()
-            out.append(EpisodeRecord(
-                index[i], float(total[i]), float(disc[i]), int(steps[i]),
-                task.outcome(mdp.decode(int(final[i])), int(steps[i])),
-                states=tuple(mdp.decode(s) for s in visited),
-                actions=tuple(int(pol[s]) for s in visited[:-1]),
-                rewards=tuple(trace_r[lo:hi].tolist())))
-        return out
-
+            return EpisodeTable(index, total, disc, steps, codes, names)
+        n = len(total)
+        visited = trace_s[:int(ptr[-1]) + n]
+        before = np.ones(visited.shape[0], dtype=bool)
+        before[ptr[1:] + np.arange(n)] = False  # each episode's last visited state
+        uniq, inverse = np.unique(visited, return_inverse=True)
+        decoded = as_column([mdp.decode(int(x)) for x in uniq])
+        return EpisodeTable(
+            index, total, disc, steps, codes, names,
+            per_step={"actions": policy.policy[visited[before]].astype(np.int64),
+                      "rewards": trace_r[:int(ptr[-1])]},
+            per_state={"states": decoded[inverse]})
 
     def _cumulative_rows(self, mdp: TabularMDP) -> np.ndarray:
         """The rows' running sums the compiled sampler reads (kept for the last MDP)."""
@@ -197,6 +190,16 @@ class ValueIterationSolver(Solver):
 
             self._cdf = (mdp, cumulative_rows(mdp.row_ptr, mdp.prob))
         return self._cdf[1]
+
+
+def _outcome_codes(task: Task, mdp: TabularMDP, final: np.ndarray, steps: np.ndarray,
+                   max_steps: int) -> tuple[np.ndarray, list[str]]:
+    """Each episode's outcome as a code into a list of labels, asking the task once per
+    distinct (final state, steps) pair."""
+    pairs, codes = np.unique(final * (max_steps + 1) + steps, return_inverse=True)
+    names = [task.outcome(mdp.decode(int(k) // (max_steps + 1)), int(k) % (max_steps + 1))
+             for k in pairs.tolist()]
+    return codes.reshape(-1), names
 
 
 def _caller_stacklevel() -> int:
