@@ -136,8 +136,9 @@ def _batch_table(solver: Solver, batch: EpisodeTable | list[Any], lo: int, hi: i
                  ) -> EpisodeTable:
     """What ``run_episodes`` returned, checked, as the table of episodes ``lo .. hi - 1``."""
     if len(batch) != hi - lo:
+        what = "episodes" if isinstance(batch, EpisodeTable) else "records"
         raise contracts.broken(solver, f"run_episodes() returned {len(batch)} "
-                               f"episodes for {hi - lo} seeds")
+                               f"{what} for {hi - lo} seeds")
     if isinstance(batch, EpisodeTable):
         return batch.with_index(lo)
     for rec in batch:

@@ -9,6 +9,7 @@ import pytest
 
 from famsec_core.cli import main
 from famsec_core.store import ResultStore
+from famsec_core.values import RewardDistribution
 
 pytest.importorskip("famsec_vip_escort")
 pytest.importorskip("famsec_value_iteration")
@@ -47,8 +48,11 @@ def test_issue_example_prints_its_distribution(capsys, tmp_path):
     assert again["store"]["hit"] is True and again["samples"] == res["samples"]
     # An episode of k steps scores the final reward plus k - 1 step costs of -100.
     final = {"exit": 2000, "caught": -2000, "timeout": -100}
-    for ep in json.loads((tmp_path / "d.json").read_text())["episodes"]:
-        assert ep["reward"] == final[ep["outcome"]] - 100 * (ep["steps"] - 1)
+    table = json.loads((tmp_path / "d.json").read_text())["episode_table"]
+    names = table["outcome_names"]
+    for reward, code, steps in zip(table["reward"], table["outcome"], table["steps"],
+                                   strict=True):
+        assert reward == final[names[code]] - 100 * (steps - 1)
 
 
 def test_workers_do_not_change_samples(capsys):
@@ -65,9 +69,12 @@ def test_text_output_and_out_file(capsys, tmp_path):
     assert code == 0, err
     assert "20 episodes, seed 0" in text and "outcomes" in text and "mean" in text
     doc = json.loads(out.read_text())
-    assert doc["n"] == 20 and len(doc["episodes"]) == 20
-    first = doc["episodes"][0]
-    assert len(first["states"]) == first["steps"] + 1 and first["states"][0] == [1, 4]
+    table = doc["episode_table"]
+    assert doc["n"] == 20 and table["n"] == 20 and len(table["steps"]) == 20
+    states = table["per_state"]["states"]
+    assert states["shape"] == [sum(table["steps"]) + 20, 2] and states["data"][:2] == [1, 4]
+    first = RewardDistribution.from_json(doc).episode(0)
+    assert len(first.states) == first.steps + 1 and first.states[0] == (1, 4)
     assert doc["provenance"]["record"] is True
     assert doc["provenance"]["versions"]["task"]["distribution"] == "famsec"
     assert [p.name for p in tmp_path.iterdir()] == ["dist.json"]  # no temp file left
