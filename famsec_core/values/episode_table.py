@@ -246,6 +246,23 @@ class EpisodeTable:
     def __len__(self) -> int:
         return self.n
 
+    @overload
+    def __getitem__(self, i: int) -> EpisodeRecord: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> list[EpisodeRecord]: ...
+
+    def __getitem__(self, i: int | slice) -> EpisodeRecord | list[EpisodeRecord]:
+        """Episode ``i`` (or a slice of episodes) as records, built now: code that read a
+        solver's ``run_episodes`` result as a list of records keeps working."""
+        if isinstance(i, slice):
+            return [self.record(k) for k in range(*i.indices(self.n))]
+        return self.record(int(i))
+
+    def __iter__(self) -> Iterator[EpisodeRecord]:
+        """The episodes as records, built one at a time."""
+        return (self.record(k) for k in range(self.n))
+
     @property
     def recorded(self) -> bool:
         """Whether the table holds per-step data."""
@@ -318,6 +335,8 @@ class EpisodeTable:
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, EpisodeTable):
+            if isinstance(other, (list, tuple, EpisodeRecords)):
+                return self.records() == list(other)
             return NotImplemented
         if self.outcome_names != other.outcome_names:
             return False
@@ -463,7 +482,7 @@ class EpisodeRecords(Sequence[EpisodeRecord]):
 
     def __iter__(self) -> Iterator[EpisodeRecord]:
         if self.table.recorded:
-            return (self.table.record(k) for k in range(self.table.n))
+            return iter(self.table)
         return iter(self.table.records())
 
     def __eq__(self, other: object) -> bool:
