@@ -5,16 +5,18 @@ and the medium network with p_trans 0.7; discount 0.95, rewards 2000 / -2000 / -
 most 100 steps), value iteration solved once, then
 ``simulate`` on 1 and 2 workers through the solver's compiled ``run_episodes``, and the
 engine's Python path (the same policy stepped one ``act``/``step`` at a time) for
-comparison. A step is one environment transition; every run also builds one
-``EpisodeRecord`` per episode. Each figure is the median of ``--repeats`` runs; the samples
-of every run are checked to be identical across worker counts and paths.
+comparison. A step is one environment transition; every run returns its episodes as an
+``EpisodeTable`` (no record object per episode). Each figure is the median of
+``--repeats`` runs; the episode tables (rewards, returns, steps, outcomes) of every run are
+checked to be identical across worker counts and paths.
 
     .venv/bin/python benchmarks/engine_steps.py [--episodes N] [--repeats R]
                                                 [--setting NETWORK:P_TRANS ...]
 
 Prints one JSON object, then one readable line. Wall-clock rates suffer from whatever
 else runs on the machine, so each result also gives the CPU seconds the run used (this
-process plus its reaped workers) and the steps per CPU second; both are medians.
+process plus its reaped workers) and the steps per CPU second; both are medians. The
+1-minute load average is printed at the start and at the end.
 """
 
 from __future__ import annotations
@@ -48,9 +50,9 @@ def _python_path_solver() -> Any:
 
 
 def _measure(task: Any, solver: Any, episodes: int, workers: int, repeats: int
-             ) -> tuple[dict[str, Any], list[float]]:
+             ) -> tuple[dict[str, Any], Any]:
     simulate(task, solver, episodes=min(episodes, 1000), seed=99, workers=workers)  # warm
-    times, cpus, steps, samples, prov = [], [], 0, None, None
+    times, cpus, steps, table, prov = [], [], 0, None, None
     for r in range(repeats):
         c0, k0 = time.process_time(), _children_cpu()
         t0 = time.perf_counter()
@@ -60,14 +62,14 @@ def _measure(task: Any, solver: Any, episodes: int, workers: int, repeats: int
         cpus.append(time.process_time() - c0 + _children_cpu() - k0)
         if r == 0:
             steps = int(dist.table.steps.sum())
-            samples, prov = dist.samples.tolist(), dist.provenance
+            table, prov = dist.table, dist.provenance
     wall, cpu = statistics.median(times), statistics.median(cpus)
     return {"workers": workers, "path": prov["path"], "episodes": episodes,
             "steps": steps, "median_s": round(wall, 4), "runs_s": [round(t, 4) for t in times],
             "steps_per_s": round(steps / wall), "steps_per_s_per_worker":
             round(steps / wall / workers), "us_per_episode": round(wall / episodes * 1e6, 3),
             "median_cpu_s": round(cpu, 4), "steps_per_cpu_s": round(steps / cpu),
-            "chunks": prov["chunks"]}, samples
+            "chunks": prov["chunks"]}, table
 
 
 def _children_cpu() -> float:
@@ -80,18 +82,19 @@ def _setting(network: str, p_trans: float, args: argparse.Namespace) -> dict[str
     task = create("task", "vip-escort", network=network, p_trans=p_trans, **TASK)
     solver = create("solver", "value-iteration")
     solver.solve(task, 0)
-    results, samples = [], {}
+    results, tables = [], {}
     for workers in (1, 2):
         res, samp = _measure(task, solver, args.episodes, workers, args.repeats)
         results.append(res)
-        samples[workers] = samp
-    py, py_samples = _measure(task, _python_path_solver(), args.python_episodes, 1,
+        tables[workers] = samp
+    py, py_table = _measure(task, _python_path_solver(), args.python_episodes, 1,
                               args.repeats)
     results.append(py)
-    same = samples[1] == samples[2] and py_samples == samples[1][: args.python_episodes]
+    head = tables[1].take(range(min(args.python_episodes, args.episodes)))
+    same = bool(tables[1] == tables[2] and py_table == head)
     return {"network": network, "p_trans": p_trans, "results": results,
             "steps_per_episode": round(results[0]["steps"] / results[0]["episodes"], 3),
-            "identical_samples": same}
+            "identical_tables": same}
 
 
 def main(argv: list[str]) -> int:
@@ -105,13 +108,14 @@ def main(argv: list[str]) -> int:
     settings = [(n, float(p)) for n, p in (x.split(":") for x in
                                            (args.setting or ["original:0.8", "medium:0.7"]))]
     t0 = time.perf_counter()
+    load_start = round(os.getloadavg()[0], 2)
     runs = [_setting(n, p, args) for n, p in settings]
     out = {
         "benchmark": "engine_steps",
         "task": TASK,
         "solver": "value-iteration (defaults)",
         "cpus": len(os.sched_getaffinity(0)),
-        "load_average_1min": round(os.getloadavg()[0], 2),
+        "load_average_1min": {"start": load_start, "end": round(os.getloadavg()[0], 2)},
         "repeats": args.repeats,
         "settings": runs,
         "target_steps_per_s_per_core": 1_000_000,
@@ -127,11 +131,12 @@ def main(argv: list[str]) -> int:
                      f"({one['steps_per_cpu_s'] / 1e6:.2f} M per CPU second), "
                      f"{two['steps_per_s'] / 1e6:.2f} M on 2 "
                      f"({two['steps_per_cpu_s'] / 1e6:.2f} M per CPU second); Python path "
-                     f"{py['steps_per_s'] / 1e3:.0f} k; identical samples "
-                     f"{run['identical_samples']}")
+                     f"{py['steps_per_s'] / 1e3:.0f} k; identical tables "
+                     f"{run['identical_tables']}")
+    load = out["load_average_1min"]
     print("engine with value iteration on the VIP escort: " + "; ".join(parts)
-          + f" (load {out['load_average_1min']} on {out['cpus']} cpus)")
-    return 0 if all(r["identical_samples"] for r in runs) else 1
+          + f" (load {load['start']} -> {load['end']} on {out['cpus']} cpus)")
+    return 0 if all(r["identical_tables"] for r in runs) else 1
 
 
 if __name__ == "__main__":

@@ -195,9 +195,19 @@ class ValueIterationSolver(Solver):
 def _outcome_codes(task: Task, mdp: TabularMDP, final: np.ndarray, steps: np.ndarray,
                    max_steps: int) -> tuple[np.ndarray, list[str]]:
     """Each episode's outcome as a code into a list of labels, asking the task once per
-    distinct (final state, steps) pair."""
-    pairs, codes = np.unique(final * (max_steps + 1) + steps, return_inverse=True)
-    names = [task.outcome(mdp.decode(int(k) // (max_steps + 1)), int(k) % (max_steps + 1))
+    distinct (final state, steps) pair (found with a presence table, not a sort)."""
+    width = max_steps + 1
+    key = final * width + steps
+    if mdp.n_states * width > 4 * key.shape[0] + 1_000_000:  # a large MDP: sort instead
+        pairs, codes = np.unique(key, return_inverse=True)
+    else:
+        present = np.zeros(mdp.n_states * width, dtype=bool)
+        present[key] = True
+        pairs = np.flatnonzero(present)
+        lookup = np.empty(present.shape[0], dtype=np.int64)
+        lookup[pairs] = np.arange(pairs.shape[0])
+        codes = lookup[key]
+    names = [task.outcome(mdp.decode(int(k) // width), int(k) % width)
              for k in pairs.tolist()]
     return codes.reshape(-1), names
 
