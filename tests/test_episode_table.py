@@ -4,6 +4,7 @@ workers, and the compatibility of record-returning batch solvers."""
 from __future__ import annotations
 
 import gzip
+import itertools
 import json
 import pickle
 import warnings
@@ -91,7 +92,7 @@ def test_concatenated_chunks_equal_one_table(recs, data):
     whole = EpisodeTable.from_records(recs)
     cuts = sorted(data.draw(st.lists(st.integers(0, len(recs)), max_size=4)))
     bounds = [0, *cuts, len(recs)]
-    parts = [EpisodeTable.from_records(recs[a:b]) for a, b in zip(bounds, bounds[1:])]
+    parts = [EpisodeTable.from_records(recs[a:b]) for a, b in itertools.pairwise(bounds)]
     assert EpisodeTable.concatenate(parts) == whole
     assert EpisodeTable.concatenate(parts).records() == recs
 
@@ -215,7 +216,8 @@ def test_inconsistent_records_from_run_episodes_are_the_plugins_bug():
             return [EpisodeRecord(0, 1.0, 1.0, 2, "goal", actions=(1,), rewards=(1.0,),
                                   states=(0, 1))] * len(seeds)
 
-    with pytest.raises(PluginError, match="inconsistent records: episode 0 has 2 states for 2 steps"):
+    with pytest.raises(PluginError,
+                       match="inconsistent records: episode 0 has 2 states for 2 steps"):
         simulate(ChainTask(), Broken(action=1, batch=True), episodes=3, seed=0, workers=1,
                  record=True, progress=False)
 

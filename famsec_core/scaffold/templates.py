@@ -219,7 +219,8 @@ FACTOR = '''\
 
 A Factor turns evidence into a FactorResult. This one reads the outcome labels of the
 episodes (``OutcomeEvidence.outcomes.table``, the episodes as columns): +1 when every
-episode reached the goal, -1 when none did. Rewards without episode records carry no labels and are refused.
+episode reached the goal, -1 when none did. Rewards without episode records carry no
+labels and are refused.
 """
 
 from __future__ import annotations

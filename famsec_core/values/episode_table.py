@@ -32,6 +32,18 @@ def _readonly(values: Any, dtype: Any) -> np.ndarray:
     return arr
 
 
+def _ints(values: Any) -> np.ndarray:
+    return _readonly(values, np.int64)
+
+
+def _floats(values: Any) -> np.ndarray:
+    return _readonly(values, np.float64)
+
+
+def _names(values: Iterable[str]) -> tuple[str, ...]:
+    return tuple(values)
+
+
 def _objects(values: Sequence[Any]) -> np.ndarray:
     arr = np.empty(len(values), dtype=object)
     for i, v in enumerate(values):
@@ -121,27 +133,24 @@ class EpisodeTable:
     are built only on request (:meth:`record`, :meth:`records`).
     """
 
-    index: np.ndarray
-    reward: np.ndarray
-    discounted_return: np.ndarray
-    steps: np.ndarray
-    outcome: np.ndarray
-    outcome_names: tuple[str, ...] = attrs.field(converter=tuple)
+    index: np.ndarray = attrs.field(converter=_ints)
+    reward: np.ndarray = attrs.field(converter=_floats)
+    discounted_return: np.ndarray = attrs.field(converter=_floats)
+    steps: np.ndarray = attrs.field(converter=_ints)
+    outcome: np.ndarray = attrs.field(converter=_ints)
+    outcome_names: tuple[str, ...] = attrs.field(converter=_names)
     per_step: Mapping[str, np.ndarray] = attrs.field(factory=dict, converter=_columns)
     per_state: Mapping[str, np.ndarray] = attrs.field(factory=dict, converter=_columns)
     _offsets: np.ndarray = attrs.field(init=False, repr=False)
 
     def __attrs_post_init__(self) -> None:
         set_ = object.__setattr__
-        n = np.asarray(self.reward).shape[0] if np.ndim(self.reward) == 1 else -1
-        for name, dtype in (("index", np.int64), ("reward", np.float64),
-                            ("discounted_return", np.float64), ("steps", np.int64),
-                            ("outcome", np.int64)):
-            arr = _readonly(getattr(self, name), dtype)
+        n = self.reward.shape[0] if self.reward.ndim == 1 else -1
+        for name in ("index", "reward", "discounted_return", "steps", "outcome"):
+            arr = getattr(self, name)
             if arr.ndim != 1 or arr.shape[0] != n:
                 raise EvidenceError(f"episode table column {name} has shape {arr.shape}; "
                                     f"expected ({n},), one entry per episode")
-            set_(self, name, arr)
         if n and (self.steps.min() < 0 or self.outcome.min() < 0
                   or self.outcome.max() >= len(self.outcome_names)):
             raise EvidenceError("episode table: steps must be >= 0 and outcome codes in "

@@ -10,9 +10,9 @@ import attrs
 import numpy as np
 
 from famsec_core import Policy, TabularMDP, Task
-from famsec_core.values import EpisodeTable, EpisodeTableBuilder
 from famsec_core.seeding import pcg64_states
 from famsec_core.tabular_numba import cumulative_rows
+from famsec_core.values import EpisodeTable, EpisodeTableBuilder
 
 from . import kernels
 from .config import Leaf, SearchConfig, decision_stats
