@@ -183,13 +183,33 @@ def test_records_on_demand_equal_the_old_python_path(record):
     assert batch.table == py.table
 
 
+class _PythonPathVI:
+    """Value iteration stepped by the engine's Python path (no run_episodes)."""
+
+    @staticmethod
+    def make():
+        base = type(fc.create("solver", "value-iteration"))
+
+        class PythonPathVI(base):
+            def run_episodes(self, *args):
+                return None
+
+        return PythonPathVI()
+
+
+@pytest.mark.parametrize("path", ["batch", "python"])
 @pytest.mark.parametrize("record", [False, True])
-def test_any_number_of_workers_gives_the_same_table(record):
-    task, vi = _task(), fc.create("solver", "value-iteration")
-    one = simulate(task, vi, episodes=400, seed=8, workers=1, record=record, progress=False)
+def test_any_number_of_workers_gives_the_same_table(record, path):
+    task = _task()
+    vi = fc.create("solver", "value-iteration") if path == "batch" else _PythonPathVI.make()
+    episodes = 400 if path == "batch" else 60
+    one = simulate(task, vi, episodes=episodes, seed=8, workers=1, record=record,
+                   progress=False)
+    assert one.provenance["path"] == path
     for w in (2, 3):
-        other = simulate(task, vi, episodes=400, seed=8, workers=w, record=record,
+        other = simulate(task, vi, episodes=episodes, seed=8, workers=w, record=record,
                          progress=False)
+        assert other.provenance["workers"] == w
         assert other.table == one.table
         assert other.outcome_counts() == one.outcome_counts()
 
