@@ -125,9 +125,9 @@ def episodes(n: int, runs: int) -> dict[str, Any]:
         times, steps = [], 0
         for r in range(runs):
             t0 = time.perf_counter()
-            recs = solver.run_episodes(task, EpisodeSeeds(r, 0, n), task.max_steps, False)
+            table = solver.run_episodes(task, EpisodeSeeds(r, 0, n), task.max_steps, False)
             times.append(time.perf_counter() - t0)
-            steps = sum(x.steps for x in recs)
+            steps = int(table.steps.sum())
         out[label] = {"steps": steps, "time_s": _median(times),
                       "steps_per_s": steps / _median(times),
                       "episodes_per_s": n / _median(times)}
