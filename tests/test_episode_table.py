@@ -74,8 +74,9 @@ def test_records_built_on_demand_equal_the_records_given(recs):
     assert table.n == len(recs)
     assert table.records() == recs
     assert [table.record(i) for i in range(table.n)] == recs
-    assert list(RewardDistribution.from_samples(
-        [r.reward for r in recs], episodes=recs).episodes or ()) == recs if recs else True
+    if recs:
+        dist = RewardDistribution.from_samples([r.reward for r in recs], episodes=recs)
+        assert list(dist.episodes) == recs and dist.episode(-1) == recs[-1]
 
 
 @given(records())

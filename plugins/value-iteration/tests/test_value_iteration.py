@@ -42,7 +42,12 @@ def toolbox_reference(P: np.ndarray, R: np.ndarray, discount: float
     are still off by a constant) and its iteration bound are disabled, so it runs exactly
     ``max_iter`` sweeps.
     """
-    vi = mdptoolbox.mdp.ValueIteration(P, R, discount)
+    class Unbounded(mdptoolbox.mdp.ValueIteration):
+        def _boundIter(self, epsilon: float) -> None:
+            """Skipped: replaced by max_iter below, and it fails (the log of a number <= 0)
+            when every state's rows put all mass on one state, e.g. P = [[0, 1], [0, 1]]."""
+
+    vi = Unbounded(P, R, discount)
     vi.thresh = -1.0  # a span is never negative
     vi.max_iter = math.ceil(math.log(1e-17) / math.log(discount)) + 10
     vi.run()
