@@ -286,3 +286,18 @@ def test_store_says_in_one_line_that_an_unreadable_old_entry_is_recomputed(tmp_p
     message = str(w.message)
     assert "\n" not in message and "bad.json.gz" in message
     assert "1 states for 3 steps" in message and "it will be recomputed" in message
+
+
+def test_mcts_keeps_its_decision_statistics_as_flat_arrays():
+    task = _task()
+    mcts = fc.create("solver", "mcts", depth=3, iterations=20)
+    dist = simulate(task, mcts, episodes=4, seed=1, workers=1, record=True, progress=False)
+    table = dist.table
+    q = table.per_step["decision.q"]
+    assert q.dtype == np.float64 and q.shape == (int(table.steps.sum()), task.n_actions)
+    assert table.per_step["decision.visits"].dtype == np.int64
+    first = dist.episode(0)
+    assert first.decisions[0]["q"] == tuple(q[0].tolist())
+    assert first.decisions[0]["action"] == first.actions[0]
+    back = RewardDistribution.from_json(json.loads(json.dumps(dist.to_json(episodes=True))))
+    assert back.table == table and list(back.episodes) == list(dist.episodes)

@@ -15,7 +15,7 @@ from .frozen import FrozenMapping
 from .jsonable import to_jsonable
 
 __all__ = ["EpisodeTable", "EpisodeTableBuilder", "EpisodeRecords", "TABLE_FORMAT",
-           "STEP_FIELDS", "STATE_FIELDS", "as_column"]
+           "STEP_FIELDS", "STATE_FIELDS", "DECISION_PREFIX", "as_column"]
 
 #: The ``format`` tag of a table's JSON form (its ``version`` is 1).
 TABLE_FORMAT = "famsec-episode-table"
@@ -24,6 +24,10 @@ STEP_FIELDS = ("actions", "rewards", "decisions")
 #: Per-state columns that fill :class:`EpisodeRecord` fields (one entry per visited state:
 #: the initial one, then one after each step).
 STATE_FIELDS = ("states",)
+#: Per-step columns named ``decision.<key>`` hold one per-decision statistic each as a flat
+#: array (e.g. ``decision.q``, one row of root Q values per step); a record's
+#: ``decisions`` are built from them, one mapping ``{key: value}`` per step.
+DECISION_PREFIX = "decision."
 
 
 def _readonly(values: Any, dtype: Any) -> np.ndarray:
@@ -327,6 +331,11 @@ class EpisodeTable:
                 col = self.per_state.get(name)
                 if col is not None:
                     fields[name] = _cell_values(col[lo + i:lo + i + steps + 1])
+            stats = {k[len(DECISION_PREFIX):]: _cell_values(v[lo:lo + steps])
+                     for k, v in self.per_step.items() if k.startswith(DECISION_PREFIX)}
+            if stats and "decisions" not in fields:
+                fields["decisions"] = tuple(dict(zip(stats, row, strict=True))
+                                            for row in zip(*stats.values(), strict=True))
             if steps == 0 and "decisions" in fields:
                 fields["decisions"] = None
         return EpisodeRecord(int(self.index[i]), float(self.reward[i]),

@@ -12,7 +12,7 @@ import numpy as np
 from famsec_core import Policy, TabularMDP, Task
 from famsec_core.seeding import pcg64_states
 from famsec_core.tabular_numba import cumulative_rows
-from famsec_core.values import EpisodeTable, EpisodeTableBuilder
+from famsec_core.values import EpisodeTable, as_column
 
 from . import kernels
 from .config import Leaf, SearchConfig, decision_stats
@@ -168,29 +168,56 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
     rec_nodes = np.zeros(n_rec, dtype=np.int64)
     rec_steps = np.zeros(n_rec, dtype=np.int64)
     start = int(mdp.encode(task.initial_state()))
-    out = EpisodeTableBuilder()
+    n = len(seeds)
+    total = np.zeros(n)
+    discounted = np.zeros(n)
+    steps = np.zeros(n, dtype=np.int64)
+    outcomes: list[str] = []
+    trace: dict[str, list[np.ndarray]] = {k: [] for k in _TRACE}
     streams = pcg64_states(seeds)
-    for i in range(len(seeds)):
-        rng = streams[i]
-        final, steps, total, discounted = kernels.run_episode(
-            rng, *model.args(), start, max_steps, config.depth, config.iterations,
+    for i in range(n):
+        final, t, total[i], discounted[i] = kernels.run_episode(
+            streams[i], *model.args(), start, max_steps, config.depth, config.iterations,
             config.exploration, model.leaf.code, model.leaf_values, config.reuse_tree,
             *tree.args(), record, rec_state, rec_action, rec_reward, rec_q, rec_visits,
             rec_nodes, rec_steps)
-        steps = int(steps)
-        extra: dict[str, Any] = {}
-        final_state = mdp.decode(int(final))
+        t = steps[i] = int(t)
+        outcomes.append(task.outcome(mdp.decode(int(final)), t))
         if record:
-            visited = [mdp.decode(int(x)) for x in rec_state[:steps]]
-            extra = {
-                "states": (*visited, final_state),
-                "actions": tuple(int(x) for x in rec_action[:steps]),
-                "rewards": tuple(float(x) for x in rec_reward[:steps]),
-                "decisions": tuple(
-                    decision_stats(rec_action[t], rec_q[t], rec_visits[t], rec_nodes[t],
-                                   rec_steps[t])
-                    for t in range(steps)),
-            }
-        out.add(float(total), float(discounted), steps, task.outcome(final_state, steps),
-                **extra)
-    return out.build()
+            for key, arr in zip(_TRACE[:-1], (rec_state, rec_action, rec_reward, rec_q,
+                                         rec_visits, rec_nodes, rec_steps), strict=True):
+                trace[key].append(arr[:t].copy())
+            trace["visited"].append(np.array([final], dtype=np.int64))
+    if not record or n == 0:
+        return EpisodeTable(np.arange(n), total, discounted, steps, np.arange(n), outcomes)
+    return EpisodeTable(np.arange(n), total, discounted, steps, np.arange(n), outcomes,
+                        per_step=_decision_columns(trace), per_state=_states(mdp, trace, n))
+
+
+#: The kernel's per-step record buffers, in its argument order, then the final states.
+_TRACE = ("state", "action", "reward", "q", "visits", "nodes", "steps", "visited")
+
+
+def _decision_columns(trace: dict[str, list[np.ndarray]]) -> dict[str, np.ndarray]:
+    """Per-step columns: actions, rewards and the per-decision statistics of
+    :func:`decision_stats` as flat arrays (``decision.q`` and ``decision.visits`` one row
+    per step)."""
+    def cat(key: str, dtype: Any) -> np.ndarray:
+        return np.concatenate(trace[key]).astype(dtype)
+
+    actions = cat("action", np.int64)
+    return {"actions": actions, "rewards": cat("reward", np.float64),
+            "decision.action": actions, "decision.q": cat("q", np.float64),
+            "decision.visits": cat("visits", np.int64),
+            "decision.tree_size": cat("nodes", np.int64),
+            "decision.steps": cat("steps", np.int64)}
+
+
+def _states(mdp: TabularMDP, trace: dict[str, list[np.ndarray]], n: int
+            ) -> dict[str, np.ndarray]:
+    """The per-state column ``states``: each episode's visited states, then its final one,
+    decoded (once per distinct state)."""
+    visited = np.concatenate([part for i in range(n) for part in
+                              (trace["state"][i], trace["visited"][i])])
+    uniq, inverse = np.unique(visited, return_inverse=True)
+    return {"states": as_column([mdp.decode(int(x)) for x in uniq])[inverse.reshape(-1)]}
