@@ -67,8 +67,10 @@ class FirstSample(MeanSign):
     name = "first-sample"
 
     def compute(self, evidence: Any) -> FactorResult:
-        v = float(np.sign(evidence.outcomes.samples[0]))
-        return FactorResult(self.name, "x_O", v, "sign")
+        # a strictly increasing map of the first sample into (-1, 1): any reordering that
+        # brings another value first changes it (a sign alone was missed in ~1 of 10 runs)
+        first = float(evidence.outcomes.samples[0])
+        return FactorResult(self.name, "x_O", first / (1.0 + abs(first)), "sign")
 
 
 class Doubled(MeanSign):
