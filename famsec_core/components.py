@@ -129,10 +129,12 @@ class Task(Component):
     to export a finite MDP for compiled solvers, :meth:`features` for surrogates, and
     :meth:`outcome` to label how an episode ended.
 
-    Randomness: ``step`` receives a ``numpy.random.Generator``. Drawing a transition
-    with a single ``rng.random()`` and inverse CDF over the row order of the tabular
-    export (see :mod:`famsec_core.tabular`) lets generic and compiled solver paths give
-    identical trajectories.
+    Randomness: each episode has three generators (:func:`famsec_core.seeding.episode_streams`).
+    ``step`` receives the *environment* stream: drawing a transition with a single
+    ``rng.random()`` and inverse CDF over the row order of the tabular export (see
+    :mod:`famsec_core.tabular`) lets generic and compiled solver paths give identical
+    trajectories, and lets two solvers run with the same seed face the same draws.
+    :meth:`sample_initial_state` receives the *world* stream.
     """
 
     kind = "task"
@@ -157,7 +159,20 @@ class Task(Component):
 
     @abc.abstractmethod
     def initial_state(self) -> State:
-        """The state every episode starts from."""
+        """The state episodes start from (for a task that starts from a distribution, the
+        state its tabular export names as ``initial_state``)."""
+
+    def sample_initial_state(self, rng: np.random.Generator) -> State:
+        """The initial state of an episode, drawn from the episode's *world* stream.
+
+        The convention: one ``rng.random()`` and the inverse CDF over the initial
+        distribution's states in ascending order (:meth:`TabularMDP.sample_initial`). The
+        draw is made for a fixed start too, so the world's later draws do not move. The
+        default is a fixed start, :meth:`initial_state`; a task with an initial
+        distribution overrides this (and declares the distribution in its export).
+        """
+        rng.random()
+        return self.initial_state()
 
     @abc.abstractmethod
     def step(self, state: State, action: int, rng: np.random.Generator
@@ -186,7 +201,8 @@ class Policy(abc.ABC):
 
     @abc.abstractmethod
     def act(self, state: State, rng: np.random.Generator) -> int:
-        """The action to take in ``state``."""
+        """The action to take in ``state``; ``rng`` is the episode's *policy* stream (every
+        draw the policy makes, its planning simulations included, comes from it)."""
 
     def reset(self) -> None:  # noqa: B027 - optional hook
         """Forget per-episode memory (called before each episode)."""
@@ -227,9 +243,13 @@ class Solver(Component):
                      max_steps: int, record: bool) -> Sequence[EpisodeRecord] | None:
         """Simulate one episode per seed, or return None to let the engine step it.
 
-        Episode ``i`` must draw all its randomness from
-        ``numpy.random.default_rng(seeds[i])`` so results do not depend on batching.
-        ``record`` asks for per-step states, actions, rewards and decision statistics.
+        Episode ``i`` must draw all its randomness from its three streams,
+        :func:`famsec_core.seeding.episode_streams` of ``seeds[i]`` (bulk PCG64 states for
+        compiled code: :func:`famsec_core.seeding.stream_states`): the initial state from
+        the world stream, every transition from the environment stream, the solver's own
+        draws from the policy stream. Then results do not depend on batching and agree
+        with stepping the policy in Python. ``record`` asks for per-step states, actions,
+        rewards and decision statistics.
         """
         return None
 

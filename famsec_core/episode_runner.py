@@ -9,6 +9,7 @@ import numpy as np
 
 from . import contracts
 from .components import Policy, Solver, Task
+from .seeding import episode_streams
 from .values import EpisodeRecord
 
 __all__ = ["run_episode"]
@@ -21,7 +22,7 @@ _ACTION_TYPES = (int, np.integer)
 _RESET = ("policy", "reset()", "")
 _ACT = ("policy", "act(state, rng)", "")
 _DECISION = ("policy", "last_decision()", "")
-_INITIAL = ("task", "initial_state()", "")
+_INITIAL = ("task", "sample_initial_state(rng)", "")
 _IS_TERMINAL = ("task", "is_terminal(state)", "")
 _STEP = ("task", "step(state, action, rng)",
          "; it must return (next_state, reward, terminal) with a number as reward")
@@ -31,10 +32,12 @@ _OUTCOME = ("task", "outcome(state, steps)", "")
 def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, index: int,
                 max_steps: int, record: bool, *, solver: Solver | None = None
                 ) -> EpisodeRecord:
-    """Simulate one episode in Python from ``default_rng(seed_seq)``.
+    """Simulate one episode in Python from the three streams of ``seed_seq``.
 
-    Each step draws the policy's action, then the environment's transition, from the
-    one generator. Stops at a terminal state or after ``max_steps`` steps; the reward is
+    The initial state is ``task.sample_initial_state(world)``; each step the policy
+    decides, ``policy.act(state, policy_stream)``, then the task steps,
+    ``task.step(state, action, environment)`` (:func:`~famsec_core.seeding.episode_streams`).
+    Stops at a terminal state or after ``max_steps`` steps; the reward is
     undiscounted, ``discounted_return`` uses ``task.discount``. ``record`` keeps the
     states (the initial one included), actions, rewards and the policy's per-decision
     statistics (``policy.last_decision()``).
@@ -44,14 +47,15 @@ def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, in
     an unexpected exception) raises a :class:`~famsec_core.errors.PluginError` naming
     the task, or the ``solver`` whose policy it is.
     """
-    rng = np.random.default_rng(seed_seq)
+    streams = episode_streams(seed_seq)
+    env_rng, policy_rng = streams.environment, streams.policy
     phase = _RESET
     state: Any = None
     try:
         policy.reset()
         phase = _INITIAL
         n_actions, gamma = task.n_actions, task.discount
-        state = task.initial_state()
+        state = task.sample_initial_state(streams.world)
         phase = _IS_TERMINAL
         terminal = task.is_terminal(state)
         total = disc = 0.0
@@ -63,7 +67,7 @@ def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, in
         decisions: list[Mapping[str, Any] | None] = []
         while not terminal and steps < max_steps:
             phase = _ACT
-            action = policy.act(state, rng)
+            action = policy.act(state, policy_rng)
             if not (isinstance(action, _ACTION_TYPES) and 0 <= action < n_actions):
                 raise contracts.broken(
                     solver or policy, f"its policy ({type(policy).__name__}) chose action "
@@ -73,7 +77,7 @@ def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, in
                 phase = _DECISION
                 decisions.append(policy.last_decision())
             phase = _STEP
-            state, reward, terminal = task.step(state, action, rng)
+            state, reward, terminal = task.step(state, action, env_rng)
             reward = float(reward)
             total += reward
             disc += weight * reward

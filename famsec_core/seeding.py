@@ -1,16 +1,24 @@
 """Per-episode random streams: numpy's ``SeedSequence`` spawn tree, computed in bulk.
 
-Episode ``i`` of a run with seed ``seed`` draws everything from
-``numpy.random.default_rng(SeedSequence(seed).spawn(n)[i])``, a PCG64 generator. That is
-what makes samples independent of the number of workers and of batching. Building those
-objects costs about 30 microseconds per episode in Python, which is more than a whole
-compiled episode of a small task, so this module also computes the generators' initial
-PCG64 states for many episodes at once with numpy array operations
-(:meth:`EpisodeSeeds.pcg64_states`), bit for bit what numpy computes one at a time.
-A compiled episode runner steps them with :mod:`famsec_core.pcg64_numba`; the draws equal
+Episode ``i`` of a run with seed ``seed`` owns the seed sequence
+``c_i = SeedSequence(seed).spawn(n)[i]``, which spawns three PCG64 generators, always in
+this order (:data:`STREAMS`, :func:`episode_streams`): the *environment* stream (every
+transition draw), the *world* stream (what the world draws hidden from the agent: a
+random initial state, observations) and the *policy* stream (the solver's own
+randomness: exploration, rollouts, planning simulations). Samples are therefore
+independent of the number of workers and of batching, and two runs with the same seed
+face the same environment and world draws whatever their policies do (a paired design:
+common random numbers).
+
+Building those objects costs about 30 microseconds per generator in Python, which is
+more than a whole compiled episode of a small task, so this module also computes the
+generators' initial PCG64 states for many episodes at once with numpy array operations
+(:meth:`EpisodeSeeds.stream_states`, and :meth:`EpisodeSeeds.pcg64_states` for
+``default_rng(c_i)`` itself), bit for bit what numpy computes one at a time. A compiled
+episode runner steps them with :mod:`famsec_core.pcg64_numba`; the draws equal
 ``Generator.random()`` on the corresponding numpy generator.
 
-State layout: one row of four ``uint64`` words per episode, ``(state_hi, state_lo,
+State layout: one row of four ``uint64`` words per generator, ``(state_hi, state_lo,
 inc_hi, inc_lo)``: PCG64's 128-bit LCG state and increment.
 """
 
@@ -20,12 +28,19 @@ import functools
 from collections.abc import Iterator, Sequence
 from typing import overload
 
+import attrs
 import numpy as np
 
 from .errors import ParameterError
 from .integers import check_integer
 
-__all__ = ["EpisodeSeeds", "episode_seed", "pcg64_states"]
+__all__ = ["EpisodeSeeds", "EpisodeStreams", "STREAMS", "episode_seed", "episode_streams",
+           "stream_seeds", "pcg64_states", "stream_states"]
+
+#: The three generators of an episode, in the order they are spawned from its seed
+#: sequence: every transition draw, what the world draws hidden from the agent (a random
+#: initial state, observations), and the solver's own randomness.
+STREAMS = ("environment", "world", "policy")
 
 # Constants of numpy's SeedSequence (numpy/random/bit_generator.pyx) and PCG64.
 _INIT_A = 0x43B0D7E5
@@ -44,6 +59,38 @@ _U64 = np.uint64
 def episode_seed(seed: int, index: int) -> np.random.SeedSequence:
     """``SeedSequence(seed).spawn(n)[index]`` for any ``n > index``, without spawning."""
     return np.random.SeedSequence(seed, spawn_key=(index,))
+
+
+def stream_seeds(seed_seq: np.random.SeedSequence) -> tuple[np.random.SeedSequence, ...]:
+    """The seed sequences of an episode's three streams (:data:`STREAMS` order).
+
+    They equal the first ``seed_seq.spawn(3)`` of a fresh ``seed_seq``, but are built
+    from its spawn key, so asking twice (or after other spawns) gives the same three.
+    """
+    key = tuple(seed_seq.spawn_key)
+    return tuple(np.random.SeedSequence(seed_seq.entropy, spawn_key=(*key, k),
+                                        pool_size=seed_seq.pool_size)
+                 for k in range(len(STREAMS)))
+
+
+@attrs.frozen(eq=False)
+class EpisodeStreams:
+    """An episode's three generators: ``environment`` (transitions), ``world`` (hidden
+    draws: a random initial state, observations) and ``policy`` (the solver's own)."""
+
+    environment: np.random.Generator
+    world: np.random.Generator
+    policy: np.random.Generator
+
+
+def episode_streams(seed_seq: np.random.SeedSequence) -> EpisodeStreams:
+    """The three generators of the episode that owns ``seed_seq`` (see :data:`STREAMS`).
+
+    Two runs with the same run seed give episode ``i`` the same environment and world
+    streams whatever their policies draw, a paired design (common random numbers).
+    """
+    env, world, policy = (np.random.default_rng(s) for s in stream_seeds(seed_seq))
+    return EpisodeStreams(env, world, policy)
 
 
 def _words(value: int) -> list[int]:
@@ -95,18 +142,22 @@ def _prefix(seed: int) -> tuple[tuple[int, ...], int]:
     return tuple(mixer), const
 
 
-def _states_small(seed: int, indices: Sequence[int]) -> np.ndarray:
-    """Python-int path (cheaper than array operations for a handful of episodes)."""
+def _states_small(seed: int, indices: Sequence[int], tail: Sequence[int] = ()) -> np.ndarray:
+    """Python-int path (cheaper than array operations for a handful of episodes).
+
+    ``tail`` are further spawn-key words after the episode index (a stream's child index).
+    """
     prefix, const0 = _prefix(seed)
     lo64 = (1 << 64) - 1
     lo128 = (1 << 128) - 1
     rows = []
     for index in indices:
         const = const0
-        pool = []
-        for dst in range(_POOL_SIZE):
-            value, const = _hashmix32(index, const)
-            pool.append(_mix32(prefix[dst], value))
+        pool = list(prefix)
+        for word in (index, *tail):
+            for dst in range(_POOL_SIZE):
+                value, const = _hashmix32(word, const)
+                pool[dst] = _mix32(pool[dst], value)
         const = _INIT_B
         words = []
         for k in range(8):
@@ -130,8 +181,10 @@ def _hashmix_arr(value: np.ndarray, const: int) -> tuple[np.ndarray, int]:
     return value ^ (value >> _U32(16)), const
 
 
-def _mix_arr(x: int, y: np.ndarray) -> np.ndarray:
-    result = _U32((_MIX_MULT_L * x) & _MASK32) - _U32(_MIX_MULT_R) * y
+def _mix_arr(x: int | np.ndarray, y: np.ndarray) -> np.ndarray:
+    left: np.ndarray = (_U32(_MIX_MULT_L) * x if isinstance(x, np.ndarray)
+                        else np.asarray(_U32((_MIX_MULT_L * x) & _MASK32)))
+    result: np.ndarray = left - _U32(_MIX_MULT_R) * y
     return result ^ (result >> _U32(16))
 
 
@@ -159,18 +212,23 @@ def _step(hi: np.ndarray, lo: np.ndarray, inc_hi: np.ndarray, inc_lo: np.ndarray
 _SMALL = 16
 
 
-def _states_for(seed: int, indices: np.ndarray) -> np.ndarray:
+def _states_for(seed: int, indices: np.ndarray, tail: Sequence[int] = ()) -> np.ndarray:
+    """Initial PCG64 states of ``SeedSequence(seed, spawn_key=(i, *tail))`` for each ``i``."""
     if indices.size and int(indices.max()) > _MASK32:
-        return np.array([_state_of(episode_seed(seed, int(i))) for i in indices],
-                        dtype=_U64).reshape(-1, 4)
+        return np.array([_state_of(np.random.SeedSequence(seed, spawn_key=(int(i), *tail)))
+                         for i in indices], dtype=_U64).reshape(-1, 4)
     if indices.size <= _SMALL:
-        return _states_small(seed, indices.tolist())
+        return _states_small(seed, indices.tolist(), tail)
     prefix, const = _prefix(seed)
     spawn = indices.astype(_U32)
-    pool = []
+    pool: list[np.ndarray] = []
     for dst in range(_POOL_SIZE):
         value, const = _hashmix_arr(spawn, const)
         pool.append(_mix_arr(prefix[dst], value))
+    for word in tail:
+        for dst in range(_POOL_SIZE):
+            mixed, const = _hashmix32(word, const)
+            pool[dst] = _mix_arr(pool[dst], np.full(spawn.shape, mixed, dtype=_U32))
     # generate_state(4, uint64): 8 uint32 words from the pool, as little-endian pairs.
     const = _INIT_B
     words = []
@@ -259,6 +317,13 @@ class EpisodeSeeds(Sequence[np.random.SeedSequence]):
         """Initial PCG64 states, shape ``(len(self), 4)`` uint64 (see the module docstring)."""
         return _states_for(self.seed, np.arange(self.start, self.stop, dtype=np.int64))
 
+    def stream_states(self) -> np.ndarray:
+        """Initial PCG64 states of every episode's three streams, shape
+        ``(len(self), 3, 4)`` uint64: ``[:, k]`` is stream :data:`STREAMS` ``[k]``."""
+        idx = np.arange(self.start, self.stop, dtype=np.int64)
+        return np.stack([_states_for(self.seed, idx, (k,)) for k in range(len(STREAMS))],
+                        axis=1)
+
 
 def pcg64_states(seeds: Sequence[np.random.SeedSequence]) -> np.ndarray:
     """Initial PCG64 states of ``default_rng(s)`` for each seed, shape ``(len(seeds), 4)``.
@@ -269,3 +334,16 @@ def pcg64_states(seeds: Sequence[np.random.SeedSequence]) -> np.ndarray:
     if isinstance(seeds, EpisodeSeeds):
         return seeds.pcg64_states()
     return np.array([_state_of(s) for s in seeds], dtype=_U64).reshape(-1, 4)
+
+
+def stream_states(seeds: Sequence[np.random.SeedSequence]) -> np.ndarray:
+    """Initial PCG64 states of each episode's three streams (:func:`episode_streams`),
+    shape ``(len(seeds), 3, 4)`` uint64, ``[:, k]`` for stream :data:`STREAMS` ``[k]``.
+
+    Computed in bulk for :class:`EpisodeSeeds`; one at a time through numpy otherwise.
+    The rows are writable: a compiled runner steps them in place.
+    """
+    if isinstance(seeds, EpisodeSeeds):
+        return seeds.stream_states()
+    rows = [[_state_of(s) for s in stream_seeds(seq)] for seq in seeds]
+    return np.array(rows, dtype=_U64).reshape(-1, len(STREAMS), 4)

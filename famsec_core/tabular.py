@@ -10,6 +10,13 @@ CDF over the row's transitions in stored order (:func:`sample_row`; compiled loo
 twin :func:`famsec_core.tabular_numba.sample_transition`). Tasks whose generative ``step``
 draws the same way produce the same trajectories from a tabular and a generic solver path.
 
+Initial states: ``initial_distribution`` (optional, one probability per state) is the
+distribution episodes start from; without it every episode starts in ``initial_state``.
+An episode's start is drawn from its world stream by the same convention, one
+``rng.random()`` and inverse CDF over the states of positive probability in ascending
+order (:meth:`TabularMDP.sample_initial`); the draw is made for a fixed start too, so
+the world's later draws do not move.
+
 A task may attach a :class:`FactoredLayout` to its export (``TabularMDP.factored``): a
 declared structure (states as pairs of independently moving parts) that solvers may
 exploit; every solver must give the same answers without it.
@@ -148,6 +155,9 @@ class TabularMDP:
     factored: FactoredLayout | None = attrs.field(
         default=None, repr=False,
         validator=attrs.validators.optional(attrs.validators.instance_of(FactoredLayout)))
+    initial_distribution: np.ndarray | None = attrs.field(
+        default=None, repr=False,
+        converter=attrs.converters.optional(float64_array))
 
     def __attrs_post_init__(self) -> None:
         rows = self.n_states * self.n_actions
@@ -166,6 +176,17 @@ class TabularMDP:
                                 f"[0, {self.n_states})")
         if self.factored is not None:
             self._check_layout_shape(self.factored)
+        d = self.initial_distribution
+        if d is not None:
+            if d.shape != (self.n_states,):
+                raise EvidenceError(f"initial distribution has shape {d.shape}; expected "
+                                    f"({self.n_states},)")
+            if not np.all(np.isfinite(d)) or np.any(d < 0) or abs(float(d.sum()) - 1) > 1e-9:
+                raise EvidenceError("initial distribution must hold finite probabilities "
+                                    f">= 0 that sum to 1; they sum to {float(d.sum())!r}")
+            if not d[self.initial_state] > 0:
+                raise EvidenceError(f"initial state {self.initial_state} has probability 0 "
+                                    "in the initial distribution")
 
     def _check_layout_shape(self, f: FactoredLayout) -> None:
         if (f.n_controlled * f.n_uncontrolled, f.n_actions) != (self.n_states, self.n_actions):
@@ -251,6 +272,35 @@ class TabularMDP:
         ns, p, r = self.row(state, action)
         i = sample_row(p, rng.random())
         return int(ns[i]), float(r[i])
+
+    def initial_support(self) -> tuple[np.ndarray, np.ndarray]:
+        """(states, probabilities) episodes start from: the states of positive initial
+        probability in ascending order (``initial_state`` alone, probability 1, without
+        an ``initial_distribution``)."""
+        d = self.initial_distribution
+        if d is None:
+            return np.array([self.initial_state], dtype=np.int64), np.ones(1)
+        states = np.flatnonzero(d > 0).astype(np.int64)
+        return states, d[states]
+
+    def initial_cdf(self) -> tuple[np.ndarray, np.ndarray]:
+        """(states, running sums of their probabilities from 0.0) of
+        :meth:`initial_support`, for compiled samplers
+        (:func:`famsec_core.tabular_numba.sample_index`)."""
+        states, p = self.initial_support()
+        cdf = np.empty(p.size)
+        acc = 0.0
+        for i, q in enumerate(p.tolist()):
+            acc += q
+            cdf[i] = acc
+        return states, cdf
+
+    def sample_initial(self, rng: np.random.Generator) -> int:
+        """An episode's initial state index, drawn from its world stream: one
+        ``rng.random()`` and inverse CDF over :meth:`initial_support` (:func:`sample_row`);
+        the draw is made for a fixed start too."""
+        states, p = self.initial_support()
+        return int(states[sample_row(p.tolist(), rng.random())])
 
     def to_scipy(self) -> list[Any]:
         """One ``scipy.sparse.csr_matrix`` (n_states x n_states) per action."""

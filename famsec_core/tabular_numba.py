@@ -19,7 +19,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["cumulative_rows", "sample_transition", "sample_transitions"]
+__all__ = ["cumulative_rows", "sample_transition", "sample_transitions", "sample_index"]
 
 #: Index cast: numba wraps negative signed indices around (a shift, a mask and an add per
 #: access); unsigned indices skip that.
@@ -43,6 +43,17 @@ def sample_transition(row_ptr: np.ndarray, cdf: np.ndarray, row: int, u: float) 
     """Index (into ``next_state``, ``reward``) of the transition of ``row`` drawn by ``u``."""
     j = row_ptr[_ix(row)]
     last = row_ptr[_ix(row + 1)] - 1
+    while j < last and u >= cdf[_ix(j)]:
+        j += 1
+    return j
+
+
+@numba.njit(cache=True, inline="always")
+def sample_index(cdf: np.ndarray, u: float) -> int:
+    """The position in one row of running sums ``cdf`` drawn by ``u`` (slack on the last):
+    an initial state from ``TabularMDP.initial_cdf()``."""
+    j = 0
+    last = cdf.shape[0] - 1
     while j < last and u >= cdf[_ix(j)]:
         j += 1
     return j

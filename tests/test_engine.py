@@ -24,7 +24,14 @@ from famsec_core.components import Policy, Solver, Task
 from famsec_core.engine import episode_seeds, outcome_counts, run_episode, simulate
 from famsec_core.errors import FamsecError, ParameterError
 from famsec_core.params import Param, ParamSpec
-from famsec_core.seeding import EpisodeSeeds, pcg64_states
+from famsec_core.seeding import (
+    STREAMS,
+    EpisodeSeeds,
+    episode_streams,
+    pcg64_states,
+    stream_seeds,
+    stream_states,
+)
 from famsec_core.store import ResultStore
 from famsec_core.testing import ChainTask, EpsilonPolicy, EpsilonSolver, RandomMDPTask
 from famsec_core.values import EpisodeRecord
@@ -97,8 +104,11 @@ class FixedSolver(Solver):
         if not self.options["compiled"] or record:
             return None
         m = task.tabular()
+        # The environment stream of each episode (the start is fixed; the policy draws
+        # nothing).
+        env = np.ascontiguousarray(stream_states(seeds)[:, 0])
         tot, disc, steps, final = _compiled_episodes(
-            pcg64_states(seeds), m.row_ptr, m.next_state, cumulative_rows(m.row_ptr, m.prob),
+            env, m.row_ptr, m.next_state, cumulative_rows(m.row_ptr, m.prob),
             m.reward, m.terminal,
             self._actions(task), m.n_actions, m.initial_state, max_steps, m.discount)
         return [EpisodeRecord(i, float(tot[i]), float(disc[i]), int(steps[i]),
@@ -136,6 +146,39 @@ def test_bulk_pcg64_states_match_numpy(seed, start, n):
         ref = np.random.default_rng(seeds[i]).random(3)
         got = [next_double_in_place(bulk[i]) for _ in range(3)]
         assert ref.tolist() == got
+
+
+@needs_numba
+@given(seed=st.integers(0, 2**160), start=st.integers(0, 2**32 - 50), n=st.integers(1, 40))
+def test_bulk_stream_states_match_numpy(seed, start, n):
+    # Each episode's three streams are the children of its seed sequence, in the order
+    # environment, world, policy; bulk (Python-int path below 17, array path above) and
+    # one at a time agree with numpy's spawn.
+    seeds = EpisodeSeeds(seed, start, start + n)
+    bulk = seeds.stream_states()
+    assert bulk.shape == (n, len(STREAMS), 4)
+    assert np.array_equal(bulk, stream_states(list(seeds)))
+    for i in {0, n // 2, n - 1}:
+        # SeedSequence(seed).spawn(n)[j] is SeedSequence(seed, spawn_key=(j,)) (tested
+        # above); its first spawn(3) are the streams.
+        children = np.random.SeedSequence(seed, spawn_key=(start + i,)).spawn(3)
+        streams = episode_streams(seeds[i])
+        for k, name in enumerate(STREAMS):
+            ref = np.random.default_rng(children[k]).random(3).tolist()
+            assert [next_double_in_place(bulk[i, k]) for _ in range(3)] == ref
+            assert getattr(streams, name).random(3).tolist() == ref
+
+
+def test_stream_seeds_do_not_depend_on_earlier_spawns():
+    seq = episode_seeds(4, 3)[1]
+    first = [s.spawn_key for s in stream_seeds(seq)]
+    seq.spawn(5)
+    assert [s.spawn_key for s in stream_seeds(seq)] == first == [(1, 0), (1, 1), (1, 2)]
+
+
+def test_stream_states_beyond_32_bit_indices():
+    seeds = EpisodeSeeds(3, 2**32 - 2, 2**32 + 2)
+    assert np.array_equal(seeds.stream_states(), stream_states(list(seeds)))
 
 
 def test_pcg64_states_beyond_32_bit_indices():
@@ -535,3 +578,36 @@ def test_vip_compiled_and_python_trajectories_agree(vip, network):
     py = simulate(task, python_vi, episodes=60, seed=123, workers=1, record=True)
     assert [e.to_json() for e in comp.episodes] == [e.to_json() for e in py.episodes]
     assert comp.episodes[0].states[0] == task.initial_state()
+
+
+# -- the three streams ----------------------------------------------------------------------
+
+
+def test_a_random_start_is_drawn_alike_on_both_paths():
+    # The start comes from the world stream by the export's initial distribution, on the
+    # Python path (Task.sample_initial_state) and the batch path (TabularMDP.sample_initial).
+    from famsec_core.testing import check_task
+
+    task = RandomMDPTask(n_states=12, mdp_seed=3, starts=4)
+    check_task(task)
+    py = simulate(task, EpsilonSolver(epsilon=0.3), episodes=60, seed=2, workers=1,
+                  record=True)
+    batch = simulate(task, EpsilonSolver(epsilon=0.3, batch=True), episodes=60, seed=2,
+                     workers=1, record=True)
+    assert batch.provenance["path"] == "batch" and py.provenance["path"] == "python"
+    assert [e.to_json() for e in py.episodes] == [e.to_json() for e in batch.episodes]
+    assert {e.states[0] for e in py.episodes} == {0, 1, 2, 3}
+
+
+def test_policy_draws_do_not_move_the_environment():
+    # Same seed: a policy that draws once per decision (epsilon tiny: it still bets) and
+    # one that never draws face the same coin, episode for episode.
+    from famsec_core.testing import CoinTask, ConstantSolver
+
+    task = CoinTask(p=0.5)
+    drawing = simulate(task, EpsilonSolver(epsilon=1e-9, action=0), episodes=200, seed=4,
+                       workers=1)
+    still = simulate(task, ConstantSolver(action=0), episodes=200, seed=4, workers=1)
+    assert np.array_equal(drawing.samples, still.samples)
+    other = simulate(task, ConstantSolver(action=0), episodes=200, seed=5, workers=1)
+    assert not np.array_equal(other.samples, still.samples)

@@ -36,6 +36,44 @@ def test_bootstrap_helper_streams_and_chunks(monkeypatch):
     assert np.array_equal(pair, one)
 
 
+def test_paired_bootstrap_resamples_indices_jointly():
+    x, y = np.arange(10.0), np.arange(10.0) * 3 + 1
+    seen = []
+
+    def stat(i, j):
+        seen.append((i, j))
+        return x[i].mean(axis=1) - y[j].mean(axis=1)
+
+    values = bs.bootstrap(stat, [10, 10], 40, seed=2, paired=True)
+    assert all(i is j for i, j in seen)
+    # The joint indices are the first stream's: the first set resamples as it would alone.
+    alone = bs.bootstrap(lambda i: x[i].mean(axis=1), [10], 40, seed=2)
+    assert np.allclose(values, alone - (3 * alone + 1))
+    assert not np.array_equal(values, bs.bootstrap(stat, [10, 10], 40, seed=2))
+    with pytest.raises(ParameterError, match=r"paired bootstrap needs sample sets of one "
+                                             r"size; got \[10, 9\]"):
+        bs.bootstrap(stat, [10, 9], 40, seed=2, paired=True)
+
+
+def _run(samples, **provenance):
+    from famsec_core import RewardDistribution
+
+    return RewardDistribution.from_samples(samples, provenance=provenance)
+
+
+def test_runs_are_paired_when_provenance_shows_one_seed_and_episode_count():
+    a = _run([1.0, 2.0, 3.0], seed=4, episodes=3)
+    assert bs.runs_are_paired(a, _run([0.0, 2.0, 5.0], seed=4, episodes=3))
+    assert not bs.runs_are_paired(a, _run([0.0, 2.0, 5.0], seed=5, episodes=3))
+    assert not bs.runs_are_paired(a, _run([0.0, 2.0, 5.0, 1.0], seed=4, episodes=4))
+    assert not bs.runs_are_paired(a, _run([0.0, 2.0, 5.0]))          # e.g. read from a file
+    assert not bs.runs_are_paired(a, _run([0.0, 2.0, 5.0], seed=True, episodes=3))
+    from famsec_core import RewardDistribution
+
+    summary = RewardDistribution.gaussian(1.0, 1.0, provenance={"seed": 4, "episodes": 3})
+    assert not bs.runs_are_paired(a, summary)
+
+
 def test_row_counts_and_sample_std():
     idx = np.array([[0, 2, 2], [1, 1, 1]])
     assert bs.row_counts(idx, 3).tolist() == [[1, 0, 2], [0, 3, 0]]

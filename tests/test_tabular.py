@@ -231,3 +231,47 @@ def test_export_checks_its_layout() -> None:
     moved = attrs.evolve(mdp, factored=layout(uncontrolled_prob=[0.4, 0.6, 1.0]))
     with pytest.raises(EvidenceError, match=r"row \(state 2, action 0\)"):
         moved.check()
+
+
+# -- the initial distribution --------------------------------------------------------------
+
+def test_without_a_distribution_every_episode_starts_in_the_initial_state() -> None:
+    m = build()
+    states, p = m.initial_support()
+    assert states.tolist() == [0] and p.tolist() == [1.0]
+    rng, ref = np.random.default_rng(3), np.random.default_rng(3)
+    assert m.sample_initial(rng) == 0
+    ref.random()                                   # the draw is made for a fixed start too
+    assert rng.random() == ref.random()
+
+
+@given(st.floats(0.0, 1.0, exclude_max=True))
+def test_initial_state_is_drawn_by_inverse_cdf_in_state_order(u: float) -> None:
+    m = build(initial_distribution=[0.25, 0.75, 0.0])
+    states, cdf = m.initial_cdf()
+    assert states.tolist() == [0, 1] and cdf.tolist() == [0.25, 1.0]
+    want = 0 if u < 0.25 else 1
+
+    class Fixed:
+        def random(self) -> float:
+            return u
+
+    assert m.sample_initial(Fixed()) == want  # type: ignore[arg-type]
+
+
+def test_initial_state_frequencies_follow_the_distribution() -> None:
+    m = build(initial_distribution=[0.3, 0.7, 0.0])
+    rng = np.random.default_rng(0)
+    draws = np.array([m.sample_initial(rng) for _ in range(4000)])
+    assert abs((draws == 0).mean() - 0.3) < 0.03 and set(draws.tolist()) == {0, 1}
+
+
+@pytest.mark.parametrize(("dist", "match"), [
+    ([0.5, 0.5], r"initial distribution has shape \(2,\); expected \(3,\)"),
+    ([0.5, 0.6, 0.0], "sum to 1; they sum to 1.1"),
+    ([1.5, -0.5, 0.0], "finite probabilities >= 0"),
+    ([0.0, 1.0, 0.0], "initial state 0 has probability 0"),
+])
+def test_initial_distribution_validated(dist: list[float], match: str) -> None:
+    with pytest.raises(EvidenceError, match=match):
+        build(initial_distribution=dist)

@@ -12,6 +12,7 @@ from famsec_core.tabular import sample_row
 numba = pytest.importorskip("numba")
 from famsec_core.tabular_numba import (  # noqa: E402
     cumulative_rows,
+    sample_index,
     sample_transition,
     sample_transitions,
 )
@@ -56,3 +57,16 @@ def test_twins_agree_on_random_rows(raw: list[list[float]], us: list[float]) -> 
         r = i % len(rows)
         assert picks[i] == sample_transition(ptr, cdf, r, u)
         assert picks[i] - ptr[r] == sample_row(rows[r], u)
+
+
+def test_sample_index_is_the_twin_of_sample_row_on_one_row() -> None:
+    # The compiled initial-state sampler, on every edge of every row.
+    for row in ROWS:
+        ptr, prob = csr([row])
+        cdf = cumulative_rows(ptr, prob)
+        us = [0.0, float(np.nextafter(1.0, 0.0))]
+        for c in cdf:
+            us += [float(c), float(np.nextafter(c, 0.0)), float(np.nextafter(c, 2.0))]
+        for u in us:
+            if 0.0 <= u < 1.0:
+                assert sample_index(cdf, u) == sample_row(row, u), (row, u)

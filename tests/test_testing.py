@@ -35,6 +35,7 @@ from famsec_core.evidence import (
     SolverQualityEvidence,
     TransitionEvidence,
 )
+from famsec_core.seeding import episode_streams
 from famsec_core.testing import (
     EXAMPLE_OUTCOMES,
     ChainTask,
@@ -354,11 +355,11 @@ def test_python_episode_follows_the_engine_contract() -> None:
     task, policy = Corridor(slip=0.5), _Greedy(2, 1, 0.3)
     ss = np.random.SeedSequence(5).spawn(1)[0]
     ep = python_episode(task, policy, ss, 0, 100, record=True)
-    rng = np.random.default_rng(ss)
-    s, total, disc, k = 0, 0.0, 0.0, 0
+    streams = episode_streams(ss)
+    s, total, disc, k = task.sample_initial_state(streams.world), 0.0, 0.0, 0
     while not task.is_terminal(s):
-        a = policy.act(s, rng)       # decision first ...
-        s, r, _ = task.step(s, a, rng)  # ... then the environment, from one stream
+        a = policy.act(s, streams.policy)           # the decision from the policy stream,
+        s, r, _ = task.step(s, a, streams.environment)  # the step from the environment's
         total += r
         disc += 0.9 ** k * r
         k += 1

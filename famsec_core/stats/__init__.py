@@ -19,13 +19,14 @@ from .resampling import (
     bootstrap_rngs,
     percentile_interval,
     row_counts,
+    runs_are_paired,
     sample_std,
 )
 from .scales import OUTCOME_LABELS, OUTCOME_SCALE_PARAMS, ordered_thresholds, outcome_scale
 
 __all__ = [
     "BOOTSTRAP_PARAMS", "bootstrap", "bootstrap_rngs", "percentile_interval", "row_counts",
-    "sample_std",
+    "runs_are_paired", "sample_std",
     "FORMS", "UPM_LPM_PARAMS", "partial_moments", "upm_lpm_score",
     "OUTCOME_LABELS", "OUTCOME_SCALE_PARAMS", "ordered_thresholds", "outcome_scale",
 ]

@@ -10,6 +10,14 @@ resampled values into an :class:`~famsec_core.Interval`.
 Determinism: sample set ``i`` draws from its own stream,
 ``default_rng(SeedSequence(seed).spawn(len(sizes))[i])``, and the chunk size depends
 only on the sample sizes, so the same seed and sizes give the same interval.
+
+Paired sample sets: two runs simulated with the same run seed and the same number of
+episodes face the same environment and world draws in episode ``i`` (common random
+numbers), so their episode ``i`` rewards are correlated. :func:`runs_are_paired` says
+when the runs' provenance shows that; ``bootstrap(..., paired=True)`` then resamples
+episode *indices* jointly (one index array, drawn from the first stream, for every set),
+which keeps the correlation in each resample, where resampling the sets independently
+would treat them as unrelated and overstate the spread of a comparison.
 """
 
 from __future__ import annotations
@@ -20,7 +28,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..params import Param
-from ..values import Interval
+from ..values import Interval, RewardDistribution
 
 __all__ = [
     "CHUNK_ELEMENTS",
@@ -29,6 +37,7 @@ __all__ = [
     "bootstrap_rngs",
     "percentile_interval",
     "row_counts",
+    "runs_are_paired",
     "sample_std",
 ]
 
@@ -52,14 +61,30 @@ def bootstrap_rngs(seed: int, streams: int) -> list[np.random.Generator]:
     return [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(streams)]
 
 
+def runs_are_paired(a: RewardDistribution, b: RewardDistribution) -> bool:
+    """Whether two runs form a paired design: both keep their episode samples, and their
+    provenance shows the same run seed and the same number of episodes (so episode ``i``
+    of each faced the same environment and world draws)."""
+    if a.samples is None or b.samples is None or a.n != b.n:
+        return False
+    pa, pb = a.provenance, b.provenance
+    keys = ("seed", "episodes")
+    if not all(isinstance(p.get(k), int) and not isinstance(p.get(k), bool)
+               for p in (pa, pb) for k in keys):
+        return False
+    return all(pa[k] == pb[k] for k in keys) and pa["episodes"] == a.n
+
+
 def bootstrap(statistic: Callable[..., np.ndarray], sizes: Sequence[int], resamples: int,
               seed: int, *, extra_streams: int = 0,
               extra: Callable[[int, list[np.random.Generator]], Sequence[np.ndarray]]
-              | None = None) -> np.ndarray:
+              | None = None, paired: bool = False) -> np.ndarray:
     """Evaluate ``statistic`` on ``resamples`` bootstrap resamples of each sample set.
 
     ``sizes[i]`` is the number of episodes in sample set ``i``; ``statistic(*idx)``
     gets one ``(rows, sizes[i])`` index array per set and returns ``rows`` values.
+    ``paired`` (all sizes equal) passes one index array, drawn from the first stream, to
+    every set: episode ``i`` of every set is resampled together.
     ``extra(rows, rngs)``, if given, draws further per-row inputs (for a parametric
     part such as a surrogate's predictive uncertainty) from ``extra_streams`` further
     generators; its arrays are passed to ``statistic`` after the index arrays.
@@ -68,14 +93,21 @@ def bootstrap(statistic: Callable[..., np.ndarray], sizes: Sequence[int], resamp
         raise ParameterError(f"bootstrap resamples = {resamples!r}; expected >= 1")
     if not sizes or min(sizes) < 1:
         raise ParameterError(f"bootstrap sample sizes {list(sizes)!r} must all be >= 1")
+    if paired and len(set(sizes)) != 1:
+        raise ParameterError(f"a paired bootstrap needs sample sets of one size; got "
+                             f"{list(sizes)!r}")
     rngs = bootstrap_rngs(seed, len(sizes) + extra_streams)
     index_rngs, extra_rngs = rngs[:len(sizes)], rngs[len(sizes):]
     chunk = max(1, CHUNK_ELEMENTS // max(sizes))
     out = np.empty(resamples, dtype=float)
     for start in range(0, resamples, chunk):
         rows = min(chunk, resamples - start)
-        idx = [rng.integers(0, n, size=(rows, n)) for rng, n in zip(index_rngs, sizes,
-                                                                     strict=True)]
+        if paired:
+            joint = index_rngs[0].integers(0, sizes[0], size=(rows, sizes[0]))
+            idx = [joint] * len(sizes)
+        else:
+            idx = [rng.integers(0, n, size=(rows, n)) for rng, n in zip(index_rngs, sizes,
+                                                                         strict=True)]
         more = list(extra(rows, extra_rngs)) if extra is not None else []
         out[start:start + rows] = statistic(*idx, *more)
     return out

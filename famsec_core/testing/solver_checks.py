@@ -46,8 +46,10 @@ def python_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence,
                    max_steps: int, record: bool = False) -> EpisodeRecord:
     """One episode stepped in Python by the engine (:func:`famsec_core.engine.run_episode`).
 
-    ``rng = default_rng(seed_seq)``; ``policy.reset()``; per step the policy decides
-    (``policy.act(s, rng)``), then the task steps (``task.step(s, a, rng)``). An action
+    The episode's streams are ``episode_streams(seed_seq)``; ``policy.reset()``; the start
+    is ``task.sample_initial_state(world)``; per step the policy decides
+    (``policy.act(s, policy_stream)``), then the task steps (``task.step(s, a,
+    environment)``). An action
     that is not an integer in ``[0, n_actions)`` raises :class:`ConformanceError`.
     """
     from ..engine import run_episode

@@ -22,7 +22,8 @@ def tabular_problems(task: Task, mdp: Any, traces: Any, p: Problems, *, seed: in
 
     ``traces`` are random rollouts of the task (:func:`random_rollouts`); ``rows``
     state-action rows of visited states are each stepped for ``draws`` seeds and compared
-    with :meth:`TabularMDP.sample` on the same seed.
+    with :meth:`TabularMDP.sample` on the same seed, and ``sample_initial_state`` with
+    :meth:`TabularMDP.sample_initial` for ``draws`` seeds.
     """
     if not p.expect(isinstance(mdp, TabularMDP), f"tabular() must return a TabularMDP or "
                     f"None; got {type(mdp).__name__}"):
@@ -42,6 +43,20 @@ def tabular_problems(task: Task, mdp: Any, traces: Any, p: Problems, *, seed: in
              f"task starts at {s0!r}")
     p.expect(mdp.encode(s0) == mdp.initial_state,
              f"encode(initial state) = {mdp.encode(s0)!r}; expected {mdp.initial_state}")
+    for d in range(draws):
+        got_rng = np.random.default_rng([seed, 3, d])
+        ref_rng = np.random.default_rng([seed, 3, d])
+        start = task.sample_initial_state(got_rng)
+        ref = mdp.decode(mdp.sample_initial(ref_rng))
+        if start != ref:
+            p.add(f"sample_initial_state with rng seed [{seed}, 3, {d}] gives {start!r}; the "
+                  f"export's initial distribution by the convention (one rng.random(), "
+                  f"inverse CDF in state order) gives {ref!r}")
+            break
+        if got_rng.random() != ref_rng.random():
+            p.add("sample_initial_state consumed other than exactly one rng.random() draw; "
+                  "the convention is one draw, also for a fixed start")
+            break
     for i in np.unique(np.linspace(0, mdp.n_states - 1, min(mdp.n_states, 64)).astype(int)):
         state = mdp.decode(int(i))
         if not p.expect(mdp.encode(state) == i, f"encode(decode({i})) = "

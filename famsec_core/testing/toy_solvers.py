@@ -2,8 +2,9 @@
 
 :class:`EpsilonSolver` with ``batch=True`` simulates whole episodes of any task with a
 tabular export itself (:meth:`Solver.run_episodes`), drawing exactly what stepping its
-policy in Python draws, so it exercises the engine's batch path; ``epsilon=1`` is the
-uniformly random policy.
+policy in Python draws (its start from the world stream, its exploration from the policy
+stream, its transitions from the environment stream), so it exercises the engine's batch
+path; ``epsilon=1`` is the uniformly random policy.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import numpy as np
 from ..components import Policy, Solver, Task
 from ..errors import ParameterError
 from ..params import Param, ParamSpec
+from ..seeding import episode_streams
 from ..tabular import sample_row
 from ..values import EpisodeRecord
 
@@ -98,6 +100,8 @@ class EpsilonSolver(Solver):
               high=1_000_000),
         Param("batch", bool, False, "simulate tabular tasks in run_episodes"),
     ))
+    #: 2: draws from the per-episode streams (environment, world, policy).
+    version = "2"
 
     def supports(self, task: Task) -> bool:
         return self.options["action"] < task.n_actions
@@ -115,15 +119,15 @@ class EpsilonSolver(Solver):
         explore = policy.epsilon > 0
         out = []
         for i, seq in enumerate(seeds):
-            rng = np.random.default_rng(seq)
-            s = mdp.encode(task.initial_state())
+            streams = episode_streams(seq)
+            s = mdp.sample_initial(streams.world)
             total = disc = 0.0
             weight, steps = 1.0, 0
             states, actions, rewards, decisions = [mdp.decode(s)], [], [], []
             while not mdp.terminal[s] and steps < max_steps:
-                a, explored = policy.decide(rng.random() if explore else None)
+                a, explored = policy.decide(streams.policy.random() if explore else None)
                 ns, p, r = mdp.row(s, a)
-                j = sample_row(p, rng.random())
+                j = sample_row(p, streams.environment.random())
                 s, reward = int(ns[j]), float(r[j])
                 total += reward
                 disc += weight * reward

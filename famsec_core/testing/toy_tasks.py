@@ -29,9 +29,11 @@ def _index(state: Any) -> int:
 
 
 def tabular_from_rows(rows: list[Row], terminal: list[bool], discount: float,
-                      initial_state: int = 0) -> TabularMDP:
+                      initial_state: int = 0, initial_distribution: Any = None
+                      ) -> TabularMDP:
     """A TabularMDP with integer states from one ``[(next, probability, reward), ...]`` row
-    per (state, action), in the order ``state * n_actions + action``."""
+    per (state, action), in the order ``state * n_actions + action`` (and optionally a
+    distribution of initial states)."""
     n_states = len(terminal)
     flat = [t for row in rows for t in row]
     return TabularMDP(
@@ -39,7 +41,8 @@ def tabular_from_rows(rows: list[Row], terminal: list[bool], discount: float,
         row_ptr=np.cumsum([0] + [len(r) for r in rows]),
         next_state=[t[0] for t in flat], prob=[t[1] for t in flat],
         reward=[t[2] for t in flat], terminal=terminal, initial_state=initial_state,
-        discount=discount, decode=int, encode=_index)
+        discount=discount, decode=int, encode=_index,
+        initial_distribution=initial_distribution)
 
 
 class _TabularTask(Task):
@@ -57,7 +60,11 @@ class _TabularTask(Task):
         return self._mdp.n_actions
 
     def initial_state(self) -> int:
-        return 0
+        return self._mdp.initial_state
+
+    def sample_initial_state(self, rng: np.random.Generator) -> int:
+        """The start drawn from the export's initial distribution (one draw, always)."""
+        return self._mdp.sample_initial(rng)
 
     def is_terminal(self, state: Any) -> bool:
         return bool(self._mdp.terminal[state])
@@ -149,11 +156,12 @@ class CoinTask(_TabularTask):
         return Features(("p", "stake"), [self.options["p"], self.options["stake"]])
 
 
-def random_mdp(n_states: int, n_actions: int, seed: int, discount: float = 0.95
-               ) -> TabularMDP:
+def random_mdp(n_states: int, n_actions: int, seed: int, discount: float = 0.95,
+               starts: int = 1) -> TabularMDP:
     """A random MDP: the last state (and the one before it, from 4 states) terminal; every
     other row 1 to 4 successors (ascending) with Dirichlet probabilities and normal rewards
-    rounded to 3 decimals."""
+    rounded to 3 decimals. Episodes start in state 0 or, with ``starts > 1``, uniformly in
+    one of the first ``starts`` non-terminal states."""
     rng = np.random.default_rng(seed)
     terminal = np.zeros(n_states, dtype=bool)
     terminal[n_states - 1] = True
@@ -171,11 +179,17 @@ def random_mdp(n_states: int, n_actions: int, seed: int, discount: float = 0.95
             r = rng.normal(size=m).round(3)
             rows.append([(int(t), float(q), float(w)) for t, q, w in zip(targets, p, r,
                                                                           strict=True)])
-    return tabular_from_rows(rows, terminal.tolist(), discount)
+    initial = None
+    if starts > 1:
+        live = np.flatnonzero(~terminal)[:starts]
+        initial = np.zeros(n_states)
+        initial[live] = 1.0 / live.size
+    return tabular_from_rows(rows, terminal.tolist(), discount, initial_distribution=initial)
 
 
 class RandomMDPTask(_TabularTask):
-    """A random tabular MDP drawn from ``mdp_seed`` (:func:`random_mdp`), starting in state 0."""
+    """A random tabular MDP drawn from ``mdp_seed`` (:func:`random_mdp`), starting in state 0
+    or, with ``starts > 1``, in one of the first ``starts`` live states at random."""
 
     name = "toy-random-mdp"
     summary = "a random tabular MDP (a toy task for tests)"
@@ -184,12 +198,14 @@ class RandomMDPTask(_TabularTask):
         Param("actions", int, 3, "number of actions", low=1, high=64),
         Param("mdp_seed", int, 0, "seed the MDP is drawn from", low=0),
         Param("horizon", int, 25, "episode length limit", low=1, high=100_000),
+        Param("starts", int, 1, "number of start states (the first live ones, uniformly; "
+              "1: state 0)", low=1, high=100_000),
     ))
     discount = 0.95
 
     def _build(self) -> TabularMDP:
         return random_mdp(self.options["n_states"], self.options["actions"],
-                          self.options["mdp_seed"], self.discount)
+                          self.options["mdp_seed"], self.discount, self.options["starts"])
 
     @property
     def max_steps(self) -> int:

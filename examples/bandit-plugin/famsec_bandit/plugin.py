@@ -14,7 +14,7 @@ from .task import BanditTask
 __all__ = ["FAMSEC_PLUGIN_API", "famsec_register_tasks", "famsec_register_solvers"]
 
 #: The famsec plugin API this plugin is written against (see the plugin guide).
-FAMSEC_PLUGIN_API = "1.0"
+FAMSEC_PLUGIN_API = "1.2"
 
 
 @hookimpl

@@ -11,9 +11,10 @@ draws nothing.
 
 The episode-batch extension point: for the bandit, whose every step draws a fixed number
 of uniforms, :meth:`EpsilonGreedySolver.run_episodes` draws each episode's uniforms in
-one call and plays it with array operations. It consumes the same stream, in the same
-order (decision, then environment), as stepping the policy in Python, so both paths
-give identical episodes.
+one call and plays it with array operations. It consumes the same streams as stepping
+the policy in Python (the episode's policy stream for the decisions, its environment
+stream for the arms' outcomes, :func:`famsec_core.seeding.episode_streams`), so both
+paths give identical episodes.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from famsec_core import (
     Solver,
     Task,
 )
+from famsec_core.seeding import episode_streams
 
 from .task import BanditTask
 
@@ -104,18 +106,19 @@ class EpsilonGreedySolver(Solver):
         win, loss = task.options["win"], task.options["loss"]
         steps = min(task.max_steps, max_steps)
         weights = np.cumprod(np.r_[1.0, np.full(max(steps - 1, 0), task.discount)])
-        draws = 2 if eps > 0 else 1
         out = []
         for i, ss in enumerate(seeds):
-            u = np.random.default_rng(ss).random((steps, draws))
+            streams = episode_streams(ss)
+            u_env = streams.environment.random(steps)
             if eps > 0:
-                explore = u[:, 0] < eps
-                random_arm = np.minimum((u[:, 0] / eps * k).astype(np.int64), k - 1)
+                u = streams.policy.random(steps)
+                explore = u < eps
+                random_arm = np.minimum((u / eps * k).astype(np.int64), k - 1)
                 actions = np.where(explore, random_arm, greedy)
             else:
                 explore = np.zeros(steps, bool)
                 actions = np.full(steps, greedy)
-            rewards = np.where(u[:, -1] < probs[actions], win, loss)
+            rewards = np.where(u_env < probs[actions], win, loss)
             # cumsum adds left to right, as the Python path does, so totals match exactly
             total = float(np.cumsum(rewards)[-1]) if steps else 0.0
             disc = float(np.cumsum(weights * rewards)[-1]) if steps else 0.0

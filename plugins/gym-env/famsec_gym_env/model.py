@@ -56,8 +56,10 @@ def terminal_states(P: Transitions, n_states: int, starts: Sequence[int]) -> np.
 
 
 def export(P: Transitions, n_states: int, n_actions: int, initial_state: int,
-           discount: float, terminal: np.ndarray) -> TabularMDP:
-    """The TabularMDP of ``P``, rows in Gymnasium's stored order (terminal rows absorb)."""
+           discount: float, terminal: np.ndarray,
+           initial_distribution: np.ndarray | None = None) -> TabularMDP:
+    """The TabularMDP of ``P``, rows in Gymnasium's stored order (terminal rows absorb),
+    starting in ``initial_state`` or from ``initial_distribution``."""
     ptr = [0]
     nxt: list[int] = []
     prob: list[float] = []
@@ -77,7 +79,7 @@ def export(P: Transitions, n_states: int, n_actions: int, initial_state: int,
     return TabularMDP(n_states=n_states, n_actions=n_actions, row_ptr=ptr, next_state=nxt,
                       prob=prob, reward=reward, terminal=terminal,
                       initial_state=initial_state, discount=discount, decode=int,
-                      encode=_encode)
+                      encode=_encode, initial_distribution=initial_distribution)
 
 
 def _encode(state: Any) -> int:

@@ -3,9 +3,10 @@
 ``famsec simulate -t id=FrozenLake-v1 -t kwargs='{"is_slippery": false}' ...``: the
 environment is made once (``gymnasium.make(id, **kwargs)``) to read its model
 ``env.unwrapped.P`` (the toy-text environments: FrozenLake 4x4 and 8x8, CliffWalking,
-Taxi), its start state and its time limit; from then on the task steps its tabular export
-(:mod:`famsec_gym_env.model`) with the engine's per-episode generator, so no episode
-touches Gymnasium's own random state and results do not depend on the number of workers.
+Taxi), its initial distribution and its time limit; from then on the task steps its
+tabular export (:mod:`famsec_gym_env.model`) with the episode's environment stream and
+draws its start from the episode's world stream, so no episode touches Gymnasium's own
+random state and results do not depend on the number of workers.
 States are Gymnasium's integer observations.
 """
 
@@ -62,9 +63,9 @@ PARAMS = ParamSpec((
           low_open=True, high_open=True),
     Param("max_steps", int, None, "episode length limit; default: the environment's time "
           "limit", low=1, nullable=True),
-    Param("start", int, None, "the start state; default: the environment's, when it starts "
-          "from one state (Taxi starts from a distribution, so it needs one)", low=0,
-          nullable=True),
+    Param("start", int, None, "a fixed start state; default: the environment's own initial "
+          "distribution (`env.unwrapped.initial_state_distrib`; Taxi's is over 300 states), "
+          "drawn per episode", low=0, nullable=True),
 ))
 
 
@@ -74,7 +75,9 @@ class GymEnvTask(Task):
     name = "gym-env"
     summary = "a Gymnasium environment with a published model (FrozenLake, CliffWalking, Taxi)"
     params = PARAMS
-    version = "1"
+    #: 2: episodes draw from the per-episode streams, and Taxi starts from its own
+    #: initial distribution by default.
+    version = "2"
     #: ``goal`` and ``hole`` on FrozenLake's tiles; ``terminated`` for other terminal states.
     outcomes = ("goal", "hole", "terminated", "timeout")
 
@@ -129,7 +132,7 @@ class GymEnvTask(Task):
             distribution = getattr(u, "initial_state_distrib", None)
             starts = (np.flatnonzero(np.asarray(distribution) > 0) if distribution is not None
                       else np.arange(n_s))
-            start = self._start(o["start"], starts)
+            start, initial = self._start(o["start"], starts, distribution)
             try:
                 self._terminal = terminal_states(model, n_s, starts.tolist())
             except ValueError as exc:
@@ -143,20 +146,27 @@ class GymEnvTask(Task):
             raise ParameterError(f"{self.label()} parameter 'max_steps': {o['id']} declares no "
                                  f"time limit; give one (an integer >= 1)")
         self._n_states, self._n_actions, self._start_state = n_s, n_a, start
+        self._initial = initial
         self._max_steps = int(o["max_steps"] if o["max_steps"] is not None else limit)
 
-    def _start(self, given: int | None, starts: np.ndarray) -> int:
+    def _start(self, given: int | None, starts: np.ndarray, distribution: Any
+               ) -> tuple[int, np.ndarray | None]:
+        """(the start state the export names, the initial distribution or None)."""
         if given is not None:
             if given not in starts:
                 raise ParameterError(f"{self.label()} parameter 'start': got {given}; expected "
                                      f"a state {self.options['id']} can start from "
                                      f"({_states(starts)})")
-            return int(given)
-        if starts.size != 1:
+            return int(given), None
+        if starts.size == 1:
+            return int(starts[0]), None
+        if distribution is None:
             raise ParameterError(f"{self.label()} parameter 'start': {self.options['id']} "
-                                 f"starts from a distribution over {starts.size} states; give "
-                                 f"one of them ({_states(starts)})")
-        return int(starts[0])
+                                 f"publishes no initial distribution "
+                                 f"(env.unwrapped.initial_state_distrib); give a start state")
+        # As published (not renormalised), so the inverse CDF is the one Gymnasium's own
+        # reset computes from the same uniform.
+        return int(starts[0]), np.asarray(distribution, dtype=np.float64)
 
     # -- Task interface ---------------------------------------------------------------
     @property
@@ -172,7 +182,13 @@ class GymEnvTask(Task):
         return self._max_steps
 
     def initial_state(self) -> int:
+        """The fixed start, or for an initial distribution its lowest state."""
         return self._start_state
+
+    def sample_initial_state(self, rng: np.random.Generator) -> int:
+        """An episode's start: one draw from the world stream, inverse CDF over the
+        environment's initial distribution in state order (a fixed start: that state)."""
+        return self.tabular().sample_initial(rng)
 
     def is_terminal(self, state: int) -> bool:
         return bool(self._terminal[int(state)])
@@ -199,7 +215,7 @@ class GymEnvTask(Task):
     @functools.cached_property
     def _tabular(self) -> TabularMDP:
         return export(self._model, self._n_states, self._n_actions, self._start_state,
-                      self.discount, self._terminal)
+                      self.discount, self._terminal, self._initial)
 
     def tabular(self) -> TabularMDP:
         """The environment's model (built once per task, then reused)."""

@@ -22,6 +22,7 @@ ENVIRONMENTS = {
     "cliffwalking": dict(id="CliffWalking-v1", max_steps=200),
     "cliffwalking-slippery": dict(id="CliffWalkingSlippery-v1", max_steps=200),
     "taxi": dict(id="Taxi-v4", start=42),
+    "taxi-distribution": dict(id="Taxi-v4"),
 }
 
 
@@ -57,6 +58,37 @@ def test_step_equals_gymnasiums_own_step_draw_for_draw(name: str) -> None:
             state = nxt
             if done:
                 break
+
+
+def test_taxi_starts_from_its_initial_distribution_as_gymnasiums_reset_does() -> None:
+    # By default the start is drawn from the world stream: one random() and the inverse
+    # CDF over env.unwrapped.initial_state_distrib in state order, which is what
+    # Gymnasium's own reset draws from the same generator.
+    task = _task("taxi-distribution")
+    env = gymnasium.make("Taxi-v4").unwrapped
+    env.reset(seed=0)
+    starts = []
+    for seed in range(200):
+        ours, theirs = np.random.default_rng(seed), np.random.default_rng(seed)
+        start = task.sample_initial_state(ours)
+        env.np_random = theirs
+        obs, _info = env.reset()
+        assert start == int(obs)
+        assert ours.random() == theirs.random()   # one draw each
+        starts.append(start)
+    assert len(set(starts)) > 100
+    fixed = _task("taxi")
+    assert fixed.sample_initial_state(np.random.default_rng(0)) == 42
+
+
+def test_taxi_paths_agree_on_random_starts() -> None:
+    # The generic (Python) and compiled (tabular) paths draw the same starts and episodes.
+    task = _task("taxi-distribution")
+    vi = fc.create("solver", "value-iteration")
+    check_solver(vi, task, episodes=6)
+    run = simulate(task, vi, episodes=40, seed=1, workers=1, record=True)
+    assert run.provenance["path"] == "batch"
+    assert len({e.states[0] for e in run.episodes}) > 20
 
 
 def _numpy_value_iteration(P: dict, n_s: int, n_a: int, gamma: float) -> np.ndarray:
@@ -135,8 +167,6 @@ def test_max_steps_and_features() -> None:
     (dict(kwargs={"slippery": True}), "parameter 'kwargs': FrozenLake-v1 rejects "
                                       "{\"slippery\": true}"),
     (dict(kwargs="{is_slippery"), "parameter 'kwargs'"),
-    (dict(id="Taxi-v4"), "parameter 'start': Taxi-v4 starts from a distribution over 300 "
-                         "states"),
     (dict(id="Taxi-v4", start=0), "parameter 'start': got 0; expected a state Taxi-v4 can "
                                   "start from"),
     (dict(id="CliffWalking-v1"), "parameter 'max_steps': CliffWalking-v1 declares no time "

@@ -10,7 +10,7 @@ import attrs
 import numpy as np
 
 from famsec_core import EpisodeRecord, Policy, TabularMDP, Task
-from famsec_core.seeding import pcg64_states
+from famsec_core.seeding import stream_states
 from famsec_core.tabular_numba import cumulative_rows
 
 from . import kernels
@@ -150,10 +150,13 @@ class CompiledPolicy(Policy):
 def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig,
                           seeds: Sequence[np.random.SeedSequence], max_steps: int,
                           record: bool) -> list[EpisodeRecord]:
-    """Whole episodes in compiled code; episode ``i`` draws from ``default_rng(seeds[i])``.
+    """Whole episodes in compiled code; episode ``i`` draws from the three streams of
+    ``seeds[i]`` (:func:`famsec_core.seeding.episode_streams`): its start from the world
+    stream, its transitions from the environment stream, every search from the policy
+    stream.
 
-    The draws come from the seeds' PCG64 states (:func:`famsec_core.seeding.pcg64_states`),
-    the same stream as ``default_rng(seeds[i]).random()``.
+    The draws come from the streams' PCG64 states (:func:`famsec_core.seeding.stream_states`),
+    the same as ``Generator.random()`` on each stream.
     """
     mdp = model.mdp
     n_actions = model.n_actions
@@ -166,16 +169,15 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
     rec_visits = np.zeros((n_rec, n_actions), dtype=np.float64)
     rec_nodes = np.zeros(n_rec, dtype=np.int64)
     rec_steps = np.zeros(n_rec, dtype=np.int64)
-    start = int(mdp.encode(task.initial_state()))
+    starts, start_cdf = mdp.initial_cdf()
     out = []
-    streams = pcg64_states(seeds)
+    streams = stream_states(seeds)
     for i in range(len(seeds)):
-        rng = streams[i]
         final, steps, total, discounted = kernels.run_episode(
-            rng, *model.args(), start, max_steps, config.depth, config.iterations,
-            config.exploration, model.leaf.code, model.leaf_values, config.reuse_tree,
-            *tree.args(), record, rec_state, rec_action, rec_reward, rec_q, rec_visits,
-            rec_nodes, rec_steps)
+            streams[i], *model.args(), starts, start_cdf, max_steps, config.depth,
+            config.iterations, config.exploration, model.leaf.code, model.leaf_values,
+            config.reuse_tree, *tree.args(), record, rec_state, rec_action, rec_reward,
+            rec_q, rec_visits, rec_nodes, rec_steps)
         steps = int(steps)
         extra: dict[str, Any] = {}
         if record:

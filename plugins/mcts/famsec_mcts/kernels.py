@@ -22,9 +22,12 @@ and rollout steps: its work). Every buffer is preallocated by the caller (see
 Random numbers: ``rng`` is a PCG64 state ``uint64[4]``
 (:func:`famsec_core.pcg64_numba.next_double_from_words`), held in registers while a search
 runs and written back at its end; each draw equals the next
-``Generator.random()`` of the generator it came from. Draws happen in this order and
-nowhere else: one per tree transition; per rollout step one for the action
-(``int(u * A)``) and then one for the transition.
+``Generator.random()`` of the generator it came from. The search draws only from the
+episode's policy stream, in this order and nowhere else: one per tree transition; per
+rollout step one for the action (``int(u * A)``) and then one for the transition. An
+episode (:func:`run_episode`) draws its start from the world stream and each real
+transition from the environment stream, so the planning draws never shift the
+environment's.
 
 ``log_table[n] = log(n)`` (computed with the same ``math.log``) saves a libm call per tree
 level for N(s) below the table's length.
@@ -40,7 +43,7 @@ import numpy as np
 # Leaf estimator codes shared with the Python path (defined in config, which imports no
 # numba; global ints are compile-time constants in the kernels).
 from famsec_core.pcg64_numba import next_double_from_words
-from famsec_core.tabular_numba import sample_transition
+from famsec_core.tabular_numba import sample_index, sample_transition
 
 from .config import LEAF_ROLLOUT, LEAF_VALUES, LEAF_ZERO
 
@@ -210,19 +213,30 @@ def best_q_action(q, node, n_actions):
 
 
 @nb.njit(cache=True)
-def run_episode(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
-                start, max_steps, depth, iterations, c, leaf_mode, leaf_values, reuse_tree, logs,
-                node_of, node_state, total, visits, q, meta, path_node, path_act, path_rew,
-                score, record, rec_state, rec_action, rec_reward, rec_q, rec_visits, rec_nodes,
-                rec_steps):
-    """One episode: decide (a full search), then step the environment with one draw.
+def run_episode(streams, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
+                starts, start_cdf, max_steps, depth, iterations, c, leaf_mode, leaf_values,
+                reuse_tree, logs, node_of, node_state, total, visits, q, meta, path_node,
+                path_act, path_rew, score, record, rec_state, rec_action, rec_reward, rec_q,
+                rec_visits, rec_nodes, rec_steps):
+    """One episode: the start from the world stream, then per step a decision (a full
+    search on the policy stream) and the environment's step (one draw from its stream).
+
+    ``streams`` is the episode's ``uint64[3, 4]`` (environment, world, policy), stepped
+    in place; ``starts`` and ``start_cdf`` the initial distribution
+    (``TabularMDP.initial_cdf``).
 
     Returns ``(final_state, steps, total_reward, discounted_return)``. With ``record``
     the per-step arrays (length ``max_steps``) receive the state acted in, the action,
     the reward, the root's Q and visit counts, the tree size after the search and the
     transitions it sampled.
     """
-    s = start
+    env = streams[0]
+    rng = streams[2]
+    world = streams[1]
+    hi, lo, u = next_double_from_words(world[0], world[1], world[2], world[3])
+    world[0] = hi
+    world[1] = lo
+    s = starts[sample_index(start_cdf, u)]
     steps = 0
     total_reward = 0.0
     discounted = 0.0
@@ -236,9 +250,9 @@ def run_episode(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, disc
                       node_of, node_state, total, visits, q, meta, path_node, path_act,
                       path_rew, score)
         a = best_q_action(q, root, n_actions)
-        hi, lo, u = next_double_from_words(rng[0], rng[1], rng[2], rng[3])
-        rng[0] = hi
-        rng[1] = lo
+        hi, lo, u = next_double_from_words(env[0], env[1], env[2], env[3])
+        env[0] = hi
+        env[1] = lo
         j = sample_transition(row_ptr, cdf, s * n_actions + a, u)
         r = reward[j]
         if record:

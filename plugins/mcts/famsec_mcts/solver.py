@@ -32,7 +32,9 @@ class MCTSSolver(Solver):
     name = "mcts"
     summary = "Monte-Carlo tree search (UCT), MCTS.jl vanilla semantics, compiled with numba"
     params = PARAMS
-    version = "1"
+    #: 2: searches draw from the episode's policy stream and transitions from its
+    #: environment stream, so episodes differ draw for draw from version 1.
+    version = "2"
 
     def __init__(self, **values: object) -> None:
         super().__init__(**values)

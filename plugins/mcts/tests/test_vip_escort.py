@@ -114,3 +114,29 @@ def test_same_samples_on_one_and_two_workers():
     one = simulate(task, solver, episodes=16, seed=3, workers=1)
     two = simulate(task, solver, episodes=16, seed=3, workers=2)
     assert np.array_equal(one.samples, two.samples)
+
+
+def _pairing(episodes):
+    """Per-episode reward correlation of value iteration and MCTS (depth 10, 2,000
+    iterations: near-optimal here) on the solver-class setting, same and other seeds."""
+    _needs_value_iteration()
+    task = vip(**CLASS_TASK)
+    vi = fc.create("solver", "value-iteration")
+    deep = mcts(depth=10, **CLASS_MCTS)
+    exact = simulate(task, vi, episodes=episodes, seed=5, workers=1).samples
+    same = simulate(task, deep, episodes=episodes, seed=5, workers=1).samples
+    other = simulate(task, deep, episodes=episodes, seed=6, workers=1).samples
+    return float(np.corrcoef(exact, same)[0, 1]), float(np.corrcoef(exact, other)[0, 1])
+
+
+def test_same_seed_pairs_value_iteration_and_mcts_episodes():
+    # Each episode's environment stream is its own, and the escort's rows are stored
+    # pursuer outer, so with one seed both solvers face the same pursuer and the same
+    # slips, whatever MCTS's thousands of planning draws (its policy stream). Measured:
+    # 0.74 with seed 5 for both, 0.04 with seeds 5 and 6 (400 episodes); with one
+    # generator per episode it was -0.04 either way. The thresholds leave room for the
+    # sampling error of a correlation over 100 episodes (sd about 0.1 near 0, about 0.05
+    # near 0.75): same seed above 0.5, other seeds within 0.3 of 0 (3 sd).
+    paired, unpaired = _pairing(100)
+    assert paired > 0.5, paired
+    assert abs(unpaired) < 0.3, unpaired

@@ -20,6 +20,7 @@ from .solver_quality import (
     SolverQualityBase,
     SolverQualityFactor,
     hellinger2_gaussian,
+    resampling_design,
     solver_quality,
     solver_quality_from_h2,
 )
@@ -27,5 +28,5 @@ from .solver_quality import (
 __all__ = [
     "SolverQualityFactor", "EmpiricalSolverQualityFactor", "SolverQualityBase",
     "SolverQuality", "hellinger2_gaussian", "solver_quality", "solver_quality_from_h2",
-    "hellinger2_empirical", "shared_bin_edges", "solver_quality_scale",
+    "hellinger2_empirical", "shared_bin_edges", "solver_quality_scale", "resampling_design",
 ]

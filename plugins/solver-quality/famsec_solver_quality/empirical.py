@@ -34,7 +34,12 @@ from famsec_core import (
 )
 from famsec_core.stats import bootstrap, percentile_interval, row_counts
 
-from .solver_quality import SolverQualityBase, solver_quality, solver_quality_from_h2
+from .solver_quality import (
+    SolverQualityBase,
+    resampling_design,
+    solver_quality,
+    solver_quality_from_h2,
+)
 
 __all__ = [
     "rice_bins",
@@ -114,8 +119,9 @@ class EmpiricalSolverQualityFactor(SolverQualityBase):
     """x_Q with H2 on the empirical distributions (shared equal-width bins).
 
     Needs samples for both solvers; for a summary-only (surrogate) trusted distribution
-    use ``solver-quality``. The interval resamples both sets of episodes independently
-    and re-bins each resample on the same grid.
+    use ``solver-quality``. The interval resamples both sets of episodes (jointly for
+    paired runs, see :func:`~famsec_solver_quality.solver_quality.resampling_design`,
+    independently otherwise) and re-bins each resample on the same grid.
     """
 
     name = "solver-quality-empirical"
@@ -171,10 +177,13 @@ class EmpiricalSolverQualityFactor(SolverQualityBase):
             dmu = cs[ic].mean(axis=1) - ts[it].mean(axis=1)
             return solver_quality_from_h2(dmu, h2, r, **m)[0]
 
-        values = bootstrap(stat, [len(ts), len(cs)], B, o["seed"])
-        info.update(resampled=["trusted", "candidate"],
-                    note="trusted and candidate episodes resampled independently, re-binned "
-                         "on the same grid")
-        method = (f"percentile bootstrap over episodes ({B} resamples of the trusted and "
-                  f"candidate samples, seed {o['seed']})")
+        paired, design = resampling_design(ev)
+        values = bootstrap(stat, [len(ts), len(cs)], B, o["seed"], paired=paired)
+        info.update(resampled=["trusted", "candidate"], **design,
+                    note=("trusted and candidate episodes resampled jointly (paired runs)"
+                          if paired else "trusted and candidate episodes resampled "
+                          "independently") + ", re-binned on the same grid")
+        how = "paired episodes resampled jointly" if paired else \
+            "the trusted and candidate samples resampled independently"
+        method = f"percentile bootstrap over episodes ({B} resamples, {how}, seed {o['seed']})"
         return percentile_interval(values, o["level"], method), info

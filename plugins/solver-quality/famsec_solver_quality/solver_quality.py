@@ -37,7 +37,13 @@ from famsec_core import (
     RewardRange,
     SolverQualityEvidence,
 )
-from famsec_core.stats import BOOTSTRAP_PARAMS, bootstrap, percentile_interval, sample_std
+from famsec_core.stats import (
+    BOOTSTRAP_PARAMS,
+    bootstrap,
+    percentile_interval,
+    runs_are_paired,
+    sample_std,
+)
 from famsec_core.values import OUT_OF_DOMAIN
 
 from .scale import SOLVER_QUALITY_SCALE_PARAMS, solver_quality_scale
@@ -53,6 +59,7 @@ __all__ = [
     "SolverQualityBase",
     "SolverQualityFactor",
     "REWARDS_OUTSIDE_RANGE",
+    "resampling_design",
 ]
 
 #: Flag code: a distribution's samples fall outside the reward range [r_L, r_H].
@@ -214,6 +221,26 @@ def _distribution_inputs(d: RewardDistribution) -> dict[str, Any]:
     return out
 
 
+def resampling_design(ev: SolverQualityEvidence) -> tuple[bool, dict[str, Any]]:
+    """Whether x_Q's bootstrap resamples the two runs jointly, and the drill-down's words.
+
+    Paired when both runs keep their samples and their provenance shows the same run
+    seed and episode count: episode ``i`` of each then faced the same environment draws
+    (common random numbers), so episode indices are resampled jointly; otherwise the two
+    sets of episodes are resampled independently.
+    """
+    t, c = ev.trusted, ev.candidate
+    if runs_are_paired(t, c):
+        return True, {"paired": True, "design": (
+            f"paired: both runs have seed {t.provenance['seed']} and {t.n} episodes, so "
+            "episode i of each faced the same environment draws; episode indices are "
+            "resampled jointly")}
+    why = ("the runs' provenance does not show the same seed and episode count"
+           if t.samples is not None and c.samples is not None else "not both runs have samples")
+    return False, {"paired": False, "design": f"unpaired: {why}; each run's episodes are "
+                                              "resampled independently"}
+
+
 def _range_inputs(rr: RewardRange) -> dict[str, Any]:
     return {"low": rr.low, "high": rr.high, "width": rr.width, "source": rr.source}
 
@@ -263,8 +290,10 @@ class SolverQualityBase(Factor):
 class SolverQualityFactor(SolverQualityBase):
     """x_Q by the paper's Gaussian Hellinger form (SPEC section 2), the default x_Q.
 
-    The interval is a percentile bootstrap over the episodes: the candidate's and the
-    trusted solver's samples are resampled independently. When the trusted distribution
+    The interval is a percentile bootstrap over the episodes: when the two runs are a
+    paired design (same run seed and episode count, :func:`resampling_design`) episode
+    indices are resampled jointly, otherwise the candidate's and the trusted solver's
+    samples are resampled independently. When the trusted distribution
     is a summary (a surrogate prediction, no samples) only the candidate's episodes are
     resampled; if the summary carries the surrogate's own predictive uncertainty
     (``mean_sd``, ``std_sd`` of its ``prediction``) and ``surrogate_uncertainty`` is on, the
@@ -315,11 +344,15 @@ class SolverQualityFactor(SolverQualityBase):
                 return solver_quality(tt.mean(axis=1), sample_std(tt), cc.mean(axis=1),
                                       sample_std(cc), r, sigma_floor=floor, **m).x_q
 
-            values = bootstrap(stat, [t.n, c.n], B, o["seed"])
-            info.update(resampled=["trusted", "candidate"],
-                        note="trusted and candidate episodes resampled independently")
-            method = (f"percentile bootstrap over episodes ({B} resamples of the trusted "
-                      f"and candidate samples, seed {o['seed']})")
+            paired, design = resampling_design(ev)
+            values = bootstrap(stat, [t.n, c.n], B, o["seed"], paired=paired)
+            info.update(resampled=["trusted", "candidate"], **design,
+                        note=("trusted and candidate episodes resampled jointly (paired "
+                              "runs)" if paired else
+                              "trusted and candidate episodes resampled independently"))
+            how = "paired episodes resampled jointly" if paired else \
+                "the trusted and candidate samples resampled independently"
+            method = f"percentile bootstrap over episodes ({B} resamples, {how}, seed {o['seed']})"
             return percentile_interval(values, o["level"], method), info
 
         est = t.prediction if o["surrogate_uncertainty"] else None

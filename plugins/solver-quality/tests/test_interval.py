@@ -84,3 +84,43 @@ def test_summary_trusted_with_surrogate_uncertainty_widens_the_interval():
     assert [f.code for f in with_sd.flags] == [OUT_OF_DOMAIN]
     assert with_sd.inputs["trusted"] == {**with_sd.inputs["trusted"], "surrogate": "gp",
                                          "mean_sd": 60.0, "std_sd": 30.0, "in_domain": False}
+
+
+def _paired_runs(rho: float, seed: int, n: int = 250, candidate_seed: int | None = None
+                 ) -> SolverQualityEvidence:
+    """Two runs whose episode rewards have correlation ``rho``, with provenance saying
+    they share the run seed (or not, with ``candidate_seed``)."""
+    rng = np.random.default_rng(seed)
+    common, own_t, own_c = rng.normal(size=(3, n))
+    t = 200 * (np.sqrt(rho) * common + np.sqrt(1 - rho) * own_t)
+    c = 40 + 200 * (np.sqrt(rho) * common + np.sqrt(1 - rho) * own_c)
+    T = RewardDistribution.from_samples(t, provenance={"seed": 7, "episodes": n})
+    C = RewardDistribution.from_samples(c, provenance={
+        "seed": 7 if candidate_seed is None else candidate_seed, "episodes": n})
+    return SolverQualityEvidence(C, T, RewardRange(-3000, 3000))
+
+
+@pytest.mark.parametrize("factor", [SolverQualityFactor, EmpiricalSolverQualityFactor])
+def test_paired_runs_are_resampled_jointly_and_the_drill_down_says_so(factor):
+    paired = factor().assess(_paired_runs(0.9, 1))
+    boot = paired.inputs["bootstrap"]
+    assert boot["paired"] is True and boot["design"].startswith("paired: both runs have "
+                                                                "seed 7 and 250 episodes")
+    assert "paired episodes resampled jointly" in paired.interval.method
+    other = factor().assess(_paired_runs(0.9, 1, candidate_seed=8))
+    assert other.inputs["bootstrap"]["paired"] is False
+    assert other.inputs["bootstrap"]["design"].startswith("unpaired")
+    assert "resampled independently" in other.interval.method
+    assert other.value == paired.value      # the point estimate does not depend on it
+
+
+def test_pairing_narrows_the_interval_of_correlated_runs():
+    # Strongly correlated episodes: their difference in means varies far less than either
+    # mean, which only a joint resampling sees. Independent samples: about the same width.
+    def width(ev):
+        iv = SolverQualityFactor().assess(ev).interval
+        return iv.high - iv.low
+
+    assert width(_paired_runs(0.9, 2)) < 0.6 * width(_paired_runs(0.9, 2, candidate_seed=8))
+    ratio = width(_paired_runs(0.0, 3)) / width(_paired_runs(0.0, 3, candidate_seed=8))
+    assert 0.8 < ratio < 1.25

@@ -1,12 +1,14 @@
 """Whole episodes of a fixed tabular policy in compiled code.
 
-Episode ``i`` steps its own PCG64 stream (row ``i`` of
-``famsec_core.seeding.pcg64_states(seeds)``, the stream of
-``numpy.random.default_rng(seeds[i])``): each step draws one uniform and inverts the
-CDF over the tabular row in stored order (the core's
+Episode ``i`` steps its own PCG64 streams (row ``i`` of
+``famsec_core.seeding.stream_states(seeds)``, the streams of
+``famsec_core.seeding.episode_streams(seeds[i])``): the initial state is one uniform
+from the world stream and the inverse CDF over the export's initial distribution
+(``TabularMDP.initial_cdf``); each step draws one uniform from the environment stream
+and inverts the CDF over the tabular row in stored order (the core's
 :func:`~famsec_core.tabular_numba.sample_transition` over the rows' running sums ``cdf``),
 as ``Task.step`` does on the Python path, so the two paths give the same trajectories
-draw for draw.
+draw for draw. The greedy policy draws nothing from its policy stream.
 """
 
 from __future__ import annotations
@@ -15,16 +17,18 @@ import numba
 import numpy as np
 
 from famsec_core.pcg64_numba import next_double_in_place
-from famsec_core.tabular_numba import sample_transition
+from famsec_core.tabular_numba import sample_index, sample_transition
 
 __all__ = ["run_fixed_policy"]
 
 
 @numba.njit(cache=True)
 def run_fixed_policy(row_ptr, next_state, cdf, reward, terminal, n_actions, policy,
-                     initial_state, discount, max_steps, rng_states, record):
-    """Simulate one episode per row of ``rng_states`` (stepped in place); ``cdf`` holds
-    the rows' running sums (:func:`famsec_core.tabular_numba.cumulative_rows`).
+                     initial_states, initial_cdf, discount, max_steps, rng_states, record):
+    """Simulate one episode per row of ``rng_states`` (shape ``(n, 3, 4)``: environment,
+    world and policy streams, stepped in place); ``cdf`` holds the rows' running sums
+    (:func:`famsec_core.tabular_numba.cumulative_rows`), ``initial_states`` and
+    ``initial_cdf`` the start distribution (``TabularMDP.initial_cdf``).
 
     Returns ``(total, discounted, steps, final, trace_ptr, trace_states, trace_rewards)``;
     with ``record`` the visited states of episode ``i`` (the initial one first) are
@@ -42,8 +46,8 @@ def run_fixed_policy(row_ptr, next_state, cdf, reward, terminal, n_actions, poli
     trace_ptr = np.zeros(n_ep + 1, dtype=np.int64)
     pos = 0
     for e in range(n_ep):
-        state = rng_states[e]
-        s = initial_state
+        env = rng_states[e, 0]
+        s = initial_states[sample_index(initial_cdf, next_double_in_place(rng_states[e, 1]))]
         g = 0.0
         weight = 1.0
         t = 0
@@ -51,7 +55,7 @@ def run_fixed_policy(row_ptr, next_state, cdf, reward, terminal, n_actions, poli
             trace_states[pos + e] = s
         while t < max_steps and not terminal[s]:
             k = sample_transition(row_ptr, cdf, s * n_actions + policy[s],
-                                  next_double_in_place(state))
+                                  next_double_in_place(env))
             r = reward[k]
             g += r
             discounted[e] += weight * r

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from famsec_core import EpisodeRecord, Param, ParameterError, ParamSpec, Policy, Solver, Task
-from famsec_core.seeding import EpisodeSeeds, pcg64_states
+from famsec_core.seeding import EpisodeSeeds, stream_states
 from famsec_core.tabular import FactoredLayout, TabularMDP
 
 __all__ = ["ValueIterationSolver", "ValueIterationPolicy", "NotConvergedWarning",
@@ -87,7 +87,9 @@ class ValueIterationSolver(Solver):
               "sweep; `auto`: factored when the export carries a FactoredLayout",
               choices=METHODS),
     ))
-    version = "1"
+    #: 2: episodes draw from the per-episode streams (environment, world, policy), so
+    #: their numbers differ draw for draw from version 1.
+    version = "2"
 
     def __init__(self, **values: Any) -> None:
         super().__init__(**values)
@@ -157,11 +159,12 @@ class ValueIterationSolver(Solver):
         from .episodes import run_fixed_policy
 
         policy, mdp = self._solve(task)
-        states = np.array(pcg64_states(seeds), dtype=np.uint64).reshape(-1, 4)
+        states = np.array(stream_states(seeds), dtype=np.uint64).reshape(-1, 3, 4)
+        starts, start_cdf = mdp.initial_cdf()
         total, disc, steps, final, ptr, trace_s, trace_r = run_fixed_policy(
             mdp.row_ptr, mdp.next_state, self._cumulative_rows(mdp), mdp.reward,
             mdp.terminal, mdp.n_actions,
-            policy.policy, mdp.initial_state, mdp.discount, int(max_steps), states,
+            policy.policy, starts, start_cdf, mdp.discount, int(max_steps), states,
             bool(record))
         # Episode indices: the run's own for EpisodeSeeds (so the engine keeps the records
         # as they are), else positions in ``seeds``.

@@ -9,8 +9,13 @@ Both kernels are CSR arrays over 0-based node indices (node id - 1):
   probability ``1 / (deg(p) + 1)``.
 
 A joint transition from ``(u, p)`` is a UGV outcome ``i`` and a pursuer outcome ``j``,
-enumerated ``i`` outer, ``j`` inner, with probability ``ugv_prob[i] * pur_prob[j]``:
-this is the stored order of the tabular rows and the order ``step`` samples in.
+enumerated pursuer outer (``j``), UGV inner (``i``), with probability
+``ugv_prob[i] * pur_prob[j]``: this is the stored order of the tabular rows and the
+order ``step`` samples in. Each pursuer outcome owns one block of the row whose total
+probability ``pur_prob[j]`` does not depend on the UGV or its action, so one uniform
+draw moves the pursuer the same way whatever the action, and the UGV's slip falls at
+the same quantile within the block: two solvers run with the same seed face the same
+pursuer (common random numbers).
 
 Action modes:
 

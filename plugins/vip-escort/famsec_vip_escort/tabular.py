@@ -1,8 +1,8 @@
 """The VIP escort's tabular export, built with array operations only.
 
 State ``(u, p)`` (1-based node ids) has index ``(u - 1) * N + (p - 1)``; CSR row
-``s * n_actions + a``. A non-terminal row lists the joint outcomes UGV-outer,
-pursuer-inner (see :mod:`famsec_vip_escort.model`); a terminal state (``u`` is the
+``s * n_actions + a``. A non-terminal row lists the joint outcomes pursuer-outer,
+UGV-inner (see :mod:`famsec_vip_escort.model`); a terminal state (``u`` is the
 exit, or ``u = p``) absorbs with one self-transition of probability 1 and reward 0.
 
 The export carries the model's :class:`~famsec_core.tabular.FactoredLayout`
@@ -137,7 +137,7 @@ def _expand(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _fill_block(f: VipFactored, arrival: np.ndarray, row_ptr: np.ndarray,
                 term_flat: np.ndarray, r0: int, r1: int, next_state: np.ndarray,
                 prob: np.ndarray, reward: np.ndarray) -> None:
-    """Rows ``r0 .. r1 - 1``: expand rows to UGV outcomes, then to pursuer outcomes."""
+    """Rows ``r0 .. r1 - 1``: expand rows to pursuer outcomes, then to UGV outcomes."""
     k = f.kernels
     n, n_act = k.n_nodes, k.n_actions
     s, a = np.divmod(np.arange(r0, r1, dtype=np.int64), n_act)  # per row (no division below)
@@ -146,19 +146,19 @@ def _fill_block(f: VipFactored, arrival: np.ndarray, row_ptr: np.ndarray,
     ugv_row = u * n_act + a
     n_ugv = np.where(term, 1, k.ugv_ptr[ugv_row + 1] - k.ugv_ptr[ugv_row])
     n_pur = np.where(term, 1, k.pur_ptr[p + 1] - k.pur_ptr[p])
-    row1, i = _expand(n_ugv)                  # one entry per (row, UGV outcome)
-    iu = k.ugv_ptr[ugv_row[row1]] + i
-    del i
-    row2, j = _expand(n_pur[row1])            # one entry per (row, UGV outcome, pursuer outcome)
+    row1, j = _expand(n_pur)                  # one entry per (row, pursuer outcome)
+    ip = k.pur_ptr[p[row1]] + j
+    del j
+    row2, i = _expand(n_ugv[row1])            # one entry per (row, pursuer outcome, UGV outcome)
     rows = row1[row2]
-    u2 = k.ugv_next[iu][row2]
-    pr = k.ugv_prob[iu][row2]
-    del iu, row1
-    ip = k.pur_ptr[p[rows]] + j
-    del j, row2
-    p2 = k.pur_next[ip]
-    pr *= k.pur_prob[ip]
-    del ip
+    p2 = k.pur_next[ip][row2]
+    pr = k.pur_prob[ip][row2]
+    del ip, row1
+    iu = k.ugv_ptr[ugv_row[rows]] + i
+    del i, row2
+    u2 = k.ugv_next[iu]
+    pr *= k.ugv_prob[iu]
+    del iu
     if f.swap_is_capture:
         swap = (u2 == p[rows]) & (p2 == u[rows])
         p2 = np.where(swap, u2, p2)  # a swap lands on (u', u'): caught

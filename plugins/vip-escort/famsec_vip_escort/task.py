@@ -103,7 +103,9 @@ class VipEscortTask(Task):
     name = "vip-escort"
     summary = "UGV escaping a road network through an exit while a pursuer roams (SPEC 4)"
     params = PARAMS
-    version = "1"
+    #: 2: rows stored pursuer-outer, UGV-inner (the same draw moves the pursuer alike
+    #: under every action), so episodes differ draw for draw from version 1.
+    version = "2"
     #: The labels :meth:`outcome` returns.
     outcomes = ("exit", "caught", "timeout")
 
@@ -208,9 +210,9 @@ class VipEscortTask(Task):
             raise ParameterError(f"action {action!r} is outside [0, {self.n_actions})")
         ugv = self._ugv_rows[(u - 1) * self._kernels.n_actions + int(action)]
         pur = self._pur_rows[p - 1]
-        # The joint row in stored order (UGV outer, pursuer inner), read up to the pick.
-        k = sample_row((qu * qp for _, qu in ugv for _, qp in pur), rng.random())
-        iu, ip = divmod(k, len(pur))
+        # The joint row in stored order (pursuer outer, UGV inner), read up to the pick.
+        k = sample_row((qp * qu for _, qp in pur for _, qu in ugv), rng.random())
+        ip, iu = divmod(k, len(ugv))
         return self._transition(u, p, ugv[iu][0], pur[ip][0])
 
     def _transition(self, u: int, p: int, u2: int, p2: int

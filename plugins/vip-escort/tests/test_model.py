@@ -8,7 +8,7 @@ import networkx as nx
 import numpy as np
 import pytest
 from famsec_vip_escort import VipEscortTask
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from famsec_core import create
@@ -87,8 +87,9 @@ def test_capture_is_checked_before_exit() -> None:
     task = VipEscortTask(network=path_graph(3), ugv_start=2, pursuer_start=3, exit=3,
                          p_trans=0.8)
     rows = transitions(task, (2, 3), 1)  # neighbours of 2 are [1, 3]: action 1 -> node 3
-    expected = [((1, 2), 0.2 * 0.5, -100.0), ((1, 3), 0.2 * 0.5, -100.0),
-                ((3, 2), 0.8 * 0.5, 2000.0), ((3, 3), 0.8 * 0.5, -2000.0)]
+    # Stored pursuer outer (it moves to 2 or stays at 3), UGV inner (1 or 3).
+    expected = [((1, 2), 0.5 * 0.2, -100.0), ((3, 2), 0.5 * 0.8, 2000.0),
+                ((1, 3), 0.5 * 0.2, -100.0), ((3, 3), 0.5 * 0.8, -2000.0)]
     assert [(s, r) for s, _, r in rows] == [(s, r) for s, _, r in expected]
     np.testing.assert_allclose([q for _, q, _ in rows], [q for _, q, _ in expected])
     assert task.outcome((3, 3), 1) == "caught" and task.outcome((3, 2), 1) == "exit"
@@ -196,8 +197,9 @@ def test_factored_structure_reproduces_rows() -> None:
                 continue
             un, uq = k.ugv_row(u - 1, a)
             pn, pq = k.pursuer_row(p - 1)
-            np.testing.assert_array_equal(ns, (un[:, None] * 45 + pn[None, :]).ravel())
-            np.testing.assert_array_equal(q, (uq[:, None] * pq[None, :]).ravel())
+            # Stored pursuer outer, UGV inner.
+            np.testing.assert_array_equal(ns, (un[None, :] * 45 + pn[:, None]).ravel())
+            np.testing.assert_array_equal(q, (pq[:, None] * uq[None, :]).ravel())
 
 
 @pytest.mark.parametrize("swap", [False, True])
@@ -209,10 +211,47 @@ def test_export_carries_the_layout_in_stored_order(swap: bool) -> None:
     assert (layout.n_controlled, layout.n_uncontrolled, layout.n_actions) == \
         (45, 45, m.n_actions)
     m.check()  # the layout's rows give the CSR rows' distributions and rewards
+    # The layout lists a row UGV (controlled) outer, the export pursuer outer: the same
+    # outcomes, in another order.
     for s in range(0, m.n_states, 7):
         for a in range(m.n_actions):
-            for got, want in zip(layout.joint_row(s, a), m.row(s, a), strict=True):
-                np.testing.assert_array_equal(got, want)
+            got, want = layout.joint_row(s, a), m.row(s, a)
+            order_got, order_want = np.lexsort(got[::-1]), np.lexsort(want[::-1])
+            for g, w in zip(got, want, strict=True):
+                np.testing.assert_array_equal(g[order_got], w[order_want])
+
+
+@given(st.sampled_from(["original", "medium"]), st.floats(0.0, 1.0), st.integers(0, 10**6),
+       st.floats(0.0, 1.0, exclude_max=True))
+def test_one_draw_moves_the_pursuer_alike_under_every_action(network: str, p_trans: float,
+                                                            state_pick: int, u: float) -> None:
+    # The stored order (pursuer outer) gives each pursuer move a block of the row whose
+    # probability does not depend on the action, so two solvers that act differently but
+    # share the environment stream face the same pursuer (common random numbers).
+    task = create("task", "vip-escort", network=network, p_trans=p_trans)
+    m = task.tabular()
+    live = np.flatnonzero(~m.terminal)
+    s = int(live[state_pick % live.size])
+    _, pq = task.kernels.pursuer_row(m.decode(s)[1] - 1)
+    # Off the blocks' edges: there the UGV's probabilities, summed in floating point,
+    # may put the boundary an ulp to either side.
+    assume(float(np.min(np.abs(np.cumsum(pq) - u))) > 1e-9)
+    moves = set()
+    for a in range(m.n_actions):
+        ns, q, _ = m.row(s, a)
+        moves.add(m.decode(int(ns[sample_row(q, u)]))[1])
+        moves.add(task.step(m.decode(s), a, _Fixed(u))[0][1])  # type: ignore[arg-type]
+    assert len(moves) == 1, (s, u, moves)
+
+
+class _Fixed:
+    """A stand-in generator whose random() is one given number."""
+
+    def __init__(self, u: float) -> None:
+        self.u = u
+
+    def random(self) -> float:
+        return self.u
 
 
 def test_task_pickles_and_rebuilds() -> None:
