@@ -1,10 +1,12 @@
 """The simulation engine: run a solver on a task for E episodes -> RewardDistribution.
 
-Seeding. Episode ``i`` of a run with seed ``S`` draws all its randomness (the policy's
-decisions, then the environment's step, in that order each step) from
-``numpy.random.default_rng(SeedSequence(S).spawn(E)[i])``; the solver prepares its
+Seeding. Episode ``i`` of a run with seed ``S`` owns ``SeedSequence(S).spawn(E)[i]``,
+from which its three streams are spawned (:func:`famsec_core.seeding.episode_streams`):
+the environment stream (every transition), the world stream (the initial state) and the
+policy stream (the policy's decisions, planning included); the solver prepares its
 policy with ``solver.solve(task, S)``. Samples therefore do not depend on the number of
-workers, on how episodes are chunked, or on which path ran them.
+workers, on how episodes are chunked, or on which path ran them, and two runs with the
+same seed face the same environment draws (a paired design).
 
 This module is the engine's public API: :func:`simulate`, :func:`episode_seeds`,
 :func:`outcome_counts`, the :class:`RunSink` protocol, and, from the modules that hold
