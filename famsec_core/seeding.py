@@ -181,10 +181,8 @@ def _hashmix_arr(value: np.ndarray, const: int) -> tuple[np.ndarray, int]:
     return value ^ (value >> _U32(16)), const
 
 
-def _mix_arr(x: int | np.ndarray, y: np.ndarray) -> np.ndarray:
-    left: np.ndarray = (_U32(_MIX_MULT_L) * x if isinstance(x, np.ndarray)
-                        else np.asarray(_U32((_MIX_MULT_L * x) & _MASK32)))
-    result: np.ndarray = left - _U32(_MIX_MULT_R) * y
+def _mix_arr(x: int, y: np.ndarray) -> np.ndarray:
+    result = _U32((_MIX_MULT_L * x) & _MASK32) - _U32(_MIX_MULT_R) * y
     return result ^ (result >> _U32(16))
 
 
@@ -214,22 +212,40 @@ _SMALL = 16
 
 def _states_for(seed: int, indices: np.ndarray, tail: Sequence[int] = ()) -> np.ndarray:
     """Initial PCG64 states of ``SeedSequence(seed, spawn_key=(i, *tail))`` for each ``i``."""
-    if indices.size and int(indices.max()) > _MASK32:
-        return np.array([_state_of(np.random.SeedSequence(seed, spawn_key=(int(i), *tail)))
-                         for i in indices], dtype=_U64).reshape(-1, 4)
-    if indices.size <= _SMALL:
-        return _states_small(seed, indices.tolist(), tail)
-    prefix, const = _prefix(seed)
+    return _children_states(seed, indices, (tuple(tail),))[:, 0]
+
+
+def _children_states(seed: int, indices: np.ndarray, tails: Sequence[tuple[int, ...]]
+                     ) -> np.ndarray:
+    """States of ``SeedSequence(seed, spawn_key=(i, *t))`` for each ``i`` and tail ``t``,
+    shape ``(len(indices), len(tails), 4)``; the mixing of ``i`` is shared by the tails."""
+    n = indices.size
+    if n and int(indices.max()) > _MASK32:
+        return np.array([[_state_of(np.random.SeedSequence(seed, spawn_key=(int(i), *t)))
+                          for t in tails] for i in indices], dtype=_U64).reshape(n, -1, 4)
+    if n <= _SMALL:
+        return np.stack([_states_small(seed, indices.tolist(), t) for t in tails], axis=1)
+    prefix, const0 = _prefix(seed)
     spawn = indices.astype(_U32)
-    pool: list[np.ndarray] = []
+    base: list[np.ndarray] = []
     for dst in range(_POOL_SIZE):
-        value, const = _hashmix_arr(spawn, const)
-        pool.append(_mix_arr(prefix[dst], value))
-    for word in tail:
-        for dst in range(_POOL_SIZE):
-            mixed, const = _hashmix32(word, const)
-            pool[dst] = _mix_arr(pool[dst], np.full(spawn.shape, mixed, dtype=_U32))
-    # generate_state(4, uint64): 8 uint32 words from the pool, as little-endian pairs.
+        value, const0 = _hashmix_arr(spawn, const0)
+        base.append(_mix_arr(prefix[dst], value))
+    out = np.empty((n, len(tails), 4), dtype=_U64)
+    for k, tail in enumerate(tails):
+        pool, const = list(base), const0
+        for word in tail:
+            for dst in range(_POOL_SIZE):
+                mixed, const = _hashmix32(word, const)
+                result = _U32(_MIX_MULT_L) * pool[dst] - _U32((_MIX_MULT_R * mixed) & _MASK32)
+                pool[dst] = result ^ (result >> _U32(16))
+        out[:, k] = _generate(pool)
+    return out
+
+
+def _generate(pool: list[np.ndarray]) -> np.ndarray:
+    """PCG64's initial state from mixed pools: ``generate_state(4, uint64)`` (8 uint32
+    words as little-endian pairs), then PCG64's seeding; shape ``(n, 4)``."""
     const = _INIT_B
     words = []
     for k in range(8):
@@ -317,12 +333,13 @@ class EpisodeSeeds(Sequence[np.random.SeedSequence]):
         """Initial PCG64 states, shape ``(len(self), 4)`` uint64 (see the module docstring)."""
         return _states_for(self.seed, np.arange(self.start, self.stop, dtype=np.int64))
 
-    def stream_states(self) -> np.ndarray:
-        """Initial PCG64 states of every episode's three streams, shape
-        ``(len(self), 3, 4)`` uint64: ``[:, k]`` is stream :data:`STREAMS` ``[k]``."""
+    def stream_states(self, streams: Sequence[str] = STREAMS) -> np.ndarray:
+        """Initial PCG64 states of every episode's streams, shape
+        ``(len(self), len(streams), 4)`` uint64: ``[:, k]`` is stream ``streams[k]`` (by
+        default all three, in :data:`STREAMS` order; a runner that never draws from one,
+        e.g. a deterministic policy's, may leave it out)."""
         idx = np.arange(self.start, self.stop, dtype=np.int64)
-        return np.stack([_states_for(self.seed, idx, (k,)) for k in range(len(STREAMS))],
-                        axis=1)
+        return _children_states(self.seed, idx, [(_stream_index(k),) for k in streams])
 
 
 def pcg64_states(seeds: Sequence[np.random.SeedSequence]) -> np.ndarray:
@@ -336,14 +353,23 @@ def pcg64_states(seeds: Sequence[np.random.SeedSequence]) -> np.ndarray:
     return np.array([_state_of(s) for s in seeds], dtype=_U64).reshape(-1, 4)
 
 
-def stream_states(seeds: Sequence[np.random.SeedSequence]) -> np.ndarray:
-    """Initial PCG64 states of each episode's three streams (:func:`episode_streams`),
-    shape ``(len(seeds), 3, 4)`` uint64, ``[:, k]`` for stream :data:`STREAMS` ``[k]``.
+def stream_states(seeds: Sequence[np.random.SeedSequence],
+                  streams: Sequence[str] = STREAMS) -> np.ndarray:
+    """Initial PCG64 states of each episode's streams (:func:`episode_streams`), shape
+    ``(len(seeds), len(streams), 4)`` uint64, ``[:, k]`` for stream ``streams[k]`` (by
+    default all three, in :data:`STREAMS` order).
 
     Computed in bulk for :class:`EpisodeSeeds`; one at a time through numpy otherwise.
     The rows are writable: a compiled runner steps them in place.
     """
     if isinstance(seeds, EpisodeSeeds):
-        return seeds.stream_states()
-    rows = [[_state_of(s) for s in stream_seeds(seq)] for seq in seeds]
-    return np.array(rows, dtype=_U64).reshape(-1, len(STREAMS), 4)
+        return seeds.stream_states(streams)
+    which = [_stream_index(k) for k in streams]
+    rows = [[_state_of(stream_seeds(seq)[k]) for k in which] for seq in seeds]
+    return np.array(rows, dtype=_U64).reshape(-1, len(which), 4)
+
+
+def _stream_index(name: str) -> int:
+    if name not in STREAMS:
+        raise ParameterError(f"stream {name!r} is not one of {', '.join(STREAMS)}")
+    return STREAMS.index(name)

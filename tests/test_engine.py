@@ -169,6 +169,17 @@ def test_bulk_stream_states_match_numpy(seed, start, n):
             assert getattr(streams, name).random(3).tolist() == ref
 
 
+def test_stream_states_of_some_streams_in_the_order_asked():
+    seeds = EpisodeSeeds(4, 0, 40)
+    full = seeds.stream_states()
+    assert np.array_equal(seeds.stream_states(("environment", "world")), full[:, :2])
+    assert np.array_equal(stream_states(list(seeds), ("policy", "environment")),
+                          full[:, [2, 0]])
+    with pytest.raises(ParameterError, match="stream 'env' is not one of environment, "
+                                             "world, policy"):
+        seeds.stream_states(("env",))
+
+
 def test_stream_seeds_do_not_depend_on_earlier_spawns():
     seq = episode_seeds(4, 3)[1]
     first = [s.spawn_key for s in stream_seeds(seq)]

@@ -25,9 +25,10 @@ __all__ = ["run_fixed_policy"]
 @numba.njit(cache=True)
 def run_fixed_policy(row_ptr, next_state, cdf, reward, terminal, n_actions, policy,
                      initial_states, initial_cdf, discount, max_steps, rng_states, record):
-    """Simulate one episode per row of ``rng_states`` (shape ``(n, 3, 4)``: environment,
-    world and policy streams, stepped in place); ``cdf`` holds the rows' running sums
-    (:func:`famsec_core.tabular_numba.cumulative_rows`), ``initial_states`` and
+    """Simulate one episode per row of ``rng_states`` (shape ``(n, 2, 4)``: the
+    environment and world streams, stepped in place; the policy draws nothing); ``cdf``
+    holds the rows' running sums (:func:`famsec_core.tabular_numba.cumulative_rows`),
+    ``initial_states`` and
     ``initial_cdf`` the start distribution (``TabularMDP.initial_cdf``).
 
     Returns ``(total, discounted, steps, final, trace_ptr, trace_states, trace_rewards)``;

@@ -159,7 +159,9 @@ class ValueIterationSolver(Solver):
         from .episodes import run_fixed_policy
 
         policy, mdp = self._solve(task)
-        states = np.array(stream_states(seeds), dtype=np.uint64).reshape(-1, 3, 4)
+        # The greedy policy draws nothing: only the environment and world streams.
+        states = np.array(stream_states(seeds, ("environment", "world")),
+                          dtype=np.uint64).reshape(-1, 2, 4)
         starts, start_cdf = mdp.initial_cdf()
         total, disc, steps, final, ptr, trace_s, trace_r = run_fixed_policy(
             mdp.row_ptr, mdp.next_state, self._cumulative_rows(mdp), mdp.reward,
