@@ -78,7 +78,8 @@ class EpsilonGreedySolver(Solver):
     name = "epsilon-greedy"
     summary = "greedy on the expected immediate reward (tabular tasks), exploring with " \
               "probability epsilon"
-    version = "1"
+    #: 2: decisions draw from the episode's policy stream (episodes differ from 1).
+    version = "2"
     params = ParamSpec((
         Param("epsilon", float, 0.0, "probability of a uniformly random action", low=0.0,
               high=1.0),
