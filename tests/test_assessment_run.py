@@ -114,6 +114,9 @@ def test_a_run_shares_one_trusted_run_and_one_reward_range() -> None:
                                                     result.reward_range))
         assert c.report["x_Q"].value == direct.value
         assert c.report["x_Q"].interval == direct.interval
+        # Trusted and candidate share the assessment's seed and episode count: a paired
+        # design, so x_Q's bootstrap resamples their episodes jointly.
+        assert c.report["x_Q"].inputs["bootstrap"]["paired"] is True
         assert [f.kind for f in c.report.factors] == ["x_Q", "x_O"]
     assert result.labels() == ("shallow", "deep")
     assert "x_I is left out: no command is declared" in result.notes
