@@ -172,7 +172,10 @@ def test_bad_dataset_files_are_refused(tmp_path):
 def test_surrogate_fits_on_a_dataset_and_records_its_metadata(registry):
     if "gp" not in fc.get_registry().names("surrogate"):
         pytest.skip("gp surrogate not installed")
-    ds = coin_dataset(registry, points=12)
+    # Seed 4: with the per-episode streams, seed 3 draws 1 win in 40 flips at p = 0.19
+    # (a 0.2% event), which leaves the GP's sd of the predicted std at p = 0.5 above the
+    # 5%-of-r domain threshold; seeds 4-8 give an in-domain fit, as seed 3 did before.
+    ds = coin_dataset(registry, points=12, seed=4)
     gp = ds.fit(fc.create("surrogate", "gp", n_restarts=0), path="d.npz")
     meta = gp.metadata
     assert meta.reward_range == ds.reward_range

@@ -55,8 +55,11 @@ def _use_registry(registry, monkeypatch):
 
 @pytest.fixture(scope="module")
 def coin_gp(registry):
+    # Seed 3: with the per-episode streams, seed 2's coin flips left the GP's sd of the
+    # predicted std at p = 0.5 at 1.17, above the 5%-of-r domain threshold (1.0); seeds
+    # 3-7 give an in-domain fit, as seed 2 did before.
     ds = build_dataset("toy-coin", "risk-test", ["p=0.1:0.9"], points=16, episodes=60,
-                       seed=2, workers=1, registry=registry)
+                       seed=3, workers=1, registry=registry)
     return ds, ds.fit(fc.create("surrogate", "gp", n_restarts=0))
 
 
