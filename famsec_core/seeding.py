@@ -1,16 +1,24 @@
 """Per-episode random streams: numpy's ``SeedSequence`` spawn tree, computed in bulk.
 
-Episode ``i`` of a run with seed ``seed`` draws everything from
-``numpy.random.default_rng(SeedSequence(seed).spawn(n)[i])``, a PCG64 generator. That is
-what makes samples independent of the number of workers and of batching. Building those
-objects costs about 30 microseconds per episode in Python, which is more than a whole
-compiled episode of a small task, so this module also computes the generators' initial
-PCG64 states for many episodes at once with numpy array operations
-(:meth:`EpisodeSeeds.pcg64_states`), bit for bit what numpy computes one at a time.
-A compiled episode runner steps them with :mod:`famsec_core.pcg64_numba`; the draws equal
+Episode ``i`` of a run with seed ``seed`` owns the seed sequence
+``c_i = SeedSequence(seed).spawn(n)[i]``, which spawns three PCG64 generators, always in
+this order (:data:`STREAMS`, :func:`episode_streams`): the *environment* stream (every
+transition draw), the *world* stream (what the world draws hidden from the agent: a
+random initial state, observations) and the *policy* stream (the solver's own
+randomness: exploration, rollouts, planning simulations). Samples are therefore
+independent of the number of workers and of batching, and two runs with the same seed
+face the same environment and world draws whatever their policies do (a paired design:
+common random numbers).
+
+Building those objects costs about 30 microseconds per generator in Python, which is
+more than a whole compiled episode of a small task, so this module also computes the
+generators' initial PCG64 states for many episodes at once with numpy array operations
+(:meth:`EpisodeSeeds.stream_states`, and :meth:`EpisodeSeeds.pcg64_states` for
+``default_rng(c_i)`` itself), bit for bit what numpy computes one at a time. A compiled
+episode runner steps them with :mod:`famsec_core.pcg64_numba`; the draws equal
 ``Generator.random()`` on the corresponding numpy generator.
 
-State layout: one row of four ``uint64`` words per episode, ``(state_hi, state_lo,
+State layout: one row of four ``uint64`` words per generator, ``(state_hi, state_lo,
 inc_hi, inc_lo)``: PCG64's 128-bit LCG state and increment.
 """
 
@@ -20,12 +28,19 @@ import functools
 from collections.abc import Iterator, Sequence
 from typing import overload
 
+import attrs
 import numpy as np
 
 from .errors import ParameterError
 from .integers import check_integer
 
-__all__ = ["EpisodeSeeds", "episode_seed", "pcg64_states"]
+__all__ = ["EpisodeSeeds", "EpisodeStreams", "STREAMS", "episode_seed", "episode_streams",
+           "stream_seeds", "pcg64_states", "stream_states"]
+
+#: The three generators of an episode, in the order they are spawned from its seed
+#: sequence: every transition draw, what the world draws hidden from the agent (a random
+#: initial state, observations), and the solver's own randomness.
+STREAMS = ("environment", "world", "policy")
 
 # Constants of numpy's SeedSequence (numpy/random/bit_generator.pyx) and PCG64.
 _INIT_A = 0x43B0D7E5
@@ -44,6 +59,38 @@ _U64 = np.uint64
 def episode_seed(seed: int, index: int) -> np.random.SeedSequence:
     """``SeedSequence(seed).spawn(n)[index]`` for any ``n > index``, without spawning."""
     return np.random.SeedSequence(seed, spawn_key=(index,))
+
+
+def stream_seeds(seed_seq: np.random.SeedSequence) -> tuple[np.random.SeedSequence, ...]:
+    """The seed sequences of an episode's three streams (:data:`STREAMS` order).
+
+    They equal the first ``seed_seq.spawn(3)`` of a fresh ``seed_seq``, but are built
+    from its spawn key, so asking twice (or after other spawns) gives the same three.
+    """
+    key = tuple(seed_seq.spawn_key)
+    return tuple(np.random.SeedSequence(seed_seq.entropy, spawn_key=(*key, k),
+                                        pool_size=seed_seq.pool_size)
+                 for k in range(len(STREAMS)))
+
+
+@attrs.frozen(eq=False)
+class EpisodeStreams:
+    """An episode's three generators: ``environment`` (transitions), ``world`` (hidden
+    draws: a random initial state, observations) and ``policy`` (the solver's own)."""
+
+    environment: np.random.Generator
+    world: np.random.Generator
+    policy: np.random.Generator
+
+
+def episode_streams(seed_seq: np.random.SeedSequence) -> EpisodeStreams:
+    """The three generators of the episode that owns ``seed_seq`` (see :data:`STREAMS`).
+
+    Two runs with the same run seed give episode ``i`` the same environment and world
+    streams whatever their policies draw, a paired design (common random numbers).
+    """
+    env, world, policy = (np.random.default_rng(s) for s in stream_seeds(seed_seq))
+    return EpisodeStreams(env, world, policy)
 
 
 def _words(value: int) -> list[int]:
@@ -95,18 +142,22 @@ def _prefix(seed: int) -> tuple[tuple[int, ...], int]:
     return tuple(mixer), const
 
 
-def _states_small(seed: int, indices: Sequence[int]) -> np.ndarray:
-    """Python-int path (cheaper than array operations for a handful of episodes)."""
+def _states_small(seed: int, indices: Sequence[int], tail: Sequence[int] = ()) -> np.ndarray:
+    """Python-int path (cheaper than array operations for a handful of episodes).
+
+    ``tail`` are further spawn-key words after the episode index (a stream's child index).
+    """
     prefix, const0 = _prefix(seed)
     lo64 = (1 << 64) - 1
     lo128 = (1 << 128) - 1
     rows = []
     for index in indices:
         const = const0
-        pool = []
-        for dst in range(_POOL_SIZE):
-            value, const = _hashmix32(index, const)
-            pool.append(_mix32(prefix[dst], value))
+        pool = list(prefix)
+        for word in (index, *tail):
+            for dst in range(_POOL_SIZE):
+                value, const = _hashmix32(word, const)
+                pool[dst] = _mix32(pool[dst], value)
         const = _INIT_B
         words = []
         for k in range(8):
@@ -159,19 +210,42 @@ def _step(hi: np.ndarray, lo: np.ndarray, inc_hi: np.ndarray, inc_lo: np.ndarray
 _SMALL = 16
 
 
-def _states_for(seed: int, indices: np.ndarray) -> np.ndarray:
-    if indices.size and int(indices.max()) > _MASK32:
-        return np.array([_state_of(episode_seed(seed, int(i))) for i in indices],
-                        dtype=_U64).reshape(-1, 4)
-    if indices.size <= _SMALL:
-        return _states_small(seed, indices.tolist())
-    prefix, const = _prefix(seed)
+def _states_for(seed: int, indices: np.ndarray, tail: Sequence[int] = ()) -> np.ndarray:
+    """Initial PCG64 states of ``SeedSequence(seed, spawn_key=(i, *tail))`` for each ``i``."""
+    return _children_states(seed, indices, (tuple(tail),))[:, 0]
+
+
+def _children_states(seed: int, indices: np.ndarray, tails: Sequence[tuple[int, ...]]
+                     ) -> np.ndarray:
+    """States of ``SeedSequence(seed, spawn_key=(i, *t))`` for each ``i`` and tail ``t``,
+    shape ``(len(indices), len(tails), 4)``; the mixing of ``i`` is shared by the tails."""
+    n = indices.size
+    if n and int(indices.max()) > _MASK32:
+        return np.array([[_state_of(np.random.SeedSequence(seed, spawn_key=(int(i), *t)))
+                          for t in tails] for i in indices], dtype=_U64).reshape(n, -1, 4)
+    if n <= _SMALL:
+        return np.stack([_states_small(seed, indices.tolist(), t) for t in tails], axis=1)
+    prefix, const0 = _prefix(seed)
     spawn = indices.astype(_U32)
-    pool = []
+    base: list[np.ndarray] = []
     for dst in range(_POOL_SIZE):
-        value, const = _hashmix_arr(spawn, const)
-        pool.append(_mix_arr(prefix[dst], value))
-    # generate_state(4, uint64): 8 uint32 words from the pool, as little-endian pairs.
+        value, const0 = _hashmix_arr(spawn, const0)
+        base.append(_mix_arr(prefix[dst], value))
+    out = np.empty((n, len(tails), 4), dtype=_U64)
+    for k, tail in enumerate(tails):
+        pool, const = list(base), const0
+        for word in tail:
+            for dst in range(_POOL_SIZE):
+                mixed, const = _hashmix32(word, const)
+                result = _U32(_MIX_MULT_L) * pool[dst] - _U32((_MIX_MULT_R * mixed) & _MASK32)
+                pool[dst] = result ^ (result >> _U32(16))
+        out[:, k] = _generate(pool)
+    return out
+
+
+def _generate(pool: list[np.ndarray]) -> np.ndarray:
+    """PCG64's initial state from mixed pools: ``generate_state(4, uint64)`` (8 uint32
+    words as little-endian pairs), then PCG64's seeding; shape ``(n, 4)``."""
     const = _INIT_B
     words = []
     for k in range(8):
@@ -259,6 +333,14 @@ class EpisodeSeeds(Sequence[np.random.SeedSequence]):
         """Initial PCG64 states, shape ``(len(self), 4)`` uint64 (see the module docstring)."""
         return _states_for(self.seed, np.arange(self.start, self.stop, dtype=np.int64))
 
+    def stream_states(self, streams: Sequence[str] = STREAMS) -> np.ndarray:
+        """Initial PCG64 states of every episode's streams, shape
+        ``(len(self), len(streams), 4)`` uint64: ``[:, k]`` is stream ``streams[k]`` (by
+        default all three, in :data:`STREAMS` order; a runner that never draws from one,
+        e.g. a deterministic policy's, may leave it out)."""
+        idx = np.arange(self.start, self.stop, dtype=np.int64)
+        return _children_states(self.seed, idx, [(_stream_index(k),) for k in streams])
+
 
 def pcg64_states(seeds: Sequence[np.random.SeedSequence]) -> np.ndarray:
     """Initial PCG64 states of ``default_rng(s)`` for each seed, shape ``(len(seeds), 4)``.
@@ -269,3 +351,25 @@ def pcg64_states(seeds: Sequence[np.random.SeedSequence]) -> np.ndarray:
     if isinstance(seeds, EpisodeSeeds):
         return seeds.pcg64_states()
     return np.array([_state_of(s) for s in seeds], dtype=_U64).reshape(-1, 4)
+
+
+def stream_states(seeds: Sequence[np.random.SeedSequence],
+                  streams: Sequence[str] = STREAMS) -> np.ndarray:
+    """Initial PCG64 states of each episode's streams (:func:`episode_streams`), shape
+    ``(len(seeds), len(streams), 4)`` uint64, ``[:, k]`` for stream ``streams[k]`` (by
+    default all three, in :data:`STREAMS` order).
+
+    Computed in bulk for :class:`EpisodeSeeds`; one at a time through numpy otherwise.
+    The rows are writable: a compiled runner steps them in place.
+    """
+    if isinstance(seeds, EpisodeSeeds):
+        return seeds.stream_states(streams)
+    which = [_stream_index(k) for k in streams]
+    rows = [[_state_of(stream_seeds(seq)[k]) for k in which] for seq in seeds]
+    return np.array(rows, dtype=_U64).reshape(-1, len(which), 4)
+
+
+def _stream_index(name: str) -> int:
+    if name not in STREAMS:
+        raise ParameterError(f"stream {name!r} is not one of {', '.join(STREAMS)}")
+    return STREAMS.index(name)

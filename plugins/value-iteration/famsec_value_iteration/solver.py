@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from famsec_core import EpisodeTable, Param, ParameterError, ParamSpec, Policy, Solver, Task
-from famsec_core.seeding import EpisodeSeeds, pcg64_states
+from famsec_core.seeding import EpisodeSeeds, stream_states
 from famsec_core.tabular import FactoredLayout, TabularMDP
 from famsec_core.values import as_column
 
@@ -88,7 +88,9 @@ class ValueIterationSolver(Solver):
               "sweep; `auto`: factored when the export carries a FactoredLayout",
               choices=METHODS),
     ))
-    version = "1"
+    #: 2: episodes draw from the per-episode streams (environment, world, policy), so
+    #: their numbers differ draw for draw from version 1.
+    version = "2"
 
     def __init__(self, **values: Any) -> None:
         super().__init__(**values)
@@ -159,11 +161,14 @@ class ValueIterationSolver(Solver):
         from .episodes import run_fixed_policy
 
         policy, mdp = self._solve(task)
-        states = np.array(pcg64_states(seeds), dtype=np.uint64).reshape(-1, 4)
+        # The greedy policy draws nothing: only the environment and world streams.
+        states = np.array(stream_states(seeds, ("environment", "world")),
+                          dtype=np.uint64).reshape(-1, 2, 4)
+        starts, start_cdf = mdp.initial_cdf()
         total, disc, steps, final, ptr, trace_s, trace_r = run_fixed_policy(
             mdp.row_ptr, mdp.next_state, self._cumulative_rows(mdp), mdp.reward,
             mdp.terminal, mdp.n_actions,
-            policy.policy, mdp.initial_state, mdp.discount, int(max_steps), states,
+            policy.policy, starts, start_cdf, mdp.discount, int(max_steps), states,
             bool(record))
         # Episode indices: the run's own for EpisodeSeeds, else positions in ``seeds``.
         start = seeds.start if isinstance(seeds, EpisodeSeeds) else 0
