@@ -24,6 +24,7 @@ from .components import (
     Surrogate,
     SurrogatePrediction,
     Task,
+    require_support,
 )
 from .engine import RunSink, episode_seeds, run_episode, simulate, simulation_key
 from .errors import (
@@ -35,6 +36,7 @@ from .errors import (
     PluginError,
     StoreError,
     UnknownComponentError,
+    UnsupportedTaskError,
 )
 from .evidence import (
     Evidence,
@@ -97,6 +99,7 @@ __all__ = [
     "Interpretation", "InterpretationEvidence",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError", "ConformanceError",
+    "UnsupportedTaskError", "require_support",
     "hookimpl", "Registry", "Registrar", "get_registry", "load_registry", "reset_registry",
     "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",

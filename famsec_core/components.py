@@ -44,6 +44,7 @@ __all__ = [
     "Surrogate",
     "Factor",
     "Interpreter",
+    "require_support",
 ]
 
 #: Component kinds, each with its own registration hook ``famsec_register_<kind>s``.
@@ -159,6 +160,23 @@ class Task(Component):
     def initial_state(self) -> State:
         """The state every episode starts from."""
 
+    def sample_initial_state(self, rng: np.random.Generator) -> State:
+        """The initial state of an episode (the engine calls it once per episode with the
+        episode's generator); a task whose start is random draws it from ``rng``.
+        Default: :meth:`initial_state`, drawing nothing."""
+        return self.initial_state()
+
+    def cannot_simulate(self) -> str | None:
+        """Why :meth:`step` cannot be called from any state this task produced, or None.
+
+        None (the default) means the task is a simulator: planners (MCTS) may step from a
+        state again and again. A live environment that only moves forward from its current
+        state (a Gymnasium environment without a published model) returns one line saying
+        why; only policies that act run on it, and planners refuse it
+        (:meth:`Solver.refusal`).
+        """
+        return None
+
     @abc.abstractmethod
     def step(self, state: State, action: int, rng: np.random.Generator
              ) -> tuple[State, float, bool]:
@@ -223,6 +241,16 @@ class Solver(Component):
         """
         return True
 
+    def refusal(self, task: Task) -> str | None:
+        """Why this solver cannot solve ``task`` (one line), or None when it can.
+
+        Default: None when :meth:`supports` is True, else a generic line. A solver that
+        knows why overrides this (and makes ``supports`` ``refusal(task) is None``).
+        """
+        if self.supports(task):
+            return None
+        return f"{self.label()} cannot solve {task.label()}"
+
     def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
                      max_steps: int, record: bool) -> Sequence[EpisodeRecord] | None:
         """Simulate one episode per seed, or return None to let the engine step it.
@@ -232,6 +260,16 @@ class Solver(Component):
         ``record`` asks for per-step states, actions, rewards and decision statistics.
         """
         return None
+
+
+def require_support(solver: Solver, task: Task) -> None:
+    """Raise :class:`~famsec_core.errors.UnsupportedTaskError` (the solver's
+    :meth:`Solver.refusal`) when ``solver`` cannot solve ``task``; checked before any work."""
+    from .errors import UnsupportedTaskError
+
+    why = solver.refusal(task)
+    if why is not None:
+        raise UnsupportedTaskError(why)
 
 
 def _bool_array(values: Any) -> np.ndarray:

@@ -24,7 +24,7 @@ import attrs
 import numpy as np
 
 from .chunk_runner import run_chunks
-from .components import Solver, Task
+from .components import Solver, Task, require_support
 from .episode_runner import run_episode
 from .errors import ParameterError
 from .integers import check_integer
@@ -137,9 +137,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     if sink is not None and not callable(getattr(sink, "record_run", None)):
         raise ParameterError(f"sink {sink!r} has no record_run(task, solver, distribution)")
     max_steps = check_integer(task.max_steps, f"{task.label()} max_steps", 1)
-    supports = getattr(solver, "supports", None)
-    if callable(supports) and not supports(task):
-        raise ParameterError(f"{solver.label()} cannot solve {task.label()}")
+    require_support(solver, task)
     result_store = _as_store(store)
 
     t0 = time.perf_counter()

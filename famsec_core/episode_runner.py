@@ -21,7 +21,7 @@ _ACTION_TYPES = (int, np.integer)
 _RESET = ("policy", "reset()", "")
 _ACT = ("policy", "act(state, rng)", "")
 _DECISION = ("policy", "last_decision()", "")
-_INITIAL = ("task", "initial_state()", "")
+_INITIAL = ("task", "sample_initial_state(rng)", "")
 _IS_TERMINAL = ("task", "is_terminal(state)", "")
 _STEP = ("task", "step(state, action, rng)",
          "; it must return (next_state, reward, terminal) with a number as reward")
@@ -33,8 +33,10 @@ def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, in
                 ) -> EpisodeRecord:
     """Simulate one episode in Python from ``default_rng(seed_seq)``.
 
-    Each step draws the policy's action, then the environment's transition, from the
-    one generator. Stops at a terminal state or after ``max_steps`` steps; the reward is
+    The episode begins with ``task.sample_initial_state(rng)`` (a task with a random
+    start draws it first); each step then draws the policy's action, then the
+    environment's transition, from the one generator. Stops at a terminal state or after
+    ``max_steps`` steps; the reward is
     undiscounted, ``discounted_return`` uses ``task.discount``. ``record`` keeps the
     states (the initial one included), actions, rewards and the policy's per-decision
     statistics (``policy.last_decision()``).
@@ -51,7 +53,7 @@ def run_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, in
         policy.reset()
         phase = _INITIAL
         n_actions, gamma = task.n_actions, task.discount
-        state = task.initial_state()
+        state = task.sample_initial_state(rng)
         phase = _IS_TERMINAL
         terminal = task.is_terminal(state)
         total = disc = 0.0

@@ -7,6 +7,7 @@ from collections.abc import Sequence
 __all__ = [
     "FamsecError",
     "ParameterError",
+    "UnsupportedTaskError",
     "EvidenceError",
     "UnknownComponentError",
     "DuplicateComponentError",
@@ -26,6 +27,10 @@ class FamsecError(ValueError):
 
 class ParameterError(FamsecError):
     """A component parameter is unknown, unparsable or outside its allowed range."""
+
+
+class UnsupportedTaskError(ParameterError):
+    """A solver cannot solve a task (``Solver.refusal``); the message says why."""
 
 
 class EvidenceError(FamsecError):

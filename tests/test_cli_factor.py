@@ -258,5 +258,9 @@ def test_x_i_from_a_command(capsys):
     res = run_json(["factor", "x_I", "--command", command, "--interpreter",
                     "vip-escort-profiles", "--json"], capsys)
     assert res["kind"] == "x_I" and res["inputs"]["top"] == "cautious"
-    assert main(["factor", "x_I", "--command", "get the VIP out fast"]) == 0
+    assert main(["factor", "x_I", "--command", "get the VIP out fast", "--interpreter",
+                 "vip-escort-profiles"]) == 0
     assert capsys.readouterr().out.startswith("x_I (")
+    # Two interpreters are installed (the escort's and FrozenLake's): a command must name one.
+    assert main(["factor", "x_I", "--command", "get the VIP out fast"]) == 2
+    assert "installed: frozenlake-commands, vip-escort-profiles" in capsys.readouterr().err

@@ -201,9 +201,9 @@ def _label(c: Builder, template: str, varied: Mapping[str, Any], key: str) -> st
 
 
 def _check_supports(c: Builder, solver: Solver, task: Task, key: str) -> None:
-    supports = getattr(solver, "supports", None)
-    if callable(supports) and not supports(task):
-        raise c.fail(key, f"{solver.label()} cannot solve {task.label()}")
+    why = solver.refusal(task)
+    if why is not None:
+        raise c.fail(key, why)
 
 
 def _factors(c: Builder, a: Assessment) -> dict[str, Factor]:

@@ -180,6 +180,8 @@ def _past_performance(args: argparse.Namespace) -> HistoryEvidence:
 
 
 def _interpretation(args: argparse.Namespace) -> InterpretationEvidence:
+    if not args.command.strip():
+        raise FamsecError(f"--command {args.command!r} is empty; give the user's command")
     reg = get_registry()
     name = args.interpreter
     if name is None:
@@ -188,8 +190,6 @@ def _interpretation(args: argparse.Namespace) -> InterpretationEvidence:
             raise FamsecError("name the interpreter that reads the command with --interpreter "
                               f"NAME (installed: {', '.join(names) or 'none'})")
         name = names[0]
-    if not args.command.strip():
-        raise FamsecError(f"--command {args.command!r} is empty; give the user's command")
     return InterpretationEvidence(reg.create("interpreter", name).interpret(args.command))
 
 

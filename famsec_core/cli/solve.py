@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from .. import contracts
-from ..errors import ParameterError
+from ..components import require_support
 from ..values import to_jsonable
 from .helpers import add_component_arguments, build_component, parse_int, print_json
 
@@ -43,9 +43,7 @@ def run(args: argparse.Namespace) -> int:
     seed = parse_int(args.seed, "--seed")
     task = build_component("task", args.task, args.task_param)
     solver = build_component("solver", args.solver, args.solver_param)
-    supports = getattr(solver, "supports", None)
-    if callable(supports) and not supports(task):
-        raise ParameterError(f"{solver.label()} cannot solve {task.label()}")
+    require_support(solver, task)
     t0 = time.perf_counter()
     policy = contracts.solve(solver, task, seed)
     wall = time.perf_counter() - t0

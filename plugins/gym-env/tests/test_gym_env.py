@@ -131,7 +131,8 @@ def test_max_steps_and_features() -> None:
     (dict(id="FrozenLak-v1"), "parameter 'id': no Gymnasium environment 'FrozenLak-v1'; did "
                               "you mean 'FrozenLake-v1'?"),
     (dict(id="Pendulum-v1"), "parameter 'id': Pendulum-v1 has the action space Box"),
-    (dict(id="CartPole-v1"), "parameter 'id': CartPole-v1 publishes no model"),
+    (dict(id="CartPole-v1", start=3), "parameter 'start': got 3, but CartPole-v1 publishes "
+                                      "no model"),
     (dict(kwargs={"slippery": True}), "parameter 'kwargs': FrozenLake-v1 rejects "
                                       "{\"slippery\": true}"),
     (dict(kwargs="{is_slippery"), "parameter 'kwargs'"),
@@ -171,4 +172,7 @@ def test_the_example_assessments_run_at_a_small_size(name: str, tmp_path: Path) 
     assert [c.label for c in result.candidates] == ["MCTS depth 10", "MCTS depth 40",
                                                     "MCTS depth 100"]
     for c in result.candidates:
-        assert {r.kind for r in c.report.factors} == {"x_M", "x_Q", "x_O", "x_P"}
+        assert {r.kind for r in c.report.factors} == {"x_I", "x_M", "x_Q", "x_O", "x_P"}
+    # The command picked the map and the ice (the file declares only the discount).
+    size = "8x8" if name == "frozenlake.toml" else "4x4"
+    assert any(f"from the '{size} slippery' profile" in n for n in result.notes)

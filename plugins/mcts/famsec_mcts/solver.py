@@ -8,7 +8,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from famsec_core import EpisodeRecord, ParameterError, Policy, Solver, TabularMDP, Task
+from famsec_core import (
+    EpisodeRecord,
+    ParameterError,
+    Policy,
+    Solver,
+    TabularMDP,
+    Task,
+    UnsupportedTaskError,
+)
 
 from .config import Leaf, SearchConfig
 from .generic import GenericPolicy
@@ -102,11 +110,27 @@ class MCTSSolver(Solver):
 
     # -- Solver interface -----------------------------------------------------------------
     def supports(self, task: Task) -> bool:
-        """Any task, except that the compiled backend and value leaves need a tabular export."""
+        """Any task it can simulate from a state (:meth:`refusal` says why not)."""
+        return self.refusal(task) is None
+
+    def refusal(self, task: Task) -> str | None:
+        """None on a task MCTS can simulate from any state; else why not, in one line.
+
+        MCTS plans by simulating from the state it decides in, so a task that cannot be
+        stepped from an arbitrary state (``Task.cannot_simulate``) is refused; the compiled
+        backend and value leaves also need a tabular export.
+        """
+        why = task.cannot_simulate()
+        if why is not None:
+            return (f"{self.label()} cannot solve {task.label()}: MCTS plans by simulating "
+                    f"from a state, and {why}")
         leaf = self.options["leaf"]
         needs_table = (self.options["backend"] == "compiled" or isinstance(leaf, np.ndarray)
                        or (isinstance(leaf, str) and leaf == "value-iteration"))
-        return not needs_table or task.tabular() is not None
+        if needs_table and task.tabular() is None:
+            return (f"{self.label()} cannot solve {task.label()}: its compiled backend and "
+                    f"value leaves need a tabular export, and the task has none")
+        return None
 
     def _model(self, task: Task, seed: int, mdp: TabularMDP) -> CompiledModel:
         # The compiled path (numba) loads on first use, so loading the plugin stays cheap.
@@ -120,6 +144,9 @@ class MCTSSolver(Solver):
 
     def solve(self, task: Task, seed: int) -> Policy:
         """A policy that searches at each decision (MCTS plans online, not here)."""
+        why = task.cannot_simulate()
+        if why is not None:
+            raise UnsupportedTaskError(self.refusal(task) or why)
         mdp = self._tabular(task)
         if mdp is None:
             return GenericPolicy(task, self.config_values, self._leaf(task, seed, mdp))

@@ -20,7 +20,16 @@ from typing import Any
 
 import numpy as np
 
-from famsec_core import EpisodeRecord, Param, ParameterError, ParamSpec, Policy, Solver, Task
+from famsec_core import (
+    EpisodeRecord,
+    Param,
+    ParameterError,
+    ParamSpec,
+    Policy,
+    Solver,
+    Task,
+    require_support,
+)
 from famsec_core.seeding import EpisodeSeeds, pcg64_states
 from famsec_core.tabular import FactoredLayout, TabularMDP
 
@@ -97,8 +106,19 @@ class ValueIterationSolver(Solver):
     def supports(self, task: Task) -> bool:
         return _export(task, quiet=True) is not None
 
+    def refusal(self, task: Task) -> str | None:
+        """None on a task with a tabular export; else why not (with the task's own reason
+        when it cannot be simulated either)."""
+        if self.supports(task):
+            return None
+        why = task.cannot_simulate()
+        return (f"{self.label()} cannot solve {task.label()}: value iteration needs the "
+                f"task's model (a tabular export)" + (f", and {why}" if why else
+                                                      f", and {task.label()} has none"))
+
     def solve(self, task: Task, seed: int = 0) -> ValueIterationPolicy:
         """Solve ``task`` (deterministic: ``seed`` is unused)."""
+        require_support(self, task)
         return self._solve(task)[0]
 
     def _solve(self, task: Task) -> tuple[ValueIterationPolicy, TabularMDP]:
