@@ -138,6 +138,15 @@ class ScriptedSolver(Solver):
     ))
     version = "1"
 
+    @classmethod
+    def param_strategies(cls) -> dict[str, Any]:
+        """Shipped policy paths (or none) and short action lists, for the property suites."""
+        from hypothesis import strategies as st
+
+        return {"policy": st.sampled_from((None, "famsec_gym_env.heuristics:cartpole_lean",
+                                           "famsec_gym_env.heuristics:mountaincar_swing")),
+                "actions": st.lists(st.integers(0, 3), min_size=1, max_size=4)}
+
     def refusal(self, task: Task) -> str | None:
         if self.options["policy"] is None and max(self.options["actions"]) >= task.n_actions:
             return (f"{self.label()} cannot solve {task.label()}: parameter 'actions' holds "
