@@ -222,10 +222,10 @@ class GymEnvTask(Task):
         return self._start_state if self.has_model else self._initial
 
     def sample_initial_state(self, rng: np.random.Generator) -> Any:
-        """The start state (with a model, drawing nothing); without one the live
-        environment's ``reset(seed=reset_seed(rng))``."""
+        """The start state (with a model, drawn as every task with a fixed start draws
+        it); without one the live environment's ``reset(seed=reset_seed(rng))``."""
         if self.has_model:
-            return self._start_state
+            return super().sample_initial_state(rng)
         return self._live().reset(reset_seed(rng))
 
     def cannot_simulate(self) -> str | None:

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import famsec_core as fc
+from famsec_core import seeding
 from famsec_core.engine import simulate
 from famsec_core.seeding import episode_seed
 from famsec_core.testing import check_solver, check_task
@@ -81,21 +82,30 @@ def test_max_steps_come_from_the_time_limit_unless_given() -> None:
     assert max(steps) > 500
 
 
-def _reference_episode(env_id: str, seed: int, index: int, max_steps: int
-                       ) -> tuple[float, int, tuple[float, ...]]:
+def _start_generator(seed: int, index: int) -> np.random.Generator:
+    # The generator the engine hands Task.sample_initial_state for episode ``index``: the
+    # episode's world stream where the engine has per-episode streams, else its one
+    # generator.
+    seq = episode_seed(seed, index)
+    streams = getattr(seeding, "episode_streams", None)
+    return streams(seq).world if streams is not None else np.random.default_rng(seq)
+
+
+def _replay(env_id: str, seed: int, index: int, actions: tuple[int, ...]
+            ) -> tuple[float, int, tuple[float, ...]]:
     # Gymnasium stepped directly: reset(seed=...) from one draw of the episode's
-    # generator, then the random policy's draws from the same generator.
-    rng = np.random.default_rng(episode_seed(seed, index))
+    # generator, then the episode's recorded actions.
     env = gymnasium.make(env_id).unwrapped
-    obs, _ = env.reset(seed=reset_seed(rng))
+    obs, _ = env.reset(seed=reset_seed(_start_generator(seed, index)))
     first = tuple(np.asarray(obs, dtype=float).ravel().tolist())
     total, steps = 0.0, 0
     start = int(env.action_space.start)
-    while steps < max_steps:
-        obs, r, term, trunc, _ = env.step(start + int(rng.integers(env.action_space.n)))
+    for a in actions:
+        obs, r, term, trunc, _ = env.step(start + a)
         total += float(r)
         steps += 1
         if term or trunc:
+            assert steps == len(actions)
             break
     return total, steps, first
 
@@ -106,9 +116,9 @@ def test_episodes_are_gymnasiums_own_seeded_from_the_episode_generator(name: str
     run = simulate(task, fc.create("solver", "random"), episodes=6, seed=11, record=True,
                    workers=1)
     for e in run.episodes:
-        total, steps, first = _reference_episode(LIVE[name]["id"], 11, e.index, task.max_steps)
+        assert e.actions is not None and e.states is not None
+        total, steps, first = _replay(LIVE[name]["id"], 11, e.index, e.actions)
         assert (e.reward, e.steps) == (pytest.approx(total, abs=1e-9), steps)
-        assert e.states is not None
         assert np.allclose(np.asarray(e.states[0][0], dtype=float).ravel(), first)
     starts = {e.states[0] for e in run.episodes if e.states is not None}
     assert len(starts) == 6   # every episode resets with its own seed
@@ -274,3 +284,27 @@ def test_the_cartpole_example_runs_at_a_small_size(tmp_path: Path) -> None:
     assert [c.label for c in result.candidates] == ["random", "always right"]
     for c in result.candidates:
         assert {r.kind for r in c.report.factors} == {"x_Q", "x_O", "x_P"}
+
+
+def test_famsec_run_refuses_mcts_on_cartpole_when_planning(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from famsec_core.cli import main
+
+    path = tmp_path / "bad.toml"
+    path.write_text(textwrap.dedent("""
+        schema = 1
+        episodes = 5
+        seed = 0
+        [task]
+        name = "gym-env"
+        params = { id = "CartPole-v1" }
+        [[candidates]]
+        label = "mcts"
+        solver = "mcts"
+        [trusted]
+        solver = "random"
+    """))
+    assert main(["run", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "candidates[0].solver" in err[0]
+    assert "MCTS plans by simulating from a state" in err[0]
