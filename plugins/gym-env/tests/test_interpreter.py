@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from famsec_gym_env.interpreter import CUE_PROBABILITY, PROFILES
+from hypothesis import given
+from hypothesis import strategies as st
 
 import famsec_core as fc
 from famsec_core.testing import check_interpreter
@@ -53,3 +55,26 @@ def test_x_i_of_the_example_command_is_understood() -> None:
     # K = 4, p_max = 0.81: s = (4 * 0.81 - 1) / 3, x_I = 2 s - 1.
     assert x_i.value == pytest.approx(2 * (4 * 0.81 - 1) / 3 - 1)
     assert x_i.label == "understood"
+
+
+_FILLER = st.sampled_from(["cross", "the", "lake", "please", "carefully", "go", "reach",
+                           "goal", "quickly", "and", "today"])
+_CUES = st.sampled_from(["8x8", "big", "large", "4x4", "small", "slippery", "icy", "dry",
+                         "not slippery", "solid"])
+
+
+@given(st.lists(st.one_of(_FILLER, _CUES), max_size=12))
+def test_readings_are_distributions_and_known_exactly_when_a_cue_is_present(
+        words: list[str]) -> None:
+    command = " ".join(words) or "go"
+    out = _read(command)
+    assert out.probabilities.sum() == pytest.approx(1.0)
+    assert set(np.round(out.probabilities, 6)) <= {0.25, 0.45, 0.05, 0.81, 0.09, 0.01}
+    cued = any(w in {"8x8", "big", "large", "4x4", "small", "slippery", "icy", "dry",
+                     "not slippery", "solid"} for w in words)
+    assert out.known == cued
+    top_size = out.task_spec["id"]
+    sizes = {("8x8" if w in ("8x8", "big", "large") else "4x4") for w in words
+             if w in ("8x8", "big", "large", "4x4", "small")}
+    if len(sizes) == 1:
+        assert top_size == ("FrozenLake8x8-v1" if sizes == {"8x8"} else "FrozenLake-v1")

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import famsec_core as fc
 from famsec_core import seeding
@@ -17,7 +19,7 @@ from famsec_core.testing import check_solver, check_task
 
 gymnasium = pytest.importorskip("gymnasium")
 
-from famsec_gym_env.live import GymState, reset_seed  # noqa: E402
+from famsec_gym_env.live import GymState, hashable, reset_seed  # noqa: E402
 
 NOISY = "famsec-test/NoisyWalk-v0"
 
@@ -308,3 +310,21 @@ def test_famsec_run_refuses_mcts_on_cartpole_when_planning(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "candidates[0].solver" in err[0]
     assert "MCTS plans by simulating from a state" in err[0]
+
+
+@given(st.lists(st.floats(-1e6, 1e6, width=32), min_size=4, max_size=4),
+       st.sampled_from(["", "terminated", "truncated"]))
+def test_a_box_observation_survives_the_state_and_json_round_trip(values: list[float],
+                                                                  end: str) -> None:
+    import json
+
+    task = _task("cartpole")
+    obs = np.array(values, dtype=np.float32)
+    state = GymState(hashable(obs), end)
+    assert hash(state) == hash(GymState(hashable(obs.copy()), end))
+    back = task.observation(state)
+    assert back.dtype == np.float32 and np.array_equal(back, obs)
+    # Recorded states go through JSON as lists and come back as plain tuples: still equal.
+    again = tuple(tuple(v) if isinstance(v, list) else v for v in json.loads(json.dumps(state)))
+    assert again == state and hash(again) == hash(state)
+    assert task.is_terminal(again) == bool(end)
