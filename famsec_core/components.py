@@ -23,6 +23,7 @@ from .params import ParamSpec
 from .values import (
     FACTOR_KINDS,
     EpisodeRecord,
+    EpisodeTable,
     FactorResult,
     RewardDistribution,
     SurrogateEstimate,
@@ -252,12 +253,15 @@ class Solver(Component):
         return f"{self.label()} cannot solve {task.label()}"
 
     def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
-                     max_steps: int, record: bool) -> Sequence[EpisodeRecord] | None:
+                     max_steps: int, record: bool
+                     ) -> EpisodeTable | Sequence[EpisodeRecord] | None:
         """Simulate one episode per seed, or return None to let the engine step it.
 
         Episode ``i`` must draw all its randomness from
         ``numpy.random.default_rng(seeds[i])`` so results do not depend on batching.
         ``record`` asks for per-step states, actions, rewards and decision statistics.
+        Return an :class:`EpisodeTable` (row ``i`` for ``seeds[i]``: the fast form, no
+        object per episode) or, as before tables, one :class:`EpisodeRecord` per seed.
         """
         return None
 
@@ -358,23 +362,27 @@ class Factor(Component):
             raise TypeError(f"{cls.__name__}.factor_kind = {fk!r}; expected one of {FACTOR_KINDS}")
 
     def assess(self, evidence: Evidence) -> FactorResult:
-        """Check the evidence type, then :meth:`compute`; check that it gave a FactorResult.
+        """Check the evidence type and its minimums (:mod:`famsec_core.evidence_minimums`:
+        too little is refused, or flagged), then :meth:`compute`; check that it gave a
+        FactorResult.
 
         An unexpected exception in ``compute``, or a result that is not a
         :class:`~famsec_core.values.FactorResult`, raises a PluginError naming the factor.
         """
         from . import contracts
         from .errors import EvidenceError
+        from .evidence_minimums import apply_minimums, refuse_too_little
 
         if not isinstance(evidence, self.evidence):
             raise EvidenceError(f"{self.label()} needs {self.evidence.__name__} evidence, got "
                                 f"{type(evidence).__name__}")
+        refuse_too_little(evidence)
         with contracts.calling(self, "compute()"):
             result = self.compute(evidence)
         if not isinstance(result, FactorResult):
             raise contracts.broken(self, f"compute() returned {type(result).__name__}; "
                                          "expected a FactorResult")
-        return result
+        return apply_minimums(evidence, result)
 
     @abc.abstractmethod
     def compute(self, evidence: Any) -> FactorResult:
