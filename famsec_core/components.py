@@ -45,6 +45,7 @@ __all__ = [
     "Surrogate",
     "Factor",
     "Interpreter",
+    "require_support",
 ]
 
 #: Component kinds, each with its own registration hook ``famsec_register_<kind>s``.
@@ -175,6 +176,17 @@ class Task(Component):
         rng.random()
         return self.initial_state()
 
+    def cannot_simulate(self) -> str | None:
+        """Why :meth:`step` cannot be called from any state this task produced, or None.
+
+        None (the default) means the task is a simulator: planners (MCTS) may step from a
+        state again and again. A live environment that only moves forward from its current
+        state (a Gymnasium environment without a published model) returns one line saying
+        why; only policies that act run on it, and planners refuse it
+        (:meth:`Solver.refusal`).
+        """
+        return None
+
     @abc.abstractmethod
     def step(self, state: State, action: int, rng: np.random.Generator
              ) -> tuple[State, float, bool]:
@@ -240,6 +252,16 @@ class Solver(Component):
         """
         return True
 
+    def refusal(self, task: Task) -> str | None:
+        """Why this solver cannot solve ``task`` (one line), or None when it can.
+
+        Default: None when :meth:`supports` is True, else a generic line. A solver that
+        knows why overrides this (and makes ``supports`` ``refusal(task) is None``).
+        """
+        if self.supports(task):
+            return None
+        return f"{self.label()} cannot solve {task.label()}"
+
     def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
                      max_steps: int, record: bool
                      ) -> EpisodeTable | Sequence[EpisodeRecord] | None:
@@ -256,6 +278,16 @@ class Solver(Component):
         object per episode) or, as before tables, one :class:`EpisodeRecord` per seed.
         """
         return None
+
+
+def require_support(solver: Solver, task: Task) -> None:
+    """Raise :class:`~famsec_core.errors.UnsupportedTaskError` (the solver's
+    :meth:`Solver.refusal`) when ``solver`` cannot solve ``task``; checked before any work."""
+    from .errors import UnsupportedTaskError
+
+    why = solver.refusal(task)
+    if why is not None:
+        raise UnsupportedTaskError(why)
 
 
 def _bool_array(values: Any) -> np.ndarray:
