@@ -233,9 +233,9 @@ class _Runner:
     """Runs the chunks of one simulation and collects records in episode order."""
 
     def __init__(self, task: Task, solver: Solver, job: _Job, episodes: int,
-                 bar: Progress) -> None:
+                 bar: Progress, start: int = 0) -> None:
         self.local = _RunState(task, solver, job.seed)
-        self.job, self.episodes, self.bar = job, episodes, bar
+        self.job, self.episodes, self.bar, self.start = job, episodes, bar, start
         self.records: list[EpisodeRecord | None] = [None] * episodes
         self.paths: set[str] = set()
         self.workers_used = 1
@@ -243,7 +243,7 @@ class _Runner:
         self.chunks = {"local": 0, "worker": 0}
 
     def _take(self, lo: int, records: Sequence[EpisodeRecord], path: str) -> None:
-        self.records[lo:lo + len(records)] = records
+        self.records[lo - self.start:lo - self.start + len(records)] = records
         self.paths.add(path)
         self.bar.update(len(records))
 
@@ -333,25 +333,28 @@ def _run_local(runner: _Runner, episodes: int, workers: int | None) -> None:
     want = default_workers() if workers is None else workers
     want = min(want, episodes)
     steps = _LOCAL_CHUNKS if runner.bar.visible else 1
+    start = runner.start
+    stop = start + episodes
     if want <= 1:
-        runner.local_ranges(_split(0, episodes, steps))
+        runner.local_ranges(_split(start, stop, steps))
         return
-    # Pilot: episode 0 absorbs one-off costs (solving, compiling); the next few are timed.
-    runner.local_range(0, 1)
+    # Pilot: the first episode absorbs one-off costs (solving, compiling); the next few
+    # are timed.
+    runner.local_range(start, start + 1)
     pilot = min(episodes - 1, max(2, episodes // (16 * want)))
-    done = 1
+    done = start + 1
     elapsed = 0.0
-    if workers is None and done < episodes:
+    if workers is None and done < stop:
         elapsed = runner.local_range(done, done + pilot)
         done += pilot
-    remaining = episodes - done
+    remaining = stop - done
     if remaining == 0:
         return
     projected = elapsed / pilot * remaining if workers is None else math.inf
     if projected < IN_PROCESS_BELOW_S:
-        runner.local_ranges(_split(done, episodes, steps))
+        runner.local_ranges(_split(done, stop, steps))
         return
-    runner.pool(min(want, remaining + 1), _split(done, episodes, want * CHUNKS_PER_WORKER))
+    runner.pool(min(want, remaining + 1), _split(done, stop, want * CHUNKS_PER_WORKER))
 
 
 @attrs.frozen
@@ -371,21 +374,23 @@ class ChunkedRun:
 
 def run_chunks(task: Task, solver: Solver, *, episodes: int, seed: int, max_steps: int,
                record: bool, workers: int | None, executor: Executor | None,
-               bar: Progress) -> ChunkedRun:
-    """Simulate episodes ``0 .. episodes - 1`` of a run with seed ``seed``, in chunks.
+               bar: Progress, start: int = 0) -> ChunkedRun:
+    """Simulate episodes ``start .. start + episodes - 1`` of a run with seed ``seed``, in
+    chunks.
 
     The arguments are checked by the caller (:func:`famsec_core.engine.simulate`).
     ``executor`` runs every chunk on it, with the task and solver pickled into each;
     otherwise ``workers`` local processes (None: the pilot decides) run them.
     """
     job = _Job(uuid.uuid4().hex, seed, max_steps, record)
-    runner = _Runner(task, solver, job, episodes, bar)
+    runner = _Runner(task, solver, job, episodes, bar, start)
     if executor is not None:
         parallel = workers or getattr(executor, "_max_workers", None) or default_workers()
         job = attrs.evolve(job, components=pickle.dumps((task, solver)))
         runner.method = "executor"
         runner.workers_used = parallel
-        runner.submit_all(executor, job, _split(0, episodes, parallel * CHUNKS_PER_WORKER))
+        runner.submit_all(executor, job, _split(start, start + episodes,
+                                                parallel * CHUNKS_PER_WORKER))
     else:
         _run_local(runner, episodes, workers)
     records = runner.records

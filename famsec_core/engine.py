@@ -105,7 +105,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
              workers: int | None = None, executor: Executor | None = None,
              record: bool = False, progress: ProgressSpec = None,
              store: ResultStore | str | os.PathLike[str] | None = None,
-             sink: RunSink | None = None) -> RewardDistribution:
+             sink: RunSink | None = None, first_episode: int = 0) -> RewardDistribution:
     """Simulate ``episodes`` episodes of ``solver`` on ``task`` from run seed ``seed``.
 
     Returns a :class:`RewardDistribution` of the undiscounted episode rewards, in
@@ -125,6 +125,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     if not isinstance(solver, Solver):
         raise ParameterError(f"solver {solver!r} must be a famsec Solver")
     episodes = check_integer(episodes, "episodes", 1, MAX_EPISODES)
+    first_episode = check_integer(first_episode, "first_episode", 0, MAX_EPISODES - episodes)
     seed = check_integer(seed, "seed")
     if workers is not None:
         workers = check_integer(workers, "workers", 1)
@@ -143,7 +144,8 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     result_store = _as_store(store)
 
     t0 = time.perf_counter()
-    spec = simulation_spec(task, solver, seed=seed, episodes=episodes, record=record)
+    spec = simulation_spec(task, solver, seed=seed, episodes=episodes, record=record,
+                           first_episode=first_episode)
     key = None
     if result_store is not None and key_is_stable(spec):
         key = make_key(spec)
@@ -154,7 +156,8 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     with Progress(episodes, progress, desc=f"{solver.name} on {task.name}",
                   unit="episode") as bar:
         run = run_chunks(task, solver, episodes=episodes, seed=seed, max_steps=max_steps,
-                         record=record, workers=workers, executor=executor, bar=bar)
+                         record=record, workers=workers, executor=executor, bar=bar,
+                         start=first_episode)
 
     records = run.records
     samples = np.fromiter((r.reward for r in records), dtype=float, count=episodes)

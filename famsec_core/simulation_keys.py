@@ -14,17 +14,26 @@ __all__ = ["simulation_spec", "simulation_key", "key_is_stable"]
 
 
 def simulation_spec(task: Task, solver: Solver, *, seed: int, episodes: int,
-                    record: bool = False) -> dict[str, Any]:
-    """Everything that determines a simulation's result (what its store key hashes)."""
-    return {"kind": "simulation", "task": task.config(), "solver": solver.config(),
+                    record: bool = False, first_episode: int = 0) -> dict[str, Any]:
+    """Everything that determines a simulation's result (what its store key hashes).
+
+    A run of episodes ``first_episode ..`` (a batch of a longer run) names its first
+    episode; a run from episode 0 does not, so its key is the same as before batches
+    existed.
+    """
+    spec = {"kind": "simulation", "task": task.config(), "solver": solver.config(),
             "seed": int(seed), "episodes": int(episodes), "max_steps": int(task.max_steps),
             "record": bool(record), "versions": code_versions(task=task, solver=solver)}
+    if first_episode:
+        spec["first_episode"] = int(first_episode)
+    return spec
 
 
 def simulation_key(task: Task, solver: Solver, *, seed: int, episodes: int,
-                   record: bool = False) -> str:
+                   record: bool = False, first_episode: int = 0) -> str:
     """The result-store key of a simulation: sha256 of its canonical :func:`simulation_spec`."""
-    return make_key(simulation_spec(task, solver, seed=seed, episodes=episodes, record=record))
+    return make_key(simulation_spec(task, solver, seed=seed, episodes=episodes, record=record,
+                                    first_episode=first_episode))
 
 
 def key_is_stable(spec: Mapping[str, Any]) -> bool:

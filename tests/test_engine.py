@@ -224,6 +224,40 @@ def test_samples_do_not_depend_on_workers_or_executor(monkeypatch):
     assert _samples(simulate(task, solver, episodes=41, seed=12, workers=1)) != _samples(base)
 
 
+@given(first=st.integers(0, 30), size=st.integers(1, 20), seed=st.integers(0, 2**40),
+       batch=st.booleans())
+def test_a_batch_holds_the_episodes_of_a_longer_run(first, size, seed, batch):
+    """Episodes ``first ..`` of a run are those of a run from 0, on either path."""
+    task, solver = RandomMDPTask(mdp_seed=2), RandomSolver(batch=batch)
+    whole = simulate(task, solver, episodes=first + size, seed=seed, workers=1)
+    part = simulate(task, solver, episodes=size, seed=seed, workers=1, first_episode=first)
+    assert _samples(part) == _samples(whole)[first:]
+    assert [e.to_json() for e in part.episodes] == [e.to_json() for e in whole.episodes[first:]]
+    assert part.provenance.get("first_episode", 0) == first
+
+
+def test_a_batch_on_workers_and_executors_and_in_the_store(tmp_path):
+    task, solver = RandomMDPTask(n_states=10, mdp_seed=3), RandomSolver()
+    whole = simulate(task, solver, episodes=60, seed=11, workers=1)
+    for kwargs in ({"workers": 2}, {"workers": 3}):
+        part = simulate(task, solver, episodes=35, seed=11, first_episode=25, **kwargs)
+        assert [e.to_json() for e in part.episodes] == \
+            [e.to_json() for e in whole.episodes[25:]]
+    with cf.ThreadPoolExecutor(2) as ex:
+        part = simulate(task, solver, episodes=35, seed=11, first_episode=25, executor=ex)
+    assert _samples(part) == _samples(whole)[25:]
+    store = ResultStore(tmp_path)
+    first = simulate(task, solver, episodes=10, seed=11, first_episode=10, store=store)
+    again = simulate(task, solver, episodes=10, seed=11, first_episode=10, store=store)
+    assert again.provenance["store"]["hit"] and _samples(again) == _samples(first)
+    # A batch has a key of its own; a run from episode 0 keeps the key it always had.
+    assert not simulate(task, solver, episodes=10, seed=11, store=store).provenance["store"][
+        "hit"]
+    assert engine.simulation_key(task, solver, seed=11, episodes=10, first_episode=0) == \
+        engine.simulation_key(task, solver, seed=11, episodes=10)
+    assert "first_episode" not in engine.simulation_spec(task, solver, seed=1, episodes=2)
+
+
 def test_process_pool_executor_gets_components_by_options():
     # A user's process pool receives (task, solver) pickled: rebuilt from their options.
     import multiprocessing as mp
@@ -327,6 +361,8 @@ def test_outcome_counts_include_declared_outcomes():
     ({"sink": object()}, "sink"),
     ({"store": 42}, "store"),
     ({"progress": 3}, "progress"),
+    ({"first_episode": -1}, "first_episode -1 must be an integer from 0 to 999999997"),
+    ({"first_episode": 1.0}, "first_episode 1.0"),
 ])
 def test_bad_arguments_fail_before_work(kwargs, match):
     calls = []
