@@ -8,12 +8,15 @@ Factors (registered through the ``famsec`` entry point, see
 | ``solver-quality`` (default x_Q) | :mod:`famsec_solver_quality.solver_quality` |
 | ``solver-quality-empirical`` | :mod:`famsec_solver_quality.empirical` |
 
-Each module also exposes its formula as a vectorised numpy function.
+Each module also exposes its formula as a vectorised numpy function. Both factors compare
+the Gaussian and the empirical x_Q and flag (``non-gaussian``) a gap above 0.1
+(:mod:`famsec_solver_quality.non_gaussian`).
 """
 
 from __future__ import annotations
 
 from .empirical import EmpiricalSolverQualityFactor, hellinger2_empirical, shared_bin_edges
+from .non_gaussian import NON_GAUSSIAN, non_gaussian_check
 from .scale import solver_quality_scale
 from .solver_quality import (
     SolverQuality,
@@ -28,4 +31,5 @@ __all__ = [
     "SolverQualityFactor", "EmpiricalSolverQualityFactor", "SolverQualityBase",
     "SolverQuality", "hellinger2_gaussian", "solver_quality", "solver_quality_from_h2",
     "hellinger2_empirical", "shared_bin_edges", "solver_quality_scale",
+    "NON_GAUSSIAN", "non_gaussian_check",
 ]

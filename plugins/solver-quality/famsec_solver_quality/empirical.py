@@ -155,7 +155,9 @@ class EmpiricalSolverQualityFactor(SolverQualityBase):
                         "trusted_counts": ct.tolist(), "candidate_counts": cc.tolist()},
             "bootstrap": boot,
         }
-        return self._result(evidence, float(x_q), inputs, interval)
+        check, shape = self._shape_check(float(gauss.x_q), float(x_q))
+        inputs.update(check)
+        return self._result(evidence, float(x_q), inputs, interval, shape)
 
     def _interval(self, ev: SolverQualityEvidence, edges: np.ndarray, bt: np.ndarray,
                   bc: np.ndarray) -> tuple[Interval | None, dict[str, Any]]:

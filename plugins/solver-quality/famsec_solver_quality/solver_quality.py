@@ -40,6 +40,7 @@ from famsec_core import (
 from famsec_core.stats import BOOTSTRAP_PARAMS, bootstrap, percentile_interval, sample_std
 from famsec_core.values import OUT_OF_DOMAIN
 
+from .non_gaussian import NON_GAUSSIAN_PARAMS, non_gaussian_check
 from .scale import SOLVER_QUALITY_SCALE_PARAMS, solver_quality_scale
 
 __all__ = [
@@ -226,7 +227,8 @@ class SolverQualityBase(Factor):
 
     factor_kind = "x_Q"
     evidence = SolverQualityEvidence
-    params = ParamSpec(MAPPING_PARAMS + SOLVER_QUALITY_SCALE_PARAMS + BOOTSTRAP_PARAMS)
+    params = ParamSpec(MAPPING_PARAMS + SOLVER_QUALITY_SCALE_PARAMS + BOOTSTRAP_PARAMS
+                       + NON_GAUSSIAN_PARAMS)
 
     def __init__(self, **values: Any) -> None:
         super().__init__(**values)
@@ -249,15 +251,22 @@ class SolverQualityBase(Factor):
                                   "prediction outside its training domain"))
         return tuple(flags)
 
+    def _shape_check(self, x_q_gaussian: float, x_q_empirical: float
+                     ) -> tuple[dict[str, Any], tuple[Flag, ...]]:
+        """The ``non_gaussian`` drill-down entry and flag (module ``non_gaussian``)."""
+        inputs, flags = non_gaussian_check(x_q_gaussian, x_q_empirical,
+                                           self.options["non_gaussian_gap"])
+        return {"non_gaussian": inputs}, flags
+
     def _result(self, ev: SolverQualityEvidence, x_q: float, inputs: Mapping[str, Any],
-                interval: Interval | None) -> FactorResult:
+                interval: Interval | None, flags: tuple[Flag, ...] = ()) -> FactorResult:
         full = {"trusted": _distribution_inputs(ev.trusted),
                 "candidate": _distribution_inputs(ev.candidate),
                 "reward_range": _range_inputs(ev.reward_range), **inputs}
         return FactorResult(factor=self.name, kind=self.factor_kind, value=float(x_q),
                             label=self._scale.label(float(x_q)), inputs=full,
                             params=self.params.to_json(self.options), interval=interval,
-                            flags=self._flags(ev))
+                            flags=(*self._flags(ev), *flags))
 
 
 class SolverQualityFactor(SolverQualityBase):
@@ -294,7 +303,16 @@ class SolverQualityFactor(SolverQualityBase):
             "H2": float(res.h2), "dmu": float(res.dmu), "f": float(res.f), "q": float(res.q),
             "bootstrap": boot,
         }
-        return self._result(evidence, float(res.x_q), inputs, interval)
+        shape: tuple[Flag, ...] = ()
+        if t.samples is not None and c.samples is not None:
+            from .empirical import hellinger2_empirical
+
+            rr = evidence.reward_range
+            h2_emp = hellinger2_empirical(t.samples, c.samples, rr.low, rr.high)
+            x_emp = solver_quality_from_h2(res.dmu, h2_emp, r, **m)[0]
+            check, shape = self._shape_check(float(res.x_q), float(x_emp))
+            inputs.update(check)
+        return self._result(evidence, float(res.x_q), inputs, interval, shape)
 
     def _interval(self, ev: SolverQualityEvidence) -> tuple[Interval | None, dict[str, Any]]:
         o = self.options
