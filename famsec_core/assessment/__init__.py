@@ -5,11 +5,13 @@ implementation computes each factor kind, the evidence for x_M, x_P and x_I, an 
 sweep, episodes and seed. :meth:`Assessment.plan` checks every input and builds every
 component before any episode; :meth:`Assessment.run` then simulates and assesses, and
 returns one result with a report per candidate, the trusted run and the reward range they
-share. :func:`load` reads the same declaration from a TOML file.
+share; with ``adaptive=AdaptiveEpisodes(target)`` it simulates in batches until every x_Q
+interval is narrow enough. :func:`load` reads the same declaration from a TOML file.
 """
 
 from __future__ import annotations
 
+from .adaptive import AdaptiveEpisodes, AdaptiveOutcome, BatchCheck, XQPrecision
 from .declaration import (
     AXIS_TARGETS,
     Assessment,
@@ -35,4 +37,5 @@ __all__ = [
     "Trusted", "FactorChoice", "ObservationsFile", "SimulatedField", "HistoryFile", "Command",
     "EvidenceSource", "Sweep", "SweepPoint", "AXIS_TARGETS",
     "SCHEMA_VERSION", "AssessmentFileError", "load", "loads", "dumps",
+    "AdaptiveEpisodes", "AdaptiveOutcome", "BatchCheck", "XQPrecision",
 ]

@@ -11,6 +11,7 @@ import attrs
 
 from ..converters import str_tuple
 from ..values import RewardDistribution, RewardRange, SelfConfidenceReport
+from .adaptive import AdaptiveOutcome
 
 __all__ = ["CandidateResult", "TrustedResult", "AssessmentResult"]
 
@@ -53,13 +54,15 @@ class TrustedResult:
 
 @attrs.frozen
 class AssessmentResult:
-    """Every candidate's report, the trusted runs, the shared reward range and the notes."""
+    """Every candidate's report, the trusted runs, the shared reward range and the notes;
+    with adaptive episode counts, what they did (``adaptive``)."""
 
     title: str | None
     candidates: tuple[CandidateResult, ...]
     trusted: tuple[TrustedResult, ...]
     reward_range: RewardRange | None
     notes: tuple[str, ...] = attrs.field(default=(), converter=str_tuple)
+    adaptive: AdaptiveOutcome | None = None
 
     def __getitem__(self, label: str) -> SelfConfidenceReport:
         """The report of the candidate labelled ``label`` (the only point, or ``label @ point``)."""
@@ -106,6 +109,8 @@ class AssessmentResult:
             cells = [f"{c.report[k].value:.3f} {c.report[k].label}" if k in c.report else "-"
                      for c in self.candidates]
             columns.append([k, *cells])
+        if self.adaptive is not None:
+            columns.append(["x_Q episodes", *(self.episodes_cell(c) for c in self.candidates)])
         widths = [max(map(len, col)) for col in columns]
         lines = ["  ".join(col[i].ljust(w) for col, w in zip(columns, widths, strict=True))
                  .rstrip() for i in range(len(labels) + 1)]
@@ -113,9 +118,31 @@ class AssessmentResult:
                                   100))
         return "\n".join(lines)
 
+    def episodes_cell(self, candidate: CandidateResult) -> str:
+        """With adaptive counts: a candidate's x_Q episodes, half-width and why it stopped
+        (``600, +-0.048, target`` or ``2000, +-0.071, cap``); ``-`` otherwise."""
+        p = None if self.adaptive is None else \
+            self.adaptive.precision(candidate.label, candidate.point)
+        if p is None:
+            return "-"
+        hw = "no interval" if p.half_width is None else f"+-{p.half_width:.3f}"
+        return f"{p.episodes}, {hw}, {'target' if p.reached else 'cap'}"
+
+    def warnings(self) -> list[str]:
+        """Every flag of every candidate's factors and report, as ``label: kind: message``."""
+        out = []
+        for label, c in zip(self.labels(), self.candidates, strict=True):
+            out += [f"{label}: {r.kind}: {f.message}" for r in c.report.factors for f in r.flags]
+            out += [f"{label}: {f.message}" for f in c.report.flags]
+        return out
+
     def table(self) -> str:
-        """The summary, then the shared reward range and every note."""
+        """The summary, every flag as a warning, then the shared reward range and every
+        note."""
         out = [self.title or "assessment", "", self.summary_table()]
+        warnings = self.warnings()
+        if warnings:
+            out += ["", *(f"warning: {w}" for w in warnings)]
         if self.reward_range is not None:
             out += ["", self.reward_range_note()]
         if self.notes:
@@ -132,7 +159,8 @@ class AssessmentResult:
                 "trusted": [t.to_json() for t in self.trusted],
                 "reward_range": None if self.reward_range is None
                 else self.reward_range.to_json(),
-                "notes": list(self.notes)}
+                "notes": list(self.notes),
+                "adaptive": None if self.adaptive is None else self.adaptive.to_json()}
 
     def dumps(self, **kwargs: Any) -> str:
         return json.dumps(self.to_json(), **kwargs)
@@ -140,9 +168,11 @@ class AssessmentResult:
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> AssessmentResult:
         rr = data.get("reward_range")
+        adaptive = data.get("adaptive")
         return cls(data.get("title"),
                    tuple(CandidateResult.from_json(c) for c in data["candidates"]),
                    tuple(TrustedResult.from_json(t) for t in data["trusted"]),
                    None if rr is None else RewardRange(rr["low"], rr["high"],
                                                         rr.get("source", "given")),
-                   tuple(data.get("notes", ())))
+                   tuple(data.get("notes", ())),
+                   None if adaptive is None else AdaptiveOutcome.from_json(adaptive))

@@ -18,6 +18,7 @@ import attrs
 import numpy as np
 
 from ..components import Solver, Task
+from ..errors import ParameterError
 from ..evidence import (
     InterpretationEvidence,
     OutcomeEvidence,
@@ -35,11 +36,20 @@ from ..values import (
     RewardRange,
     SelfConfidenceReport,
 )
+from .adaptive import (
+    EPISODE_CAP,
+    AdaptiveEpisodes,
+    AdaptiveOutcome,
+    XQPrecision,
+    half_width,
+    join_batches,
+    run_batches,
+)
 from .declaration import Assessment, SimulatedTrusted, SurrogateTrusted
-from .plan import Plan, TaskPoint, build_plan
+from .plan import Plan, PlannedCandidate, TaskPoint, build_plan
 from .result import AssessmentResult, CandidateResult, TrustedResult
 
-__all__ = ["run_assessment", "run_summary"]
+__all__ = ["run_assessment", "run_summary", "check_adaptive"]
 
 
 def run_summary(dist: RewardDistribution) -> dict[str, Any]:
@@ -64,16 +74,25 @@ class _Runner:
     progress: Any
     on_run: Callable[[str], Any] | None = None
 
-    def simulate(self, task: Task, solver: Solver, label: str,
-                 episodes: int | None = None) -> RewardDistribution:
+    def simulate(self, task: Task, solver: Solver, label: str, episodes: int | None = None,
+                 first_episode: int = 0, announce: bool = True) -> RewardDistribution:
         from ..engine import simulate
 
         run = simulate(task, solver, episodes=episodes or self.episodes, seed=self.seed,
                        workers=self.workers, executor=self.executor, store=self.store,
-                       progress=self.progress)
+                       progress=self.progress, first_episode=first_episode)
+        if announce:
+            self.announce(label)
+        return run
+
+    def announce(self, label: str) -> None:
         if self.on_run is not None:
             self.on_run(label)
-        return run
+
+
+#: Per task point: the point, its trusted run (None without one) and each candidate's run.
+_Simulated = list[tuple[TaskPoint, RewardDistribution | None,
+                        list[tuple[PlannedCandidate, RewardDistribution]]]]
 
 
 def _reward_range(plan: Plan, runs: list[RewardDistribution]) -> RewardRange | None:
@@ -94,27 +113,140 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
                    executor: Executor | None = None,
                    store: ResultStore | str | os.PathLike[str] | None = None,
                    progress: Any = None, on_run: Callable[[str], Any] | None = None,
+                   adaptive: AdaptiveEpisodes | None = None,
                    registry: Any = None, source: str = "assessment") -> AssessmentResult:
     """Plan ``assessment`` (unless it is a plan already), simulate, assess.
 
     ``workers`` / ``executor`` / ``store`` / ``progress`` say how the engine runs the
     simulations; ``on_run(label)`` is called after each simulation (the trusted solver's
     or a candidate's, by label), e.g. to advance a bar of its own. None of them changes
-    the numbers.
+    the numbers. ``adaptive`` (an :class:`AdaptiveEpisodes`) replaces the declared
+    episode counts by batches that stop once every x_Q interval is narrow enough.
     """
     from ..plugins import get_registry
 
+    if adaptive is not None and not isinstance(adaptive, AdaptiveEpisodes):
+        raise ParameterError(f"adaptive {adaptive!r} must be an AdaptiveEpisodes(target, "
+                             "batch, cap) or None")
     reg = registry or get_registry()
     plan = assessment if isinstance(assessment, Plan) else \
         build_plan(assessment, registry=reg, source=source)
     try:
-        return _run(plan, _Runner(plan.assessment.episodes, plan.assessment.seed, workers,
-                                  executor, store, progress, on_run))
+        runner = _Runner(plan.assessment.episodes, plan.assessment.seed, workers, executor,
+                         store, progress, on_run)
+        if adaptive is None:
+            return _assess(plan, _simulate(plan, runner), None)
+        check_adaptive(plan)
+        simulated, outcome = _simulate_adaptive(plan, runner, adaptive)
+        return _assess(plan, simulated, outcome)
     finally:
         plan.close()
 
 
-def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
+def _simulate(plan: Plan, runner: _Runner) -> _Simulated:
+    """Every run once, with the declared episodes: per point the trusted, then each
+    candidate."""
+    a = plan.assessment
+    simulated: _Simulated = []
+    for point in plan.points:
+        trusted = runner.simulate(point.task, point.trusted, _trusted_label(a),
+                                  _trusted_episodes(a)) \
+            if point.trusted is not None else None
+        cands = [(c, runner.simulate(point.task, c.solver, c.label))
+                 for c in point.candidates]
+        simulated.append((point, trusted, cands))
+    return simulated
+
+
+def _all_runs(simulated: _Simulated) -> list[RewardDistribution]:
+    return [r for _, t, cs in simulated for r in ([t] if t is not None else [])
+            + [run for _, run in cs]]
+
+
+def check_adaptive(plan: Plan) -> None:
+    """Refuse, before any episode, an assessment whose x_Q cannot steer the batches."""
+    if plan.assessment.trusted is None:
+        raise ParameterError("adaptive episode counts stop on x_Q's interval, but the "
+                             "assessment declares no trusted reference, so it has no x_Q")
+    # A tiny made-up comparison shows whether the declared x_Q factor gives an interval.
+    probe = plan.factors["x_Q"].assess(SolverQualityEvidence(
+        candidate=RewardDistribution.from_samples([0.0, 1.0, 2.0]),
+        trusted=RewardDistribution.from_samples([0.0, 1.0, 3.0]),
+        reward_range=RewardRange(0.0, 3.0, source="adaptive probe")))
+    if probe.interval is None:
+        raise ParameterError(f"adaptive episode counts stop on x_Q's interval, but the x_Q "
+                             f"factor {probe.factor!r} as declared gives none (e.g. "
+                             "resamples = 0 in factors.x_Q.params)")
+
+
+def _simulate_adaptive(plan: Plan, runner: _Runner, rule: AdaptiveEpisodes
+                       ) -> tuple[_Simulated, AdaptiveOutcome]:
+    """Every run in batches of the same seed, all runs in step, until ``rule`` stops."""
+    a = plan.assessment
+    trusted_parts: list[list[RewardDistribution]] = [[] for _ in plan.points]
+    cand_parts: list[list[list[RewardDistribution]]] = [[[] for _ in p.candidates]
+                                                        for p in plan.points]
+    predicted: dict[tuple[int, int], RewardDistribution | None] = {}
+    current: list[_Simulated] = [[]]
+
+    def simulate_batch(first: int, size: int) -> list[float | None]:
+        simulated: _Simulated = []
+        for i, point in enumerate(plan.points):
+            trusted = None
+            if point.trusted is not None:
+                trusted_parts[i].append(runner.simulate(
+                    point.task, point.trusted, _trusted_label(a), size, first, announce=False))
+                trusted = join_batches(trusted_parts[i])
+            cands = []
+            for j, c in enumerate(point.candidates):
+                cand_parts[i][j].append(runner.simulate(point.task, c.solver, c.label, size,
+                                                        first, announce=False))
+                cands.append((c, join_batches(cand_parts[i][j])))
+            simulated.append((point, trusted, cands))
+        current[0] = simulated
+        rr = _reward_range(plan, _all_runs(simulated))
+        widths: list[float | None] = []
+        for i, (point, trusted, cands) in enumerate(simulated):
+            for j, (cand, run) in enumerate(cands):
+                reference = trusted if trusted is not None else \
+                    _predicted_trusted(plan, point, cand.solver, predicted, (i, j))
+                widths.append(None if rr is None or reference is None else half_width(
+                    plan.factors["x_Q"].assess(SolverQualityEvidence(
+                        candidate=run, trusted=reference, reward_range=rr))))
+        return widths
+
+    checks, stopped_by = run_batches(rule, simulate_batch)
+    simulated = current[0]
+    for _, trusted, cands in simulated:
+        if trusted is not None:
+            runner.announce(_trusted_label(a))
+        for cand, _ in cands:
+            runner.announce(cand.label)
+    episodes = checks[-1].episodes
+    pairs = [(point, cand) for point, _, cands in simulated for cand, _ in cands]
+    precisions = tuple(
+        XQPrecision(cand.label, point.label, episodes, w, w is not None and w <= rule.target)
+        for (point, cand), w in zip(pairs, checks[-1].half_widths, strict=True))
+    return simulated, AdaptiveOutcome(rule, episodes, stopped_by, precisions, checks)
+
+
+def _predicted_trusted(plan: Plan, point: TaskPoint, solver: Solver,
+                       cache: dict[tuple[int, int], RewardDistribution | None],
+                       key: tuple[int, int]) -> RewardDistribution | None:
+    """The surrogate's prediction of the trusted distribution for one candidate (once)."""
+    declared = plan.assessment.trusted
+    if plan.surrogate is None or not isinstance(declared, SurrogateTrusted):
+        return None
+    if key not in cache:
+        from ..trusted_prediction import predict_trusted
+
+        cache[key] = predict_trusted(plan.surrogate, point.task, solver,
+                                     declared.solver_inputs).distribution()
+    return cache[key]
+
+
+def _assess(plan: Plan, simulated: _Simulated, adaptive: AdaptiveOutcome | None
+            ) -> AssessmentResult:
     a = plan.assessment
     notes = list(plan.notes)
     reading = plan.interpretation
@@ -124,22 +256,17 @@ def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
                        ("x_P", "no history")):
         if kind not in a.evidence:
             notes.append(f"{kind} is left out: {what} is declared")
+    if adaptive is not None:
+        notes.append(adaptive.describe())
+        declared = [f"episodes = {a.episodes}"]
+        if _trusted_episodes(a) is not None:
+            declared.append(f"trusted.episodes = {_trusted_episodes(a)}")
+        notes.append(f"adaptive episode counts replace the declared {' and '.join(declared)}")
     # x_P reads the history as it is before this assessment's runs (and records after).
     past = {(i, c.label): plan.history.evidence(p.task, c.solver)
             for i, p in enumerate(plan.points) for c in p.candidates} \
         if plan.history is not None else {}
-    simulated: list[tuple[TaskPoint, RewardDistribution | None,
-                          list[tuple[Any, RewardDistribution]]]] = []
-    for point in plan.points:
-        trusted = runner.simulate(point.task, point.trusted, _trusted_label(a),
-                                  _trusted_episodes(a)) \
-            if point.trusted is not None else None
-        cands = [(c, runner.simulate(point.task, c.solver, c.label))
-                 for c in point.candidates]
-        simulated.append((point, trusted, cands))
-    all_runs = [r for _, t, cs in simulated for r in ([t] if t is not None else [])
-                + [run for _, run in cs]]
-    rr = _reward_range(plan, all_runs)
+    rr = _reward_range(plan, _all_runs(simulated))
     if a.trusted is not None and rr is None:
         notes.append("x_Q is left out: every episode of every run scored the same reward, so "
                      "the reward range r is 0")
@@ -160,6 +287,9 @@ def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
             quality, flags = _quality_and_outcome(plan, point, cand.solver, run, trusted, rr,
                                                   trusted_results)
             factors.update(quality)
+            if adaptive is not None and "x_Q" in factors:
+                factors["x_Q"] = _with_precision(factors["x_Q"], adaptive, cand.label,
+                                                 point.label)
             if plan.history is not None:
                 evidence, same = plan.history.without_run(past[(i, cand.label)], point.task,
                                                           cand.solver, run)
@@ -181,7 +311,23 @@ def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
                 for cand, run in cands:
                     notes.append(f"history: {cand.label!r}: "
                                  + h.append(point.task, cand.solver, run))
-    return AssessmentResult(a.title, tuple(results), tuple(trusted_results), rr, notes)
+    return AssessmentResult(a.title, tuple(results), tuple(trusted_results), rr, notes,
+                            adaptive)
+
+
+def _with_precision(xq: FactorResult, adaptive: AdaptiveOutcome, label: str, point: str
+                    ) -> FactorResult:
+    """x_Q with its adaptive count in the drill-down, and a flag if the cap stopped it."""
+    p = adaptive.precision(label, point)
+    if p is None:
+        return xq
+    inputs = {**xq.inputs, "adaptive": {**p.to_json(), **adaptive.rule.to_json(),
+                                        "stopped_by": adaptive.stopped_by}}
+    flags = xq.flags
+    if not p.reached:
+        flags = (*flags, Flag(EPISODE_CAP, "x_Q's interval is wider than the adaptive target "
+                                           f"after the cap: {p.describe(adaptive.rule.target)}"))
+    return attrs.evolve(xq, inputs=inputs, flags=flags)
 
 
 def _trusted_episodes(a: Assessment) -> int | None:

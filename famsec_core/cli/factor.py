@@ -214,4 +214,6 @@ def run(args: argparse.Namespace) -> int:
         iv = (f"  {100 * result.interval.level:g}% interval [{result.interval.low:.4f}, "
               f"{result.interval.high:.4f}]" if result.interval else "")
         print(f"{result.kind} ({result.factor}) = {result.value:.4f}  {result.label}{iv}")
+        for flag in result.flags:
+            print(f"warning: {flag.message}")
     return 0

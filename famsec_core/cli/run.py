@@ -6,12 +6,14 @@ import argparse
 import sys
 
 from ..assessment import load
+from ..assessment.adaptive import DEFAULT_BATCH, DEFAULT_CAP, AdaptiveEpisodes, check_rule
 from ..assessment.plan import build_plan
-from ..assessment.run import run_assessment
+from ..assessment.run import check_adaptive, run_assessment
 from ..atomic_files import atomic_write_text
+from ..errors import ParameterError
 from .helpers import add_store_arguments, check_out_path, parse_int, print_json, result_store
 
-__all__ = ["NAME", "HELP", "add_parser", "run"]
+__all__ = ["NAME", "HELP", "add_parser", "adaptive_rule", "run"]
 
 NAME = "run"
 HELP = "run an assessment file: every candidate's self-confidence report"
@@ -29,20 +31,55 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="worker processes (default: the CPUs, in-process for small runs)")
     add_store_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
+    a = p.add_argument_group("adaptive episode counts (instead of the declared episodes)")
+    a.add_argument("--adaptive", metavar="HALF_WIDTH",
+                   help="simulate in batches until every x_Q interval's half-width is at most "
+                        "HALF_WIDTH (e.g. 0.05), or --cap episodes per run")
+    a.add_argument("--batch", metavar="B",
+                   help=f"episodes per batch with --adaptive (default {DEFAULT_BATCH})")
+    a.add_argument("--cap", metavar="N",
+                   help=f"the most episodes per run with --adaptive (default {DEFAULT_CAP})")
+
+
+def adaptive_rule(args: argparse.Namespace) -> AdaptiveEpisodes | None:
+    """The ``--adaptive`` / ``--batch`` / ``--cap`` options as a rule (None without them)."""
+    if args.adaptive is None:
+        for option in ("batch", "cap"):
+            if getattr(args, option) is not None:
+                raise ParameterError(f"--{option} {getattr(args, option)!r} needs --adaptive "
+                                     "HALF_WIDTH (the target it stops at)")
+        return None
+    try:
+        target = float(str(args.adaptive).strip())
+    except ValueError:
+        raise ParameterError(f"--adaptive {args.adaptive!r} is not a number; expected a "
+                             "finite number > 0: the largest x_Q interval half-width to stop "
+                             "at (e.g. 0.05)") from None
+    batch = parse_int(args.batch, "--batch") if args.batch is not None else DEFAULT_BATCH
+    cap = parse_int(args.cap, "--cap") if args.cap is not None else DEFAULT_CAP
+    check_rule(target, batch, cap, names=("--adaptive", "--batch", "--cap"))
+    return AdaptiveEpisodes(target, batch, cap)
 
 
 def run(args: argparse.Namespace) -> int:
     workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None
     html = check_out_path(args.html, "--html") if args.html is not None else None
+    adaptive = adaptive_rule(args)
     assessment = load(args.file)
     plan = build_plan(assessment, source=args.file)
     if args.check:
-        plan.close()
+        try:
+            if adaptive is not None:
+                check_adaptive(plan)
+        finally:
+            plan.close()
         print(plan.describe())
+        if adaptive is not None:
+            print(f"adaptive episode counts: {adaptive.describe()}")
         return 0
     store = result_store(args)
     result = run_assessment(plan, workers=workers, store=store,
-                            progress=False if args.quiet else None)
+                            progress=False if args.quiet else None, adaptive=adaptive)
     if html is not None:
         from ..reports import assessment_page
 

@@ -68,19 +68,27 @@ def assessment_page(result: Any) -> str:
     :class:`~famsec_core.assessment.AssessmentResult`."""
     title = result.title or "famsec assessment"
     kinds = [k for k in FACTOR_KINDS if any(k in c.report for c in result.candidates)]
+    adaptive = getattr(result, "adaptive", None)
+    columns = [*kinds, *(["x_Q episodes"] if adaptive is not None else [])]
     rows = []
     for label, c in zip(result.labels(), result.candidates, strict=True):
         row: dict[str, Any] = {"candidate": escape(label)}
         for k in kinds:
             row[k] = _cell(c.report[k]) if k in c.report else "-"
+        if adaptive is not None:
+            row["x_Q episodes"] = escape(result.episodes_cell(c))
         rows.append(row)
     body = [f"<h1>{escape(title)}</h1>",
             "<p>Each candidate's self-confidence: five factors of Factorized Machine "
             "Self-Confidence, higher is more confident. x_Q compares the candidate with the "
             "trusted reference on the same task (1: as capable), x_O says how favourable its "
             "outcomes are (0: neutral); intervals are the factors' bootstrap intervals.</p>",
-            table(["candidate", *kinds], rows, left=["candidate", *kinds],
-                  raw=["candidate", *kinds])]
+            table(["candidate", *columns], rows, left=["candidate", *columns],
+                  raw=["candidate", *columns])]
+    if adaptive is not None:
+        body.append(f"<p>{escape(adaptive.describe())}. The x_Q episodes column gives each "
+                    "candidate's episodes, its x_Q interval's half-width and whether it met "
+                    "the target or the cap stopped it.</p>")
     panels = [p for k in FIGURE_KINDS if (p := _panel(result, k)) is not None]
     if panels:
         body.append(interval_chart(panels, title="x_Q and x_O per candidate"))
@@ -93,6 +101,9 @@ def assessment_page(result: Any) -> str:
                   "std": t.run.std} for t in result.trusted]
         body.append(table(["trusted", "point", "n", "mean", "std"], trows,
                           left=["trusted", "point"]))
+    warnings = result.warnings()
+    if warnings:
+        body += ["<h2>Warnings</h2>", bullet_list(warnings, "flag")]
     if result.notes:
         body += ["<h2>Notes</h2>", bullet_list(result.notes)]
     body.append("<h2>Drill-down</h2>")
