@@ -37,3 +37,17 @@ def test_the_non_gaussian_flag_shows_in_the_table_the_page_and_the_json() -> Non
     flags = data["candidates"][0]["report"]["factors"][0]["flags"]
     assert {"code": "non-gaussian", "message": message} in flags
     assert AssessmentResult.from_json(data)["risky <b>"]["x_Q"].has_flag("non-gaussian")
+
+
+def test_famsec_factor_prints_each_flag_as_a_warning(capsys) -> None:  # type: ignore[no-untyped-def]
+    from pathlib import Path
+
+    from famsec_core.cli import main
+
+    examples = Path(__file__).resolve().parents[1] / "plugins" / "solver-quality" / "examples"
+    assert main(["factor", "x_Q", "--trusted", str(examples / "trusted.csv"),
+                 "--candidate", str(examples / "candidate.csv")]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("x_Q (solver-quality) = 0.6842")
+    assert lines[1] == ("warning: the rewards are not Gaussian enough for x_Q's Gaussian form: "
+                        "it gives 0.684, the empirical form 0.278 (they differ by 0.406 > 0.1)")
