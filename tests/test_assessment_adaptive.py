@@ -4,6 +4,7 @@ the result of an adaptive run equal to the fixed-count run it stopped at."""
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import itertools
 import json
 import math
@@ -152,7 +153,10 @@ def adaptive_runs() -> dict[str, Any]:
     rule = AdaptiveEpisodes(min(seen[:-1]), batch=10, cap=60)
     one = _assessment().run(workers=1, store=None, progress=False, adaptive=rule)
     two = _assessment().run(workers=2, store=None, progress=False, adaptive=rule)
-    return {"rule": rule, "seen": seen, "capped": capped, "one": one, "two": two}
+    with cf.ThreadPoolExecutor(2) as ex:
+        threaded = _assessment().run(executor=ex, store=None, progress=False, adaptive=rule)
+    return {"rule": rule, "seen": seen, "capped": capped, "one": one, "two": two,
+            "threaded": threaded}
 
 
 def test_the_count_reached_is_the_first_batch_that_meets_the_target(
@@ -165,11 +169,13 @@ def test_the_count_reached_is_the_first_batch_that_meets_the_target(
     assert adaptive_runs["capped"].adaptive.stopped_by == "cap"
 
 
-def test_the_count_reached_does_not_depend_on_workers(adaptive_runs: dict[str, Any]) -> None:
-    one, two = adaptive_runs["one"], adaptive_runs["two"]
-    assert one.adaptive == two.adaptive
-    assert one.candidates[0].run == two.candidates[0].run
-    assert one["depth 3"]["x_Q"] == two["depth 3"]["x_Q"]
+def test_the_count_reached_does_not_depend_on_workers_or_executor(
+        adaptive_runs: dict[str, Any]) -> None:
+    one = adaptive_runs["one"]
+    for other in (adaptive_runs["two"], adaptive_runs["threaded"]):
+        assert one.adaptive == other.adaptive
+        assert one.candidates[0].run == other.candidates[0].run
+        assert one["depth 3"]["x_Q"] == other["depth 3"]["x_Q"]
 
 
 def test_an_adaptive_result_equals_the_fixed_count_run_it_stopped_at(
