@@ -35,3 +35,9 @@ if _profile not in {*PROFILES, "default"}:
     raise RuntimeError(f"{PROFILE_ENV}={_profile!r} is not a hypothesis profile; expected "
                        f"{', '.join(PROFILES)} or default")
 load_profile(_profile)
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests on a dask cluster run last: a dask client leaves threads in this process, and
+    the engine forks its local workers only from a single-threaded process."""
+    items.sort(key=lambda item: "dask_client" in getattr(item, "fixturenames", ()))

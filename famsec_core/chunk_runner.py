@@ -116,6 +116,17 @@ def _state_for(job: _Job) -> _RunState:
     return state
 
 
+def _adopt(job: _Job, task: Task, solver: Solver) -> None:
+    """Make ``task`` and ``solver`` the components of ``job`` in this thread (a worker that
+    received them another way than pickled in the job)."""
+    cache: dict[str, _RunState] = getattr(_LOCAL, "runs", None) or {}
+    _LOCAL.runs = cache
+    if job.run_id not in cache:
+        while len(cache) >= _LOCAL_KEEP:
+            cache.pop(next(iter(cache)))
+        cache[job.run_id] = _RunState(task, solver, job.seed)
+
+
 def _simulate_range(state: _RunState, job: _Job, lo: int, hi: int
                     ) -> tuple[list[EpisodeRecord], str]:
     """Episodes ``lo .. hi - 1``: the solver's batch path if it has one, else Python."""
@@ -327,6 +338,13 @@ class _Runner:
     def path(self) -> str:
         return next(iter(self.paths)) if len(self.paths) == 1 else "mixed"
 
+    def finish(self) -> ChunkedRun:
+        """The run, once every episode's records are in."""
+        records = self.records
+        assert all(r is not None for r in records)
+        return ChunkedRun(records, self.workers_used, self.method,  # type: ignore[arg-type]
+                          self.path(), self.chunks)
+
 
 def _run_local(runner: _Runner, episodes: int, workers: int | None) -> None:
     """In-process or on a local pool: a pilot in-process, then the rest by the rule."""
@@ -361,7 +379,7 @@ class ChunkedRun:
     records: list[EpisodeRecord] = attrs.field(eq=False)
     #: Processes (or executor workers) that simulated.
     workers: int
-    #: ``in-process``, ``fork``, ``forkserver``, ``spawn`` or ``executor``.
+    #: ``in-process``, ``fork``, ``forkserver``, ``spawn``, ``executor`` or ``dask``.
     start_method: str
     #: ``batch``, ``python`` or ``mixed``.
     path: str
@@ -388,7 +406,4 @@ def run_chunks(task: Task, solver: Solver, *, episodes: int, seed: int, max_step
         runner.submit_all(executor, job, _split(0, episodes, parallel * CHUNKS_PER_WORKER))
     else:
         _run_local(runner, episodes, workers)
-    records = runner.records
-    assert all(r is not None for r in records)
-    return ChunkedRun(records, runner.workers_used, runner.method,  # type: ignore[arg-type]
-                      runner.path(), runner.chunks)
+    return runner.finish()

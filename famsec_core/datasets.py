@@ -43,7 +43,7 @@ from .params import suggest
 from .store import ResultStore
 from .surrogates.inputs import SurrogateInputs
 from .surrogates.metadata import package_versions
-from .values import RewardRange, to_jsonable
+from .values import RewardDistribution, RewardRange, to_jsonable
 
 if TYPE_CHECKING:
     from .registry import Registry
@@ -266,7 +266,7 @@ def build_dataset(task: str | type[Task], solver: str | type[Solver],
                   method: str = "sobol", task_params: Mapping[str, Any] | None = None,
                   solver_params: Mapping[str, Any] | None = None,
                   store: ResultStore | str | os.PathLike[str] | None = None,
-                  workers: int | None = None,
+                  workers: int | None = None, scheduler: Any = None,
                   progress: Callable[[int, int], Any] | bool | None = None,
                   registry: Registry | None = None) -> Dataset:
     """Simulate the trusted ``solver`` at every point of a design over ``axes``.
@@ -274,11 +274,15 @@ def build_dataset(task: str | type[Task], solver: str | type[Solver],
     ``task_params`` and ``solver_params`` are the fixed parameters; each axis varies one
     more. Point ``i`` is simulated with seed :func:`point_seed` ``(seed, i)``. Every
     parameter is checked, and the first point's components are built, before any
-    simulation starts.
+    simulation starts. ``workers`` (local processes per simulation) or ``scheduler`` (a
+    dask ``distributed.Client``, an address or ``local:N``: every point is then built
+    first and the design runs at once on the cluster) say where; the numbers are the
+    same. ``progress`` counts finished points.
     """
-    from .engine import simulate
+    from .engine import SimulationRequest, simulate, simulate_many
     from .plugins import get_registry
     from .progress import Progress
+    from .scheduler import check_scheduler
 
     reg = registry or get_registry()
     seed = check_integer(seed, "seed")
@@ -309,19 +313,38 @@ def build_dataset(task: str | type[Task], solver: str | type[Solver],
     seeds = np.array([point_seed(seed, i) for i in range(n)], dtype=np.uint64)
     counts: list[dict[str, int]] = []
     keys: list[str | None] = []
+    cluster = check_scheduler(scheduler)
+    if cluster is not None and workers is not None:
+        raise ParameterError("scheduler goes without workers: the cluster's workers run the "
+                             "simulations")
+
+    def features(i: int, t: Task, s: Solver) -> None:
+        solver_values = {ax.name: s.options[ax.name] for ax in varied
+                         if ax.target == "solver"}
+        X[i] = inputs.features(t, solver_values).values
+
+    dists: list[RewardDistribution] = []
     with Progress(n, progress, desc=f"dataset: {solver_cls.name} on {task_cls.name}",
                   unit="task") as bar:
-        for i, row in enumerate(design):
-            t, s = (first_task, first_solver) if i == 0 else components(row)
-            solver_values = {ax.name: s.options[ax.name] for ax in varied
-                             if ax.target == "solver"}
-            X[i] = inputs.features(t, solver_values).values
-            dist = simulate(t, s, episodes=int(episodes), seed=int(seeds[i]), workers=workers,
-                            store=store, progress=False)
-            samples[i] = dist.samples
-            counts.append(dist.outcome_counts())
-            keys.append((dist.provenance.get("store") or {}).get("key"))
-            bar.update(1)
+        if cluster is None:
+            for i, row in enumerate(design):
+                t, s = (first_task, first_solver) if i == 0 else components(row)
+                features(i, t, s)
+                dists.append(simulate(t, s, episodes=int(episodes), seed=int(seeds[i]),
+                                      workers=workers, store=store, progress=False))
+                bar.update(1)
+        else:
+            requests = []
+            for i, row in enumerate(design):
+                t, s = (first_task, first_solver) if i == 0 else components(row)
+                features(i, t, s)
+                requests.append(SimulationRequest(t, s, int(episodes), int(seeds[i])))
+            dists = simulate_many(requests, scheduler=cluster, store=store, progress=False,
+                                  on_result=lambda _i, _d: bar.update(1))
+    for i, dist in enumerate(dists):
+        samples[i] = dist.samples
+        counts.append(dist.outcome_counts())
+        keys.append((dist.provenance.get("store") or {}).get("key"))
     labels = labels + tuple(sorted({k for c in counts for k in c} - set(labels)))
     outcome_counts = np.array([[c.get(k, 0) for k in labels] for c in counts], dtype=np.int64)
     provenance = {"seed": seed, "design": method, "points": int(points), "episodes":

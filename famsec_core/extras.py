@@ -20,6 +20,7 @@ EXTRAS: Mapping[str, tuple[str, ...]] = {
     "figures": ("matplotlib",),
     "traces": ("rerun", "pyarrow"),
     "gym": ("gymnasium",),
+    "dask": ("dask", "distributed"),
     "test": ("pytest", "hypothesis", "mdptoolbox"),
     "bench": ("pomdp_py",),
     "lint": ("ruff", "importlinter", "mypy"),

@@ -63,17 +63,25 @@ class _Runner:
     store: Any
     progress: Any
     on_run: Callable[[str], Any] | None = None
+    scheduler: Any = None
 
-    def simulate(self, task: Task, solver: Solver, label: str,
-                 episodes: int | None = None) -> RewardDistribution:
-        from ..engine import simulate
+    def simulate_all(self, runs: list[tuple[Task, Solver, str, int | None]]
+                     ) -> list[RewardDistribution]:
+        """Every (task, solver, label, episodes) run, in order: one after the other on
+        this machine, or all at once on the dask ``scheduler``."""
+        from ..engine import SimulationRequest, simulate_many
 
-        run = simulate(task, solver, episodes=episodes or self.episodes, seed=self.seed,
-                       workers=self.workers, executor=self.executor, store=self.store,
-                       progress=self.progress)
-        if self.on_run is not None:
-            self.on_run(label)
-        return run
+        requests = [SimulationRequest(task, solver, episodes or self.episodes, self.seed)
+                    for task, solver, _, episodes in runs]
+
+        def tell(i: int, _dist: RewardDistribution) -> None:
+            if self.on_run is not None:
+                self.on_run(runs[i][2])
+
+        return simulate_many(requests, workers=self.workers, executor=self.executor,
+                             scheduler=self.scheduler, store=self.store,
+                             progress=self.progress, on_result=tell,
+                             desc=f"{len(requests)} simulations")
 
 
 def _reward_range(plan: Plan, runs: list[RewardDistribution]) -> RewardRange | None:
@@ -91,16 +99,18 @@ def _reward_range(plan: Plan, runs: list[RewardDistribution]) -> RewardRange | N
 
 
 def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
-                   executor: Executor | None = None,
+                   executor: Executor | None = None, scheduler: Any = None,
                    store: ResultStore | str | os.PathLike[str] | None = None,
                    progress: Any = None, on_run: Callable[[str], Any] | None = None,
                    registry: Any = None, source: str = "assessment") -> AssessmentResult:
     """Plan ``assessment`` (unless it is a plan already), simulate, assess.
 
-    ``workers`` / ``executor`` / ``store`` / ``progress`` say how the engine runs the
-    simulations; ``on_run(label)`` is called after each simulation (the trusted solver's
-    or a candidate's, by label), e.g. to advance a bar of its own. None of them changes
-    the numbers.
+    ``workers`` / ``executor`` / ``scheduler`` / ``store`` / ``progress`` say how the
+    engine runs the simulations (``scheduler``: a dask ``distributed.Client``, an address
+    or ``local:N``, which runs every simulation of the assessment at once on the cluster);
+    ``on_run(label)`` is called after each simulation (the trusted solver's or a
+    candidate's, by label), e.g. to advance a bar of its own. None of them changes the
+    numbers.
     """
     from ..plugins import get_registry
 
@@ -109,7 +119,7 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
         build_plan(assessment, registry=reg, source=source)
     try:
         return _run(plan, _Runner(plan.assessment.episodes, plan.assessment.seed, workers,
-                                  executor, store, progress, on_run))
+                                  executor, store, progress, on_run, scheduler))
     finally:
         plan.close()
 
@@ -128,14 +138,17 @@ def _run(plan: Plan, runner: _Runner) -> AssessmentResult:
     past = {(i, c.label): plan.history.evidence(p.task, c.solver)
             for i, p in enumerate(plan.points) for c in p.candidates} \
         if plan.history is not None else {}
+    wanted: list[tuple[Task, Solver, str, int | None]] = []
+    for point in plan.points:
+        if point.trusted is not None:
+            wanted.append((point.task, point.trusted, _trusted_label(a), _trusted_episodes(a)))
+        wanted += [(point.task, c.solver, c.label, None) for c in point.candidates]
+    done = iter(runner.simulate_all(wanted))
     simulated: list[tuple[TaskPoint, RewardDistribution | None,
                           list[tuple[Any, RewardDistribution]]]] = []
     for point in plan.points:
-        trusted = runner.simulate(point.task, point.trusted, _trusted_label(a),
-                                  _trusted_episodes(a)) \
-            if point.trusted is not None else None
-        cands = [(c, runner.simulate(point.task, c.solver, c.label))
-                 for c in point.candidates]
+        trusted = next(done) if point.trusted is not None else None
+        cands = [(c, next(done)) for c in point.candidates]
         simulated.append((point, trusted, cands))
     all_runs = [r for _, t, cs in simulated for r in ([t] if t is not None else [])
                 + [run for _, run in cs]]

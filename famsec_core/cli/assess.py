@@ -25,6 +25,7 @@ from .helpers import (
     add_component_arguments,
     add_report_arguments,
     add_store_arguments,
+    add_workers_arguments,
     parse_component_params,
     parse_factor_params,
     parse_int,
@@ -64,7 +65,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--factor-param", "-F", action="append", default=[], metavar="NAME:KEY=VALUE",
                    help="a factor parameter, e.g. x_Q:resamples=2000 or x_O:theta=0 (NAME: "
                         "the kind or the implementation's name)")
-    p.add_argument("--workers", metavar="W", help="worker processes for the candidate's run")
+    add_workers_arguments(p, "worker processes for the candidate's run")
     add_store_arguments(p)
     add_report_arguments(p)
 

@@ -5,7 +5,8 @@ built-in commands do; these are the pieces they share (docs/plugin-guide.md):
 
 - output: :func:`fail` (the one-line error), :func:`print_json`;
 - arguments: :func:`add_component_arguments` (``--task``/``-t``, ``--solver``/``-s``),
-  :func:`add_store_arguments` (``--store``/``--no-store``);
+  :func:`add_store_arguments` (``--store``/``--no-store``), :func:`add_workers_arguments`
+  (``--workers`` or ``--scheduler``, read by :func:`execution`);
 - parsing: :func:`parse_int`, :func:`parse_assignments` (``KEY=VALUE``),
   :func:`parse_number_assignments` (``KEY=NUMBER``), :func:`parse_factor_params`
   (``NAME:KEY=VALUE``), :func:`read_rewards` (a file of episode rewards),
@@ -22,15 +23,18 @@ Bad input raises a :class:`~famsec_core.FamsecError` naming the option and what 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, overload
 
 from ..components import Component, Factor, Interpreter, Solver, Surrogate, Task
 from ..errors import FamsecError, ParameterError, StoreError
 from ..integers import allowed_integers, check_integer
+from ..scheduler import SCHEDULER_ENV, Execution, SchedulerAddress, connect
 from ..store import ResultStore, default_root
 from ..values import to_jsonable
 from .reward_files import read_rewards
@@ -43,7 +47,8 @@ if TYPE_CHECKING:
 __all__ = ["fail", "print_json", "add_component_arguments", "add_store_arguments",
            "parse_int", "parse_assignments", "parse_number_assignments", "parse_factor_params",
            "read_rewards", "check_out_path", "build_component", "parse_component_params",
-           "result_store", "plan_from_options", "add_report_arguments", "run_one_candidate"]
+           "result_store", "plan_from_options", "add_report_arguments", "run_one_candidate",
+           "add_workers_arguments", "execution"]
 
 
 def fail(message: str, code: int = 2) -> int:
@@ -75,6 +80,40 @@ def add_store_arguments(p: argparse.ArgumentParser) -> None:
                             f"{default_root()})")
     where.add_argument("--no-store", action="store_true",
                        help="neither read nor write the result store")
+
+
+def add_workers_arguments(p: argparse.ArgumentParser,
+                          workers_help: str = "worker processes (default: the CPUs, "
+                                              "in-process for small runs)") -> None:
+    """``--workers W`` or ``--scheduler ADDRESS`` (read by :func:`execution`)."""
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", metavar="W", help=workers_help)
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="run the simulations on a dask cluster: its scheduler's address "
+                            "(tcp://host:8786), or local:N to start N local worker processes "
+                            f"for this run (default: ${SCHEDULER_ENV}; needs famsec[dask]); "
+                            "the numbers are the same")
+
+
+@contextlib.contextmanager
+def execution(args: argparse.Namespace) -> Iterator[Execution]:
+    """Where the command's simulations run (:func:`add_workers_arguments`): ``--workers``,
+    or a client of ``--scheduler`` (else ``$FAMSEC_SCHEDULER`` when ``--workers`` is not
+    given) connected for the command and closed after; a ``local:N`` cluster is shut
+    down after."""
+    workers = getattr(args, "workers", None)
+    text = getattr(args, "scheduler", None)
+    option = "--scheduler"
+    if workers is not None:
+        yield Execution(workers=parse_int(workers, "--workers", low=1))
+        return
+    if text is None and os.environ.get(SCHEDULER_ENV, "").strip():
+        text, option = os.environ[SCHEDULER_ENV], f"${SCHEDULER_ENV}"
+    if text is None:
+        yield Execution()
+        return
+    with connect(SchedulerAddress.parse(text, option), option) as client:
+        yield Execution(client=client)
 
 
 def parse_int(text: str, option: str, low: int | None = 0, high: int | None = None) -> int:
@@ -213,17 +252,22 @@ def add_report_arguments(p: argparse.ArgumentParser) -> None:
 def run_one_candidate(args: argparse.Namespace, assessment: Assessment,
                       options: Mapping[str, str]) -> SelfConfidenceReport | None:
     """Plan an assessment of one candidate built from ``options`` (errors name the option),
-    then either print its TOML (``--toml``; None is returned) or run it (``--workers``,
-    ``--store``/``--no-store``) and return the candidate's report with the run's notes."""
+    then either print its TOML (``--toml``; None is returned) or run it (``--workers`` or
+    ``--scheduler``, ``--store``/``--no-store``) and return the candidate's report with the
+    run's notes."""
     from ..assessment.run import run_assessment
 
-    workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
+    if args.workers is not None:
+        parse_int(args.workers, "--workers", low=1)
     plan = plan_from_options(assessment, options)
     if args.toml:
         plan.close()
         print(assessment.to_toml(), end="")
         return None
-    result = run_assessment(plan, workers=workers, store=result_store(args))
+    store = result_store(args)
+    with execution(args) as where:
+        result = run_assessment(plan, workers=where.workers, scheduler=where.client,
+                                store=store)
     return result.annotated_report()
 
 

@@ -9,7 +9,15 @@ from ..assessment import load
 from ..assessment.plan import build_plan
 from ..assessment.run import run_assessment
 from ..atomic_files import atomic_write_text
-from .helpers import add_store_arguments, check_out_path, parse_int, print_json, result_store
+from .helpers import (
+    add_store_arguments,
+    add_workers_arguments,
+    check_out_path,
+    execution,
+    parse_int,
+    print_json,
+    result_store,
+)
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
@@ -25,14 +33,14 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true",
                    help="print the result as JSON (it round-trips: AssessmentResult.from_json)")
     p.add_argument("--html", metavar="OUT", help="also write an HTML report to OUT")
-    p.add_argument("--workers", metavar="W",
-                   help="worker processes (default: the CPUs, in-process for small runs)")
+    add_workers_arguments(p)
     add_store_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
 def run(args: argparse.Namespace) -> int:
-    workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None
+    if args.workers is not None:
+        parse_int(args.workers, "--workers", low=1)
     html = check_out_path(args.html, "--html") if args.html is not None else None
     assessment = load(args.file)
     plan = build_plan(assessment, source=args.file)
@@ -41,8 +49,9 @@ def run(args: argparse.Namespace) -> int:
         print(plan.describe())
         return 0
     store = result_store(args)
-    result = run_assessment(plan, workers=workers, store=store,
-                            progress=False if args.quiet else None)
+    with execution(args) as where:
+        result = run_assessment(plan, workers=where.workers, scheduler=where.client,
+                                store=store, progress=False if args.quiet else None)
     if html is not None:
         from ..reports import assessment_page
 

@@ -14,8 +14,10 @@ from ..values import RewardDistribution, to_jsonable
 from .helpers import (
     add_component_arguments,
     add_store_arguments,
+    add_workers_arguments,
     build_component,
     check_out_path,
+    execution,
     parse_int,
     print_json,
     result_store,
@@ -31,8 +33,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     add_component_arguments(p)
     p.add_argument("--episodes", required=True, metavar="N", help="episodes to simulate (>= 1)")
     p.add_argument("--seed", required=True, metavar="S", help="the run's seed (an integer >= 0)")
-    p.add_argument("--workers", metavar="W",
-                   help="worker processes (default: the CPUs, in-process for small runs)")
+    add_workers_arguments(p)
     p.add_argument("--record", action="store_true",
                    help="keep each episode's trajectory and decisions (written by --out)")
     p.add_argument("--out", metavar="FILE",
@@ -78,20 +79,23 @@ def _print_text(dist: RewardDistribution, task: Task, solver: Solver) -> None:
         print(f"  from the result store ({store['root']}, key {store['key'][:12]})")
     else:
         where = f"; stored in {store['root']}" if store else ""
-        print(f"  {prov['wall_time_s']:.3f} s, {prov['workers']} worker(s) "
+        on = f" of {prov['scheduler']}" if prov.get("scheduler") else ""
+        print(f"  {prov['wall_time_s']:.3f} s, {prov['workers']} worker(s){on} "
               f"({prov['start_method']}, {prov['path']} path){where}")
 
 
 def run(args: argparse.Namespace) -> int:
     episodes = parse_int(args.episodes, "--episodes", low=1, high=MAX_EPISODES)
     seed = parse_int(args.seed, "--seed", low=0)
-    workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None
+    if args.workers is not None:
+        parse_int(args.workers, "--workers", low=1)
     out = check_out_path(args.out) if args.out is not None else None
     task = build_component("task", args.task, args.task_param)
     solver = build_component("solver", args.solver, args.solver_param)
     store = result_store(args)
-    dist = simulate(task, solver, episodes=episodes, seed=seed, workers=workers,
-                    record=args.record, store=store)
+    with execution(args) as where:
+        dist = simulate(task, solver, episodes=episodes, seed=seed, workers=where.workers,
+                        scheduler=where.client, record=args.record, store=store)
     if out is not None:
         doc = dist.to_json(episodes=True)
         doc["outcomes"] = outcome_counts(dist, task)

@@ -24,7 +24,9 @@ from ..surrogates import SurrogateTemplate, load_surrogate
 from .helpers import (
     add_component_arguments,
     add_store_arguments,
+    add_workers_arguments,
     check_out_path,
+    execution,
     parse_int,
     print_json,
     result_store,
@@ -55,7 +57,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     d.add_argument("--episodes", required=True, metavar="E", help="episodes per point (>= 2)")
     d.add_argument("--seed", default="0", metavar="S",
                    help="seed of the design and of every point's simulation (default 0)")
-    d.add_argument("--workers", metavar="W", help="worker processes per simulation")
+    add_workers_arguments(d, "worker processes per simulation")
     d.add_argument("--out", required=True, metavar="FILE", help="the dataset file to write")
     add_store_arguments(d)
     d.add_argument("--json", action="store_true", help="print the dataset summary as JSON")
@@ -93,7 +95,8 @@ def _dataset(args: argparse.Namespace) -> int:
     points = parse_int(args.points, "--points", low=1)
     episodes = parse_int(args.episodes, "--episodes", low=2, high=MAX_EPISODES)
     seed = parse_int(args.seed, "--seed", low=0)
-    workers = parse_int(args.workers, "--workers", low=1) if args.workers else None
+    if args.workers is not None:
+        parse_int(args.workers, "--workers", low=1)
     out = check_out_path(args.out)
     reg = get_registry()
     task_cls = reg.get("task", args.task)
@@ -102,10 +105,13 @@ def _dataset(args: argparse.Namespace) -> int:
     solver_params = solver_cls.params.parse_assignments(args.solver_param,
                                                          owner=solver_cls.label())
     axes = [Axis.parse(a) for a in args.vary]
+    store = result_store(args)
     t0 = time.perf_counter()
-    ds = build_dataset(task_cls, solver_cls, axes, points=points, episodes=episodes,
-                       seed=seed, method=args.design, task_params=task_params,
-                       solver_params=solver_params, store=result_store(args), workers=workers)
+    with execution(args) as where:
+        ds = build_dataset(task_cls, solver_cls, axes, points=points, episodes=episodes,
+                           seed=seed, method=args.design, task_params=task_params,
+                           solver_params=solver_params, store=store, workers=where.workers,
+                           scheduler=where.client)
     ds.save(out)
     elapsed = time.perf_counter() - t0
     if args.json:

@@ -38,6 +38,7 @@ from famsec_core.cli import assess
 from famsec_core.cli.helpers import (
     add_report_arguments,
     add_store_arguments,
+    add_workers_arguments,
     parse_assignments,
     parse_component_params,
     parse_factor_params,
@@ -118,7 +119,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--episodes", default="100", metavar="N",
                    help="episodes per run (default 100)")
     p.add_argument("--seed", default="0", metavar="S", help="the run seed (default 0)")
-    p.add_argument("--workers", metavar="W", help="worker processes for the simulations")
+    add_workers_arguments(p, "worker processes for the simulations")
     p.add_argument("--factor", action="append", default=[], metavar="KIND=NAME",
                    help="the implementation of a factor kind, e.g. x_O=goa (repeatable)")
     p.add_argument("-F", "--factor-param", action="append", default=[],

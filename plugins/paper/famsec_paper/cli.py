@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from famsec_core.cli.helpers import parse_int
+from famsec_core.cli.helpers import add_workers_arguments, execution, parse_int
 from famsec_core.extras import missing_modules
 
 from .presets import EXPERIMENTS, PRESETS
@@ -23,8 +23,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    "paper's 250 episodes per setting)")
     p.add_argument("--out", default="famsec-results", metavar="DIR",
                    help="output folder (default: famsec-results)")
-    p.add_argument("--workers", default=None, metavar="N",
-                   help="worker processes (default: the CPU count)")
+    add_workers_arguments(p, "worker processes (default: the CPU count)")
     p.add_argument("--seed", default="0", metavar="S", help="run seed (default 0)")
     p.add_argument("--rerun", default=None, metavar="FILE",
                    help="also write a rerun recording (open it with `rerun FILE`)")
@@ -43,10 +42,13 @@ def run(args: argparse.Namespace) -> int:
     if missing:
         print(f"famsec: note: no figures will be drawn: {', '.join(missing)} is not "
               "installed (pip install 'famsec[figures]')", file=sys.stderr)
-    result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
-                       workers=(None if args.workers is None
-                                else parse_int(args.workers, "--workers", low=1)),
-                       seed=parse_int(args.seed, "--seed"), rerun=args.rerun,
-                       quiet=args.quiet, store=args.store, surrogate=args.surrogate)
+    seed = parse_int(args.seed, "--seed")
+    if args.workers is not None:
+        parse_int(args.workers, "--workers", low=1)
+    with execution(args) as where:
+        result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
+                           workers=where.workers, scheduler=where.client, seed=seed,
+                           rerun=args.rerun, quiet=args.quiet, store=args.store,
+                           surrogate=args.surrogate)
     print(comparison_table(result), file=sys.stdout)
     return 0

@@ -26,6 +26,7 @@ from famsec_core.integers import check_integer
 from famsec_core.params import suggest
 from famsec_core.plugins import get_registry
 from famsec_core.progress import Progress, ProgressSpec
+from famsec_core.scheduler import check_scheduler, cluster_slots, connect
 from famsec_core.store import ResultStore
 from famsec_core.values import Flag
 
@@ -51,8 +52,12 @@ TIMEOUTS = "timeouts"
 def run_experiment(key: str, preset_name: str = "quick", *, seed: int = 0,
                    workers: int | None = None, store: ResultStore | None = None,
                    surrogate: str | None = None, out: str | os.PathLike[str] | None = None,
-                   progress: ProgressSpec = False) -> Result:
+                   progress: ProgressSpec = False, scheduler: Any = None) -> Result:
     """Run experiment ``key`` (``1``-``4`` or ``classes``) of a preset and return it.
+
+    ``workers`` (local processes) or ``scheduler`` (a dask ``distributed.Client``, an
+    address or ``local:N``; each sweep, and each design, runs at once on the cluster) say
+    where the simulations run; the numbers are the same.
 
     ``surrogate`` replaces the preset's surrogate (``gp``) in experiments 3 and 4, which
     save the fitted surrogate in ``out``/experiment-<key>/ (default: a temporary folder).
@@ -60,10 +65,21 @@ def run_experiment(key: str, preset_name: str = "quick", *, seed: int = 0,
     total)``; ``False``: silent).
     """
     config = _config(preset(preset_name), key)
+    if scheduler is not None:
+        with connect(scheduler) as client:
+            return _run_experiment(key, config, seed, workers, store, surrogate, out,
+                                   progress, client)
+    return _run_experiment(key, config, seed, workers, store, surrogate, out, progress, None)
+
+
+def _run_experiment(key: str, config: DirectExperiment | SurrogateConfig, seed: int,
+                    workers: int | None, store: ResultStore | None, surrogate: str | None,
+                    out: str | os.PathLike[str] | None, progress: ProgressSpec,
+                    scheduler: Any) -> Result:
     if isinstance(config, DirectExperiment):
         plan = config.assessment(seed).plan(source=config.file)
         with Progress(plan.runs, progress, desc=f"experiment {key}", unit="run") as bar:
-            return run_sweep(key, plan, workers=workers, store=store,
+            return run_sweep(key, plan, workers=workers, store=store, scheduler=scheduler,
                              on_run=lambda _label: bar.update(1))
     if surrogate is not None:
         config = attrs.evolve(config, surrogate=surrogate)
@@ -71,7 +87,8 @@ def run_experiment(key: str, preset_name: str = "quick", *, seed: int = 0,
     with Progress(planned_runs(config), progress, desc=f"experiment {key}",
                   unit="run") as bar:
         return run_surrogate_experiment(config, seed=seed, workers=workers, store=store,
-                                        folder=folder, on_run=lambda _label: bar.update(1))
+                                        folder=folder, on_run=lambda _label: bar.update(1),
+                                        scheduler=scheduler)
 
 
 def experiment_1(preset_name: str = "quick", **kw: Any) -> SweepResult:
@@ -121,9 +138,12 @@ class Reproduction:
 
 def check_request(which: str | Sequence[str], preset_name: str, out: str | os.PathLike[str],
                   workers: int | None, rerun: str | os.PathLike[str] | None,
-                  surrogate: str | None = None, seed: int = 0
+                  surrogate: str | None = None, seed: int = 0, scheduler: Any = None
                   ) -> tuple[list[str], Path, Path | None]:
     """Validate a request before any work; return the experiments, out folder, rerun path."""
+    if check_scheduler(scheduler) is not None and workers is not None:
+        raise ParameterError("scheduler goes without workers: the cluster's workers run the "
+                             "simulations")
     if surrogate is not None:
         get_registry().entry("surrogate", surrogate)
     names = [which] if isinstance(which, str) else list(which)
@@ -183,10 +203,26 @@ def reproduce(which: str | Sequence[str] = "all", *, preset_name: str = "quick",
               out: str | os.PathLike[str] = "famsec-results", workers: int | None = None,
               seed: int = 0, rerun: str | os.PathLike[str] | None = None,
               quiet: bool = False, store: ResultStore | str | None = None,
-              surrogate: str | None = None) -> Reproduction:
-    """Run experiments, write their data, figures and the report; return everything."""
+              surrogate: str | None = None, scheduler: Any = None) -> Reproduction:
+    """Run experiments, write their data, figures and the report; return everything.
+
+    ``scheduler`` (a dask ``distributed.Client``, an address or ``local:N``, connected
+    once for the whole run) runs the simulations on a cluster instead of ``workers``
+    local processes; the numbers are the same."""
     keys, out_path, rerun_path = check_request(which, preset_name, out, workers, rerun,
-                                               surrogate, seed)
+                                               surrogate, seed, scheduler)
+    if scheduler is not None:
+        with connect(scheduler) as client:
+            return _reproduce(keys, out_path, rerun_path, preset_name, workers, seed, quiet,
+                              store, surrogate, client)
+    return _reproduce(keys, out_path, rerun_path, preset_name, workers, seed, quiet, store,
+                      surrogate, None)
+
+
+def _reproduce(keys: list[str], out_path: Path, rerun_path: Path | None, preset_name: str,
+               workers: int | None, seed: int, quiet: bool,
+               store: ResultStore | str | None, surrogate: str | None, client: Any
+               ) -> Reproduction:
     store = store if isinstance(store, ResultStore) else ResultStore(store)
     store.ensure_writable()
     t0 = time.perf_counter()
@@ -197,15 +233,20 @@ def reproduce(which: str | Sequence[str] = "all", *, preset_name: str = "quick",
     for key in keys:
         t1 = time.perf_counter()
         result = run_experiment(key, preset_name, seed=seed, workers=workers, store=store,
-                                surrogate=surrogate, out=out_path, progress=progress)
+                                surrogate=surrogate, out=out_path, progress=progress,
+                                scheduler=client)
         results[key] = result
         sections.append(write_experiment(out_path / f"experiment-{key}", result, seed,
                                          time.perf_counter() - t1, out_path))
         outer.update(1)
     outer.close()
     seconds = time.perf_counter() - t0
-    header = {"preset": preset_name, "seed": seed, "workers": workers or os.cpu_count(),
+    header = {"preset": preset_name, "seed": seed,
+              "workers": cluster_slots(client) if client is not None
+              else workers or os.cpu_count(),
               "seconds": seconds, "versions": package_versions()}
+    if client is not None:
+        header["scheduler"] = str(client.scheduler.address)
     md, page = write_report(out_path, sections, header)
     if rerun_path is not None:
         from .traces import write_traces

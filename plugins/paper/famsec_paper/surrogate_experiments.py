@@ -238,15 +238,18 @@ def _check_points(config: SurrogateConfig) -> None:
 def run_surrogate_experiment(config: SurrogateConfig, *, seed: int = 0,
                              workers: int | None = None, store: ResultStore | None = None,
                              folder: Path | None = None,
-                             on_run: Callable[[str], Any] | None = None
-                             ) -> SurrogateResult:
+                             on_run: Callable[[str], Any] | None = None,
+                             scheduler: Any = None) -> SurrogateResult:
     """Train the surrogate on the design and save it in ``folder`` (default: a temporary
-    folder, removed afterwards), then run the assessments at the evaluation points."""
+    folder, removed afterwards), then run the assessments at the evaluation points.
+    ``scheduler`` (a dask ``distributed.Client``) runs the design and the assessments on
+    a cluster."""
     _check_points(config)
     if folder is None:
         with tempfile.TemporaryDirectory(prefix="famsec-surrogate-") as tmp:
             return run_surrogate_experiment(config, seed=seed, workers=workers, store=store,
-                                            folder=Path(tmp), on_run=on_run)
+                                            folder=Path(tmp), on_run=on_run,
+                                            scheduler=scheduler)
 
     def tick(_done: int = 0, _total: int = 0) -> None:
         if on_run is not None:
@@ -257,18 +260,19 @@ def run_surrogate_experiment(config: SurrogateConfig, *, seed: int = 0,
         episodes=config.episodes, seed=seed,
         method="grid" if len(config.design) == 1 else "halton",
         task_params=_fixed(config.task, TASK, config), solver_params=_fixed(
-            config.trusted, SOLVER, config), store=store, workers=workers, progress=tick)
+            config.trusted, SOLVER, config), store=store, workers=workers,
+        scheduler=scheduler, progress=tick)
     model = ds.fit(fc.create("surrogate", config.surrogate,
                              **{"seed": seed, **config.surrogate_params}))
     model_file = folder / MODEL_FILE
     model.save(str(model_file))
     assessment = surrogate_assessment(config, model_file, seed)
     plan = assessment.plan(source=f"experiment {config.key}")
-    result = run_assessment(plan, workers=workers, store=store, progress=False,
-                            on_run=on_run)
+    result = run_assessment(plan, workers=workers, scheduler=scheduler, store=store,
+                            progress=False, on_run=on_run)
     rr = ds.reward_range
     direct = [run_assessment(direct_check(config, label, point, rr, seed), workers=workers,
-                             store=store, progress=False, on_run=on_run,
+                             scheduler=scheduler, store=store, progress=False, on_run=on_run,
                              source=f"experiment {config.key}, {label}")
               for label, point in config.points]
     return SurrogateResult(config, ds, plan.surrogate, rr, _grid(config, plan.surrogate),

@@ -123,11 +123,13 @@ class SweepResult:
 
 def run_sweep(key: str, plan: Plan, *, workers: int | None = None,
               store: ResultStore | None = None,
-              on_run: Callable[[str], Any] | None = None) -> SweepResult:
-    """Run the planned assessment of experiment ``key`` (runs in ``store`` are read back)."""
+              on_run: Callable[[str], Any] | None = None,
+              scheduler: Any = None) -> SweepResult:
+    """Run the planned assessment of experiment ``key`` (runs in ``store`` are read back;
+    ``scheduler``: every setting at once on a dask cluster)."""
     config = SweepConfig.from_plan(key, plan)
-    result = run_assessment(plan, workers=workers, store=store, progress=False,
-                            on_run=on_run)
+    result = run_assessment(plan, workers=workers, scheduler=scheduler, store=store,
+                            progress=False, on_run=on_run)
     if result.reward_range is None:
         raise EvidenceError(f"experiment {key}: " + "; ".join(result.notes))
     settings = tuple(
