@@ -99,7 +99,12 @@ def _task_from(blob: bytes) -> Task:
 def _cluster_chunk(job: _Job, lo: int, hi: int, task_blob: bytes, solver_blob: bytes
                    ) -> tuple[tuple[int, _Packed, str], Mapping[str, Any]]:
     """A chunk on a dask worker: its packed records and the worker's code fingerprints."""
-    task, solver = _task_from(task_blob), pickle.loads(solver_blob)
+    try:
+        task, solver = _task_from(task_blob), pickle.loads(solver_blob)
+    except (ImportError, AttributeError) as exc:
+        # The class of the task or solver is not installed on this worker.
+        raise SchedulerError(f"a dask worker cannot load the task or solver ({exc}); "
+                             "install the same famsec and plugins on every worker") from None
     _adopt(job, task, solver)
     state = _state_for(job)
     result = _run_chunk(job, lo, hi)

@@ -30,7 +30,7 @@ from .extras import require_extra
 
 __all__ = ["SCHEDULER_ENV", "CONNECT_TIMEOUT_S", "LOCAL_PREFIX", "SchedulerError",
            "SchedulerAddress", "Execution", "check_scheduler", "connect", "is_client",
-           "cluster_slots"]
+           "cluster_slots", "local_cluster"]
 
 #: Environment variable read by the commands when neither ``--scheduler`` nor
 #: ``--workers`` is given.
@@ -112,13 +112,11 @@ def connect(scheduler: Any, option: str = "scheduler") -> Iterator[Any]:
     if is_client(checked):
         yield checked
         return
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     with contextlib.ExitStack() as stack:
         if checked.local_workers is not None:
-            cluster = stack.enter_context(LocalCluster(
-                n_workers=checked.local_workers, threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=logging.ERROR))
+            cluster = stack.enter_context(local_cluster(checked.local_workers))
             client = stack.enter_context(Client(cluster))
         else:
             try:
@@ -131,6 +129,17 @@ def connect(scheduler: Any, option: str = "scheduler") -> Iterator[Any]:
             stack.enter_context(client)
             _wait_for_workers(client, checked.text, option)
         yield client
+
+
+def local_cluster(workers: int) -> Any:
+    """The ``LocalCluster`` of ``local:N``: ``workers`` processes of one thread each, no
+    dashboard (the scheduler's small HTTP server on a free port of this host only)."""
+    require_extra("dask", "a local dask cluster")
+    from distributed import LocalCluster
+
+    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                        dashboard_address=None, silence_logs=logging.ERROR,
+                        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
 
 
 def _wait_for_workers(client: Any, address: str, option: str) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import logging
 from collections.abc import Iterator
 from typing import Any
 
@@ -14,8 +13,9 @@ def dask_client() -> Iterator[Any]:
     """A client of a real LocalCluster: 2 worker processes of one thread, no dashboard;
     shut down at the end of the session (these tests run last: see the root conftest)."""
     distributed = pytest.importorskip("distributed", reason="needs famsec[dask]")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       dashboard_address=None, silence_logs=logging.ERROR)
+    from famsec_core.scheduler import local_cluster
+
+    cluster = local_cluster(2)
     client = distributed.Client(cluster)
     try:
         yield client

@@ -227,3 +227,49 @@ def test_a_worker_killed_mid_sweep_is_retried_and_the_result_is_the_same(dask_cl
     for c_local, c_remote in zip(local.candidates, remote.candidates, strict=True):
         _same_runs(c_local.run, c_remote.run)
     dask_client.wait_for_workers(2, timeout=60)
+
+
+class _Elsewhere(fc.Solver):
+    """A solver whose module exists only in this process (not on the workers)."""
+
+    name = "only-here"
+    params = fc.ParamSpec(())
+
+    def solve(self, task, seed):  # pragma: no cover - never reached on a worker
+        raise AssertionError
+
+
+def test_a_worker_without_the_solver_says_so(dask_client, monkeypatch):
+    import sys
+    import types
+
+    module = types.ModuleType("famsec_not_on_the_workers")
+    module._Elsewhere = _Elsewhere  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    monkeypatch.setattr(_Elsewhere, "__module__", module.__name__)
+    with pytest.raises(sched.SchedulerError, match="cannot load the task or solver"):
+        simulate(_task(), _Elsewhere(), episodes=4, seed=0, scheduler=dask_client,
+                 progress=False)
+
+
+def _raise_plugin_error() -> None:
+    raise fc.PluginError("solver 'x' broke its contract", plugin="x", component="solver 'x'")
+
+
+def test_an_error_in_a_worker_comes_back_as_itself(dask_client):
+    import sys
+
+    import cloudpickle
+
+    module = sys.modules[__name__]
+    cloudpickle.register_pickle_by_value(module)  # the workers cannot import this file
+    try:
+        _expect_plugin_error(dask_client)
+    finally:
+        cloudpickle.unregister_pickle_by_value(module)
+
+
+def _expect_plugin_error(dask_client):
+    with pytest.raises(fc.PluginError, match="broke its contract") as exc:
+        dask_client.submit(_raise_plugin_error, pure=False).result()
+    assert exc.value.plugin == "x"
