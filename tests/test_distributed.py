@@ -17,6 +17,7 @@ import pytest
 import famsec_core as fc
 from famsec_core import scheduler as sched
 from famsec_core.assessment import load
+from famsec_core.assessment.result import AssessmentResult
 from famsec_core.assessment.run import run_assessment
 from famsec_core.cli import main
 from famsec_core.cluster_runs import ClusterRun, chunks_per_setting, run_on_cluster
@@ -273,3 +274,41 @@ def _expect_plugin_error(dask_client):
     with pytest.raises(fc.PluginError, match="broke its contract") as exc:
         dask_client.submit(_raise_plugin_error, pure=False).result()
     assert exc.value.plugin == "x"
+
+
+def test_cli_run_and_mission_give_the_numbers_of_local_runs(dask_client, tmp_path, capsys):
+    path = tmp_path / "sweep.toml"
+    path.write_text(_small_sweep().to_toml(), encoding="utf-8")
+    address = dask_client.scheduler.address
+    outs = []
+    for how in (["--workers", "1"], ["--scheduler", address]):
+        assert main(["run", str(path), "--no-store", "--quiet", "--json", *how]) == 0
+        outs.append(AssessmentResult.from_json(json.loads(capsys.readouterr().out)))
+    assert _factor_values(outs[0]) == _factor_values(outs[1])
+    reports = []
+    for how in (["--workers", "1"], ["--scheduler", address]):
+        assert main(["mission", "--task", "vip-escort", "--solver", "mcts", "-s", "depth=2",
+                     "-s", "iterations=50", "--trusted-solver", "value-iteration",
+                     "--episodes", "20", "--no-store", "--json", *how]) == 0
+        doc = json.loads(capsys.readouterr().out)
+        reports.append([(f["kind"], f["value"]) for f in doc["factors"]])
+    assert reports[0] == reports[1] and {k for k, _ in reports[0]} >= {"x_Q", "x_O"}
+
+
+def test_an_experiment_of_the_paper_gives_the_numbers_of_a_local_run(dask_client):
+    from famsec_paper.experiments import run_experiment
+
+    local = run_experiment("1", "smoke", workers=1)
+    remote = run_experiment("1", "smoke", scheduler=dask_client)
+    assert [(s.label, s.x_q.value, s.x_o.value) for s in local.settings] == \
+        [(s.label, s.x_q.value, s.x_o.value) for s in remote.settings]
+
+
+@pytest.mark.slow
+def test_a_surrogate_experiment_gives_the_numbers_of_a_local_run(dask_client):
+    from famsec_paper.experiments import run_experiment
+
+    local = run_experiment("3", "smoke", workers=1)
+    remote = run_experiment("3", "smoke", scheduler=dask_client)
+    np.testing.assert_array_equal(local.dataset.samples, remote.dataset.samples)
+    assert _factor_values(local.result) == _factor_values(remote.result)
