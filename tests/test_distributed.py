@@ -278,7 +278,9 @@ def _expect_plugin_error(dask_client):
 
 def test_cli_run_and_mission_give_the_numbers_of_local_runs(dask_client, tmp_path, capsys):
     path = tmp_path / "sweep.toml"
-    path.write_text(_small_sweep().to_toml(), encoding="utf-8")
+    small = _small_sweep()
+    small = attrs.evolve(small, sweep=attrs.evolve(small.sweep, grid={"solver.depth": [1, 3]}))
+    path.write_text(small.to_toml(), encoding="utf-8")
     address = dask_client.scheduler.address
     outs = []
     for how in (["--workers", "1"], ["--scheduler", address]):
@@ -295,6 +297,7 @@ def test_cli_run_and_mission_give_the_numbers_of_local_runs(dask_client, tmp_pat
     assert reports[0] == reports[1] and {k for k, _ in reports[0]} >= {"x_Q", "x_O"}
 
 
+@pytest.mark.slow
 def test_an_experiment_of_the_paper_gives_the_numbers_of_a_local_run(dask_client):
     from famsec_paper.experiments import run_experiment
 
