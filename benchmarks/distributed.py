@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import logging
 import sys
 import time
 from pathlib import Path
@@ -107,12 +106,12 @@ def one(workload: Any, network: str, way: str, workers: int) -> dict[str, Any]:
         values, tasks = workload(workers=workers)
         out["wall_s"] = time.perf_counter() - t0
     else:
-        from distributed import Client, LocalCluster
+        from distributed import Client
+
+        from famsec_core.scheduler import local_cluster
 
         t0 = time.perf_counter()
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
-                Client(cluster) as client:
+        with local_cluster(workers) as cluster, Client(cluster) as client:
             out["start_s"] = round(time.perf_counter() - t0, 2)
             out["warm_s"] = round(max(client.run(_warm, network).values()), 2)
             t0 = time.perf_counter()
