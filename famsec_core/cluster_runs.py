@@ -7,7 +7,7 @@ tasks it unpickled, so a sweep's settings on one task share it as they do locall
 therefore depends on its arguments alone (episode ``i`` draws from the ``i``-th stream
 spawned from the run seed, wherever it runs). Tasks are submitted with unique keys and
 ``pure=False``: dask's pure keys would compute identical arguments once. The results come
-back as the engine's packed chunks; a setting is handed to ``on_done`` as soon as its last
+back as the engine's chunks (episode tables); a setting is handed to ``on_done`` as soon as its last
 chunk is in (the caller writes the result store, so workers need no shared disk). A worker
 that dies mid-task has its tasks rerun by dask elsewhere, with the same result. Every
 chunk also returns the code fingerprints of the worker, and a worker running other code
@@ -33,7 +33,6 @@ from .chunk_runner import (
     ChunkedRun,
     _adopt,
     _Job,
-    _Packed,
     _run_chunk,
     _Runner,
     _split,
@@ -42,6 +41,7 @@ from .chunk_runner import (
 from .components import Solver, Task
 from .progress import Progress
 from .scheduler import SchedulerError, cluster_slots
+from .values import EpisodeTable
 from .versions import code_versions
 
 __all__ = ["ClusterRun", "chunks_per_setting", "run_on_cluster", "MANY_SETTINGS_PER_SLOT"]
@@ -97,7 +97,7 @@ def _task_from(blob: bytes) -> Task:
 
 
 def _cluster_chunk(job: _Job, lo: int, hi: int, task_blob: bytes, solver_blob: bytes
-                   ) -> tuple[tuple[int, _Packed, str], Mapping[str, Any]]:
+                   ) -> tuple[tuple[int, EpisodeTable, str], Mapping[str, Any]]:
     """A chunk on a dask worker: its packed records and the worker's code fingerprints."""
     try:
         task, solver = _task_from(task_blob), pickle.loads(solver_blob)

@@ -35,6 +35,7 @@ from .errors import ParameterError
 from .integers import check_integer
 from .keys import make_key
 from .progress import Progress, ProgressSpec
+from .resources import EPISODE_BYTES, check_fits, check_workers
 from .scheduler import check_scheduler, connect
 from .simulation_keys import key_is_stable, simulation_key, simulation_spec
 from .store import ResultStore
@@ -54,7 +55,7 @@ __all__ = [
 ]
 
 #: Upper bound on the episodes of one run (or seeds of :func:`episode_seeds`): a run keeps
-#: every episode's record in memory (some hundred bytes each), so far larger counts are
+#: every episode's columns in memory (some tens of bytes each), so far larger counts are
 #: typing slips that would only end in a memory error.
 MAX_EPISODES = 10**9
 
@@ -129,6 +130,7 @@ def _check_run(task: Any, solver: Any, episodes: Any, seed: Any, record: Any
     if not isinstance(solver, Solver):
         raise ParameterError(f"solver {solver!r} must be a famsec Solver")
     episodes = check_integer(episodes, "episodes", 1, MAX_EPISODES)
+    check_fits(episodes * EPISODE_BYTES, f"a run of episodes={episodes}")
     seed = check_integer(seed, "seed")
     if not isinstance(record, bool):
         raise ParameterError(f"record {record!r} must be true or false")
@@ -143,7 +145,7 @@ def _check_how(workers: Any, executor: Any, scheduler: Any, progress: Any, sink:
                ) -> tuple[int | None, Any]:
     """The checks of how runs execute; returns (workers, the checked scheduler)."""
     if workers is not None:
-        workers = check_integer(workers, "workers", 1)
+        workers = check_workers(check_integer(workers, "workers", 1), "workers")
     if executor is not None and not isinstance(executor, Executor):
         raise ParameterError(f"executor {executor!r} must be a concurrent.futures.Executor")
     checked = check_scheduler(scheduler)
@@ -162,8 +164,6 @@ def _finish(spec: dict[str, Any], run: ChunkedRun, seconds: float,
             task: Task, solver: Solver, extra: Mapping[str, Any] | None = None
             ) -> RewardDistribution:
     """The distribution of a computed run: provenance, stored, told to the sink."""
-    records = run.records
-    samples = np.fromiter((r.reward for r in records), dtype=float, count=len(records))
     provenance = {
         **spec,
         "wall_time_s": round(seconds, 6),
@@ -173,7 +173,7 @@ def _finish(spec: dict[str, Any], run: ChunkedRun, seconds: float,
         "chunks": run.chunks,
         **(extra or {}),
     }
-    dist = RewardDistribution.from_samples(samples, provenance=provenance, episodes=records)
+    dist = RewardDistribution.from_table(run.table, provenance=provenance)
     if result_store is not None and key is not None:
         result_store.put_distribution(key, dist)
         dist = _provenance_store(dist, result_store, key, hit=False)
@@ -201,7 +201,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     """Simulate ``episodes`` episodes of ``solver`` on ``task`` from run seed ``seed``.
 
     Returns a :class:`RewardDistribution` of the undiscounted episode rewards, in
-    episode order, with the :class:`EpisodeRecord` of each episode (with trajectories
+    episode order, with the :class:`EpisodeTable` of the episodes (with trajectories
     and per-decision statistics when ``record``) and a provenance: task and solver
     configuration, seed, episodes, max_steps, record, code versions, wall time, workers.
 
