@@ -73,17 +73,36 @@ class _Runner:
     store: Any
     progress: Any
     on_run: Callable[[str], Any] | None = None
+    scheduler: Any = None
 
     def simulate(self, task: Task, solver: Solver, label: str, episodes: int | None = None,
                  first_episode: int = 0, announce: bool = True) -> RewardDistribution:
         from ..engine import simulate
 
         run = simulate(task, solver, episodes=episodes or self.episodes, seed=self.seed,
-                       workers=self.workers, executor=self.executor, store=self.store,
-                       progress=self.progress, first_episode=first_episode)
+                       workers=self.workers, executor=self.executor,
+                       scheduler=self.scheduler, store=self.store, progress=self.progress,
+                       first_episode=first_episode)
         if announce:
             self.announce(label)
         return run
+
+    def simulate_all(self, runs: list[tuple[Task, Solver, str, int | None]]
+                     ) -> list[RewardDistribution]:
+        """Every (task, solver, label, episodes) run, in order: one after the other on
+        this machine, or all at once on the dask ``scheduler``."""
+        from ..engine import SimulationRequest, simulate_many
+
+        requests = [SimulationRequest(task, solver, episodes or self.episodes, self.seed)
+                    for task, solver, _, episodes in runs]
+
+        def tell(i: int, _dist: RewardDistribution) -> None:
+            self.announce(runs[i][2])
+
+        return simulate_many(requests, workers=self.workers, executor=self.executor,
+                             scheduler=self.scheduler, store=self.store,
+                             progress=self.progress, on_result=tell,
+                             desc=f"{len(requests)} simulations")
 
     def announce(self, label: str) -> None:
         if self.on_run is not None:
@@ -110,18 +129,20 @@ def _reward_range(plan: Plan, runs: list[RewardDistribution]) -> RewardRange | N
 
 
 def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
-                   executor: Executor | None = None,
+                   executor: Executor | None = None, scheduler: Any = None,
                    store: ResultStore | str | os.PathLike[str] | None = None,
                    progress: Any = None, on_run: Callable[[str], Any] | None = None,
                    adaptive: AdaptiveEpisodes | None = None,
                    registry: Any = None, source: str = "assessment") -> AssessmentResult:
     """Plan ``assessment`` (unless it is a plan already), simulate, assess.
 
-    ``workers`` / ``executor`` / ``store`` / ``progress`` say how the engine runs the
-    simulations; ``on_run(label)`` is called after each simulation (the trusted solver's
-    or a candidate's, by label), e.g. to advance a bar of its own. None of them changes
-    the numbers. ``adaptive`` (an :class:`AdaptiveEpisodes`) replaces the declared
-    episode counts by batches that stop once every x_Q interval is narrow enough.
+    ``workers`` / ``executor`` / ``scheduler`` / ``store`` / ``progress`` say how the
+    engine runs the simulations (``scheduler``: a dask ``distributed.Client``, an address
+    or ``local:N``, which runs every simulation of the assessment at once on the cluster);
+    ``on_run(label)`` is called after each simulation (the trusted solver's or a
+    candidate's, by label), e.g. to advance a bar of its own. None of them changes the
+    numbers. ``adaptive`` (an :class:`AdaptiveEpisodes`) replaces the declared episode
+    counts by batches that stop once every x_Q interval is narrow enough.
     """
     from ..plugins import get_registry
 
@@ -133,7 +154,7 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
         build_plan(assessment, registry=reg, source=source)
     try:
         runner = _Runner(plan.assessment.episodes, plan.assessment.seed, workers, executor,
-                         store, progress, on_run)
+                         store, progress, on_run, scheduler)
         if adaptive is None:
             return _assess(plan, _simulate(plan, runner), None)
         check_adaptive(plan)
@@ -145,15 +166,18 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
 
 def _simulate(plan: Plan, runner: _Runner) -> _Simulated:
     """Every run once, with the declared episodes: per point the trusted, then each
-    candidate."""
+    candidate (all at once on a dask scheduler)."""
     a = plan.assessment
+    wanted: list[tuple[Task, Solver, str, int | None]] = []
+    for point in plan.points:
+        if point.trusted is not None:
+            wanted.append((point.task, point.trusted, _trusted_label(a), _trusted_episodes(a)))
+        wanted += [(point.task, c.solver, c.label, None) for c in point.candidates]
+    done = iter(runner.simulate_all(wanted))
     simulated: _Simulated = []
     for point in plan.points:
-        trusted = runner.simulate(point.task, point.trusted, _trusted_label(a),
-                                  _trusted_episodes(a)) \
-            if point.trusted is not None else None
-        cands = [(c, runner.simulate(point.task, c.solver, c.label))
-                 for c in point.candidates]
+        trusted = next(done) if point.trusted is not None else None
+        cands = [(c, next(done)) for c in point.candidates]
         simulated.append((point, trusted, cands))
     return simulated
 

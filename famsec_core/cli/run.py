@@ -14,7 +14,9 @@ from ..atomic_files import atomic_write_text
 from ..errors import ParameterError
 from .helpers import (
     add_store_arguments,
+    add_workers_arguments,
     check_out_path,
+    execution,
     parse_int,
     parse_workers,
     print_json,
@@ -38,8 +40,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    help="print the result as JSON (it round-trips: AssessmentResult.from_json)")
     p.add_argument("--html", type=output_path, metavar="OUT",
                    help="also write an HTML report to OUT")
-    p.add_argument("--workers", metavar="W",
-                   help="worker processes (default: the CPUs, in-process for small runs)")
+    add_workers_arguments(p)
     add_store_arguments(p)
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     a = p.add_argument_group("adaptive episode counts (instead of the declared episodes)")
@@ -90,7 +91,7 @@ def _declared_in(assessment: Assessment, source: str) -> list[NamedPath]:
 
 
 def run(args: argparse.Namespace) -> int:
-    workers = parse_workers(args.workers)
+    parse_workers(args.workers)
     html = check_out_path(args.html, "--html") if args.html is not None else None
     adaptive = adaptive_rule(args)
     assessment = load(args.file)
@@ -108,8 +109,10 @@ def run(args: argparse.Namespace) -> int:
             print(f"adaptive episode counts: {adaptive.describe()}")
         return 0
     store = result_store(args)
-    result = run_assessment(plan, workers=workers, store=store,
-                            progress=False if args.quiet else None, adaptive=adaptive)
+    with execution(args) as where:
+        result = run_assessment(plan, workers=where.workers, scheduler=where.client,
+                                store=store, progress=False if args.quiet else None,
+                                adaptive=adaptive)
     if html is not None:
         from ..reports import assessment_page
 

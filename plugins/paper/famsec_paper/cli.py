@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from famsec_core.cli.helpers import parse_int, parse_workers
+from famsec_core.cli.helpers import add_workers_arguments, execution, parse_int
 from famsec_core.cli.paths import output_path, update_path
 from famsec_core.extras import missing_modules
 
@@ -24,8 +24,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
                    "paper's 250 episodes per setting)")
     p.add_argument("--out", default="famsec-results", type=output_path, metavar="DIR",
                    help="output folder (default: famsec-results)")
-    p.add_argument("--workers", default=None, metavar="N",
-                   help="worker processes (default: the CPU count)")
+    add_workers_arguments(p, "worker processes (default: the CPU count)")
     p.add_argument("--seed", default="0", metavar="S", help="run seed (default 0)")
     p.add_argument("--rerun", default=None, type=output_path, metavar="FILE",
                    help="also write a rerun recording (open it with `rerun FILE`)")
@@ -44,10 +43,11 @@ def run(args: argparse.Namespace) -> int:
     if missing:
         print(f"famsec: note: no figures will be drawn: {', '.join(missing)} is not "
               "installed (pip install 'famsec[figures]')", file=sys.stderr)
-    result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
-                       workers=(None if args.workers is None
-                                else parse_workers(args.workers)),
-                       seed=parse_int(args.seed, "--seed"), rerun=args.rerun,
-                       quiet=args.quiet, store=args.store, surrogate=args.surrogate)
+    seed = parse_int(args.seed, "--seed")
+    with execution(args) as where:
+        result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
+                           workers=where.workers, scheduler=where.client, seed=seed,
+                           rerun=args.rerun, quiet=args.quiet, store=args.store,
+                           surrogate=args.surrogate)
     print(comparison_table(result), file=sys.stdout)
     return 0
