@@ -6,6 +6,8 @@
     python3 dev.py lint     install, then run the checks only (ruff, import-linter, mypy)
     python3 dev.py install  install only (famsec with every extra, the example plugin)
     python3 dev.py bench    install, then run every script in benchmarks/
+    python3 dev.py docs     install, then build the documentation site strictly into site/
+                            (--serve: serve it on http://127.0.0.1:8000, rebuilt on changes)
 
 The install is skipped when nothing it depends on has changed since the last one. pip's
 output goes to .venv/install.log; the terminal shows one line per step, and the log's
@@ -36,6 +38,9 @@ LINT_STEPS = (
     ("import-linter", ["lint-imports", "--no-cache", "--no-logo"]),
     ("mypy (famsec_core)", ["mypy", "famsec_core"]),
 )
+#: Where `python3 dev.py docs` (and so `test`) builds the site; the tests read it from
+#: FAMSEC_DOCS_SITE.
+SITE = ROOT / "site"
 
 
 def fingerprint() -> str:
@@ -103,14 +108,34 @@ def lint() -> int:
     return 0
 
 
+def docs(serve: bool = False) -> int:
+    """Build the site with ``mkdocs build --strict`` into site/ (one line when it passes,
+    MkDocs' output when it fails), or serve it."""
+    env = {**os.environ, "NO_MKDOCS_2_WARNING": "1"}
+    if serve:
+        return subprocess.call([str(BIN / "mkdocs"), "serve", "--strict"], cwd=ROOT, env=env)
+    start = time.monotonic()
+    done = subprocess.run([str(BIN / "mkdocs"), "build", "--strict", "--clean",
+                           "--site-dir", str(SITE)], cwd=ROOT, env=env, check=False,
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.stdout.write(done.stdout)
+        sys.stderr.write(done.stderr)
+        print("dev.py: the documentation site failed to build strictly", file=sys.stderr)
+        return done.returncode
+    print(f"docs site built strictly in {time.monotonic() - start:.0f} s: "
+          f"{SITE / 'index.html'}", flush=True)
+    return 0
+
+
 def main(argv: list[str]) -> int:
     job = argv[0] if argv else "help"
     rest = argv[1:]
     if job in {"help", "-h", "--help"}:
         print(__doc__)
         return 0
-    if job not in {"run", "test", "lint", "install", "bench"}:
-        print(f"dev.py: unknown job {job!r}; expected run, test, lint, install or bench",
+    if job not in {"run", "test", "lint", "install", "bench", "docs"}:
+        print(f"dev.py: unknown job {job!r}; expected run, test, lint, install, bench or docs",
               file=sys.stderr)
         return 2
     install()
@@ -119,10 +144,16 @@ def main(argv: list[str]) -> int:
         return 0
     if job == "lint":
         return lint()
+    if job == "docs":
+        if rest not in ([], ["--serve"]):
+            print(f"dev.py: docs takes only --serve; got {' '.join(rest)}", file=sys.stderr)
+            return 2
+        return docs(serve=rest == ["--serve"])
     if job == "test":
-        code = lint()
+        code = lint() or docs()
         if code != 0:
             return code
+        env["FAMSEC_DOCS_SITE"] = str(SITE)
         return subprocess.call([str(PY), "-m", "pytest", *rest], cwd=ROOT, env=env)
     if job == "bench":
         code = 0

@@ -76,7 +76,7 @@ def test_the_installed_metadata_matches_the_pyproject() -> None:
     pytest_plugins = {ep.name: ep.value for ep in dist.entry_points if ep.group == "pytest11"}
     assert pytest_plugins == {"famsec": "famsec_pytest"}
     extras = set(dist.metadata.get_all("Provides-Extra") or [])
-    assert extras == {"figures", "traces", "gym", "test", "bench", "lint", "all"}
+    assert extras == {"figures", "traces", "gym", "test", "bench", "lint", "docs", "all"}
 
 
 def _requirement_names(requirements: list[str]) -> dict[str, str]:
