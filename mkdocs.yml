@@ -52,6 +52,11 @@ nav:
       # The hook (docs_hooks/reference.py) adds the generated pages here: components by
       # kind, the core's modules, the plugins' packages and the pytest plugin.
 
+extra:
+  # The offline plugin's Web Worker shim, shipped in docs/ rather than loaded from a CDN.
+  polyfills:
+    - javascripts/iframe-worker-shim.js
+
 hooks:
   - docs_hooks/reference.py
 

@@ -40,13 +40,6 @@ DISTRIBUTION = "famsec"
 #: Page title of each component kind.
 KIND_TITLES = {"task": "Tasks", "solver": "Solvers", "surrogate": "Surrogates",
                "factor": "Factors", "interpreter": "Interpreters", "recorder": "Recorders"}
-#: Public names a module documents besides its ``__all__``: the hooks a plugin implements.
-EXTRA_MEMBERS = {"famsec_core.hookspecs": ["famsec_register_tasks", "famsec_register_solvers",
-                                           "famsec_register_surrogates",
-                                           "famsec_register_factors",
-                                           "famsec_register_interpreters",
-                                           "famsec_register_recorders",
-                                           "famsec_register_commands"]}
 _LINK = re.compile(r"(?<!!)\[(?P<text>[^\]\n]*)\]\((?P<target>[^)\s]+)\)")
 
 
@@ -66,6 +59,8 @@ class Reference:
     pages: list[Page] = field(default_factory=list)
     nav: list[Any] = field(default_factory=list)
     places: dict[str, str] = field(default_factory=dict)
+    #: Public name -> the Python path under which the reference renders it.
+    targets: dict[str, str] = field(default_factory=dict)
 
 
 def public_modules(package: str) -> list[str]:
@@ -76,6 +71,16 @@ def public_modules(package: str) -> list[str]:
         names += [m.name for m in pkgutil.walk_packages(pkg.__path__, package + ".")
                   if not any(part.startswith("_") for part in m.name.split("."))]
     return sorted(names)
+
+
+def extra_members(module: str) -> list[str]:
+    """Public names ``module`` documents besides its ``__all__``: the hooks a plugin
+    implements, in famsec_core.hookspecs."""
+    if module != "famsec_core.hookspecs":
+        return []
+    from famsec_core.hookspecs import HOOKS
+
+    return list(HOOKS)
 
 
 def exported(module: str) -> list[str]:
@@ -99,18 +104,27 @@ def _griffe_module(module: str) -> Any:
 def canonical(module: str, name: str) -> str:
     """The Python path where ``module.name`` is defined (following re-exports, also those
     a module's ``__getattr__`` makes on first use)."""
-    obj = _griffe_module(module)
-    member = obj.members.get(name)
-    if member is not None:
-        return member.final_target.path if member.is_alias else member.path
     value = getattr(importlib.import_module(module), name)
     if isinstance(value, types.ModuleType):
         return value.__name__
+    if isinstance(value, (type, types.FunctionType)) and "<" not in value.__qualname__:
+        return f"{value.__module__}.{value.__qualname__}"
+    member = _griffe_module(module).members.get(name)
+    if member is not None and not member.is_module:
+        return member.final_target.path if member.is_alias else member.path
     for sub in public_modules(module):
         found = _griffe_module(sub).members.get(name)
-        if found is not None and not found.is_alias:
+        if found is not None and not found.is_alias and not found.is_module:
             return found.path
     raise LookupError(f"{module}.{name} is in __all__ but defined nowhere under {module}")
+
+
+def _static_path(module: str, name: str) -> str | None:
+    """What griffe (reading the source) finds as ``module.name``, if anything."""
+    member = _griffe_module(module).members.get(name)
+    if member is None:
+        return None
+    return member.final_target.path if member.is_alias else member.path
 
 
 def builtin_plugins() -> dict[str, str]:
@@ -137,14 +151,23 @@ def _module_section(module: str, ref: Reference, page: str, heading_level: int,
                     render_all: bool = False) -> str:
     """The section of one module: its own names rendered, its re-exports linked (or, with
     ``render_all``, rendered here too: a plugin's package, whose modules have no page)."""
-    names = exported(module) + EXTRA_MEMBERS.get(module, [])
-    own, reexports = [], []
+    names = exported(module) + extra_members(module)
+    own, reexports, apart = [], [], []
     for name in names:
         path = canonical(module, name)
-        here = render_all or path == f"{module}.{name}"
-        (own if here else reexports).append((name, path))
-        ref.places[f"{module}.{name}"] = page
+        public = f"{module}.{name}"
+        ref.places[public] = page
+        if path == public or (render_all and _static_path(module, name) == path):
+            own.append((name, path))
+            ref.targets[public] = public
+        elif render_all:  # made on first use, or shadowed by a submodule of the same name
+            apart.append((name, path))
+            ref.targets[public] = path
+        else:
+            reexports.append((name, path))
+            ref.targets[public] = path
     out = [_render(module, [n for n, _ in own], heading_level)]
+    out += [_render(path, None, heading_level + 1) for _, path in apart]
     if reexports:
         out.append(f"\nAlso importable from `{module}`:\n\n| name | defined in |\n|---|---|")
         out += [f"| `{name}` | {_ref(path, path)} |" for name, path in reexports]
@@ -294,7 +317,7 @@ Each kind is an abstract class to subclass and a hook to register it with
 
 @cache
 def reference_pages() -> Reference:
-    """Every generated page, its nav and the page of each public name."""
+    """Every generated page, its nav, and the page and path of each public name."""
     ref = Reference()
     plugins = builtin_plugins()
     components = _component_pages(ref, plugins)

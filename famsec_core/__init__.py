@@ -84,6 +84,7 @@ def _version() -> str:
         return "0+unknown"
 
 
+#: The installed famsec's version (``0+unknown`` in a source tree that is not installed).
 __version__ = _version()
 
 __all__ = [

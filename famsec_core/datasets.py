@@ -56,7 +56,9 @@ __all__ = [
     "build_dataset",
 ]
 
+#: The ``format`` recorded in a training-data NPZ file.
 DATASET_FORMAT = "famsec-dataset"
+#: The version of that format; a file of another version is refused.
 DATASET_FORMAT_VERSION = 1
 
 C = TypeVar("C", bound=Component)

@@ -25,8 +25,11 @@ if TYPE_CHECKING:
 
 __all__ = ["PROJECT", "hookspec", "hookimpl", "HOOKS"]
 
+#: The pluggy project name the hooks are registered under.
 PROJECT = "famsec"
+#: The marker of the hook specifications below.
 hookspec = pluggy.HookspecMarker(PROJECT)
+#: The marker of a plugin's hook implementation: ``@hookimpl def famsec_register_tasks(...)``.
 hookimpl = pluggy.HookimplMarker(PROJECT)
 
 

@@ -27,7 +27,9 @@ from .registry import PluginFailure, Registrar, Registry
 __all__ = ["ENTRY_POINT_GROUP", "DISABLE_ENV", "load_registry", "get_registry",
            "reset_registry", "disabled_plugins"]
 
+#: The entry-point group a plugin registers in (``[project.entry-points.famsec]``).
 ENTRY_POINT_GROUP = "famsec"
+#: Environment variable: the names of plugins not to load (comma or space separated).
 DISABLE_ENV = "FAMSEC_DISABLE_PLUGINS"
 
 _default: Registry | None = None

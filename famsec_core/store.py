@@ -56,7 +56,9 @@ __all__ = [
 
 #: Environment variable naming the store's root folder.
 STORE_ENV = "FAMSEC_STORE"
+#: The ``format`` recorded in each entry of the store.
 FORMAT = "famsec-store"
+#: The version of that format; an entry of a newer version is not read.
 FORMAT_VERSION = 1
 #: Namespace of the simulation engine's reward distributions.
 DISTRIBUTIONS = "distributions"

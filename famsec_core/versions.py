@@ -23,6 +23,7 @@ __all__ = ["CORE_PACKAGE", "HASHED_SUFFIXES", "package_fingerprint", "component_
            "code_versions", "runtime_versions", "package_versions", "clear_cache",
            "hashed_files"]
 
+#: The core's package name.
 CORE_PACKAGE = "famsec_core"
 
 #: Files that take part in a package's hash: sources and the data files packages ship.

@@ -1,13 +1,18 @@
-"""The docs stay in step with the code: hooks, evidence types, checkers, modules, example."""
+"""The docs stay in step with the code: hooks, evidence types, checkers, modules, example,
+and the reference of the documentation site (every public name has a docstring and a place)."""
 
 from __future__ import annotations
 
+import importlib.util
 import inspect
 import pkgutil
 import re
 import sys
 import types
+import zlib
+from functools import cache
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -82,6 +87,90 @@ def _modules() -> list[str]:
 def test_architecture_places_every_core_module(module: str) -> None:
     top = ".".join(module.split(".")[:2])
     assert f"`{top}`" in ARCHITECTURE, f"docs/architecture.md does not place {top}"
+
+
+def _hook_module(name: str) -> types.ModuleType:
+    """A module of docs_hooks/ (the site's build code, not a package)."""
+    path = DOCS.parent / "docs_hooks" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"famsec_docs_hooks_{name}", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module
+
+
+REFERENCE = _hook_module("reference")
+
+
+def _public_modules() -> list[str]:
+    """Every module whose ``__all__`` the reference renders: the core's public modules, the
+    pytest plugin and each built-in plugin's package."""
+    return [*REFERENCE.public_modules("famsec_core"), REFERENCE.PYTEST_PLUGIN,
+            *sorted(set(REFERENCE.builtin_plugins().values()))]
+
+
+@cache
+def _griffe(package: str) -> Any:
+    """``package`` as the reference sees it (griffe, with the site's extension)."""
+    griffe = pytest.importorskip("griffe")
+    extension = _hook_module("griffe_famsec").FamsecDocstrings()
+    return griffe.load(package, search_paths=[str(DOCS.parent)], resolve_aliases=True,
+                       resolve_external=False, extensions=griffe.Extensions(extension))
+
+
+def _inventory(site: Path) -> set[str]:
+    """The Python paths in the site's ``objects.inv`` (what mkdocstrings rendered)."""
+    header, _, body = (site / "objects.inv").read_bytes().partition(
+        b"# The remainder of this file is compressed using zlib.\n")
+    assert header.startswith(b"# Sphinx inventory version 2")
+    return {line.split(" ", 1)[0] for line in zlib.decompress(body).decode().splitlines()}
+
+
+@pytest.mark.parametrize("module", _public_modules())
+def test_every_public_name_has_a_docstring(module: str) -> None:
+    if module.startswith(("famsec_core", "famsec_pytest")):
+        assert hasattr(importlib.import_module(module), "__all__"), \
+            f"{module} has no __all__: say which of its names are public"
+    names = REFERENCE.exported(module) + REFERENCE.extra_members(module)
+    missing = []
+    for name in names:
+        path = REFERENCE.canonical(module, name)
+        top, _, rest = path.partition(".")
+        obj = _griffe(top)[rest] if rest else _griffe(top)
+        if obj.docstring is None or not obj.docstring.value.strip():
+            missing.append(f"{module}.{name} (defined as {path})")
+    assert not missing, "public names without a docstring (a #: comment for a constant): " \
+        + ", ".join(missing)
+
+
+@pytest.mark.parametrize("module", _public_modules())
+def test_every_public_name_has_a_place_in_the_reference(module: str, docs_site: Path) -> None:
+    reference = REFERENCE.reference_pages()
+    rendered = _inventory(docs_site)
+    for name in REFERENCE.exported(module) + REFERENCE.extra_members(module):
+        public = f"{module}.{name}"
+        assert public in reference.places, f"{public} is on no page of the reference"
+        target = reference.targets[public]
+        assert target in rendered, f"{public} ({target}) is not rendered in the reference"
+        page = docs_site / reference.places[public].replace(".md", ".html")
+        assert target in page.read_text(encoding="utf-8"), \
+            f"{public}: {page.relative_to(docs_site)} neither renders nor links {target}"
+
+
+def test_every_builtin_component_has_its_parameter_table(docs_site: Path) -> None:
+    plugins = REFERENCE.builtin_plugins()
+    entries = [e for e in load_registry(warn=False).entries()
+               if e.distribution == "famsec" and e.plugin in plugins]
+    assert len({e.kind for e in entries}) >= 5
+    for e in entries:
+        html = (docs_site / "reference" / "components" / f"{e.kind}s.html").read_text(
+            encoding="utf-8")
+        assert f'id="{e.kind}-{e.name}"' in html, f"{e.kind} {e.name!r} has no section"
+        section = html.split(f'id="{e.kind}-{e.name}"', 1)[1].split("<h3", 1)[0]
+        for param in e.component.params:
+            assert f"<code>{param.name}</code>" in section, \
+                f"{e.kind} {e.name!r}: parameter {param.name!r} is not in its table"
 
 
 def _example_source() -> str:

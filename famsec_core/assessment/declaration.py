@@ -78,6 +78,8 @@ class SurrogateTrusted:
     solver_inputs: Mapping[str, Any] = attrs.field(factory=FrozenMapping, converter=_frozen)
 
 
+#: The trusted reference of an assessment: a solver simulated on the task, or a surrogate's
+#: prediction of it.
 Trusted = SimulatedTrusted | SurrogateTrusted
 
 
@@ -126,6 +128,8 @@ class Command:
     interpreter: str | None = None
 
 
+#: Where a factor's evidence comes from: observed transitions (x_M), a simulated world
+#: (x_M), a history of past runs (x_P) or an operator's command (x_I).
 EvidenceSource = ObservationsFile | SimulatedField | HistoryFile | Command
 
 

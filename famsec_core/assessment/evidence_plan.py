@@ -76,6 +76,7 @@ def interpret_command(c: Builder, a: Assessment) -> tuple[Interpretation | None,
 
 
 def command_flags(reading: Interpretation | None) -> tuple[Flag, ...]:
+    """The flags a reading of the command puts on the report (``not-understood``)."""
     if reading is None or reading.known:
         return ()
     profile = reading.profiles[max(range(len(reading.profiles)),
@@ -85,6 +86,7 @@ def command_flags(reading: Interpretation | None) -> tuple[Flag, ...]:
 
 
 def plan_field(c: Builder, a: Assessment, task: Task, window: Observations | None) -> Field | None:
+    """The simulated world x_M observes, when the declaration asks for one (else None)."""
     source = a.evidence.get("x_M")
     if source is None:
         return None
@@ -118,6 +120,7 @@ def plan_field(c: Builder, a: Assessment, task: Task, window: Observations | Non
 
 
 def read_window(c: Builder, a: Assessment) -> Observations | None:
+    """The observed transitions of x_M's file, when the declaration names one (else None)."""
     source = a.evidence.get("x_M")
     if not isinstance(source, ObservationsFile):
         return None
@@ -128,6 +131,7 @@ def read_window(c: Builder, a: Assessment) -> Observations | None:
 
 
 def open_past_runs(c: Builder, a: Assessment) -> PastRuns | None:
+    """x_P's history of past runs, when the declaration names one (else None)."""
     source = a.evidence.get("x_P")
     if not isinstance(source, HistoryFile):
         return None

@@ -27,6 +27,7 @@ __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT", "
 BUILTIN_COMMANDS = ("plugins", "factor", "solve", "simulate", "surrogate", "assess", "run",
                     "check", "new")
 
+#: Success.
 EXIT_OK = 0
 #: A check or assessment ran and failed (e.g. ``famsec plugins --strict``).
 EXIT_FAILED = 1
@@ -34,12 +35,14 @@ EXIT_FAILED = 1
 EXIT_BAD_INPUT = 2
 #: A bug: a plugin's component broke its contract or raised unexpectedly (PluginError).
 EXIT_BUG = 3
+#: Interrupted (Ctrl-C).
 EXIT_INTERRUPTED = 130
 #: Set to 1 to print the traceback of an error after its one-line message.
 DEBUG_ENV = "FAMSEC_DEBUG"
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``famsec`` argument parser, with the built-in and the plugins' subcommands."""
     parser = argparse.ArgumentParser(
         prog="famsec", description="Factorized machine self-confidence: assess a "
         "decision-making agent's competence on a task.")

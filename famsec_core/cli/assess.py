@@ -35,7 +35,9 @@ from .helpers import (
 
 __all__ = ["NAME", "HELP", "OPTIONS", "add_parser", "run", "surrogate_lines"]
 
+#: The subcommand's name: ``famsec NAME``.
 NAME = "assess"
+#: Its one-line help, shown by ``famsec --help``.
 HELP = ("simulate a candidate solver on a task and assess it (x_Q, x_O) against a surrogate "
         "of the trusted solver")
 
@@ -50,6 +52,7 @@ OPTIONS: Mapping[str, str] = {
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
+    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
     p.add_argument("--surrogate", required=True, metavar="MODEL",
                    help="a model file written by `famsec surrogate fit`")
     add_component_arguments(p)
@@ -124,6 +127,7 @@ def surrogate_lines(report: SelfConfidenceReport) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the subcommand on parsed ``args``; return its exit status."""
     report = run_one_candidate(args, assessment_of(args), OPTIONS)
     if report is None:  # --toml
         return 0

@@ -21,13 +21,16 @@ from ..values import to_jsonable
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
+#: The subcommand's name: ``famsec NAME``.
 NAME = "check"
+#: Its one-line help, shown by ``famsec --help``.
 HELP = ("check installed components with the testing kit (conformance and property "
         "suites); exit status 1 on a failure")
 _MARK = {"passed": "pass", "skipped": "skip", "failed": "FAIL"}
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
+    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
     p.add_argument("plugin", nargs="?", metavar="PLUGIN",
                    help="check only this plugin's components (its name in `famsec plugins`)")
     p.add_argument("--profile", choices=("famsec-dev", "famsec-ci"), default="famsec-dev",
@@ -43,6 +46,7 @@ def _plugins() -> set[str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the subcommand on parsed ``args``; return its exit status."""
     from ..testing.installed import properties_available
 
     if args.plugin is not None and args.plugin not in _plugins():

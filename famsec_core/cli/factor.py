@@ -38,7 +38,9 @@ from .reward_files import REWARD_FILE_FORMATS, read_rewards
 
 __all__ = ["NAME", "HELP", "OPTIONS_OF_KIND", "add_parser", "run"]
 
+#: The subcommand's name: ``famsec NAME``.
 NAME = "factor"
+#: Its one-line help, shown by ``famsec --help``.
 HELP = ("compute one factor (x_I, x_M, x_Q, x_O, x_P, or an implementation by name) from "
         "files or arguments")
 
@@ -64,6 +66,7 @@ _KIND_OF_EVIDENCE: tuple[tuple[type[Evidence], str], ...] = (
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
+    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
     p.add_argument("factor", metavar="NAME_OR_KIND",
                    help="a factor kind (x_I, x_M, x_Q, x_O, x_P: its default "
                         "implementation) or an implementation's name")
@@ -194,6 +197,7 @@ def _interpretation(args: argparse.Namespace) -> InterpretationEvidence:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the subcommand on parsed ``args``; return its exit status."""
     entry = get_registry().entry("factor", args.factor)
     cls = get_registry().get("factor", entry.name)
     if args.describe:

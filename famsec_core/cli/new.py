@@ -8,11 +8,14 @@ from ..scaffold import KINDS, create_plugin
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
+#: The subcommand's name: ``famsec NAME``.
 NAME = "new"
+#: Its one-line help, shown by ``famsec --help``.
 HELP = "create something new: `famsec new plugin NAME` scaffolds a plugin distribution"
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
+    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
     sub = p.add_subparsers(dest="what", metavar="WHAT")
     sub.required = True
     plugin = sub.add_parser("plugin", help="a plugin distribution: pyproject with the entry "
@@ -31,6 +34,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the subcommand on parsed ``args``; return its exit status."""
     root = create_plugin(args.name, args.kinds.split(","), args.dir)
     print(f"created {root}")
     print(f"next: cd {root} && pip install -e '.[test]' && famsec check "

@@ -8,19 +8,23 @@ import sys
 from ..plugins import DISABLE_ENV, get_registry
 from .helpers import print_json
 
+#: The subcommand's name: ``famsec NAME``.
 NAME = "plugins"
+#: Its one-line help, shown by ``famsec --help``.
 HELP = "list installed components (kind, name, plugin, distribution, version)"
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
+    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
     p.add_argument("--json", action="store_true", help="print a JSON list of objects")
     p.add_argument("--strict", action="store_true",
                    help="exit with status 1 if any plugin failed to load")
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the subcommand on parsed ``args``; return its exit status."""
     reg = get_registry()
     entries = [e.to_json() for e in reg.entries()]
     entries += [{"kind": "command", "name": c.name, "plugin": c.plugin,

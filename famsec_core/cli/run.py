@@ -13,11 +13,14 @@ from .helpers import add_store_arguments, check_out_path, parse_int, print_json,
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
+#: The subcommand's name: ``famsec NAME``.
 NAME = "run"
+#: Its one-line help, shown by ``famsec --help``.
 HELP = "run an assessment file: every candidate's self-confidence report"
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
+    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
     p.add_argument("file", metavar="FILE.toml", help="the assessment file (schema 1)")
     p.add_argument("--check", action="store_true",
                    help="check the file and build every component, print the plan, simulate "
@@ -32,6 +35,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the subcommand on parsed ``args``; return its exit status."""
     workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None
     html = check_out_path(args.html, "--html") if args.html is not None else None
     assessment = load(args.file)

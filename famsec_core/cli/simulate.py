@@ -23,11 +23,14 @@ from .helpers import (
 
 __all__ = ["NAME", "HELP", "add_parser", "run", "result_json"]
 
+#: The subcommand's name: ``famsec NAME``.
 NAME = "simulate"
+#: Its one-line help, shown by ``famsec --help``.
 HELP = "simulate a solver on a task for N episodes and print its reward distribution"
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
+    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
     add_component_arguments(p)
     p.add_argument("--episodes", required=True, metavar="N", help="episodes to simulate (>= 1)")
     p.add_argument("--seed", required=True, metavar="S", help="the run's seed (an integer >= 0)")
@@ -83,6 +86,7 @@ def _print_text(dist: RewardDistribution, task: Task, solver: Solver) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the subcommand on parsed ``args``; return its exit status."""
     episodes = parse_int(args.episodes, "--episodes", low=1, high=MAX_EPISODES)
     seed = parse_int(args.seed, "--seed", low=0)
     workers = parse_int(args.workers, "--workers", low=1) if args.workers is not None else None

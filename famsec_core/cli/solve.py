@@ -16,7 +16,9 @@ from .helpers import add_component_arguments, build_component, parse_int, print_
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
+#: The subcommand's name: ``famsec NAME``.
 NAME = "solve"
+#: Its one-line help, shown by ``famsec --help``.
 HELP = "solve a task once and report what the solver knows (e.g. the value at the start)"
 
 
@@ -33,6 +35,7 @@ def _text(value: Any) -> str:
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
+    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
     add_component_arguments(p)
     p.add_argument("--seed", default="0", metavar="S",
                    help="the seed handed to the solver (default 0)")
@@ -40,6 +43,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the subcommand on parsed ``args``; return its exit status."""
     seed = parse_int(args.seed, "--seed")
     task = build_component("task", args.task, args.task_param)
     solver = build_component("solver", args.solver, args.solver_param)

@@ -32,11 +32,14 @@ from .helpers import (
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
+#: The subcommand's name: ``famsec NAME``.
 NAME = "surrogate"
+#: Its one-line help, shown by ``famsec --help``.
 HELP = "build a surrogate's training data, fit a surrogate of the trusted solver, show one"
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
+    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
     sub = p.add_subparsers(dest="surrogate_command", metavar="ACTION")
     sub.required = True
 
@@ -86,6 +89,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the subcommand on parsed ``args``; return its exit status."""
     return int(args._action(args) or 0)
 
 

@@ -44,8 +44,12 @@ class Rendering:
 
 
 def render(page: Path, screenshot: Path, *, width: int = 1280, height: int = 2000,
-           browser: str | None = None, timeout: float = 120.0) -> Rendering:
-    """Load ``page`` in headless Chromium; write ``screenshot``; return it and the DOM."""
+           browser: str | None = None, timeout: float = 120.0,
+           net_log: Path | None = None) -> Rendering:
+    """Load ``page`` in headless Chromium; write ``screenshot``; return it and the DOM.
+
+    With ``net_log``, Chromium writes there (as JSON) every request the page made while
+    it loaded, so a test can check that it asked for nothing outside the site."""
     exe = browser or find_browser()
     if exe is None:
         raise FileNotFoundError("no Chromium found (apt-get install chromium)")
@@ -53,8 +57,9 @@ def render(page: Path, screenshot: Path, *, width: int = 1280, height: int = 200
     with tempfile.TemporaryDirectory(prefix="famsec-browser-") as profile:
         common = [exe, *_FLAGS, f"--user-data-dir={profile}", f"--window-size={width},{height}"]
         env = {**os.environ, "HOME": profile}
-        dom = subprocess.run([*common, "--dump-dom", url], capture_output=True, text=True,
-                             timeout=timeout, check=True, env=env).stdout
+        logging = [f"--log-net-log={net_log}"] if net_log is not None else []
+        dom = subprocess.run([*common, *logging, "--dump-dom", url], capture_output=True,
+                             text=True, timeout=timeout, check=True, env=env).stdout
         subprocess.run([*common, f"--screenshot={screenshot}", url], capture_output=True,
                        timeout=timeout, check=True, env=env)
     return Rendering(dom, screenshot)

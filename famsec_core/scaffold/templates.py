@@ -10,6 +10,7 @@ from __future__ import annotations
 __all__ = ["PYPROJECT", "README", "INIT", "PLUGIN", "HOOK", "TASK", "SOLVER", "FACTOR",
            "TESTS", "TEST_TASK", "TEST_SOLVER", "TEST_FACTOR", "GITIGNORE"]
 
+#: The ``string.Template`` of the plugin's ``pyproject.toml`` (``famsec new plugin``).
 PYPROJECT = '''\
 [build-system]
 requires = ["setuptools>=69"]
@@ -45,6 +46,7 @@ testpaths = ["tests"]
 addopts = "--famsec-profile famsec-dev"
 '''
 
+#: The ``string.Template`` of its ``README.md`` (``famsec new plugin``).
 README = '''\
 # $distribution
 
@@ -66,6 +68,7 @@ derandomised with 200 examples per property, as CI should; see famsec's plugin g
 "Testing your plugin".
 '''
 
+#: The ``string.Template`` of its package's ``__init__.py`` (``famsec new plugin``).
 INIT = '''\
 """$distribution: a famsec plugin ($kinds_text)."""
 
@@ -75,6 +78,8 @@ $imports
 __all__ = [$exports]
 '''
 
+#: The ``string.Template`` of its ``plugin.py``, the module its entry point names
+#: (``famsec new plugin``).
 PLUGIN = '''\
 """The module the ``famsec`` entry point names: it registers this plugin's components."""
 
@@ -91,6 +96,7 @@ __all__ = [
 FAMSEC_PLUGIN_API = "$api"
 $hooks'''
 
+#: The ``string.Template`` of one registration hook in ``plugin.py`` (``famsec new plugin``).
 HOOK = '''
 
 @hookimpl
@@ -99,6 +105,7 @@ def famsec_register_${kind}s(registry: Registrar) -> None:
     registry.add($cls)
 '''
 
+#: The ``string.Template`` of the example task module (``famsec new plugin``).
 TASK = '''\
 """$Title task: a corridor of cells from a start to a goal (replace with your task).
 
@@ -172,6 +179,7 @@ class ${Title}Task(Task):
             discount=self.discount, decode=int, encode=int)
 '''
 
+#: The ``string.Template`` of the example solver module (``famsec new plugin``).
 SOLVER = '''\
 """$Title solver: the action with the best expected immediate reward (replace with yours).
 
@@ -214,6 +222,7 @@ class ${Title}Solver(Solver):
         return _GreedyPolicy(np.argmax(mdp.expected_reward(), axis=1), mdp.encode)
 '''
 
+#: The ``string.Template`` of the example factor module (``famsec new plugin``).
 FACTOR = '''\
 """$Title factor: x_O as the goal rate, 2 P(goal) - 1 (replace with your factor).
 
@@ -260,6 +269,7 @@ class ${Title}Factor(Factor):
                             params=self.params.to_json(self.options))
 '''
 
+#: The ``string.Template`` of its tests module (``famsec new plugin``).
 TESTS = '''\
 """The plugin's tests, with famsec's testing kit: installed, conformant, and its properties."""
 
@@ -279,6 +289,7 @@ def test_the_plugin_registers_its_components(famsec_registry):
     assert not [f for f in famsec_registry.failures if f.plugin == "$plugin"]
 $tests'''
 
+#: The ``string.Template`` of the task's test (``famsec new plugin``).
 TEST_TASK = '''
 
 def test_task_conforms():
@@ -291,6 +302,7 @@ def test_task_properties():
     check_param_properties(${Title}Task)
 '''
 
+#: The ``string.Template`` of the solver's test (``famsec new plugin``).
 TEST_SOLVER = '''
 
 def test_solver_conforms():
@@ -299,6 +311,7 @@ def test_solver_conforms():
     check_param_properties(${Title}Solver)
 '''
 
+#: The ``string.Template`` of the factor's test (``famsec new plugin``).
 TEST_FACTOR = '''
 
 def test_factor_conforms():
@@ -310,6 +323,7 @@ def test_factor_properties():
     check_param_properties(${Title}Factor)
 '''
 
+#: The ``string.Template`` of its ``.gitignore`` (``famsec new plugin``).
 GITIGNORE = '''\
 __pycache__/
 *.egg-info/

@@ -27,6 +27,7 @@ __all__ = [
 OUTCOME_LABELS = ("very unfavourable", "unfavourable", "even", "favourable",
                   "very favourable")
 
+#: The threshold parameters of the outcome scale (a factor adds them to its ParamSpec).
 OUTCOME_SCALE_PARAMS = (
     Param("unfavourable_from", float, -0.5,
           "x_O from this: 'unfavourable'; below: 'very unfavourable'", low=-1, high=1),

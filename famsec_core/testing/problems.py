@@ -51,15 +51,18 @@ def component_name(component: Any) -> str:
 
 
 def is_int(x: object) -> bool:
+    """Whether ``x`` is a Python or numpy integer (not a bool)."""
     return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
 
 
 def is_real(x: object) -> bool:
+    """Whether ``x`` is a Python or numpy real number (not a bool)."""
     return isinstance(x, (int, float, np.integer, np.floating)) and \
         not isinstance(x, (bool, np.bool_))
 
 
 def is_bool(x: object) -> bool:
+    """Whether ``x`` is a Python or numpy bool."""
     return isinstance(x, (bool, np.bool_))
 
 

@@ -21,10 +21,13 @@ __all__ = ["CI_PROFILE", "DEV_PROFILE", "PROFILES", "CI_EXAMPLES", "DEV_EXAMPLES
            "PROFILE_ENV", "register_profiles", "load_profile", "profile_from_environment",
            "in_ci"]
 
+#: The profile for CI: derandomised, CI_EXAMPLES examples per property.
 CI_PROFILE = "famsec-ci"
+#: The profile for development: DEV_EXAMPLES examples per property.
 DEV_PROFILE = "famsec-dev"
 #: Examples per property in ``famsec-ci`` and ``famsec-dev``.
 CI_EXAMPLES = 200
+#: Examples per property in ``famsec-dev``.
 DEV_EXAMPLES = 30
 #: The profiles' names.
 PROFILES = (CI_PROFILE, DEV_PROFILE)

@@ -53,6 +53,7 @@ def assess_or_reject(factor: Factor, evidence: Evidence) -> FactorResult:
 
 
 def close(a: float, b: float, rel: float = 1e-9, abs_: float = 1e-12) -> bool:
+    """Whether ``a`` and ``b`` agree to a relative ``rel`` or an absolute ``abs_``."""
     return math.isclose(a, b, rel_tol=rel, abs_tol=abs_)
 
 

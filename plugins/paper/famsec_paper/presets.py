@@ -25,6 +25,7 @@ from .shipped import ASSESSMENT_FILES, load_shipped
 __all__ = ["EXPERIMENTS", "PRESETS", "DirectExperiment", "SurrogateConfig", "Preset",
            "preset"]
 
+#: The experiments ``famsec reproduce`` runs: the paper's four and the solver classes.
 EXPERIMENTS = ("1", "2", "3", "4", "classes")
 
 
@@ -118,6 +119,7 @@ def _build(episodes: int, design_points_3: int, design_points_4: int,
     }
 
 
+#: The presets by name: ``paper`` (250 episodes per setting), ``quick`` and ``smoke``.
 PRESETS: dict[str, Preset] = {
     "paper": Preset("paper", "the paper's parameters, 250 episodes per setting",
                     _build(250, 41, 96, None, "gp")),

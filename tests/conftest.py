@@ -1,0 +1,31 @@
+"""Fixtures of the tests in tests/: the built documentation site."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def docs_site(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The documentation site, built strictly: the one ``python3 dev.py test`` has just
+    built (``$FAMSEC_DOCS_SITE``), else built here with ``mkdocs build --strict``."""
+    given = os.environ.get("FAMSEC_DOCS_SITE")
+    if given and (Path(given) / "index.html").is_file():
+        return Path(given)
+    mkdocs = Path(sys.executable).with_name("mkdocs")
+    if not mkdocs.exists() and shutil.which("mkdocs") is None:
+        pytest.skip("mkdocs is not installed (pip install -e '.[docs]')")
+    site = tmp_path_factory.mktemp("site")
+    done = subprocess.run([str(mkdocs if mkdocs.exists() else "mkdocs"), "build", "--strict",
+                           "--site-dir", str(site)], cwd=ROOT, capture_output=True, text=True,
+                          env={**os.environ, "NO_MKDOCS_2_WARNING": "1"}, check=False)
+    assert done.returncode == 0, f"mkdocs build --strict failed:\n{done.stderr[-4000:]}"
+    return site
