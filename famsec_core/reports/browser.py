@@ -20,10 +20,12 @@ __all__ = ["BROWSER_NAMES", "find_browser", "Rendering", "render"]
 #: Executable names tried, in order.
 BROWSER_NAMES = ("chromium", "chromium-browser", "google-chrome")
 
-# No background traffic: the machines have no network but the package registries.
+# No background traffic: the machines have no network but the package registries. Chromium
+# still asks Google for the time, updates and accounts; no host name resolves, so nothing
+# (not even a DNS query) leaves the machine, whatever the browser or a page asks for.
 _FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
           "--disable-background-networking", "--disable-component-update", "--disable-sync",
-          "--hide-scrollbars")
+          "--hide-scrollbars", "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE localhost")
 
 
 def find_browser() -> str | None:
