@@ -60,6 +60,13 @@ extra:
 hooks:
   - docs_hooks/reference.py
 
+# What `mkdocs serve` (python3 dev.py docs --serve) watches besides docs/ and this file.
+watch:
+  - famsec_core
+  - famsec_pytest
+  - plugins
+  - docs_hooks
+
 plugins:
   - search
   # Search and navigation work from the file system (file://), without a server.

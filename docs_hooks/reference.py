@@ -343,6 +343,9 @@ def _reference_section(nav: list[Any]) -> list[Any]:
 
 
 def on_config(config: Any) -> Any:
+    # `mkdocs serve` runs every event again on each change: read the sources again.
+    reference_pages.cache_clear()
+    _griffe_package.cache_clear()
     section = _reference_section(config["nav"])
     section += [entry for entry in reference_pages().nav if entry not in section]
     return config

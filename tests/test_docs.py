@@ -219,3 +219,16 @@ def test_readme_python_example_runs_one_assessment(capsys: pytest.CaptureFixture
     report = result["mcts depth 3"]  # type: ignore[index]
     assert {f.kind for f in report.factors} == {"x_Q", "x_O"}
     assert "reward range for x_Q" in out and "solver-quality" in out
+
+
+def test_getting_started_examples_run(capsys: pytest.CaptureFixture[str]) -> None:
+    page = (DOCS / "getting-started.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)\n```", page, flags=re.S)
+    assert len(blocks) == 2, "getting-started.md: a first factor, a first assessment"
+    namespace: dict[str, object] = {}
+    for block in blocks:
+        exec(compile(block, "docs/getting-started.md", "exec"), namespace)
+    x_o = namespace["x_o"]
+    assert -1 <= x_o.value <= 1 and x_o.interval is not None  # type: ignore[attr-defined]
+    out = capsys.readouterr().out
+    assert "mcts depth 3" in out and "x_Q" in out
