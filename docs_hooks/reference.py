@@ -92,8 +92,10 @@ def exported(module: str) -> list[str]:
 def _griffe_package(package: str) -> Any:
     import griffe
 
-    return griffe.load(package, search_paths=[str(ROOT)], resolve_aliases=True,
-                       resolve_external=False)
+    # From the sources only (as mkdocstrings reads them), found through the installed
+    # (editable) distribution: never from a runtime object, whose docstring is its type's.
+    return griffe.load(package, resolve_aliases=True, resolve_external=False,
+                       allow_inspection=False)
 
 
 def _griffe_module(module: str) -> Any:

@@ -115,8 +115,8 @@ def _griffe(package: str) -> Any:
     """``package`` as the reference sees it (griffe, with the site's extension)."""
     griffe = pytest.importorskip("griffe")
     extension = _hook_module("griffe_famsec").FamsecDocstrings()
-    return griffe.load(package, search_paths=[str(DOCS.parent)], resolve_aliases=True,
-                       resolve_external=False, extensions=griffe.Extensions(extension))
+    return griffe.load(package, resolve_aliases=True, resolve_external=False,
+                       allow_inspection=False, extensions=griffe.Extensions(extension))
 
 
 def _inventory(site: Path) -> set[str]:

@@ -35,6 +35,7 @@ from famsec_core.values import NOT_UNDERSTOOD as FLAG_NOT_UNDERSTOOD
 
 __all__ = ["MEASURES", "SCALE", "ProfileSharpnessFactor", "sharpness"]
 
+#: The sharpness measures of the reading's profile probabilities (parameter ``measure``).
 MEASURES = ("max-probability", "entropy", "margin")
 NOT_UNDERSTOOD = "not understood"
 

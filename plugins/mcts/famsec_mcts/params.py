@@ -65,6 +65,7 @@ class LeafParam(Param):
         return _LEAF_ALLOWED
 
 
+#: The MCTS solver's declared parameters.
 PARAMS = ParamSpec((
     Param("depth", int, 10, "search depth d_mcts: tree levels plus rollout steps per "
           "simulation", low=1, high=10_000),

@@ -64,8 +64,11 @@ from famsec_core.values import TOO_LITTLE_EVIDENCE
 __all__ = ["KERNELS", "SOLVER_MATCH", "NO_INFORMATION", "SimilarityWeightedFactor",
            "kernel_weights", "parse_scales", "ALL_SOLVERS"]
 
+#: The similarity kernels (parameter ``kernel``).
 KERNELS = ("gaussian", "tricube")
+#: Which past runs count (parameter ``solver_match``): same configuration, same name, any.
 SOLVER_MATCH = ("config", "name", "any")
+#: The label of x_P (value 0) when the similarity-weighted sample count is below min_ess.
 NO_INFORMATION = "no information"
 #: Flag code: no solver was given, so past runs of every solver count.
 ALL_SOLVERS = "all-solvers"

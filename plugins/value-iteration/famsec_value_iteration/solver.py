@@ -27,6 +27,7 @@ from famsec_core.tabular import FactoredLayout, TabularMDP
 __all__ = ["ValueIterationSolver", "ValueIterationPolicy", "NotConvergedWarning",
            "METHODS", "stopping_threshold"]
 
+#: The backup methods (parameter ``method``).
 METHODS = ("auto", "csr", "factored")
 
 _PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))

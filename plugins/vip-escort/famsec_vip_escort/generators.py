@@ -28,6 +28,7 @@ from .networks import Network
 
 __all__ = ["GENERATORS", "generate", "connect_components", "min_nodes"]
 
+#: The random-network generators (parameter ``generator``).
 GENERATORS = ("watts-strogatz", "erdos-renyi", "random-geometric")
 
 WS_K, WS_P = 4, 0.3

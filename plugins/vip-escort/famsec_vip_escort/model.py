@@ -35,6 +35,7 @@ from famsec_core.tabular import readonly_array
 __all__ = ["ACTION_MODES", "Kernels", "build_kernels", "intended_neighbour", "n_actions_for",
            "ro_array"]
 
+#: The action sets (parameter ``actions``): the authors' or the neighbours plus stay.
 ACTION_MODES = ("authors", "neighbours+stay")
 
 

@@ -31,6 +31,7 @@ NETWORK_NAMES = ("original", "medium", "random")
 DEFAULT_N_NODES = 45
 DEFAULT_GENERATOR = "watts-strogatz"
 
+#: The names of the task's feature vector (``features()``), the surrogates' inputs.
 FEATURE_NAMES = (
     "p_trans", "n_nodes", "n_edges", "diameter", "mean_degree", "max_degree",
     "start_exit_distance", "pursuer_exit_distance", "start_pursuer_distance",
