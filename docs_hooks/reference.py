@@ -290,7 +290,9 @@ statuses are on [their own page](../cli.md); how these pages are made is in
 ## Component kinds
 
 Each kind is an abstract class to subclass and a hook to register it with
-([writing a plugin](../plugin-guide.md)); `famsec_register_commands` adds CLI subcommands.
+([writing a plugin](../plugin-guide.md));
+[`famsec_register_commands`][famsec_core.hookspecs.famsec_register_commands] adds CLI
+subcommands.
 
 | kind | interface | hook | built-in |
 |---|---|---|---|
