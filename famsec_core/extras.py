@@ -23,6 +23,7 @@ EXTRAS: Mapping[str, tuple[str, ...]] = {
     "test": ("pytest", "hypothesis", "mdptoolbox"),
     "bench": ("pomdp_py",),
     "lint": ("ruff", "importlinter", "mypy"),
+    "docs": ("mkdocs", "material", "mkdocstrings", "mkdocstrings_handlers.python", "griffe"),
 }
 
 

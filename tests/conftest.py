@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -20,11 +19,12 @@ def docs_site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     given = os.environ.get("FAMSEC_DOCS_SITE")
     if given and (Path(given) / "index.html").is_file():
         return Path(given)
-    mkdocs = Path(sys.executable).with_name("mkdocs")
-    if not mkdocs.exists() and shutil.which("mkdocs") is None:
-        pytest.skip("mkdocs is not installed (pip install -e '.[docs]')")
+    from famsec_core.extras import has_extra
+
+    if not has_extra("docs"):
+        pytest.skip("the docs extra is not installed (pip install -e '.[docs]')")
     site = tmp_path_factory.mktemp("site")
-    done = subprocess.run([str(mkdocs if mkdocs.exists() else "mkdocs"), "build", "--strict",
+    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict",
                            "--site-dir", str(site)], cwd=ROOT, capture_output=True, text=True,
                           env={**os.environ, "NO_MKDOCS_2_WARNING": "1"}, check=False)
     assert done.returncode == 0, f"mkdocs build --strict failed:\n{done.stderr[-4000:]}"

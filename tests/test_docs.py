@@ -129,6 +129,7 @@ def _inventory(site: Path) -> set[str]:
 
 @pytest.mark.parametrize("module", _public_modules())
 def test_every_public_name_has_a_docstring(module: str) -> None:
+    pytest.importorskip("griffe", reason="the docs extra is not installed")
     if module.startswith(("famsec_core", "famsec_pytest")):
         assert hasattr(importlib.import_module(module), "__all__"), \
             f"{module} has no __all__: say which of its names are public"
