@@ -40,7 +40,8 @@ nav:
       - Writing a plugin: plugin-guide.md
       - Visual traces with rerun: rerun.md
       - Gymnasium environments: gymnasium.md
-      # Running on a cluster (distributed.md) and reliability (reliability.md) go here.
+      - Reliability and failures: reliability.md
+      # Running on a cluster (distributed.md) goes here.
       - The documentation site: docs-site.md
   - Built-in components:
       - VIP escort: vip-escort.md

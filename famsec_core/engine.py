@@ -30,6 +30,7 @@ from .errors import ParameterError
 from .integers import check_integer
 from .keys import make_key
 from .progress import Progress, ProgressSpec
+from .resources import EPISODE_BYTES, check_fits, check_workers
 from .simulation_keys import key_is_stable, simulation_key, simulation_spec
 from .store import ResultStore
 from .values import RewardDistribution
@@ -46,7 +47,7 @@ __all__ = [
 ]
 
 #: Upper bound on the episodes of one run (or seeds of :func:`episode_seeds`): a run keeps
-#: every episode's record in memory (some hundred bytes each), so far larger counts are
+#: every episode's columns in memory (some tens of bytes each), so far larger counts are
 #: typing slips that would only end in a memory error.
 MAX_EPISODES = 10**9
 
@@ -109,7 +110,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     """Simulate ``episodes`` episodes of ``solver`` on ``task`` from run seed ``seed``.
 
     Returns a :class:`RewardDistribution` of the undiscounted episode rewards, in
-    episode order, with the :class:`EpisodeRecord` of each episode (with trajectories
+    episode order, with the :class:`EpisodeTable` of the episodes (with trajectories
     and per-decision statistics when ``record``) and a provenance: task and solver
     configuration, seed, episodes, max_steps, record, code versions, wall time, workers.
 
@@ -125,9 +126,10 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     if not isinstance(solver, Solver):
         raise ParameterError(f"solver {solver!r} must be a famsec Solver")
     episodes = check_integer(episodes, "episodes", 1, MAX_EPISODES)
+    check_fits(episodes * EPISODE_BYTES, f"a run of episodes={episodes}")
     seed = check_integer(seed, "seed")
     if workers is not None:
-        workers = check_integer(workers, "workers", 1)
+        workers = check_workers(check_integer(workers, "workers", 1), "workers")
     if executor is not None and not isinstance(executor, Executor):
         raise ParameterError(f"executor {executor!r} must be a concurrent.futures.Executor")
     if not isinstance(record, bool):
@@ -156,8 +158,6 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
         run = run_chunks(task, solver, episodes=episodes, seed=seed, max_steps=max_steps,
                          record=record, workers=workers, executor=executor, bar=bar)
 
-    records = run.records
-    samples = np.fromiter((r.reward for r in records), dtype=float, count=episodes)
     provenance = {
         **spec,
         "wall_time_s": round(time.perf_counter() - t0, 6),
@@ -166,7 +166,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
         "path": run.path,
         "chunks": run.chunks,
     }
-    dist = RewardDistribution.from_samples(samples, provenance=provenance, episodes=records)
+    dist = RewardDistribution.from_table(run.table, provenance=provenance)
     if result_store is not None and key is not None:
         result_store.put_distribution(key, dist)
         dist = _provenance_store(dist, result_store, key, hit=False)

@@ -30,7 +30,7 @@ _MARK = {"passed": "pass", "skipped": "skip", "failed": "FAIL"}
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
-    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
+    """Add the subcommand's arguments to its argparse subparser ``p``."""
     p.add_argument("plugin", nargs="?", metavar="PLUGIN",
                    help="check only this plugin's components (its name in `famsec plugins`)")
     p.add_argument("--profile", choices=("famsec-dev", "famsec-ci"), default="famsec-dev",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..scaffold import KINDS, create_plugin
+from .paths import output_path
 
 __all__ = ["NAME", "HELP", "add_parser", "run"]
 
@@ -15,7 +16,7 @@ HELP = "create something new: `famsec new plugin NAME` scaffolds a plugin distri
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
-    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
+    """Add the subcommand's arguments to its argparse subparser ``p``."""
     sub = p.add_subparsers(dest="what", metavar="WHAT")
     sub.required = True
     plugin = sub.add_parser("plugin", help="a plugin distribution: pyproject with the entry "
@@ -29,7 +30,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     plugin.add_argument("--kinds", default=",".join(KINDS), metavar="KINDS",
                         help=f"comma-separated component kinds to write skeletons for "
                         f"(default: {','.join(KINDS)})")
-    plugin.add_argument("--dir", default=".", metavar="DIR",
+    plugin.add_argument("--dir", default=".", type=output_path, metavar="DIR",
                         help="the folder to create it in (default: the current one)")
 
 

@@ -17,7 +17,7 @@ __all__ = ["NAME", "HELP", "add_parser", "run"]
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
-    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
+    """Add the subcommand's arguments to its argparse subparser ``p``."""
     p.add_argument("--json", action="store_true", help="print a JSON list of objects")
     p.add_argument("--strict", action="store_true",
                    help="exit with status 1 if any plugin failed to load")

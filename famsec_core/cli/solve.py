@@ -35,7 +35,7 @@ def _text(value: Any) -> str:
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
-    """Add the subcommand\'s arguments to its argparse subparser ``p``."""
+    """Add the subcommand's arguments to its argparse subparser ``p``."""
     add_component_arguments(p)
     p.add_argument("--seed", default="0", metavar="S",
                    help="the seed handed to the solver (default 0)")
