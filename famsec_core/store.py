@@ -60,6 +60,7 @@ __all__ = [
 
 #: Environment variable naming the store's root folder.
 STORE_ENV = "FAMSEC_STORE"
+#: The ``format`` recorded in each entry of the store.
 FORMAT = "famsec-store"
 #: 2: the payload is checksummed (entries of version 1 have no checksum and are misses).
 FORMAT_VERSION = 2

@@ -26,11 +26,14 @@ from .paths import NamedPath, check_distinct, declared_paths, input_path, output
 
 __all__ = ["NAME", "HELP", "add_parser", "adaptive_rule", "run"]
 
+#: The subcommand's name: ``famsec NAME``.
 NAME = "run"
+#: Its one-line help, shown by ``famsec --help``.
 HELP = "run an assessment file: every candidate's self-confidence report"
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
+    """Add the subcommand's arguments to its argparse subparser ``p``."""
     p.add_argument("file", type=input_path, metavar="FILE.toml",
                    help="the assessment file (schema 1)")
     p.add_argument("--check", action="store_true",
@@ -91,6 +94,7 @@ def _declared_in(assessment: Assessment, source: str) -> list[NamedPath]:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Run the subcommand on parsed ``args``; return its exit status."""
     parse_workers(args.workers)
     html = check_out_path(args.html, "--html") if args.html is not None else None
     adaptive = adaptive_rule(args)

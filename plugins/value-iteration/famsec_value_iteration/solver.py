@@ -37,6 +37,7 @@ from famsec_core.values import as_column
 __all__ = ["ValueIterationSolver", "ValueIterationPolicy", "NotConvergedWarning",
            "METHODS", "stopping_threshold"]
 
+#: The backup methods (parameter ``method``).
 METHODS = ("auto", "csr", "factored")
 
 _PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
