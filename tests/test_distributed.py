@@ -102,6 +102,22 @@ def test_sweep_gives_the_factor_values_of_a_local_run(dask_client):
     assert remote.reward_range == local.reward_range
 
 
+def test_adaptive_counts_reach_the_count_of_a_local_run(dask_client):
+    # Each batch's runs go to the cluster together, as episodes first .. first + B - 1.
+    from famsec_core.assessment import AdaptiveEpisodes
+
+    swept = _small_sweep()
+    a = attrs.evolve(swept, sweep=attrs.evolve(swept.sweep, grid={"solver.depth": [3]}))
+    rule = AdaptiveEpisodes(1e-4, batch=10, cap=30)
+    local = run_assessment(a, workers=1, progress=False, adaptive=rule)
+    remote = run_assessment(a, scheduler=dask_client, progress=False, adaptive=rule)
+    assert remote.adaptive == local.adaptive
+    assert remote.adaptive.episodes == 30 and remote.adaptive.stopped_by == "cap"
+    assert _factor_values(remote) == _factor_values(local)
+    for c_local, c_remote in zip(local.candidates, remote.candidates, strict=True):
+        _same_runs(c_local.run, c_remote.run)
+
+
 def test_dataset_matches_a_local_build(dask_client):
     kw = {"points": 6, "episodes": 12, "seed": 3, "task_params": {
         k: v for k, v in ORIGINAL.items() if k != "p_trans"},

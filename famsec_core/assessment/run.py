@@ -75,25 +75,16 @@ class _Runner:
     on_run: Callable[[str], Any] | None = None
     scheduler: Any = None
 
-    def simulate(self, task: Task, solver: Solver, label: str, episodes: int | None = None,
-                 first_episode: int = 0, announce: bool = True) -> RewardDistribution:
-        from ..engine import simulate
-
-        run = simulate(task, solver, episodes=episodes or self.episodes, seed=self.seed,
-                       workers=self.workers, executor=self.executor,
-                       scheduler=self.scheduler, store=self.store, progress=self.progress,
-                       first_episode=first_episode)
-        if announce:
-            self.announce(label)
-        return run
-
-    def simulate_all(self, runs: list[tuple[Task, Solver, str, int | None]]
+    def simulate_all(self, runs: list[tuple[Task, Solver, str, int | None]], *,
+                     first_episode: int = 0, announce: bool = True
                      ) -> list[RewardDistribution]:
-        """Every (task, solver, label, episodes) run, in order: one after the other on
-        this machine, or all at once on the dask ``scheduler``."""
+        """Every (task, solver, label, episodes) run from episode ``first_episode``, in
+        order: one after the other on this machine, or all at once on the dask
+        ``scheduler``; ``announce`` tells ``on_run`` each label as its run is ready."""
         from ..engine import SimulationRequest, simulate_many
 
-        requests = [SimulationRequest(task, solver, episodes or self.episodes, self.seed)
+        requests = [SimulationRequest(task, solver, episodes or self.episodes, self.seed,
+                                      first_episode=first_episode)
                     for task, solver, _, episodes in runs]
 
         def tell(i: int, _dist: RewardDistribution) -> None:
@@ -101,7 +92,7 @@ class _Runner:
 
         return simulate_many(requests, workers=self.workers, executor=self.executor,
                              scheduler=self.scheduler, store=self.store,
-                             progress=self.progress, on_result=tell,
+                             progress=self.progress, on_result=tell if announce else None,
                              desc=f"{len(requests)} simulations")
 
     def announce(self, label: str) -> None:
@@ -164,16 +155,19 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
         plan.close()
 
 
-def _simulate(plan: Plan, runner: _Runner) -> _Simulated:
-    """Every run once, with the declared episodes: per point the trusted, then each
-    candidate (all at once on a dask scheduler)."""
+def _simulate(plan: Plan, runner: _Runner, episodes: int | None = None,
+              first_episode: int = 0, announce: bool = True) -> _Simulated:
+    """Every run once, per point the trusted, then each candidate (all at once on a dask
+    scheduler): with the declared episodes, or ``episodes`` each from ``first_episode``
+    (a batch of adaptive counts)."""
     a = plan.assessment
+    trusted_episodes = _trusted_episodes(a) if episodes is None else episodes
     wanted: list[tuple[Task, Solver, str, int | None]] = []
     for point in plan.points:
         if point.trusted is not None:
-            wanted.append((point.task, point.trusted, _trusted_label(a), _trusted_episodes(a)))
-        wanted += [(point.task, c.solver, c.label, None) for c in point.candidates]
-    done = iter(runner.simulate_all(wanted))
+            wanted.append((point.task, point.trusted, _trusted_label(a), trusted_episodes))
+        wanted += [(point.task, c.solver, c.label, episodes) for c in point.candidates]
+    done = iter(runner.simulate_all(wanted, first_episode=first_episode, announce=announce))
     simulated: _Simulated = []
     for point in plan.points:
         trusted = next(done) if point.trusted is not None else None
@@ -214,17 +208,16 @@ def _simulate_adaptive(plan: Plan, runner: _Runner, rule: AdaptiveEpisodes
     current: list[_Simulated] = [[]]
 
     def simulate_batch(first: int, size: int) -> list[float | None]:
+        batch = _simulate(plan, runner, size, first, announce=False)
         simulated: _Simulated = []
-        for i, point in enumerate(plan.points):
+        for i, (point, trusted_batch, cand_batches) in enumerate(batch):
             trusted = None
-            if point.trusted is not None:
-                trusted_parts[i].append(runner.simulate(
-                    point.task, point.trusted, _trusted_label(a), size, first, announce=False))
+            if trusted_batch is not None:
+                trusted_parts[i].append(trusted_batch)
                 trusted = join_batches(trusted_parts[i])
             cands = []
-            for j, c in enumerate(point.candidates):
-                cand_parts[i][j].append(runner.simulate(point.task, c.solver, c.label, size,
-                                                        first, announce=False))
+            for j, (c, run) in enumerate(cand_batches):
+                cand_parts[i][j].append(run)
                 cands.append((c, join_batches(cand_parts[i][j])))
             simulated.append((point, trusted, cands))
         current[0] = simulated
