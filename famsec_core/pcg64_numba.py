@@ -5,11 +5,12 @@ itself does not require). Two forms of the same stream, both equal to what
 ``numpy.random.Generator.random()`` returns for the generator the state came from, bit
 for bit:
 
-- :func:`next_double_in_place` steps a state held in a ``uint64[4]`` array (one row of
-  ``EpisodeSeeds.pcg64_states()``) in place::
+- :func:`next_double_in_place` steps a state held in a ``uint64[4]`` array (one stream of
+  one episode, e.g. a row of ``stream_states(seeds)[:, k]``) in place::
 
-      states = seeds.pcg64_states()             # one row per episode
-      u = next_double_in_place(states[i])       # == default_rng(seeds[i]).random()
+      states = stream_states(seeds)             # (episodes, streams, 4)
+      u = next_double_in_place(states[i, 0])    # episode i's environment stream:
+      # == episode_streams(seeds[i]).environment.random()
 
 - :func:`next_double_from_words` threads the state through local values, ``(hi, lo, u) =
   next_double_from_words(hi, lo, inc_hi, inc_lo)``, for innermost loops (MCTS search)
@@ -17,9 +18,9 @@ for bit:
 
 State words: ``(state_hi, state_lo, inc_hi, inc_lo)``: PCG64's 128-bit LCG state and
 increment. The 64 x 64 -> 128-bit product is one LLVM ``mul i128`` (:func:`mul128`).
-A compiled episode runner that draws this way matches the engine's Python path draw for
-draw, without building a numpy Generator per episode (about 30 us each, plus about 20 us
-to pass one into a jitted function).
+A compiled episode runner that draws each stream this way matches the engine's Python
+path draw for draw, without building numpy Generators per episode (about 30 us each,
+plus about 20 us to pass one into a jitted function).
 """
 
 from __future__ import annotations
