@@ -98,15 +98,14 @@ def default_root() -> Path:
 
 def _check_consistent(dist: RewardDistribution, payload: Any) -> None:
     """ValueError unless a stored distribution agrees with itself: its samples with the
-    episode count of its provenance and with its episode records, its outcome totals with
-    the records, its mean with its samples."""
+    episode count of its provenance, its outcome totals with its episode table, its mean
+    with its samples (the table's size against the samples is checked by
+    :class:`RewardDistribution` itself)."""
     n = dist.n
     stated = dist.provenance.get("episodes")
     if isinstance(stated, int) and stated != n:
         raise ValueError(f"it holds {n} samples for a run of {stated} episodes")
     if dist.table is not None:
-        if dist.table.n != n:
-            raise ValueError(f"it holds {dist.table.n} episodes in its table for {n} samples")
         outcomes = payload.get("outcomes") if isinstance(payload, Mapping) else None
         if outcomes is not None and outcomes != dist.outcome_counts():
             raise ValueError(f"its outcome totals {outcomes} disagree with its episode "
@@ -268,8 +267,6 @@ class ResultStore:
                                  f"reads ({FORMAT_VERSION})")
             if doc.get("namespace") != namespace or doc.get("key") != key:
                 raise ValueError(f"it holds {doc.get('namespace')!r}/{doc.get('key')!r}")
-            if "payload" not in doc:
-                raise ValueError("it has no payload")
         except FileNotFoundError:
             return None
         except _READ_ERRORS as exc:
@@ -295,8 +292,9 @@ class ResultStore:
     def get_distribution(self, key: str) -> RewardDistribution | None:
         """The distribution stored under ``key``, or None (a corrupt entry is a miss).
 
-        Entries written before episode tables (a list of episode records) are read too;
-        one that cannot be read is reported as a miss to be recomputed.
+        Entries written before store format 2 (no checksum; their episodes a list of
+        records) are misses, recomputed once; any entry that cannot be read is reported in
+        one warning line as a miss to be recomputed.
         """
         for path in self._existing(DISTRIBUTIONS, key):
             doc = self._read(path, DISTRIBUTIONS, key)

@@ -68,6 +68,11 @@ def test_runs_are_paired_when_provenance_shows_one_seed_and_episode_count():
     assert not bs.runs_are_paired(a, _run([0.0, 2.0, 5.0, 1.0], seed=4, episodes=4))
     assert not bs.runs_are_paired(a, _run([0.0, 2.0, 5.0]))          # e.g. read from a file
     assert not bs.runs_are_paired(a, _run([0.0, 2.0, 5.0], seed=True, episodes=3))
+    # a batch of a longer run (episodes 3 .. 5) faced other draws than episodes 0 .. 2
+    assert not bs.runs_are_paired(a, _run([0.0, 2.0, 5.0], seed=4, episodes=3,
+                                          first_episode=3))
+    assert bs.runs_are_paired(_run([1.0, 2.0, 3.0], seed=4, episodes=3, first_episode=3),
+                              _run([0.0, 2.0, 5.0], seed=4, episodes=3, first_episode=3))
     from famsec_core import RewardDistribution
 
     summary = RewardDistribution.gaussian(1.0, 1.0, provenance={"seed": 4, "episodes": 3})

@@ -69,8 +69,9 @@ def bootstrap_rngs(seed: int, streams: int) -> list[np.random.Generator]:
 
 def runs_are_paired(a: RewardDistribution, b: RewardDistribution) -> bool:
     """Whether two runs form a paired design: both keep their episode samples, and their
-    provenance shows the same run seed and the same number of episodes (so episode ``i``
-    of each faced the same environment and world draws)."""
+    provenance shows the same run seed, the same number of episodes and the same first
+    episode (0 unless a batch of a longer run), so episode ``i`` of each faced the same
+    environment and world draws."""
     if a.samples is None or b.samples is None or a.n != b.n:
         return False
     pa, pb = a.provenance, b.provenance
@@ -78,7 +79,8 @@ def runs_are_paired(a: RewardDistribution, b: RewardDistribution) -> bool:
     if not all(isinstance(p.get(k), int) and not isinstance(p.get(k), bool)
                for p in (pa, pb) for k in keys):
         return False
-    return all(pa[k] == pb[k] for k in keys) and pa["episodes"] == a.n
+    return (all(pa[k] == pb[k] for k in keys) and pa["episodes"] == a.n
+            and pa.get("first_episode", 0) == pb.get("first_episode", 0))
 
 
 def bootstrap(statistic: Callable[..., np.ndarray], sizes: Sequence[int], resamples: int,
