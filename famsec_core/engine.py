@@ -272,6 +272,8 @@ def simulate_many(requests: Sequence[SimulationRequest], *, workers: int | None 
             raise ParameterError(f"request {r!r} must be a famsec SimulationRequest")
     checked_runs = [_check_run(r.task, r.solver, r.episodes, r.seed, r.record)
                     for r in requests]
+    firsts = [_check_first(r.first_episode, episodes)
+              for r, (episodes, _, _) in zip(requests, checked_runs, strict=True)]
     workers, checked = _check_how(workers, executor, scheduler, progress, sink)
     if on_result is not None and not callable(on_result):
         raise ParameterError(f"on_result {on_result!r} must be a callable f(i, distribution)")
@@ -287,8 +289,6 @@ def simulate_many(requests: Sequence[SimulationRequest], *, workers: int | None 
                 on_result(i, dist)
         return out  # type: ignore[return-value]
     result_store = _as_store(store)
-    firsts = [_check_first(r.first_episode, episodes)
-              for r, (episodes, _, _) in zip(requests, checked_runs, strict=True)]
     specs = [simulation_spec(r.task, r.solver, seed=seed, episodes=episodes, record=r.record,
                              first_episode=first)
              for r, (episodes, seed, _), first in zip(requests, checked_runs, firsts,

@@ -658,3 +658,15 @@ def test_policy_draws_do_not_move_the_environment():
     assert np.array_equal(drawing.samples, still.samples)
     other = simulate(task, ConstantSolver(action=0), episodes=200, seed=5, workers=1)
     assert not np.array_equal(other.samples, still.samples)
+
+
+def test_simulate_many_checks_every_request_before_running_any() -> None:
+    # A bad first_episode on the last request stops the batch before the first one runs.
+    reqs = [engine.SimulationRequest(ChainTask(), EpsilonSolver(), 5, seed=0),
+            engine.SimulationRequest(ChainTask(), EpsilonSolver(), 5, seed=0,
+                                     first_episode=-1)]
+    ran: list[int] = []
+    with pytest.raises(ParameterError, match="first_episode"):
+        engine.simulate_many(reqs, workers=1, progress=False,
+                             on_result=lambda i, _d: ran.append(i))
+    assert ran == []
