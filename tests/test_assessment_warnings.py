@@ -50,5 +50,4 @@ def test_famsec_factor_prints_each_flag_as_a_warning(capsys) -> None:  # type: i
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].startswith("x_Q (solver-quality) = 0.6842")
     assert lines[1] == ("warning: the rewards are not Gaussian enough for x_Q's Gaussian form: "
-                        "it gives 0.684, the empirical form 0.278 (they differ by 0.406 > 0.1) "
-                        "(non-gaussian)")
+                        "it gives 0.684, the empirical form 0.278 (they differ by 0.406 > 0.1)")

@@ -231,5 +231,5 @@ def run(args: argparse.Namespace) -> int:
               f"{result.interval.high:.4f}]" if result.interval else "")
         print(f"{result.kind} ({result.factor}) = {result.value:.4f}  {result.label}{iv}")
         for flag in result.flags:  # what changes the number's meaning is never JSON-only
-            print(f"warning: {flag.message} ({flag.code})")
+            print(f"warning: {flag.message}")
     return 0
