@@ -493,17 +493,16 @@ def test_range_excluding_every_reward_is_flagged_in_the_table(files: Path, famse
                            f"{files}/r2.txt", "--reward-range", "100", "200"])
     out = famsec.out
     assert status == 0
-    # the flag the factor gives these rewards is in the printed result, not only in --json
-    from famsec_core.cli.reward_files import read_rewards
+    # every flag of the result (its --json form) is printed too, one warning line each
+    import json
 
-    result = fc.create("factor", "x_Q").assess(fc.SolverQualityEvidence(
-        candidate=fc.RewardDistribution.from_samples(read_rewards(str(files / "r2.txt"))),
-        trusted=fc.RewardDistribution.from_samples(read_rewards(str(files / "r.txt"))),
-        reward_range=fc.RewardRange(100.0, 200.0)))
-    flags = [f for f in result.flags if f.code == "range-excludes-rewards"]
-    assert flags  # one per solver whose rewards the range excludes
+    argv = ["factor", "x_Q", "--trusted", f"{files}/r.txt", "--candidate", f"{files}/r2.txt",
+            "--reward-range", "100", "200"]
+    status, _, _ = famsec([*argv, "--json"])
+    flags = json.loads(famsec.out)["flags"]
+    assert "range-excludes-rewards" in {f["code"] for f in flags}
     for flag in flags:
-        assert f"warning: {flag.message}" in out.splitlines(), out
+        assert f"warning: {flag['message']}" in out.splitlines(), out
 
 
 def test_one_outcome_episode_is_flagged_and_has_no_interval(files: Path) -> None:
