@@ -19,7 +19,14 @@ from typing import Any
 
 import numpy as np
 
-from famsec_core import Param, ParameterError, ParamSpec, Policy, Solver, Task
+from famsec_core import (
+    Param,
+    ParamSpec,
+    Policy,
+    Solver,
+    Task,
+    require_support,
+)
 
 from .task import GymEnvTask
 
@@ -158,9 +165,7 @@ class ScriptedSolver(Solver):
         return self.refusal(task) is None
 
     def solve(self, task: Task, seed: int) -> Policy:
-        why = self.refusal(task)
-        if why is not None:
-            raise ParameterError(why)
+        require_support(self, task)
         path = self.options["policy"]
         function = load_function(path) if path is not None else None
         observe = task.observation if isinstance(task, GymEnvTask) else _same

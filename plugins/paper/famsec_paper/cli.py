@@ -36,7 +36,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .experiments import reproduce
+    from .experiments import check_request, reproduce
     from .tables import comparison_table
 
     missing = missing_modules("figures")
@@ -44,6 +44,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"famsec: note: no figures will be drawn: {', '.join(missing)} is not "
               "installed (pip install 'famsec[figures]')", file=sys.stderr)
     seed = parse_int(args.seed, "--seed")
+    # Every value checked before a cluster is started or reached (reproduce checks again).
+    check_request(args.experiments, args.preset, args.out, None, args.rerun,
+                  surrogate=args.surrogate, seed=seed)
     with execution(args) as where:
         result = reproduce(args.experiments, preset_name=args.preset, out=args.out,
                            workers=where.workers, scheduler=where.client, seed=seed,

@@ -151,6 +151,18 @@ def test_cli_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     assert not (tmp_path / "o").exists() and not (tmp_path / "s").exists()
 
 
+def test_cli_bad_input_stops_before_a_cluster_is_started(tmp_path, capsys, monkeypatch):
+    import famsec_paper.cli as paper_cli
+
+    def no_cluster(*_args, **_kwargs):
+        raise AssertionError("a cluster was started for a request that fails its checks")
+
+    monkeypatch.setattr(paper_cli, "execution", no_cluster)
+    code = main(["reproduce", "7", "--scheduler", "local:2", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "unknown experiment '7'" in err[0]
+
+
 def test_cli_bad_numbers_are_one_line(tmp_path, capsys):
     for flag, value in (("--workers", "two"), ("--seed", "-1"), ("--workers", "0")):
         code = main(["reproduce", "1", flag, value, "--out", str(tmp_path / "o"),
