@@ -230,7 +230,7 @@ def _split(lo: int, hi: int, parts: int) -> list[tuple[int, int]]:
 
 
 class _Runner:
-    """Runs the chunks of one simulation and collects records in episode order."""
+    """Runs the chunks of one simulation and collects their tables in episode order."""
 
     def __init__(self, task: Task, solver: Solver, job: _Job, episodes: int,
                  bar: Progress, start: int = 0) -> None:

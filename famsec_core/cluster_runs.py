@@ -3,15 +3,16 @@
 Each simulation of a batch (a *setting*: task, solver, episodes, seed) is cut into
 contiguous chunks of episodes, and each chunk is one dask task that carries everything it
 needs: the pickled task and solver, the run seed and its episode range (a worker keeps the
-tasks it unpickled, so a sweep's settings on one task share it as they do locally). Its result
-therefore depends on its arguments alone (episode ``i`` draws from the ``i``-th stream
-spawned from the run seed, wherever it runs). Tasks are submitted with unique keys and
-``pure=False``: dask's pure keys would compute identical arguments once. The results come
-back as the engine's chunks (episode tables); a setting is handed to ``on_done`` as soon as its last
-chunk is in (the caller writes the result store, so workers need no shared disk). A worker
-that dies mid-task has its tasks rerun by dask elsewhere, with the same result. Every
-chunk also returns the code fingerprints of the worker, and a worker running other code
-than this process stops the run (its numbers would not be this code's).
+tasks it unpickled, so a sweep's settings on one task share it as they do locally). Its
+result therefore depends on its arguments alone (episode ``i`` draws from the three
+streams of the ``i``-th seed sequence spawned from the run seed, wherever it runs). Tasks
+are submitted with unique keys and ``pure=False``: dask's pure keys would compute
+identical arguments once. The results come back as the engine's chunks (episode tables); a
+setting is handed to ``on_done`` as soon as its last chunk is in (the caller writes the
+result store, so workers need no shared disk). A worker that dies mid-task has its tasks
+rerun by dask elsewhere, with the same result. Every chunk also returns the code
+fingerprints of the worker, and a worker running other code than this process stops the
+run (its numbers would not be this code's).
 """
 
 from __future__ import annotations
@@ -100,7 +101,7 @@ def _task_from(blob: bytes) -> Task:
 
 def _cluster_chunk(job: _Job, lo: int, hi: int, task_blob: bytes, solver_blob: bytes
                    ) -> tuple[tuple[int, EpisodeTable, str], Mapping[str, Any]]:
-    """A chunk on a dask worker: its packed records and the worker's code fingerprints."""
+    """A chunk on a dask worker: its episode table and the worker's code fingerprints."""
     try:
         task, solver = _task_from(task_blob), pickle.loads(solver_blob)
     except (ImportError, AttributeError) as exc:
@@ -125,7 +126,7 @@ def run_on_cluster(client: Any, runs: Sequence[ClusterRun], *, bar: Progress,
                    on_done: Callable[[int, ChunkedRun, float], Any]) -> None:
     """Simulate every setting of ``runs`` on ``client``'s cluster.
 
-    ``on_done(i, run, seconds)`` receives setting ``i``'s records (in episode order) as
+    ``on_done(i, run, seconds)`` receives setting ``i``'s run (its table in episode order) as
     soon as its last chunk arrives, with the seconds since the batch was submitted;
     ``bar`` advances by each chunk's episodes as it arrives.
     """

@@ -11,7 +11,8 @@ same seed face the same environment draws (a paired design).
 This module is the engine's public API: :func:`simulate`, :func:`simulate_many` (a batch,
 e.g. a sweep's settings, on a dask cluster at once), :func:`episode_seeds`,
 :func:`outcome_counts`, the :class:`RunSink` protocol, and, from the modules that hold
-them, :func:`~famsec_core.episode_runner.run_episode` (the Python path) and the cache
+them, :func:`~famsec_core.episode_runner.run_episode` (one episode of the Python path,
+whose chunks :func:`~famsec_core.episode_runner.run_python_episodes` fills) and the cache
 keys (:mod:`famsec_core.simulation_keys`). Where the chunks of a run execute (in-process,
 forked workers, an executor; the pilot) is :mod:`famsec_core.chunk_runner`; on a dask
 cluster, :mod:`famsec_core.cluster_runs`.

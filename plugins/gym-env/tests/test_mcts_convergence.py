@@ -7,9 +7,10 @@ rate p, and the distance between two of them (Kolmogorov-Smirnov, or total varia
 an episode (``reuse_tree``; without it the sparse goal is found far more slowly), discount
 0.99 and exploration 1. Each run is seeded (seed 0), so the numbers are fixed; the
 tolerance says how far they may be from what they show: every step up in depth and
-iterations must close the gap by at least two standard errors of the difference, and
-(slow version) the largest search must come within three standard errors (about 0.1) of
-value iteration.
+iterations must close the gap by at least two standard errors of the difference (in the
+slow version every step but the last, which starts near value iteration and need only not
+widen the gap), and (slow version) the largest search must come within three standard
+errors (about 0.1) of value iteration.
 """
 
 from __future__ import annotations
