@@ -47,7 +47,13 @@ from famsec_core.cli.helpers import (
     print_json,
     run_one_candidate,
 )
-from famsec_core.cli.paths import input_path, update_path
+from famsec_core.cli.paths import (
+    NamedPath,
+    check_distinct,
+    check_writable,
+    declared_paths,
+    input_path,
+)
 
 __all__ = ["NAME", "HELP", "DEFAULT_TASK", "DEFAULT_INTERPRETER", "OPTIONS", "add_parser",
            "assessment_of", "run"]
@@ -114,7 +120,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--world-param", action="append", default=[], metavar="KEY=VALUE",
                    help="how the simulated world differs from the model, e.g. p_trans=0.7 "
                         "(repeatable; with --simulate-observations)")
-    p.add_argument("--history", type=update_path, metavar="FILE",
+    p.add_argument("--history", type=input_path, metavar="FILE",
                    help="a history file of past runs for x_P")
     p.add_argument("--record-history", action="store_true",
                    help="append the candidate's run to --history after x_P is assessed "
@@ -144,6 +150,14 @@ def _check_combinations(args: argparse.Namespace) -> None:
         raise ParameterError("--world-param goes with --simulate-observations N")
     if args.record_history and not args.history:
         raise ParameterError("--record-history needs --history FILE")
+    if args.record_history:
+        # --history is read, and with --record-history written too: checked as such
+        # against every other path of the command before any work.
+        declared = getattr(args, "_paths", None) or declared_paths(args)
+        paths = [p for p in declared if p.option not in ("--history", "history")]
+        paths.append(NamedPath("--history", str(args.history), "update"))
+        check_distinct(paths)
+        check_writable(paths)
     if args.interpreter is not None and args.command is None:
         raise ParameterError("--interpreter goes with --command TEXT")
 

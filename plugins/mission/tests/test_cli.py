@@ -211,3 +211,17 @@ def test_the_same_mission_gives_an_equal_report(tmp_path, capsys, command) -> No
         assert main(argv) == 0
         reports.append(SelfConfidenceReport.from_json(json.loads(capsys.readouterr().out)))
     assert reports[0] == reports[1]  # served by the store the second time, other workers
+
+
+def test_history_is_written_only_with_record_history(tmp_path) -> None:
+    # Read alone, --history is an input (a history in a read-only place, or the same file
+    # as another input, is fine); with --record-history it is checked as written too.
+    from famsec_core.cli import build_parser
+    from famsec_core.cli.paths import declared_paths
+
+    h = str(tmp_path / "past.db")
+    args = build_parser().parse_args(["mission", "--solver", "mcts", "--history", h])
+    roles = {p.option: p.role for p in declared_paths(args)}
+    assert roles["history"] == "input"
+    assert main(["mission", "--solver", "mcts", "--observations", h, "--history", h,
+                 "--record-history"]) == 2
