@@ -69,8 +69,9 @@ REWARDS_OUTSIDE_RANGE = "rewards-outside-range"
 #: The constants of the q -> x_Q mapping (the authors' code's alpha, L, k) and the sigma floor.
 MAPPING_PARAMS = (
     Param("alpha", float, 0.5, "exponent of f = |dmu| / r in q", low=0, high=10),
-    Param("L", float, 2.0, "numerator of the logistic: x_Q lies in (0, L), L/2 = as good",
-          low=0, high=1e6, low_open=True),
+    Param("L", float, 2.0, "numerator of the logistic: x_Q lies in (0, L), L/2 = as good; "
+          "at most 2, so x_Q stays in the kind's range (0, 2)", low=0, high=2.0,
+          low_open=True),
     Param("k", float, 5.0, "logistic slope: x_Q = L / (1 + exp(-k q)) (the authors' code "
           "multiplies by 5)", low=0, high=1e6, low_open=True),
     Param("sigma_floor", float, 1e-6, "each sigma is floored at sigma_floor * r",

@@ -90,3 +90,10 @@ def test_docs_list_every_parameter_as_declared(cls):
     assert f"`{cls.name}`" in text
     for row in cls.params.markdown().splitlines()[2:]:
         assert row in text, f"docs/solver-quality.md lacks or misstates: {row}"
+
+
+def test_an_L_above_2_is_refused_so_x_q_stays_in_its_kinds_range():
+    # x_Q = L / (1 + exp(-k q)) lies in (0, L); the kind's range is (0, 2).
+    with pytest.raises(fc.ParameterError, match="L"):
+        fc.create("factor", "x_Q", L=3.0)
+    assert fc.create("factor", "x_Q", L=2.0).options["L"] == 2.0
