@@ -24,7 +24,9 @@ from .components import (
     Surrogate,
     SurrogatePrediction,
     Task,
+    observability_refusal,
     require_support,
+    support_refusal,
 )
 from .engine import RunSink, episode_seeds, run_episode, simulate, simulation_key
 from .errors import (
@@ -66,6 +68,7 @@ from .tabular_model import TabularTransitionModel
 from .values import (
     FACTOR_KINDS,
     EpisodeRecord,
+    EpisodeStart,
     EpisodeTable,
     FactorResult,
     Flag,
@@ -93,7 +96,8 @@ __version__ = _version()
 __all__ = [
     "COMPONENT_KINDS", "FACTOR_KINDS", "Component", "Task", "Policy", "Solver", "Surrogate",
     "SurrogatePrediction", "Factor", "Interpreter", "Recorder", "Features", "TabularMDP",
-    "Param", "ParamSpec", "RewardRange", "RewardDistribution", "EpisodeRecord", "EpisodeTable",
+    "Param", "ParamSpec", "RewardRange", "RewardDistribution", "EpisodeRecord", "EpisodeStart",
+    "EpisodeTable",
     "Interval",
     "VerbalScale", "Flag", "FactorResult", "SelfConfidenceReport", "SurrogateEstimate",
     "Evidence", "SolverQualityEvidence", "OutcomeEvidence", "Transition", "TransitionModel",
@@ -102,7 +106,7 @@ __all__ = [
     "Interpretation", "InterpretationEvidence",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError", "ConformanceError",
-    "UnsupportedTaskError", "require_support",
+    "UnsupportedTaskError", "require_support", "support_refusal", "observability_refusal",
     "hookimpl", "Registry", "Registrar", "get_registry", "load_registry", "reset_registry",
     "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",

@@ -12,6 +12,7 @@ cached results.
 from __future__ import annotations
 
 import abc
+import functools
 from collections.abc import Hashable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -45,13 +46,20 @@ __all__ = [
     "Surrogate",
     "Factor",
     "Interpreter",
+    "ACTS_ON",
+    "observability_refusal",
     "require_support",
+    "support_refusal",
 ]
 
 #: Component kinds, each with its own registration hook ``famsec_register_<kind>s``.
 COMPONENT_KINDS = ("task", "solver", "surrogate", "factor", "interpreter", "recorder")
 
 State = Hashable
+Observation = Hashable
+
+#: What a solver's policies act on (:attr:`Solver.acts_on`).
+ACTS_ON = ("state", "observation", "true-state")
 
 
 class Component(abc.ABC):
@@ -137,9 +145,18 @@ class Task(Component):
     :mod:`famsec_core.tabular`) lets generic and compiled solver paths give identical
     trajectories, and lets two solvers run with the same seed face the same draws.
     :meth:`sample_initial_state` receives the *world* stream.
+
+    Partial observability: a task whose agent does not see the whole state sets
+    ``fully_observed = False`` and overrides :meth:`initial_observation` and
+    :meth:`observe` (what the agent observes at the start and after each step that does
+    not end the episode, drawn from the *world* stream). Fully observed tasks keep the
+    defaults: the observation is the state and the engine makes no extra call.
     """
 
     kind = "task"
+    #: False when the agent does not see the whole state (it sees :meth:`observe`'s
+    #: observations); solvers whose ``acts_on`` is ``"state"`` are refused then.
+    fully_observed: ClassVar[bool] = True
     #: The labels :meth:`outcome` can return (e.g. ``("exit", "caught", "timeout")``), so
     #: reports can show a zero count for an outcome that never happened.
     outcomes: ClassVar[tuple[str, ...]] = ()
@@ -176,6 +193,23 @@ class Task(Component):
         rng.random()
         return self.initial_state()
 
+    def initial_observation(self, state: State) -> Observation:
+        """What the agent observes at the start of an episode in ``state`` (default: the
+        state). Called once per episode of a partially observed task; draws nothing."""
+        return state
+
+    def observe(self, state: State, action: int, next_state: State,
+                rng: np.random.Generator) -> Observation:
+        """What the agent observes after ``action`` took ``state`` to ``next_state`` in a
+        step that did not end the episode (default: ``next_state``).
+
+        ``rng`` is the episode's *world* stream. The engine calls it after every step of
+        a partially observed task whose ``step`` returned ``terminal`` False (the last
+        step before the step limit included) and never after a terminal step: a step
+        that ends the episode gives no observation.
+        """
+        return next_state
+
     def cannot_simulate(self) -> str | None:
         """Why :meth:`step` cannot be called from any state this task produced, or None.
 
@@ -210,15 +244,30 @@ class Task(Component):
 
 
 class Policy(abc.ABC):
-    """Picks an action for a state; may plan online (MCTS) using ``rng``."""
+    """Picks an action for what it is shown; may plan online (MCTS) using ``rng``.
+
+    ``act`` receives the observation (the state itself on a fully observed task, or when
+    the policy's solver ``acts_on`` ``"state"`` or ``"true-state"``). A policy that keeps
+    a belief updates it inside ``act`` from its own previous action and the new
+    observation, and exposes it through :meth:`belief`.
+    """
 
     @abc.abstractmethod
     def act(self, state: State, rng: np.random.Generator) -> int:
-        """The action to take in ``state``; ``rng`` is the episode's *policy* stream (every
-        draw the policy makes, its planning simulations included, comes from it)."""
+        """The action to take on ``state`` (an observation, see the class docstring);
+        ``rng`` is the episode's *policy* stream (every draw the policy makes, its
+        planning simulations included, comes from it)."""
 
     def reset(self) -> None:  # noqa: B027 - optional hook
         """Forget per-episode memory (called before each episode)."""
+
+    def start(self, belief: np.ndarray) -> None:  # noqa: B027 - optional hook
+        """Begin the episode from ``belief`` (called after :meth:`reset` when an episode
+        starts from a given belief, :class:`~famsec_core.values.EpisodeStart`)."""
+
+    def belief(self) -> np.ndarray | None:
+        """The belief the policy acts on (recorded per decision), or None (default)."""
+        return None
 
     def last_decision(self) -> Mapping[str, Any] | None:
         """Statistics of the most recent :meth:`act` call (e.g. root Q values), if any."""
@@ -239,6 +288,24 @@ class Solver(Component):
     """
 
     kind = "solver"
+    #: What its policies act on: ``"state"`` (the full state; refused on a task with
+    #: ``fully_observed`` False), ``"observation"`` (what the task lets the agent observe,
+    #: which is the state on a fully observed task) or ``"true-state"`` (a reference shown
+    #: the hidden state even on a partially observed task, e.g. a clairvoyant policy).
+    acts_on: ClassVar[str] = "state"
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        acts = cls.__dict__.get("acts_on")
+        if acts is not None and acts not in ACTS_ON:
+            raise TypeError(f"{cls.__name__}.acts_on = {acts!r}; expected one of {ACTS_ON}")
+        # The observability check comes first in every override of these methods, so
+        # no solver can accept a task its policies cannot act on (``solve`` is checked
+        # by require_support, which the engine, the CLI and assessments call first).
+        for name in ("supports", "refusal"):
+            method = cls.__dict__.get(name)
+            if method is not None and not getattr(method, "_checks_observability", False):
+                setattr(cls, name, _observability_first(name, method))
 
     @abc.abstractmethod
     def solve(self, task: Task, seed: int) -> Policy:
@@ -248,16 +315,23 @@ class Solver(Component):
         """Whether this solver can solve ``task`` (e.g. False without a tabular export).
 
         ``solve`` on an unsupported task raises a FamsecError; callers that sweep over
-        solvers and tasks (the conformance suite) skip unsupported pairs.
+        solvers and tasks (the conformance suite) skip unsupported pairs. False on a
+        partially observed task for a solver that ``acts_on`` ``"state"``, whatever the
+        override.
         """
-        return True
+        return observability_refusal(self, task) is None
 
     def refusal(self, task: Task) -> str | None:
         """Why this solver cannot solve ``task`` (one line), or None when it can.
 
         Default: None when :meth:`supports` is True, else a generic line. A solver that
         knows why overrides this (and makes ``supports`` ``refusal(task) is None``).
+        Whatever the override, a solver that ``acts_on`` ``"state"`` refuses a task with
+        ``fully_observed`` False first (:func:`observability_refusal`).
         """
+        why = observability_refusal(self, task)
+        if why is not None:
+            return why
         if self.supports(task):
             return None
         return f"{self.label()} cannot solve {task.label()}"
@@ -280,14 +354,49 @@ class Solver(Component):
         return None
 
 
+def observability_refusal(solver: Solver, task: Task) -> str | None:
+    """Why ``solver``'s policies cannot act on ``task``'s observations (one line), or None.
+
+    A solver that ``acts_on`` ``"state"`` cannot solve a task with ``fully_observed``
+    False: its policies would need the hidden state.
+    """
+    if task.fully_observed or solver.acts_on != "state":
+        return None
+    return (f"{solver.label()} acts on the full state, and {task.label()} is partially "
+            "observed (its agent sees observations only); use a solver that acts on "
+            "observations")
+
+
+def support_refusal(solver: Solver, task: Task) -> str | None:
+    """Why ``solver`` cannot solve ``task``: :func:`observability_refusal` first, then the
+    solver's own :meth:`Solver.refusal`; None when it can."""
+    return observability_refusal(solver, task) or solver.refusal(task)
+
+
 def require_support(solver: Solver, task: Task) -> None:
-    """Raise :class:`~famsec_core.errors.UnsupportedTaskError` (the solver's
-    :meth:`Solver.refusal`) when ``solver`` cannot solve ``task``; checked before any work."""
+    """Raise :class:`~famsec_core.errors.UnsupportedTaskError` (:func:`support_refusal`)
+    when ``solver`` cannot solve ``task``; checked before any work."""
     from .errors import UnsupportedTaskError
 
-    why = solver.refusal(task)
+    why = support_refusal(solver, task)
     if why is not None:
         raise UnsupportedTaskError(why)
+
+
+def _observability_first(name: str, method: Any) -> Any:
+    """``method`` (a Solver subclass's ``supports`` or ``refusal``) preceded by
+    :func:`observability_refusal`."""
+    if name == "supports":
+        def supports(self: Solver, task: Task) -> bool:
+            return observability_refusal(self, task) is None and bool(method(self, task))
+        wrapped: Any = supports
+    else:
+        def refusal(self: Solver, task: Task) -> str | None:
+            return observability_refusal(self, task) or method(self, task)
+        wrapped = refusal
+    functools.update_wrapper(wrapped, method)
+    wrapped._checks_observability = True
+    return wrapped
 
 
 def _bool_array(values: Any) -> np.ndarray:

@@ -20,6 +20,13 @@ the world's later draws do not move.
 A task may attach a :class:`FactoredLayout` to its export (``TabularMDP.factored``): a
 declared structure (states as pairs of independently moving parts) that solvers may
 exploit; every solver must give the same answers without it.
+
+A partially observed task's export carries what its agent observes: an
+``observation_model`` (a :class:`~famsec_core.observation_model.SensorObservationModel`
+over the factored layout's uncontrolled part, node indices ``0 .. n_uncontrolled - 1``;
+the controlled part is observed exactly) and optionally the agent's prior over states,
+``agent_prior`` (None: the agent's prior is the initial distribution, or the fixed
+initial state).
 """
 
 from __future__ import annotations
@@ -32,6 +39,7 @@ import numpy as np
 
 from .converters import bool_array, float64_array, int64_array
 from .errors import EvidenceError
+from .observation_model import SensorObservationModel
 
 __all__ = ["TabularMDP", "FactoredLayout", "sample_row", "readonly_array"]
 
@@ -139,6 +147,8 @@ class TabularMDP:
     exploit it (value iteration's factored backup); a solver recognises it by type and
     ignores it otherwise. Construction checks that its sizes and terminal mask agree
     with the export; :meth:`check` also compares its rows with the CSR rows.
+    ``observation_model`` and ``agent_prior`` describe a partially observed task (module
+    docstring); the model needs ``factored`` and one node per uncontrolled index.
     """
 
     n_states: int
@@ -156,6 +166,13 @@ class TabularMDP:
         default=None, repr=False,
         validator=attrs.validators.optional(attrs.validators.instance_of(FactoredLayout)))
     initial_distribution: np.ndarray | None = attrs.field(
+        default=None, repr=False,
+        converter=attrs.converters.optional(float64_array))
+    observation_model: SensorObservationModel | None = attrs.field(
+        default=None, repr=False,
+        validator=attrs.validators.optional(
+            attrs.validators.instance_of(SensorObservationModel)))
+    agent_prior: np.ndarray | None = attrs.field(
         default=None, repr=False,
         converter=attrs.converters.optional(float64_array))
 
@@ -178,15 +195,30 @@ class TabularMDP:
             self._check_layout_shape(self.factored)
         d = self.initial_distribution
         if d is not None:
-            if d.shape != (self.n_states,):
-                raise EvidenceError(f"initial distribution has shape {d.shape}; expected "
-                                    f"({self.n_states},)")
-            if not np.all(np.isfinite(d)) or np.any(d < 0) or abs(float(d.sum()) - 1) > 1e-9:
-                raise EvidenceError("initial distribution must hold finite probabilities "
-                                    f">= 0 that sum to 1; they sum to {float(d.sum())!r}")
+            self._check_distribution("initial distribution", d)
             if not d[self.initial_state] > 0:
                 raise EvidenceError(f"initial state {self.initial_state} has probability 0 "
                                     "in the initial distribution")
+
+        if self.agent_prior is not None:
+            self._check_distribution("agent prior", self.agent_prior)
+        model = self.observation_model
+        if model is not None:
+            if self.factored is None:
+                raise EvidenceError("an observation model needs a factored layout (it "
+                                    "senses the layout's uncontrolled part); the export "
+                                    "has none")
+            if model.n_nodes != self.factored.n_uncontrolled:
+                raise EvidenceError(f"observation model covers {model.n_nodes} nodes; the "
+                                    f"factored layout's uncontrolled part has "
+                                    f"{self.factored.n_uncontrolled}")
+
+    def _check_distribution(self, what: str, d: np.ndarray) -> None:
+        if d.shape != (self.n_states,):
+            raise EvidenceError(f"{what} has shape {d.shape}; expected ({self.n_states},)")
+        if not np.all(np.isfinite(d)) or np.any(d < 0) or abs(float(d.sum()) - 1) > 1e-9:
+            raise EvidenceError(f"{what} must hold finite probabilities >= 0 that sum to "
+                                f"1; they sum to {float(d.sum())!r}")
 
     def _check_layout_shape(self, f: FactoredLayout) -> None:
         if (f.n_controlled * f.n_uncontrolled, f.n_actions) != (self.n_states, self.n_actions):

@@ -14,7 +14,7 @@ from typing import Any
 
 import attrs
 
-from ..components import Factor, Solver, Task
+from ..components import Factor, Solver, Task, support_refusal
 from ..errors import FamsecError
 from ..evidence import (
     HistoryEvidence,
@@ -201,7 +201,7 @@ def _label(c: Builder, template: str, varied: Mapping[str, Any], key: str) -> st
 
 
 def _check_supports(c: Builder, solver: Solver, task: Task, key: str) -> None:
-    why = solver.refusal(task)
+    why = support_refusal(solver, task)
     if why is not None:
         raise c.fail(key, why)
 

@@ -23,6 +23,7 @@ each property that fails::
         check_param_properties(MyFactor)
 
 Shared toy components (:class:`ChainTask`, :class:`CoinTask`, :class:`RandomMDPTask`,
+:class:`SeekTask` (partially observed),
 :class:`ConstantSolver`, :class:`EpsilonSolver`) and example evidence
 (:func:`example_cases`) stand in for hand-made inputs. :func:`check_installed` runs
 everything over the installed components (``famsec check``, ``pytest
@@ -44,7 +45,7 @@ from .solver_checks import check_solver, python_episode
 from .surrogate_checks import check_surrogate
 from .task_checks import check_task
 from .toy_solvers import ConstantPolicy, ConstantSolver, EpsilonPolicy, EpsilonSolver
-from .toy_tasks import ChainTask, CoinTask, RandomMDPTask
+from .toy_tasks import ChainTask, CoinTask, RandomMDPTask, SeekTask
 
 #: Names loaded on first use (the property suites and strategies need hypothesis).
 _PROPERTIES = ("Property", "PropertyResult", "SuiteReport", "REFERENCE_SUITES",
@@ -60,7 +61,7 @@ __all__ = [
     "check_component", "check_task", "check_solver", "check_surrogate", "check_factor",
     "check_interpreter", "check_recorder", "python_episode",
     "EXAMPLE_OUTCOMES", "EvidenceCase", "example_cases", "example_evidence",
-    "ChainTask", "CoinTask", "RandomMDPTask", "ConstantPolicy", "ConstantSolver",
+    "ChainTask", "CoinTask", "RandomMDPTask", "SeekTask", "ConstantPolicy", "ConstantSolver",
     "EpsilonPolicy", "EpsilonSolver",
     "Property", "PropertyResult", "SuiteReport", "REFERENCE_SUITES",
     "check_factor_properties", "check_task_properties", "check_solver_properties",

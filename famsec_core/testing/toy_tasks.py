@@ -1,4 +1,5 @@
-"""Small tasks for tests: a chain, a coin and a random tabular MDP.
+"""Small tasks for tests: a chain, a coin, a random tabular MDP and a partially observed
+seek task.
 
 Each has a tabular export and steps by the sampling convention (one ``rng.random()`` per
 step, inverse CDF over the export's row in stored order), declares its ``outcomes`` and
@@ -15,10 +16,12 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..components import Features, Task
+from ..observation_model import SensorObservationModel
 from ..params import Param, ParamSpec
-from ..tabular import TabularMDP
+from ..tabular import FactoredLayout, TabularMDP
 
-__all__ = ["ChainTask", "CoinTask", "RandomMDPTask", "random_mdp", "tabular_from_rows"]
+__all__ = ["ChainTask", "CoinTask", "RandomMDPTask", "SeekTask", "random_mdp",
+           "tabular_from_rows"]
 
 Row = list[tuple[int, float, float]]
 
@@ -210,3 +213,129 @@ class RandomMDPTask(_TabularTask):
     @property
     def max_steps(self) -> int:
         return self.options["horizon"]
+
+
+class SeekTask(Task):
+    """A partially observed toy: a seeker on cells ``0 .. cells - 1`` of a line looks for
+    a target that wanders on the same cells; the seeker sees its own cell, and the target
+    only through two binary sensors.
+
+    State ``(i, j)``: the seeker's cell ``i`` (observed) and the target's ``j`` (hidden).
+    Action 0 moves the seeker left, 1 right (clipped at the ends); the target then stays
+    or moves to either neighbour, each with probability 1/3 (clipped moves stay). Landing
+    on the target's cell pays ``find`` and ends the episode (outcome ``found``), every
+    other step costs 1. Episodes start with the seeker at 0 and the target uniformly on
+    cells ``1 .. cells - 1`` (one world draw). Sensors on cells 1 and ``cells - 1``
+    report a detection with probability ``tp`` when the target is on their cell and
+    ``fp`` otherwise (:class:`~famsec_core.observation_model.SensorObservationModel`).
+    The observation after a step that does not end the episode is ``(i', bits)``, bits
+    a tuple of 0/1 per sensor in ascending cell order; the first one is ``(0, None)``.
+
+    The export is factored (seeker controlled, target uncontrolled), its rows stored
+    controlled-outer, target-inner, and carries the observation model.
+    """
+
+    name = "toy-seek"
+    summary = "find a wandering target seen through two sensors (a partially observed toy)"
+    params = ParamSpec((
+        Param("cells", int, 4, "number of cells of the line", low=3, high=50),
+        Param("tp", float, 0.9, "probability that a sensor detects the target on its cell",
+              low=0.0, high=1.0),
+        Param("fp", float, 0.1, "probability of a detection with the target elsewhere",
+              low=0.0, high=1.0),
+        Param("find", float, 10.0, "reward of the step onto the target's cell"),
+        Param("horizon", int, 20, "episode length limit", low=1, high=10_000),
+    ))
+    outcomes = ("found", "timeout")
+    fully_observed = False
+    discount = 0.95
+
+    def __init__(self, **values: Any) -> None:
+        super().__init__(**values)
+        n = self.options["cells"]
+        self._model = SensorObservationModel(n, (1, n - 1), self.options["tp"],
+                                             self.options["fp"])
+        self._mdp = self._build()
+
+    def _build(self) -> TabularMDP:
+        n, find = self.options["cells"], float(self.options["find"])
+        c_ptr, c_next = [0], []
+        for i in range(n):
+            for a in (0, 1):
+                c_next.append(max(i - 1, 0) if a == 0 else min(i + 1, n - 1))
+                c_ptr.append(len(c_next))
+        u_ptr, u_next, u_prob = [0], [], []
+        for j in range(n):
+            moves: dict[int, float] = {}
+            for k in (j - 1, j, j + 1):
+                k = min(max(k, 0), n - 1)
+                moves[k] = moves.get(k, 0.0) + 1.0 / 3.0
+            for k in sorted(moves):
+                u_next.append(k)
+                u_prob.append(moves[k])
+            u_ptr.append(len(u_next))
+        arrival = np.where(np.eye(n, dtype=bool), find, -1.0)
+        layout = FactoredLayout(2, c_ptr, c_next, np.ones(len(c_next)), u_ptr, u_next,
+                                u_prob, arrival, np.eye(n, dtype=bool))
+        rows: list[Row] = []
+        for s in range(n * n):
+            for a in (0, 1):
+                ns, p, r = layout.joint_row(s, a)
+                rows.append([(int(x), float(q), float(w))
+                             for x, q, w in zip(ns, p, r, strict=True)])
+        start = np.zeros(n * n)
+        start[1:n] = 1.0 / (n - 1)
+        flat = [t for row in rows for t in row]
+        return TabularMDP(
+            n_states=n * n, n_actions=2, row_ptr=np.cumsum([0] + [len(r) for r in rows]),
+            next_state=[t[0] for t in flat], prob=[t[1] for t in flat],
+            reward=[t[2] for t in flat], terminal=np.eye(n, dtype=bool).ravel(),
+            initial_state=n - 1, discount=self.discount, decode=self._decode,
+            encode=self._encode, factored=layout, initial_distribution=start,
+            observation_model=self._model)
+
+    def _decode(self, index: int) -> tuple[int, int]:
+        i, j = divmod(int(index), self.options["cells"])
+        return i, j
+
+    def _encode(self, state: Any) -> int:
+        return int(state[0]) * self.options["cells"] + int(state[1])
+
+    n_actions = 2
+
+    @property
+    def max_steps(self) -> int:
+        return self.options["horizon"]
+
+    def initial_state(self) -> tuple[int, int]:
+        return self._decode(self._mdp.initial_state)
+
+    def sample_initial_state(self, rng: np.random.Generator) -> tuple[int, int]:
+        return self._decode(self._mdp.sample_initial(rng))
+
+    def is_terminal(self, state: Any) -> bool:
+        return bool(state[0] == state[1])
+
+    def step(self, state: Any, action: int, rng: np.random.Generator
+             ) -> tuple[tuple[int, int], float, bool]:
+        nxt, reward = self._mdp.sample(self._encode(state), action, rng)
+        s2 = self._decode(nxt)
+        return s2, reward, self.is_terminal(s2)
+
+    def initial_observation(self, state: Any) -> tuple[int, None]:
+        return int(state[0]), None
+
+    def observe(self, state: Any, action: int, next_state: Any, rng: np.random.Generator
+                ) -> tuple[int, tuple[int, ...]]:
+        bits = self._model.sample(int(next_state[1]), rng)
+        return int(next_state[0]), tuple(int(b) for b in bits)
+
+    def tabular(self) -> TabularMDP:
+        return self._mdp
+
+    def features(self) -> Features:
+        return Features(("cells", "tp", "fp"), [self.options["cells"], self.options["tp"],
+                                                self.options["fp"]])
+
+    def outcome(self, state: Any, steps: int) -> str:
+        return "found" if self.is_terminal(state) else "timeout"

@@ -8,7 +8,7 @@ concept; every public name is re-exported here (``from famsec_core.values import
 from __future__ import annotations
 
 from .distribution import RewardDistribution
-from .episode import EpisodeRecord
+from .episode import EpisodeRecord, EpisodeStart
 from .episode_table import EpisodeRecords, EpisodeTable, EpisodeTableBuilder, as_column
 from .factor_kinds import FACTOR_KINDS, FACTOR_RANGES, FactorRange
 from .factor_result import FactorResult
@@ -29,6 +29,7 @@ __all__ = [
     "RewardRange",
     "Interval",
     "EpisodeRecord",
+    "EpisodeStart",
     "EpisodeTable",
     "EpisodeTableBuilder",
     "EpisodeRecords",

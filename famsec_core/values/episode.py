@@ -1,4 +1,5 @@
-"""One simulated episode: its reward, length, outcome and (optionally) its trace."""
+"""One simulated episode (its reward, length, outcome and optionally its trace) and where
+an episode may start from (:class:`EpisodeStart`)."""
 
 from __future__ import annotations
 
@@ -6,10 +7,64 @@ from collections.abc import Mapping
 from typing import Any
 
 import attrs
+import numpy as np
 
+from ..errors import ParameterError
 from .jsonable import to_jsonable
 
-__all__ = ["EpisodeRecord"]
+__all__ = ["EpisodeRecord", "EpisodeStart"]
+
+
+def _belief(values: Any) -> np.ndarray | None:
+    if values is None:
+        return None
+    arr = np.array(values, dtype=np.float64, copy=True)
+    arr.setflags(write=False)
+    return arr
+
+
+def _check_belief(_: Any, __: Any, b: np.ndarray | None) -> None:
+    if b is None:
+        return
+    if b.ndim != 1 or b.size == 0 or not np.all(np.isfinite(b)) or np.any(b < 0) \
+            or abs(float(b.sum()) - 1.0) > 1e-9:
+        raise ParameterError(f"episode start belief {b.tolist()!r} is not a distribution; "
+                         "expected a 1-d array of probabilities >= 0 that sum to 1")
+
+
+def _check_steps(_: Any, __: Any, steps: int) -> None:
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+        raise ParameterError(f"episode start steps {steps!r} is not a count; expected an "
+                         "integer >= 0")
+
+
+def _same_belief(a: np.ndarray | None, b: np.ndarray | None) -> bool:
+    if a is None or b is None:
+        return a is b
+    return bool(np.array_equal(a, b))
+
+
+@attrs.frozen
+class EpisodeStart:
+    """Where episodes begin: ``state``, after ``steps`` steps already taken, with the
+    agent's ``belief`` (None: the policy's own start).
+
+    An episode from a start draws no initial state (the world stream's first draw is the
+    first observation's), may take ``max_steps - steps`` more steps, and counts its
+    reward and discounted return from the start (weight 1 on its first step); the
+    outcome label sees the total step count. When ``belief`` is given the policy's
+    :meth:`~famsec_core.components.Policy.start` receives it after ``reset``.
+    """
+
+    state: Any
+    steps: int = attrs.field(default=0, validator=_check_steps)
+    belief: np.ndarray | None = attrs.field(default=None, converter=_belief,
+                                            validator=_check_belief, hash=False,
+                                            eq=attrs.cmp_using(eq=_same_belief))
+
+    def to_json(self) -> dict[str, Any]:
+        return {"state": to_jsonable(self.state), "steps": int(self.steps),
+                "belief": None if self.belief is None else self.belief.tolist()}
 
 
 @attrs.frozen
