@@ -10,6 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import famsec_core
+from famsec_core.engine import run_episode
 
 settings_space = st.fixed_dictionaries({
     "depth": st.integers(1, 6),
@@ -48,6 +49,10 @@ def test_batch_episodes_equal_the_python_episode_loop(tasks, seed, params):
     batch = solver.run_episodes(task, seeds, 7, False)
     recorded = solver.run_episodes(task, seeds, 7, True)
     ref = [tasks.episode(task, solver.solve(task, 0), s, i, 7) for i, s in enumerate(seeds)]
+    engine = [run_episode(task, solver.solve(task, 0), s, i, 7, True, solver=solver)
+              for i, s in enumerate(seeds)]
+    assert [(e.states, e.actions, e.rewards, e.decisions) for e in engine] == \
+        [(r.states, r.actions, r.rewards, r.decisions) for r in ref]
     for full, short, want in zip(recorded, batch, ref):
         assert (full.reward, full.steps, full.outcome) == (want.reward, want.steps,
                                                            want.outcome)
