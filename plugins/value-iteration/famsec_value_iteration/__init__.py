@@ -3,6 +3,7 @@ sup-norm stopping rule)."""
 
 from __future__ import annotations
 
+from .pomdp import ClairvoyantSolver, QmdpPolicy, QmdpSolver
 from .solver import (
     METHODS,
     NotConvergedWarning,
@@ -12,4 +13,4 @@ from .solver import (
 )
 
 __all__ = ["ValueIterationSolver", "ValueIterationPolicy", "NotConvergedWarning",
-           "METHODS", "stopping_threshold"]
+           "METHODS", "stopping_threshold", "QmdpSolver", "QmdpPolicy", "ClairvoyantSolver"]

@@ -60,14 +60,18 @@ class ValueIterationPolicy(Policy):
     """The greedy policy of the converged values; ``act`` draws no random numbers."""
 
     def __init__(self, values: np.ndarray, policy: np.ndarray, encode: Callable[[Hashable], int],
-                 decode: Callable[[int], Hashable], info: Mapping[str, Any]) -> None:
+                 decode: Callable[[int], Hashable], info: Mapping[str, Any],
+                 q: np.ndarray | None = None) -> None:
         self.values = values
         self.policy = policy
+        #: Q[state, action] of the converged values (QMDP's table), when kept.
+        self.q = q
         self.encode = encode
         self.decode = decode
         self._info = dict(info)
-        for arr in (self.values, self.policy):
-            arr.setflags(write=False)
+        for arr in (self.values, self.policy, self.q):
+            if arr is not None:
+                arr.setflags(write=False)
 
     def act(self, state: Hashable, rng: np.random.Generator) -> int:
         return int(self.policy[self.encode(state)])
@@ -108,12 +112,17 @@ class ValueIterationSolver(Solver):
         self._cdf: tuple[TabularMDP, np.ndarray] | None = None
 
     def supports(self, task: Task) -> bool:
-        return _export(task, quiet=True) is not None
+        return self.refusal(task) is None
 
     def refusal(self, task: Task) -> str | None:
-        """None on a task with a tabular export; else why not (with the task's own reason
-        when it cannot be simulated either)."""
-        if self.supports(task):
+        """None on a fully observed task with a tabular export; else why not (with the
+        task's own reason when it cannot be simulated either)."""
+        if not getattr(task, "fully_observed", True):
+            return (f"{self.label()} cannot solve {task.label()}: value iteration acts on "
+                    f"the full state and {task.label()} hides part of it; use solver "
+                    f"'qmdp' (acts on the observations) or 'clairvoyant' (the reference "
+                    f"shown the hidden state)")
+        if _export(task, quiet=True) is not None:
             return None
         why = task.cannot_simulate()
         return (f"{self.label()} cannot solve {task.label()}: value iteration needs the "
@@ -171,13 +180,13 @@ class ValueIterationSolver(Solver):
             "export_time_s": export_time_s, "n_states": mdp.n_states,
             "n_actions": mdp.n_actions,
         }
-        return ValueIterationPolicy(values, policy, mdp.encode, mdp.decode, info)
+        return ValueIterationPolicy(values, policy, mdp.encode, mdp.decode, info, q=q)
 
     def run_episodes(self, task: Task, seeds: Sequence[np.random.SeedSequence],
                      max_steps: int, record: bool) -> EpisodeTable | None:
         """Whole episodes of the greedy policy in compiled code (same draws as Python),
         as an episode table filled from the kernel's arrays."""
-        if _export(task, quiet=True) is None:
+        if self.refusal(task) is not None:
             return None
         from .episodes import run_fixed_policy
 

@@ -108,9 +108,9 @@ def sensor_model(graph: nx.Graph, sensors: Any = None, tp: float = DEFAULT_TRUE_
     """The core's sensor model of ``graph`` (0-based indices: node ``s`` is ``s - 1``)."""
     nodes = sensor_nodes(graph, sensors)
     if tp < fp and not allow_inverted:
-        raise ValueError(f"sensor_tp {tp!r} is below sensor_fp {fp!r} (a sensor that fires "
-                         "more often when the pursuer is elsewhere); expected tp >= fp, or "
-                         "allow_inverted_sensors=true")
+        raise ValueError(f"tp {tp!r} is below fp {fp!r} (a sensor that fires more often "
+                         "when the pursuer is elsewhere); expected tp >= fp, or "
+                         "allow_inverted=true")
     return SensorObservationModel(graph.number_of_nodes(), [s - 1 for s in nodes], tp, fp,
                                   allow_inverted)
 
@@ -130,9 +130,10 @@ SENSOR_PARAMS = (
           "an empty value: none); none: the authors' nine on the original network, else "
           "the round(9/13 N) nodes of highest degree", nullable=True,
           validator=_check_sensor_list, encode=_encode_sensors),
-    Param("sensor_tp", float, DEFAULT_TRUE_POSITIVE, "probability that a sensor detects the "
+    Param("tp", float, DEFAULT_TRUE_POSITIVE, "probability that a sensor detects the "
           "pursuer on its node", low=0.0, high=1.0),
-    Param("sensor_fp", float, DEFAULT_FALSE_POSITIVE, "probability that a sensor reports the "
+    Param("fp", float, DEFAULT_FALSE_POSITIVE, "probability that a sensor reports the "
           "pursuer when it is elsewhere (a false alarm)", low=0.0, high=1.0),
-    Param("allow_inverted_sensors", bool, False, "accept sensor_tp below sensor_fp"),
+    Param("allow_inverted", bool, False, "accept tp below fp (a sensor that fires more "
+          "often when the pursuer is elsewhere)"),
 )

@@ -74,7 +74,7 @@ def test_bad_sensor_lists_are_refused_in_one_line(value: object, fragment: str) 
 
 def test_inverted_sensors_need_permission() -> None:
     g = networks.load_named("original").graph
-    with pytest.raises(ValueError, match="below sensor_fp"):
+    with pytest.raises(ValueError, match="tp 0.2 is below fp 0.4"):
         sensor_model(g, tp=0.2, fp=0.4)
     assert sensor_model(g, tp=0.2, fp=0.4, allow_inverted=True).tp == 0.2
 
@@ -87,8 +87,8 @@ def test_the_parameters_parse_validate_and_encode() -> None:
     assert by_name["sensors"].parse("none") is None
     with pytest.raises(ParameterError, match="'sensors'.*not an integer"):
         by_name["sensors"].parse("a,b")
-    with pytest.raises(ParameterError, match="sensor_tp"):
-        by_name["sensor_tp"].validate(1.5)
+    with pytest.raises(ParameterError, match="'tp'"):
+        by_name["tp"].validate(1.5)
 
 
 def test_the_field_drives_the_exact_belief_of_the_escort() -> None:
