@@ -48,14 +48,14 @@ def _sensor_export(task: Task) -> tuple[TabularMDP | None, str | None]:
         return None, f"{task.label()} has no tabular export"
     if not isinstance(mdp.factored, FactoredLayout):
         return None, f"{task.label()}'s tabular export has no factored layout"
-    if getattr(mdp, "observation_model", None) is None:
+    if mdp.observation_model is None:
         return None, f"{task.label()}'s tabular export has no sensor observation model"
     return mdp, None
 
 
 def _agent_prior(mdp: TabularMDP) -> np.ndarray:
     """The agent's prior over states: the export's ``agent_prior``, else the world's start."""
-    prior = getattr(mdp, "agent_prior", None)
+    prior = mdp.agent_prior
     if prior is None:
         prior = mdp.initial_distribution
     if prior is None:
@@ -76,7 +76,8 @@ class QmdpPolicy(Policy):
         assert isinstance(layout, FactoredLayout)
         self.q = q
         self.layout = layout
-        self.filter = ExactBeliefFilter(layout, mdp.observation_model)  # type: ignore[attr-defined]
+        assert mdp.observation_model is not None
+        self.filter = ExactBeliefFilter(layout, mdp.observation_model)
         self.prior = _agent_prior(mdp)
         self._n = layout.n_uncontrolled
         self._encode = mdp.encode
@@ -154,7 +155,8 @@ class _SensorSolver(Solver):
         vi, mdp = self._solved(task)
         lay = mdp.factored
         assert isinstance(lay, FactoredLayout) and vi.q is not None
-        model = mdp.observation_model  # type: ignore[attr-defined]
+        model = mdp.observation_model
+        assert model is not None
         states = np.array(stream_states(seeds, ("environment", "world")),
                           dtype=np.uint64).reshape(-1, 2, 4)
         starts, start_cdf = mdp.initial_cdf()
@@ -233,7 +235,7 @@ class ClairvoyantSolver(_SensorSolver):
 
     def refusal(self, task: Task) -> str | None:
         """None on a partially observed task with a tabular export."""
-        if getattr(task, "fully_observed", True):
+        if task.fully_observed:
             return (f"{self.label()} cannot solve {task.label()}: the clairvoyant reference "
                     f"is for partially observed tasks; on the fully observed "
                     f"{task.label()} it is value iteration (use solver 'value-iteration')")

@@ -115,13 +115,9 @@ class ValueIterationSolver(Solver):
         return self.refusal(task) is None
 
     def refusal(self, task: Task) -> str | None:
-        """None on a fully observed task with a tabular export; else why not (with the
-        task's own reason when it cannot be simulated either)."""
-        if not getattr(task, "fully_observed", True):
-            return (f"{self.label()} cannot solve {task.label()}: value iteration acts on "
-                    f"the full state and {task.label()} hides part of it; use solver "
-                    f"'qmdp' (acts on the observations) or 'clairvoyant' (the reference "
-                    f"shown the hidden state)")
+        """None on a task with a tabular export; else why not (with the task's own reason
+        when it cannot be simulated either). A partially observed task is refused first
+        (the core's observability check: value iteration acts on the full state)."""
         if _export(task, quiet=True) is not None:
             return None
         why = task.cannot_simulate()

@@ -151,7 +151,10 @@ class VipEscortSensorsTask(VipEscortTask):
         mdp = export(self.factored(), self.initial_state(), self.discount)
         world = np.zeros(n * n)
         world[s0 * n:(s0 + 1) * n] = self._world
-        return attrs.evolve(mdp, initial_distribution=world)
+        prior = np.zeros(n * n)
+        prior[s0 * n:(s0 + 1) * n] = self._prior
+        return attrs.evolve(mdp, initial_distribution=world, observation_model=self._model,
+                            agent_prior=prior)
 
     def features(self) -> Features:
         """The MDP's features, then ``sensor_coverage`` (share of nodes with a sensor),
