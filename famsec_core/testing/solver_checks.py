@@ -43,7 +43,8 @@ class _CheckedPolicy(Policy):
 
 
 def python_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, index: int,
-                   max_steps: int, record: bool = False) -> EpisodeRecord:
+                   max_steps: int, record: bool = False, *, acts_on: str | None = None
+                   ) -> EpisodeRecord:
     """One episode stepped in Python by the engine (:func:`famsec_core.engine.run_episode`).
 
     The episode's streams are ``episode_streams(seed_seq)``; ``policy.reset()``; the start
@@ -51,12 +52,14 @@ def python_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence,
     (``policy.act(s, policy_stream)``), then the task steps (``task.step(s, a,
     environment)``). An action
     that is not an integer in ``[0, n_actions)`` raises :class:`ConformanceError`.
+    ``acts_on`` (a solver's :attr:`~famsec_core.components.Solver.acts_on`) says what the
+    policy is shown on a partially observed task (None: the observations).
     """
     from ..engine import run_episode
 
     try:
         return run_episode(task, _CheckedPolicy(policy, task), seed_seq, index, max_steps,
-                           record)
+                           record, acts_on=acts_on)
     except PluginError as exc:  # the engine wraps what the checked policy raises
         if isinstance(exc.__cause__, ConformanceError):
             raise exc.__cause__ from None
@@ -64,9 +67,11 @@ def python_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence,
 
 
 def python_episodes(task: Task, policy: Policy, seeds: Sequence[np.random.SeedSequence],
-                    max_steps: int, record: bool) -> list[EpisodeRecord]:
+                    max_steps: int, record: bool, *, acts_on: str | None = None
+                    ) -> list[EpisodeRecord]:
     """:func:`python_episode` for each seed, indexed in order."""
-    return [python_episode(task, policy, ss, i, max_steps, record) for i, ss in enumerate(seeds)]
+    return [python_episode(task, policy, ss, i, max_steps, record, acts_on=acts_on)
+            for i, ss in enumerate(seeds)]
 
 
 def same_episode(a: EpisodeRecord, b: EpisodeRecord, actions: bool) -> str | None:
@@ -127,11 +132,13 @@ def check_solver(solver: Solver, task: Task, *, seed: int = 0, episodes: int = 3
         reference = _reference_episodes(solver, task, seed, seeds, steps, p)
     if reference:
         with p.attempt("solving again with the same seed"):
-            again = python_episodes(task, solver.solve(task, seed), seeds, steps, record=True)
+            again = python_episodes(task, solver.solve(task, seed), seeds, steps, record=True,
+                                    acts_on=solver.acts_on)
             _compare(reference, again, "solving twice with the same seed", p)
         with p.attempt("solving with a pickled solver"):
             clone = pickle.loads(pickle.dumps(solver))
-            again = python_episodes(task, clone.solve(task, seed), seeds, steps, record=True)
+            again = python_episodes(task, clone.solve(task, seed), seeds, steps, record=True,
+                                    acts_on=solver.acts_on)
             _compare(reference, again, "a pickled solver", p)
         with p.attempt("run_episodes()"):
             for record in (False, True):
@@ -149,7 +156,8 @@ def _reference_episodes(solver: Solver, task: Task, seed: int,
     if not p.expect(isinstance(policy, Policy), f"solve() must return a Policy; got "
                     f"{type(policy).__name__}"):
         return []
-    reference = python_episodes(task, policy, seeds, steps, record=True)
+    reference = python_episodes(task, policy, seeds, steps, record=True,
+                                acts_on=solver.acts_on)
     for ep in reference:
         for d in ep.decisions or ():
             if not p.expect(isinstance(d, Mapping), f"last_decision() must return a mapping "
