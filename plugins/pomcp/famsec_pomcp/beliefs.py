@@ -11,6 +11,10 @@ exactly one ``rng.random()`` (except the particle tracker's own rejection draws,
   :class:`~famsec_core.tabular_observations.TabularObservationModel`: the exact belief
   (:class:`famsec_core.beliefs.tabular.TabularBeliefFilter`), the root drawn by the inverse
   CDF over the states in index order;
+- :class:`SensorTracker` -- a factored tabular task with a sensor field over its
+  uncontrolled part (the escort with sensors): the exact belief over the hidden part
+  (:class:`famsec_core.beliefs.ExactBeliefFilter`), the root's hidden node drawn by the
+  inverse CDF in node order, the observed part from the observation;
 - :class:`ParticleTracker` -- any other partially observed task, through the Task API
   only: particles refreshed by rejection (simulate a particle with ``step`` and keep the
   next state if ``observe`` returns the observation received).
@@ -25,12 +29,13 @@ from typing import Any
 import numpy as np
 
 from famsec_core import TabularMDP, Task
+from famsec_core.beliefs import ExactBeliefFilter
 from famsec_core.beliefs.tabular import TabularBeliefFilter, belief_entropy
 from famsec_core.tabular import sample_row
 from famsec_core.tabular_observations import TabularObservationModel
 
-__all__ = ["BeliefTracker", "PointTracker", "TabularTracker", "ParticleTracker",
-           "initial_classes"]
+__all__ = ["BeliefTracker", "PointTracker", "TabularTracker", "SensorTracker",
+           "ParticleTracker", "initial_classes", "agent_prior", "sensor_field"]
 
 
 class BeliefTracker(abc.ABC):
@@ -51,6 +56,9 @@ class BeliefTracker(abc.ABC):
     def set(self, belief: Any) -> None:
         """Start from a given belief (``Policy.start``)."""
         raise NotImplementedError(f"{type(self).__name__} cannot start from a given belief")
+
+    def resume(self, observation: Hashable) -> None:  # noqa: B027 - optional hook
+        """The first observation after :meth:`set` (the belief is kept as given)."""
 
     def array(self) -> np.ndarray | None:
         """The belief as one probability per tabular state, if it is one."""
@@ -118,6 +126,91 @@ class TabularTracker(BeliefTracker):
 
     def sample_root(self, rng: np.random.Generator) -> Hashable:
         return self.mdp.decode(sample_row(self.belief.tolist(), rng.random()))
+
+    def array(self) -> np.ndarray:
+        return self.belief
+
+    def entropy(self) -> float:
+        return belief_entropy(self.belief)
+
+
+def agent_prior(mdp: TabularMDP) -> np.ndarray:
+    """The agent's prior over states: the export's ``agent_prior``, else its initial
+    distribution, else its fixed initial state."""
+    prior = getattr(mdp, "agent_prior", None)
+    if prior is None:
+        prior = mdp.initial_distribution
+    if prior is None:
+        prior = np.zeros(mdp.n_states)
+        prior[mdp.initial_state] = 1.0
+    return np.ascontiguousarray(prior, dtype=np.float64)
+
+
+def sensor_field(mdp: TabularMDP) -> bool:
+    """Whether the export is a factored task with a sensor field the kernels can code:
+    an observation's code ``u' * 2**K + bits`` must fit in 63 bits."""
+    from famsec_core.observation_model import SensorObservationModel
+    from famsec_core.tabular import FactoredLayout
+
+    model = getattr(mdp, "observation_model", None)
+    layout = mdp.factored
+    if not isinstance(model, SensorObservationModel) or not isinstance(layout,
+                                                                       FactoredLayout):
+        return False
+    return model.n_sensors + int(layout.n_controlled).bit_length() <= 62
+
+
+class SensorTracker(BeliefTracker):
+    """The exact belief over the hidden part of a factored task with a sensor field.
+
+    Observations are ``(u, bits)`` with ``u`` the observed part as the task names it and
+    ``bits`` None at the start; the start belief is the agent's prior at the observed
+    ``u`` (its block of states ``u * N + p``), zero where ``(u, p)`` is terminal,
+    normalised in node order (uniform over the non-terminal ``p`` if it has no mass).
+    """
+
+    def __init__(self, task: Task, mdp: TabularMDP) -> None:
+        from famsec_core.tabular import FactoredLayout
+
+        layout, sensors = mdp.factored, mdp.observation_model
+        assert isinstance(layout, FactoredLayout) and sensors is not None
+        self.mdp, self.layout = mdp, layout
+        self.n = layout.n_uncontrolled
+        self.filter = ExactBeliefFilter(layout, sensors)
+        self.prior = agent_prior(mdp)
+        self._hidden0 = mdp.decode(0)[1]  # type: ignore[index]
+        self.u = -1
+        self.belief = np.zeros(self.n)
+
+    def _controlled(self, u: Hashable) -> int:
+        return int(self.mdp.encode((u, self._hidden0))) // self.n
+
+    def start(self, observation: Hashable, rng: np.random.Generator) -> None:
+        from .kernels import start_block
+
+        u_obs, _bits = observation  # type: ignore[misc]
+        self.u = self._controlled(u_obs)
+        out = np.empty(self.n)
+        start_block(self.prior, self.u, self.n, self.mdp.terminal, out)
+        self.belief = out
+
+    def update(self, action: int, observation: Hashable, rng: np.random.Generator) -> None:
+        u_obs, bits = observation  # type: ignore[misc]
+        u2 = self._controlled(u_obs)
+        self.belief = self.filter.update(self.belief, self.u, u2, bits).belief
+        self.u = u2
+
+    def set(self, belief: Any) -> None:
+        self.belief = self.filter.check_belief(belief).copy()
+        self.u = -2  # the observed part comes with the first observation
+
+    def resume(self, observation: Hashable) -> None:
+        """With a given belief, the first observation names the observed part only."""
+        self.u = self._controlled(observation[0])  # type: ignore[index]
+
+    def sample_root(self, rng: np.random.Generator) -> Hashable:
+        p = sample_row(self.belief.tolist(), rng.random())
+        return self.mdp.decode(self.u * self.n + p)
 
     def array(self) -> np.ndarray:
         return self.belief

@@ -18,8 +18,16 @@ from famsec_core.tabular_observations import TabularObservationModel
 from famsec_core.values import EpisodeTable, as_column
 
 from . import kernels
-from .beliefs import BeliefTracker, PointTracker, TabularTracker, initial_classes
-from .config import OBS_STATE, OBS_TABULAR, SearchConfig, decision_stats
+from .beliefs import (
+    BeliefTracker,
+    PointTracker,
+    SensorTracker,
+    TabularTracker,
+    agent_prior,
+    initial_classes,
+    sensor_field,
+)
+from .config import OBS_SENSORS, OBS_STATE, OBS_TABULAR, SearchConfig, decision_stats
 from .generic import BeliefPolicy, GenericPolicy
 
 __all__ = ["CompiledModel", "TreeBuffers", "CompiledPolicy", "run_compiled_episodes"]
@@ -47,6 +55,9 @@ class CompiledModel:
     def build(cls, task: Task, mdp: TabularMDP,
               observations: TabularObservationModel | None) -> CompiledModel:
         cdf = cumulative_rows(mdp.row_ptr, mdp.prob)
+        if not getattr(task, "fully_observed", True) and sensor_field(mdp):
+            return cls(task, mdp, OBS_SENSORS, None, cdf, np.ones(1), np.ones((1, 1, 1)), 1,
+                       np.zeros(mdp.n_states, dtype=np.int64), agent_prior(mdp))
         if observations is None:
             return cls(task, mdp, OBS_STATE, None, cdf, np.ones(1), np.ones((1, 1, 1)), 1,
                        np.zeros(mdp.n_states, dtype=np.int64), np.zeros(mdp.n_states))
@@ -67,13 +78,29 @@ class CompiledModel:
         return float(self.mdp.discount)
 
     def tracker(self) -> BeliefTracker:
+        if self.obs_kind == OBS_SENSORS:
+            return SensorTracker(self.task, self.mdp)
         if self.observations is None:
             return PointTracker()
         return TabularTracker(self.task, self.mdp, self.observations)
 
+    @property
+    def n_belief(self) -> int:
+        """The length of the belief the kernels keep (hidden nodes, or states)."""
+        if self.obs_kind == OBS_SENSORS:
+            assert self.mdp.factored is not None
+            return self.mdp.factored.n_uncontrolled
+        return self.mdp.n_states
+
     def model_args(self) -> tuple[Any, ...]:
         """The model arguments of :func:`kernels.search` after ``rng``, up to the sensors."""
         m = self.mdp
+        if self.obs_kind == OBS_SENSORS:
+            sensors = m.observation_model
+            assert sensors is not None
+            return (m.row_ptr, m.next_state, self.cdf, m.reward, m.terminal, m.n_actions,
+                    self.discount, OBS_SENSORS, self.obs_cdf, 1, self.n_belief,
+                    sensors.sensor_index, float(sensors.tp), float(sensors.fp))
         return (m.row_ptr, m.next_state, self.cdf, m.reward, m.terminal, m.n_actions,
                 self.discount, self.obs_kind, self.obs_cdf, self.n_obs, 1, _NO_SENSORS,
                 0.0, 0.0)
@@ -124,7 +151,7 @@ class CompiledPolicy(BeliefPolicy):
         self.model = model
         self.tree = TreeBuffers(model.n_actions, config)
         self._fallback: GenericPolicy | None = None
-        self._cdf = np.empty(model.mdp.n_states)
+        self._cdf = np.empty(model.n_belief)
 
     def decide(self, observation: Hashable, rng: np.random.Generator) -> int:
         words = pcg64_words(rng)
@@ -141,6 +168,8 @@ class CompiledPolicy(BeliefPolicy):
         else:
             base, cdf = 0, self._cdf
             kernels.belief_cdf(belief, cdf)
+            if isinstance(self.tracker, SensorTracker):
+                base = self.tracker.u * m.n_belief
         kernels.search(words, *m.model_args(), base, cdf, cfg.depth, cfg.iterations,
                        cfg.exploration, *self.tree.args())
         store_pcg64_words(rng, words)
@@ -163,7 +192,7 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
     observations from the world stream, its transitions from the environment stream, every
     search from the policy stream."""
     mdp = model.mdp
-    A, n_states = model.n_actions, mdp.n_states
+    A = model.n_actions
     tree = TreeBuffers(A, config)
     n_rec = max_steps if record else 0
     rec = {
@@ -174,7 +203,7 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
         "visits": np.zeros((n_rec, A), dtype=np.float64),
         "nodes": np.zeros(n_rec, dtype=np.int64),
         "steps": np.zeros(n_rec, dtype=np.int64),
-        "belief": np.zeros((n_rec, n_states), dtype=np.float64),
+        "belief": np.zeros((n_rec, model.n_belief), dtype=np.float64),
         "obs": np.zeros(n_rec, dtype=np.int64),
     }
     starts, start_cdf = mdp.initial_cdf()
@@ -186,12 +215,24 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
     trace: dict[str, list[np.ndarray]] = {k: [] for k in (*rec, "visited")}
     streams = stream_states(seeds)
     for i in range(n):
-        final, t, total[i], discounted[i] = kernels.run_episode(
-            streams[i], mdp.row_ptr, mdp.next_state, model.cdf, mdp.prob, mdp.reward,
-            mdp.terminal, A, model.discount, model.obs_kind, model.obs_cdf, model.n_obs,
-            model.obs_prob, model.init_class, model.prior, starts, start_cdf, max_steps,
-            config.depth, config.iterations, config.exploration, *tree.args(), record,
-            *rec.values())
+        if model.obs_kind == OBS_SENSORS:
+            layout, sensors = mdp.factored, mdp.observation_model
+            assert layout is not None and sensors is not None
+            final, t, total[i], discounted[i] = kernels.run_sensor_episode(
+                streams[i], mdp.row_ptr, mdp.next_state, model.cdf, mdp.reward,
+                mdp.terminal, A, model.discount, model.n_belief, sensors.sensor_index,
+                float(sensors.tp), float(sensors.fp), layout.uncontrolled_ptr,
+                layout.uncontrolled_next, layout.uncontrolled_prob, layout.terminal,
+                bool(layout.swap_to_diagonal), model.prior, starts, start_cdf, max_steps,
+                config.depth, config.iterations, config.exploration, *tree.args(), record,
+                *rec.values())
+        else:
+            final, t, total[i], discounted[i] = kernels.run_episode(
+                streams[i], mdp.row_ptr, mdp.next_state, model.cdf, mdp.prob, mdp.reward,
+                mdp.terminal, A, model.discount, model.obs_kind, model.obs_cdf, model.n_obs,
+                model.obs_prob, model.init_class, model.prior, starts, start_cdf,
+                max_steps, config.depth, config.iterations, config.exploration,
+                *tree.args(), record, *rec.values())
         t = steps[i] = int(t)
         outcomes.append(task.outcome(mdp.decode(int(final)), t))
         if record:
@@ -212,7 +253,7 @@ def _decision_columns(model: CompiledModel, trace: dict[str, list[np.ndarray]]
         return np.concatenate(trace[key]).astype(dtype)
 
     actions = cat("action", np.int64)
-    if model.obs_kind == OBS_TABULAR:
+    if model.obs_kind in (OBS_TABULAR, OBS_SENSORS):
         entropy = np.array([belief_entropy(b) for b in cat("belief", np.float64)])
     else:
         entropy = np.zeros(actions.size)

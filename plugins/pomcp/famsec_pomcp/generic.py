@@ -44,7 +44,9 @@ class BeliefPolicy(Policy):
 
     def act(self, observation: Hashable, rng: np.random.Generator) -> int:
         if self._first:
-            if not self._given:
+            if self._given:
+                self.tracker.resume(observation)
+            else:
                 self.tracker.start(observation, rng)
             self._first = False
         else:

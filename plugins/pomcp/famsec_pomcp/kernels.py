@@ -37,13 +37,15 @@ import math
 import numba as nb
 import numpy as np
 
+from famsec_core.beliefs.exact_numba import exact_update_kernel
 from famsec_core.beliefs.tabular_numba import tabular_start_kernel, tabular_update_kernel
 from famsec_core.pcg64_numba import next_double_from_words
 from famsec_core.tabular_numba import sample_index, sample_transition
 
 from .config import OBS_SENSORS, OBS_TABULAR
 
-__all__ = ["search", "best_q_action", "run_episode", "belief_cdf"]
+__all__ = ["search", "best_q_action", "run_episode", "run_sensor_episode", "belief_cdf",
+           "start_block"]
 
 #: Index cast: every index in the search is >= 0, and unsigned indices spare numba its
 #: negative-index wraparound.
@@ -308,6 +310,113 @@ def run_episode(streams, row_ptr, next_state, cdf, prob, reward, terminal, n_act
                                   terminal, obs_prob, fresh)
             for i in range(n):
                 belief[i] = fresh[i]
+        total_reward += r
+        discounted += disc * r
+        disc *= discount
+        s = s2
+        steps += 1
+    return s, steps, total_reward, discounted
+
+
+@nb.njit(cache=True)
+def start_block(prior, u, n_hidden, terminal, out):
+    """The start belief over the hidden part at controlled index ``u``: the prior's block
+    ``prior[u * n_hidden + p]``, zero where ``(u, p)`` is terminal, divided by its sum (in
+    node order); uniform over the non-terminal ``p`` if that sum is 0 (returns False)."""
+    total = 0.0
+    for p in range(n_hidden):
+        w = 0.0 if terminal[u * n_hidden + p] else prior[u * n_hidden + p]
+        out[p] = w
+        total += w
+    if total > 0.0:
+        for p in range(n_hidden):
+            out[p] /= total
+        return True
+    alive = 0
+    for p in range(n_hidden):
+        if not terminal[u * n_hidden + p]:
+            alive += 1
+    for p in range(n_hidden):
+        out[p] = 0.0 if terminal[u * n_hidden + p] or alive == 0 else 1.0 / alive
+    return False
+
+
+@nb.njit(cache=True)
+def run_sensor_episode(streams, row_ptr, next_state, cdf, reward, terminal, n_actions,
+                       discount, n_hidden, sensors, tp, fp, hidden_ptr, hidden_next,
+                       hidden_prob, terminal2d, swap, prior, starts, start_cdf, max_steps,
+                       depth, iterations, c, total, visits, q, meta, ht_stamp, ht_key,
+                       ht_code, ht_val, path_node, path_act, path_rew, score, record,
+                       rec_state, rec_action, rec_reward, rec_q, rec_visits, rec_nodes,
+                       rec_steps, rec_belief, rec_obs):
+    """One episode of a factored task with a sensor field (kind ``OBS_SENSORS``, the
+    escort with sensors): as :func:`run_episode`, the observation one world draw per
+    sensor in ascending order and the belief over the hidden part
+    (:func:`famsec_core.beliefs.exact_numba.exact_update_kernel`); the start belief is
+    the prior's block at the observed start (:func:`start_block`)."""
+    env = streams[0]
+    world = streams[1]
+    rng = streams[2]
+    K = sensors.shape[0]
+    hi, lo, u = next_double_from_words(world[0], world[1], world[2], world[3])
+    world[0] = hi
+    world[1] = lo
+    s = starts[sample_index(start_cdf, u)]
+    belief = np.empty(n_hidden)
+    fresh = np.empty(n_hidden)
+    root_cdf = np.empty(n_hidden)
+    bits = np.zeros(K, dtype=np.uint8)
+    ctrl = s // n_hidden
+    start_block(prior, ctrl, n_hidden, terminal, belief)
+    steps = 0
+    total_reward = 0.0
+    discounted = 0.0
+    disc = 1.0
+    no_obs = np.ones(1)
+    while steps < max_steps and not terminal[s]:
+        belief_cdf(belief, root_cdf)
+        search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
+               OBS_SENSORS, no_obs, 1, n_hidden, sensors, tp, fp, ctrl * n_hidden,
+               root_cdf, depth, iterations, c, total, visits, q, meta, ht_stamp, ht_key,
+               ht_code, ht_val, path_node, path_act, path_rew, score)
+        a = best_q_action(q, 0, n_actions)
+        hi, lo, u = next_double_from_words(env[0], env[1], env[2], env[3])
+        env[0] = hi
+        env[1] = lo
+        j = sample_transition(row_ptr, cdf, s * n_actions + a, u)
+        r = reward[j]
+        s2 = next_state[j]
+        code = -1
+        if not terminal[s2]:
+            p2 = s2 % n_hidden
+            code = s2 // n_hidden
+            wh, wl = world[0], world[1]
+            for i in range(K):
+                wh, wl, u = next_double_from_words(wh, wl, world[2], world[3])
+                prob = tp if sensors[i] == p2 else fp
+                bits[i] = 1 if u < prob else 0
+                code = code * 2 + bits[i]
+            world[0] = wh
+            world[1] = wl
+        if record:
+            rec_state[steps] = s
+            rec_action[steps] = a
+            rec_reward[steps] = r
+            for b in range(n_actions):
+                rec_q[steps, b] = q[b]
+                rec_visits[steps, b] = visits[b]
+            rec_nodes[steps] = meta[0]
+            rec_steps[steps] = meta[1]
+            for i in range(n_hidden):
+                rec_belief[steps, i] = belief[i]
+            rec_obs[steps] = code
+        if code >= 0:
+            ctrl2 = s2 // n_hidden
+            exact_update_kernel(belief, ctrl, ctrl2, bits, hidden_ptr, hidden_next,
+                                hidden_prob, terminal2d, swap, sensors, tp, fp, fresh)
+            for i in range(n_hidden):
+                belief[i] = fresh[i]
+            ctrl = ctrl2
         total_reward += r
         discounted += disc * r
         disc *= discount

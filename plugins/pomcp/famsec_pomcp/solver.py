@@ -19,7 +19,14 @@ from famsec_core import (
 )
 from famsec_core.tabular_observations import TabularObservationModel, tabular_observations_of
 
-from .beliefs import BeliefTracker, ParticleTracker, PointTracker, TabularTracker
+from .beliefs import (
+    BeliefTracker,
+    ParticleTracker,
+    PointTracker,
+    SensorTracker,
+    TabularTracker,
+    sensor_field,
+)
 from .config import SearchConfig
 from .generic import GenericPolicy
 from .params import PARAMS
@@ -69,6 +76,9 @@ class POMCPSolver(Solver):
         """(whether the kernels know how the task is observed, its tabular model)."""
         if not self._partially_observed(task):
             return True, None
+        mdp = task.tabular()
+        if mdp is not None and sensor_field(mdp):
+            return True, None
         model = tabular_observations_of(task)
         return model is not None, model
 
@@ -96,6 +106,9 @@ class POMCPSolver(Solver):
         if not self._partially_observed(task):
             return PointTracker()
         mdp = task.tabular()
+        if mdp is not None and mdp.factored is not None and \
+                getattr(mdp, "observation_model", None) is not None:
+            return SensorTracker(task, mdp)
         model = tabular_observations_of(task)
         if mdp is not None and model is not None:
             return TabularTracker(task, mdp, model)

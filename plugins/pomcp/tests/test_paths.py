@@ -100,3 +100,30 @@ def test_same_seed_same_episodes_and_batching_does_not_matter(tasks):
     assert [r.actions for r in solver.run_episodes(task, seeds[3:], 20, True)] == \
         [r.actions for r in list(first)[3:]]
     assert len({r.actions for r in first}) > 1
+
+
+escort_space = st.fixed_dictionaries({
+    "tp": st.sampled_from([0.6, 0.85, 1.0]),
+    "fp": st.sampled_from([0.0, 0.15, 0.4]),
+    "world_start": st.sampled_from(["known", "uniform"]),
+    "prior": st.sampled_from(["same", "uniform"]),
+    "swap_is_capture": st.booleans(),
+})
+
+
+@given(seed=st.integers(0, 10_000), params=settings_space, escort=escort_space)
+def test_escort_with_sensors_paths_identical(seed, params, escort):
+    """The sensor kind: one draw per sensor, ascending, in the tree and the world; the
+    exact belief over the pursuer; compiled batch == compiled policy == Python path."""
+    task = famsec_core.create("task", "vip-escort-sensors", allow_inverted=True, **escort)
+    params = {**params, "exploration": params["exploration"] * 20}
+    solver = POMCPSolver(**params)
+    python = POMCPSolver(backend="python", **params)
+    assert isinstance(solver.solve(task, 0), CompiledPolicy)
+    seq = np.random.SeedSequence(seed)
+    a = run_episode(task, solver.solve(task, 0), seq, 0, 6, True, solver=solver)
+    b = run_episode(task, python.solve(task, 0), seq, 0, 6, True, solver=python)
+    assert a == b
+    batch = solver.run_episodes(task, [seq], 6, True)[0]
+    assert (batch.actions, batch.states, batch.decisions) == (a.actions, a.states,
+                                                             a.decisions)
