@@ -1,0 +1,331 @@
+"""POMCP simulations per second: compiled famsec_pomcp vs pomdp_py's POMCP, same problems.
+
+Settings, one decision per run from the start of an episode (docs/pomcp.md):
+
+- ``escort``: the VIP escort with ground sensors (task ``vip-escort-sensors``) on the
+  original network, p_trans 0.8, discount 0.95, rewards 2000 / -2000 / -100, the
+  authors' nine sensors with tp 0.85 / fp 0.15, the pursuer's start uniform (so the root
+  belief is spread over 11 nodes); depth 20, exploration 1000;
+- ``tiger``: Tiger (task ``tiger``), uniform belief; depth 20, exploration 110.
+
+A simulation is one POMCP iteration: a root state drawn from the belief, the descent by
+UCB1 with sensor (or hearing) draws at every tree step, one new history node and a random
+rollout to the depth limit or a terminal state. Each famsec figure is the median of
+``--repeats`` runs of ``--sims`` simulations (CPU time of the search, ``time.thread_time``;
+wall time and the best run are reported too). ``steps_per_sim`` is the transitions
+sampled per simulation (escort episodes end at the exit or a capture, so simulations are
+shorter than the depth).
+
+pomdp_py's POMCP (1.3.5, Cython) runs the same problems with the same number of
+simulations, configured as close to this POMCP as it allows (``POMCP_NOTES``). Each of its
+runs directly follows a famsec run, and the speed-up is the median of those pairs'
+ratios, so both sides of a ratio saw the same machine load.
+
+    .venv/bin/python benchmarks/pomcp_throughput.py [--json] [--sims N] [--repeats R]
+
+Prints a readable summary, or one JSON object with ``--json`` (``sims_per_s``: the
+escort at depth 20). The machine is shared: ``conditions`` records its load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import random
+import statistics
+import sys
+import time
+from bisect import bisect_right
+from typing import Any
+
+import numpy as np
+
+import famsec_core as fc
+
+SETTINGS: dict[str, dict[str, Any]] = {
+    "escort": {"task": "vip-escort-sensors",
+               "params": {"network": "original", "p_trans": 0.8, "discount": 0.95,
+                          "rwd_exit": 2000.0, "rwd_caught": -2000.0, "rwd_sense": -100.0,
+                          "tp": 0.85, "fp": 0.15, "world_start": "uniform"},
+               "depth": 20, "exploration": 1000.0},
+    "tiger": {"task": "tiger", "params": {}, "depth": 20, "exploration": 110.0},
+}
+#: Issue 17's targets: one core, and the ratio to pomdp_py on the escort.
+TARGET_SIMS_PER_S = 300_000
+TARGET_SPEEDUP = 100.0
+
+POMCP_NOTES = (
+    "pomdp_py 1.3.5 POMCP (Cython) on the same tabular model: transitions by one "
+    "random.random() and bisection over the row's cumulative probabilities, observations "
+    "drawn as famsec draws them (one random() per sensor; Tiger: one random() over "
+    "O[a, s', .]), the initial belief as Particles holding each state of the belief's "
+    "support once (both root beliefs are uniform over their support, so a uniform particle "
+    "draw is the exact belief), a uniformly random rollout over all actions, discount 0.95, "
+    "the same exploration constant, max_depth = depth - 1 (its horizon is max_depth + 1 "
+    "steps), num_sims fixed, planning_time off, num_visits_init = 1 and value_init = 0. "
+    "Differences it does not let us remove: an untried action scores a finite UCB with one "
+    "pretend visit (famsec tries untried actions first); the first rollout step of an "
+    "expansion adds a tree node; its rollouts do not stop at terminal states (they absorb "
+    "with reward 0, so returns agree) and terminal steps get an observation (a sentinel); "
+    "every new history node stores the simulated state as a particle (the particle "
+    "belief famsec's exact belief replaces; states are immutable, so their deepcopy "
+    "returns the state itself, which only spares pomdp_py work); it draws from Python's "
+    "random module.")
+
+
+def _task(setting: str) -> Any:
+    s = SETTINGS[setting]
+    return fc.create("task", s["task"], **s["params"])
+
+
+# -- famsec_pomcp ---------------------------------------------------------------------------
+
+class FamsecRun:
+    """One decision of ``sims`` simulations from an episode's start, timed."""
+
+    def __init__(self, setting: str, sims: int) -> None:
+        s = SETTINGS[setting]
+        self.setting, self.sims = setting, sims
+        self.task = _task(setting)
+        self.solver = fc.create("solver", "pomcp", depth=s["depth"], iterations=sims,
+                                exploration=s["exploration"])
+        self.policy = self.solver.solve(self.task, 0)
+        start = self.task.sample_initial_state(np.random.default_rng(0))
+        self.obs = self.task.initial_observation(start)
+        self.policy.act(self.obs, np.random.default_rng(0))  # compile or load the kernels
+        self.cpu: list[float] = []
+        self.wall: list[float] = []
+        self.steps: list[int] = []
+
+    def __call__(self) -> float:
+        rng = np.random.default_rng(len(self.cpu) + 1)
+        self.policy.reset()
+        c0, w0 = time.thread_time(), time.perf_counter()
+        self.policy.act(self.obs, rng)
+        self.cpu.append(time.thread_time() - c0)
+        self.wall.append(time.perf_counter() - w0)
+        self.steps.append(self.policy.last_decision()["steps"])
+        return self.sims / self.cpu[-1]
+
+    def summary(self) -> dict[str, Any]:
+        d = self.policy.last_decision()
+        n = self.sims
+        return {"setting": self.setting, **SETTINGS[self.setting], "sims": n,
+                "repeats": len(self.cpu), "backend": self.policy.info()["backend"],
+                "sims_per_s": n / statistics.median(self.cpu),
+                "sims_per_s_wall": n / statistics.median(self.wall),
+                "sims_per_s_best": n / min(self.cpu),
+                "sims_per_s_runs": [n / t for t in self.cpu],
+                "steps_per_sim": statistics.median(k / n for k in self.steps),
+                "ns_per_step": 1e9 * statistics.median(t / k for t, k in
+                                                       zip(self.cpu, self.steps)),
+                "tree_size": d["tree_size"], "root_visits": list(d["visits"]),
+                "root_q": list(d["q"]), "action": d["action"],
+                "belief_entropy": d["entropy"]}
+
+
+# -- pomdp_py -------------------------------------------------------------------------------
+
+def pomdp_py_run(setting: str, sims: int) -> Any:
+    """A callable that plans once with pomdp_py's POMCP on the same model; returns sims/s."""
+    import pomdp_py
+
+    s = SETTINGS[setting]
+    task = _task(setting)
+    mdp = task.tabular()
+    n_actions = mdp.n_actions
+    rows = []
+    for r in range(mdp.n_states * n_actions):
+        lo, hi = int(mdp.row_ptr[r]), int(mdp.row_ptr[r + 1])
+        rows.append((np.cumsum(mdp.prob[lo:hi]).tolist(), mdp.next_state[lo:hi].tolist(),
+                     mdp.reward[lo:hi].tolist()))
+    terminal = mdp.terminal.tolist()
+    sensors = getattr(mdp, "observation_model", None)
+    if sensors is not None:  # the escort: code u' * 2**K + bits, as famsec's kernels
+        n_hidden = mdp.factored.n_uncontrolled
+        sensor_nodes = sensors.sensor_index.tolist()
+        tp, fp = float(sensors.tp), float(sensors.fp)
+
+        def observe(i: int, a: int) -> int:
+            if terminal[i]:
+                return -1
+            p, code = i % n_hidden, i // n_hidden
+            for node in sensor_nodes:
+                code = code * 2 + (random.random() < (tp if node == p else fp))
+            return code
+
+        support = [int(i) for i in np.flatnonzero(mdp.agent_prior > 0)]
+    else:  # Tiger: one draw over O[a, s', .]
+        obs_cdf = task.tabular_observations().cdf.tolist()
+
+        def observe(i: int, a: int) -> int:
+            row = obs_cdf[a][i]
+            return min(bisect_right(row, random.random()), len(row) - 1)
+
+        support = [int(i) for i in np.flatnonzero(mdp.initial_distribution > 0)]
+
+    class S(pomdp_py.State):
+        def __init__(self, i: int) -> None:
+            self.i = i
+
+        def __deepcopy__(self, memo: Any) -> S:  # immutable: POMCP copies particles
+            return self
+
+        def __hash__(self) -> int:
+            return self.i
+
+        def __eq__(self, other: object) -> bool:
+            return isinstance(other, S) and other.i == self.i
+
+    class A(pomdp_py.Action):
+        def __init__(self, k: int) -> None:
+            self.k = k
+
+        def __hash__(self) -> int:
+            return self.k
+
+        def __eq__(self, other: object) -> bool:
+            return isinstance(other, A) and other.k == self.k
+
+    class Obs(pomdp_py.Observation):
+        def __init__(self, code: int) -> None:
+            self.code = code
+
+        def __hash__(self) -> int:
+            return hash(self.code)
+
+        def __eq__(self, other: object) -> bool:
+            return isinstance(other, Obs) and other.code == self.code
+
+    states = [S(i) for i in range(mdp.n_states)]
+    actions = [A(k) for k in range(n_actions)]
+    last: dict[str, float] = {"r": 0.0}
+
+    class Transition(pomdp_py.TransitionModel):
+        def sample(self, state: S, action: A) -> S:
+            cdf, nxt, rew = rows[state.i * n_actions + action.k]
+            j = min(bisect_right(cdf, random.random()), len(cdf) - 1)
+            last["r"] = rew[j]  # the reward of this very transition
+            return states[nxt[j]]
+
+    class Observe(pomdp_py.ObservationModel):
+        def sample(self, next_state: S, action: A) -> Obs:
+            return Obs(observe(next_state.i, action.k))
+
+    class Reward(pomdp_py.RewardModel):
+        def sample(self, state: S, action: A, next_state: S) -> float:
+            return last["r"]
+
+    class Rollout(pomdp_py.RandomRollout):
+        def get_all_actions(self, state: Any = None, history: Any = None) -> list[A]:
+            return actions
+
+        def rollout(self, state: Any, history: Any = None) -> A:
+            return random.choice(actions)
+
+    def agent() -> Any:
+        belief = pomdp_py.Particles([states[i] for i in support])
+        return pomdp_py.Agent(belief, Rollout(), Transition(), Observe(), Reward())
+
+    def planner() -> Any:
+        return pomdp_py.POMCP(max_depth=s["depth"] - 1, planning_time=-1.0, num_sims=sims,
+                              discount_factor=mdp.discount,
+                              exploration_const=s["exploration"], num_visits_init=1,
+                              value_init=0, rollout_policy=Rollout(), show_progress=False)
+
+    random.seed(0)
+
+    def run() -> float:
+        p, ag = planner(), agent()
+        c0 = time.thread_time()
+        p.plan(ag)
+        elapsed = time.thread_time() - c0
+        assert p.last_num_sims == sims
+        return sims / elapsed
+
+    return run
+
+
+def measure(setting: str, sims: int, repeats: int, pomdp_repeats: int
+            ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """famsec and pomdp_py rates; each pomdp_py run is paired with the famsec run before
+    it, so a ratio compares runs taken under the same machine load."""
+    ours, theirs = FamsecRun(setting, sims), pomdp_py_run(setting, sims)
+    pomdp_rates, ratios = [], []
+    for r in range(max(repeats, pomdp_repeats)):
+        rate = ours()
+        if r < pomdp_repeats:
+            pomdp_rates.append(theirs())
+            ratios.append(rate / pomdp_rates[-1])
+    famsec = ours.summary()
+    famsec["speedup_vs_pomdp_py"] = statistics.median(ratios)
+    famsec["speedup_vs_pomdp_py_runs"] = ratios
+    pomdp = {"setting": setting, "sims": sims, "repeats": pomdp_repeats,
+             "sims_per_s": statistics.median(pomdp_rates), "runs": pomdp_rates,
+             "notes": POMCP_NOTES, "version": _version("pomdp-py")}
+    return famsec, pomdp
+
+
+def _version(dist: str) -> str:
+    from importlib.metadata import version
+
+    return version(dist)
+
+
+def conditions() -> dict[str, Any]:
+    model = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next((ln.split(":", 1)[1].strip() for ln in f if "model name" in ln), "")
+    except OSError:
+        pass
+    return {"load_average": list(os.getloadavg()), "cpus": os.cpu_count(), "cpu": model,
+            "python": platform.python_version(), "numba": _version("numba"),
+            "numpy": np.__version__,
+            "note": "the machine is shared with other engineers; figures under load are "
+                    "pessimistic medians"}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--sims", type=int, default=20_000,
+                    help="simulations per decision, both planners")
+    ap.add_argument("--repeats", type=int, default=7, help="famsec runs (>= 5)")
+    ap.add_argument("--pomdp-repeats", type=int, default=5, help="pomdp_py runs")
+    args = ap.parse_args(argv)
+
+    before = conditions()
+    rates, pomdp = {}, {}
+    for k in SETTINGS:
+        rates[k], pomdp[k] = measure(k, args.sims, args.repeats, args.pomdp_repeats)
+    head = rates["escort"]
+    out: dict[str, Any] = {
+        "sims_per_s": head["sims_per_s"], "depth": head["depth"], "sims": args.sims,
+        "speedup_vs_pomdp_py": head["speedup_vs_pomdp_py"],
+        "meets_targets": (head["sims_per_s"] >= TARGET_SIMS_PER_S
+                          and head["speedup_vs_pomdp_py"] >= TARGET_SPEEDUP),
+        "targets": {"sims_per_s": TARGET_SIMS_PER_S, "speedup_vs_pomdp_py": TARGET_SPEEDUP},
+        "settings": rates, "pomdp_py": pomdp,
+        "conditions": {"before": before, "after": conditions()},
+    }
+    if args.json:
+        print(json.dumps(out, indent=1))
+        return 0
+    for k, r in rates.items():
+        print(f"{k:7s} depth {r['depth']}: {r['sims_per_s'] / 1e6:.2f} M sims/s (median CPU; "
+              f"wall {r['sims_per_s_wall'] / 1e6:.2f} M); pomdp_py POMCP "
+              f"{pomdp[k]['sims_per_s']:,.0f} sims/s -> {r['speedup_vs_pomdp_py']:,.0f}x "
+              f"(paired runs); {r['steps_per_sim']:.1f} steps/sim, {r['ns_per_step']:.0f} "
+              f"ns/step, tree {r['tree_size']} nodes")
+    print(f"targets: >= {TARGET_SIMS_PER_S:,} sims/s and >= {TARGET_SPEEDUP:.0f}x on the "
+          f"escort: {'met' if out['meets_targets'] else 'missed'}")
+    print(f"load average {before['load_average'][0]:.2f} before, "
+          f"{out['conditions']['after']['load_average'][0]:.2f} after ({before['cpus']} CPUs)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
