@@ -48,6 +48,8 @@ nav:
       - VIP escort: vip-escort.md
       - Value iteration: value-iteration.md
       - Monte-Carlo tree search: mcts.md
+      - POMCP: pomcp.md
+      - Tiger: tiger.md
   - Reference:
       - reference/index.md
       - Command line: cli.md
