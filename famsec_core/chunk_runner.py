@@ -37,7 +37,7 @@ from .errors import EvidenceError, FamsecError, ParameterError
 from .parent_death import die_with_parent
 from .progress import Progress
 from .seeding import EpisodeSeeds
-from .values import EpisodeRecord, EpisodeTable
+from .values import EpisodeRecord, EpisodeStart, EpisodeTable
 
 __all__ = [
     "ChunkedRun",
@@ -88,6 +88,8 @@ class _Job:
     max_steps: int
     record: bool
     components: bytes | None = None
+    #: Where every episode begins (None: a drawn initial state); runs the Python path.
+    begin: EpisodeStart | None = None
 
 
 #: Run states a parent registers before forking its pool; children find them here.
@@ -131,8 +133,12 @@ def _adopt(job: _Job, task: Task, solver: Solver) -> None:
 
 def _simulate_range(state: _RunState, job: _Job, lo: int, hi: int
                     ) -> tuple[EpisodeTable, str]:
-    """Episodes ``lo .. hi - 1``: the solver's batch path if it has one, else Python."""
+    """Episodes ``lo .. hi - 1``: the solver's batch path if it has one (not for episodes
+    from a given start, which its signature cannot name), else Python."""
     seeds = EpisodeSeeds(job.seed, lo, hi)
+    if job.begin is not None:
+        return run_python_episodes(state.task, state.get_policy(), seeds, lo, job.max_steps,
+                                   job.record, solver=state.solver, begin=job.begin), "python"
     with contracts.calling(state.solver, "run_episodes()"):
         batch = state.solver.run_episodes(state.task, seeds, job.max_steps, job.record)
         if batch is not None and not isinstance(batch, EpisodeTable):
@@ -384,7 +390,8 @@ class ChunkedRun:
 
 def run_chunks(task: Task, solver: Solver, *, episodes: int, seed: int, max_steps: int,
                record: bool, workers: int | None, executor: Executor | None,
-               bar: Progress, start: int = 0) -> ChunkedRun:
+               bar: Progress, start: int = 0, begin: EpisodeStart | None = None
+               ) -> ChunkedRun:
     """Simulate episodes ``start .. start + episodes - 1`` of a run with seed ``seed``, in
     chunks.
 
@@ -392,7 +399,7 @@ def run_chunks(task: Task, solver: Solver, *, episodes: int, seed: int, max_step
     ``executor`` runs every chunk on it, with the task and solver pickled into each;
     otherwise ``workers`` local processes (None: the pilot decides) run them.
     """
-    job = _Job(uuid.uuid4().hex, seed, max_steps, record)
+    job = _Job(uuid.uuid4().hex, seed, max_steps, record, begin=begin)
     runner = _Runner(task, solver, job, episodes, bar, start)
     if executor is not None:
         parallel = workers or getattr(executor, "_max_workers", None) or default_workers()

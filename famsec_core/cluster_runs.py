@@ -42,7 +42,7 @@ from .chunk_runner import (
 from .components import Solver, Task
 from .progress import Progress
 from .scheduler import SchedulerError, cluster_slots
-from .values import EpisodeTable
+from .values import EpisodeStart, EpisodeTable
 from .versions import code_versions
 
 __all__ = ["ClusterRun", "chunks_per_setting", "run_on_cluster", "MANY_SETTINGS_PER_SLOT"]
@@ -66,6 +66,8 @@ class ClusterRun:
     versions: Mapping[str, Any]
     #: The run's first episode (a batch of a longer run; 0: from the start).
     start: int = 0
+    #: Where every episode begins (None: a drawn initial state).
+    begin: EpisodeStart | None = None
 
 
 def chunks_per_setting(settings: int, episodes: int, slots: int) -> int:
@@ -141,7 +143,7 @@ def run_on_cluster(client: Any, runs: Sequence[ClusterRun], *, bar: Progress,
     blobs: dict[int, bytes] = {}
     pending: dict[int, int] = {}
     for i, run in enumerate(runs):
-        job = _Job(uuid.uuid4().hex, run.seed, run.max_steps, run.record)
+        job = _Job(uuid.uuid4().hex, run.seed, run.max_steps, run.record, begin=run.begin)
         task_blob = blobs.get(id(run.task))
         if task_blob is None:
             task_blob = blobs[id(run.task)] = pickle.dumps(run.task)

@@ -350,6 +350,18 @@ class Solver(Component):
         rewards and decision statistics.
         Return an :class:`EpisodeTable` (row ``i`` for ``seeds[i]``: the fast form, no
         object per episode) or, as before tables, one :class:`EpisodeRecord` per seed.
+
+        On a task with ``fully_observed`` False the Python path also draws the
+        observations from the world stream (``task.observe`` after each step that did
+        not end the episode, in that order after the step's transition), so a batch path
+        must draw them the same way even when it does not record them. A recorded table
+        then carries what the Python path records: the per-state column
+        ``observations`` (the initial observation, one per non-terminal step, None
+        after a terminal step; the record field ``observations``) and, when the
+        policy exposes a belief, the per-step column ``beliefs`` (the belief acted on at
+        each decision: a 2-D float column, one row per step; the record field
+        ``beliefs``, one tuple of floats per step). Episodes from a given start
+        (:class:`~famsec_core.values.EpisodeStart`) never reach this method.
         """
         return None
 

@@ -42,7 +42,7 @@ from .resources import EPISODE_BYTES, check_fits, check_workers
 from .scheduler import check_scheduler, connect
 from .simulation_keys import key_is_stable, simulation_key, simulation_spec
 from .store import ResultStore
-from .values import RewardDistribution
+from .values import EpisodeStart, RewardDistribution
 
 __all__ = [
     "RunSink",
@@ -125,6 +125,8 @@ class SimulationRequest:
     record: bool = False
     #: Episodes ``first_episode ..`` of the run (a batch of a longer run; 0: from the start).
     first_episode: int = 0
+    #: Where every episode begins (None: the task's drawn initial state).
+    begin: EpisodeStart | None = None
 
 
 def _check_run(task: Any, solver: Any, episodes: Any, seed: Any, record: Any
@@ -147,6 +149,18 @@ def _check_run(task: Any, solver: Any, episodes: Any, seed: Any, record: Any
 def _check_first(first_episode: Any, episodes: int) -> int:
     """The first episode of a run of ``episodes`` (0, or a later batch's start)."""
     return check_integer(first_episode, "first_episode", 0, MAX_EPISODES - episodes)
+
+
+def _check_begin(begin: Any, max_steps: int) -> EpisodeStart | None:
+    """Where a run's episodes begin: None or an EpisodeStart that leaves a step."""
+    if begin is None:
+        return None
+    if not isinstance(begin, EpisodeStart):
+        raise ParameterError(f"begin {begin!r} must be a famsec EpisodeStart or None")
+    if begin.steps >= max_steps:
+        raise ParameterError(f"begin steps {begin.steps} leaves no step of max_steps "
+                             f"{max_steps}; expected steps < max_steps")
+    return begin
 
 
 def _check_how(workers: Any, executor: Any, scheduler: Any, progress: Any, sink: Any
@@ -205,7 +219,8 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
              workers: int | None = None, executor: Executor | None = None,
              scheduler: Any = None, record: bool = False, progress: ProgressSpec = None,
              store: ResultStore | str | os.PathLike[str] | None = None,
-             sink: RunSink | None = None, first_episode: int = 0) -> RewardDistribution:
+             sink: RunSink | None = None, first_episode: int = 0,
+             begin: EpisodeStart | None = None) -> RewardDistribution:
     """Simulate ``episodes`` episodes of ``solver`` on ``task`` from run seed ``seed``.
 
     Returns a :class:`RewardDistribution` of the undiscounted episode rewards, in
@@ -222,19 +237,24 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     ``progress``: None (a bar on a terminal only), False, True or ``f(done, total)``.
     ``store``: a :class:`ResultStore` (or its folder) that serves a finished identical
     run and keeps this one. ``sink``: a :class:`RunSink` told about each computed run.
+    ``begin``: an :class:`~famsec_core.values.EpisodeStart` (state, steps already taken,
+    belief) every episode begins from instead of the task's drawn initial state (the
+    Python path runs them: a solver's batch path has no way to be told the start); it is
+    part of the store key.
     """
     episodes, seed, max_steps = _check_run(task, solver, episodes, seed, record)
     first_episode = _check_first(first_episode, episodes)
+    begin = _check_begin(begin, max_steps)
     workers, checked = _check_how(workers, executor, scheduler, progress, sink)
     if checked is not None:
-        request = SimulationRequest(task, solver, episodes, seed, record, first_episode)
+        request = SimulationRequest(task, solver, episodes, seed, record, first_episode, begin)
         return simulate_many([request], scheduler=checked, progress=progress, store=store,
                              sink=sink)[0]
     result_store = _as_store(store)
 
     t0 = time.perf_counter()
     spec = simulation_spec(task, solver, seed=seed, episodes=episodes, record=record,
-                           first_episode=first_episode)
+                           first_episode=first_episode, begin=begin)
     key, cached = _lookup(result_store, spec)
     if cached is not None:
         return cached
@@ -243,7 +263,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
                   unit="episode") as bar:
         run = run_chunks(task, solver, episodes=episodes, seed=seed, max_steps=max_steps,
                          record=record, workers=workers, executor=executor, bar=bar,
-                         start=first_episode)
+                         start=first_episode, begin=begin)
     return _finish(spec, run, time.perf_counter() - t0, result_store, key, sink, task, solver)
 
 
@@ -275,6 +295,8 @@ def simulate_many(requests: Sequence[SimulationRequest], *, workers: int | None 
                     for r in requests]
     firsts = [_check_first(r.first_episode, episodes)
               for r, (episodes, _, _) in zip(requests, checked_runs, strict=True)]
+    begins = [_check_begin(r.begin, max_steps)
+              for r, (_, _, max_steps) in zip(requests, checked_runs, strict=True)]
     workers, checked = _check_how(workers, executor, scheduler, progress, sink)
     if on_result is not None and not callable(on_result):
         raise ParameterError(f"on_result {on_result!r} must be a callable f(i, distribution)")
@@ -284,16 +306,16 @@ def simulate_many(requests: Sequence[SimulationRequest], *, workers: int | None 
             dist = simulate(r.task, r.solver, episodes=r.episodes, seed=r.seed,
                             workers=workers, executor=executor, record=r.record,
                             progress=progress, store=store, sink=sink,
-                            first_episode=r.first_episode)
+                            first_episode=r.first_episode, begin=r.begin)
             out[i] = dist
             if on_result is not None:
                 on_result(i, dist)
         return out  # type: ignore[return-value]
     result_store = _as_store(store)
     specs = [simulation_spec(r.task, r.solver, seed=seed, episodes=episodes, record=r.record,
-                             first_episode=first)
-             for r, (episodes, seed, _), first in zip(requests, checked_runs, firsts,
-                                                      strict=True)]
+                             first_episode=first, begin=begin)
+             for r, (episodes, seed, _), first, begin in zip(requests, checked_runs, firsts,
+                                                             begins, strict=True)]
     # Requests to compute, once per identical spec: the first index, then the copies.
     todo: list[int] = []
     copies: dict[int, list[int]] = {}
@@ -319,7 +341,7 @@ def simulate_many(requests: Sequence[SimulationRequest], *, workers: int | None 
         return out  # type: ignore[return-value]
     runs = [ClusterRun(requests[i].task, requests[i].solver, checked_runs[i][0],
                        checked_runs[i][1], checked_runs[i][2], requests[i].record,
-                       specs[i]["versions"], firsts[i]) for i in todo]
+                       specs[i]["versions"], firsts[i], begins[i]) for i in todo]
 
     with contextlib.ExitStack() as stack:
         client = stack.enter_context(connect(checked))

@@ -82,7 +82,8 @@ def run_python_episodes(task: Task, policy: Policy,
     ``record`` keeps the states (the initial one included), actions, rewards and the
     policy's per-decision statistics (``policy.last_decision()``); on a partially
     observed task also the observations (one per state, None after a terminal step) and
-    the beliefs (``policy.belief()`` before each decision, when it gives one).
+    the beliefs (``policy.belief()`` right after each ``act``: the belief it acted on,
+    when it gives one).
 
     A task or policy that breaks its contract (an action that is not an integer in
     ``0 .. n_actions - 1``, a ``step`` result that is not ``(state, reward, terminal)``,
@@ -176,7 +177,9 @@ def _simulate_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequen
                 phase = _DECISION
                 decisions.append(policy.last_decision())
                 phase = _BELIEF
-                beliefs.append(policy.belief())
+                belief = policy.belief()
+                beliefs.append(None if belief is None else
+                               tuple(np.asarray(belief, dtype=np.float64).ravel().tolist()))
             phase = _STEP
             next_state, reward, terminal = task.step(state, action, env_rng)
             if observed:
@@ -215,4 +218,8 @@ def _simulate_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequen
         decided = tuple(dict(d) if d is not None else {} for d in decisions)
     traces: dict[str, Any] = {"states": tuple(states), "actions": tuple(actions),
                               "rewards": tuple(rewards), "decisions": decided}
+    if observed:
+        traces["observations"] = tuple(observations)
+    if any(b is not None for b in beliefs):
+        traces["beliefs"] = tuple(beliefs)
     return total, disc, steps, outcome, traces

@@ -8,32 +8,38 @@ from typing import Any
 
 from .components import Solver, Task
 from .keys import canonical_json, make_key
+from .values import EpisodeStart
 from .versions import code_versions
 
 __all__ = ["simulation_spec", "simulation_key", "key_is_stable"]
 
 
 def simulation_spec(task: Task, solver: Solver, *, seed: int, episodes: int,
-                    record: bool = False, first_episode: int = 0) -> dict[str, Any]:
+                    record: bool = False, first_episode: int = 0,
+                    begin: EpisodeStart | None = None) -> dict[str, Any]:
     """Everything that determines a simulation's result (what its store key hashes).
 
     A run of episodes ``first_episode ..`` (a batch of a longer run) names its first
     episode; a run from episode 0 does not, so its key is the same as before batches
-    existed.
+    existed. Likewise a run whose episodes begin from an :class:`EpisodeStart` names it
+    (``begin``: state, steps, belief); a run from drawn initial states does not.
     """
     spec = {"kind": "simulation", "task": task.config(), "solver": solver.config(),
             "seed": int(seed), "episodes": int(episodes), "max_steps": int(task.max_steps),
             "record": bool(record), "versions": code_versions(task=task, solver=solver)}
     if first_episode:
         spec["first_episode"] = int(first_episode)
+    if begin is not None:
+        spec["begin"] = begin.to_json()
     return spec
 
 
 def simulation_key(task: Task, solver: Solver, *, seed: int, episodes: int,
-                   record: bool = False, first_episode: int = 0) -> str:
+                   record: bool = False, first_episode: int = 0,
+                   begin: EpisodeStart | None = None) -> str:
     """The result-store key of a simulation: sha256 of its canonical :func:`simulation_spec`."""
     return make_key(simulation_spec(task, solver, seed=seed, episodes=episodes, record=record,
-                                    first_episode=first_episode))
+                                    first_episode=first_episode, begin=begin))
 
 
 def key_is_stable(spec: Mapping[str, Any]) -> bool:

@@ -23,6 +23,8 @@ checksum or by a newer one) is a miss, and so is a reward distribution whose con
 disagree with themselves (samples, episode records, outcome totals and the episode count
 of its provenance): it is reported with one :class:`StoreWarning` and listed in
 :attr:`ResultStore.problems`, and the next write replaces it. Nothing is ever pickled.
+A distribution keeps every column of its episode table (a partially observed run's
+observations and beliefs too); entries from before those columns read as before.
 """
 
 from __future__ import annotations

@@ -380,3 +380,176 @@ def test_the_export_checks_its_observation_model_and_prior() -> None:
         rebuild(agent_prior=np.r_[-1.0, 2.0, np.zeros(14)])
     with pytest.raises(TypeError):
         rebuild(observation_model="sensors")
+
+
+# -- recording ------------------------------------------------------------------------------
+
+
+class BeliefPolicy(SeenPolicy):
+    """A random policy that exposes a (fixed, uniform) belief over the seek states, or
+    None on every other decision with ``gaps``."""
+
+    def __init__(self, n_states: int, gaps: bool = False) -> None:
+        super().__init__(random=True)
+        self.n_states, self.gaps, self.decided = n_states, gaps, 0
+
+    def reset(self) -> None:
+        super().reset()
+        self.decided = 0
+
+    def act(self, state: Any, rng: np.random.Generator) -> int:
+        self.decided += 1
+        return super().act(state, rng)
+
+    def belief(self) -> np.ndarray | None:
+        if self.gaps and self.decided % 2:
+            return None
+        return np.full(self.n_states, 1.0 / self.n_states)
+
+
+class BeliefSolver(ObservationSolver):
+    name = "test-belief-walker"
+
+    def solve(self, task: Task, seed: int) -> Policy:
+        return BeliefPolicy(task.tabular().n_states)  # type: ignore[union-attr]
+
+
+class BatchBeliefSolver(BeliefSolver):
+    """A batch path that returns the Python path's table (observations and beliefs
+    columns included) for the engine to take as it is."""
+
+    name = "test-batch-belief-walker"
+
+    def run_episodes(self, task: Task, seeds: Any, max_steps: int, record: bool) -> Any:
+        return run_python_episodes(task, self.solve(task, 0), seeds, 0, max_steps, record,
+                                   solver=self)
+
+
+def test_a_recorded_partially_observed_run_keeps_observations_and_beliefs() -> None:
+    task = SeekTask(cells=4)
+    seeds = np.random.SeedSequence(8).spawn(12)
+    table = run_python_episodes(task, BeliefPolicy(16), seeds, 0, task.max_steps, True)
+    assert set(table.per_state) == {"states", "observations"}
+    assert set(table.per_step) == {"actions", "rewards", "beliefs"}
+    assert table.per_step["beliefs"].shape == (int(table.steps.sum()), 16)
+    for k, seq in enumerate(seeds):
+        rec = table.record(k)
+        _seen, observations, _total, _n = reference_episode(task, seq, task.max_steps)
+        assert rec.observations == tuple(observations)
+        assert len(rec.observations) == rec.steps + 1
+        assert (rec.observations[-1] is None) == (rec.outcome == "found")
+        assert rec.beliefs is not None and len(rec.beliefs) == rec.steps
+        assert rec.beliefs[0] == (1 / 16,) * 16
+        assert run_episode(task, BeliefPolicy(16), seq, k, task.max_steps, True) == rec
+
+
+def test_observations_and_beliefs_survive_json_records_and_chunks() -> None:
+    import json
+
+    from famsec_core.values import EpisodeRecord, EpisodeTable
+
+    task = SeekTask(cells=5)
+    seeds = np.random.SeedSequence(3).spawn(9)
+    for gaps in (False, True):
+        table = run_python_episodes(task, BeliefPolicy(25, gaps), seeds, 0, 12, True)
+        assert (table.per_step["beliefs"].dtype == object) == gaps
+        back = EpisodeTable.from_json(json.loads(json.dumps(table.to_json())))
+        assert back == table and list(back) == list(table)
+        for rec in table:
+            assert EpisodeRecord.from_json(json.loads(json.dumps(rec.to_json()))) == rec
+        assert EpisodeTable.from_records(list(table)) == table
+        parts = [run_python_episodes(task, BeliefPolicy(25, gaps), seeds[lo:hi], lo, 12, True)
+                 for lo, hi in ((0, 4), (4, 9))]
+        assert EpisodeTable.concatenate(parts) == table
+
+
+def test_a_fully_observed_run_records_as_before() -> None:
+    task = ChainTask()
+    table = run_python_episodes(task, SeenPolicy(), np.random.SeedSequence(1).spawn(3), 0,
+                                30, True)
+    assert set(table.per_state) == {"states"} and "beliefs" not in table.per_step
+    rec = table.record(0)
+    assert rec.observations is None and rec.beliefs is None
+    assert "observations" not in rec.to_json() and "beliefs" not in rec.to_json()
+
+
+def test_an_episode_without_steps_may_leave_out_beliefs() -> None:
+    from famsec_core.values import EpisodeTableBuilder
+
+    builder = EpisodeTableBuilder()
+    builder.add(-1.0, -1.0, 1, "timeout", states=((0, 1), (1, 2)), actions=(1,),
+                rewards=(-1.0,), observations=((0, None), (1, (0, 0))),
+                beliefs=((0.5, 0.5),))
+    builder.add(0.0, 0.0, 0, "found", states=((1, 1),), actions=(), rewards=(),
+                observations=((1, None),), beliefs=None)
+    table = builder.build()
+    assert table.record(1).beliefs is None and table.record(0).beliefs == ((0.5, 0.5),)
+    with pytest.raises(EvidenceError, match="1 observations for 1 steps"):
+        EpisodeTableBuilder().add(0.0, 0.0, 1, "timeout", states=(0, 1), actions=(0,),
+                                  rewards=(0.0,), observations=((0, None),))
+
+
+def test_the_store_keeps_a_partially_observed_run(tmp_path: Any) -> None:
+    from famsec_core.store import ResultStore
+
+    task, solver = SeekTask(), BeliefSolver()
+    first = simulate(task, solver, episodes=6, seed=2, record=True, workers=1,
+                     progress=False, store=ResultStore(tmp_path))
+    again = simulate(task, solver, episodes=6, seed=2, record=True, workers=1,
+                     progress=False, store=ResultStore(tmp_path))
+    assert again.provenance["store"]["hit"] and not first.provenance["store"]["hit"]
+    assert again.table == first.table
+    assert again.episode(0).observations == first.episode(0).observations is not None
+
+
+def test_a_batch_path_may_return_observations_and_beliefs() -> None:
+    task = SeekTask()
+    batch = simulate(task, BatchBeliefSolver(), episodes=5, seed=4, record=True, workers=1,
+                     progress=False)
+    python = simulate(task, BeliefSolver(), episodes=5, seed=4, record=True, workers=1,
+                      progress=False)
+    assert batch.provenance["path"] == "batch" and python.provenance["path"] == "python"
+    assert batch.table == python.table
+    assert "observations" in batch.table.per_state and "beliefs" in batch.table.per_step
+
+
+# -- episode starts through the engine ------------------------------------------------------
+
+
+def test_simulate_from_an_episode_start() -> None:
+    from famsec_core.engine import SimulationRequest, simulate_many, simulation_key
+
+    task, solver = SeekTask(cells=5, horizon=15), BeliefSolver()
+    begin = EpisodeStart((2, 4), steps=5, belief=np.full(25, 1 / 25))
+    dist = simulate(task, solver, episodes=7, seed=6, record=True, workers=1,
+                    progress=False, begin=begin)
+    want = run_python_episodes(task, solver.solve(task, 6), np.random.SeedSequence(6).spawn(7),
+                               0, task.max_steps, True, solver=solver, begin=begin)
+    assert dist.table == want
+    assert dist.provenance["begin"] == begin.to_json()
+    assert all(s <= 10 for s in dist.table.steps.tolist())
+    keys = {simulation_key(task, solver, seed=6, episodes=7, begin=b)
+            for b in (None, begin, EpisodeStart((2, 4), steps=5), EpisodeStart((2, 3), 5))}
+    assert len(keys) == 4
+    assert simulation_key(task, solver, seed=6, episodes=7) == \
+        simulation_key(task, solver, seed=6, episodes=7, begin=None)
+    (many,) = simulate_many([SimulationRequest(task, solver, 7, 6, True, begin=begin)],
+                            workers=1, progress=False)
+    assert many.table == want
+
+
+def test_an_episode_start_skips_the_batch_path() -> None:
+    task = ChainTask(length=6)
+    solver = EpsilonSolver(epsilon=0.2, batch=True)
+    plain = simulate(task, solver, episodes=4, seed=1, workers=1, progress=False)
+    begun = simulate(task, solver, episodes=4, seed=1, workers=1, progress=False,
+                     begin=EpisodeStart(3, steps=2))
+    assert plain.provenance["path"] == "batch" and begun.provenance["path"] == "python"
+    assert "begin" not in plain.provenance
+
+
+@pytest.mark.parametrize("begin, match", [((3, 0), "EpisodeStart"),
+                                          (EpisodeStart(3, steps=30), "max_steps")])
+def test_simulate_refuses_a_bad_episode_start(begin: Any, match: str) -> None:
+    with pytest.raises(ParameterError, match=match):
+        simulate(ChainTask(), EpsilonSolver(), episodes=2, seed=0, begin=begin)

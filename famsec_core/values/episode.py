@@ -67,6 +67,10 @@ class EpisodeStart:
                 "belief": None if self.belief is None else self.belief.tolist()}
 
 
+#: The record fields of partially observed episodes (left out of JSON when None).
+_PARTIAL_FIELDS = ("observations", "beliefs")
+
+
 @attrs.frozen
 class EpisodeRecord:
     """One simulated episode: its total reward, length, outcome and (optionally) trace.
@@ -74,7 +78,10 @@ class EpisodeRecord:
     ``outcome`` is the task's label (``exit``, ``caught``, ``timeout`` for the VIP
     escort). ``states``, ``actions`` and ``rewards`` are per step when recorded;
     ``decisions`` holds a solver's per-decision statistics (e.g. MCTS root Q values and
-    visit counts) when asked for.
+    visit counts) when asked for. On a partially observed task a recorded episode also
+    holds ``observations`` (one per state, as ``states``: the initial observation, then
+    one after each step, None after a step that ended the episode) and, when the policy
+    exposes one, ``beliefs`` (per step: the belief it acted on, as a tuple of floats).
     """
 
     index: int
@@ -86,9 +93,17 @@ class EpisodeRecord:
     actions: tuple[int, ...] | None = None
     rewards: tuple[float, ...] | None = None
     decisions: tuple[Mapping[str, Any], ...] | None = None
+    observations: tuple[Any, ...] | None = None
+    beliefs: tuple[Any, ...] | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return to_jsonable(attrs.asdict(self, recurse=False))
+        """The record as JSON; ``observations`` and ``beliefs`` only when present, so a
+        fully observed episode's JSON is the same as before they existed."""
+        data = attrs.asdict(self, recurse=False)
+        for name in _PARTIAL_FIELDS:
+            if data[name] is None:
+                del data[name]
+        return to_jsonable(data)
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> EpisodeRecord:
@@ -103,4 +118,11 @@ class EpisodeRecord:
             outcome=str(data["outcome"]), states=tup(data.get("states")),
             actions=tup(data.get("actions")), rewards=tup(data.get("rewards")),
             decisions=tuple(data["decisions"]) if data.get("decisions") is not None else None,
+            observations=_deep_tuple(data.get("observations")),
+            beliefs=_deep_tuple(data.get("beliefs")),
         )
+
+
+def _deep_tuple(x: Any) -> Any:
+    """JSON lists back to tuples, nested ones too (an observation ``(u, (0, 1))``)."""
+    return tuple(_deep_tuple(v) for v in x) if isinstance(x, list) else x

@@ -19,11 +19,17 @@ __all__ = ["EpisodeTable", "EpisodeTableBuilder", "EpisodeRecords", "TABLE_FORMA
 
 #: The ``format`` tag of a table's JSON form (its ``version`` is 1).
 TABLE_FORMAT = "famsec-episode-table"
-#: Per-step columns that fill :class:`EpisodeRecord` fields (one entry per step).
-STEP_FIELDS = ("actions", "rewards", "decisions")
+#: Per-step columns that fill :class:`EpisodeRecord` fields (one entry per step):
+#: ``beliefs`` holds the belief the policy acted on at each decision (a partially observed
+#: task's policy that exposes one; a 2-D float column when every entry has one length).
+STEP_FIELDS = ("actions", "rewards", "decisions", "beliefs")
 #: Per-state columns that fill :class:`EpisodeRecord` fields (one entry per visited state:
-#: the initial one, then one after each step).
-STATE_FIELDS = ("states",)
+#: the initial one, then one after each step): ``observations`` holds what the agent of a
+#: partially observed task observed there (None after a step that ended the episode).
+STATE_FIELDS = ("states", "observations")
+#: Per-step columns an episode without steps may leave out (the Python path records no
+#: decision and no belief for it).
+_OPTIONAL_WITHOUT_STEPS = ("decisions", "beliefs")
 #: Per-step columns named ``decision.<key>`` hold one per-decision statistic each as a flat
 #: array (e.g. ``decision.q``, one row of root Q values per step); a record's
 #: ``decisions`` are built from them, one mapping ``{key: value}`` per step.
@@ -90,7 +96,21 @@ def _column_json(col: np.ndarray) -> dict[str, Any]:
 
 
 def _tuple_lists(v: Any) -> Any:
-    return tuple(v) if isinstance(v, list) else v
+    """JSON lists back to the tuples they were (nested ones too; mappings kept)."""
+    return tuple(_tuple_lists(x) for x in v) if isinstance(v, list) else v
+
+
+def _float_rows(values: Sequence[Any]) -> np.ndarray:
+    """A beliefs column: 2-D ``float64`` when every entry is a sequence of numbers of one
+    length, else an object array (e.g. with None where a policy had no belief)."""
+    if values and all(isinstance(v, tuple) for v in values):
+        width = len(values[0])
+        if width and all(len(v) == width for v in values):
+            try:
+                return np.array(values, dtype=np.float64)
+            except (TypeError, ValueError):
+                pass
+    return _objects(values)
 
 
 def _column_from_json(data: Mapping[str, Any]) -> np.ndarray:
@@ -128,10 +148,11 @@ class EpisodeTable:
     ``outcome``, a code into ``outcome_names``. The names are kept canonical (sorted,
     each used by some episode; the constructor remaps codes given against any name
     list), so equal runs give equal tables however they were chunked. Recorded runs add
-    ``per_step`` columns (``actions``, ``rewards``, ``decisions``; more may be added, e.g.
-    observations), whose entries for episode ``i`` are ``offsets[i] .. offsets[i + 1] - 1``
-    with ``offsets`` the running sum of ``steps``, and ``per_state`` columns (``states``;
-    e.g. beliefs), one entry per visited state, ``offsets[i] + i .. offsets[i + 1] + i``.
+    ``per_step`` columns (``actions``, ``rewards``, ``decisions``, on a partially observed
+    task ``beliefs``; more may be added), whose entries for episode ``i`` are
+    ``offsets[i] .. offsets[i + 1] - 1`` with ``offsets`` the running sum of ``steps``, and
+    ``per_state`` columns (``states``, on a partially observed task ``observations``), one
+    entry per visited state, ``offsets[i] + i .. offsets[i + 1] + i``.
     A column's first axis runs over entries; numeric columns are numpy arrays (2-D for
     tuple-valued states), anything else an object array. :class:`EpisodeRecord` objects
     are built only on request (:meth:`record`, :meth:`records`).
@@ -336,8 +357,9 @@ class EpisodeTable:
             if stats and "decisions" not in fields:
                 fields["decisions"] = tuple(dict(zip(stats, row, strict=True))
                                             for row in zip(*stats.values(), strict=True))
-            if steps == 0 and "decisions" in fields:
-                fields["decisions"] = None
+            for name in _OPTIONAL_WITHOUT_STEPS:
+                if steps == 0 and name in fields:
+                    fields[name] = None
         return EpisodeRecord(int(self.index[i]), float(self.reward[i]),
                              float(self.discounted_return[i]), steps,
                              self.outcome_names[int(self.outcome[i])], **fields)
@@ -442,7 +464,7 @@ class EpisodeTableBuilder:
             traces.setdefault(name, None)
         for name, values in traces.items():
             if values is None:
-                if steps == 0 and name == "decisions" and name in self._traces:
+                if steps == 0 and name in _OPTIONAL_WITHOUT_STEPS and name in self._traces:
                     continue  # the Python path records no decisions for a 0-step episode
                 if name in self._traces:
                     raise EvidenceError(f"episode {i} has no {name} but earlier episodes do; "
@@ -455,7 +477,7 @@ class EpisodeTableBuilder:
                                     f"expected {want}")
             column = self._traces.get(name)
             if column is None:
-                if i and not (name == "decisions" and not any(self._cols[2][:i])):
+                if i and not (name in _OPTIONAL_WITHOUT_STEPS and not any(self._cols[2][:i])):
                     raise EvidenceError(f"episode {i} has {name} but episode 0 has none; "
                                         "a run records every episode or none")
                 column = self._traces[name] = []
@@ -465,12 +487,14 @@ class EpisodeTableBuilder:
         """One :class:`EpisodeRecord` (its index is kept)."""
         self.add(rec.reward, rec.discounted_return, rec.steps, rec.outcome, index=rec.index,
                  states=rec.states, actions=rec.actions, rewards=rec.rewards,
-                 decisions=rec.decisions)
+                 decisions=rec.decisions, observations=rec.observations,
+                 beliefs=rec.beliefs)
 
     def build(self) -> EpisodeTable:
         r, d, s, o = self._cols
         names = sorted(self._codes, key=self._codes.__getitem__)
-        per_step = {k: as_column(v) for k, v in self._traces.items() if k not in STATE_FIELDS}
+        per_step = {k: _float_rows(v) if k == "beliefs" else as_column(v)
+                    for k, v in self._traces.items() if k not in STATE_FIELDS}
         per_state = {k: as_column(v) for k, v in self._traces.items() if k in STATE_FIELDS}
         return EpisodeTable(self._index, r, d, s, o, names, per_step, per_state)
 

@@ -1,8 +1,8 @@
 """The viewer's default layout (a rerun blueprint), built from what a recorder logged.
 
 One tab per episode (the network with the agents on it beside its rewards, root Q values,
-visit counts and log), a tab of reward histograms, one tab per sweep timeline and a tab of
-notes.
+visit counts, beliefs and log, the observations included), a tab of reward histograms, one
+tab per sweep timeline and a tab of notes.
 """
 
 from __future__ import annotations
@@ -27,6 +27,8 @@ def _episode_tab(ep: EpisodeEntry) -> rrb.Container:
             rrb.BarChartView(origin=f"{ep.path}/decision/q", name="root Q per action"),
             rrb.BarChartView(origin=f"{ep.path}/decision/visits", name="root visits per action"),
         ))
+    if ep.beliefs:
+        panels.append(rrb.BarChartView(origin=f"{ep.path}/belief", name="belief"))
     panels.append(rrb.TextLogView(origin=ep.path, name="log"))
     return rrb.Horizontal(graph, rrb.Vertical(*panels), column_shares=[3, 2],
                           name=ep.path.lstrip("/"))

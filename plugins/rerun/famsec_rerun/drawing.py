@@ -20,6 +20,7 @@ from .stream import RecordingFile
 from .style import (
     AGENT_DISTANCE,
     AGENT_RADIUS,
+    BELIEF_COLOR,
     HISTOGRAM_COLOR,
     NODE_COLOR,
     NODE_RADIUS,
@@ -94,17 +95,28 @@ class Painter:
             if e.decisions:
                 self._bar_charts(parts["q"], [q for q, _ in e.decisions], Q_COLOR)
                 self._bar_charts(parts["visits"], [v for _, v in e.decisions], VISITS_COLOR)
+            if e.observations is not None:
+                seen = [f"step {t}: observed " + (format_value(o) if o is not None else
+                                                  "none (the step ended the episode)")
+                        for t, o in enumerate(e.observations)]
+                out.columns(parts["observation"], "step", range(len(seen)),
+                            rr.TextLog.columns(text=seen, level=["INFO"] * len(seen)))
+            if e.beliefs:
+                self._bar_charts(parts["belief"], [b for _, b in e.beliefs], BELIEF_COLOR,
+                                 [t for t, _ in e.beliefs])
 
     def _bar_charts(self, path: str, rows: Sequence[np.ndarray],
-                    colour: tuple[int, int, int]) -> None:
-        """One bar chart per step 0..len(rows)-1, as one column batch when possible."""
+                    colour: tuple[int, int, int], steps: Sequence[int] | None = None) -> None:
+        """One bar chart per step (``steps``, default 0..len(rows)-1), as one column batch
+        when possible."""
+        at = list(range(len(rows))) if steps is None else list(steps)
         self.out.send(path, [rr.components.ColorBatch([colour]).described(
             rr.BarChart.descriptor_color())], static=True)
         column = bar_chart_column(rows)
         if column is not None:
-            self.out.columns(path, "step", range(len(rows)), [column])
+            self.out.columns(path, "step", at, [column])
             return
-        for t, row in enumerate(rows):  # rerun's TensorData layout changed: row by row
+        for t, row in zip(at, rows, strict=True):  # rerun's TensorData layout changed
             self.out.at(path, "step", t, rr.BarChart(row))
 
     def _agents(self, path: str, agents: Sequence[Mapping[str, str]], names: Sequence[str],

@@ -45,7 +45,9 @@ class GraphInput:
 
 @attrs.frozen
 class EpisodeInput:
-    """An episode: per step its state, action (or None), reward, agents and decision."""
+    """An episode: per step its state, action (or None), reward, agents and decision; on
+    a partially observed task also what the agent observed per state and the belief it
+    acted on per step."""
 
     episode: EpisodeRecord
     states: tuple[Any, ...]
@@ -54,6 +56,9 @@ class EpisodeInput:
     agents: tuple[Mapping[str, str], ...]
     positions: Mapping[str, tuple[float, float]]
     decisions: tuple[tuple[np.ndarray, np.ndarray], ...] | None = attrs.field(eq=False)
+    observations: tuple[Any, ...] | None = None
+    #: (step, belief) for each step whose policy exposed a belief.
+    beliefs: tuple[tuple[int, np.ndarray], ...] | None = attrs.field(default=None, eq=False)
 
     @property
     def steps(self) -> int:
@@ -182,10 +187,41 @@ def check_episode(entity: str, episode: EpisodeRecord,
             f"episode {episode.index}: its step rewards sum to {total!r} but its reward is "
             f"{episode.reward!r}")
     decisions = _decisions(episode, n)
+    observations = _observations(episode, len(states))
+    beliefs = _beliefs(episode, n)
     pos = check_positions(positions)
     agents = tuple(_agents(episode.index, s, state_to_agents, pos) for s in states)
     return EpisodeInput(episode, tuple(states), tuple(actions) if actions is not None else None,
-                        rewards, agents, pos, decisions)
+                        rewards, agents, pos, decisions, observations, beliefs)
+
+
+def _observations(episode: EpisodeRecord, n_states: int) -> tuple[Any, ...] | None:
+    if episode.observations is None:
+        return None
+    if len(episode.observations) != n_states:
+        raise EvidenceError(
+            f"episode {episode.index} has {len(episode.observations)} observations for "
+            f"{n_states} states; expected one per state")
+    return tuple(episode.observations)
+
+
+def _beliefs(episode: EpisodeRecord, n: int) -> tuple[tuple[int, np.ndarray], ...] | None:
+    if episode.beliefs is None:
+        return None
+    if len(episode.beliefs) != n:
+        raise EvidenceError(
+            f"episode {episode.index} has {len(episode.beliefs)} beliefs for {n} steps")
+    out = []
+    for t, b in enumerate(episode.beliefs):
+        if b is None:  # the policy exposed no belief at this decision: no bars
+            continue
+        arr = _vector(f"belief {t} of episode {episode.index}", b)
+        if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+            raise EvidenceError(
+                f"belief {t} of episode {episode.index} has entries outside [0, inf): "
+                "a belief holds probabilities")
+        out.append((t, arr))
+    return tuple(out)
 
 
 def _decisions(episode: EpisodeRecord, n: int

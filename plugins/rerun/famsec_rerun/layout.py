@@ -15,11 +15,13 @@ __all__ = ["EpisodeEntry", "Layout"]
 
 @attrs.frozen
 class EpisodeEntry:
-    """An episode's entity path, the graph it is drawn on and whether it has decisions."""
+    """An episode's entity path, the graph it is drawn on and whether it has decisions
+    and beliefs."""
 
     path: str
     graph: str | None
     decisions: bool
+    beliefs: bool = False
 
 
 @attrs.define

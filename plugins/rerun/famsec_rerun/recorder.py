@@ -202,8 +202,12 @@ class TraceRecorder(Recorder):
         decision made in that state (root Q values and visit counts per action, if the
         episode has ``decisions``); a log line "state, action -> reward". The reward of
         the transition out of step t is plotted at step t + 1 with the cumulative reward
-        (0 at step 0); the outcome is a log line at the last step. Pass the same
-        ``positions`` as to ``log_graph`` so the agents sit on the drawn network.
+        (0 at step 0); the outcome is a log line at the last step. An episode of a
+        partially observed task also shows, at step t, what the agent observed there (a
+        log line at ``<entity>/observation``; "none" after the step that ended the
+        episode) and the belief it acted on (a bar chart at ``<entity>/belief``, one bar
+        per entry of the belief). Pass the same ``positions`` as to ``log_graph`` so the
+        agents sit on the drawn network.
         """
         path = entity_path(entity)
         checked = check_episode(entity, episode, positions, state_to_agents)
@@ -215,9 +219,14 @@ class TraceRecorder(Recorder):
                  "outcome": child(path, "outcome")}
         if checked.decisions is None:
             del parts["q"], parts["visits"]
+        if checked.observations is not None:
+            parts["observation"] = child(path, "observation")
+        if checked.beliefs is not None:
+            parts["belief"] = child(path, "belief")
         self._claim("episode", parts.values())
         self._layout.episodes.append(EpisodeEntry(path, graph_path,
-                                                  checked.decisions is not None))
+                                                  checked.decisions is not None,
+                                                  checked.beliefs is not None))
         if self._painter is not None:
             self._painter.episode(path, parts, checked)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 __all__ = ["TEXT_LEVELS", "NODE_COLOR", "NODE_RADIUS", "AGENT_RADIUS", "AGENT_DISTANCE",
            "PALETTE", "STEP_REWARD_COLOR", "TOTAL_REWARD_COLOR", "Q_COLOR", "VISITS_COLOR",
-           "HISTOGRAM_COLOR"]
+           "HISTOGRAM_COLOR", "BELIEF_COLOR"]
 
 #: Levels ``log_text`` accepts (rerun's TextLog levels).
 TEXT_LEVELS = ("CRITICAL", "ERROR", "WARN", "INFO", "DEBUG", "TRACE")
@@ -22,3 +22,4 @@ TOTAL_REWARD_COLOR = (31, 119, 180)
 Q_COLOR = (44, 160, 44)
 VISITS_COLOR = (148, 103, 189)
 HISTOGRAM_COLOR = (31, 119, 180)
+BELIEF_COLOR = (23, 190, 207)
