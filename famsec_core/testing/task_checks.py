@@ -11,6 +11,7 @@ import numpy as np
 from ..components import Features, Task
 from ..errors import ConformanceError
 from .component_checks import component_problems
+from .observation_checks import observation_problems
 from .problems import Problems, component_name, is_bool, is_int, is_real
 from .tabular_checks import tabular_problems
 
@@ -53,7 +54,12 @@ def check_task(task: Task, *, seed: int = 0, steps: int = 30, episodes: int = 3,
     the tabular export (if any) passes :meth:`TabularMDP.check`, agrees with the task on
     the initial state, the state encoding and the terminal mask, and ``step`` follows
     the sampling convention on a few rows (one ``rng.random()`` draw, inverse CDF over
-    the row in stored order).
+    the row in stored order), and ``sample_initial_state`` draws from the export's
+    initial distribution by the same convention. A task with ``fully_observed`` False
+    also has its observations checked (:func:`observation_problems`): hashable,
+    deterministic per rng seed, the same after pickling, and against the export's
+    observation model when it has one (the controlled part observed exactly, the sensor
+    sampling convention, each sensor's detection frequency within a stated tolerance).
 
     ``steps`` and ``episodes`` size the random-action rollouts; ``rows`` state-action rows
     of the tabular export (from visited states) are each compared with ``step`` for
@@ -107,6 +113,8 @@ def check_task(task: Task, *, seed: int = 0, steps: int = 30, episodes: int = 3,
         mdp = task.tabular()
         if mdp is not None:
             tabular_problems(task, mdp, traces, p, seed=seed, rows=rows, draws=draws)
+    with p.attempt("initial_observation() / observe()"):
+        observation_problems(task, traces, p, seed=seed, rows=rows, draws=draws)
     p.raise_if_any()
 
 
