@@ -46,6 +46,7 @@ nav:
       - The documentation site: docs-site.md
   - Built-in components:
       - VIP escort: vip-escort.md
+      - "VIP escort with sensors, QMDP, clairvoyant": pomdp.md
       - Value iteration: value-iteration.md
       - Monte-Carlo tree search: mcts.md
   - Reference:
