@@ -45,6 +45,12 @@ def _same(compiled: Any, python: list[Any]) -> None:
             (p.index, p.reward, p.discounted_return, p.steps, p.outcome)
         if p.states is not None:
             assert (c.states, c.actions, c.rewards) == (p.states, p.actions, p.rewards)
+            assert c.observations == p.observations
+            if p.beliefs is None:
+                assert c.beliefs is None
+            else:
+                np.testing.assert_array_equal(np.asarray(c.beliefs), np.asarray(p.beliefs))
+    assert compiled == python  # the whole records, every column
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -75,10 +81,9 @@ def test_compiled_records_carry_observations_and_beliefs() -> None:
             assert (obs[j] is None) == ended
             if not ended:
                 assert obs[j][0] == rec.states[j][0] and len(obs[j][1]) == 9
-        if getattr(rec, "observations", None) is not None:
-            assert tuple(obs) == tuple(rec.observations)
-            np.testing.assert_array_equal(np.asarray(table.values("beliefs", i)),
-                                          np.asarray(rec.beliefs))
+        assert tuple(obs) == tuple(rec.observations)
+        np.testing.assert_array_equal(np.asarray(table.values("beliefs", i)),
+                                      np.asarray(rec.beliefs))
     # a terminal step gives no observation; an episode cut by max_steps ends with one
     last = [table.values("observations", i)[-1] for i in range(len(table))]
     assert any(o is None for o in last)
