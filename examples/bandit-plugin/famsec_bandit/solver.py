@@ -32,6 +32,7 @@ from famsec_core import (
     Policy,
     Solver,
     Task,
+    require_support,
 )
 from famsec_core.seeding import episode_streams
 
@@ -88,7 +89,14 @@ class EpsilonGreedySolver(Solver):
     def supports(self, task: Task) -> bool:
         return task.tabular() is not None
 
+    def refusal(self, task: Task) -> str | None:
+        if task.tabular() is None:
+            return (f"{self.label()} needs a task with a tabular export; {task.label()} has "
+                    "none")
+        return None
+
     def solve(self, task: Task, seed: int) -> Policy:
+        require_support(self, task)
         mdp = task.tabular()
         if mdp is None:
             raise ParameterError(f"{self.label()} needs a task with a tabular export; "

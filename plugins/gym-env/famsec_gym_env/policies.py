@@ -49,6 +49,8 @@ class RandomSolver(Solver):
     name = "random"
     summary = "uniformly random actions (one draw per decision); acts on any task"
     version = "1"
+    #: It ignores what it is shown, so it runs on partially observed tasks too.
+    acts_on = "observation"
 
     def solve(self, task: Task, seed: int) -> Policy:
         return RandomPolicy(task.n_actions)

@@ -16,6 +16,7 @@ from famsec_core import (
     TabularMDP,
     Task,
     UnsupportedTaskError,
+    observability_refusal,
 )
 
 from .config import Leaf, SearchConfig
@@ -146,6 +147,9 @@ class MCTSSolver(Solver):
 
     def solve(self, task: Task, seed: int) -> Policy:
         """A policy that searches at each decision (MCTS plans online, not here)."""
+        hidden = observability_refusal(self, task)  # MCTS acts on the full state
+        if hidden is not None:
+            raise UnsupportedTaskError(hidden)
         why = task.cannot_simulate()
         if why is not None:
             raise UnsupportedTaskError(self.refusal(task) or why)
