@@ -186,3 +186,16 @@ def test_simulate_runs_the_compiled_path_and_agrees_with_python() -> None:
         assert dist.provenance["path"] == "batch"
         python = [r.reward for r in _python(task, solver, episode_seeds(9, 200), False)]
         np.testing.assert_array_equal(dist.samples, python)
+
+
+def test_episodes_from_a_given_state_and_belief() -> None:
+    task = _task(world_start="uniform")
+    belief = np.eye(13)[6]
+    dist = fc.simulate(task, QmdpSolver(), episodes=20, seed=1, progress=False, record=True,
+                       begin=fc.EpisodeStart((3, 7), steps=2, belief=belief))
+    assert dist.provenance["path"] == "python"
+    for i in range(dist.n):
+        beliefs = dist.table.values("beliefs", i)
+        np.testing.assert_array_equal(beliefs[0], belief)   # the first decision's belief
+        assert dist.table.values("states", i)[0] == (3, 7)
+        assert dist.table.steps[i] <= task.max_steps - 2
