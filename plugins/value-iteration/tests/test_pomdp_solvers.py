@@ -16,6 +16,7 @@ from famsec_core.engine import episode_seeds, run_episode
 from famsec_core.errors import UnsupportedTaskError
 
 configs = st.fixed_dictionaries({
+    "network": st.sampled_from(["original", "original", "medium"]),
     "p_trans": st.sampled_from([0.3, 0.8, 1.0]),
     "tp": st.sampled_from([0.6, 0.85, 1.0]),
     "fp": st.sampled_from([0.0, 0.15, 0.4]),
