@@ -146,3 +146,13 @@ def test_features_add_the_sensor_field_and_modes() -> None:
 def test_default_sensors_off_the_original_network() -> None:
     task = make(network="medium")
     assert len(task.sensors) == 31 and task.observation_model.n_nodes == 45
+
+
+@pytest.mark.parametrize("kw", [{}, {"world_start": "uniform", "prior": "known",
+                                     "swap_is_capture": True},
+                                {"network": "medium", "sensors": "1,2,3", "tp": 1.0,
+                                 "fp": 0.0}])
+def test_the_kit_passes(kw: dict) -> None:
+    from famsec_core.testing import check_task
+
+    check_task(make(**kw))
