@@ -241,9 +241,40 @@ def run_compiled_episodes(task: Task, model: CompiledModel, config: SearchConfig
             trace["visited"].append(np.array([final], dtype=np.int64))
     if not record or n == 0:
         return EpisodeTable(np.arange(n), total, discounted, steps, np.arange(n), outcomes)
+    per_step = _decision_columns(model, trace)
+    per_state = _states(mdp, trace, n)
+    if model.obs_kind != OBS_STATE:
+        per_step["beliefs"] = np.concatenate(trace["belief"])
+        per_state["observations"] = _observations(model, trace, n)
     return EpisodeTable(np.arange(n), total, discounted, steps, np.arange(n), outcomes,
-                        per_step=_decision_columns(model, trace),
-                        per_state=_states(mdp, trace, n))
+                        per_step=per_step, per_state=per_state)
+
+
+def _observations(model: CompiledModel, trace: dict[str, list[np.ndarray]], n: int
+                  ) -> list[Hashable]:
+    """The per-state column ``observations``: each episode's initial observation, then the
+    one after each step (None after a step that ended the episode), decoded from the
+    kernels' codes as the task names them."""
+    mdp, task = model.mdp, model.task
+    out: list[Hashable] = []
+    n_sensors = 0
+    if model.obs_kind == OBS_SENSORS:
+        assert mdp.observation_model is not None
+        n_sensors = mdp.observation_model.n_sensors
+    for i in range(n):
+        visited = [*trace["state"][i].tolist(), int(trace["visited"][i][0])]
+        out.append(task.initial_observation(mdp.decode(visited[0])))  # type: ignore[attr-defined]
+        for t, code in enumerate(trace["obs"][i].tolist()):
+            if code < 0:
+                out.append(None)
+            elif model.obs_kind == OBS_TABULAR:
+                assert model.observations is not None
+                out.append(model.observations.label(code))
+            else:
+                u = mdp.decode(visited[t + 1])[0]  # type: ignore[index]
+                bits = tuple((code >> (n_sensors - 1 - k)) & 1 for k in range(n_sensors))
+                out.append((u, bits))
+    return out
 
 
 def _decision_columns(model: CompiledModel, trace: dict[str, list[np.ndarray]]

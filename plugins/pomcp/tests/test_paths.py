@@ -53,6 +53,7 @@ def test_batch_episodes_equal_the_python_episode_loop(tasks, seed, params):
               for i, s in enumerate(seeds)]
     assert [(e.states, e.actions, e.rewards, e.decisions) for e in engine] == \
         [(r.states, r.actions, r.rewards, r.decisions) for r in ref]
+    assert list(recorded) == engine
     for full, short, want in zip(recorded, batch, ref):
         assert (full.reward, full.steps, full.outcome) == (want.reward, want.steps,
                                                            want.outcome)
@@ -74,6 +75,8 @@ def test_tiger_paths_identical(tasks, seed, params):
     assert a == b
     assert (batch.actions, batch.states, batch.decisions) == (a.actions, a.states,
                                                              a.decisions)
+    engine = run_episode(task, python.solve(task, 0), seq, 0, 6, True, solver=python)
+    assert batch == engine  # observations and beliefs recorded alike
 
 
 def test_other_bit_generators_fall_back_to_the_python_search(tasks):
@@ -125,5 +128,4 @@ def test_escort_with_sensors_paths_identical(seed, params, escort):
     b = run_episode(task, python.solve(task, 0), seq, 0, 6, True, solver=python)
     assert a == b
     batch = solver.run_episodes(task, [seq], 6, True)[0]
-    assert (batch.actions, batch.states, batch.decisions) == (a.actions, a.states,
-                                                             a.decisions)
+    assert batch == a  # states, observations, beliefs and decisions
