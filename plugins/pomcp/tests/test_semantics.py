@@ -137,3 +137,11 @@ def test_opening_is_worse_than_listening_from_the_uniform_belief():
     assert policy.act(None, np.random.default_rng(2)) == LISTEN
     q = policy.last_decision()["q"]
     assert q[LISTEN] > q[OPEN_LEFT] + 30
+
+
+def test_the_kit_passes_pomcp_on_tiger_and_the_escort_with_sensors():
+    from famsec_core.testing import check_solver
+
+    check_solver(POMCPSolver(depth=4, iterations=30, exploration=110.0), tiger(max_steps=8))
+    escort = famsec_core.create("task", "vip-escort-sensors", max_steps=8)
+    check_solver(POMCPSolver(depth=4, iterations=30, exploration=1000.0), escort)

@@ -205,3 +205,9 @@ def _alpha_vector_values(horizon):
         gammas = [np.array(v) for v in _upper_envelope(new)]
         values.append(max(0.5 * v[0] + 0.5 * v[1] for v in gammas))
     return values
+
+
+def test_the_kit_passes_tiger():
+    from famsec_core.testing import check_task
+
+    check_task(TigerTask(max_steps=20))
