@@ -29,7 +29,7 @@ def pcg64_words(rng: np.random.Generator) -> np.ndarray | None:
 def store_pcg64_words(rng: np.random.Generator, words: np.ndarray) -> None:
     """Write a stepped ``uint64[4]`` state back into the generator."""
     bg = rng.bit_generator
-    full = bg.state
+    full = dict(bg.state)
     hi, lo, inc_hi, inc_lo = (int(w) for w in words)
     full["state"] = {"state": (hi << 64) | lo, "inc": (inc_hi << 64) | inc_lo}
     bg.state = full
