@@ -44,7 +44,12 @@ STATES = ("tiger-left", "tiger-right")
 ACTIONS = ("listen", "open-left", "open-right")
 #: What the agent can hear, by observation index.
 OBSERVATIONS = ("hear-left", "hear-right")
-LISTEN, OPEN_LEFT, OPEN_RIGHT = 0, 1, 2
+#: Action 0: listen.
+LISTEN = 0
+#: Action 1: open the left door.
+OPEN_LEFT = 1
+#: Action 2: open the right door.
+OPEN_RIGHT = 2
 
 PARAMS = ParamSpec((
     Param("accuracy", float, 0.85, "probability that listening hears the tiger's side "
