@@ -145,3 +145,21 @@ def test_the_kit_passes_pomcp_on_tiger_and_the_escort_with_sensors():
     check_solver(POMCPSolver(depth=4, iterations=30, exploration=110.0), tiger(max_steps=8))
     escort = famsec_core.create("task", "vip-escort-sensors", max_steps=8)
     check_solver(POMCPSolver(depth=4, iterations=30, exploration=1000.0), escort)
+
+
+def test_episodes_from_a_given_state_and_belief_agree_on_both_paths():
+    task = famsec_core.create("task", "vip-escort-sensors", world_start="uniform")
+    n = task.n_nodes
+    belief = np.zeros(n)
+    belief[[2, 6, 9]] = (0.5, 0.3, 0.2)
+    begin = famsec_core.EpisodeStart((task.start, 10), steps=3, belief=belief)
+    from famsec_core.engine import run_episode
+
+    runs = []
+    for backend in ("compiled", "python"):
+        solver = POMCPSolver(depth=8, iterations=200, exploration=1000.0, backend=backend)
+        runs.append(run_episode(task, solver.solve(task, 0), np.random.SeedSequence(2), 0,
+                                12, True, solver=solver, begin=begin))
+    assert runs[0] == runs[1]
+    assert runs[0].beliefs[0] == tuple(belief.tolist())  # the first decision's, as given
+    assert runs[0].steps <= 9
