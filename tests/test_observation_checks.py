@@ -5,12 +5,15 @@ from __future__ import annotations
 
 from typing import Any
 
+import attrs
 import numpy as np
 import pytest
 
+from famsec_core.components import Policy, Solver, Task
+from famsec_core.episode_runner import run_python_episodes
 from famsec_core.errors import ConformanceError
 from famsec_core.observation_model import SensorObservationModel
-from famsec_core.testing import ChainTask, SeekTask, check_task
+from famsec_core.testing import ChainTask, ConstantSolver, SeekTask, check_solver, check_task
 from famsec_core.testing.observation_checks import FREQUENCY_DRAWS, FREQUENCY_SE
 from famsec_core.testing.properties import task_suite
 
@@ -132,3 +135,85 @@ def test_the_property_suite_checks_the_observation_convention() -> None:
     assert failed["observation convention"] == "failed"
     skipped = {r.property: r.status for r in task_suite(ChainTask(), examples=5).results}
     assert skipped["observation convention"] == "skipped"
+
+
+# -- the solver checks on a partially observed task -----------------------------------------
+
+
+class Walk(Policy):
+    """A random walk on observations, straight to the target when shown the state; it
+    exposes a uniform belief over the seek toy's 16 states."""
+
+    def __init__(self, seen: list[Any] | None = None) -> None:
+        self.seen = seen
+
+    def act(self, x: Any, rng: np.random.Generator) -> int:
+        if self.seen is not None:
+            self.seen.append(x)
+        if isinstance(x[1], int):  # shown the state (i, j): walk towards the target
+            return int(x[0] < x[1])
+        return int(rng.random() * 2)
+
+    def belief(self) -> np.ndarray:
+        return np.full(16, 1 / 16)
+
+
+class Observing(Solver):
+    name = "test-observing"
+    summary = "a random walk on observations"
+    acts_on = "observation"
+
+    def solve(self, task: Task, seed: int) -> Policy:
+        return Walk()
+
+
+class Clairvoyant(Observing):
+    """Its batch path shows the policy the true state, as the Python path must."""
+
+    name = "test-clairvoyant"
+    summary = "a random walk on true states, with a batch path"
+    acts_on = "true-state"
+
+    def run_episodes(self, task: Task, seeds: Any, max_steps: int, record: bool) -> Any:
+        seen: list[Any] = []
+        table = run_python_episodes(task, Walk(seen), seeds, 0, max_steps, record,
+                                    acts_on="true-state")
+        assert all(isinstance(x[1], int) for x in seen)  # states (i, j), not observations
+        return table
+
+
+class FullyObservedSeek(SeekTask):
+    fully_observed = True
+
+
+class Blind(Clairvoyant):
+    """Its batch path draws no observations, so its recorded episodes hold none."""
+
+    name = "test-blind"
+    summary = "a batch path that forgets the observations"
+
+    def run_episodes(self, task: Task, seeds: Any, max_steps: int, record: bool) -> Any:
+        table = run_python_episodes(FullyObservedSeek(**task.options), Walk(), seeds, 0,
+                                    max_steps, record)
+        if not record:
+            return table
+        states = table.per_state["states"]
+        wrong = [(int(s[0]), (1, 1)) for s in states]  # every sensor always on
+        return attrs.evolve(table, per_state={"states": states,
+                                              "observations": _objects(wrong)})
+
+
+def _objects(values: list[Any]) -> np.ndarray:
+    out = np.empty(len(values), dtype=object)
+    for k, v in enumerate(values):
+        out[k] = v
+    return out
+
+
+def test_the_solver_checks_on_a_partially_observed_task() -> None:
+    task = SeekTask()
+    check_solver(Observing(), task)
+    check_solver(Clairvoyant(), task)
+    check_solver(ConstantSolver(), task)  # refused by the core: skipped
+    with pytest.raises(ConformanceError, match="observations differ"):
+        check_solver(Blind(), task)

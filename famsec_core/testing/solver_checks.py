@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..components import Policy, Solver, Task
+from ..components import Policy, Solver, Task, observability_refusal
 from ..errors import ConformanceError, FamsecError, PluginError
 from ..values import EpisodeRecord, EpisodeTable
 from .component_checks import component_problems
@@ -35,6 +35,12 @@ class _CheckedPolicy(Policy):
     def reset(self) -> None:
         self._policy.reset()
 
+    def start(self, belief: np.ndarray) -> None:
+        self._policy.start(belief)
+
+    def belief(self) -> np.ndarray | None:
+        return self._policy.belief()
+
     def last_decision(self) -> Mapping[str, Any] | None:
         return self._policy.last_decision()
 
@@ -43,20 +49,23 @@ class _CheckedPolicy(Policy):
 
 
 def python_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence, index: int,
-                   max_steps: int, record: bool = False) -> EpisodeRecord:
+                   max_steps: int, record: bool = False, *, acts_on: str | None = None
+                   ) -> EpisodeRecord:
     """One episode stepped in Python by the engine (:func:`famsec_core.engine.run_episode`).
 
     The episode's streams are ``episode_streams(seed_seq)``; ``policy.reset()``; the start
     is ``task.sample_initial_state(world)``; per step the policy decides
-    (``policy.act(s, policy_stream)``), then the task steps (``task.step(s, a,
-    environment)``). An action
-    that is not an integer in ``[0, n_actions)`` raises :class:`ConformanceError`.
+    (``policy.act(x, policy_stream)``, ``x`` the state, or on a partially observed task
+    the observation unless ``acts_on`` is ``"true-state"``: its solver's
+    :attr:`~famsec_core.components.Solver.acts_on`), then the task steps (``task.step(s,
+    a, environment)``) and a partially observed task observes. An action that is not an
+    integer in ``[0, n_actions)`` raises :class:`ConformanceError`.
     """
     from ..engine import run_episode
 
     try:
         return run_episode(task, _CheckedPolicy(policy, task), seed_seq, index, max_steps,
-                           record)
+                           record, acts_on=acts_on)
     except PluginError as exc:  # the engine wraps what the checked policy raises
         if isinstance(exc.__cause__, ConformanceError):
             raise exc.__cause__ from None
@@ -64,14 +73,17 @@ def python_episode(task: Task, policy: Policy, seed_seq: np.random.SeedSequence,
 
 
 def python_episodes(task: Task, policy: Policy, seeds: Sequence[np.random.SeedSequence],
-                    max_steps: int, record: bool) -> list[EpisodeRecord]:
+                    max_steps: int, record: bool, *, acts_on: str | None = None
+                    ) -> list[EpisodeRecord]:
     """:func:`python_episode` for each seed, indexed in order."""
-    return [python_episode(task, policy, ss, i, max_steps, record) for i, ss in enumerate(seeds)]
+    return [python_episode(task, policy, ss, i, max_steps, record, acts_on=acts_on)
+            for i, ss in enumerate(seeds)]
 
 
 def same_episode(a: EpisodeRecord, b: EpisodeRecord, actions: bool) -> str | None:
     """None if ``b`` is the episode ``a`` (steps, outcome, rewards; with ``actions`` also
-    the actions and states taken), else what differs."""
+    the actions and states taken and, where both hold them, the observations and the
+    beliefs, within 1e-9), else what differs."""
     if a.steps != b.steps or a.outcome != b.outcome:
         return f"steps/outcome {b.steps}/{b.outcome!r} vs {a.steps}/{a.outcome!r}"
     if not math.isclose(a.reward, b.reward, rel_tol=1e-9, abs_tol=1e-9):
@@ -84,7 +96,25 @@ def same_episode(a: EpisodeRecord, b: EpisodeRecord, actions: bool) -> str | Non
     if actions and a.states is not None and b.states is not None and \
             tuple(a.states) != tuple(b.states):
         return "visited states differ"
+    if actions and a.observations is not None and b.observations is not None and \
+            tuple(a.observations) != tuple(b.observations):
+        return "observations differ"
+    if actions and a.beliefs is not None and b.beliefs is not None and not _same_beliefs(
+            a.beliefs, b.beliefs):
+        return "beliefs differ"
     return None
+
+
+def _same_beliefs(a: Sequence[Any], b: Sequence[Any]) -> bool:
+    if len(a) != len(b):
+        return False
+    for x, y in zip(a, b, strict=True):
+        if (x is None) != (y is None):
+            return False
+        if x is not None and not (np.shape(x) == np.shape(y)
+                                  and np.allclose(x, y, rtol=0.0, atol=1e-9)):
+            return False
+    return True
 
 
 def check_solver(solver: Solver, task: Task, *, seed: int = 0, episodes: int = 3,
@@ -96,7 +126,11 @@ def check_solver(solver: Solver, task: Task, *, seed: int = 0, episodes: int = 3
     ``last_decision`` are JSON-able; ``run_episodes`` (if implemented) returns the same
     episodes as stepping the policy in Python for the same seeds. A task the solver does
     not support (``supports(task)`` is False) is not solved: the check is then only that
-    ``solve`` refuses it with a FamsecError, and a correct refusal passes.
+    ``solve`` refuses it with a FamsecError, and a correct refusal passes (a solver that
+    acts on the state is refused on a partially observed task by the core itself, so
+    that pair is skipped). The Python path shows the policy what its solver's
+    ``acts_on`` says; on a partially observed task the paths must also agree on the
+    recorded observations and, where both record them, the beliefs (within 1e-9).
 
     Episodes run for at most ``max_steps`` steps (default: the task's limit, capped at
     25, to keep the check fast; truncation is the same on every path).
@@ -110,6 +144,8 @@ def check_solver(solver: Solver, task: Task, *, seed: int = 0, episodes: int = 3
     supported = solver.supports(task)
     if not p.expect(is_bool(supported), f"supports() must return a bool; got {supported!r}"):
         p.raise_if_any()
+    if not supported and observability_refusal(solver, task) is not None:
+        return  # the core refuses a state solver on a partially observed task itself
     if not supported:
         try:
             solver.solve(task, seed)
@@ -127,11 +163,13 @@ def check_solver(solver: Solver, task: Task, *, seed: int = 0, episodes: int = 3
         reference = _reference_episodes(solver, task, seed, seeds, steps, p)
     if reference:
         with p.attempt("solving again with the same seed"):
-            again = python_episodes(task, solver.solve(task, seed), seeds, steps, record=True)
+            again = python_episodes(task, solver.solve(task, seed), seeds, steps, record=True,
+                                    acts_on=solver.acts_on)
             _compare(reference, again, "solving twice with the same seed", p)
         with p.attempt("solving with a pickled solver"):
             clone = pickle.loads(pickle.dumps(solver))
-            again = python_episodes(task, clone.solve(task, seed), seeds, steps, record=True)
+            again = python_episodes(task, clone.solve(task, seed), seeds, steps, record=True,
+                                    acts_on=solver.acts_on)
             _compare(reference, again, "a pickled solver", p)
         with p.attempt("run_episodes()"):
             for record in (False, True):
@@ -149,7 +187,8 @@ def _reference_episodes(solver: Solver, task: Task, seed: int,
     if not p.expect(isinstance(policy, Policy), f"solve() must return a Policy; got "
                     f"{type(policy).__name__}"):
         return []
-    reference = python_episodes(task, policy, seeds, steps, record=True)
+    reference = python_episodes(task, policy, seeds, steps, record=True,
+                                acts_on=solver.acts_on)
     for ep in reference:
         for d in ep.decisions or ():
             if not p.expect(isinstance(d, Mapping), f"last_decision() must return a mapping "

@@ -32,7 +32,8 @@ def solver_properties(solver: Solver, task: Task, *, episodes: int = 2,
     def run(s: Solver, t: Task, seeds: tuple[int, int], record: bool = True) -> list:
         solve_seed, episode_seed = seeds
         spawned = np.random.SeedSequence(episode_seed).spawn(episodes)
-        return python_episodes(t, s.solve(t, solve_seed), spawned, steps, record)
+        return python_episodes(t, s.solve(t, solve_seed), spawned, steps, record,
+                               acts_on=s.acts_on)
 
     def compare(a: list, b: list, what: str) -> None:
         for x, y in zip(a, b, strict=True):
@@ -58,7 +59,8 @@ def solver_properties(solver: Solver, task: Task, *, episodes: int = 2,
 
     def paths(seeds: tuple[int, int]) -> None:
         spawned = np.random.SeedSequence(seeds[1]).spawn(episodes)
-        python = python_episodes(task, solver.solve(task, seeds[0]), spawned, steps, True)
+        python = python_episodes(task, solver.solve(task, seeds[0]), spawned, steps, True,
+                                 acts_on=solver.acts_on)
         for record in (False, True):
             got = solver.run_episodes(task, spawned, steps, record)
             assert got is not None and len(got) == len(python), \
