@@ -151,8 +151,9 @@ def _check_first(first_episode: Any, episodes: int) -> int:
     return check_integer(first_episode, "first_episode", 0, MAX_EPISODES - episodes)
 
 
-def _check_begin(begin: Any, max_steps: int) -> EpisodeStart | None:
-    """Where a run's episodes begin: None or an EpisodeStart that leaves a step."""
+def _check_begin(begin: Any, task: Task, max_steps: int) -> EpisodeStart | None:
+    """Where a run's episodes begin: None or an EpisodeStart that leaves a step, from a
+    state the task can tell terminal or not."""
     if begin is None:
         return None
     if not isinstance(begin, EpisodeStart):
@@ -160,6 +161,12 @@ def _check_begin(begin: Any, max_steps: int) -> EpisodeStart | None:
     if begin.steps >= max_steps:
         raise ParameterError(f"begin steps {begin.steps} leaves no step of max_steps "
                              f"{max_steps}; expected steps < max_steps")
+    try:
+        hash(begin.state)
+        task.is_terminal(begin.state)
+    except Exception as exc:
+        raise ParameterError(f"begin state {begin.state!r} is not a state of "
+                             f"{task.label()} ({type(exc).__name__}: {exc})") from None
     return begin
 
 
@@ -244,7 +251,7 @@ def simulate(task: Task, solver: Solver, *, episodes: int, seed: int,
     """
     episodes, seed, max_steps = _check_run(task, solver, episodes, seed, record)
     first_episode = _check_first(first_episode, episodes)
-    begin = _check_begin(begin, max_steps)
+    begin = _check_begin(begin, task, max_steps)
     workers, checked = _check_how(workers, executor, scheduler, progress, sink)
     if checked is not None:
         request = SimulationRequest(task, solver, episodes, seed, record, first_episode, begin)
@@ -295,7 +302,7 @@ def simulate_many(requests: Sequence[SimulationRequest], *, workers: int | None 
                     for r in requests]
     firsts = [_check_first(r.first_episode, episodes)
               for r, (episodes, _, _) in zip(requests, checked_runs, strict=True)]
-    begins = [_check_begin(r.begin, max_steps)
+    begins = [_check_begin(r.begin, r.task, max_steps)
               for r, (_, _, max_steps) in zip(requests, checked_runs, strict=True)]
     workers, checked = _check_how(workers, executor, scheduler, progress, sink)
     if on_result is not None and not callable(on_result):

@@ -331,3 +331,18 @@ def test_a_surrogate_experiment_gives_the_numbers_of_a_local_run(dask_client):
     remote = run_experiment("3", "smoke", scheduler=dask_client)
     np.testing.assert_array_equal(local.dataset.samples, remote.dataset.samples)
     assert _factor_values(local.result) == _factor_values(remote.result)
+
+
+def test_episodes_from_a_start_on_the_cluster_match_a_local_run(dask_client):
+    from famsec_core.testing import ChainTask, EpsilonSolver
+    from famsec_core.values import EpisodeStart
+
+    task, solver = ChainTask(length=8), EpsilonSolver(epsilon=0.3, batch=True)
+    begin = EpisodeStart(4, steps=10)
+    local = simulate(task, solver, episodes=40, seed=3, workers=1, record=True,
+                     progress=False, begin=begin)
+    (remote,) = simulate_many([SimulationRequest(task, solver, 40, 3, True, begin=begin)],
+                              scheduler=dask_client, progress=False)
+    assert remote.table == local.table and remote.provenance["begin"] == begin.to_json()
+    assert remote.provenance["path"] == "python"
+    assert all(s[0] == 4 for s in (r.states for r in remote.episodes))

@@ -549,7 +549,9 @@ def test_an_episode_start_skips_the_batch_path() -> None:
 
 
 @pytest.mark.parametrize("begin, match", [((3, 0), "EpisodeStart"),
-                                          (EpisodeStart(3, steps=30), "max_steps")])
+                                          (EpisodeStart(3, steps=30), "max_steps"),
+                                          (EpisodeStart("three"), "not a state of"),
+                                          (EpisodeStart([3]), "not a state of")])
 def test_simulate_refuses_a_bad_episode_start(begin: Any, match: str) -> None:
     with pytest.raises(ParameterError, match=match):
         simulate(ChainTask(), EpsilonSolver(), episodes=2, seed=0, begin=begin)
