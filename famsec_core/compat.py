@@ -19,7 +19,7 @@ __all__ = ["PLUGIN_API_VERSION", "PLUGIN_API_ATTRIBUTE", "parse_api_version",
            "check_plugin_api"]
 
 #: The plugin API this famsec provides.
-PLUGIN_API_VERSION = "1.2"
+PLUGIN_API_VERSION = "1.3"
 #: The module attribute in which a plugin states the plugin API it was written against.
 PLUGIN_API_ATTRIBUTE = "FAMSEC_PLUGIN_API"
 

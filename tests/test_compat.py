@@ -25,14 +25,16 @@ def _plugin(api: str | None) -> types.ModuleType:
     return mod
 
 
-def test_this_famsec_provides_plugin_api_1_2() -> None:
+def test_this_famsec_provides_plugin_api_1_3() -> None:
     # 1.1 added the recorder kind (famsec_register_recorders); 1.2 the per-episode
-    # streams (Task.sample_initial_state, TabularMDP.initial_distribution)
-    assert PLUGIN_API_VERSION == "1.2"
-    assert parse_api_version(PLUGIN_API_VERSION) == (1, 2)
+    # streams (Task.sample_initial_state, TabularMDP.initial_distribution); 1.3 partial
+    # observability (Task.fully_observed / initial_observation / observe, Solver.acts_on,
+    # Policy.start / belief, TabularMDP.observation_model / agent_prior)
+    assert PLUGIN_API_VERSION == "1.3"
+    assert parse_api_version(PLUGIN_API_VERSION) == (1, 3)
 
 
-@pytest.mark.parametrize("api", [None, "1.0", "1.1", "1.2"])
+@pytest.mark.parametrize("api", [None, "1.0", "1.1", "1.2", "1.3"])
 def test_a_plugin_for_this_api_loads(api: str | None) -> None:
     registry = load_registry(entry_points=False, plugins=[("versioned", _plugin(api))],
                              warn=False)
@@ -48,7 +50,7 @@ def test_a_plugin_for_another_api_is_named_and_isolated(api: str, advice: str) -
                              warn=False)
     (failure,) = registry.failures
     assert failure.plugin == "versioned"
-    assert f"was written for famsec plugin API {api}; this famsec provides 1.2 ({advice})" \
+    assert f"was written for famsec plugin API {api}; this famsec provides 1.3 ({advice})" \
         in failure.error
     assert "toy-chain" not in registry.names("task")
 
