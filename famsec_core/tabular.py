@@ -26,7 +26,7 @@ A partially observed task's export carries what its agent observes: an
 over the factored layout's uncontrolled part, node indices ``0 .. n_uncontrolled - 1``;
 the controlled part is observed exactly) and optionally the agent's prior over states,
 ``agent_prior`` (None: the agent's prior is the initial distribution, or the fixed
-initial state).
+initial state; :meth:`TabularMDP.prior` gives whichever applies).
 """
 
 from __future__ import annotations
@@ -326,6 +326,19 @@ class TabularMDP:
             acc += q
             cdf[i] = acc
         return states, cdf
+
+    def prior(self) -> np.ndarray:
+        """The agent's prior over states (read-only, one probability per state):
+        ``agent_prior`` when set, else the initial distribution, else probability 1 on
+        ``initial_state``."""
+        if self.agent_prior is not None:
+            return self.agent_prior
+        if self.initial_distribution is not None:
+            return self.initial_distribution
+        out = np.zeros(self.n_states)
+        out[self.initial_state] = 1.0
+        out.setflags(write=False)
+        return out
 
     def sample_initial(self, rng: np.random.Generator) -> int:
         """An episode's initial state index, drawn from its world stream: one

@@ -367,7 +367,12 @@ def test_the_export_checks_its_observation_model_and_prior() -> None:
 
         return attrs.evolve(mdp, **changes)
 
-    assert rebuild(agent_prior=np.full(16, 1 / 16)).agent_prior is not None
+    uniform = np.full(16, 1 / 16)
+    assert np.array_equal(rebuild(agent_prior=uniform).prior(), uniform)
+    assert np.array_equal(mdp.prior(), mdp.initial_distribution)  # type: ignore[arg-type]
+    fixed = rebuild(initial_distribution=None).prior()
+    assert fixed.sum() == 1.0 and fixed[mdp.initial_state] == 1.0
+    assert not fixed.flags.writeable
     with pytest.raises(EvidenceError, match="factored layout"):
         rebuild(factored=None)
     with pytest.raises(EvidenceError, match="covers 5 nodes"):
