@@ -367,7 +367,12 @@ def test_the_export_checks_its_observation_model_and_prior() -> None:
 
         return attrs.evolve(mdp, **changes)
 
-    assert rebuild(agent_prior=np.full(16, 1 / 16)).agent_prior is not None
+    uniform = np.full(16, 1 / 16)
+    assert np.array_equal(rebuild(agent_prior=uniform).prior(), uniform)
+    assert np.array_equal(mdp.prior(), mdp.initial_distribution)  # type: ignore[arg-type]
+    fixed = rebuild(initial_distribution=None).prior()
+    assert fixed.sum() == 1.0 and fixed[mdp.initial_state] == 1.0
+    assert not fixed.flags.writeable
     with pytest.raises(EvidenceError, match="factored layout"):
         rebuild(factored=None)
     with pytest.raises(EvidenceError, match="covers 5 nodes"):
@@ -549,7 +554,9 @@ def test_an_episode_start_skips_the_batch_path() -> None:
 
 
 @pytest.mark.parametrize("begin, match", [((3, 0), "EpisodeStart"),
-                                          (EpisodeStart(3, steps=30), "max_steps")])
+                                          (EpisodeStart(3, steps=30), "max_steps"),
+                                          (EpisodeStart("three"), "not a state of"),
+                                          (EpisodeStart([3]), "not a state of")])
 def test_simulate_refuses_a_bad_episode_start(begin: Any, match: str) -> None:
     with pytest.raises(ParameterError, match=match):
         simulate(ChainTask(), EpsilonSolver(), episodes=2, seed=0, begin=begin)
