@@ -1,8 +1,9 @@
 """QMDP against the clairvoyant reference on the escort with sensors, and their throughput.
 
-Two measurements, both on the original network (13 nodes, the authors' nine sensors,
-tp 0.85, fp 0.15, p_trans 0.8, max_steps 100), the pursuer's start uniform over every node
-but the UGV's start and the exit (the agent's prior the same):
+Two measurements, both on the original network (13 nodes, the authors' nine sensors) or,
+with ``--network medium``, the medium one (45 nodes, its default 31 sensors); tp 0.85, fp
+0.15, p_trans 0.8, max_steps 100, the pursuer's start uniform over every node but the UGV's
+start and the exit (the agent's prior the same):
 
 1. **Quality**: an assessment with QMDP as the candidate and the clairvoyant policy
    (value iteration shown the pursuer) as the trusted reference, ``--episodes`` episodes
@@ -16,7 +17,8 @@ but the UGV's start and the exit (the agent's prior the same):
    and, on the fully observed ``vip-escort`` (same network, known start), the value
    iteration runner; the median of ``--repeats`` runs of ``--batch`` episodes each.
 
-    .venv/bin/python benchmarks/pomdp_solvers.py [--episodes N] [--batch B] [--repeats R]
+    .venv/bin/python benchmarks/pomdp_solvers.py [--network original|medium] [--episodes N]
+        [--batch B] [--repeats R]
 
 Prints one JSON object, then readable lines.
 """
@@ -35,8 +37,6 @@ import famsec_core as fc
 from famsec_core.assessment import Assessment, Candidate, ComponentChoice, SimulatedTrusted
 from famsec_core.seeding import EpisodeSeeds
 
-NETWORK = {"network": "original", "p_trans": 0.8}
-
 
 def _interval(samples: np.ndarray) -> list[float]:
     half = 1.96 * float(samples.std(ddof=1)) / float(np.sqrt(samples.size))
@@ -44,10 +44,11 @@ def _interval(samples: np.ndarray) -> list[float]:
     return [round(mean - half, 1), round(mean + half, 1)]
 
 
-def quality(world_start: str, episodes: int, resamples: int, seed: int) -> dict[str, Any]:
+def quality(network: dict[str, Any], world_start: str, episodes: int, resamples: int,
+            seed: int) -> dict[str, Any]:
     """x_Q of QMDP with the clairvoyant policy trusted, and the two runs' summaries."""
     a = Assessment(task=ComponentChoice("vip-escort-sensors",
-                                        {**NETWORK, "world_start": world_start}),
+                                        {**network, "world_start": world_start}),
                    candidates=(Candidate("QMDP", "qmdp", {}),),
                    trusted=SimulatedTrusted("clairvoyant", label="clairvoyant"),
                    factors={"x_Q": ComponentChoice("solver-quality",
@@ -55,7 +56,7 @@ def quality(world_start: str, episodes: int, resamples: int, seed: int) -> dict[
                    episodes=episodes, seed=seed)
     result = a.run(progress=False, store=None)
     x_q = result["QMDP"]["x_Q"]
-    task = fc.create("task", "vip-escort-sensors", **NETWORK, world_start=world_start)
+    task = fc.create("task", "vip-escort-sensors", **network, world_start=world_start)
     out: dict[str, Any] = {"world_start": world_start, "episodes": episodes,
                            "x_Q": x_q.value, "x_Q_label": x_q.label,
                            "x_Q_interval": None if x_q.interval is None else
@@ -71,14 +72,15 @@ def quality(world_start: str, episodes: int, resamples: int, seed: int) -> dict[
     return out
 
 
-def throughput(batch: int, repeats: int) -> dict[str, dict[str, float]]:
+def throughput(network: dict[str, Any], batch: int, repeats: int
+               ) -> dict[str, dict[str, float]]:
     """Compiled episodes (and steps) per second of each runner (medians of ``repeats``)."""
     runs = {
-        "qmdp": (fc.create("task", "vip-escort-sensors", **NETWORK, world_start="uniform"),
+        "qmdp": (fc.create("task", "vip-escort-sensors", **network, world_start="uniform"),
                  fc.create("solver", "qmdp")),
-        "clairvoyant": (fc.create("task", "vip-escort-sensors", **NETWORK,
+        "clairvoyant": (fc.create("task", "vip-escort-sensors", **network,
                                   world_start="uniform"), fc.create("solver", "clairvoyant")),
-        "value-iteration (vip-escort)": (fc.create("task", "vip-escort", **NETWORK),
+        "value-iteration (vip-escort)": (fc.create("task", "vip-escort", **network),
                                          fc.create("solver", "value-iteration")),
     }
     out = {}
@@ -104,10 +106,13 @@ def main() -> None:
     ap.add_argument("--batch", type=int, default=20000)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--network", default="original", choices=("original", "medium"))
     args = ap.parse_args()
-    report = {"quality": [quality(w, args.episodes, args.resamples, args.seed)
+    network = {"network": args.network, "p_trans": 0.8}
+    report = {"network": args.network,
+              "quality": [quality(network, w, args.episodes, args.resamples, args.seed)
                           for w in ("uniform", "known")],
-              "throughput": throughput(args.batch, args.repeats)}
+              "throughput": throughput(network, args.batch, args.repeats)}
     print(json.dumps(report, indent=1))
     for q in report["quality"]:
         iv, qm, cl = q["x_Q_interval"], q["qmdp"], q["clairvoyant"]
