@@ -200,3 +200,18 @@ def test_episodes_from_a_given_state_and_belief() -> None:
         np.testing.assert_array_equal(beliefs[0], belief)   # the first decision's belief
         assert dist.table.values("states", i)[0] == (3, 7)
         assert dist.table.steps[i] <= task.max_steps - 2
+
+
+def test_the_belief_fallback_is_taken_alike_on_both_paths() -> None:
+    # a wrong prior and no false alarms: detections the belief calls impossible
+    task = _task(world_start="uniform", prior="known", fp=0.0)
+    solver = QmdpSolver()
+    seeds = episode_seeds(0, 100)
+    policy = solver.solve(task, 0)
+    fallbacks = 0
+    for i, seq in enumerate(seeds):
+        run_episode(task, policy, seq, i, task.max_steps, False, solver=solver)
+        fallbacks += policy.flagged
+    assert fallbacks > 10
+    _same(solver.run_episodes(task, seeds, task.max_steps, True),
+          _python(task, solver, seeds, True))
