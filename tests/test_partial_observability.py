@@ -560,3 +560,44 @@ def test_an_episode_start_skips_the_batch_path() -> None:
 def test_simulate_refuses_a_bad_episode_start(begin: Any, match: str) -> None:
     with pytest.raises(ParameterError, match=match):
         simulate(ChainTask(), EpsilonSolver(), episodes=2, seed=0, begin=begin)
+
+
+# -- the command line -----------------------------------------------------------------------
+
+
+def test_the_cli_refuses_a_state_solver_on_a_partially_observed_task(
+        capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    import types
+
+    import famsec_core.plugins
+    from famsec_core.cli import EXIT_BAD_INPUT, EXIT_OK, main
+    from famsec_core.hookspecs import hookimpl
+    from famsec_core.plugins import load_registry
+
+    module = types.ModuleType("pomdp_kit")
+
+    @hookimpl
+    def famsec_register_tasks(registry: Any) -> None:
+        registry.add(SeekTask)
+
+    @hookimpl
+    def famsec_register_solvers(registry: Any) -> None:
+        registry.add(ConstantSolver)
+        registry.add(ObservationSolver)
+
+    module.famsec_register_tasks = famsec_register_tasks  # type: ignore[attr-defined]
+    module.famsec_register_solvers = famsec_register_solvers  # type: ignore[attr-defined]
+    reg = load_registry(entry_points=False, plugins=[("pomdp-kit", module)], warn=False)
+    assert reg.failures == []
+    monkeypatch.setattr(famsec_core.plugins, "_default", reg)
+    args = ["--task", "toy-seek", "--episodes", "3", "--seed", "0", "--workers", "1",
+            "--no-store"]
+    for command in ("simulate", "solve"):
+        extra = args if command == "simulate" else ["--task", "toy-seek"]
+        code = main([command, *extra, "--solver", "toy-constant"])
+        out, err = capsys.readouterr()
+        assert code == EXIT_BAD_INPUT and out == "" and err.count("\n") == 1, (code, err)
+        assert "partially observed" in err and "toy-constant" in err
+    code = main(["simulate", *args, "--solver", ObservationSolver.name])
+    out, err = capsys.readouterr()
+    assert code == EXIT_OK and "3 episodes" in out, (out, err)
