@@ -565,14 +565,11 @@ def test_simulate_refuses_a_bad_episode_start(begin: Any, match: str) -> None:
 # -- the command line -----------------------------------------------------------------------
 
 
-def test_the_cli_refuses_a_state_solver_on_a_partially_observed_task(
-        capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+def _kit_module() -> Any:
+    """A plugin module registering the seek toy, a state solver and an observation one."""
     import types
 
-    import famsec_core.plugins
-    from famsec_core.cli import EXIT_BAD_INPUT, EXIT_OK, main
     from famsec_core.hookspecs import hookimpl
-    from famsec_core.plugins import load_registry
 
     module = types.ModuleType("pomdp_kit")
 
@@ -587,6 +584,16 @@ def test_the_cli_refuses_a_state_solver_on_a_partially_observed_task(
 
     module.famsec_register_tasks = famsec_register_tasks  # type: ignore[attr-defined]
     module.famsec_register_solvers = famsec_register_solvers  # type: ignore[attr-defined]
+    return module
+
+
+def test_the_cli_refuses_a_state_solver_on_a_partially_observed_task(
+        capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    import famsec_core.plugins
+    from famsec_core.cli import EXIT_BAD_INPUT, EXIT_OK, main
+    from famsec_core.plugins import load_registry
+
+    module = _kit_module()
     reg = load_registry(entry_points=False, plugins=[("pomdp-kit", module)], warn=False)
     assert reg.failures == []
     monkeypatch.setattr(famsec_core.plugins, "_default", reg)
@@ -601,3 +608,16 @@ def test_the_cli_refuses_a_state_solver_on_a_partially_observed_task(
     code = main(["simulate", *args, "--solver", ObservationSolver.name])
     out, err = capsys.readouterr()
     assert code == EXIT_OK and "3 episodes" in out, (out, err)
+
+
+def test_an_assessment_refuses_a_state_solver_on_a_partially_observed_task() -> None:
+    from famsec_core.assessment import loads
+    from famsec_core.plugins import load_registry
+
+    registry = load_registry(plugins=[("pomdp-kit", _kit_module())], warn=False)
+    text = ('schema = 1\nepisodes = 3\n[task]\nname = "toy-seek"\n[[candidates]]\n'
+            'solver = "{}"\n')
+    with pytest.raises(ParameterError, match="partially observed") as caught:
+        loads(text.format("toy-constant")).plan(registry=registry)
+    assert "\n" not in str(caught.value) and "candidates" in str(caught.value)
+    assert loads(text.format(ObservationSolver.name)).plan(registry=registry) is not None
