@@ -621,3 +621,64 @@ def test_an_assessment_refuses_a_state_solver_on_a_partially_observed_task() -> 
         loads(text.format("toy-constant")).plan(registry=registry)
     assert "\n" not in str(caught.value) and "candidates" in str(caught.value)
     assert loads(text.format(ObservationSolver.name)).plan(registry=registry) is not None
+
+
+_OBSERVATION = st.one_of(
+    st.none(), st.integers(-5, 5),
+    st.tuples(st.integers(0, 9), st.one_of(st.none(), st.tuples(*[st.integers(0, 1)] * 3))))
+
+
+@settings(max_examples=40, deadline=None)
+@given(episodes=st.lists(st.integers(0, 4).flatmap(lambda n: st.tuples(
+    st.just(n), st.lists(_OBSERVATION, min_size=n + 1, max_size=n + 1),
+    st.lists(st.one_of(st.none(), st.tuples(st.floats(0, 1), st.floats(0, 1))),
+             min_size=n, max_size=n))), min_size=1, max_size=5),
+       cut=st.integers(0, 5))
+def test_any_observations_and_beliefs_survive_json_and_chunking(episodes: Any, cut: int
+                                                                ) -> None:
+    """Whatever hashable observations (ints, None, nested tuples) and beliefs (with gaps)
+    a run records, the table's JSON, its records and its chunks give them back."""
+    import json
+
+    from famsec_core.values import EpisodeRecord, EpisodeTable, EpisodeTableBuilder
+
+    def table(part: Any, first: int) -> EpisodeTable:
+        builder = EpisodeTableBuilder()
+        for k, (n, observations, beliefs) in enumerate(part):
+            # an episode without steps leaves its beliefs out, as the Python path does
+            builder.add(float(-n), float(-n), n, "timeout", index=first + k,
+                        states=tuple(range(n + 1)), actions=(0,) * n, rewards=(-1.0,) * n,
+                        observations=tuple(observations),
+                        beliefs=tuple(beliefs) if n else None)
+        return builder.build()
+
+    whole = table(episodes, 0)
+    back = EpisodeTable.from_json(json.loads(json.dumps(whole.to_json())))
+    assert back == whole
+    for rec in whole:
+        assert EpisodeRecord.from_json(json.loads(json.dumps(rec.to_json()))) == rec
+        n, observations, beliefs = episodes[rec.index]
+        assert rec.observations == tuple(observations)
+        assert rec.beliefs == (tuple(beliefs) if n else None)
+    cut = min(cut, len(episodes))
+    parts = [t for t in (table(episodes[:cut], 0), table(episodes[cut:], cut)) if t.n]
+    assert EpisodeTable.concatenate(parts) == whole
+
+
+def test_a_chunk_without_steps_concatenates_with_recorded_chunks() -> None:
+    """A chunk whose episodes all start terminal records no beliefs or decisions (it has
+    no decision); the run's table is the same however it was chunked."""
+    from famsec_core.values import EpisodeTable
+
+    task = SeekTask(cells=4)
+    seeds = np.random.SeedSequence(12).spawn(4)
+    ended = EpisodeStart((2, 2))  # the seeker is on the target: terminal, no step
+    head = run_python_episodes(task, BeliefPolicy(16), seeds[:2], 0, 10, True, begin=ended)
+    tail = run_python_episodes(task, BeliefPolicy(16), seeds[2:], 2, 10, True)
+    assert "beliefs" not in head.per_step and "beliefs" in tail.per_step
+    for parts in ([head, tail], [tail.with_index(0), head.with_index(2)], [head, head]):
+        joined = EpisodeTable.concatenate(parts)
+        assert EpisodeTable.from_records(list(joined)) == joined
+    with pytest.raises(EvidenceError, match="different per_(step|state) columns"):
+        EpisodeTable.concatenate([tail, run_python_episodes(ChainTask(), SeenPolicy(),
+                                                            seeds[:1], 4, 10, True)])

@@ -237,14 +237,20 @@ class EpisodeTable:
                  for t in tables]
         columns: list[dict[str, np.ndarray]] = [{}, {}]
         for k, attr in enumerate(("per_step", "per_state")):
-            keys = set(getattr(tables[0], attr))
-            for t in tables[1:]:
-                if set(getattr(t, attr)) != keys:
+            # A chunk without steps may leave out the per-step columns a policy gives per
+            # decision (decisions, beliefs): it has no entry to give.
+            stepless = {id(t) for t in tables if attr == "per_step" and t.offsets[-1] == 0}
+            full = [t for t in tables if id(t) not in stepless]
+            keys = set(getattr(full[0], attr)) if full else \
+                set().union(*(getattr(t, attr) for t in tables))
+            for t in tables:
+                have = set(getattr(t, attr))
+                if have != keys and not (id(t) in stepless and have <= keys):
                     raise EvidenceError(f"episode tables with different {attr} columns "
-                                        f"({sorted(keys)} and {sorted(getattr(t, attr))}) "
+                                        f"({sorted(keys)} and {sorted(have)}) "
                                         "cannot be concatenated")
             for key in sorted(keys):
-                parts = [getattr(t, attr)[key] for t in tables]
+                parts = [getattr(t, attr).get(key, _objects([])) for t in tables]
                 columns[k][key] = _concat_column(parts)
 
         def cat(attr: str) -> np.ndarray:
