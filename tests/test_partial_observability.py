@@ -560,3 +560,125 @@ def test_an_episode_start_skips_the_batch_path() -> None:
 def test_simulate_refuses_a_bad_episode_start(begin: Any, match: str) -> None:
     with pytest.raises(ParameterError, match=match):
         simulate(ChainTask(), EpsilonSolver(), episodes=2, seed=0, begin=begin)
+
+
+# -- the command line -----------------------------------------------------------------------
+
+
+def _kit_module() -> Any:
+    """A plugin module registering the seek toy, a state solver and an observation one."""
+    import types
+
+    from famsec_core.hookspecs import hookimpl
+
+    module = types.ModuleType("pomdp_kit")
+
+    @hookimpl
+    def famsec_register_tasks(registry: Any) -> None:
+        registry.add(SeekTask)
+
+    @hookimpl
+    def famsec_register_solvers(registry: Any) -> None:
+        registry.add(ConstantSolver)
+        registry.add(ObservationSolver)
+
+    module.famsec_register_tasks = famsec_register_tasks  # type: ignore[attr-defined]
+    module.famsec_register_solvers = famsec_register_solvers  # type: ignore[attr-defined]
+    return module
+
+
+def test_the_cli_refuses_a_state_solver_on_a_partially_observed_task(
+        capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> None:
+    import famsec_core.plugins
+    from famsec_core.cli import EXIT_BAD_INPUT, EXIT_OK, main
+    from famsec_core.plugins import load_registry
+
+    module = _kit_module()
+    reg = load_registry(entry_points=False, plugins=[("pomdp-kit", module)], warn=False)
+    assert reg.failures == []
+    monkeypatch.setattr(famsec_core.plugins, "_default", reg)
+    args = ["--task", "toy-seek", "--episodes", "3", "--seed", "0", "--workers", "1",
+            "--no-store"]
+    for command in ("simulate", "solve"):
+        extra = args if command == "simulate" else ["--task", "toy-seek"]
+        code = main([command, *extra, "--solver", "toy-constant"])
+        out, err = capsys.readouterr()
+        assert code == EXIT_BAD_INPUT and out == "" and err.count("\n") == 1, (code, err)
+        assert "partially observed" in err and "toy-constant" in err
+    code = main(["simulate", *args, "--solver", ObservationSolver.name])
+    out, err = capsys.readouterr()
+    assert code == EXIT_OK and "3 episodes" in out, (out, err)
+
+
+def test_an_assessment_refuses_a_state_solver_on_a_partially_observed_task() -> None:
+    from famsec_core.assessment import loads
+    from famsec_core.plugins import load_registry
+
+    registry = load_registry(plugins=[("pomdp-kit", _kit_module())], warn=False)
+    text = ('schema = 1\nepisodes = 3\n[task]\nname = "toy-seek"\n[[candidates]]\n'
+            'solver = "{}"\n')
+    with pytest.raises(ParameterError, match="partially observed") as caught:
+        loads(text.format("toy-constant")).plan(registry=registry)
+    assert "\n" not in str(caught.value) and "candidates" in str(caught.value)
+    assert loads(text.format(ObservationSolver.name)).plan(registry=registry) is not None
+
+
+_OBSERVATION = st.one_of(
+    st.none(), st.integers(-5, 5),
+    st.tuples(st.integers(0, 9), st.one_of(st.none(), st.tuples(*[st.integers(0, 1)] * 3))))
+
+
+@settings(max_examples=40, deadline=None)
+@given(episodes=st.lists(st.integers(0, 4).flatmap(lambda n: st.tuples(
+    st.just(n), st.lists(_OBSERVATION, min_size=n + 1, max_size=n + 1),
+    st.lists(st.one_of(st.none(), st.tuples(st.floats(0, 1), st.floats(0, 1))),
+             min_size=n, max_size=n))), min_size=1, max_size=5),
+       cut=st.integers(0, 5))
+def test_any_observations_and_beliefs_survive_json_and_chunking(episodes: Any, cut: int
+                                                                ) -> None:
+    """Whatever hashable observations (ints, None, nested tuples) and beliefs (with gaps)
+    a run records, the table's JSON, its records and its chunks give them back."""
+    import json
+
+    from famsec_core.values import EpisodeRecord, EpisodeTable, EpisodeTableBuilder
+
+    def table(part: Any, first: int) -> EpisodeTable:
+        builder = EpisodeTableBuilder()
+        for k, (n, observations, beliefs) in enumerate(part):
+            # an episode without steps leaves its beliefs out, as the Python path does
+            builder.add(float(-n), float(-n), n, "timeout", index=first + k,
+                        states=tuple(range(n + 1)), actions=(0,) * n, rewards=(-1.0,) * n,
+                        observations=tuple(observations),
+                        beliefs=tuple(beliefs) if n else None)
+        return builder.build()
+
+    whole = table(episodes, 0)
+    back = EpisodeTable.from_json(json.loads(json.dumps(whole.to_json())))
+    assert back == whole
+    for rec in whole:
+        assert EpisodeRecord.from_json(json.loads(json.dumps(rec.to_json()))) == rec
+        n, observations, beliefs = episodes[rec.index]
+        assert rec.observations == tuple(observations)
+        assert rec.beliefs == (tuple(beliefs) if n else None)
+    cut = min(cut, len(episodes))
+    parts = [t for t in (table(episodes[:cut], 0), table(episodes[cut:], cut)) if t.n]
+    assert EpisodeTable.concatenate(parts) == whole
+
+
+def test_a_chunk_without_steps_concatenates_with_recorded_chunks() -> None:
+    """A chunk whose episodes all start terminal records no beliefs or decisions (it has
+    no decision); the run's table is the same however it was chunked."""
+    from famsec_core.values import EpisodeTable
+
+    task = SeekTask(cells=4)
+    seeds = np.random.SeedSequence(12).spawn(4)
+    ended = EpisodeStart((2, 2))  # the seeker is on the target: terminal, no step
+    head = run_python_episodes(task, BeliefPolicy(16), seeds[:2], 0, 10, True, begin=ended)
+    tail = run_python_episodes(task, BeliefPolicy(16), seeds[2:], 2, 10, True)
+    assert "beliefs" not in head.per_step and "beliefs" in tail.per_step
+    for parts in ([head, tail], [tail.with_index(0), head.with_index(2)], [head, head]):
+        joined = EpisodeTable.concatenate(parts)
+        assert EpisodeTable.from_records(list(joined)) == joined
+    with pytest.raises(EvidenceError, match="different per_(step|state) columns"):
+        EpisodeTable.concatenate([tail, run_python_episodes(ChainTask(), SeenPolicy(),
+                                                            seeds[:1], 4, 10, True)])
