@@ -22,9 +22,11 @@ declared structure (states as pairs of independently moving parts) that solvers 
 exploit; every solver must give the same answers without it.
 
 A partially observed task's export carries what its agent observes: an
-``observation_model`` (a :class:`~famsec_core.observation_model.SensorObservationModel`
-over the factored layout's uncontrolled part, node indices ``0 .. n_uncontrolled - 1``;
-the controlled part is observed exactly) and optionally the agent's prior over states,
+``observation_model``, either a :class:`~famsec_core.observation_model.SensorObservationModel`
+over the factored layout's uncontrolled part (node indices ``0 .. n_uncontrolled - 1``;
+the controlled part is observed exactly) or, for a task whose whole state is hidden, a
+dense :class:`~famsec_core.tabular_observations.TabularObservationModel` ``O[a, s', o]``
+over the export's actions and states (Tiger); and optionally the agent's prior over states,
 ``agent_prior`` (None: the agent's prior is the initial distribution, or the fixed
 initial state; :meth:`TabularMDP.prior` gives whichever applies).
 """
@@ -32,7 +34,7 @@ initial state; :meth:`TabularMDP.prior` gives whichever applies).
 from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Iterable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import attrs
 import numpy as np
@@ -40,6 +42,9 @@ import numpy as np
 from .converters import bool_array, float64_array, int64_array
 from .errors import EvidenceError
 from .observation_model import SensorObservationModel
+
+if TYPE_CHECKING:
+    from .tabular_observations import TabularObservationModel
 
 __all__ = ["TabularMDP", "FactoredLayout", "sample_row", "readonly_array"]
 
@@ -148,7 +153,8 @@ class TabularMDP:
     ignores it otherwise. Construction checks that its sizes and terminal mask agree
     with the export; :meth:`check` also compares its rows with the CSR rows.
     ``observation_model`` and ``agent_prior`` describe a partially observed task (module
-    docstring); the model needs ``factored`` and one node per uncontrolled index.
+    docstring); a sensor model needs ``factored`` and one node per uncontrolled index, a
+    dense model the export's actions and states.
     """
 
     n_states: int
@@ -168,10 +174,8 @@ class TabularMDP:
     initial_distribution: np.ndarray | None = attrs.field(
         default=None, repr=False,
         converter=attrs.converters.optional(float64_array))
-    observation_model: SensorObservationModel | None = attrs.field(
-        default=None, repr=False,
-        validator=attrs.validators.optional(
-            attrs.validators.instance_of(SensorObservationModel)))
+    observation_model: SensorObservationModel | TabularObservationModel | None = attrs.field(
+        default=None, repr=False)
     agent_prior: np.ndarray | None = attrs.field(
         default=None, repr=False,
         converter=attrs.converters.optional(float64_array))
@@ -203,7 +207,14 @@ class TabularMDP:
         if self.agent_prior is not None:
             self._check_distribution("agent prior", self.agent_prior)
         model = self.observation_model
-        if model is not None:
+        from .tabular_observations import TabularObservationModel  # it imports this module
+
+        if isinstance(model, TabularObservationModel):
+            model.check_against(self.n_states, self.n_actions)
+        elif model is not None:
+            if not isinstance(model, SensorObservationModel):
+                raise EvidenceError(f"observation model is a {type(model).__name__}; expected "
+                                    "a SensorObservationModel or a TabularObservationModel")
             if self.factored is None:
                 raise EvidenceError("an observation model needs a factored layout (it "
                                     "senses the layout's uncontrolled part); the export "

@@ -15,8 +15,10 @@ running sums for compiled samplers, which pick the same ``o`` for every ``u``.
 Observation values: ``labels[o]`` is the task's observation for index ``o`` (what
 ``Task.observe`` returns); :meth:`TabularObservationModel.index` maps a value back.
 
-A task exposes its model through a method ``tabular_observations()`` returning this class
-(:func:`tabular_observations_of`), so a solver needs no import of the task's plugin.
+A task exports its model as its tabular export's ``observation_model``
+(:class:`~famsec_core.tabular.TabularMDP`), or, without a tabular export, through a method
+``tabular_observations()`` returning this class; :func:`tabular_observations_of` finds
+either, so a solver needs no import of the task's plugin.
 """
 
 from __future__ import annotations
@@ -136,8 +138,18 @@ class TabularObservationModel:
 
 
 def tabular_observations_of(task: Any) -> TabularObservationModel | None:
-    """The task's :class:`TabularObservationModel` from its ``tabular_observations()``
-    method, or None when it has none (or returns None)."""
+    """The task's :class:`TabularObservationModel`: its tabular export's
+    ``observation_model`` when that is one, else what its ``tabular_observations()``
+    method returns; None when it has neither (or the method returns None)."""
+    tabular = getattr(task, "tabular", None)
+    if tabular is not None:
+        from . import contracts
+
+        with contracts.calling(task, "tabular()"):
+            mdp = tabular()
+        exported = getattr(mdp, "observation_model", None)
+        if isinstance(exported, TabularObservationModel):
+            return exported
     method = getattr(task, "tabular_observations", None)
     if method is None:
         return None

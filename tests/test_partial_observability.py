@@ -383,7 +383,8 @@ def test_the_export_checks_its_observation_model_and_prior() -> None:
         rebuild(agent_prior=np.full(16, 0.1))
     with pytest.raises(EvidenceError, match="agent prior must hold"):
         rebuild(agent_prior=np.r_[-1.0, 2.0, np.zeros(14)])
-    with pytest.raises(TypeError):
+    with pytest.raises(EvidenceError, match="expected a SensorObservationModel or a "
+                                           "TabularObservationModel"):
         rebuild(observation_model="sensors")
 
 

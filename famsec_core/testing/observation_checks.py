@@ -12,7 +12,12 @@ after a step (None or such bits at the start); ``observe`` follows the sensor sa
 convention (one ``rng.random()`` per sensor in ascending order, a detection iff the draw
 is below that sensor's probability: :meth:`SensorObservationModel.sample`); and each
 sensor's detection frequency over many draws lies within :data:`FREQUENCY_SE` standard
-errors (plus ``1 / draws``) of the model's probability.
+errors (plus ``1 / draws``) of the model's probability. When the export carries a dense
+:class:`~famsec_core.tabular_observations.TabularObservationModel` (a task whose whole state
+is hidden, like Tiger), ``observe`` returns the model's label of the observation drawn by
+its sampling convention (one ``rng.random()``, inverse CDF over ``o`` ascending:
+:meth:`TabularObservationModel.sample`), and each observation's frequency lies within the
+same bound of ``O[a, s', o]``.
 """
 
 from __future__ import annotations
@@ -24,8 +29,10 @@ from typing import Any
 import numpy as np
 
 from ..components import Task
+from ..errors import EvidenceError
 from ..observation_model import SensorObservationModel
 from ..tabular import TabularMDP
+from ..tabular_observations import TabularObservationModel
 from .problems import Problems, is_bool, is_int
 
 __all__ = ["observation_problems", "FREQUENCY_SE", "FREQUENCY_DRAWS"]
@@ -37,6 +44,9 @@ __all__ = ["observation_problems", "FREQUENCY_SE", "FREQUENCY_DRAWS"]
 FREQUENCY_SE = 5.0
 #: Observation draws per checked next state for the frequency check.
 FREQUENCY_DRAWS = 2000
+#: Distinct (action, next state) pairs whose observation frequencies a dense model's check
+#: compares (an action-dependent model, like Tiger's, differs by action).
+DENSE_PAIRS = 8
 
 Transition = tuple[Any, int, Any, float, bool]
 
@@ -82,7 +92,12 @@ def observation_problems(task: Task, traces: list[list[Transition]], p: Problems
                         f"{where}: a pickled and unpickled task observes otherwise"):
             return
     mdp = task.tabular()
-    if isinstance(mdp, TabularMDP) and mdp.observation_model is not None:
+    if isinstance(mdp, TabularMDP) and isinstance(mdp.observation_model,
+                                                  TabularObservationModel):
+        _dense_problems(task, mdp, mdp.observation_model, steps, p, seed=seed, draws=draws,
+                        frequency_draws=frequency_draws)
+    elif isinstance(mdp, TabularMDP) and isinstance(mdp.observation_model,
+                                                    SensorObservationModel):
         _model_problems(task, mdp, mdp.observation_model, starts, steps, p, seed=seed,
                         draws=draws, frequency_draws=frequency_draws)
 
@@ -190,3 +205,51 @@ def _frequency_problems(task: Task, mdp: TabularMDP, model: SensorObservationMod
                   f"{q[k]:.4f} (allowed: within {slack[k]:.4f}, {FREQUENCY_SE:g} standard "
                   "errors)")
             return
+
+
+def _dense_problems(task: Task, mdp: TabularMDP, model: TabularObservationModel,
+                    steps: list[tuple[Any, int, Any]], p: Problems, *, seed: int,
+                    draws: int, frequency_draws: int) -> None:
+    """``observe`` against a dense ``O[a, s', o]``: the frequencies (on up to
+    :data:`DENSE_PAIRS` distinct (action, next state) pairs), then the convention."""
+    pairs: dict[tuple[int, int], tuple[Any, int, Any]] = {}
+    for s, a, s2 in steps:
+        pairs.setdefault((int(a), int(mdp.encode(s2))), (s, a, s2))
+    for s, a, s2 in list(pairs.values())[:DENSE_PAIRS]:
+        j = int(mdp.encode(s2))
+        rng = np.random.default_rng([seed, 7])
+        counts = np.zeros(model.n_observations)
+        for _ in range(frequency_draws):
+            o = task.observe(s, a, s2, rng)
+            try:
+                counts[model.index(o)] += 1
+            except EvidenceError:
+                p.add(f"observe({s!r}, {a}, {s2!r}) returned {o!r}, not one of the export's "
+                      f"observations {list(model.labels)!r}")
+                return
+        q = model.probabilities[int(a), j]
+        freq = counts / frequency_draws
+        slack = FREQUENCY_SE * np.sqrt(q * (1 - q) / frequency_draws) + 1.0 / frequency_draws
+        bad = np.flatnonzero(np.abs(freq - q) > slack)
+        if bad.size:
+            k = int(bad[0])
+            p.add(f"observe({s!r}, {a}, {s2!r}) gave {model.labels[k]!r} in {freq[k]:.4f} of "
+                  f"{frequency_draws} draws; the export's observation model says {q[k]:.4f} "
+                  f"(allowed: within {slack[k]:.4f}, {FREQUENCY_SE:g} standard errors)")
+            return
+    for s, a, s2 in steps:
+        j = int(mdp.encode(s2))
+        for d in range(draws):
+            got_rng = np.random.default_rng([seed, 6, d])
+            ref_rng = np.random.default_rng([seed, 6, d])
+            o = task.observe(s, a, s2, got_rng)
+            ref = model.label(model.sample(int(a), j, ref_rng))
+            where = f"observe({s!r}, {a}, {s2!r}) with rng seed [{seed}, 6, {d}]"
+            if o != ref:
+                p.add(f"{where} gives {o!r}; the export's observation model by its sampling "
+                      f"convention (one rng.random(), inverse CDF over o ascending) gives "
+                      f"{ref!r}")
+                return
+            if got_rng.random() != ref_rng.random():
+                p.add(f"{where} consumed other than exactly one rng.random() draw")
+                return

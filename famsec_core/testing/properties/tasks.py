@@ -20,6 +20,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 from ...components import Task
+from ...observation_model import SensorObservationModel
 from ..problems import component_name
 from ..task_checks import random_rollouts, same_traces
 from .core import Property, PropertySkipped, SuiteReport, run_suite
@@ -76,14 +77,15 @@ def task_properties(task: Task, *, steps: int = 50) -> list[Property]:
 
     def observed() -> st.SearchStrategy:
         mdp = task.tabular()
-        if task.fully_observed or mdp is None or mdp.observation_model is None:
+        if task.fully_observed or mdp is None or \
+                not isinstance(mdp.observation_model, SensorObservationModel):
             raise PropertySkipped("not a partially observed task with an observation model")
         return st.tuples(_SEEDS, st.integers(0, horizon - 1), st.integers(0, 2**32 - 1))
 
     def observing(example: tuple[int, int, int]) -> None:
         seed, k, draw = example
         mdp = task.tabular()
-        assert mdp is not None and mdp.observation_model is not None
+        assert mdp is not None and isinstance(mdp.observation_model, SensorObservationModel)
         assert mdp.factored is not None
         (trace,) = random_rollouts(task, seed, horizon, 1)
         live = [(s, a, s2) for s, a, s2, _r, term in trace if not term]

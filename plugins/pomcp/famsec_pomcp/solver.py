@@ -17,6 +17,7 @@ from famsec_core import (
     Task,
     UnsupportedTaskError,
 )
+from famsec_core.observation_model import SensorObservationModel
 from famsec_core.tabular_observations import TabularObservationModel, tabular_observations_of
 
 from .beliefs import (
@@ -107,7 +108,7 @@ class POMCPSolver(Solver):
             return PointTracker()
         mdp = task.tabular()
         if mdp is not None and mdp.factored is not None and \
-                getattr(mdp, "observation_model", None) is not None:
+                isinstance(getattr(mdp, "observation_model", None), SensorObservationModel):
             return SensorTracker(task, mdp)
         model = tabular_observations_of(task)
         if mdp is not None and model is not None:

@@ -161,7 +161,8 @@ class TigerTask(Task):
         return TabularMDP(n_states=2, n_actions=3, row_ptr=ptr, next_state=nxt, prob=prob,
                           reward=rew, terminal=np.zeros(2, dtype=bool), initial_state=0,
                           discount=self.discount, decode=_decode, encode=self._encode,
-                          initial_distribution=np.array([0.5, 0.5]))
+                          initial_distribution=np.array([0.5, 0.5]),
+                          observation_model=self._observations)
 
     @functools.cached_property
     def _observations(self) -> TabularObservationModel:

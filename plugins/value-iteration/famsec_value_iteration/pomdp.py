@@ -32,6 +32,7 @@ import numpy as np
 
 from famsec_core import EpisodeTable, Policy, Solver, Task, require_support
 from famsec_core.beliefs import ExactBeliefFilter
+from famsec_core.observation_model import SensorObservationModel
 from famsec_core.seeding import EpisodeSeeds, stream_states
 from famsec_core.tabular import FactoredLayout, TabularMDP
 from famsec_core.values import as_column
@@ -48,7 +49,7 @@ def _sensor_export(task: Task) -> tuple[TabularMDP | None, str | None]:
         return None, f"{task.label()} has no tabular export"
     if not isinstance(mdp.factored, FactoredLayout):
         return None, f"{task.label()}'s tabular export has no factored layout"
-    if mdp.observation_model is None:
+    if not isinstance(mdp.observation_model, SensorObservationModel):
         return None, f"{task.label()}'s tabular export has no sensor observation model"
     return mdp, None
 
