@@ -15,7 +15,8 @@ import importlib
 from typing import Any
 
 __all__ = ["experiment_1", "experiment_2", "experiment_3", "experiment_4",
-           "experiment_classes", "run_experiment", "reproduce", "PRESETS", "EXPERIMENTS"]
+           "experiment_classes", "experiment_pomdp", "run_experiment", "reproduce", "PRESETS",
+           "EXPERIMENTS"]
 
 
 def __getattr__(name: str) -> Any:

@@ -1,8 +1,10 @@
 """``famsec reproduce``: run the paper's experiments, write data, figures and a report.
 
 Every experiment is a Python function returning its result (``experiment_1`` ...
-``experiment_classes``): experiments 1, 2 and classes run their shipped assessment files
-at the preset's size, 3 and 4 fit a surrogate and run assessments against it.
+``experiment_classes``, ``experiment_pomdp``): experiments 1, 2 and classes run their
+shipped assessment files at the preset's size, 3 and 4 fit a surrogate and run assessments
+against it, and pomdp runs its two shipped files (the solver comparison and the sensor
+sweep).
 :func:`reproduce` runs a selection, writes each experiment's folder (CSV data, a JSON
 summary, the assessment file it ran, PNG figures), the report (HTML and Markdown) and,
 optionally, a rerun recording. Each simulated setting is kept in the result store, so an
@@ -32,7 +34,16 @@ from famsec_core.values import Flag
 
 from .outputs import draw_figures, package_versions, write_csv, write_json
 from .paper_claims import claims_for
-from .presets import EXPERIMENTS, DirectExperiment, Preset, SurrogateConfig, preset
+from .pomdp import PomdpResult, pomdp_section, run_pomdp
+from .pomdp import planned_runs as pomdp_runs
+from .presets import (
+    EXPERIMENTS,
+    DirectExperiment,
+    PomdpExperiment,
+    Preset,
+    SurrogateConfig,
+    preset,
+)
 from .report import Section, result_flags, write_report
 from .shipped import ASSESSMENT_FILES
 from .surrogate_experiments import SurrogateResult, planned_runs, run_surrogate_experiment
@@ -40,10 +51,10 @@ from .sweeps import SweepResult, run_sweep
 from .traces import RECORDER
 
 __all__ = ["experiment_1", "experiment_2", "experiment_3", "experiment_4",
-           "experiment_classes", "run_experiment", "reproduce", "Reproduction",
+           "experiment_classes", "experiment_pomdp", "run_experiment", "reproduce", "Reproduction",
            "check_request", "sweep_notes", "sweep_flags", "TIMEOUTS"]
 
-Result = SweepResult | SurrogateResult
+Result = SweepResult | SurrogateResult | PomdpResult
 
 #: Flag code of a sweep in which some episodes timed out after max_steps.
 TIMEOUTS = "timeouts"
@@ -53,7 +64,8 @@ def run_experiment(key: str, preset_name: str = "quick", *, seed: int = 0,
                    workers: int | None = None, store: ResultStore | None = None,
                    surrogate: str | None = None, out: str | os.PathLike[str] | None = None,
                    progress: ProgressSpec = False, scheduler: Any = None) -> Result:
-    """Run experiment ``key`` (``1``-``4`` or ``classes``) of a preset and return it.
+    """Run experiment ``key`` (``1``-``4``, ``classes`` or ``pomdp``) of a preset and
+    return it.
 
     ``workers`` (local processes) or ``scheduler`` (a dask ``distributed.Client``, an
     address or ``local:N``; each sweep, and each design, runs at once on the cluster) say
@@ -72,10 +84,16 @@ def run_experiment(key: str, preset_name: str = "quick", *, seed: int = 0,
     return _run_experiment(key, config, seed, workers, store, surrogate, out, progress, None)
 
 
-def _run_experiment(key: str, config: DirectExperiment | SurrogateConfig, seed: int,
+def _run_experiment(key: str, config: DirectExperiment | SurrogateConfig | PomdpExperiment,
+                    seed: int,
                     workers: int | None, store: ResultStore | None, surrogate: str | None,
                     out: str | os.PathLike[str] | None, progress: ProgressSpec,
                     scheduler: Any) -> Result:
+    if isinstance(config, PomdpExperiment):
+        with Progress(pomdp_runs(config, seed), progress, desc=f"experiment {key}",
+                      unit="run") as bar:
+            return run_pomdp(config, seed=seed, workers=workers, store=store,
+                             scheduler=scheduler, on_run=lambda _label: bar.update(1))
     if isinstance(config, DirectExperiment):
         plan = config.assessment(seed).plan(source=config.file)
         with Progress(plan.runs, progress, desc=f"experiment {key}", unit="run") as bar:
@@ -116,7 +134,13 @@ def experiment_classes(preset_name: str = "quick", **kw: Any) -> SweepResult:
     return run_experiment("classes", preset_name, **kw)  # type: ignore[return-value]
 
 
-def _config(p: Preset, key: str) -> DirectExperiment | SurrogateConfig:
+def experiment_pomdp(preset_name: str = "quick", **kw: Any) -> PomdpResult:
+    """The escort with ground sensors: POMCP depths and budgets and QMDP against QMDP
+    (trusted), the clairvoyant reference, and QMDP's x_O as the sensors improve."""
+    return run_experiment("pomdp", preset_name, **kw)  # type: ignore[return-value]
+
+
+def _config(p: Preset, key: str) -> DirectExperiment | SurrogateConfig | PomdpExperiment:
     if key not in p.experiments:
         raise ParameterError(f"unknown experiment {key!r}{suggest(key, EXPERIMENTS)}; "
                              f"expected one of {', '.join(EXPERIMENTS)} or all")
@@ -259,6 +283,9 @@ def write_experiment(folder: Path, result: Result, seed: int, seconds: float,
                      root: Path) -> Section:
     """Write one experiment's CSV data, JSON summary and figures; return its section."""
     folder.mkdir(parents=True, exist_ok=True)
+    if isinstance(result, PomdpResult):
+        return pomdp_section(folder, result, seed, seconds, _summary,
+                             sweep_notes(result.comparison), sweep_flags(result.comparison))
     if isinstance(result, SweepResult):
         return _write_sweep(folder, result, seed, seconds)
     return _write_surrogate(folder, result, seed, seconds)
@@ -289,7 +316,7 @@ def _write_sweep(folder: Path, result: SweepResult, seed: int, seconds: float) -
         figures.save(figures.sweep_distribution_figure(result), folder / "distributions.png")])
     task = ", ".join(f"{k}={v}" for k, v in result.config.task.items())
     intro = (f"Declared by the shipped assessment file {ASSESSMENT_FILES[result.config.key]} "
-             f"(as run here: assessment.toml). Task: vip-escort ({task}); "
+             f"(as run here: assessment.toml). Task: {result.config.task_name} ({task}); "
              f"{result.config.episodes} episodes per setting; "
              f"trusted solver: {result.config.trusted}. Reward range used for x_Q: "
              f"r = {rr.high:g} - ({rr.low:g}) = {rr.width:g} ({rr.source}).")

@@ -15,10 +15,12 @@ import numpy as np
 from famsec_core.atomic_files import atomic_write_bytes
 
 if TYPE_CHECKING:
+    from .pomdp import SensorsResult
     from .surrogate_experiments import SurrogateResult
     from .sweeps import SweepResult
 
-__all__ = ["sweep_xq_figure", "sweep_distribution_figure", "save"]
+__all__ = ["sweep_xq_figure", "sweep_distribution_figure", "pomdp_xq_figure",
+           "pomdp_sensors_figure", "save"]
 
 TRUSTED = "#1f77b4"
 CANDIDATE = "#d62728"
@@ -174,4 +176,71 @@ def candidates_figure(result: SurrogateResult) -> Any:
         ax.set_ylabel("episode reward")
     fig.suptitle(result.config.title, fontsize=9)
     fig.tight_layout()
+    return fig
+
+
+def pomdp_xq_figure(result: SweepResult) -> Any:
+    """The pomdp comparison: POMCP's x_Q over its iteration budget, one line per depth, with
+    intervals; the other settings (QMDP, the clairvoyant reference) as labelled lines."""
+    pomcp = [s for s in result.settings if s.solver == "pomcp"]
+    others = [s for s in result.settings if s.solver != "pomcp"]
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    _bands(ax)
+    depths = sorted({int(s.solver_params["depth"]) for s in pomcp})
+    cmap = plt.get_cmap("viridis")
+    for i, depth in enumerate(depths):
+        row = sorted((s for s in pomcp if s.solver_params["depth"] == depth),
+                     key=lambda s: s.solver_params["iterations"])
+        its = np.array([s.solver_params["iterations"] for s in row], dtype=float)
+        vals = np.array([s.x_q.value for s in row])
+        lo = np.array([s.x_q.interval.low if s.x_q.interval else s.x_q.value for s in row])
+        hi = np.array([s.x_q.interval.high if s.x_q.interval else s.x_q.value for s in row])
+        shift = 1.0 + 0.04 * (i - (len(depths) - 1) / 2)     # keep the error bars apart
+        color = cmap(i / max(len(depths) - 1, 1) * 0.85)
+        ax.errorbar(its * shift, vals, yerr=[vals - lo, hi - vals], color=color, marker="o",
+                    ms=4, capsize=3, label=f"POMCP depth {depth}")
+    styles = ("--", ":", "-.")
+    for j, s in enumerate(others):
+        trusted = s.label == result.config.trusted
+        ax.axhline(s.x_q.value, color=TRUSTED if trusted else "0.2", lw=1.2,
+                   ls=styles[j % len(styles)],
+                   label=f"{s.label}{' (trusted)' if trusted else ''}: {s.x_q.value:.2f}")
+    ax.set_xscale("log")
+    ax.set_xlabel("POMCP iterations per decision")
+    ax.set_ylabel("x_Q")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title(f"{result.config.title}\ntrusted: {result.config.trusted}; "
+                 f"r = {result.reward_range.width:g}", fontsize=9)
+    return fig
+
+
+def pomdp_sensors_figure(result: SensorsResult) -> Any:
+    """The sensor sweep: x_O over tp with intervals (top), P(exit) and P(caught) (bottom),
+    per solver; the clairvoyant reference does not use the sensors."""
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6.0, 5.4), sharex=True)
+    colors = (CANDIDATE, "0.3", TRUSTED)
+    for i, label in enumerate(result.config.labels):
+        row = result.of(label)
+        tp = np.array([s.tp for s in row])
+        vals = np.array([s.x_o.value for s in row])
+        lo = np.array([s.x_o.interval.low if s.x_o.interval else s.x_o.value for s in row])
+        hi = np.array([s.x_o.interval.high if s.x_o.interval else s.x_o.value for s in row])
+        color = colors[i % len(colors)]
+        ls = "-" if i == 0 else "--"
+        ax1.errorbar(tp, vals, yerr=[vals - lo, hi - vals], color=color, ls=ls, marker="o",
+                     ms=4, capsize=3, label=label)
+        ax2.plot(tp, [s.outcome_rate("exit") for s in row], color=color, ls=ls, marker="o",
+                 ms=4, label=f"{label}: P(exit)")
+        ax2.plot(tp, [s.outcome_rate("caught") for s in row], color=color, ls=ls, marker="x",
+                 ms=5, alpha=0.7, label=f"{label}: P(caught)")
+    for y in (-0.5, -0.1, 0.1, 0.5):            # the x_O verbal scale's edges
+        ax1.axhline(y, color="0.8", lw=0.6, zorder=0)
+    ax1.set_ylim(-1, 1)
+    ax1.set_ylabel("x_O (theta = 0)")
+    ax1.legend(fontsize=7, loc="lower right")
+    ax2.set_ylim(0, 1)
+    ax2.set_xlabel("sensor detection probability tp (false alarms fp = 1 - tp)")
+    ax2.set_ylabel("outcome rate")
+    ax2.legend(fontsize=7, loc="center right")
+    ax1.set_title(result.config.title, fontsize=9)
     return fig

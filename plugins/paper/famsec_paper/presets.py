@@ -3,10 +3,13 @@
 Experiments 1, 2 and classes are the shipped assessment files (:mod:`.shipped`), at the
 paper's scale; a preset changes only their episodes per setting and, for experiment 2, the
 depths (a :class:`DirectExperiment`). Experiments 3 and 4 fit a surrogate of the trusted
-solver first (a :class:`SurrogateConfig`). ``paper`` uses the paper's parameters and 250
-episodes per setting. ``quick`` keeps every task and solver parameter the same and shrinks
-the episode counts, experiment 2's depth grid and the surrogate designs, so it shows the
-same shapes in about a minute. ``smoke`` is smaller still, for the test suite.
+solver first (a :class:`SurrogateConfig`). The partially observable experiment ``pomdp``
+runs two shipped files (a :class:`PomdpExperiment`): its solver comparison and its sensor
+sweep; the smoke preset shrinks the comparison's POMCP grid as well. ``paper`` uses the
+paper's parameters and 250 episodes per setting. ``quick`` keeps every task and solver
+parameter the same and shrinks the episode counts, experiment 2's depth grid and the
+surrogate designs, so it shows the same shapes in about a minute. ``smoke`` is smaller
+still, for the test suite.
 """
 
 from __future__ import annotations
@@ -22,11 +25,12 @@ from famsec_core.params import suggest
 
 from .shipped import ASSESSMENT_FILES, load_shipped
 
-__all__ = ["EXPERIMENTS", "PRESETS", "DirectExperiment", "SurrogateConfig", "Preset",
-           "preset"]
+__all__ = ["EXPERIMENTS", "PRESETS", "DirectExperiment", "SurrogateConfig", "PomdpExperiment",
+           "Preset", "preset"]
 
-#: The experiments ``famsec reproduce`` runs: the paper's four and the solver classes.
-EXPERIMENTS = ("1", "2", "3", "4", "classes")
+#: The experiments ``famsec reproduce`` runs: the paper's four, the solver classes and the
+#: partially observable escort.
+EXPERIMENTS = ("1", "2", "3", "4", "classes", "pomdp")
 
 
 def _axes(values: Mapping[str, Any]) -> dict[str, tuple[Any, ...]]:
@@ -82,19 +86,44 @@ class SurrogateConfig:
 
 
 @attrs.frozen
+class PomdpExperiment:
+    """The partially observable escort at a preset's size: the solver comparison
+    (``pomdp.toml``) and the sensor sweep (``pomdp-sensors.toml``), each a
+    :class:`DirectExperiment` of its shipped file."""
+
+    key: str
+    solvers: DirectExperiment
+    sensors: DirectExperiment
+
+    @property
+    def title(self) -> str:
+        return "Partial observability: the escort with ground sensors"
+
+
+@attrs.frozen
 class Preset:
     name: str
     description: str
-    experiments: Mapping[str, DirectExperiment | SurrogateConfig]
+    experiments: Mapping[str, DirectExperiment | SurrogateConfig | PomdpExperiment]
 
 
 _ORIGINAL_34 = {"network": "original", "p_trans": 0.7, "discount": 0.95, "rwd_exit": 2000.0,
                 "rwd_caught": -2000.0, "rwd_sense": -100.0, "max_steps": 100}
 
 
+def _pomdp(episodes: int, grid: Mapping[str, tuple[Any, ...]] | None = None
+           ) -> PomdpExperiment:
+    """The pomdp experiment with ``episodes`` per setting (``grid``: the comparison's
+    POMCP axes replaced; None keeps the file's)."""
+    return PomdpExperiment("pomdp", DirectExperiment("pomdp", episodes, grid or {}),
+                           DirectExperiment("pomdp-sensors", episodes))
+
+
 def _build(episodes: int, design_points_3: int, design_points_4: int,
-           exp2_depths: tuple[int, ...] | None, surrogate: str) -> dict[str, Any]:
-    """A preset's experiments; ``exp2_depths`` None keeps experiment 2's file grid."""
+           exp2_depths: tuple[int, ...] | None, surrogate: str,
+           pomdp: PomdpExperiment | None = None) -> dict[str, Any]:
+    """A preset's experiments; ``exp2_depths`` None keeps experiment 2's file grid;
+    ``pomdp`` None: the pomdp files at ``episodes`` per setting."""
     trusted_34 = {"depth": 8, "iterations": 1000, "exploration": 1000.0}
     cands = (("depth 3", {"depth": 3, "iterations": 1000, "exploration": 1000.0}),
              ("depth 1", {"depth": 1, "iterations": 1000, "exploration": 1000.0}))
@@ -116,8 +145,13 @@ def _build(episodes: int, design_points_3: int, design_points_4: int,
              ("B", {"task.p_trans": 0.75, "solver.exploration": 800.0})), episodes,
             surrogate),
         "classes": DirectExperiment("classes", episodes),
+        "pomdp": pomdp or _pomdp(episodes),
     }
 
+
+#: The smoke preset's POMCP grid in the pomdp comparison (the file's: depths 2, 5, 10, 20
+#: by 100, 1000, 10000 iterations).
+SMOKE_POMDP_GRID = {"solver.depth": (2, 10), "solver.iterations": (100, 1000)}
 
 #: The presets by name: ``paper`` (250 episodes per setting), ``quick`` and ``smoke``.
 PRESETS: dict[str, Preset] = {
@@ -126,8 +160,8 @@ PRESETS: dict[str, Preset] = {
     "quick": Preset("quick", "the paper's parameters, 40 episodes per setting and small "
                     "surrogate designs", _build(40, 11, 24, (1, 7, 13, 19, 25, 28), "gp")),
     "smoke": Preset("smoke", "for tests: the paper's parameters, 8 episodes per setting, "
-                    "tiny designs, three depths in experiment 2",
-                    _build(8, 5, 8, (1, 13, 25), "gp")),
+                    "tiny designs, three depths in experiment 2, four POMCP settings",
+                    _build(8, 5, 8, (1, 13, 25), "gp", _pomdp(8, SMOKE_POMDP_GRID))),
 }
 
 

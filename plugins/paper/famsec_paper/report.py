@@ -18,7 +18,16 @@ from famsec_core.values import FactorResult, Flag
 
 from .claims import VERDICT_ORDER, ClaimVerdict
 
-__all__ = ["Section", "result_flags", "write_report", "markdown", "html_report"]
+__all__ = ["Section", "Table", "result_flags", "write_report", "markdown", "html_report"]
+
+
+@attrs.frozen
+class Table:
+    """A further data table of a section, under a caption of its own."""
+
+    caption: str
+    rows: Sequence[Mapping[str, Any]]
+    columns: Sequence[str]
 
 
 @attrs.frozen
@@ -36,6 +45,8 @@ class Section:
     seconds: float = 0.0
     #: Warnings (their messages are shown after the notes).
     flags: Sequence[Flag] = ()
+    #: Further data tables, after the main one.
+    tables: Sequence[Table] = ()
 
 
 def result_flags(where: str, *results: FactorResult) -> list[Flag]:
@@ -75,11 +86,10 @@ def markdown(sections: Sequence[Section], header: Mapping[str, Any], root: Path)
     for s in sections:
         lines += [f"## {s.title}", "", s.intro, ""]
         if s.table:
-            lines.append("| " + " | ".join(s.columns) + " |")
-            lines.append("|" + "---|" * len(s.columns))
-            for row in s.table:
-                lines.append("| " + " | ".join(fmt(row.get(c)) for c in s.columns) + " |")
-            lines.append("")
+            lines += _markdown_table(s.table, s.columns)
+        for t in s.tables:
+            lines += [f"{t.caption[:1].upper()}{t.caption[1:]}:", "",
+                      *_markdown_table(t.rows, t.columns)]
         for fig in s.figures:
             lines += [f"![{fig.stem}]({fig.relative_to(root).as_posix()})", ""]
         if s.claims:
@@ -92,6 +102,11 @@ def markdown(sections: Sequence[Section], header: Mapping[str, Any], root: Path)
         lines += [f"- **warning**: {f.message}" for f in s.flags]
         lines.append("")
     return "\n".join(lines)
+
+
+def _markdown_table(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> list[str]:
+    return ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns),
+            *("| " + " | ".join(fmt(row.get(c)) for c in columns) + " |" for row in rows), ""]
 
 
 def _badges(counts: Mapping[str, int]) -> str:
@@ -136,6 +151,7 @@ def html_report(sections: Sequence[Section], header: Mapping[str, Any]) -> str:
         body += [png_image(f) for f in s.figures]
         if s.table:
             body.append(details("data table", table(s.columns, s.table)))
+        body += [details(t.caption, table(t.columns, t.rows)) for t in s.tables]
         if s.notes or s.flags:
             body.append(_notes(s))
     return page(f"famsec reproduction ({header['preset']})", body)

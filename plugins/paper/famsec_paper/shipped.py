@@ -14,9 +14,11 @@ from famsec_core.params import suggest
 
 __all__ = ["ASSESSMENT_FILES", "shipped_text", "load_shipped"]
 
-#: The shipped assessment files, by experiment key.
+#: The shipped assessment files, by key: an experiment's (``pomdp`` runs two, its solver
+#: comparison and ``pomdp-sensors``).
 ASSESSMENT_FILES = {"1": "experiment-1.toml", "2": "experiment-2.toml",
-                    "classes": "classes.toml"}
+                    "classes": "classes.toml", "pomdp": "pomdp.toml",
+                    "pomdp-sensors": "pomdp-sensors.toml"}
 
 
 def shipped_text(name: str) -> str:

@@ -1,4 +1,5 @@
-"""Direct sweeps (experiments 1, 2 and the solver-class comparison) as assessments.
+"""Direct sweeps (experiments 1, 2, the solver-class comparison and the pomdp experiment's
+solver comparison) as assessments.
 
 Each is a shipped assessment file (:mod:`.shipped`) at a preset's size: every candidate and
 the trusted solver are simulated on the same task; the assessment's x_Q compares each with
@@ -37,7 +38,7 @@ def _solver_params(candidate: PlannedCandidate) -> dict[str, Any]:
 class SweepConfig:
     """What a direct experiment runs, as its plan says: the task's parameters, each
     setting's ``(label, solver name, solver params)``, the trusted setting's label, the
-    episodes per setting, and what varies (``depth`` or ``solver``)."""
+    episodes per setting, what varies (``depth`` or ``solver``) and the task's name."""
 
     key: str
     title: str
@@ -46,6 +47,7 @@ class SweepConfig:
     trusted: str
     episodes: int
     varies: str
+    task_name: str = "vip-escort"
 
     @classmethod
     def from_plan(cls, key: str, plan: Plan) -> SweepConfig:
@@ -58,7 +60,7 @@ class SweepConfig:
                         for c in point.candidates)
         varies = "depth" if all("depth" in p for _, _, p in solvers) else "solver"
         return cls(key, a.title or f"experiment {key}", dict(point.params), solvers,
-                   a.trusted.label, a.episodes, varies)
+                   a.trusted.label, a.episodes, varies, a.task.name)
 
     def labels(self) -> tuple[str, ...]:
         return tuple(label for label, _, _ in self.solvers)

@@ -15,27 +15,48 @@ def text_table(rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
+def _sweep_table(result: Any) -> list[str]:
+    rows = [["solver", "mean", "std", "P(exit)", "P(caught)", "x_Q", "x_Q 95%", "x_O",
+             "label"]]
+    for s in result.settings:
+        iv = s.x_q.interval
+        mark = " *" if s.label == result.config.trusted else ""
+        rows.append([s.label + mark, f"{s.distribution.mean:.0f}",
+                     f"{s.distribution.std:.0f}", f"{s.outcome_rate('exit'):.2f}",
+                     f"{s.outcome_rate('caught'):.2f}", f"{s.x_q.value:.3f}",
+                     f"[{iv.low:.2f}, {iv.high:.2f}]" if iv else "-",
+                     f"{s.x_o.value:.3f}", s.x_q.label])
+    return [text_table(rows), f"* trusted; r = {result.reward_range.width:g} "
+            f"({result.reward_range.source})"]
+
+
+def _sensors_table(result: Any) -> list[str]:
+    rows = [["solver", "tp", "fp", "mean", "P(exit)", "P(caught)", "x_O", "x_O 95%",
+             "label"]]
+    for s in result.settings:
+        iv = s.x_o.interval
+        rows.append([s.label, f"{s.tp:g}", f"{s.fp:g}", f"{s.distribution.mean:.0f}",
+                     f"{s.outcome_rate('exit'):.2f}", f"{s.outcome_rate('caught'):.2f}",
+                     f"{s.x_o.value:.3f}", f"[{iv.low:.2f}, {iv.high:.2f}]" if iv else "-",
+                     s.x_o.label])
+    return [text_table(rows)]
+
+
 def comparison_table(reproduction: Any) -> str:
-    """Per experiment: each setting's mean, std, P(exit), P(caught), x_Q and x_O; claims."""
+    """Per experiment: each setting's mean, std, P(exit), P(caught), x_Q and x_O (the pomdp
+    sensor sweep: x_O per tp); claims."""
+    from .pomdp import PomdpResult
     from .sweeps import SweepResult
 
     out = []
     for result in reproduction.results.values():
         out.append(f"\n{result.config.title}")
-        if isinstance(result, SweepResult):
-            rows = [["solver", "mean", "std", "P(exit)", "P(caught)", "x_Q", "x_Q 95%",
-                     "x_O", "label"]]
-            for s in result.settings:
-                iv = s.x_q.interval
-                mark = " *" if s.label == result.config.trusted else ""
-                rows.append([s.label + mark, f"{s.distribution.mean:.0f}",
-                             f"{s.distribution.std:.0f}", f"{s.outcome_rate('exit'):.2f}",
-                             f"{s.outcome_rate('caught'):.2f}", f"{s.x_q.value:.3f}",
-                             f"[{iv.low:.2f}, {iv.high:.2f}]" if iv else "-",
-                             f"{s.x_o.value:.3f}", s.x_q.label])
-            out.append(text_table(rows))
-            out.append(f"* trusted; r = {result.reward_range.width:g} "
-                       f"({result.reward_range.source})")
+        if isinstance(result, PomdpResult):
+            out += _sweep_table(result.comparison)
+            out.append(f"\n{result.sensors.config.title}")
+            out += _sensors_table(result.sensors)
+        elif isinstance(result, SweepResult):
+            out += _sweep_table(result)
         else:
             out.append(result.summary_table())
     for section in reproduction.sections:

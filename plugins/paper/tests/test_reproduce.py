@@ -28,7 +28,8 @@ from famsec_core.values import FactorResult, Flag, Interval
 
 FIGURES = {"1": ("xq.png", "distributions.png"), "2": ("xq.png", "distributions.png"),
            "3": ("surrogate.png", "candidates.png"), "4": ("surrogate.png", "candidates.png"),
-           "classes": ("xq.png", "distributions.png")}
+           "classes": ("xq.png", "distributions.png"),
+           "pomdp": ("xq.png", "distributions.png", "sensors.png")}
 
 
 def test_every_preset_has_every_experiment_with_the_paper_parameters():
@@ -82,13 +83,15 @@ def test_the_shipped_files_expand_to_the_presets(name, key):
     assert assessment.seed == 0 and experiment.assessment(seed=5).seed == 5
 
 
-@pytest.mark.parametrize("key", list(ASSESSMENT_FILES))
+@pytest.mark.parametrize("key", [k for k in ASSESSMENT_FILES if k != "pomdp-sensors"])
 def test_each_shipped_file_runs_at_a_small_size(key):
     """Each shipped file, with 3 episodes and two values per axis, runs as it is declared:
     the trusted setting's x_Q is 1 and every setting has both factors."""
     a = load_shipped(ASSESSMENT_FILES[key])
-    depths = {"1": (1, 9), "2": (1, 25), "classes": (1, 3)}[key]  # with the trusted depth
-    a = attrs.evolve(a, episodes=3, sweep=attrs.evolve(a.sweep, grid={"solver.depth": depths}))
+    grid = {"1": {"solver.depth": (1, 9)}, "2": {"solver.depth": (1, 25)},  # trusted depth
+            "classes": {"solver.depth": (1, 3)},
+            "pomdp": {"solver.depth": (2, 5), "solver.iterations": (100,)}}[key]
+    a = attrs.evolve(a, episodes=3, sweep=attrs.evolve(a.sweep, grid=grid))
     result = a.run(progress=False, store=None)
     trusted = a.trusted.label
     assert trusted in result.labels() and result[trusted]["x_Q"].value == pytest.approx(1.0)
@@ -96,9 +99,46 @@ def test_each_shipped_file_runs_at_a_small_size(key):
         assert [f.kind for f in c.report.factors] == ["x_Q", "x_O"] and c.run.n == 3
 
 
+#: The pomdp experiment's task (the original network, the authors' sensors, uniform start).
+POMDP_TASK = {"network": "original", "p_trans": 0.8, "discount": 0.95, "rwd_exit": 2000.0,
+              "rwd_caught": -2000.0, "rwd_sense": -100.0, "max_steps": 100,
+              "world_start": "uniform", "prior": "same"}
+POMDP_GRID = {"paper": ((2, 5, 10, 20), (100, 1000, 10000)),
+              "quick": ((2, 5, 10, 20), (100, 1000, 10000)), "smoke": ((2, 10), (100, 1000))}
+
+
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_the_pomdp_files_expand_to_the_presets(name):
+    """pomdp's comparison: QMDP, POMCP over the grid (c = 2000), the clairvoyant reference,
+    QMDP trusted, on the original network with the authors' sensors at tp 0.85 / fp 0.15;
+    its sensor sweep: QMDP and the clairvoyant reference at tp 0.6 .. 0.95, fp = 1 - tp,
+    no trusted reference."""
+    from famsec_paper.pomdp import CLAIRVOYANT, QMDP, SensorsConfig
+
+    experiment = preset(name).experiments["pomdp"]
+    comparison = experiment.solvers.assessment()
+    config = SweepConfig.from_plan("pomdp", comparison.plan())
+    depths, budgets = POMDP_GRID[name]
+    pomcp = tuple((f"POMCP depth {d}, {n} its", "pomcp",
+                   {"depth": d, "iterations": n, "exploration": 2000.0})
+                  for d in depths for n in budgets)
+    assert config.task_name == "vip-escort-sensors"
+    assert config.task == {**POMDP_TASK, "tp": 0.85, "fp": 0.15}
+    assert config.solvers == ((QMDP, "qmdp", {}), *pomcp, (CLAIRVOYANT, "clairvoyant", {}))
+    assert config.trusted == QMDP and config.episodes == EPISODES[name]
+    sensors = experiment.sensors.assessment(seed=4)
+    assert sensors.trusted is None and sensors.seed == 4
+    plan = sensors.plan()
+    assert SensorsConfig.from_plan(plan) == SensorsConfig(
+        sensors.title, POMDP_TASK, (QMDP, CLAIRVOYANT),
+        ((0.6, 0.4), (0.75, 0.25), (0.85, 0.15), (0.95, 0.05)), EPISODES[name])
+    assert all(not p.task.fully_observed for p in plan.points)
+
+
 def test_a_shipped_file_name_must_be_shipped():
     with pytest.raises(ParameterError, match="no shipped assessment file 'experiment-5.toml' "
-                       r"\(shipped: experiment-1.toml, experiment-2.toml, classes.toml\)"):
+                       r"\(shipped: experiment-1.toml, experiment-2.toml, classes.toml, "
+                       r"pomdp.toml, pomdp-sensors.toml\)"):
         load_shipped("experiment-5.toml")
 
 
@@ -264,6 +304,11 @@ def test_each_experiment_folder_holds_the_assessment_it_ran(smoke):
         a = rep.results[key].assessment
         assert a.seed == 3 and a.episodes == 8
         assert load(root / "out" / f"experiment-{key}" / "assessment.toml") == a
+    pomdp = rep.results["pomdp"]
+    folder = root / "out" / "experiment-pomdp"
+    assert load(folder / "assessment.toml") == pomdp.comparison.assessment
+    assert load(folder / "sensors-assessment.toml") == pomdp.sensors.assessment
+    assert pomdp.sensors.assessment.seed == 3 and pomdp.sensors.assessment.episodes == 8
     for key in ("3", "4"):
         folder = root / "out" / f"experiment-{key}"
         result = rep.results[key]
@@ -300,6 +345,65 @@ def test_smoke_invariants(smoke):
                 assert 0 < r.value < 2 and math.isfinite(r.value)
 
 
+def test_smoke_pomdp(smoke):
+    """The pomdp experiment: QMDP trusted (x_Q 1), every setting with both factors, the
+    sensor sweep with x_O only, the clairvoyant reference's episodes the same at every tp
+    (it ignores the sensors), the sensor data and the expectations in the outputs."""
+    from famsec_paper.pomdp import CLAIRVOYANT, QMDP
+
+    rep, root = smoke
+    result = rep.results["pomdp"]
+    comparison, sensors = result.comparison, result.sensors
+    assert comparison.trusted.label == QMDP
+    assert comparison.trusted.x_q.value == pytest.approx(1.0, abs=1e-12)
+    assert [s.label for s in comparison.settings][-1] == CLAIRVOYANT
+    for s in comparison.settings:
+        assert 0 < s.x_q.value < 2 and -1 <= s.x_o.value <= 1 and s.distribution.n == 8
+        assert comparison.reward_range.low <= s.distribution.samples.min()
+    assert [s.tp for s in sensors.of(QMDP)] == [0.6, 0.75, 0.85, 0.95]
+    clair = [s.distribution.samples.tolist() for s in sensors.of(CLAIRVOYANT)]
+    assert all(c == clair[0] for c in clair)
+    assert clair[0] == comparison[CLAIRVOYANT].distribution.samples.tolist()
+    # tp 0.85 is the comparison's task: the same QMDP episodes
+    assert sensors.of(QMDP)[2].distribution.samples.tolist() == \
+        comparison.trusted.distribution.samples.tolist()
+    for c in sensors.result.candidates:
+        assert [f.kind for f in c.report.factors] == ["x_O"]
+    folder = root / "out" / "experiment-pomdp"
+    with (folder / "sensors.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(r["setting"], float(r["tp"])) for r in rows] == [
+        (s.label, s.tp) for s in sensors.settings]
+    section = next(sec for sec in rep.sections if sec.key == "pomdp")
+    assert {c.source for c in section.claims} == {"by construction (sanity check)",
+                                                 "expected (not in the paper)"}
+    assert any("clairvoyant" in n and "not a bound" in n for n in section.notes)
+    assert "Sensor sweep: x_O as the sensors improve" in rep.report_md.read_text()
+
+
+def test_the_x_o_difference_is_paired_and_its_verdict_follows_its_interval():
+    from famsec_paper.pomdp import SensorSetting, _rises, x_o_difference
+
+    x_o = fc.create("factor", "upm-lpm")
+
+    def setting(tp, samples):
+        dist = fc.RewardDistribution.from_samples(samples)
+        return SensorSetting("QMDP", tp, 1 - tp, dist, x_o.assess(fc.OutcomeEvidence(dist)))
+
+    low = setting(0.6, [-2000.0, 1500.0, 1500.0, -2000.0, 1700.0, 1600.0])
+    high = setting(0.95, [1500.0, 1500.0, 1500.0, -2000.0, 1700.0, 1600.0])
+    d, iv = x_o_difference(high, low)
+    assert d == pytest.approx(high.x_o.value - low.x_o.value) and d > 0.1
+    assert iv.low <= d <= iv.high and iv.low >= 0   # paired: one episode better, none worse
+    assert _rises("c", high, low, "").verdict == "agrees"
+    assert _rises("c", high, low, "", by=d + 0.01).verdict == "within noise"
+    assert _rises("c", low, high, "").verdict == "disagrees"
+    assert _rises("c", low, low, "", by=0.0).verdict == "disagrees"   # no rise at all
+    swapped = setting(0.95, [1500.0, -2000.0, 1500.0, -2000.0, 1700.0, 1600.0])
+    assert x_o_difference(swapped, low)[0] == pytest.approx(0.0)       # one for one
+    assert _rises("c", swapped, low, "", by=0.0).verdict == "within noise"
+
+
 def test_rerun_recording_has_the_entities(smoke):
     rep, _ = smoke
     paths = set(fc.get_registry().get("recorder", "rerun").entities(rep.rerun))
@@ -307,6 +411,9 @@ def test_rerun_recording_has_the_entities(smoke):
     assert any("/experiment-classes/episodes/" in p for p in paths)
     assert any("/histograms/" in p for p in paths)
     assert any(p.startswith("/experiment-1/x_q") for p in paths)
+    assert any(p.startswith("/experiment-pomdp/episodes/QMDP") for p in paths)
+    assert any(p.startswith("/experiment-pomdp/x_q/100-its") for p in paths)
+    assert any(p.startswith("/experiment-pomdp/sensors/x_o") for p in paths)
 
 
 def test_a_rerun_of_the_same_configuration_is_served_by_the_store(smoke, tmp_path):
