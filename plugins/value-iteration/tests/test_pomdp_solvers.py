@@ -16,6 +16,7 @@ from famsec_core.engine import episode_seeds, run_episode
 from famsec_core.errors import UnsupportedTaskError
 
 configs = st.fixed_dictionaries({
+    "network": st.sampled_from(["original", "original", "medium"]),
     "p_trans": st.sampled_from([0.3, 0.8, 1.0]),
     "tp": st.sampled_from([0.6, 0.85, 1.0]),
     "fp": st.sampled_from([0.0, 0.15, 0.4]),
@@ -45,6 +46,12 @@ def _same(compiled: Any, python: list[Any]) -> None:
             (p.index, p.reward, p.discounted_return, p.steps, p.outcome)
         if p.states is not None:
             assert (c.states, c.actions, c.rewards) == (p.states, p.actions, p.rewards)
+            assert c.observations == p.observations
+            if p.beliefs is None:
+                assert c.beliefs is None
+            else:
+                np.testing.assert_array_equal(np.asarray(c.beliefs), np.asarray(p.beliefs))
+    assert compiled == python  # the whole records, every column
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -75,10 +82,9 @@ def test_compiled_records_carry_observations_and_beliefs() -> None:
             assert (obs[j] is None) == ended
             if not ended:
                 assert obs[j][0] == rec.states[j][0] and len(obs[j][1]) == 9
-        if getattr(rec, "observations", None) is not None:
-            assert tuple(obs) == tuple(rec.observations)
-            np.testing.assert_array_equal(np.asarray(table.values("beliefs", i)),
-                                          np.asarray(rec.beliefs))
+        assert tuple(obs) == tuple(rec.observations)
+        np.testing.assert_array_equal(np.asarray(table.values("beliefs", i)),
+                                      np.asarray(rec.beliefs))
     # a terminal step gives no observation; an episode cut by max_steps ends with one
     last = [table.values("observations", i)[-1] for i in range(len(table))]
     assert any(o is None for o in last)
@@ -181,3 +187,31 @@ def test_simulate_runs_the_compiled_path_and_agrees_with_python() -> None:
         assert dist.provenance["path"] == "batch"
         python = [r.reward for r in _python(task, solver, episode_seeds(9, 200), False)]
         np.testing.assert_array_equal(dist.samples, python)
+
+
+def test_episodes_from_a_given_state_and_belief() -> None:
+    task = _task(world_start="uniform")
+    belief = np.eye(13)[6]
+    dist = fc.simulate(task, QmdpSolver(), episodes=20, seed=1, progress=False, record=True,
+                       begin=fc.EpisodeStart((3, 7), steps=2, belief=belief))
+    assert dist.provenance["path"] == "python"
+    for i in range(dist.n):
+        beliefs = dist.table.values("beliefs", i)
+        np.testing.assert_array_equal(beliefs[0], belief)   # the first decision's belief
+        assert dist.table.values("states", i)[0] == (3, 7)
+        assert dist.table.steps[i] <= task.max_steps - 2
+
+
+def test_the_belief_fallback_is_taken_alike_on_both_paths() -> None:
+    # a wrong prior and no false alarms: detections the belief calls impossible
+    task = _task(world_start="uniform", prior="known", fp=0.0)
+    solver = QmdpSolver()
+    seeds = episode_seeds(0, 100)
+    policy = solver.solve(task, 0)
+    fallbacks = 0
+    for i, seq in enumerate(seeds):
+        run_episode(task, policy, seq, i, task.max_steps, False, solver=solver)
+        fallbacks += policy.flagged
+    assert fallbacks > 10
+    _same(solver.run_episodes(task, seeds, task.max_steps, True),
+          _python(task, solver, seeds, True))
