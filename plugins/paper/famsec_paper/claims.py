@@ -79,7 +79,7 @@ def range_for_band(result: FactorResult, band: Band) -> str:
     if q_star == 0 or (q > 0) != (q_star > 0):
         return "; no reward range gives that band (the means differ the other way)"
     needed = width * (q / q_star) ** (1.0 / alpha)
-    return (f"; x_Q would reach the paper's band only with r of about {needed:.3g} "
+    return (f"; x_Q would reach the claimed band only with r of about {needed:.3g} "
             f"(ours: {width:.3g})")
 
 

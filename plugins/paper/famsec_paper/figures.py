@@ -80,7 +80,7 @@ def sweep_distribution_figure(result: SweepResult) -> Any:
                color="k", marker="_", s=200, zorder=3, label="mean")
     ax.set_xticks(np.arange(1, len(data) + 1),
                   [s.label.replace("depth ", "d") for s in settings],
-                  rotation=0 if len(data) < 12 else 45)
+                  **({"rotation": 0} if len(data) < 12 else {"rotation": 45, "ha": "right"}))
     ax.set_ylabel("episode reward (undiscounted)")
     ax.set_title(f"{result.config.title}: reward distributions", fontsize=9)
     ax.legend(loc="lower right", fontsize=8)

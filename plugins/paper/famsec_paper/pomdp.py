@@ -270,7 +270,7 @@ def _notes(result: PomdpResult) -> list[str]:
     best = max(candidates, key=lambda s: s.distribution.mean)
     notes = [f"Highest mean reward among POMCP and QMDP in this run: {best.label} "
              f"({best.distribution.mean:.0f}; the trusted {trusted.label}: "
-             f"{trusted.distribution.mean:.0f})."]
+             f"{trusted.distribution.mean:.0f}{_paired(best, trusted)})."]
     try:
         clair = comparison[CLAIRVOYANT]
     except KeyError:
@@ -288,6 +288,16 @@ def _notes(result: PomdpResult) -> list[str]:
     notes.append(f"Sensor sweep, QMDP's P(exit): {exits}. The clairvoyant policy ignores "
                  "the sensors, so its episodes are the same at every tp (the same seeds).")
     return notes
+
+
+def _paired(a: Any, b: Any) -> str:
+    """``; paired difference +76 (standard error 42)`` of two runs' episode rewards."""
+    x, y = a.distribution.samples, b.distribution.samples
+    if a is b or x is None or y is None or x.size != y.size or x.size < 2:
+        return ""
+    d = x - y
+    return (f"; paired difference {d.mean():+.0f}, standard error "
+            f"{d.std(ddof=1) / np.sqrt(d.size):.0f}")
 
 
 def _sensor_columns() -> list[str]:
