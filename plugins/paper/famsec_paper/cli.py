@@ -20,7 +20,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("experiments", nargs="*", default=["all"], metavar="EXPERIMENT",
                    help=f"which to run: {', '.join(EXPERIMENTS)} or all (default: all)")
     p.add_argument("--preset", default="quick",
-                   help=f"{' | '.join(PRESETS)} (default quick: about a minute; paper: the "
+                   help=f"{' | '.join(PRESETS)} (default quick: one to two minutes; paper: the "
                    "paper's 250 episodes per setting)")
     p.add_argument("--out", default="famsec-results", type=output_path, metavar="DIR",
                    help="output folder (default: famsec-results)")

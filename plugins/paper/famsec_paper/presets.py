@@ -8,7 +8,7 @@ runs two shipped files (a :class:`PomdpExperiment`): its solver comparison and i
 sweep; the smoke preset shrinks the comparison's POMCP grid as well. ``paper`` uses the
 paper's parameters and 250 episodes per setting. ``quick`` keeps every task and solver
 parameter the same and shrinks the episode counts, experiment 2's depth grid and the
-surrogate designs, so it shows the same shapes in about a minute. ``smoke`` is smaller
+surrogate designs, so it shows the same shapes in one to two minutes. ``smoke`` is smaller
 still, for the test suite.
 """
 
