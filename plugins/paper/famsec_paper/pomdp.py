@@ -344,7 +344,9 @@ def pomdp_section(folder: Path, result: PomdpResult, seed: int, seconds: float,
              f"here: assessment.toml and sensors-assessment.toml). Task: "
              f"{comparison.config.task_name} ({task}); {comparison.config.episodes} episodes "
              f"per setting; trusted solver: {comparison.config.trusted}, the best mean of "
-             f"POMCP and QMDP measured at the paper preset over seeds 0-3. Reward range "
+             f"POMCP and QMDP measured at the paper preset pooled over seeds 0-3 (on one "
+             f"seed the best of 13 noisy means is chosen by luck; QMDP is also "
+             f"deterministic given its belief, and cheap). Reward range "
              f"used for x_Q: r = {rr.high:g} - ({rr.low:g}) = {rr.width:g} ({rr.source}). "
              f"The sensor sweep has no trusted reference and so no x_Q: it is judged by "
              f"x_O (theta = 0).")
