@@ -54,17 +54,6 @@ def _sensor_export(task: Task) -> tuple[TabularMDP | None, str | None]:
     return mdp, None
 
 
-def _agent_prior(mdp: TabularMDP) -> np.ndarray:
-    """The agent's prior over states: the export's ``agent_prior``, else the world's start."""
-    prior = mdp.agent_prior
-    if prior is None:
-        prior = mdp.initial_distribution
-    if prior is None:
-        prior = np.zeros(mdp.n_states)
-        prior[mdp.initial_state] = 1.0
-    return np.ascontiguousarray(prior, dtype=np.float64)
-
-
 class QmdpPolicy(Policy):
     """QMDP's policy: the exact belief over the hidden part, the belief-weighted Q*.
 
@@ -79,7 +68,7 @@ class QmdpPolicy(Policy):
         self.layout = layout
         assert mdp.observation_model is not None
         self.filter = ExactBeliefFilter(layout, mdp.observation_model)
-        self.prior = _agent_prior(mdp)
+        self.prior = mdp.prior()
         self._n = layout.n_uncontrolled
         self._encode = mdp.encode
         self._hidden0 = mdp.decode(0)[1]  # type: ignore[index]
@@ -163,7 +152,7 @@ class _SensorSolver(Solver):
         starts, start_cdf = mdp.initial_cdf()
         out = run_sensor_episodes(
             mdp.row_ptr, mdp.next_state, self._vi._cumulative_rows(mdp), mdp.reward,
-            mdp.terminal, mdp.n_actions, vi.policy, vi.q, self._use_belief, _agent_prior(mdp),
+            mdp.terminal, mdp.n_actions, vi.policy, vi.q, self._use_belief, mdp.prior(),
             lay.uncontrolled_ptr, lay.uncontrolled_next, lay.uncontrolled_prob, lay.terminal,
             lay.swap_to_diagonal, model.sensor_index, float(model.tp), float(model.fp),
             starts, start_cdf, mdp.discount, int(max_steps), states, bool(record))
