@@ -201,7 +201,7 @@ def test_success_is_0(kit: Any, capsys: pytest.CaptureFixture[str]) -> None:
     ("not-a-policy", "line", ["solver 'not-a-policy': solve() returned int; expected a "
                               "famsec Policy"]),
     ("float-action", "line", ["solver 'float-action': its policy (_Const) chose action 1.0 "
-                              "in state 0", "integer actions 0..1"]),
+                              "on state 0", "integer actions 0..1"]),
     ("out-of-range", "line", ["solver 'out-of-range': its policy (_Const) chose action 7"]),
     ("crashing", "line", ["solver 'crashing': solve() raised ZeroDivisionError: integer "
                           "division or modulo by zero"]),

@@ -51,6 +51,7 @@ OPEN_LEFT = 1
 #: Action 2: open the right door.
 OPEN_RIGHT = 2
 
+#: The task's declared parameters (accuracy, rewards, discount, max_steps).
 PARAMS = ParamSpec((
     Param("accuracy", float, 0.85, "probability that listening hears the tiger's side "
           "correctly (below 0.5 the labels would swap)", low=0.5, high=1.0),
