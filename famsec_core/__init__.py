@@ -45,6 +45,7 @@ from .evidence import (
     HistoryRecord,
     Interpretation,
     InterpretationEvidence,
+    ObservationEvidence,
     OutcomeEvidence,
     SolverQualityEvidence,
     Transition,
@@ -54,6 +55,7 @@ from .evidence import (
 from .extras import MissingExtraError, has_extra, require_extra
 from .history import HistoryStore
 from .hookspecs import hookimpl
+from .observed_episodes import ObservedEpisodes
 from .params import Param, ParamSpec
 from .plugins import get_registry, load_registry, reset_registry
 from .recorder import Recorder
@@ -99,7 +101,7 @@ __all__ = [
     "Evidence", "SolverQualityEvidence", "OutcomeEvidence", "Transition", "TransitionModel",
     "TransitionEvidence", "TabularTransitionModel", "SurpriseParts", "SurpriseModel",
     "GaussianPredictionEvidence", "HistoryRecord", "HistoryEvidence",
-    "Interpretation", "InterpretationEvidence",
+    "Interpretation", "InterpretationEvidence", "ObservationEvidence", "ObservedEpisodes",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError", "ConformanceError",
     "UnsupportedTaskError", "require_support",

@@ -6,6 +6,7 @@
 | x_O | :class:`OutcomeEvidence` (the candidate's outcome distribution) |
 | x_M | :class:`TransitionEvidence` (observed transitions, the agent's model) |
 | x_M | :class:`GaussianPredictionEvidence` (observations, Gaussian predictions) |
+| x_M | :class:`ObservationEvidence` (observed episodes, the agent's sensor model) |
 | x_P | :class:`HistoryEvidence` (past records and the new task's features) |
 | x_I | :class:`InterpretationEvidence` (a command and its :class:`Interpretation`) |
 """
@@ -21,6 +22,9 @@ import numpy as np
 
 from .converters import item_tuple
 from .errors import EvidenceError
+from .observation_model import SensorObservationModel
+from .observed_episodes import ObservedEpisodes
+from .tabular import FactoredLayout
 from .values import RewardDistribution, RewardRange, frozen_array
 
 __all__ = [
@@ -36,6 +40,7 @@ __all__ = [
     "HistoryEvidence",
     "Interpretation",
     "InterpretationEvidence",
+    "ObservationEvidence",
 ]
 
 _arr_eq = attrs.cmp_using(eq=np.array_equal)
@@ -189,11 +194,87 @@ class InterpretationEvidence(Evidence):
     interpretation: Interpretation
 
 
+
+
+def _prior(value: Any) -> np.ndarray:
+    return frozen_array(np.asarray(value, dtype=np.float64))
+
+
+@attrs.frozen
+class ObservationEvidence(Evidence):
+    """x_M evidence of a partially observed task: observed episodes and the agent's model.
+
+    The model is the task's :class:`~famsec_core.tabular.FactoredLayout` (the controlled
+    part observed, the uncontrolled part hidden), its
+    :class:`~famsec_core.observation_model.SensorObservationModel` over the hidden part,
+    and the agent's ``prior``: either over the hidden part (``n_uncontrolled`` numbers,
+    the belief at every episode's start) or over the task's states (``n_controlled *
+    n_uncontrolled`` numbers, state ``(i, j)`` at ``i * n_uncontrolled + j``; an episode
+    starting at the observed ``i`` begins from row ``i`` normalised). Construction checks
+    the episodes against the model
+    (:meth:`~famsec_core.observed_episodes.ObservedEpisodes.check_against`) and that
+    every episode's start has prior mass on a hidden node that does not end it.
+    """
+
+    episodes: ObservedEpisodes
+    layout: FactoredLayout
+    sensors: SensorObservationModel
+    prior: np.ndarray = attrs.field(converter=_prior, eq=_arr_eq)
+
+    def __attrs_post_init__(self) -> None:
+        lay, p = self.layout, self.prior
+        n_c, n_u = lay.n_controlled, lay.n_uncontrolled
+        if p.shape not in ((n_u,), (n_c * n_u,)):
+            raise EvidenceError(f"the agent's prior has shape {p.shape}; expected ({n_u},) "
+                                f"over the hidden part or ({n_c * n_u},) over the states")
+        if not np.all(np.isfinite(p)) or np.any(p < 0) or abs(float(p.sum()) - 1) > 1e-6:
+            raise EvidenceError("the agent's prior must hold finite probabilities >= 0 "
+                                f"that sum to 1; they sum to {float(p.sum())!r}")
+        self.episodes.check_against(lay, self.sensors)
+        for i, ep in enumerate(self.episodes.episodes):
+            u = int(ep.controlled[0])
+            if not (self.start_prior(u) * ~lay.terminal[u]).sum() > 0:
+                raise EvidenceError(f"{self.episodes.source}: episode {i}, step 0: the "
+                                    f"agent's prior gives the start 'controlled' {u} no "
+                                    "hidden node that lets the episode go on")
+
+    def start_prior(self, u: int) -> np.ndarray:
+        """The agent's prior over the hidden part at a start with controlled index ``u``
+        (not yet restricted to the non-terminal nodes; may be all zeros)."""
+        n_u = self.layout.n_uncontrolled
+        if self.prior.shape == (n_u,):
+            return self.prior
+        row = self.prior[u * n_u:(u + 1) * n_u]
+        total = float(row.sum())
+        return row / total if total > 0 else row
+
+    @classmethod
+    def from_task(cls, task: Any, episodes: ObservedEpisodes) -> ObservationEvidence:
+        """The evidence of ``episodes`` under ``task``'s model: its tabular export's
+        ``factored`` layout and ``observation_model``, and its ``agent_prior`` (None: the
+        export's ``initial_distribution``, else its fixed ``initial_state``)."""
+        mdp = task.tabular()
+        label = task.label() if hasattr(task, "label") else type(task).__name__
+        model = getattr(mdp, "observation_model", None) if mdp is not None else None
+        if mdp is None or mdp.factored is None or model is None:
+            raise EvidenceError(f"{label} has no sensor observation model in its tabular "
+                                "export; x_M on observations needs a partially observed "
+                                "tabular task (e.g. vip-escort-sensors)")
+        prior = getattr(mdp, "agent_prior", None)
+        if prior is None:
+            prior = mdp.initial_distribution
+        if prior is None:
+            prior = np.zeros(mdp.n_states)
+            prior[mdp.initial_state] = 1.0
+        return cls(episodes, mdp.factored, model, prior)
+
+
 #: Factor kind -> the evidence classes defined for it (a factor's ``evidence`` is one of
 #: these, or a subclass).
 EVIDENCE_BY_KIND: Mapping[str, tuple[type[Evidence], ...]] = {
     "x_I": (InterpretationEvidence,),
-    "x_M": (TransitionEvidence, GaussianPredictionEvidence),
+    "x_M": (TransitionEvidence, GaussianPredictionEvidence,
+            ObservationEvidence),
     "x_Q": (SolverQualityEvidence,),
     "x_O": (OutcomeEvidence,),
     "x_P": (HistoryEvidence,),

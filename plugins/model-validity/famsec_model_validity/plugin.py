@@ -7,9 +7,11 @@ from typing import Any
 from famsec_core import hookimpl
 
 from .factor import GaussianSurpriseFactor, SurpriseIndexFactor
+from .observation_factor import ObservationSurpriseFactor
 
 
 @hookimpl
 def famsec_register_factors(registry: Any) -> None:
     registry.add(SurpriseIndexFactor)
     registry.add(GaussianSurpriseFactor)
+    registry.add(ObservationSurpriseFactor)
