@@ -22,6 +22,7 @@ from .declaration import (
     FactorChoice,
     HistoryFile,
     ObservationsFile,
+    ObservedEpisodesFile,
     SimulatedField,
     SimulatedTrusted,
     SurrogateTrusted,
@@ -34,7 +35,8 @@ from .toml_writer import dumps
 
 __all__ = [
     "Assessment", "ComponentChoice", "Candidate", "SimulatedTrusted", "SurrogateTrusted",
-    "Trusted", "FactorChoice", "ObservationsFile", "SimulatedField", "HistoryFile", "Command",
+    "Trusted", "FactorChoice", "ObservationsFile", "ObservedEpisodesFile", "SimulatedField",
+    "HistoryFile", "Command",
     "EvidenceSource", "Sweep", "SweepPoint", "AXIS_TARGETS",
     "SCHEMA_VERSION", "AssessmentFileError", "load", "loads", "dumps",
     "AdaptiveEpisodes", "AdaptiveOutcome", "BatchCheck", "XQPrecision",

@@ -20,7 +20,8 @@ from ..values import FACTOR_KINDS, FrozenMapping, RewardRange
 
 __all__ = [
     "ComponentChoice", "Candidate", "SimulatedTrusted", "SurrogateTrusted", "Trusted",
-    "FactorChoice", "ObservationsFile", "SimulatedField", "HistoryFile", "Command",
+    "FactorChoice", "ObservationsFile", "ObservedEpisodesFile", "SimulatedField",
+    "HistoryFile", "Command",
     "EvidenceSource", "Sweep", "SweepPoint", "Assessment", "AXIS_TARGETS",
 ]
 
@@ -100,6 +101,16 @@ class ObservationsFile:
 
 
 @attrs.frozen
+class ObservedEpisodesFile:
+    """x_M evidence of a partially observed task: observed episodes (actions, the
+    observed part and sensor bits per step) read from a file
+    (:mod:`famsec_core.observed_episodes`), scored against the task's sensor model."""
+
+    kind = "observed-episodes-file"
+    path: Path = attrs.field(converter=_path)
+
+
+@attrs.frozen
 class SimulatedField:
     """x_M evidence: ``steps`` transitions the candidate's policy makes in a simulated world,
     the declared task with ``world`` parameters changed (the model keeps the declared ones)."""
@@ -128,9 +139,10 @@ class Command:
     interpreter: str | None = None
 
 
-#: Where a factor's evidence comes from: observed transitions (x_M), a simulated world
-#: (x_M), a history of past runs (x_P) or an operator's command (x_I).
-EvidenceSource = ObservationsFile | SimulatedField | HistoryFile | Command
+#: Where a factor's evidence comes from: observed transitions (x_M), observed episodes of
+#: a partially observed task (x_M), a simulated world (x_M), a history of past runs (x_P)
+#: or an operator's command (x_I).
+EvidenceSource = ObservationsFile | ObservedEpisodesFile | SimulatedField | HistoryFile | Command
 
 
 @attrs.frozen

@@ -9,28 +9,39 @@ import attrs
 
 from ..components import Task
 from ..errors import FamsecError
-from ..evidence import Interpretation
+from ..evidence import Interpretation, ObservationEvidence
 from ..observations import Observations, check_observations, read_observations
+from ..observed_episodes import ObservedEpisodes, read_observed_episodes
 from ..params import suggest
 from ..tabular_model import TabularTransitionModel
 from ..values import NOT_UNDERSTOOD, Flag
 from .builder import Builder
-from .declaration import Assessment, Command, HistoryFile, ObservationsFile, SimulatedField
+from .declaration import (
+    Assessment,
+    Command,
+    HistoryFile,
+    ObservationsFile,
+    ObservedEpisodesFile,
+    SimulatedField,
+)
 from .past_runs import PastRuns, open_history
 
 __all__ = ["Field", "interpret_command", "command_flags", "plan_field", "read_window",
-           "open_past_runs"]
+           "read_observed", "open_past_runs"]
 
 
 @attrs.frozen
 class Field:
     """x_M's evidence at one task point: the model (the task's tabular export) and either
-    a window read from a file (checked against the model) or the world to simulate."""
+    a window read from a file (checked against the model) or the world to simulate; or,
+    for observed episodes of a partially observed task, their evidence (``observed``,
+    checked against the task's sensor model; ``model`` is then None)."""
 
-    model: TabularTransitionModel
+    model: TabularTransitionModel | None
     window: Observations | None = None
     world: Task | None = None
     steps: int = 0
+    observed: ObservationEvidence | None = None
 
 
 def interpret_command(c: Builder, a: Assessment) -> tuple[Interpretation | None, dict[str, Any],
@@ -85,11 +96,18 @@ def command_flags(reading: Interpretation | None) -> tuple[Flag, ...]:
                                  f"closest reading, {profile!r}"),)
 
 
-def plan_field(c: Builder, a: Assessment, task: Task, window: Observations | None) -> Field | None:
+def plan_field(c: Builder, a: Assessment, task: Task, window: Observations | None,
+               observed: ObservedEpisodes | None = None) -> Field | None:
     """The simulated world x_M observes, when the declaration asks for one (else None)."""
     source = a.evidence.get("x_M")
     if source is None:
         return None
+    if isinstance(source, ObservedEpisodesFile):
+        assert observed is not None
+        try:
+            return Field(None, observed=ObservationEvidence.from_task(task, observed))
+        except FamsecError as exc:
+            raise c.fail("evidence.x_M.path", str(exc)) from None
     try:
         model = TabularTransitionModel.from_task(task)
     except FamsecError as exc:
@@ -126,6 +144,17 @@ def read_window(c: Builder, a: Assessment) -> Observations | None:
         return None
     try:
         return read_observations(source.path)
+    except FamsecError as exc:
+        raise c.fail("evidence.x_M.path", str(exc)) from None
+
+
+def read_observed(c: Builder, a: Assessment) -> ObservedEpisodes | None:
+    """The observed episodes of x_M's file, when the declaration names one (else None)."""
+    source = a.evidence.get("x_M")
+    if not isinstance(source, ObservedEpisodesFile):
+        return None
+    try:
+        return read_observed_episodes(source.path)
     except FamsecError as exc:
         raise c.fail("evidence.x_M.path", str(exc)) from None
 

@@ -20,6 +20,7 @@ from ..evidence import (
     HistoryEvidence,
     Interpretation,
     InterpretationEvidence,
+    ObservationEvidence,
     OutcomeEvidence,
     SolverQualityEvidence,
     TransitionEvidence,
@@ -31,6 +32,7 @@ from .builder import Builder, brief
 from .declaration import (
     Assessment,
     Candidate,
+    ObservedEpisodesFile,
     SimulatedTrusted,
     SurrogateTrusted,
     SweepPoint,
@@ -41,6 +43,7 @@ from .evidence_plan import (
     interpret_command,
     open_past_runs,
     plan_field,
+    read_observed,
     read_window,
 )
 from .past_runs import PastRuns
@@ -213,16 +216,32 @@ def _factors(c: Builder, a: Assessment) -> dict[str, Factor]:
         name = choice.name if choice is not None and choice.name is not None else kind
         params = dict(choice.params) if choice is not None else {}
         key = f"factors.{kind}"
+        supplied = EVIDENCE_OF_KIND[kind]
+        if kind == "x_M" and isinstance(a.evidence.get("x_M"), ObservedEpisodesFile):
+            supplied = ObservationEvidence
+            if name == kind:  # the kind's factor that reads observed episodes
+                name = _observation_factor(c, key)
         factor = c.build("factor", name, params, key)
         if factor.factor_kind != kind:
             raise c.fail(f"{key}.name", f"factor {factor.name!r} measures "
                          f"{factor.factor_kind}, not {kind}")
-        if not issubclass(factor.evidence, EVIDENCE_OF_KIND[kind]):
+        if not issubclass(factor.evidence, supplied):
             raise c.fail(f"{key}.name", f"{factor.label()} needs {factor.evidence.__name__} "
                          f"evidence; an assessment supplies "
-                         f"{EVIDENCE_OF_KIND[kind].__name__} for {kind}")
+                         f"{supplied.__name__} for {kind}"
+                         + (" from this evidence source" if kind == "x_M" else ""))
         out[kind] = factor
     return out
+
+
+def _observation_factor(c: Builder, key: str) -> str:
+    """The installed x_M factor that reads observed episodes (the only one)."""
+    names = [n for n in c.registry.names("factor")
+             if issubclass(c.registry.get("factor", n).evidence, ObservationEvidence)]
+    if len(names) != 1:
+        raise c.fail(f"{key}.name", "observed episodes need an x_M factor that reads them; "
+                     f"installed: {', '.join(names) or 'none'} (name one)")
+    return names[0]
 
 
 def _check_x_q_minimum(c: Builder, a: Assessment) -> None:
@@ -275,6 +294,7 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
     factors = _factors(c, a)
     interpretation, from_command, notes = interpret_command(c, a)
     window = read_window(c, a)
+    observed = read_observed(c, a)
     points: list[TaskPoint] = []
     for label, params, sweep_points in _task_points(a, from_command):
         task = c.build("task", a.task.name, params, "task")
@@ -292,7 +312,7 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
                 except FamsecError as exc:
                     raise c.fail("trusted.solver_inputs", str(exc)) from None
         points.append(TaskPoint(label, params, task, trusted, candidates,
-                                plan_field(c, a, task, window)))
+                                plan_field(c, a, task, window, observed)))
     if a.trusted is None:
         notes.append("x_Q is left out: no trusted reference is declared")
     else:

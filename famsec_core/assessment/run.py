@@ -293,7 +293,8 @@ def _assess(plan: Plan, simulated: _Simulated, adaptive: AdaptiveOutcome | None
         if trusted is not None and isinstance(a.trusted, SimulatedTrusted):
             trusted_results.append(TrustedResult(a.trusted.label, point.label, trusted))
         shared_x_m = _model_validity(plan, point, None, a.seed, notes) \
-            if point.field is not None and point.field.window is not None else None
+            if point.field is not None and (point.field.window is not None
+                                            or point.field.observed is not None) else None
         for cand, run in cands:
             factors: dict[str, FactorResult] = {}
             if x_i is not None:
@@ -361,6 +362,14 @@ def _model_validity(plan: Plan, point: TaskPoint, solver: Solver | None, seed: i
     note of where the window came from)."""
     field = point.field
     assert field is not None
+    if field.observed is not None:
+        ev = field.observed
+        xm = plan.factors["x_M"].assess(ev)
+        notes.append(f"x_M: {ev.episodes.n_observations} observed steps in "
+                     f"{len(ev.episodes)} episodes ({ev.episodes.source}) scored against the "
+                     f"sensor model of {point.task.label()}")
+        return attrs.evolve(xm, inputs={**xm.inputs, "model": point.task.config()})
+    assert field.model is not None
     window = field.window
     if window is None:
         assert field.world is not None and solver is not None

@@ -72,6 +72,7 @@ from .declaration import (
     FactorChoice,
     HistoryFile,
     ObservationsFile,
+    ObservedEpisodesFile,
     SimulatedField,
     SimulatedTrusted,
     SurrogateTrusted,
@@ -86,7 +87,8 @@ SCHEMA_VERSION = 1
 
 #: Which evidence sources each factor kind takes, by their ``source`` name.
 EVIDENCE_SOURCES: Mapping[str, Mapping[str, type]] = {
-    "x_M": {"observations-file": ObservationsFile, "simulated-field": SimulatedField},
+    "x_M": {"observations-file": ObservationsFile, "simulated-field": SimulatedField,
+            "observed-episodes-file": ObservedEpisodesFile},
     "x_P": {"history-file": HistoryFile},
     "x_I": {"command": Command},
 }
@@ -228,6 +230,7 @@ def _factors(r: _Reader, value: Any) -> dict[str, FactorChoice]:
 
 _SOURCE_KEYS: Mapping[type, tuple[tuple[str, ...], tuple[str, ...]]] = {
     ObservationsFile: (("path",), ("path",)),
+    ObservedEpisodesFile: (("path",), ("path",)),
     SimulatedField: (("world", "steps"), ()),
     HistoryFile: (("path", "record"), ("path",)),
     Command: (("command", "interpreter"), ("command",)),
@@ -253,6 +256,8 @@ def _evidence(r: _Reader, value: Any) -> dict[str, EvidenceSource]:
         e = r.table({k: v for k, v in item.items() if k != "source"}, key, allowed, required)
         if cls is ObservationsFile:
             out[kind] = ObservationsFile(r.path(e["path"], f"{key}.path"))
+        elif cls is ObservedEpisodesFile:
+            out[kind] = ObservedEpisodesFile(r.path(e["path"], f"{key}.path"))
         elif cls is SimulatedField:
             out[kind] = SimulatedField(r.params(e.get("world", {}), f"{key}.world"),
                                        r.integer(e.get("steps", 2000), f"{key}.steps", 1))

@@ -15,6 +15,7 @@ from .declaration import (
     Command,
     HistoryFile,
     ObservationsFile,
+    ObservedEpisodesFile,
     SimulatedField,
     SimulatedTrusted,
     SurrogateTrusted,
@@ -78,6 +79,7 @@ def _key(name: str) -> str:
 
 _SOURCE_WRITERS: Mapping[type, Callable[[Any], dict[str, Any]]] = {
     ObservationsFile: lambda e: {"path": e.path},
+    ObservedEpisodesFile: lambda e: {"path": e.path},
     SimulatedField: lambda e: {"world": dict(e.world), "steps": e.steps},
     HistoryFile: lambda e: {"path": e.path, "record": e.record},
     Command: lambda e: {"command": e.text,

@@ -5,7 +5,11 @@ The evidence each kind takes (the factor's declared evidence type decides):
 - x_Q: ``--trusted FILE --candidate FILE [--reward-range LO HI]`` (reward files);
 - x_O: ``--samples FILE`` (a reward file);
 - x_M: ``--observations FILE --task NAME [-t KEY=VALUE]``: observed transitions (JSON
-  Lines, :mod:`famsec_core.observations`) scored against the task's tabular model;
+  Lines, :mod:`famsec_core.observations`) scored against the task's tabular model; or
+  ``--observed-episodes FILE --task NAME [-t ...]``: observed episodes of a partially
+  observed task (:mod:`famsec_core.observed_episodes`) against its sensor model. With the
+  kind ``x_M``, ``--observed-episodes`` chooses the x_M factor that reads them
+  (``observation-surprise``);
 - x_P: ``--history FILE --task NAME [-t ...] [--solver NAME [-s ...]]``: the record of
   past runs in a history file, for a new task (and the solver to be used);
 - x_I: ``--command TEXT [--interpreter NAME]``: the interpreter's reading of a command.
@@ -27,6 +31,7 @@ from ..evidence import (
     Evidence,
     HistoryEvidence,
     InterpretationEvidence,
+    ObservationEvidence,
     OutcomeEvidence,
     SolverQualityEvidence,
     TransitionEvidence,
@@ -50,7 +55,8 @@ OPTIONS_OF_KIND: Mapping[str, Mapping[str, str]] = {
     "x_Q": {"trusted": "--trusted", "candidate": "--candidate",
             "reward_range": "--reward-range"},
     "x_O": {"samples": "--samples"},
-    "x_M": {"observations": "--observations", "task": "--task", "task_param": "-t"},
+    "x_M": {"observations": "--observations", "observed_episodes": "--observed-episodes",
+            "task": "--task", "task_param": "-t"},
     "x_P": {"history": "--history", "task": "--task", "task_param": "-t",
             "solver": "--solver", "solver_param": "-s"},
     "x_I": {"command": "--command", "interpreter": "--interpreter"},
@@ -58,12 +64,13 @@ OPTIONS_OF_KIND: Mapping[str, Mapping[str, str]] = {
 
 #: What each kind needs, for errors.
 _NEEDS = {"x_Q": "--trusted FILE and --candidate FILE", "x_O": "--samples FILE",
-          "x_M": "--observations FILE and --task NAME", "x_P": "--history FILE and --task NAME",
+          "x_M": "--observations FILE (or --observed-episodes FILE) and --task NAME",
+          "x_P": "--history FILE and --task NAME",
           "x_I": "--command TEXT"}
 
 _KIND_OF_EVIDENCE: tuple[tuple[type[Evidence], str], ...] = (
     (SolverQualityEvidence, "x_Q"), (OutcomeEvidence, "x_O"), (TransitionEvidence, "x_M"),
-    (HistoryEvidence, "x_P"), (InterpretationEvidence, "x_I"))
+    (ObservationEvidence, "x_M"), (HistoryEvidence, "x_P"), (InterpretationEvidence, "x_I"))
 
 
 def add_parser(p: argparse.ArgumentParser) -> None:
@@ -86,6 +93,10 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--observations", type=input_path, metavar="FILE",
                    help='x_M: observed transitions, JSON Lines: {"state": ..., "action": a, '
                         '"next_state": ...} per line, scored against --task\'s model')
+    p.add_argument("--observed-episodes", type=input_path, metavar="FILE",
+                   help="x_M: observed episodes of a partially observed task (JSON, format "
+                        "famsec-observed-episodes: actions, the observed part and sensor "
+                        "bits per step), scored against --task's sensor model")
     p.add_argument("--history", type=input_path, metavar="FILE",
                    help="x_P: a history file of past runs (famsec_core.HistoryStore)")
     p.add_argument("--task", metavar="NAME",
@@ -113,7 +124,8 @@ def _kind_of(factor: type[Factor], name: str) -> str:
                       "read from files or arguments; use the Python API")
 
 
-def _check_options(args: argparse.Namespace, kind: str, name: str) -> None:
+def _check_options(args: argparse.Namespace, kind: str, name: str,
+                   factor: type[Factor]) -> None:
     """Every evidence option given belongs to ``kind``; the required ones are there."""
     mine = OPTIONS_OF_KIND[kind]
     for other, options in OPTIONS_OF_KIND.items():
@@ -128,8 +140,19 @@ def _check_options(args: argparse.Namespace, kind: str, name: str) -> None:
     required = {"x_Q": ("trusted", "candidate"), "x_O": ("samples",),
                 "x_M": ("observations", "task"), "x_P": ("history", "task"),
                 "x_I": ("command",)}[kind]
+    if kind == "x_M":
+        observed = issubclass(factor.evidence, ObservationEvidence)
+        wrong, right = (("observations", "--observations"), "--observed-episodes FILE") \
+            if observed else (("observed_episodes", "--observed-episodes"), "--observations FILE")
+        if getattr(args, wrong[0]) is not None:
+            raise FamsecError(f"factor {name!r} reads {right}, not {wrong[1]}")
+        if observed:
+            required = ("observed_episodes", "task")
+        needs = f"{right} and --task NAME"
+    else:
+        needs = _NEEDS[kind]
     if any(getattr(args, dest) is None for dest in required):
-        raise FamsecError(f"factor {name!r} ({kind}) needs {_NEEDS[kind]}")
+        raise FamsecError(f"factor {name!r} ({kind}) needs {needs}")
 
 
 def _number(text: str, what: str) -> float:
@@ -171,15 +194,38 @@ def _quality(args: argparse.Namespace) -> SolverQualityEvidence:
     return SolverQualityEvidence(candidate=candidate, trusted=trusted, reward_range=rr)
 
 
-def _model_validity(args: argparse.Namespace) -> TransitionEvidence:
+def _model_validity(args: argparse.Namespace) -> TransitionEvidence | ObservationEvidence:
     from ..observations import check_observations, read_observations
     from ..tabular_model import TabularTransitionModel
 
+    if args.observed_episodes is not None:
+        return _observed(args)
     task = build_component("task", args.task, args.task_param)
     model = TabularTransitionModel.from_task(task)
     window = read_observations(args.observations)
     check_observations(window, model)
     return TransitionEvidence(window.transitions, model)
+
+
+def _observed(args: argparse.Namespace) -> ObservationEvidence:
+    from ..observed_episodes import read_observed_episodes
+
+    task = build_component("task", args.task, args.task_param)
+    episodes = read_observed_episodes(args.observed_episodes)
+    return ObservationEvidence.from_task(task, episodes)
+
+
+def _observation_factor(name: str) -> str:
+    """The x_M factor that reads observed episodes (for ``famsec factor x_M
+    --observed-episodes``): the only one installed, else an error naming them."""
+    reg = get_registry()
+    names = [n for n in reg.names("factor")
+             if issubclass(reg.get("factor", n).evidence, ObservationEvidence)]
+    if len(names) != 1:
+        raise FamsecError(f"--observed-episodes needs an x_M factor that reads observed "
+                          f"episodes; installed: {', '.join(names) or 'none'} (name one "
+                          f"instead of {name!r})")
+    return names[0]
 
 
 def _past_performance(args: argparse.Namespace) -> HistoryEvidence:
@@ -211,6 +257,8 @@ def _interpretation(args: argparse.Namespace) -> InterpretationEvidence:
 def run(args: argparse.Namespace) -> int:
     """Run the subcommand on parsed ``args``; return its exit status."""
     entry = get_registry().entry("factor", args.factor)
+    if args.factor == "x_M" and args.observed_episodes is not None:
+        entry = get_registry().entry("factor", _observation_factor(args.factor))
     cls = get_registry().get("factor", entry.name)
     if args.describe:
         print(f"{entry.name} ({cls.factor_kind}): {cls.summary}\n")
@@ -219,7 +267,7 @@ def run(args: argparse.Namespace) -> int:
     params = cls.params.parse_assignments(args.param, owner=cls.label())
     factor = cls(**params)
     kind = _kind_of(cls, entry.name)
-    _check_options(args, kind, entry.name)
+    _check_options(args, kind, entry.name, cls)
     evidence: Evidence = {"x_Q": _quality, "x_O": lambda a: OutcomeEvidence(_rewards(a.samples)),
                           "x_M": _model_validity, "x_P": _past_performance,
                           "x_I": _interpretation}[kind](args)

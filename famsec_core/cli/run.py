@@ -7,7 +7,12 @@ import sys
 
 from ..assessment import Assessment, load
 from ..assessment.adaptive import DEFAULT_BATCH, DEFAULT_CAP, AdaptiveEpisodes, check_rule
-from ..assessment.declaration import HistoryFile, ObservationsFile, SurrogateTrusted
+from ..assessment.declaration import (
+    HistoryFile,
+    ObservationsFile,
+    ObservedEpisodesFile,
+    SurrogateTrusted,
+)
 from ..assessment.plan import build_plan
 from ..assessment.run import check_adaptive, run_assessment
 from ..atomic_files import atomic_write_text
@@ -84,7 +89,7 @@ def _declared_in(assessment: Assessment, source: str) -> list[NamedPath]:
         out.append(NamedPath(f"{source}: trusted.surrogate", str(assessment.trusted.path),
                              "input"))
     for kind, evidence in assessment.evidence.items():
-        if isinstance(evidence, ObservationsFile):
+        if isinstance(evidence, ObservationsFile | ObservedEpisodesFile):
             out.append(NamedPath(f"{source}: evidence.{kind}.path", str(evidence.path),
                                  "input"))
         elif isinstance(evidence, HistoryFile):

@@ -75,6 +75,17 @@ class SensorPredictor:
         q = np.full((n, sensors.n_sensors), float(sensors.fp))
         q[sensors.sensor_index, np.arange(sensors.n_sensors)] = float(sensors.tp)
         self.detection = q
+        self._outcomes: np.ndarray | None = None
+
+    def outcome_likelihoods(self) -> np.ndarray:
+        """``P(o | p')`` of every bit vector ``o`` (``2^|S|`` rows; bit ``k`` of row ``c`` is
+        ``(c >> k) & 1``) at every hidden node (built once)."""
+        if self._outcomes is None:
+            k = self.sensors.n_sensors
+            codes = np.arange(2 ** k)
+            bits = ((codes[:, None] >> np.arange(k)[None, :]) & 1).astype(np.uint8)
+            self._outcomes = np.exp(self.log_likelihood(bits))
+        return self._outcomes
 
     def start(self, prior: np.ndarray, u: np.ndarray) -> np.ndarray:
         """``prior`` rows restricted to the hidden nodes not terminal with ``u``."""
@@ -98,7 +109,8 @@ class SensorPredictor:
         pred[ok] /= total[ok, None]
         if not ok.all():
             fallback = alive[~ok].astype(float)
-            pred[~ok] = fallback / fallback.sum(axis=1, keepdims=True)
+            count = fallback.sum(axis=1, keepdims=True)
+            pred[~ok] = fallback / np.where(count > 0, count, 1.0)
         return pred, ok
 
     def log_likelihood(self, bits: np.ndarray) -> np.ndarray:
@@ -218,16 +230,6 @@ def sensor_surprise(pr: SensorPredictor, pred: np.ndarray, bits: np.ndarray
     return less, tie, qs
 
 
-def _outcome_likelihoods(pr: SensorPredictor) -> tuple[np.ndarray, np.ndarray]:
-    """Every bit vector (``2^|S|`` rows, bit ``k`` of row ``c`` is ``(c >> k) & 1``) and
-    its likelihood at every hidden node."""
-    k = pr.sensors.n_sensors
-    codes = np.arange(2 ** k)
-    bits = ((codes[:, None] >> np.arange(k)[None, :]) & 1).astype(np.uint8)
-    ll = pr.log_likelihood(bits)
-    return bits, np.exp(ll)
-
-
 def joint_surprise(pr: SensorPredictor, pred: np.ndarray, bits: np.ndarray
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(less, tie, probability)`` per step of the whole bit vector under
@@ -238,7 +240,7 @@ def joint_surprise(pr: SensorPredictor, pred: np.ndarray, bits: np.ndarray
         raise EvidenceError(f"the joint surprise enumerates 2^{k} sensor outcomes; it "
                             f"allows at most {MAX_JOINT_SENSORS} sensors (use the "
                             "sensor-surprise or sensor-score statistic)")
-    _, lik = _outcome_likelihoods(pr)                       # (2^k, N)
+    lik = pr.outcome_likelihoods()                          # (2^k, N)
     code = (bits.astype(np.int64) << np.arange(k)[None, :]).sum(axis=1)
     n = bits.shape[0]
     less, tie, prob = np.empty(n), np.empty(n), np.empty(n)
