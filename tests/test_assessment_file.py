@@ -148,7 +148,8 @@ BAD = [
     (MINIMAL + "[evidence.x_Q]\nsource='x'", "a.toml: evidence.x_Q: unknown key"),
     (MINIMAL + "[evidence.x_M]\nsource='observation-file'\npath='a'",
      "a.toml: evidence.x_M.source: got \"observation-file\"; expected one of "
-     "'observations-file', 'simulated-field'; did you mean 'observations-file'?"),
+     "'observations-file', 'simulated-field', 'observed-episodes-file'; did you mean "
+     "'observations-file'?"),
     (MINIMAL + "[evidence.x_M]\nsource='observations-file'",
      "a.toml: evidence.x_M.path: is required"),
     (MINIMAL + "[evidence.x_M]\nsource='simulated-field'\nsteps=0",

@@ -87,6 +87,18 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
                      'record = true\n',
         "one-episode.toml": _TOML.replace("episodes = 5", "episodes = 1")
         + '[trusted]\nsolver = "value-iteration"\n',
+        "oe-bad.json": '{"format": "famsec-observed-episodes", "version": 1, "episodes": '
+                       '[{"actions": [0, 1], "controlled": [0], "ended": false, "bits": []}]}',
+        "oe-version.json": '{"format": "famsec-observed-episodes", "version": 9}',
+        "oe-good.json": '{"format": "famsec-observed-episodes", "version": 1, "episodes": '
+                        '[{"actions": [0], "controlled": [3, 2], "ended": false, '
+                        '"bits": ["000000000"]}]}',
+        "oe.toml": _TOML + '[evidence.x_M]\nsource = "observed-episodes-file"\n'
+                   'path = "oe-bad.json"\n',
+        "oe-missing.toml": _TOML + '[evidence.x_M]\nsource = "observed-episodes-file"\n'
+                           'path = "oe-none.json"\n',
+        "oe-fully-observed.toml": _TOML + '[evidence.x_M]\nsource = '
+                                  '"observed-episodes-file"\npath = "oe-good.json"\n',
     }
     for name, content in text.items():
         (d / name).write_text(content)
@@ -241,6 +253,25 @@ CASES += [
          "vip-escort", 2, FamsecError, "obs-keys.jsonl"),
     case("xm-missing-observations", "factor x_M --observations {d}/none.jsonl --task "
          "vip-escort", 2, FamsecError, "none.jsonl"),
+    case("xm-episodes-without-task", "factor x_M --observed-episodes {d}/oe-good.json", 2,
+         FamsecError, "--task"),
+    case("xm-bad-episodes", "factor x_M --observed-episodes {d}/oe-bad.json --task "
+         "vip-escort", 2, FamsecError, "oe-bad.json"),
+    case("xm-episodes-version", "factor x_M --observed-episodes {d}/oe-version.json --task "
+         "vip-escort", 2, FamsecError, "'version' is 9"),
+    case("xm-missing-episodes", "factor x_M --observed-episodes {d}/oe-none.json --task "
+         "vip-escort", 2, FamsecError, "oe-none.json"),
+    case("xm-episodes-folder", "factor x_M --observed-episodes {d}/folder --task "
+         "vip-escort", 2, FamsecError, "folder"),
+    case("xm-episodes-and-transitions", "factor x_M --observed-episodes {d}/oe-good.json "
+         "--observations {d}/obs-bad.jsonl --task vip-escort", 2, FamsecError,
+         "--observations"),
+    case("xm-transition-factor-with-episodes", "factor surprise-index --observed-episodes "
+         "{d}/oe-good.json --task vip-escort", 2, FamsecError, "--observed-episodes"),
+    case("xm-episodes-on-a-fully-observed-task", "factor x_M --observed-episodes "
+         "{d}/oe-good.json --task vip-escort", 2, EvidenceError, "vip-escort"),
+    case("xq-with-observed-episodes", f"{XQ} --observed-episodes {{d}}/oe-good.json", 2,
+         FamsecError, "--observed-episodes"),
     case("xp-not-a-database", "factor x_P --history {d}/hist.db --task vip-escort", 2,
          FamsecError, "hist.db"),
     case("xp-missing-history", "factor x_P --history {d}/none.db --task vip-escort", 2,
@@ -314,6 +345,9 @@ for name, error in (("bad.toml", FamsecError), ("unknown.toml", FamsecError),
                     ("none.toml", FamsecError), ("folder", FamsecError),
                     ("r.txt", FamsecError)):
     CASES.append(case(f"run-{name}", f"run {{d}}/{name}", 2, error, name))
+for name, names in (("oe.toml", "oe-bad.json"), ("oe-missing.toml", "oe-none.json"),
+                    ("oe-fully-observed.toml", "evidence.x_M.path")):
+    CASES.append(case(f"run-{name}", f"run {{d}}/{name} --no-store", 2, FamsecError, names))
 
 # no command writes over its own input or another of its outputs (links resolved)
 CASES += [

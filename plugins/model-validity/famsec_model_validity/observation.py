@@ -263,7 +263,7 @@ def sensor_scores(pr: SensorPredictor, post: np.ndarray, bits: np.ndarray) -> np
     expectation of ``d/dtheta log P(o | p')`` under the posterior (terms at nodes of
     posterior mass 0 are left out, so an impossible reading never gives NaN)."""
     s = pr.sensors
-    tp, fp = float(s.tp), float(s.fp)
+    tp, fp = np.float64(s.tp), np.float64(s.fp)  # numpy division: 1 / 0 is inf, not an error
     o = bits.astype(float)
     with np.errstate(divide="ignore", invalid="ignore"):
         d_tp_k = np.where(o == 1, 1.0 / tp, -1.0 / (1.0 - tp))      # (n, K), p' = s_k
@@ -284,6 +284,7 @@ def sensor_scores(pr: SensorPredictor, post: np.ndarray, bits: np.ndarray) -> np
         own = np.zeros((n, n_nodes), dtype=bool)
         own[:, s.sensor_index] = ~finite_fp
         bad_fp = (infinite_count[:, None] - own) > 0
-    score_tp = np.where(mass & np.isfinite(d_tp), post * d_tp, 0.0).sum(axis=1)
-    score_fp = np.where(mass & ~bad_fp, post * d_fp, 0.0).sum(axis=1)
+    with np.errstate(invalid="ignore"):  # 0 * inf at nodes left out by the mask
+        score_tp = np.where(mass & np.isfinite(d_tp), post * d_tp, 0.0).sum(axis=1)
+        score_fp = np.where(mass & ~bad_fp, post * d_fp, 0.0).sum(axis=1)
     return np.stack([score_tp, score_fp], axis=1)

@@ -9,7 +9,7 @@ statistic (``sensor-score``, the default; ``sensor-surprise``; ``joint-surprise`
     x_M = 2 * (1 - alpha_cal)^(log p / log alpha) - 1,      alpha_cal = 0.05
 
 that is ``x_M = 2 (0.95)^(log p / log alpha) - 1``: +1 at ``p = 1``, exactly 0.9 at ``p =
-alpha`` (the significance level, 0.05 by default), 0 at ``p = alpha^13.5`` and -1 as
+alpha`` (the significance level, 0.05 by default), 0 at ``p = alpha^13.51`` and -1 as
 ``p -> 0``. When the observations come from the model the p-value is (asymptotically)
 Uniform(0, 1), so ``P(x_M >= 0.9) = 1 - alpha``: a correct model keeps x_M at or above 0.9
 in 95% of windows of any size, and x_M below 0.9 is the test's rejection at ``alpha``.
