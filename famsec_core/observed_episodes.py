@@ -78,6 +78,10 @@ def _bits(values: Any) -> np.ndarray:
 _arr_eq = attrs.cmp_using(eq=np.array_equal)
 
 
+def _mapping(value: Mapping[str, Any] | None) -> FrozenMapping:
+    return value if isinstance(value, FrozenMapping) else FrozenMapping(dict(value or {}))
+
+
 @attrs.frozen
 class ObservedEpisode:
     """One episode as the agent observed it (see the module docstring).
@@ -123,8 +127,7 @@ class ObservedEpisodes:
 
     episodes: tuple[ObservedEpisode, ...] = attrs.field(converter=item_tuple)
     source: str = "given"
-    task: Mapping[str, Any] = attrs.field(factory=FrozenMapping,
-                                          converter=lambda v: FrozenMapping(dict(v or {})))
+    task: Mapping[str, Any] = attrs.field(factory=FrozenMapping, converter=_mapping)
 
     def __attrs_post_init__(self) -> None:
         if not self.episodes:
@@ -166,7 +169,7 @@ class ObservedEpisodes:
             raise EvidenceError(f"{self.source}: the sensor field covers {sensors.n_nodes} "
                                 f"nodes; the task's hidden part has {layout.n_uncontrolled}")
         support = _support(layout)
-        ends = layout.terminal.all(axis=1)
+        ends: np.ndarray = np.asarray(layout.terminal.all(axis=1), dtype=bool)
         for i, ep in enumerate(self.episodes):
             where = f"{self.source}: episode {i}"
             bad = np.flatnonzero((ep.controlled < 0) | (ep.controlled >= n_c))
