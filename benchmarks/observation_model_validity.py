@@ -23,7 +23,10 @@ at least 80%. The factor is also run on a few windows of the correct model and o
 world tp 0.6, to check that it gives the script's numbers.
 
     .venv/bin/python benchmarks/observation_model_validity.py [--reps 400] [--quick]
-        [--figure docs/images/observation_model_validity.png]
+        [--figure docs/images/observation_model_validity.png] [--null-reps N [--no-curve]]
+
+``--null-reps N`` adds a false-alarm check on N further walks at the model's own tp and
+fp (with ``--no-curve`` it is all the script does).
 
 Prints readable lines to stderr, then a JSON object to stdout.
 """
@@ -168,6 +171,31 @@ def score_world(w: Walks, model: SensorObservationModel, world: SensorObservatio
     return out
 
 
+def null_check(mdp: fc.TabularMDP, reps: int, seed: int, chunk: int = 200) -> dict:
+    """The false-alarm rate (x_M below 0.9 with world = model) of each statistic and
+    window over ``reps`` further walks (in chunks, seeds ``(seed, 1000 + c)``)."""
+    n_u = mdp.factored.n_uncontrolled
+    model = sensors(MODEL_TP, MODEL_FP, n_u)
+    below: dict[str, dict[int, int]] = {s: dict.fromkeys(WINDOWS, 0) for s in STATISTICS}
+    done = 0
+    for c in range(0, reps, chunk):
+        m = min(chunk, reps - c)
+        res = score_world(Walks(mdp, m, max(WINDOWS), seed + 1000 + c), model, model)
+        for stat, per_window in res.items():
+            for n, x in per_window.items():
+                below[stat][n] += int(np.sum(x < 0.9))
+        done += m
+    out = {}
+    for stat in STATISTICS:
+        out[stat] = {}
+        for n in WINDOWS:
+            rate = below[stat][n] / done
+            out[stat][n] = {"false_alarm": round(rate, 4),
+                            "se": round(float(np.sqrt(rate * (1 - rate) / done)), 4),
+                            "windows": done}
+    return out
+
+
 def smallest_detected(rows: list[dict], statistic: str, param: str, model: float
                       ) -> dict[str, float | None]:
     out: dict[str, float | None] = {}
@@ -241,6 +269,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--factor-reps", type=int, default=20,
                     help="windows the factor itself is run on (0: skip)")
     ap.add_argument("--figure", default=None, help="write the detection curves (PNG)")
+    ap.add_argument("--null-reps", type=int, default=0,
+                    help="further walks at the model's own tp and fp for the false-alarm "
+                         "rate (0: only the curve's own walks)")
+    ap.add_argument("--no-curve", action="store_true",
+                    help="skip the curve (with --null-reps: only the false-alarm check)")
     args = ap.parse_args(argv)
     reps = 100 if args.quick else args.reps
     if args.quick:
@@ -249,12 +282,14 @@ def main(argv: list[str] | None = None) -> int:
     task = fc.create("task", "vip-escort", network="original")
     mdp = task.tabular()
     n_u = mdp.factored.n_uncontrolled
-    walks = Walks(mdp, reps, max(WINDOWS), args.seed)
+    walks = Walks(mdp, reps, max(WINDOWS), args.seed) if not args.no_curve else None
     model = sensors(MODEL_TP, MODEL_FP, n_u)
     rows: list[dict] = []
-    for param, grid in (("tp", TP_GRID), ("fp", FP_GRID)):
+    grids = () if args.no_curve else (("tp", TP_GRID), ("fp", FP_GRID))
+    for param, grid in grids:
         for value in grid:
             tp, fp = (value, MODEL_FP) if param == "tp" else (MODEL_TP, value)
+            assert walks is not None
             res = score_world(walks, model, sensors(tp, fp, n_u))
             for stat, per_window in res.items():
                 for n, x in per_window.items():
@@ -270,7 +305,7 @@ def main(argv: list[str] | None = None) -> int:
                     "model": {"tp": MODEL_TP, "fp": MODEL_FP, "sensors": SENSOR_NODES,
                               "network": "original"},
                     "rows": rows, "false_alarm": {}, "smallest_detected": {}}
-    for stat in STATISTICS:
+    for stat in STATISTICS if rows else ():
         result["false_alarm"][stat] = {
             n: next(r["detection_rate"] for r in rows if r["param"] == "tp"
                     and r["world"] == MODEL_TP and r["statistic"] == stat and r["window"] == n)
@@ -280,6 +315,12 @@ def main(argv: list[str] | None = None) -> int:
             "fp": smallest_detected(rows, stat, "fp", MODEL_FP)}
         print(f"{stat}: false alarms {result['false_alarm'][stat]}; smallest |dtp|, |dfp| "
               f"detected in 80%: {result['smallest_detected'][stat]}", file=sys.stderr)
+    if args.null_reps > 0:
+        result["null"] = null_check(mdp, args.null_reps, args.seed)
+        for stat, per in result["null"].items():
+            print(f"null, {stat}: " + "; ".join(
+                f"{n}: {v['false_alarm']:.4f} (se {v['se']:.4f})" for n, v in per.items())
+                + f" over {next(iter(per.values()))['windows']} windows", file=sys.stderr)
     if args.factor_reps > 0:
         short = Walks(mdp, args.factor_reps, WINDOWS[0], args.seed + 1)
         result["factor_check"] = factor_check(short, model, n_u, args.factor_reps)
@@ -287,7 +328,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"factor check, world tp {r['world_tp']}: {r['statistic']} median x_M "
                   f"{r['x_m_median']:+.3f}, detection {r['detection_rate']:.2f}",
                   file=sys.stderr)
-    if args.figure:
+    if args.figure and rows:
         figure(rows, args.figure, STATISTICS[0])
     result["seconds"] = round(time.perf_counter() - t0, 1)
     print(json.dumps(result))

@@ -251,22 +251,17 @@ class ObservationEvidence(Evidence):
     @classmethod
     def from_task(cls, task: Any, episodes: ObservedEpisodes) -> ObservationEvidence:
         """The evidence of ``episodes`` under ``task``'s model: its tabular export's
-        ``factored`` layout and ``observation_model``, and its ``agent_prior`` (None: the
-        export's ``initial_distribution``, else its fixed ``initial_state``)."""
+        ``factored`` layout and ``observation_model``, and its ``prior()`` over states
+        (``agent_prior``; None: the ``initial_distribution``, else the fixed
+        ``initial_state``)."""
         mdp = task.tabular()
         label = task.label() if hasattr(task, "label") else type(task).__name__
-        model = getattr(mdp, "observation_model", None) if mdp is not None else None
+        model = mdp.observation_model if mdp is not None else None
         if mdp is None or mdp.factored is None or model is None:
             raise EvidenceError(f"{label} has no sensor observation model in its tabular "
                                 "export; x_M on observations needs a partially observed "
                                 "tabular task (e.g. vip-escort-sensors)")
-        prior = getattr(mdp, "agent_prior", None)
-        if prior is None:
-            prior = mdp.initial_distribution
-        if prior is None:
-            prior = np.zeros(mdp.n_states)
-            prior[mdp.initial_state] = 1.0
-        return cls(episodes, mdp.factored, model, prior)
+        return cls(episodes, mdp.factored, model, mdp.prior())
 
 
 #: Factor kind -> the evidence classes defined for it (a factor's ``evidence`` is one of
