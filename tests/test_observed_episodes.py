@@ -275,3 +275,12 @@ def test_converter_refuses_runs_without_observations(mdp: fc.TabularMDP) -> None
                           table.outcome, table.outcome_names, dict(table.per_step), per_state)
     with pytest.raises(EvidenceError, match="episode 0, step 1: no observation"):
         observed_episodes_of(broken, split_by_state(mdp))
+
+
+def test_the_documented_example_file_is_valid(mdp: fc.TabularMDP) -> None:
+    text = (Path(__file__).resolve().parents[1] / "docs" / "model-validity.md").read_text()
+    block = text.split('```json\n{"format": "famsec-observed-episodes"', 1)[1]
+    data = json.loads('{"format": "famsec-observed-episodes"' + block.split("```", 1)[0])
+    eps = observed_episodes_from_json(data, "docs")
+    eps.check_against(mdp.factored, sensors())
+    assert eps.source == "field trial 3" and eps.task["name"] == "vip-escort-sensors"

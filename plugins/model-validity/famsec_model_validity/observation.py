@@ -10,7 +10,7 @@ belief ``b``, the model predicts the hidden node::
 
 (with ``swap_to_diagonal`` the pair ``p = u'``, ``p' = u`` ends the episode and drops
 out), and the sensor bits ``o`` with ``P(o | b_pred) = sum_p' b_pred(p') P(o | p')``. The
-belief then becomes the posterior ``b'(p') ∝ b_pred(p') P(o | p')`` (SPEC's exact belief
+belief then becomes the posterior ``b'(p') ∝ b_pred(p') P(o | p')`` (the exact belief
 update, the same as :class:`~famsec_core.beliefs.ExactBeliefFilter`). Three statistics of
 one step, all exact whatever the size of the field:
 

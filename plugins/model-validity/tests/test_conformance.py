@@ -5,7 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from famsec_model_validity import GaussianSurpriseFactor, SurpriseIndexFactor
+from famsec_model_validity import (
+    GaussianSurpriseFactor,
+    ObservationSurpriseFactor,
+    SurpriseIndexFactor,
+)
 
 import famsec_core as fc
 from famsec_core import (
@@ -41,6 +45,7 @@ def test_docs_parameter_tables_match_the_declarations() -> None:
     docs = DOCS.read_text(encoding="utf-8")
     assert SurpriseIndexFactor.params.markdown() in docs
     assert GaussianSurpriseFactor.params.markdown() in docs
+    assert ObservationSurpriseFactor.params.markdown() in docs
     # the Gaussian factor's parameters are the transition factor's first ones
     assert SurpriseIndexFactor.params.names[:len(GaussianSurpriseFactor.params)] == \
         GaussianSurpriseFactor.params.names
