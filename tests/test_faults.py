@@ -270,6 +270,10 @@ CASES += [
          "{d}/oe-good.json --task vip-escort", 2, FamsecError, "--observed-episodes"),
     case("xm-episodes-on-a-fully-observed-task", "factor x_M --observed-episodes "
          "{d}/oe-good.json --task vip-escort", 2, EvidenceError, "vip-escort"),
+    case("mission-bad-observed-episodes", f"{MISSION} --observed-episodes {{d}}/oe-bad.json",
+         2, FamsecError, "oe-bad.json"),
+    case("mission-observed-episodes-and-transitions", f"{MISSION} --observed-episodes "
+         "{d}/oe-good.json --observations {d}/obs-bad.jsonl", 2, USAGE),
     case("xq-with-observed-episodes", f"{XQ} --observed-episodes {{d}}/oe-good.json", 2,
          FamsecError, "--observed-episodes"),
     case("xp-not-a-database", "factor x_P --history {d}/hist.db --task vip-escort", 2,

@@ -29,6 +29,7 @@ from famsec_core.assessment import (
     FactorChoice,
     HistoryFile,
     ObservationsFile,
+    ObservedEpisodesFile,
     SimulatedField,
     SimulatedTrusted,
     SurrogateTrusted,
@@ -76,8 +77,9 @@ OPTIONS: Mapping[str, str] = {
     "trusted.episodes": "--trusted-episodes",
     "evidence.x_I": "--command/--interpreter", "evidence.x_I.command": "--command",
     "evidence.x_I.interpreter": "--interpreter",
-    "evidence.x_M": "--observations/--simulate-observations",
-    "evidence.x_M.path": "--observations", "evidence.x_M.world": "--world-param",
+    "evidence.x_M": "--observations/--observed-episodes/--simulate-observations",
+    "evidence.x_M.path": "--observations/--observed-episodes",
+    "evidence.x_M.world": "--world-param",
     "evidence.x_P": "--history", "evidence.x_P.path": "--history",
 }
 
@@ -114,6 +116,10 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     obs.add_argument("--observations", type=input_path, metavar="FILE",
                      help="observed transitions for x_M, JSON Lines: "
                           '{"state": [u, p], "action": a, "next_state": [u2, p2]} per line')
+    obs.add_argument("--observed-episodes", type=input_path, metavar="FILE",
+                     help="instead, observed episodes of a partially observed task for x_M "
+                          "(JSON, format famsec-observed-episodes: actions, the observed "
+                          "part and sensor bits per step), e.g. --task vip-escort-sensors")
     obs.add_argument("--simulate-observations", metavar="N",
                      help="instead, simulate N field transitions: the candidate acting in a "
                           "world set by --world-param (the report says they are simulated)")
@@ -195,6 +201,8 @@ def _evidence(args: argparse.Namespace) -> dict[str, EvidenceSource]:
         out["x_I"] = Command(args.command, interpreter)
     if args.observations is not None:
         out["x_M"] = ObservationsFile(args.observations)
+    elif args.observed_episodes is not None:
+        out["x_M"] = ObservedEpisodesFile(args.observed_episodes)
     elif args.simulate_observations is not None:
         steps = parse_int(args.simulate_observations, "--simulate-observations", low=1)
         out["x_M"] = SimulatedField(parse_component_params("task", args.task,
