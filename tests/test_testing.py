@@ -32,6 +32,7 @@ from famsec_core.evidence import (
     GaussianPredictionEvidence,
     HistoryEvidence,
     InterpretationEvidence,
+    ObservationEvidence,
     SolverQualityEvidence,
     TransitionEvidence,
 )
@@ -579,7 +580,7 @@ def test_wrong_evidence_given_explicitly() -> None:
 
 @pytest.mark.parametrize("cls", [SolverQualityEvidence, OutcomeEvidence, TransitionEvidence,
                                  GaussianPredictionEvidence, HistoryEvidence,
-                                 InterpretationEvidence])
+                                 InterpretationEvidence, ObservationEvidence])
 def test_example_evidence_for_every_builtin_class(cls: type) -> None:
     cases = example_evidence(cls)
     assert len(cases) >= 2 and all(type(c) is cls for c in cases)

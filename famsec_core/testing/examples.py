@@ -27,6 +27,7 @@ from ..evidence import (
     HistoryRecord,
     Interpretation,
     InterpretationEvidence,
+    ObservationEvidence,
     OutcomeEvidence,
     SolverQualityEvidence,
     Transition,
@@ -171,6 +172,12 @@ def _interpretations(rng: np.random.Generator) -> list[EvidenceCase]:
                 ("unknown command", "xyzzy plugh", [0.5, 0.5], False))]
 
 
+def _observations(rng: np.random.Generator) -> list[EvidenceCase]:
+    from .observation_examples import observation_cases
+
+    return [EvidenceCase(name, ev) for name, ev in observation_cases(rng)]
+
+
 _BUILDERS = {
     SolverQualityEvidence: _solver_quality,
     OutcomeEvidence: _outcomes,
@@ -178,6 +185,7 @@ _BUILDERS = {
     GaussianPredictionEvidence: _gaussian,
     HistoryEvidence: _history,
     InterpretationEvidence: _interpretations,
+    ObservationEvidence: _observations,
 }
 
 
@@ -187,7 +195,8 @@ def example_cases(evidence_cls: type[Evidence], seed: int = 0) -> tuple[Evidence
     x_Q: overlapping, identical, point-mass, and far-apart distributions (one bimodal);
     x_O: mixed, all-favourable, all-unfavourable, tied and bimodal outcomes, labelled (see
     the module docstring), and one unlabelled case; x_M: observations drawn from the model
-    and from another one, a single observation, and Gaussian predictions; x_P: a history of
+    and from another one, a single observation, and Gaussian predictions, and observed
+    episodes of a small sensor task (:mod:`.observation_examples`); x_P: a history of
     similar tasks, of dissimilar ones and an empty history; x_I: a sharp, an ambiguous and
     an unknown command. Raises TypeError for another class (pass evidence explicitly).
     """

@@ -13,6 +13,7 @@ from .evidence import (
     gaussian_prediction_evidence,
     history_evidence,
     interpretation_evidence,
+    observation_evidence,
     outcome_evidence,
     reward_range_for,
     solver_quality_evidence,
@@ -33,7 +34,7 @@ __all__ = [
     "SAMPLE_SHAPES", "SCALES", "reward_samples", "reward_distributions",
     "TableModel", "reward_range_for", "evidence_for", "solver_quality_evidence",
     "outcome_evidence", "transition_evidence", "gaussian_prediction_evidence",
-    "history_evidence", "interpretation_evidence",
+    "history_evidence", "interpretation_evidence", "observation_evidence",
     "InvalidParams", "ParamCoverage", "component_strategies", "param_coverage",
     "param_values", "valid_params", "invalid_params",
 ]

@@ -21,6 +21,7 @@ from ...evidence import (
     HistoryRecord,
     Interpretation,
     InterpretationEvidence,
+    ObservationEvidence,
     OutcomeEvidence,
     SolverQualityEvidence,
     Transition,
@@ -40,6 +41,7 @@ __all__ = [
     "gaussian_prediction_evidence",
     "history_evidence",
     "interpretation_evidence",
+    "observation_evidence",
     "evidence_for",
 ]
 
@@ -151,6 +153,24 @@ def interpretation_evidence(draw: st.DrawFn) -> InterpretationEvidence:
     return InterpretationEvidence(Interpretation(command, profiles, p, known=known))
 
 
+@st.composite
+def observation_evidence(draw: st.DrawFn, *, max_steps: int = 120) -> ObservationEvidence:
+    """Observed episodes of the kit's small sensor task
+    (:mod:`famsec_core.testing.observation_examples`): one to four sensors, the model's
+    and the world's tp and fp drawn independently (equal half the time)."""
+    from ..observation_examples import N_HIDDEN, observation_evidence_of
+
+    sensors = draw(st.lists(st.integers(0, N_HIDDEN - 1), min_size=1, max_size=N_HIDDEN,
+                            unique=True))
+    tp, fp = draw(st.floats(0.05, 0.95)), draw(st.floats(0.05, 0.95))
+    same = draw(st.booleans())
+    world_tp = tp if same else draw(st.floats(0.0, 1.0))
+    world_fp = fp if same else draw(st.floats(0.0, 1.0))
+    return observation_evidence_of(sensors, tp, fp, world_tp, world_fp,
+                                   draw(st.integers(1, max_steps)),
+                                   draw(st.integers(0, 2**31 - 1)))
+
+
 _STRATEGIES: dict[type[Evidence], Callable[[], st.SearchStrategy]] = {
     SolverQualityEvidence: solver_quality_evidence,
     OutcomeEvidence: outcome_evidence,
@@ -158,6 +178,7 @@ _STRATEGIES: dict[type[Evidence], Callable[[], st.SearchStrategy]] = {
     GaussianPredictionEvidence: gaussian_prediction_evidence,
     HistoryEvidence: history_evidence,
     InterpretationEvidence: interpretation_evidence,
+    ObservationEvidence: observation_evidence,
 }
 
 
