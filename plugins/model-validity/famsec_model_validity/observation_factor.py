@@ -20,10 +20,16 @@ The p-values:
   chi-square with ``rank(J)`` degrees of freedom (the martingale central limit theorem);
 - ``sensor-surprise`` and ``joint-surprise``: the randomised surprise indices against
   Uniform(0, 1) by the Cramer-von Mises test (scipy), as the MDP x_M's uniformity test.
+  The tie draws come from a generator seeded by ``seed`` and a digest of the episodes
+  (:func:`data_words`): one fixed sequence of draws shared by every window would make
+  the test's size over windows depend on that sequence (measured: 12% instead of 5% for
+  the seed 0 on the kit's sensor task), while the same evidence and seed still give the
+  same numbers.
 """
 
 from __future__ import annotations
 
+import hashlib
 import math
 from typing import Any
 
@@ -51,7 +57,7 @@ from .observation import (
 from .uniformity import cvm_p_value, cvm_parts
 
 __all__ = ["ObservationSurpriseFactor", "STATISTICS", "OBSERVATION_PARAMS",
-           "CALIBRATED_VALUE", "confidence_from_p", "score_test"]
+           "CALIBRATED_VALUE", "confidence_from_p", "score_test", "data_words"]
 
 #: The statistics the factor offers (the first is the default).
 STATISTICS = ("sensor-score", "sensor-surprise", "joint-surprise")
@@ -69,9 +75,10 @@ OBSERVATION_PARAMS = ParamSpec((
     Param("window", int, None, "use only the last WINDOW observed steps (none: all of "
           "them); beliefs are always rebuilt from each episode's start", low=2,
           nullable=True),
-    Param("min_window", int, 20, "fewer observed steps than this give x_M = 0, 'too few "
-          "observations'", low=2),
-    Param("seed", int, 0, "seed of the surprise indices' tie randomisation", low=0),
+    Param("min_window", int, 50, "fewer observed steps than this give x_M = 0, 'too few "
+          "observations' (the tests' null distributions need about 50)", low=2),
+    Param("seed", int, 0, "seed of the surprise indices' tie randomisation (with a digest "
+          "of the episodes: the same evidence and seed give the same numbers)", low=0),
 ))
 
 
@@ -83,6 +90,19 @@ def confidence_from_p(p_value: float, alpha: float) -> float:
         return 1.0
     exponent = math.log(p_value) / math.log(alpha)
     return 2.0 * ((1.0 + CALIBRATED_VALUE) / 2.0) ** exponent - 1.0
+
+
+def data_words(evidence: ObservationEvidence) -> list[int]:
+    """Four 32-bit words of a SHA-256 digest of the observed episodes (actions,
+    controlled indices, bits, ended), which seed the tie randomisation with ``seed``."""
+    h = hashlib.sha256()
+    for ep in evidence.episodes.episodes:
+        for arr in (ep.actions, ep.controlled, ep.bits):
+            h.update(np.ascontiguousarray(arr).tobytes())
+            h.update(b"|")
+        h.update(b"1" if ep.ended else b"0")
+    digest = h.digest()
+    return [int.from_bytes(digest[i:i + 4], "little") for i in range(0, 16, 4)]
 
 
 def score_test(scores: np.ndarray) -> tuple[float, int, float, np.ndarray]:
@@ -150,7 +170,7 @@ class ObservationSurpriseFactor(Factor):
                            "chi2": x, "df": df, "z_tp": float(z[0]), "z_fp": float(z[1]),
                            "direction": _score_direction(z, p_value, o["alpha"])})
         else:
-            rng = np.random.default_rng(o["seed"])
+            rng = np.random.default_rng([o["seed"], *data_words(evidence)])
             cut = steps.status == BeliefStatus.PREDICTION_IMPOSSIBLE
             if o["statistic"] == "sensor-surprise":
                 less, tie, _ = sensor_surprise(pr, steps.pred, steps.bits)
