@@ -41,12 +41,13 @@ from famsec_core import (
     ObservationEvidence,
     Param,
     ParamSpec,
+    VerbalScale,
 )
 from famsec_core.beliefs import BeliefStatus
 from famsec_core.components import Factor
 from famsec_core.values import TOO_LITTLE_EVIDENCE
 
-from .factor import MODEL_DEPARTURE, SCALE, ZERO_PROBABILITY
+from .factor import MODEL_DEPARTURE, ZERO_PROBABILITY
 from .observation import (
     SensorPredictor,
     joint_surprise,
@@ -56,13 +57,20 @@ from .observation import (
 )
 from .uniformity import cvm_p_value, cvm_parts
 
-__all__ = ["ObservationSurpriseFactor", "STATISTICS", "OBSERVATION_PARAMS",
+__all__ = ["ObservationSurpriseFactor", "STATISTICS", "OBSERVATION_PARAMS", "SCALE",
            "CALIBRATED_VALUE", "confidence_from_p", "score_test", "data_words"]
 
 #: The statistics the factor offers (the first is the default).
 STATISTICS = ("sensor-score", "sensor-surprise", "joint-surprise")
 #: x_M at a p-value equal to the significance level.
 CALIBRATED_VALUE = 0.9
+
+#: Verbal labels of x_M on observations: below 0.9 the departure is significant at alpha
+#: (x_M <= 0.5 means p <= alpha^5.61, about 5e-8 at alpha 0.05; x_M <= 0, p <= alpha^13.51).
+SCALE = VerbalScale(bounds=(0.0, 0.5, CALIBRATED_VALUE),
+                    labels=("model contradicted by observations", "poor match",
+                            "questionable match"),
+                    top="good match", strict=(False, False, True))
 
 OBSERVATION_PARAMS = ParamSpec((
     Param("statistic", str, STATISTICS[0], "what is measured per step: the score of the "

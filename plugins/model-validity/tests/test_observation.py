@@ -191,6 +191,15 @@ def test_confidence_from_p(p: float, q: float, alpha: float) -> None:
     assert confidence_from_p(alpha ** zero_at, alpha) == pytest.approx(0.0, abs=1e-9)
 
 
+def test_labels_follow_the_calibration() -> None:
+    from famsec_model_validity.observation_factor import SCALE
+
+    assert SCALE.label(confidence_from_p(0.05, 0.05)) == "good match"
+    assert SCALE.label(confidence_from_p(0.049, 0.05)) == "questionable match"
+    assert SCALE.label(confidence_from_p(1e-8, 0.05)) == "poor match"
+    assert SCALE.label(confidence_from_p(1e-20, 0.05)) == "model contradicted by observations"
+
+
 def test_score_test_reference() -> None:
     g = np.array([[1.0, 0.0], [-1.0, 2.0], [2.0, 1.0]])
     x, df, p, z = score_test(g)
