@@ -97,7 +97,9 @@ def confidence_from_p(p_value: float, alpha: float) -> float:
     if p_value >= 1.0:
         return 1.0
     exponent = math.log(p_value) / math.log(alpha)
-    return 2.0 * ((1.0 + CALIBRATED_VALUE) / 2.0) ** exponent - 1.0
+    out = 2.0 * ((1.0 + CALIBRATED_VALUE) / 2.0) ** exponent - 1.0
+    # p >= alpha is no rejection: at least 0.9 exactly, whatever the rounding
+    return max(out, CALIBRATED_VALUE) if exponent <= 1.0 else out
 
 
 def data_words(evidence: ObservationEvidence) -> list[int]:
