@@ -114,11 +114,28 @@ class SensorPredictor:
         return pred, ok
 
     def log_likelihood(self, bits: np.ndarray) -> np.ndarray:
-        """``log P(o | p')`` per row of ``bits`` and hidden node (``-inf`` if impossible)."""
-        o = bits.astype(bool)[:, None, :]
+        """``log P(o | p')`` per row of ``bits`` and hidden node (``-inf`` if impossible).
+
+        In ``O(n (N + |S|))``: with ``f_k = P(o_k | hidden elsewhere)`` and ``g_k =
+        P(o_k | hidden at s_k)``, it is ``sum_k log f_k`` off the sensors and that sum
+        with ``log f_k`` replaced by ``log g_k`` at ``s_k``; sensors with ``f_k = 0`` are
+        counted, not logged, so an impossible reading gives ``-inf``, never NaN.
+        """
+        s = self.sensors
+        o = np.asarray(bits).astype(bool)
+        f = np.where(o, float(s.fp), 1.0 - float(s.fp))
+        g = np.where(o, float(s.tp), 1.0 - float(s.tp))
         with np.errstate(divide="ignore"):
-            terms = np.log(np.where(o, self.detection[None], 1.0 - self.detection[None]))
-        return terms.sum(axis=2)
+            lf, lg = np.log(f), np.log(g)
+        zero = f <= 0.0
+        count = zero.sum(axis=1)
+        base = np.where(zero, 0.0, lf).sum(axis=1)
+        out = np.where(count[:, None] > 0, -np.inf, base[:, None]) * np.ones(
+            (1, self.layout.n_uncontrolled))
+        others = count[:, None] - zero
+        at = np.where(others > 0, -np.inf, base[:, None] - np.where(zero, 0.0, lf) + lg)
+        out[:, s.sensor_index] = at
+        return out
 
     def posterior(self, pred: np.ndarray, bits: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -99,6 +99,18 @@ def test_posterior_equals_the_exact_filter(case: tuple) -> None:
     assert post[0].sum() == pytest.approx(1.0) and post[0][u2] == 0.0
 
 
+@settings(max_examples=100, deadline=None)
+@given(steps(), st.sampled_from([(0.85, 0.15), (1.0, 0.0), (0.5, 0.5), (1.0, 0.3)]))
+def test_log_likelihood_equals_the_core_model(case: tuple, rates: tuple) -> None:
+    model, _, _, _, bits = case
+    exact = SensorObservationModel(N, model.sensors, *rates)
+    pr = SensorPredictor(LAYOUT, exact)
+    np.testing.assert_array_equal(pr.log_likelihood(bits[None])[0] == -np.inf,
+                                  exact.log_likelihood(bits) == -np.inf)
+    np.testing.assert_allclose(pr.log_likelihood(bits[None])[0], exact.log_likelihood(bits),
+                               rtol=1e-12)
+
+
 @settings(max_examples=150, deadline=None)
 @given(steps())
 def test_sequential_conditionals_multiply_to_the_joint(case: tuple) -> None:
