@@ -19,6 +19,7 @@ from famsec_core.assessment import (
     FactorChoice,
     HistoryFile,
     ObservationsFile,
+    ObservedEpisodesFile,
     SimulatedField,
     SimulatedTrusted,
     SurrogateTrusted,
@@ -109,6 +110,15 @@ def test_relative_paths_are_relative_to_the_file(tmp_path: Path) -> None:
     a = load(f)
     assert a.trusted == SurrogateTrusted(tmp_path / "sub" / ".." / "model.json")
     assert a.evidence["x_M"] == ObservationsFile(tmp_path / "sub" / "obs.jsonl")
+
+
+def test_observed_episodes_source_is_read_and_written(tmp_path: Path) -> None:
+    f = tmp_path / "a.toml"
+    f.write_text(MINIMAL + '[evidence.x_M]\nsource = "observed-episodes-file"\n'
+                 'path = "field.json"\n')
+    a = load(f)
+    assert a.evidence["x_M"] == ObservedEpisodesFile(tmp_path / "field.json")
+    assert loads(a.to_toml()) == a
 
 
 BAD = [

@@ -99,6 +99,9 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
                            'path = "oe-none.json"\n',
         "oe-fully-observed.toml": _TOML + '[evidence.x_M]\nsource = '
                                   '"observed-episodes-file"\npath = "oe-good.json"\n',
+        "oe-wrong-factor.toml": _TOML + '[factors.x_M]\nname = "surprise-index"\n'
+                                '[evidence.x_M]\nsource = "observed-episodes-file"\n'
+                                'path = "oe-good.json"\n',
     }
     for name, content in text.items():
         (d / name).write_text(content)
@@ -350,7 +353,8 @@ for name, error in (("bad.toml", FamsecError), ("unknown.toml", FamsecError),
                     ("r.txt", FamsecError)):
     CASES.append(case(f"run-{name}", f"run {{d}}/{name}", 2, error, name))
 for name, names in (("oe.toml", "oe-bad.json"), ("oe-missing.toml", "oe-none.json"),
-                    ("oe-fully-observed.toml", "evidence.x_M.path")):
+                    ("oe-fully-observed.toml", "evidence.x_M.path"),
+                    ("oe-wrong-factor.toml", "factors.x_M.name")):
     CASES.append(case(f"run-{name}", f"run {{d}}/{name} --no-store", 2, FamsecError, names))
 
 # no command writes over its own input or another of its outputs (links resolved)
