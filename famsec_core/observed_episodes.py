@@ -71,7 +71,10 @@ def _ints(values: Any) -> np.ndarray:
 
 
 def _bits(values: Any) -> np.ndarray:
-    arr = _ro(values, np.uint8)
+    raw = np.asarray(values)
+    if raw.size and not np.isin(raw, (0, 1)).all():
+        raise EvidenceError("'bits' holds a value other than 0 and 1")
+    arr = _ro(raw, np.uint8)
     return arr.reshape(0, 0) if arr.size == 0 and arr.ndim < 2 else arr
 
 
@@ -107,8 +110,6 @@ class ObservedEpisode:
             raise EvidenceError(f"'bits' has {self.bits.shape[0] if self.bits.ndim else 0} "
                                 f"entries; expected {want} (one per step that did not end "
                                 "the episode)")
-        if self.bits.size and self.bits.max() > 1:
-            raise EvidenceError("'bits' holds a value other than 0 and 1")
 
     @property
     def steps(self) -> int:

@@ -115,6 +115,12 @@ def test_bad_documents_name_episode_step_and_field(data: object, names: str) -> 
     assert "\n" not in line and line.startswith("f.json") and names in line, line
 
 
+@pytest.mark.parametrize("bits", [[[2, 0]], [[-1, 0]], [[0.5, 1]]])
+def test_episodes_from_python_refuse_bits_other_than_0_and_1(bits: list) -> None:
+    with pytest.raises(EvidenceError, match="other than 0 and 1"):
+        ObservedEpisode([0], [0, 1], bits)
+
+
 def test_bits_of_two_widths_are_refused() -> None:
     data = doc()
     data["episodes"].append({"actions": [0], "controlled": [0, 1], "ended": False,
