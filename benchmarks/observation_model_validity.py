@@ -26,7 +26,7 @@ world tp 0.6, to check that it gives the script's numbers.
         [--figure docs/images/observation_model_validity.png] [--null-reps N [--no-curve]]
 
 ``--null-reps N`` adds a false-alarm check on N further walks at the model's own tp and
-fp (with ``--no-curve`` it is all the script does).
+fp, at alpha 0.05 and 0.04 (with ``--no-curve`` it is all the script does).
 
 Prints readable lines to stderr, then a JSON object to stdout.
 """
@@ -176,23 +176,29 @@ def null_check(mdp: fc.TabularMDP, reps: int, seed: int, chunk: int = 200) -> di
     window over ``reps`` further walks (in chunks, seeds ``(seed, 1000 + c)``)."""
     n_u = mdp.factored.n_uncontrolled
     model = sensors(MODEL_TP, MODEL_FP, n_u)
-    below: dict[str, dict[int, int]] = {s: dict.fromkeys(WINDOWS, 0) for s in STATISTICS}
+    # x_M < 0.9 at a level a is p < a, i.e. x_M (computed at ALPHA) below the x_M of p = a
+    levels = {a: confidence_from_p(a, ALPHA) for a in (ALPHA, 0.04)}
+    below = {(s, n, a): 0 for s in STATISTICS for n in WINDOWS for a in levels}
     done = 0
     for c in range(0, reps, chunk):
         m = min(chunk, reps - c)
         res = score_world(Walks(mdp, m, max(WINDOWS), seed + 1000 + c), model, model)
         for stat, per_window in res.items():
             for n, x in per_window.items():
-                below[stat][n] += int(np.sum(x < 0.9))
+                for a, cut in levels.items():
+                    below[stat, n, a] += int(np.sum(x < cut))
         done += m
-    out = {}
+    out: dict = {}
     for stat in STATISTICS:
         out[stat] = {}
         for n in WINDOWS:
-            rate = below[stat][n] / done
-            out[stat][n] = {"false_alarm": round(rate, 4),
-                            "se": round(float(np.sqrt(rate * (1 - rate) / done)), 4),
-                            "windows": done}
+            entry: dict = {"windows": done}
+            for a in levels:
+                rate = below[stat, n, a] / done
+                tag = "" if a == ALPHA else f"_alpha_{a:g}"
+                entry[f"false_alarm{tag}"] = round(rate, 4)
+                entry[f"se{tag}"] = round(float(np.sqrt(rate * (1 - rate) / done)), 4)
+            out[stat][n] = entry
     return out
 
 
@@ -319,7 +325,8 @@ def main(argv: list[str] | None = None) -> int:
         result["null"] = null_check(mdp, args.null_reps, args.seed)
         for stat, per in result["null"].items():
             print(f"null, {stat}: " + "; ".join(
-                f"{n}: {v['false_alarm']:.4f} (se {v['se']:.4f})" for n, v in per.items())
+                f"{n}: {v['false_alarm']:.4f} (se {v['se']:.4f}; alpha 0.04: "
+                f"{v['false_alarm_alpha_0.04']:.4f})" for n, v in per.items())
                 + f" over {next(iter(per.values()))['windows']} windows", file=sys.stderr)
     if args.factor_reps > 0:
         short = Walks(mdp, args.factor_reps, WINDOWS[0], args.seed + 1)
