@@ -19,6 +19,7 @@ from famsec_core.assessment import (
     FactorChoice,
     HistoryFile,
     ObservationsFile,
+    ObservedEpisodesFile,
     SimulatedField,
     SimulatedTrusted,
     SurrogateTrusted,
@@ -111,6 +112,15 @@ def test_relative_paths_are_relative_to_the_file(tmp_path: Path) -> None:
     assert a.evidence["x_M"] == ObservationsFile(tmp_path / "sub" / "obs.jsonl")
 
 
+def test_observed_episodes_source_is_read_and_written(tmp_path: Path) -> None:
+    f = tmp_path / "a.toml"
+    f.write_text(MINIMAL + '[evidence.x_M]\nsource = "observed-episodes-file"\n'
+                 'path = "field.json"\n')
+    a = load(f)
+    assert a.evidence["x_M"] == ObservedEpisodesFile(tmp_path / "field.json")
+    assert loads(a.to_toml()) == a
+
+
 BAD = [
     ("schema = 2\n[task]\nname='x'\n[[candidates]]\nsolver='m'",
      "a.toml: schema: got 2; this famsec reads schema 1 (the file is from a newer famsec)"),
@@ -148,7 +158,8 @@ BAD = [
     (MINIMAL + "[evidence.x_Q]\nsource='x'", "a.toml: evidence.x_Q: unknown key"),
     (MINIMAL + "[evidence.x_M]\nsource='observation-file'\npath='a'",
      "a.toml: evidence.x_M.source: got \"observation-file\"; expected one of "
-     "'observations-file', 'simulated-field'; did you mean 'observations-file'?"),
+     "'observations-file', 'simulated-field', 'observed-episodes-file'; did you mean "
+     "'observations-file'?"),
     (MINIMAL + "[evidence.x_M]\nsource='observations-file'",
      "a.toml: evidence.x_M.path: is required"),
     (MINIMAL + "[evidence.x_M]\nsource='simulated-field'\nsteps=0",
