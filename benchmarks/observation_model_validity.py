@@ -15,7 +15,7 @@ parameters.
 Each walk gives one window of each size (its first 300, 1,000 and 3,000 observed
 steps). Per window, statistic and world, the script computes x_M as the factor does
 (the same functions: :mod:`famsec_model_validity.observation`; x_M = 2 * 0.95^(log p /
-log 0.05) - 1 from the test's p-value) and reports the median x_M and the detection rate,
+log alpha) - 1 from the test's p-value, alpha = 0.04) and reports the median x_M and the detection rate,
 the share of windows with x_M below 0.9. At the model's own tp and fp that share is the
 false-alarm rate (at most 5% if calibrated). The smallest mismatch detected is, per side
 of the model's value, the smallest |world - model| on the grid whose detection rate is
@@ -26,7 +26,7 @@ world tp 0.6, to check that it gives the script's numbers.
         [--figure docs/images/observation_model_validity.png] [--null-reps N [--no-curve]]
 
 ``--null-reps N`` adds a false-alarm check on N further walks at the model's own tp and
-fp, at alpha 0.05 and 0.04 (with ``--no-curve`` it is all the script does).
+fp, at alpha 0.04 (the factor's default) and 0.05 (with ``--no-curve`` it is all the script does).
 
 Prints readable lines to stderr, then a JSON object to stdout.
 """
@@ -63,7 +63,7 @@ MODEL_TP, MODEL_FP = 0.85, 0.15
 TP_GRID = (0.3, 0.4, 0.5, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95)
 FP_GRID = (0.05, 0.075, 0.1, 0.125, 0.15, 0.175, 0.2, 0.25, 0.3, 0.4)
 WINDOWS = (300, 1000, 3000)
-ALPHA = 0.05
+ALPHA = 0.04
 
 
 def sensors(tp: float, fp: float, n_nodes: int) -> SensorObservationModel:
@@ -177,7 +177,7 @@ def null_check(mdp: fc.TabularMDP, reps: int, seed: int, chunk: int = 200) -> di
     n_u = mdp.factored.n_uncontrolled
     model = sensors(MODEL_TP, MODEL_FP, n_u)
     # x_M < 0.9 at a level a is p < a, i.e. x_M (computed at ALPHA) below the x_M of p = a
-    levels = {a: confidence_from_p(a, ALPHA) for a in (ALPHA, 0.04)}
+    levels = {a: confidence_from_p(a, ALPHA) for a in (ALPHA, 0.05)}
     below = {(s, n, a): 0 for s in STATISTICS for n in WINDOWS for a in levels}
     done = 0
     for c in range(0, reps, chunk):
@@ -257,7 +257,7 @@ def figure(rows: list[dict], path: str, statistic: str) -> None:
                         label=f"{stat}, {n} steps" if param == "tp" else None)
         ax.axvline(model, color="grey", lw=0.8, ls=":")
         ax.axhline(0.8, color="grey", lw=0.8, ls="--")
-        ax.axhline(0.05, color="grey", lw=0.8, ls="--")
+        ax.axhline(ALPHA, color="grey", lw=0.8, ls="--")
         ax.set_xlabel(f"world {param} (model {model})")
     axes[0].set_ylabel("share of windows with x_M < 0.9")
     fig.legend(loc="lower center", ncol=3, fontsize=7, frameon=False)
@@ -325,8 +325,8 @@ def main(argv: list[str] | None = None) -> int:
         result["null"] = null_check(mdp, args.null_reps, args.seed)
         for stat, per in result["null"].items():
             print(f"null, {stat}: " + "; ".join(
-                f"{n}: {v['false_alarm']:.4f} (se {v['se']:.4f}; alpha 0.04: "
-                f"{v['false_alarm_alpha_0.04']:.4f})" for n, v in per.items())
+                f"{n}: {v['false_alarm']:.4f} (se {v['se']:.4f}; alpha 0.05: "
+                f"{v['false_alarm_alpha_0.05']:.4f})" for n, v in per.items())
                 + f" over {next(iter(per.values()))['windows']} windows", file=sys.stderr)
     if args.factor_reps > 0:
         short = Walks(mdp, args.factor_reps, WINDOWS[0], args.seed + 1)

@@ -9,10 +9,12 @@ statistic (``sensor-score``, the default; ``sensor-surprise``; ``joint-surprise`
     x_M = 2 * (1 - alpha_cal)^(log p / log alpha) - 1,      alpha_cal = 0.05
 
 that is ``x_M = 2 (0.95)^(log p / log alpha) - 1``: +1 at ``p = 1``, exactly 0.9 at ``p =
-alpha`` (the significance level, 0.05 by default), 0 at ``p = alpha^13.51`` and -1 as
+alpha`` (the significance level, 0.04 by default), 0 at ``p = alpha^13.51`` and -1 as
 ``p -> 0``. When the observations come from the model the p-value is (asymptotically)
 Uniform(0, 1), so ``P(x_M >= 0.9) = 1 - alpha``: a correct model keeps x_M at or above 0.9
-in 95% of windows of any size, and x_M below 0.9 is the test's rejection at ``alpha``.
+in 96% of windows of any size at the default (measured: 95.7-96.2%, against 94.7-95.1%
+at alpha 0.05, where the large-sample null distributions are slightly liberal on long
+windows), and x_M below 0.9 is the test's rejection at ``alpha``.
 The p-values:
 
 - ``sensor-score``: the window's summed score ``G = sum_t g_t`` (two components, tp and
@@ -66,7 +68,7 @@ STATISTICS = ("sensor-score", "sensor-surprise", "joint-surprise")
 CALIBRATED_VALUE = 0.9
 
 #: Verbal labels of x_M on observations: below 0.9 the departure is significant at alpha
-#: (x_M <= 0.5 means p <= alpha^5.61, about 5e-8 at alpha 0.05; x_M <= 0, p <= alpha^13.51).
+#: (x_M <= 0.5 means p <= alpha^5.61, about 1.4e-8 at alpha 0.04; x_M <= 0, p <= alpha^13.51).
 SCALE = VerbalScale(bounds=(0.0, 0.5, CALIBRATED_VALUE),
                     labels=("model contradicted by observations", "poor match",
                             "questionable match"),
@@ -77,7 +79,7 @@ OBSERVATION_PARAMS = ParamSpec((
           "sensors' tp and fp (sensor-score), each sensor's sequential surprise index "
           "(sensor-surprise) or the joint surprise index of all bits (joint-surprise, "
           "at most 16 sensors)", choices=STATISTICS),
-    Param("alpha", float, 0.05, "significance level: a p-value of alpha gives x_M = 0.9 "
+    Param("alpha", float, 0.04, "significance level: a p-value of alpha gives x_M = 0.9 "
           "and the model-departure flag below it", low=0.0, high=1.0, low_open=True,
           high_open=True),
     Param("window", int, None, "use only the last WINDOW observed steps (none: all of "
