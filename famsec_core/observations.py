@@ -35,6 +35,8 @@ from .converters import item_tuple
 from .episode_runner import run_episode
 from .errors import EvidenceError, FamsecError, ParameterError
 from .evidence import Transition
+from .input_errors import InputEvidenceError
+from .input_json import json_kind, load_json
 from .integers import check_integer
 from .tabular_model import TabularTransitionModel
 from .values import RewardDistribution, to_jsonable
@@ -92,40 +94,49 @@ class Observations:
 # --------------------------------------------------------------------------- the file
 
 
-def _state(value: Any, key: str, where: str) -> Hashable:
-    if isinstance(value, list):
-        if not value:
-            raise EvidenceError(f"{where}: {key!r} is an empty list; expected a state such "
-                                "as [1, 4]")
-        items = []
-        for v in value:
-            if isinstance(v, bool) or not isinstance(v, (int, float, str)):
-                raise EvidenceError(f"{where}: {key!r} = {value!r} holds {v!r}; a state is a "
-                                    "list of numbers (or a single number)")
-            if isinstance(v, float) and not (math.isfinite(v) and v.is_integer()):
-                raise EvidenceError(f"{where}: {key!r} = {value!r} holds {v!r}, which is not "
-                                    "an integer")
-            items.append(int(v) if isinstance(v, float) else v)
-        return tuple(items)
+_EXAMPLE = '{"state": [1, 4], "action": 0, "next_state": [2, 5]}'
+_STATE = "a state: an integer, a string, or an array of them such as [1, 4]"
+
+
+def _state_item(value: Any, path: Path, line: int, key: str) -> Hashable:
+    if isinstance(value, float):
+        if math.isfinite(value) and value.is_integer():
+            return int(value)
+        raise InputEvidenceError(path, f"{value!r} is not an integer", line=line, field=key,
+                                 expected=_STATE)
     if isinstance(value, bool) or not isinstance(value, (int, str)):
-        raise EvidenceError(f"{where}: {key!r} = {value!r}; expected a state such as [1, 4]")
+        raise InputEvidenceError(path, f"{json.dumps(value)[:40]} is {json_kind(value)}",
+                                 line=line, field=key, expected=_STATE)
     return value
 
 
-def _action(value: Any, where: str) -> int:
+def _state(value: Any, path: Path, line: int, key: str) -> Hashable:
+    if isinstance(value, list):
+        if not value:
+            raise InputEvidenceError(path, "an empty array", line=line, field=key,
+                                     expected=_STATE)
+        return tuple(_state_item(v, path, line, f"{key}[{i}]") for i, v in enumerate(value))
+    return _state_item(value, path, line, key)
+
+
+def _action(value: Any, path: Path, line: int) -> int:
     if isinstance(value, float) and math.isfinite(value) and value.is_integer():
         value = int(value)
     if isinstance(value, bool) or not isinstance(value, int):
-        raise EvidenceError(f"{where}: 'action' = {value!r}; expected an integer action index")
+        raise InputEvidenceError(path, f"{json.dumps(value)[:40]} is {json_kind(value)}",
+                                 line=line, field="action",
+                                 expected="an integer action index")
     return value
 
 
 def read_observations(path: str | os.PathLike[str]) -> Observations:
     """Read a JSON Lines file of transitions (see the module docstring for the format).
 
-    Raises a :class:`~famsec_core.FamsecError` naming the file and line of the first
-    problem: a missing file, a line that is not a JSON object, a missing key, a state
-    that is not a list of integers, an action that is not an integer, an empty file.
+    The whole file is checked before it is returned; the first problem is an
+    :class:`~famsec_core.input_errors.InputEvidenceError` naming the file, the line and
+    the field: a missing file, a line that is not one JSON object, a key given twice, a
+    missing key, a state that is not an integer, a string or an array of them, an
+    action that is not an integer, an empty file.
     """
     p = Path(path)
     if not p.exists():
@@ -134,34 +145,33 @@ def read_observations(path: str | os.PathLike[str]) -> Observations:
         raise FamsecError(f"observations {str(p)!r} is a folder; expected a JSON Lines file "
                           "of transitions")
     try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise EvidenceError(f"observations file {str(p)!r} is not UTF-8 text; expected JSON "
-                            "Lines") from None
+        text = p.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputEvidenceError(p, f"not UTF-8 text (byte {exc.start})",
+                                 expected="JSON Lines") from None
     out: list[Transition] = []
     where_list: list[str] = []
     for lineno, line in enumerate(text.splitlines(), start=1):
         if not line.strip():
             continue
-        where = f"{p}:{lineno}"
-        try:
-            obj = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise EvidenceError(f"{where}: not valid JSON ({exc.msg}); expected one object "
-                                'per line, e.g. {"state": [1, 4], "action": 0, '
-                                '"next_state": [2, 5]}') from None
+        obj = load_json(line, p, f"one JSON object per line, e.g. {_EXAMPLE}",
+                        error=InputEvidenceError, line=lineno)
         if not isinstance(obj, dict):
-            raise EvidenceError(f"{where}: {line.strip()[:60]!r} is not a JSON object")
+            raise InputEvidenceError(p, f"{line.strip()[:40]!r} is {json_kind(obj)}, not a JSON "
+                                     "object",
+                                     line=lineno, expected=f"one per line, e.g. {_EXAMPLE}")
         missing = [k for k in ("state", "action", "next_state") if k not in obj]
         if missing:
-            raise EvidenceError(f"{where}: missing {', '.join(map(repr, missing))}; each line "
-                                "needs 'state', 'action' and 'next_state'")
-        out.append(Transition(_state(obj["state"], "state", where), _action(obj["action"], where),
-                              _state(obj["next_state"], "next_state", where)))
-        where_list.append(where)
+            raise InputEvidenceError(p, "missing", line=lineno, field=missing[0],
+                                     expected="'state', 'action' and 'next_state' on each "
+                                              f"line, e.g. {_EXAMPLE}")
+        out.append(Transition(_state(obj["state"], p, lineno, "state"),
+                              _action(obj["action"], p, lineno),
+                              _state(obj["next_state"], p, lineno, "next_state")))
+        where_list.append(f"{p}:{lineno}")
     if not out:
-        raise EvidenceError(f"observations file {str(p)!r} holds no transitions; expected one "
-                            "JSON object per line")
+        raise InputEvidenceError(p, "holds no transitions",
+                                 expected=f"one JSON object per line, e.g. {_EXAMPLE}")
     return Observations(out, source=f"file {str(p)!r}", locations=where_list)
 
 
@@ -197,12 +207,13 @@ def writable_path(path: str | os.PathLike[str]) -> Path:
 def check_observations(observations: Observations, model: TabularTransitionModel) -> None:
     """EvidenceError for the first transition whose states or action are not the task's."""
     for i, t in enumerate(observations.transitions):
-        try:
-            model.index(t.state)
-            model.check_action(t.action)
-            model.index(t.next_state)
-        except EvidenceError as exc:
-            raise EvidenceError(f"{observations.location(i)}: {exc}") from None
+        for field, check in (("state", lambda: model.index(t.state)),
+                             ("action", lambda: model.check_action(t.action)),
+                             ("next_state", lambda: model.index(t.next_state))):
+            try:
+                check()
+            except EvidenceError as exc:
+                raise EvidenceError(f"{observations.location(i)}: {field}: {exc}") from None
 
 
 # --------------------------------------------------------------------------- simulation

@@ -53,23 +53,38 @@ def test_blank_lines_and_extra_keys_are_allowed(tmp_path: Path) -> None:
     assert obs.locations == (f"{path}:2", f"{path}:4")
 
 
-@pytest.mark.parametrize("line, match", [
-    ("[1, 2, 3]", "is not a JSON object"),
-    ('{"state": [1, 4], "action": 0', "not valid JSON"),
-    ('{"state": [1, 4], "next_state": [2, 5]}', "missing 'action'"),
-    ('{"state": [1, 4], "action": "up", "next_state": [2, 5]}', "'action' = 'up'"),
-    ('{"state": [1, 4], "action": true, "next_state": [2, 5]}', "'action' = True"),
-    ('{"state": [1, 4], "action": 0.5, "next_state": [2, 5]}', "'action' = 0.5"),
-    ('{"state": [], "action": 0, "next_state": [2, 5]}', "empty list"),
-    ('{"state": [1, 4.5], "action": 0, "next_state": [2, 5]}', "not an integer"),
-    ('{"state": {"u": 1}, "action": 0, "next_state": [2, 5]}', "expected a state"),
+@pytest.mark.parametrize("line, field", [  # field None: the line as a whole
+    ("[1, 2, 3]", None),
+    ('{"state": [1, 4], "action": 0', None),
+    ('{"state": [1, 4], "next_state": [2, 5]}', "action"),
+    ('{"state": [1, 4], "action": "up", "next_state": [2, 5]}', "action"),
+    ('{"state": [1, 4], "action": true, "next_state": [2, 5]}', "action"),
+    ('{"state": [1, 4], "action": 0.5, "next_state": [2, 5]}', "action"),
+    ('{"state": [], "action": 0, "next_state": [2, 5]}', "state"),
+    ('{"state": [1, 4.5], "action": 0, "next_state": [2, 5]}', "state[1]"),
+    ('{"state": {"u": 1}, "action": 0, "next_state": [2, 5]}', "state"),
+    ('{"state": [1, 4], "action": 0, "next_state": [2, null]}', "next_state[1]"),
+    ('{"state": [1, 4], "state": [1, 4], "action": 0, "next_state": [2, 5]}', "state"),
 ])
-def test_file_errors_name_the_line(tmp_path: Path, line: str, match: str) -> None:
+def test_file_errors_name_the_line_and_field(tmp_path: Path, line: str, field: str | None
+                                             ) -> None:
+    from famsec_core.input_errors import InputFileError
+
     path = tmp_path / "obs.jsonl"
     path.write_text('{"state": [1, 4], "action": 0, "next_state": [2, 5]}\n' + line + "\n")
-    with pytest.raises(EvidenceError, match=match) as err:
+    with pytest.raises(EvidenceError) as err:
         read_observations(path)
-    assert str(err.value).startswith(f"{path}:2: ")
+    assert isinstance(err.value, InputFileError)
+    assert (err.value.path, err.value.line, err.value.field) == (str(path), 2, field)
+    prefix = f"{path}:2: {field}: " if field else f"{path}:2: "
+    assert str(err.value).startswith(prefix), str(err.value)
+
+
+def test_a_byte_order_mark_is_allowed(tmp_path: Path) -> None:
+    path = tmp_path / "obs.jsonl"
+    path.write_text('\ufeff{"state": [1, 4], "action": 0, "next_state": [2, 5]}\n',
+                    encoding="utf-8")
+    assert read_observations(path).transitions == (Transition((1, 4), 0, (2, 5)),)
 
 
 def test_missing_empty_and_folder_files(tmp_path: Path) -> None:
@@ -91,9 +106,9 @@ def test_check_observations_names_the_offending_transition() -> None:
     model = TabularTransitionModel.from_task(fc.create("task", "vip-escort"))
     good = Transition((1, 4), 0, (2, 5))
     check_observations(Observations([good]), model)
-    for bad, match in [(Transition((0, 4), 0, (2, 5)), r"state \(0, 4\)"),
-                       (Transition((1, 4), 4, (2, 5)), "action 4"),
-                       (Transition((1, 4), 0, "exit"), "state 'exit'")]:
+    for bad, match in [(Transition((0, 4), 0, (2, 5)), r"state: state \(0, 4\)"),
+                       (Transition((1, 4), 4, (2, 5)), "action: action 4"),
+                       (Transition((1, 4), 0, "exit"), "next_state: state 'exit'")]:
         with pytest.raises(EvidenceError, match=rf"observation 2: {match}"):
             check_observations(Observations([good, bad]), model)
 

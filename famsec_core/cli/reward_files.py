@@ -1,15 +1,22 @@
 """Files of episode rewards for the command line (``famsec factor --samples ...``).
 
-Three formats, told apart by their content:
+Three formats, told apart by their content (docs/file-formats.md has the schema):
 
 - **JSON**: what ``famsec simulate --out FILE`` or ``--json`` writes (an object whose
-  ``samples`` are the rewards in episode order), or an array of numbers;
+  ``samples`` are the rewards in episode order), or an array of numbers. Numbers must be
+  JSON numbers (not strings or booleans). When the object also carries its summary, the
+  summary must agree with the samples: ``n`` (and ``episodes``, when it is a count) is
+  their number, ``min`` and ``max`` their extremes and ``mean`` their mean, so a file
+  whose samples were cut or edited is refused;
 - **CSV with a header**: the ``reward`` column is read (other columns, such as
-  ``episode``, are ignored); every row must have as many cells as the header;
+  ``episode``, are ignored); the header names each column once, and every row has as
+  many cells as the header;
 - **one number per line**, without a header.
 
-Blank lines and lines starting with ``#`` are skipped. Every reward must be a finite
-number; an error names the file and line.
+The file is UTF-8 (a byte-order mark is allowed). Blank lines and lines starting with
+``#`` are skipped. Every reward must be a finite number. The whole file is checked before
+any work; an error names the file, the line (or the JSON key path) and the field
+(:class:`~famsec_core.input_errors.InputEvidenceError`).
 """
 
 from __future__ import annotations
@@ -17,10 +24,13 @@ from __future__ import annotations
 import csv
 import json
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from ..errors import FamsecError
+from ..input_errors import InputEvidenceError
+from ..input_json import json_kind, load_json
 
 __all__ = ["REWARD_COLUMN", "REWARD_FILE_FORMATS", "read_rewards"]
 
@@ -31,6 +41,11 @@ REWARD_COLUMN = "reward"
 REWARD_FILE_FORMATS = ("JSON from `famsec simulate --out` or `--json` (its samples), a CSV "
                        f"file with a {REWARD_COLUMN!r} column, or one number per line")
 
+#: Relative tolerance of the ``mean`` check (the mean is recomputed from the samples).
+_MEAN_RTOL = 1e-9
+
+_E = InputEvidenceError
+
 
 def read_rewards(path: str) -> list[float]:
     """The rewards in ``path`` (see the module docstring for the formats)."""
@@ -40,39 +55,78 @@ def read_rewards(path: str) -> list[float]:
     if p.is_dir():
         raise FamsecError(f"{path!r} is a folder; expected {REWARD_FILE_FORMATS}")
     try:
-        text = p.read_text(encoding="utf-8")
-    except UnicodeDecodeError:
-        raise FamsecError(f"{path!r} is not UTF-8 text; expected {REWARD_FILE_FORMATS}"
-                          ) from None
+        text = p.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise _E(path, f"not UTF-8 text (byte {exc.start})",
+                 expected=REWARD_FILE_FORMATS) from None
     out = _json(path, text) if text.lstrip()[:1] in ("{", "[") else _table(path, text)
     if not out:
-        raise FamsecError(f"file {path!r} holds no rewards; expected {REWARD_FILE_FORMATS}")
+        raise _E(path, "holds no rewards", expected=REWARD_FILE_FORMATS)
     return out
 
 
-def _finite(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
-        raise FamsecError(f"{where}: {value!r} is not a number")
+def _text_number(cell: str, path: str, line: int, field: str | None) -> float:
     try:
-        number = float(value)
+        number = float(cell)
     except ValueError:
-        raise FamsecError(f"{where}: {value!r} is not a number") from None
+        raise _E(path, f"{cell!r} is not a number", line=line, field=field,
+                 expected="a finite number") from None
     if not math.isfinite(number):
-        raise FamsecError(f"{where}: {value!r} is not a finite number")
+        raise _E(path, f"{cell!r} is not a finite number", line=line, field=field,
+                 expected="a finite number")
+    return number
+
+
+def _json_number(value: Any, path: str, field: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _E(path, f"{json.dumps(value)[:40]} is {json_kind(value)}, not a number",
+                 field=field,
+                 expected="a finite JSON number")
+    number = float(value)
+    if not math.isfinite(number):
+        raise _E(path, f"{value!r} is not a finite number", field=field,
+                 expected="a finite JSON number")
     return number
 
 
 def _json(path: str, text: str) -> list[float]:
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise FamsecError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg}); expected "
-                          f"{REWARD_FILE_FORMATS}") from None
-    samples = doc.get("samples") if isinstance(doc, dict) else doc
+    doc = load_json(text, path, REWARD_FILE_FORMATS, error=_E)
+    if isinstance(doc, list):
+        return [_json_number(v, path, f"[{i}]") for i, v in enumerate(doc)]
+    samples = doc.get("samples") if isinstance(doc, dict) else None
     if not isinstance(samples, list):
-        what = "has no 'samples' array" if isinstance(doc, dict) else "is not an array"
-        raise FamsecError(f"{path}: the JSON {what}; expected {REWARD_FILE_FORMATS}")
-    return [_finite(v, f"{path}: samples[{i}]") for i, v in enumerate(samples)]
+        raise _E(path, "the JSON object has no 'samples' array", field="samples",
+                 expected=REWARD_FILE_FORMATS)
+    out = [_json_number(v, path, f"samples[{i}]") for i, v in enumerate(samples)]
+    _check_summary(doc, out, path)
+    return out
+
+
+def _check_summary(doc: Mapping[str, Any], samples: list[float], path: str) -> None:
+    """The summary a famsec file carries must describe its samples."""
+    n = len(samples)
+    for key in ("n", "episodes"):
+        value = doc.get(key)
+        if key == "episodes" and not isinstance(value, int) or value is None:
+            continue  # ``episodes`` is also a list of records in older files
+        if isinstance(value, bool) or not isinstance(value, int) or value != n:
+            raise _E(path, f"{value!r}, but the file holds {n} samples", field=key,
+                     expected="the number of samples (a file whose samples were cut is "
+                              "refused)")
+    if not samples:
+        return
+    for key, actual in (("min", min(samples)), ("max", max(samples)),
+                        ("mean", math.fsum(samples) / n)):
+        value = doc.get(key)
+        if value is None:
+            continue
+        stated = _json_number(value, path, key)
+        scale = max(1.0, abs(actual), max(abs(s) for s in samples) if key == "mean" else 0)
+        tol = _MEAN_RTOL * scale if key == "mean" else 0.0
+        if abs(stated - actual) > tol:
+            raise _E(path, f"{value!r}, but the samples' {key} is {actual!r}", field=key,
+                     expected="the summary of the samples (a file whose samples were "
+                              "edited is refused)")
 
 
 def _is_number(cell: str) -> bool:
@@ -90,25 +144,31 @@ def _table(path: str, text: str) -> list[float]:
     if not rows:
         return []
     first_line, first = rows[0]
+    field: str | None
     if all(_is_number(c) for c in first):
-        header, column, body = None, 0, rows
+        header, column, body, field = None, 0, rows, None
         if len(first) != 1:
-            raise FamsecError(f"{path}:{first_line}: {len(first)} numbers and no header; "
-                              f"a file without a header holds one number per line (name the "
+            raise _E(path, f"{len(first)} numbers and no header", line=first_line,
+                     expected=f"one number per line in a file without a header (or name the "
                               f"rewards column {REWARD_COLUMN!r} in a header line)")
     else:
-        header, body = first, rows[1:]
+        header, body, field = first, rows[1:], REWARD_COLUMN
         names = [c.lower() for c in header]
         if REWARD_COLUMN not in names:
-            raise FamsecError(f"{path}:{first_line}: the header ({', '.join(header)}) has no "
-                              f"{REWARD_COLUMN!r} column; expected {REWARD_FILE_FORMATS}")
+            raise _E(path, f"the header ({', '.join(header)}) has no {REWARD_COLUMN!r} column",
+                     line=first_line, expected=REWARD_FILE_FORMATS)
+        repeated = sorted({c for c in names if names.count(c) > 1})
+        if repeated:
+            raise _E(path, f"the header names the column {repeated[0]!r} "
+                     f"{names.count(repeated[0])} times", line=first_line,
+                     expected="each column named once")
         column = names.index(REWARD_COLUMN)
     width = len(first)
     out: list[float] = []
     for lineno, cells in body:
         if len(cells) != width:
-            raise FamsecError(f"{path}:{lineno}: {len(cells)} cells, but "
-                              + (f"the header has {width}" if header else
-                                 "a file without a header holds one number per line"))
-        out.append(_finite(cells[column], f"{path}:{lineno}"))
+            raise _E(path, f"{len(cells)} cells", line=lineno,
+                     expected=f"{width}, as the header has" if header else
+                     "one number per line in a file without a header")
+        out.append(_text_number(cells[column], path, lineno, field))
     return out
