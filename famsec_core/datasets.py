@@ -39,6 +39,7 @@ from .components import Component, Solver, Task
 from .converters import str_tuple
 from .designs import Axis, design_points
 from .errors import EvidenceError, FamsecError, ParameterError, StoreError
+from .input_errors import InputStoreError
 from .integers import check_integer
 from .params import suggest
 from .resources import check_fits
@@ -219,17 +220,7 @@ class Dataset:
             raise StoreError(f"{str(p)!r} is dataset format version "
                              f"{meta.get('format_version')!r}; this famsec reads version "
                              f"{DATASET_FORMAT_VERSION}: rebuild the dataset")
-        missing = [k for k in _ARRAYS[:-1] if k not in data]
-        if missing:
-            raise StoreError(f"{str(p)!r} lacks the arrays {', '.join(missing)}")
-        return cls(
-            feature_names=meta["feature_names"], X=data["X"].astype(float),
-            samples=data["samples"].astype(float), design=data["design"].astype(float),
-            seeds=data["seeds"].astype(np.uint64),
-            axes=tuple(Axis.from_json(a) for a in meta["axes"]),
-            inputs=SurrogateInputs.from_json(meta["inputs"]), task=meta["task"],
-            solver=meta["solver"], outcome_labels=meta.get("outcome_labels", ()),
-            outcome_counts=data.get("outcome_counts"), provenance=meta.get("provenance", {}))
+        return _DatasetFile(p, meta, data).read()
 
     def summary(self) -> str:
         rr = self.reward_range
@@ -238,6 +229,125 @@ class Dataset:
                 f"{self.task.get('name')} ({axes}); means [{self.mean.min():.4g}, "
                 f"{self.mean.max():.4g}], stds [{self.std.min():.4g}, {self.std.max():.4g}], "
                 f"reward range r_L = {rr.low:g}, r_H = {rr.high:g}")
+
+
+class _DatasetFile:
+    """Checks a dataset file's metadata and arrays against their schema, whole, before a
+    :class:`Dataset` is built: each error names the file and the field."""
+
+    def __init__(self, path: Path, meta: dict[str, Any], data: Mapping[str, np.ndarray]
+                 ) -> None:
+        self.path, self.meta, self.data = path, meta, data
+
+    def fail(self, field: str, problem: str, expected: str) -> InputStoreError:
+        return InputStoreError(self.path, problem, field=field,
+                               expected=f"{expected} (rebuild the dataset with famsec "
+                                        "surrogate dataset)")
+
+    def key(self, name: str, kind: type, what: str) -> Any:
+        value = self.meta.get(name)
+        if not isinstance(value, kind) or isinstance(value, bool):
+            raise self.fail(f"metadata.{name}", "missing" if value is None else
+                            f"got {json.dumps(value)[:40]}", what)
+        return value
+
+    def component(self, name: str) -> dict[str, Any]:
+        value = self.key(name, dict, "a component configuration {\"name\": ..., "
+                                     "\"params\": {...}}")
+        if not isinstance(value.get("name"), str) or not isinstance(value.get("params", {}),
+                                                                     dict):
+            raise self.fail(f"metadata.{name}", f"got {json.dumps(value)[:60]}",
+                            "a component configuration with a 'name' string and a "
+                            "'params' object")
+        return value
+
+    def array(self, name: str, shape: tuple[int | None, ...], *, integer: bool = False
+              ) -> np.ndarray:
+        if name not in self.data:
+            raise self.fail(name, "missing", f"an array of shape {_shape(shape)}")
+        a = self.data[name]
+        want = "integer" if integer else "number"
+        if not (np.issubdtype(a.dtype, np.integer) if integer else
+                np.issubdtype(a.dtype, np.number) and not np.issubdtype(a.dtype,
+                                                                        np.complexfloating)):
+            raise self.fail(name, f"an array of {a.dtype}", f"an array of {want}s")
+        if a.ndim != len(shape) or any(w is not None and w != g
+                                       for w, g in zip(shape, a.shape, strict=False)):
+            raise self.fail(name, f"shape {tuple(a.shape)}", f"shape {_shape(shape)}")
+        if not integer and not np.isfinite(a).all():
+            bad = tuple(int(i) for i in np.argwhere(~np.isfinite(a))[0])
+            raise self.fail(f"{name}{list(bad)}", f"{float(a[bad])!r} is not finite",
+                            "finite numbers")
+        return a
+
+    def read(self) -> Dataset:
+        names = self.key("feature_names", list, "a list of feature names")
+        if not all(isinstance(n, str) and n for n in names) or len(set(names)) != len(names):
+            raise self.fail("metadata.feature_names", f"got {json.dumps(names)[:60]}",
+                            "unique non-empty strings")
+        axes_json = self.key("axes", list, "a list of axes")
+        axes = []
+        for i, ax in enumerate(axes_json):
+            try:
+                axes.append(Axis.from_json(ax))
+            except (KeyError, TypeError, ValueError) as exc:
+                detail = f"lacks {exc}" if isinstance(exc, KeyError) else str(exc)
+                raise self.fail(f"metadata.axes[{i}]", detail, "an axis {\"target\", "
+                                "\"name\", \"low\", \"high\", \"log\"}") from None
+        try:
+            inputs = SurrogateInputs.from_json(self.key("inputs", dict, "the inputs' "
+                                                                        "description"))
+        except (KeyError, TypeError, ValueError) as exc:
+            if isinstance(exc, InputStoreError):
+                raise
+            raise self.fail("metadata.inputs", str(exc), "the inputs' description") from None
+        task, solver = self.component("task"), self.component("solver")
+        labels = self.meta.get("outcome_labels", [])
+        if not isinstance(labels, list) or not all(isinstance(v, str) for v in labels):
+            raise self.fail("metadata.outcome_labels", f"got {json.dumps(labels)[:60]}",
+                            "a list of outcome labels")
+        provenance = self.meta.get("provenance", {})
+        if not isinstance(provenance, dict):
+            raise self.fail("metadata.provenance", f"got {json.dumps(provenance)[:40]}",
+                            "an object")
+        X = self.array("X", (None, len(names)))
+        n = X.shape[0]
+        if n < 1:
+            raise self.fail("X", "no design points", "at least one row")
+        samples = self.array("samples", (n, None))
+        if samples.shape[1] < 1:
+            raise self.fail("samples", "no episodes", "at least one column")
+        design = self.array("design", (n, len(axes)))
+        seeds = self.array("seeds", (n,), integer=True)
+        counts = None
+        if "outcome_counts" in self.data:
+            counts = self.array("outcome_counts", (n, len(labels)), integer=True)
+            wrong = np.flatnonzero((counts < 0).any(axis=1)
+                                   | (counts.sum(axis=1) != samples.shape[1]))
+            if wrong.size:
+                raise self.fail(f"outcome_counts[{int(wrong[0])}]",
+                                f"{counts[wrong[0]].tolist()}", f"counts >= 0 summing to "
+                                f"the {samples.shape[1]} episodes of each point")
+        for name, derived in (("mean", samples.mean(axis=1)),
+                              ("std", samples.std(axis=1, ddof=1) if samples.shape[1] > 1
+                               else np.zeros(n))):
+            if name in self.data:
+                stored = self.array(name, (n,))
+                if not np.allclose(stored, derived, rtol=1e-9, atol=1e-9):
+                    i = int(np.flatnonzero(~np.isclose(stored, derived, rtol=1e-9,
+                                                       atol=1e-9))[0])
+                    raise self.fail(f"{name}[{i}]", f"{stored[i]!r}, but the samples give "
+                                    f"{derived[i]!r}", f"the {name} of each point's "
+                                    "samples (a file whose samples were edited is refused)")
+        return Dataset(feature_names=names, X=X.astype(float), samples=samples.astype(float),
+                       design=design.astype(float), seeds=seeds.astype(np.uint64), axes=axes,
+                       inputs=inputs, task=task, solver=solver, outcome_labels=labels,
+                       outcome_counts=counts, provenance=provenance)
+
+
+def _shape(shape: tuple[int | None, ...]) -> str:
+    return "(" + ", ".join("any" if w is None else str(w) for w in shape) + \
+        ("," if len(shape) == 1 else "") + ")"
 
 
 # --------------------------------------------------------------------------- building

@@ -207,11 +207,11 @@ def writable_path(path: str | os.PathLike[str]) -> Path:
 def check_observations(observations: Observations, model: TabularTransitionModel) -> None:
     """EvidenceError for the first transition whose states or action are not the task's."""
     for i, t in enumerate(observations.transitions):
-        for field, check in (("state", lambda: model.index(t.state)),
-                             ("action", lambda: model.check_action(t.action)),
-                             ("next_state", lambda: model.index(t.next_state))):
+        for field, check, value in (("state", model.index, t.state),
+                                    ("action", model.check_action, t.action),
+                                    ("next_state", model.index, t.next_state)):
             try:
-                check()
+                check(value)
             except EvidenceError as exc:
                 raise EvidenceError(f"{observations.location(i)}: {field}: {exc}") from None
 

@@ -107,7 +107,7 @@ def _check_summary(doc: Mapping[str, Any], samples: list[float], path: str) -> N
     n = len(samples)
     for key in ("n", "episodes"):
         value = doc.get(key)
-        if key == "episodes" and not isinstance(value, int) or value is None:
+        if (key == "episodes" and not isinstance(value, int)) or value is None:
             continue  # ``episodes`` is also a list of records in older files
         if isinstance(value, bool) or not isinstance(value, int) or value != n:
             raise _E(path, f"{value!r}, but the file holds {n} samples", field=key,

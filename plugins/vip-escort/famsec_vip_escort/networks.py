@@ -2,8 +2,9 @@
 
 A network is an undirected, connected, simple graph on the nodes ``1 .. N`` (N >= 2)
 with three roles: the UGV's start, the pursuer's start and the exit. Every function
-here raises ``ValueError`` with a message naming the offending value; the task turns
-it into a ``ParameterError``.
+here raises ``ValueError`` with a message naming the offending value (for a file, an
+:class:`~famsec_core.input_errors.InputFileError` naming its line or key path and field);
+the task turns it into a ``ParameterError``.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+import math
 import os
 from collections.abc import Mapping
 from importlib import resources
@@ -19,6 +21,10 @@ from typing import Any
 import attrs
 import networkx as nx
 import numpy as np
+
+from famsec_core.input_errors import InputFileError
+from famsec_core.input_json import json_kind, load_json
+from famsec_core.params import suggest
 
 __all__ = [
     "NAMED_NETWORKS",
@@ -74,11 +80,7 @@ def _ordered(nodes: Any, edges: Any) -> nx.Graph:
 
 
 def _graph_from_edges(edges: Any, n_nodes: int | None, where: str) -> nx.Graph:
-    pairs = []
-    for k, e in enumerate(edges):
-        if len(e) != 2:
-            raise ValueError(f"{where}: edge {k} is {e!r}; expected a pair of node ids")
-        pairs.append((int(e[0]), int(e[1])))
+    pairs = [(int(u), int(v)) for u, v in edges]
     nodes = set(range(1, n_nodes + 1)) if n_nodes is not None else set()
     nodes.update(v for e in pairs for v in e)
     return _ordered(nodes, pairs)
@@ -90,21 +92,82 @@ def _positions(raw: Mapping[str, Any] | None) -> dict[int, tuple[float, float]] 
     return {int(k): (float(v[0]), float(v[1])) for k, v in raw.items()}
 
 
-def _from_json(data: Mapping[str, Any], where: str) -> Network:
+#: The keys of a network JSON file (docs/file-formats.md has their types).
+JSON_KEYS = ("edges", "n_nodes", "start", "pursuer", "exit", "positions", "source", "name",
+             "positions_method")
+
+
+def _id(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _check_json(data: Any, path: str) -> None:
+    """An InputFileError for the first value of a network JSON document not in its schema."""
+    if not isinstance(data, dict):
+        raise InputFileError(path, f"the document is {json_kind(data)}",
+                             expected="a JSON object with an 'edges' array")
+    for key in data:
+        if key not in JSON_KEYS:
+            raise InputFileError(path, f"unknown key{suggest(key, JSON_KEYS)}", field=key,
+                                 expected=f"one of {', '.join(JSON_KEYS)}")
     if "edges" not in data:
-        raise ValueError(f"{where}: a network JSON file needs an 'edges' list")
-    g = _graph_from_edges(data["edges"], data.get("n_nodes"), where)
-    check_graph(g, where)
+        raise InputFileError(path, "missing", field="edges",
+                             expected="an array of [u, v] node-id pairs")
+    n = data.get("n_nodes")
+    if n is not None and not (_id(n) and n >= 2):
+        raise InputFileError(path, f"{json.dumps(n)} is not an integer >= 2", field="n_nodes",
+                             expected="the number of nodes (the nodes are 1..n_nodes)")
+    edges = data["edges"]
+    if not isinstance(edges, list):
+        raise InputFileError(path, f"got {json_kind(edges)}", field="edges",
+                             expected="an array of [u, v] node-id pairs")
+    for k, e in enumerate(edges):
+        if not (isinstance(e, list) and len(e) == 2 and all(_id(v) and v >= 1 for v in e)):
+            raise InputFileError(path, f"got {json.dumps(e)[:40]}", field=f"edges[{k}]",
+                                 expected="a pair [u, v] of integer node ids >= 1")
+        if e[0] == e[1]:
+            raise InputFileError(path, f"a self-loop at node {e[0]}", field=f"edges[{k}]",
+                                 expected="an edge between two different nodes")
+    for key in ("source", "name", "positions_method"):
+        if key in data and not isinstance(data[key], str):
+            raise InputFileError(path, f"got {json_kind(data[key])}", field=key,
+                                 expected="a string")
+    pos = data.get("positions")
+    if pos is not None and not isinstance(pos, dict):
+        raise InputFileError(path, f"got {json_kind(pos)}", field="positions",
+                             expected='an object {"1": [x, y], ...} (or null)')
+    for node, xy in (pos or {}).items():
+        if not (node.isdigit() and isinstance(xy, list) and len(xy) == 2 and all(
+                isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c)
+                for c in xy)):
+            raise InputFileError(path, f"got {json.dumps(xy)[:40]}", field=f"positions.{node}",
+                                 expected="a node id mapped to [x, y], two finite numbers")
+
+
+def _from_json(data: Any, path: str) -> Network:
+    _check_json(data, path)
+    try:
+        g = _graph_from_edges(data["edges"], data.get("n_nodes"), path)
+        check_graph(g, f"network file {path!r}")
+    except ValueError as exc:
+        raise InputFileError(path, str(exc).split(": ", 1)[-1], field="edges",
+                             expected="a connected simple graph on the nodes 1..N") from None
     roles: dict[str, int | None] = {}
     for k in ("start", "pursuer", "exit"):
         value = data.get(k)
-        if value is not None and (isinstance(value, bool) or not isinstance(value, int)
-                                  or value not in g):
-            raise ValueError(f"{where}: {k!r} is {value!r}; expected a node id, an integer "
-                             f"in 1..{g.number_of_nodes()}")
+        if value is not None and (not _id(value) or value not in g):
+            raise InputFileError(path, f"{json.dumps(value)} is not a node", field=k,
+                                 expected=f"a node id, an integer in 1..{g.number_of_nodes()}")
         roles[k] = value
-    return Network(g, str(data.get("source", where)), **roles,
-                   positions=_positions(data.get("positions")))
+    positions = data.get("positions")
+    if positions is not None:
+        stray = sorted(set(map(int, positions)) - set(g.nodes))
+        if stray:
+            raise InputFileError(path, f"node {stray[0]} is not in the graph",
+                                 field=f"positions.{stray[0]}",
+                                 expected=f"positions of nodes 1..{g.number_of_nodes()}")
+    return Network(g, str(data.get("source", path)), **roles,
+                   positions=_positions(positions))
 
 
 def load_named(name: str) -> Network:
@@ -112,24 +175,24 @@ def load_named(name: str) -> Network:
     if name not in NAMED_NETWORKS:
         raise ValueError(f"unknown network {name!r}; expected one of {NAMED_NETWORKS}")
     text = resources.files("famsec_vip_escort").joinpath("data", f"{name}.json").read_text()
-    return _from_json(json.loads(text), f"network {name!r}")
+    return _from_json(json.loads(text), f"famsec_vip_escort/data/{name}.json")
 
 
 #: What a network file may hold, for error messages.
-_FILE_FORMATS = ("UTF-8 text: a .json network (see docs/vip-escort.md) or an edge list with "
-                "one edge per line, two integer node ids separated by whitespace or a comma")
+_FILE_FORMATS = ("UTF-8 text: a .json network or an edge list with one edge per line, two "
+                 "integer node ids separated by whitespace or a comma")
 
 
 def _read_text(path: str) -> str:
-    """The file's text; a ValueError naming the file if it is not UTF-8 text."""
+    """The file's text; an InputFileError naming the file if it is not UTF-8 text."""
     with open(path, "rb") as f:
         raw = f.read()
     try:
-        return raw.decode("utf-8")
+        return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise ValueError(f"network file {path!r} is not UTF-8 text (byte {exc.start} is "
-                         f"{raw[exc.start:exc.start + 1]!r}); expected {_FILE_FORMATS}"
-                         ) from None
+        raise InputFileError(path, f"not UTF-8 text (byte {exc.start} is "
+                             f"{raw[exc.start:exc.start + 1]!r})", expected=_FILE_FORMATS
+                             ) from None
 
 
 def _read_edge_list(path: str) -> list[tuple[int, int]]:
@@ -139,15 +202,17 @@ def _read_edge_list(path: str) -> list[tuple[int, int]]:
         if not text:
             continue
         parts = text.split()
-        try:
-            if len(parts) != 2:  # a third id would be dropped without a word
-                raise ValueError
-            edges.append((int(parts[0]), int(parts[1])))
-        except ValueError:
-            raise ValueError(f"edge-list file {path!r} line {lineno}: cannot read "
-                             f"{line.strip()!r}; expected exactly two integer node ids") from None
+        if len(parts) != 2 or not all(p.isdigit() and int(p) >= 1 for p in parts):
+            # (a third id would be dropped without a word; 1.0 would be read as 1)
+            raise InputFileError(path, f"got {line.strip()!r}", line=lineno, field="edge",
+                                 expected="exactly two integer node ids >= 1")
+        u, v = int(parts[0]), int(parts[1])
+        if u == v:
+            raise InputFileError(path, f"a self-loop at node {u}", line=lineno, field="edge",
+                                 expected="an edge between two different nodes")
+        edges.append((u, v))
     if not edges:
-        raise ValueError(f"edge-list file {path!r} holds no edges")
+        raise InputFileError(path, "holds no edges", expected=_FILE_FORMATS)
     return edges
 
 
@@ -155,18 +220,19 @@ def load_file(path: str) -> Network:
     """A network from a file: our JSON format (``.json``) or a plain edge list.
 
     An edge list has one edge per line, two integer node ids separated by whitespace
-    or a comma; ``#`` starts a comment. Roles come from :func:`default_roles`.
+    or a comma; ``#`` starts a comment; an edge given twice (in either direction) is one
+    edge. Roles come from :func:`default_roles`. The whole file is checked; an error
+    is an :class:`~famsec_core.input_errors.InputFileError` naming the file, the line
+    (edge lists) or the key path (JSON) and the field.
     """
-    where = f"network file {path!r}"
     if path.lower().endswith(".json"):
-        text = _read_text(path)
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{where} is not valid JSON: {exc}") from None
-        return _from_json(data, where)
-    g = _graph_from_edges(_read_edge_list(path), None, where)
-    check_graph(g, where)
+        return _from_json(load_json(_read_text(path), path, "a network JSON object"), path)
+    g = _graph_from_edges(_read_edge_list(path), None, path)
+    try:
+        check_graph(g, f"network file {path!r}")
+    except ValueError as exc:
+        raise InputFileError(path, str(exc).split(": ", 1)[-1], expected="an edge list of a "
+                             "connected simple graph on the nodes 1..N") from None
     return Network(g, os.path.abspath(path))
 
 

@@ -159,8 +159,9 @@ def test_bad_input(kw: dict, needle: str) -> None:
 def test_bad_edge_list_file(tmp_path) -> None:
     path = tmp_path / "bad.txt"
     path.write_text("1 2\n2 x\n")
-    with pytest.raises(ParameterError, match="line 2"):
+    with pytest.raises(ParameterError) as err:
         VipEscortTask(network=str(path))
+    assert f"{path}:2: edge: " in str(err.value)
 
 
 def test_bad_action_in_step() -> None:
@@ -196,7 +197,7 @@ def test_non_utf8_network_file_names_the_file_and_the_format(tmp_path, name: str
     with pytest.raises(ParameterError) as err:
         VipEscortTask(network=str(path))
     message = str(err.value)
-    assert repr(str(path)) in message and "not UTF-8 text" in message
+    assert f"{path}: not UTF-8 text" in message
     assert "edge list" in message and "codec" not in message
 
 
