@@ -38,8 +38,10 @@ from typing import Any
 import numpy as np
 
 from .components import Solver, Task
-from .errors import EvidenceError, FamsecError, StoreError
+from .errors import EvidenceError, StoreError
 from .evidence import HistoryEvidence, HistoryRecord
+from .input_errors import InputStoreError
+from .input_json import json_kind
 from .keys import canonical_json
 from .values import RewardDistribution
 
@@ -343,22 +345,65 @@ class HistoryStore:
         if solver_name is not None:
             where.append("solver_name = ?")
             args.append(solver_name)
-        sql = ("SELECT time, task_config, feature_names, features, solver_key, n_outcomes, "
-               "outcomes FROM runs" + (" WHERE " + " AND ".join(where) if where else "")
-               + " ORDER BY id")
+        sql = ("SELECT id, time, task_config, feature_names, features, solver_key, "
+               "n_outcomes, outcomes FROM runs"
+               + (" WHERE " + " AND ".join(where) if where else "") + " ORDER BY id")
         with self._read() as conn:
             rows = conn.execute(sql, args).fetchall()
-        out = []
-        for t, task_cfg, names, feats, skey, n, blob in rows:
+        return tuple(self._record(*row) for row in rows)
+
+    def _record(self, run_id: int, t: Any, task_cfg: Any, names: Any, feats: Any, skey: Any,
+                n: Any, blob: Any) -> HistoryRecord:
+        """One row checked against the schema; an error names the run and the column."""
+        def fail(column: str, problem: str, expected: str) -> InputStoreError:
+            return InputStoreError(self.path, problem, field=f"runs[id={run_id}].{column}",
+                                   expected=expected)
+
+        def parsed(column: str, text: Any, kind: type, expected: str) -> Any:
             try:
-                outcomes = np.frombuffer(blob, dtype="<f8", count=n).astype(float)
-                out.append(HistoryRecord(feature_names=json.loads(names),
-                                         features=json.loads(feats), solver=json.loads(skey),
-                                         outcomes=outcomes, time=t, task=json.loads(task_cfg)))
-            except (ValueError, FamsecError) as exc:
-                raise StoreError(f"history {str(self.path)!r} holds an unreadable record: "
-                                 f"{exc}") from None
-        return tuple(out)
+                value = json.loads(text) if isinstance(text, str) else None
+            except json.JSONDecodeError as exc:
+                raise fail(column, f"not valid JSON ({exc.msg})", expected) from None
+            if not isinstance(value, kind):
+                raise fail(column, "missing" if value is None else
+                           f"got {json_kind(value)}", expected)
+            return value
+
+        task = parsed("task_config", task_cfg, dict, "the task's configuration, a JSON "
+                      "object with a 'name'")
+        solver = parsed("solver_key", skey, dict, "the solver's configuration, a JSON "
+                        "object with a 'name'")
+        for column, config in (("task_config", task), ("solver_key", solver)):
+            if not isinstance(config.get("name"), str):
+                raise fail(column, "has no 'name' string", "a component configuration")
+        feature_names = parsed("feature_names", names, list, "a JSON array of names")
+        features = parsed("features", feats, list, "a JSON array of numbers")
+        if not isinstance(t, (int, float)) or not math.isfinite(t):
+            raise fail("time", f"got {t!r}", "a finite number of seconds")
+        if not isinstance(blob, bytes) or not isinstance(n, int) or n < 1 \
+                or len(blob) != 8 * n:
+            raise fail("outcomes", "not n_outcomes float64 values", "8 * n_outcomes bytes, "
+                       "n_outcomes >= 1")
+        outcomes = np.frombuffer(blob, dtype="<f8")
+        if not np.isfinite(outcomes).all():
+            raise fail("outcomes", f"sample {int(np.argmin(np.isfinite(outcomes)))} is not "
+                       "finite", "finite rewards")
+        if not all(isinstance(v, str) and v for v in feature_names) \
+                or len(set(feature_names)) != len(feature_names):
+            raise fail("feature_names", f"got {json.dumps(feature_names)[:60]}",
+                       "unique non-empty strings")
+        if len(features) != len(feature_names) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                for v in features):
+            raise fail("features", f"got {json.dumps(features)[:60]}",
+                       f"{len(feature_names)} finite numbers, one per feature name")
+        try:
+            return HistoryRecord(feature_names=feature_names, features=features,
+                                 solver=solver, outcomes=outcomes.astype(float), time=t,
+                                 task=task)
+        except (TypeError, ValueError) as exc:
+            raise InputStoreError(self.path, str(exc), field=f"runs[id={run_id}]",
+                                  expected="a record famsec wrote") from None
 
     def evidence(self, task: Task, solver: Solver | None = None, *,
                  same_task_name: bool = True) -> HistoryEvidence:

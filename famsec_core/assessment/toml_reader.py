@@ -60,6 +60,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ParameterError
+from ..input_errors import InputParameterError
 from ..params import suggest
 from ..values import FACTOR_KINDS, RewardRange
 from .declaration import (
@@ -92,18 +93,25 @@ EVIDENCE_SOURCES: Mapping[str, Mapping[str, type]] = {
 }
 
 
-class AssessmentFileError(ParameterError):
+class AssessmentFileError(InputParameterError):
     """A value in an assessment file is missing, of the wrong type or not allowed.
 
     ``source`` is the file (or ``<string>``), ``key`` the key path of the value and
-    ``detail`` what is wrong with it (the message without source and key).
+    ``detail`` what is wrong with it (the message without source and key); as an
+    :class:`~famsec_core.input_errors.InputFileError` its ``path`` is the source, its
+    ``field`` the key path (None for the file as a whole) and its ``line`` the line of
+    a TOML syntax error.
     """
 
-    def __init__(self, source: str, key: str, message: str) -> None:
+    def __init__(self, source: str, key: str, message: str, line: int | None = None
+                 ) -> None:
         self.source = source
         self.key = key
         self.detail = message
-        super().__init__(f"{source}: {key}: {message}" if key else f"{source}: {message}")
+        super().__init__(source, message, field=key or None, line=line)
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (AssessmentFileError, (self.source, self.key, self.detail, self.line))
 
 
 class _Reader:
@@ -344,7 +352,8 @@ def loads(text: str, *, source: str = "<string>",
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise AssessmentFileError(source, "", f"not valid TOML: {exc}") from None
+        line = getattr(exc, "lineno", None)  # Python 3.14 has it; 3.11 says it in the text
+        raise AssessmentFileError(source, "", f"not valid TOML: {exc}", line) from None
     return _assessment(doc, _Reader(source, Path(base) if base is not None else Path.cwd()))
 
 

@@ -6,7 +6,8 @@ import os
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from ..errors import StoreError
+from ..errors import StoreError, UnknownComponentError
+from ..input_errors import InputStoreError
 from .model_file import read_model_file
 from .template import SurrogateTemplate
 
@@ -22,7 +23,10 @@ def load_surrogate(path: str | os.PathLike[str], expect_features: Sequence[str] 
     from ..plugins import get_registry
 
     model = read_model_file(path)
-    cls = (registry or get_registry()).get("surrogate", model.surrogate)
+    try:
+        cls = (registry or get_registry()).get("surrogate", model.surrogate)
+    except UnknownComponentError as exc:
+        raise InputStoreError(path, str(exc), field="content.surrogate") from None
     if not issubclass(cls, SurrogateTemplate):
         raise StoreError(f"surrogate {model.surrogate!r} does not use the famsec model file "
                          "format; load it with its own class")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -14,10 +15,13 @@ import attrs
 
 from ..atomic_files import atomic_write_text
 from ..errors import StoreError
+from ..input_errors import InputStoreError
+from ..input_json import json_kind
 from ..keys import canonical_json
 from .metadata import SurrogateMetadata
 
-__all__ = ["FORMAT", "FORMAT_VERSION", "ModelFile", "write_model_file", "read_model_file"]
+__all__ = ["FORMAT", "FORMAT_VERSION", "CONTENT_KEYS", "ModelFile", "write_model_file",
+           "read_model_file"]
 
 #: The ``format`` tag of every surrogate model file.
 FORMAT = "famsec-surrogate"
@@ -83,9 +87,70 @@ def read_model_file(path: str | os.PathLike[str]) -> ModelFile:
     if digest != doc.get("sha256"):
         raise StoreError(f"{str(p)!r} has been modified since it was written (its sha256 "
                          "does not match its content); refusing to load it")
+    return _checked_content(p, content)
+
+
+#: The keys of a model file's ``content`` and the JSON type of each.
+CONTENT_KEYS: Mapping[str, type] = {"surrogate": str, "surrogate_version": str,
+                                    "params": dict, "metadata": dict, "scalers": dict,
+                                    "payload": dict}
+_KIND = {str: "a string", dict: "an object", list: "an array"}
+
+
+def _fail(path: Path, field: str, problem: str, expected: str) -> InputStoreError:
+    return InputStoreError(path, problem, field=field, expected=f"{expected} (refit the "
+                           "surrogate with famsec surrogate fit)")
+
+
+def _checked_content(p: Path, content: Any) -> ModelFile:
+    """The content checked whole against its schema (a file can pass its checksum and
+    still not be a model: the checksum is recomputed by whoever edits it)."""
+    if not isinstance(content, dict):
+        raise _fail(p, "content", f"got {json_kind(content)}", "an object")
+    for key in content:
+        if key not in CONTENT_KEYS:
+            raise _fail(p, f"content.{key}", "unknown key", f"one of {', '.join(CONTENT_KEYS)}")
+    for key, kind in CONTENT_KEYS.items():
+        if key not in content:
+            raise _fail(p, f"content.{key}", "missing", _KIND[kind])
+        if not isinstance(content[key], kind):
+            raise _fail(p, f"content.{key}", f"got {json_kind(content[key])}", _KIND[kind])
+    meta = content["metadata"]
+    for key, kind in _METADATA_TYPES.items():
+        value = meta.get(key)
+        if not isinstance(value, kind) or isinstance(value, bool):
+            raise _fail(p, f"content.metadata.{key}", "missing" if value is None else
+                        f"got {json_kind(value)}", _KIND.get(kind, "a number"))
+    names = meta["feature_names"]
+    for key in ("feature_low", "feature_high"):
+        values = meta[key]
+        if len(values) != len(names) or not all(_finite(v) for v in values):
+            raise _fail(p, f"content.metadata.{key}", f"{len(values)} values for "
+                        f"{len(names)} feature names", "one finite number per feature")
+    for key in ("mean_range", "std_range"):
+        if len(meta[key]) != 2 or not all(_finite(v) for v in meta[key]):
+            raise _fail(p, f"content.metadata.{key}", f"got {meta[key]!r}"[:60],
+                        "[low, high], two finite numbers")
+    rr = meta.get("reward_range")
+    if rr is not None and not (isinstance(rr, dict) and _finite(rr.get("low"))
+                               and _finite(rr.get("high"))):
+        raise _fail(p, "content.metadata.reward_range", f"got {rr!r}"[:60],
+                    '{"low": r_L, "high": r_H} (or null)')
     try:
-        return ModelFile(content["surrogate"], str(content["surrogate_version"]),
-                         content["params"], SurrogateMetadata.from_json(content["metadata"]),
-                         content["scalers"], content["payload"])
+        metadata = SurrogateMetadata.from_json(meta)
     except (KeyError, TypeError, ValueError) as exc:
-        raise StoreError(f"{str(p)!r} is missing part of a surrogate model ({exc})") from None
+        raise _fail(p, "content.metadata", f"{type(exc).__name__}: {exc}",
+                    "the metadata famsec surrogate fit writes") from None
+    return ModelFile(content["surrogate"], content["surrogate_version"], content["params"],
+                     metadata, content["scalers"], content["payload"])
+
+
+#: The metadata keys every model file has, and their JSON types.
+_METADATA_TYPES: Mapping[str, type] = {"feature_names": list, "feature_low": list,
+                                       "feature_high": list, "n_train": int,
+                                       "mean_range": list, "std_range": list}
+
+
+def _finite(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) \
+        and math.isfinite(value)

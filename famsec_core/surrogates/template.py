@@ -21,6 +21,7 @@ import numpy as np
 
 from ..components import Features, Surrogate, SurrogatePrediction
 from ..errors import EvidenceError, FamsecError, StoreError
+from ..input_errors import InputStoreError
 from ..keys import canonical_json
 from ..params import Param, ParamSpec
 from .domain import FeatureDomain
@@ -171,16 +172,19 @@ class SurrogateTemplate(Surrogate):
         if expect_features is not None:
             check_feature_names(expect_features, model.metadata.feature_names,
                                 what=f"surrogate file {where}")
-        obj = cls(**model.params)
+        try:
+            obj = cls(**model.params)
+        except FamsecError as exc:
+            raise InputStoreError(path, f"{exc} (refit the surrogate)",
+                                  field="content.params") from None
         try:
             obj._restore(model.metadata, model.scalers, model.payload)
             obj._probe()
-        except FamsecError:
-            raise
         except Exception as exc:  # a payload that passed its checksum but is not a model
-            raise StoreError(f"{where} holds a damaged {cls.name!r} model: its payload does "
-                             f"not rebuild or predict ({type(exc).__name__}: {exc}); refit "
-                             "it") from None
+            raise InputStoreError(path, f"a damaged {cls.name!r} model: its payload does not "
+                                  f"rebuild or predict ({type(exc).__name__}: {exc})",
+                                  field="content.payload", expected="the payload famsec "
+                                  "surrogate fit writes (refit it)") from None
         return obj
 
     def _probe(self) -> None:
