@@ -99,6 +99,7 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
     (d / "truncated.npz").write_bytes(raw[: len(raw) // 2])
     (d / "link.txt").symlink_to(d / "r.txt")
     _model_files(d)
+    _schema_files(d)
     return d
 
 
@@ -418,6 +419,208 @@ CASES += [
 ]
 
 
+# -- input file schemas: each bad value named by file, line (or key path) and field -----------
+#
+# (id, file name, content, command with {f} for the file, what the one error line names:
+# {f} then ":LINE: FIELD" or ": FIELD"). Text files here; the binary ones (datasets,
+# histories, model files) are made by _schema_files.
+
+_OBS = '{"state": [1, 4], "action": 0, "next_state": [2, 5]}'
+_NET = "solve " + VI + " -t network={f}"
+SCHEMA_TEXT = [
+    # reward files (CSV, JSON, one number per line): factor x_O / x_Q
+    ("csv-header-twice", "twice.csv", "reward,reward\n1,2\n3,4\n", "factor x_O --samples {f}",
+     "{f}:1"),
+    ("csv-empty-reward", "emptycell.csv", "episode,reward\n0,\n1,2\n",
+     "factor x_O --samples {f}", "{f}:2: reward"),
+    ("csv-word-reward", "word.csv", "episode,reward\n0,1\n1,two\n",
+     "factor x_O --samples {f}", "{f}:3: reward"),
+    ("csv-ragged-row", "ragged2.csv", "episode,reward\n0,1\n1,2,9\n",
+     "factor x_Q --trusted {f} --candidate {d}/r.txt", "{f}:3"),
+    ("lines-two-numbers", "two.txt", "1\n2 3\n", "factor x_O --samples {f}", "{f}:2"),
+    ("lines-nan", "nan2.txt", "# rewards\n1\n\nnan\n", "factor x_O --samples {f}", "{f}:4"),
+    ("json-string-number", "strnum.json", '["1", "2", "3"]', "factor x_O --samples {f}",
+     "{f}: [0]"),
+    ("json-boolean", "bool.json", '{"samples": [1, true]}', "factor x_O --samples {f}",
+     "{f}: samples[1]"),
+    ("json-nested", "nested.json", '{"samples": [[1, 2]]}', "factor x_O --samples {f}",
+     "{f}: samples[0]"),
+    ("json-infinity", "infinity.json", '{"samples": [1, Infinity]}',
+     "factor x_O --samples {f}", "{f}: samples[1]"),
+    ("json-key-twice", "dupkey.json", '{"samples": [1, 2], "samples": [3, 4, 5]}',
+     "factor x_O --samples {f}", "{f}: samples"),
+    ("json-samples-cut", "cut.json", '{"n": 5, "samples": [1, 2, 3]}',
+     "factor x_O --samples {f}", "{f}: n"),
+    ("json-episodes-cut", "cut2.json", '{"episodes": 4, "samples": [1, 2, 3]}',
+     "factor x_Q --trusted {d}/r.txt --candidate {f}", "{f}: episodes"),
+    ("json-sample-edited", "edited.json", '{"n": 3, "mean": 2.0, "samples": [1, 2, 30]}',
+     "factor x_O --samples {f}", "{f}: mean"),
+    ("json-max-edited", "edited2.json", '{"max": 3, "samples": [1, 2, 30]}',
+     "factor x_O --samples {f}", "{f}: max"),
+    ("json-no-samples", "nosamples.json", '{"mean": 1}', "factor x_O --samples {f}",
+     "{f}: samples"),
+    ("json-syntax-line", "syntax.json", '{"samples": [1,\n 2,,\n 3]}',
+     "factor x_O --samples {f}", "{f}:2"),
+    # observed transitions (JSON Lines): factor x_M and the mission
+    ("obs-key-twice", "obs-dup.jsonl", _OBS + '\n{"state": [1, 4], "state": [2, 5], '
+     '"action": 0, "next_state": [2, 5]}\n', "factor x_M --task vip-escort --observations {f}",
+     "{f}:2: state"),
+    ("obs-state-item", "obs-item.jsonl", '{"state": [1, 4.5], "action": 0, '
+     '"next_state": [2, 5]}\n', "factor x_M --task vip-escort --observations {f}",
+     "{f}:1: state[1]"),
+    ("obs-nan", "obs-nan.jsonl", '{"state": [NaN, 4], "action": 0, "next_state": [2, 5]}\n',
+     "factor x_M --task vip-escort --observations {f}", "{f}:1: state[0]"),
+    ("obs-missing-key", "obs-miss.jsonl", _OBS + "\n" + _OBS + '\n{"state": [1, 4], '
+     '"action": 0}\n', "factor x_M --task vip-escort --observations {f}", "{f}:3: next_state"),
+    ("obs-action-type", "obs-act.jsonl", '{"state": [1, 4], "action": "up", '
+     '"next_state": [2, 5]}\n', "factor x_M --task vip-escort --observations {f}",
+     "{f}:1: action"),
+    ("obs-not-an-object", "obs-arr.jsonl", _OBS + "\n[1, 2, 3]\n",
+     "factor x_M --task vip-escort --observations {f}", "{f}:2"),
+    ("obs-action-out-of-range", "obs-range.jsonl", _OBS + '\n{"state": [1, 4], "action": 9, '
+     '"next_state": [2, 5]}\n', "factor x_M --task vip-escort --observations {f}",
+     "{f}:2: action"),
+    ("obs-next-state-unknown", "obs-next.jsonl", '{"state": [1, 4], "action": 0, '
+     '"next_state": [99, 5]}\n', "factor x_M --task vip-escort --observations {f}",
+     "{f}:1: next_state"),
+    ("mission-obs-state-item", "obs-item2.jsonl", '{"state": [1, "x"], "action": 0, '
+     '"next_state": [2, 5]}\n' * 2, "mission --solver value-iteration --episodes 2 "
+     "--no-store --observations {f}", "{f}:1: state"),
+    # road networks (edge list, JSON): the vip-escort task's network parameter
+    ("edges-float-id", "edges-float.txt", "1.0 2\n2 3\n", _NET, "{f}:1: edge"),
+    ("edges-self-loop", "edges-loop.txt", "1 2\n# comment\n2 2\n", _NET, "{f}:3: edge"),
+    ("edges-zero-id", "edges-zero.txt", "0 1\n1 2\n", _NET, "{f}:1: edge"),
+    ("net-n-nodes-string", "net-n.json", '{"n_nodes": "3", "edges": [[1, 2], [2, 3]]}', _NET,
+     "{f}: n_nodes"),
+    ("net-edge-not-a-pair", "net-e1.json", '{"edges": [[1, 2], 3]}', _NET, "{f}: edges[1]"),
+    ("net-edge-float", "net-e2.json", '{"edges": [[1.5, 2], [2, 3]]}', _NET, "{f}: edges[0]"),
+    ("net-edge-string", "net-e3.json", '{"edges": [["a", 2], [2, 3]]}', _NET,
+     "{f}: edges[0]"),
+    ("net-unknown-key", "net-k.json", '{"edges": [[1, 2], [2, 3]], "exits": 3}', _NET,
+     "{f}: exits"),
+    ("net-positions", "net-p.json", '{"edges": [[1, 2], [2, 3]], "positions": {"2": "x"}}',
+     _NET, "{f}: positions.2"),
+    ("net-key-twice", "net-d.json", '{"edges": [[1, 2]], "edges": [[1, 2], [2, 3]]}', _NET,
+     "{f}: edges"),
+    ("net-not-an-object", "net-a.json", '[[1, 2], [2, 3]]', _NET, "{f}"),
+    # assessment files (TOML)
+    ("toml-candidate-solver", "c.toml", _TOML + '[[candidates]]\nsolver = 5\n', "run {f}",
+     "{f}: candidates[1].solver"),
+    ("toml-episodes-float", "e.toml", _TOML.replace("episodes = 5", "episodes = 5.5"),
+     "run {f}", "{f}: episodes"),
+    ("toml-observations-inside", "obs.toml", _TOML + '[evidence.x_M]\nsource = '
+     '"observations-file"\npath = "obs-item.jsonl"\n', "run {f} --no-store",
+     "obs-item.jsonl:1: state[1]"),
+]
+SCHEMA_BINARY = [  # (id, file made by _schema_files, command, names)
+    ("dataset-nan-sample", "ds-nan.npz", "surrogate fit --surrogate gp --dataset {f} --out "
+     "{d}/fit.json", "{f}: samples[0, 0]"),
+    ("dataset-seeds-cut", "ds-seeds.npz", "surrogate fit --surrogate gp --dataset {f} --out "
+     "{d}/fit.json", "{f}: seeds"),
+    ("dataset-task-not-an-object", "ds-task.npz", "surrogate fit --surrogate gp --dataset {f} "
+     "--out {d}/fit.json", "{f}: metadata.task"),
+    ("dataset-mean-edited", "ds-mean.npz", "surrogate fit --surrogate gp --dataset {f} --out "
+     "{d}/fit.json", "{f}: mean[1]"),
+    ("dataset-counts", "ds-counts.npz", "surrogate fit --surrogate gp --dataset {f} --out "
+     "{d}/fit.json", "{f}: outcome_counts[0]"),
+    ("dataset-axis", "ds-axis.npz", "surrogate fit --surrogate gp --dataset {f} --out "
+     "{d}/fit.json", "{f}: metadata.axes[0]"),
+    ("model-params", "m-param.json", "surrogate show {f}", "{f}: content.params"),
+    ("model-metadata-lengths", "m-names.json", "surrogate show {f}",
+     "{f}: content.metadata.feature_low"),
+    ("model-reward-range", "m-rr.json", "surrogate show {f}",
+     "{f}: content.metadata.reward_range"),
+    ("model-unknown-surrogate", "m-surr.json", "surrogate show {f}", "{f}: content.surrogate"),
+    ("model-unknown-key", "m-key.json", "surrogate show {f}", "{f}: content.extra"),
+    ("assess-model-params", "m-param.json", ASSESS.replace("{d}/model.json", "{f}"),
+     "{f}: content.params"),
+    ("history-features-json", "h-feat.db", "factor x_P --history {f} --task vip-escort",
+     "{f}: runs[id=2].features"),
+    ("history-features-length", "h-featlen.db", "factor x_P --history {f} --task vip-escort",
+     "{f}: runs[id=2].features"),
+    ("history-task-config", "h-task.db", "factor x_P --history {f} --task vip-escort",
+     "{f}: runs[id=2].task_config"),
+    ("history-solver-config", "h-solver.db", "factor x_P --history {f} --task vip-escort",
+     "{f}: runs[id=1].solver_key"),
+    ("history-outcomes", "h-nan.db", "factor x_P --history {f} --task vip-escort",
+     "{f}: runs[id=2].outcomes"),
+    ("mission-history-row", "h-task.db", "mission --solver value-iteration --episodes 2 "
+     "--no-store --history {f}", "{f}: runs[id=2].task_config"),
+]
+for _id, _name, _content, _argv, _names in SCHEMA_TEXT:
+    CASES.append(case(f"schema-{_id}", _argv.replace("{f}", "{d}/" + _name), 2, FamsecError,
+                      _names.replace("{f}", "{d}/" + _name)))
+for _id, _name, _argv, _names in SCHEMA_BINARY:
+    CASES.append(case(f"schema-{_id}", _argv.replace("{f}", "{d}/" + _name), 2, FamsecError,
+                      _names.replace("{f}", "{d}/" + _name)))
+
+
+def _schema_files(d: Path) -> None:
+    """The files of SCHEMA_TEXT and SCHEMA_BINARY: damaged copies of real ones."""
+    import shutil
+    import sqlite3
+
+    from famsec_core.datasets import build_dataset
+    from famsec_core.history import HistoryStore
+    from famsec_core.surrogates.model_file import _hashed_text
+
+    for _, name, content, _, _ in SCHEMA_TEXT:
+        (d / name).write_text(content, encoding="utf-8")
+    ds = build_dataset("vip-escort", "value-iteration", ["p_trans=0.6:0.9"], points=2,
+                       episodes=3, seed=0)
+    ds.save(d / "ds.npz")
+    with np.load(d / "ds.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = json.loads(str(arrays["metadata"]))
+
+    def dataset(name: str, **changes: Any) -> None:
+        np.savez(d / name, **{**arrays, **changes})
+
+    nan = arrays["samples"].copy()
+    nan[0, 0] = np.nan
+    dataset("ds-nan.npz", samples=nan)
+    dataset("ds-seeds.npz", seeds=arrays["seeds"][:1])
+    dataset("ds-task.npz", metadata=np.array(json.dumps({**meta, "task": "x"})))
+    dataset("ds-mean.npz", mean=arrays["mean"] + np.array([0.0, 1.0]))
+    dataset("ds-counts.npz", outcome_counts=arrays["outcome_counts"] + 1)
+    dataset("ds-axis.npz", metadata=np.array(json.dumps({**meta, "axes": [{"name": "p"}]})))
+    doc = json.loads((d / "model.json").read_text())
+
+    def model(name: str, change: Any) -> None:
+        damaged = json.loads(json.dumps(doc))
+        change(damaged["content"])
+        damaged["sha256"] = hashlib.sha256(
+            _hashed_text(damaged["content"]).encode("ascii")).hexdigest()
+        (d / name).write_text(json.dumps(damaged))
+
+    model("m-param.json", lambda c: c["params"].update(bogus=1))
+    model("m-names.json", lambda c: c["metadata"].update(feature_names=["a"]))
+    model("m-rr.json", lambda c: c["metadata"].update(reward_range="x"))
+    model("m-surr.json", lambda c: c.update(surrogate="nope"))
+    model("m-key.json", lambda c: c.update(extra=1))
+    task = fc.create("task", "vip-escort")
+    feats = task.features()
+    with HistoryStore(d / "h.db") as store:
+        for i in range(2):
+            store.append(fc.HistoryRecord(feature_names=feats.names, features=feats.values,
+                                          solver={"name": "value-iteration", "params": {}},
+                                          outcomes=np.array([1.0, 2.0 + i]),
+                                          task=task.config()))
+    for name, sql, args in (
+            ("h-feat.db", "UPDATE runs SET features = '[1, 2' WHERE id = 2", ()),
+            ("h-featlen.db", "UPDATE runs SET features = '[1]' WHERE id = 2", ()),
+            ("h-task.db", "UPDATE runs SET task_config = '3' WHERE id = 2", ()),
+            ("h-solver.db", "UPDATE runs SET solver_key = '[]' WHERE id = 1", ()),
+            ("h-nan.db", "UPDATE runs SET outcomes = ? WHERE id = 2",
+             (np.array([np.nan, 1.0]).tobytes(),))):
+        shutil.copy(d / "h.db", d / name)
+        conn = sqlite3.connect(d / name)
+        conn.execute("DROP TRIGGER runs_append_only_update")  # hand-edited, as a user could
+        conn.execute(sql, args)
+        conn.commit()
+        conn.close()
+
+
 # -- running a case ------------------------------------------------------------------------------
 
 @pytest.fixture()
@@ -689,3 +892,21 @@ def test_die_with_parent_uses_the_kernel_on_linux() -> None:
     expected = "prctl" if sys.platform.startswith("linux") else "watchdog"
     assert out.stdout.strip() == expected, out.stderr
     assert callable(die_with_parent)
+
+
+# -- the one form of an input-file error ---------------------------------------------------------
+
+def test_input_file_error_has_one_form_and_pickles() -> None:
+    import pickle
+
+    from famsec_core.input_errors import InputEvidenceError, InputFileError, place
+
+    err = InputEvidenceError("a.csv", "'x' is not a number", line=3, field="reward",
+                             expected="a finite number")
+    assert str(err) == "a.csv:3: reward: 'x' is not a number; expected a finite number"
+    assert isinstance(err, EvidenceError) and isinstance(err, InputFileError)
+    back = pickle.loads(pickle.dumps(err))
+    assert type(back) is InputEvidenceError and str(back) == str(err)
+    assert (back.path, back.line, back.field) == ("a.csv", 3, "reward")
+    assert place("m.json", field="content.params") == "m.json: content.params"
+    assert str(InputFileError("n.txt", "holds no edges")) == "n.txt: holds no edges"

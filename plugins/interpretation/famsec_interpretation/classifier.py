@@ -22,6 +22,7 @@ import attrs
 import numpy as np
 
 from famsec_core import ParameterError
+from famsec_core.input_errors import InputParameterError
 
 from .text import normalise, words
 from .weights import FittedWeights
@@ -47,23 +48,30 @@ class PhraseSet:
 
 
 def _parse(text: str, source: str) -> PhraseSet:
+    """The phrase set in ``text`` (file ``source``), checked whole; an error is an
+    InputParameterError naming the file, the line and the field."""
     reader = csv.reader(io.StringIO(text))
     header = next(reader, None)
     if header is None or [h.strip() for h in header] != ["profile", "phrase"]:
-        raise ParameterError(f"phrase set {source}: the first line must be 'profile,phrase'")
+        raise InputParameterError(source, f"got {','.join(header or [])!r}", line=1,
+                                  expected="the header line 'profile,phrase'")
     phrases, labels = [], []
     for lineno, row in enumerate(reader, start=2):
         if not row or not "".join(row).strip():
             continue
-        if len(row) != 2 or not row[0].strip() or not normalise(row[1]):
-            raise ParameterError(f"phrase set {source}:{lineno}: expected 'profile,phrase', "
-                                 f"got {','.join(row)!r}")
+        if len(row) != 2:
+            raise InputParameterError(source, f"{len(row)} cells ({','.join(row)!r})",
+                                      line=lineno, expected="2 cells: profile,phrase")
+        for field, value in (("profile", row[0].strip()), ("phrase", normalise(row[1]))):
+            if not value:
+                raise InputParameterError(source, "empty", line=lineno, field=field,
+                                          expected="a non-empty " + field)
         labels.append(row[0].strip())
         phrases.append(normalise(row[1]))
     counts = {lab: labels.count(lab) for lab in set(labels)}
     if len(counts) < 2 or min(counts.values()) < 5:
-        raise ParameterError(f"phrase set {source}: needs at least 2 profiles with 5 phrases "
-                             f"each; has {counts}")
+        raise InputParameterError(source, f"profiles with phrase counts {counts}",
+                                  expected="at least 2 profiles with 5 phrases each")
     return PhraseSet(tuple(phrases), tuple(labels), source,
                      hashlib.sha256(text.encode()).hexdigest())
 
@@ -74,10 +82,15 @@ def load_phrases(path: str | None = None) -> PhraseSet:
         ref = resources.files("famsec_interpretation").joinpath(PHRASES_FILE)
         return _parse(ref.read_text(encoding="utf-8"), f"famsec_interpretation/{PHRASES_FILE}")
     try:
-        with open(path, encoding="utf-8") as fh:
-            text = fh.read()
+        with open(path, "rb") as fh:
+            raw = fh.read()
     except OSError as exc:
         raise ParameterError(f"cannot read phrase set {path!r}: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputParameterError(path, f"not UTF-8 text (byte {exc.start})",
+                                  expected="a CSV file 'profile,phrase'") from None
     return _parse(text, path)
 
 
