@@ -42,6 +42,7 @@ nav:
       - Visual traces with rerun: rerun.md
       - Gymnasium environments: gymnasium.md
       - Reliability and failures: reliability.md
+      - Input file formats: file-formats.md
       - Running on a cluster: distributed.md
       - The documentation site: docs-site.md
   - Built-in components:
