@@ -37,6 +37,7 @@ from .errors import (
     StoreError,
     UnknownComponentError,
     UnsupportedTaskError,
+    WorkerLostError,
 )
 from .evidence import (
     Evidence,
@@ -102,7 +103,7 @@ __all__ = [
     "Interpretation", "InterpretationEvidence",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError", "ConformanceError",
-    "UnsupportedTaskError", "require_support",
+    "UnsupportedTaskError", "WorkerLostError", "require_support",
     "hookimpl", "Registry", "Registrar", "get_registry", "load_registry", "reset_registry",
     "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",

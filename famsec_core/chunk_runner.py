@@ -21,11 +21,14 @@ import multiprocessing
 import os
 import pickle
 import signal
+import sys
 import threading
 import time
 import uuid
+import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
 import attrs
@@ -33,7 +36,7 @@ import attrs
 from . import contracts
 from .components import Policy, Solver, Task
 from .episode_runner import run_python_episodes
-from .errors import EvidenceError, FamsecError, ParameterError
+from .errors import EvidenceError, FamsecError, ParameterError, WorkerLostError
 from .parent_death import die_with_parent
 from .progress import Progress
 from .seeding import EpisodeSeeds
@@ -48,6 +51,8 @@ __all__ = [
     "IN_PROCESS_BELOW_S",
     "CHUNKS_PER_WORKER",
     "START_METHOD_ENV",
+    "POOL_RESTARTS",
+    "WorkerWarning",
 ]
 
 #: Upper bound on the workers ``workers=None`` picks (also bounded by the CPUs).
@@ -59,6 +64,55 @@ IN_PROCESS_BELOW_S = 0.1
 CHUNKS_PER_WORKER = 4
 #: Overrides the start method of local worker processes (fork, forkserver or spawn).
 START_METHOD_ENV = "FAMSEC_START_METHOD"
+
+
+#: How many times a run's local pool is replaced after a worker died, before the run stops.
+POOL_RESTARTS = 1
+
+
+class WorkerWarning(UserWarning):
+    """A local worker process died and its chunks were run again (the result unchanged)."""
+
+
+class _PoolBroke(Exception):
+    """A worker of the pool died; ``how`` says how, in words."""
+
+    def __init__(self, how: str) -> None:
+        super().__init__(how)
+        self.how = how
+
+
+def _death(processes: Sequence[Any]) -> str:
+    """How the first dead worker of a broken pool ended, in words."""
+    for proc in processes:
+        code = getattr(proc, "exitcode", None)
+        if code is not None and code != 0:
+            pid = getattr(proc, "pid", "?")
+            if code < 0:
+                try:
+                    name = signal.Signals(-code).name
+                except ValueError:
+                    name = f"signal {-code}"
+                return f"(pid {pid}) was killed by {name}"
+            return f"(pid {pid}) exited with status {code}"
+    return "died"
+
+
+def _keep_cancelled(future: Future[Any]) -> None:
+    """Let a cancelled future ignore the error a broken pool sets on it.
+
+    Python 3.11's pool, when a worker dies, sets a ``BrokenProcessPool`` on every pending
+    future, and one this process cancelled (a chunk it took back to run itself) raises
+    ``InvalidStateError`` there: the pool's manager thread dies with a traceback on
+    stderr before it stops the other workers and its queue threads, and the thread left
+    behind makes every later pool fall back from ``fork``. Python 3.12 ignores that error
+    itself."""
+    if sys.version_info < (3, 12):
+        setattr(future, "set_exception", _ignore)  # noqa: B010 - an instance attribute
+
+
+def _ignore(*_: Any) -> None:
+    return None
 
 
 # -- worker-side state ---------------------------------------------------------------------
@@ -180,14 +234,14 @@ def _gc_paused() -> Iterator[None]:
             gc.enable()
 
 
-def _worker_init(parent_pid: int) -> None:
+def _worker_init(parent_pid: int | None) -> None:
     """Local workers leave Ctrl-C to the parent, which stops them (no traceback each),
     end at once on SIGTERM (the parent's way of stopping them; the command's own SIGTERM
     handler, inherited by a fork, is undone) and die with the parent (no orphan keeps
     computing after a ``kill -9`` of famsec)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    die_with_parent(parent_pid)
+    die_with_parent(os.getppid() if parent_pid is None else parent_pid)
 
 
 def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, EpisodeTable, str]:
@@ -289,6 +343,7 @@ class _Runner:
                 for (lo, hi), fut in zip(reversed(ranges), reversed(futures), strict=True):
                     harvest([f for f in remaining if f.done()])
                     if fut in remaining and fut.cancel():
+                        _keep_cancelled(fut)
                         remaining.discard(fut)
                         self.local_range(lo, hi)
             harvest(as_completed(remaining))
@@ -298,7 +353,36 @@ class _Runner:
             raise
 
     def pool(self, workers: int, ranges: Sequence[tuple[int, int]]) -> None:
-        """``workers`` processes in all: this one and ``workers - 1`` forked children."""
+        """``workers`` processes in all: this one and ``workers - 1`` forked children.
+
+        A worker that dies (``kill -9``, the kernel's out-of-memory killer) breaks its
+        pool; the chunks not yet returned then run again in a new pool, after one
+        ``famsec: warning:`` line. Every chunk draws from its episodes' own seeds, so the
+        run is the one an undisturbed pool gives. A pool that breaks again
+        (:data:`POOL_RESTARTS` times) stops the run with a :class:`WorkerLostError`.
+        """
+        todo = list(ranges)
+        for restart in range(POOL_RESTARTS + 1):
+            try:
+                self._pool_once(workers, todo)
+                return
+            except _PoolBroke as exc:
+                how = exc.how
+                todo = [(lo, hi) for lo, hi in todo if lo not in self.tables]
+                lost = sum(hi - lo for lo, hi in todo)
+                if restart == POOL_RESTARTS:
+                    raise WorkerLostError(
+                        f"a local worker process {how}, in {POOL_RESTARTS + 1} pools in a "
+                        f"row; the run stopped with {lost} of {self.episodes} episodes not "
+                        "simulated and nothing of it stored (runs finished before it are "
+                        "in the result store: a rerun resumes there); ask for fewer "
+                        "--workers or episodes if memory is short") from None
+                warnings.warn(f"a local worker process {how}; running the {len(todo)} "
+                              f"chunk(s) it left ({lost} episodes) again in a new pool (the "
+                              "same seeds: the result is unchanged)", WorkerWarning,
+                              stacklevel=2)
+
+    def _pool_once(self, workers: int, ranges: Sequence[tuple[int, int]]) -> None:
         method = start_method()
         job = self.job
         if method == "fork":
@@ -306,9 +390,11 @@ class _Runner:
         else:
             job = attrs.evolve(job, components=pickle.dumps((self.local.task,
                                                              self.local.solver)))
+        # A forkserver's children are the server's: they die with it, and it with famsec.
+        parent = None if method == "forkserver" else os.getpid()
         pool = ProcessPoolExecutor(max_workers=workers - 1,
                                    mp_context=multiprocessing.get_context(method),
-                                   initializer=_worker_init, initargs=(os.getpid(),))
+                                   initializer=_worker_init, initargs=(parent,))
         self.workers_used, self.method = workers, method
         # Objects alive now are left out of garbage collection while the children run:
         # a collector pass in a forked child would write to every page it inherited
@@ -316,12 +402,15 @@ class _Runner:
         gc.freeze()
         try:
             self.submit_all(pool, job, ranges, steal=True)
-        except BaseException:
+        except BaseException as exc:
+            processes = list((getattr(pool, "_processes", None) or {}).values())
             # Stop the other chunks now, and join the pool's threads, so this process
             # is single-threaded again (and can fork) when the error reaches the caller.
-            for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            for proc in processes:
                 proc.terminate()
             pool.shutdown(wait=True, cancel_futures=True)
+            if isinstance(exc, BrokenProcessPool):
+                raise _PoolBroke(_death(processes)) from None
             raise
         finally:
             gc.unfreeze()

@@ -13,6 +13,7 @@ __all__ = [
     "DuplicateComponentError",
     "PluginError",
     "StoreError",
+    "WorkerLostError",
     "ConformanceError",
 ]
 
@@ -62,6 +63,11 @@ class PluginError(FamsecError):
 
 class StoreError(FamsecError):
     """The result store or a history file is unusable (corrupt, newer schema, ...)."""
+
+
+class WorkerLostError(FamsecError):
+    """Local worker processes kept dying (killed, or out of memory) and the run stopped;
+    nothing of it was stored. The CLI exits with status 2, as for other resource limits."""
 
 
 class ConformanceError(AssertionError):

@@ -894,6 +894,132 @@ def test_die_with_parent_uses_the_kernel_on_linux() -> None:
     assert callable(die_with_parent)
 
 
+# -- a local worker killed under its run -------------------------------------------------------
+
+_RUN = ["simulate", "--task", "vip-escort", "--solver", "value-iteration", "--episodes",
+        "2000000", "--seed", "1", "--workers", "2", "--json"]
+
+
+def _famsec(argv: list[str], store: Path, kills: int = 0, delay: float = 0.5
+            ) -> tuple[int, str, str, list[int]]:
+    """Run famsec; ``kills`` times, kill -9 a worker process once it has run ``delay`` s."""
+    famsec = Path(sys.executable).with_name("famsec")
+    proc = subprocess.Popen([str(famsec), *argv], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env={**os.environ, "FAMSEC_STORE": str(store)})
+    killed: list[int] = []
+    deadline = time.monotonic() + 240
+    while len(killed) < kills and proc.poll() is None and time.monotonic() < deadline:
+        kids = [k for k in _children(proc.pid) if _alive(k) and k not in killed]
+        if kids:
+            time.sleep(delay)
+            if proc.poll() is None and _alive(kids[0]):
+                os.kill(kids[0], signal.SIGKILL)
+                killed.append(kids[0])
+        time.sleep(0.05)
+    out, err = proc.communicate(timeout=600)
+    return proc.returncode, out.decode(), err.decode(), killed
+
+
+@pytest.fixture(scope="module")
+def undisturbed(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """The run of _RUN with no worker killed."""
+    status, out, err, _ = _famsec([*_RUN, "--no-store"], tmp_path_factory.mktemp("st"))
+    assert status == 0, err
+    return dict(json.loads(out))
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="uses /proc and ps")
+def test_a_killed_local_worker_is_replaced_and_the_run_is_unchanged(
+        tmp_path: Path, undisturbed: dict[str, Any]) -> None:
+    status, out, err, killed = _famsec([*_RUN, "--no-store"], tmp_path, kills=1)
+    assert len(killed) == 1 and status == 0, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("famsec: warning: a local worker process "
+                                                   f"(pid {killed[0]}) was killed by "
+                                                   "SIGKILL"), err
+    assert json.loads(out)["samples"] == undisturbed["samples"]  # the same numbers
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="uses /proc and ps")
+def test_workers_killed_in_every_pool_stop_the_run_and_a_rerun_resumes(
+        tmp_path: Path, undisturbed: dict[str, Any]) -> None:
+    store, result = tmp_path / "store", tmp_path / "out" / "run.json"
+    result.parent.mkdir()
+    argv = [*_RUN, "--store", str(store), "--out", str(result)]
+    status, _, err, killed = _famsec(argv, tmp_path, kills=2)
+    assert len(killed) == 2, err
+    lines = err.strip().splitlines()
+    assert status == 2 and lines[-1].startswith("famsec: error: a local worker process"), err
+    assert f"(pid {killed[1]}) was killed by SIGKILL" in lines[-1]
+    assert len([x for x in lines if x.startswith("famsec: error:")]) == 1
+    assert all(x.startswith("famsec: warning:") for x in lines[:-1]), err
+    # nothing half-written: no output, no stored entry, no temporary file anywhere
+    assert not result.exists() and not list(tmp_path.rglob("*.tmp"))
+    assert not (store / "distributions").exists() or not [
+        p for p in (store / "distributions").rglob("*") if p.is_file()]
+    status, out, err, _ = _famsec(argv, tmp_path)  # the rerun
+    assert status == 0, err
+    assert json.loads(out)["samples"] == undisturbed["samples"]
+    assert json.loads(result.read_text())["samples"] == undisturbed["samples"]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="uses /proc and ps")
+def test_reproduce_with_a_killed_worker_gives_the_undisturbed_results(tmp_path: Path
+                                                                     ) -> None:
+    """Each setting of a sweep runs on its own short-lived pool, so a kill can land on a
+    pool whose chunks have all returned (nothing lost, nothing said): the attempt is
+    repeated, each in a fresh store, until a kill broke a pool (at most 5 attempts)."""
+    def reproduce(name: str, kills: int) -> tuple[int, str, list[int], Path]:
+        out = tmp_path / name
+        status, _, err, killed = _famsec(["reproduce", "1", "--preset", "quick",
+                                          "--workers", "2", "--quiet", "--out", str(out),
+                                          "--store", str(tmp_path / f"{name}-store")],
+                                         tmp_path, kills=kills, delay=0.0)
+        return status, err, killed, out
+
+    def files(out: Path) -> dict[str, str]:
+        return {f: (out / "experiment-1" / f).read_text()
+                for f in ("results.csv", "samples.csv")}
+
+    status, err, _, out = reproduce("clean", 0)
+    assert status == 0, err
+    clean = files(out)
+    for attempt in range(5):
+        status, err, killed, out = reproduce(f"killed-{attempt}", 1)
+        assert killed, "no worker process seen"
+        lines = err.strip().splitlines()
+        if status == 2:  # a setting lost both its pools: one line, and a rerun resumes
+            assert len(lines) == 2 and lines[-1].startswith("famsec: error: a local worker "
+                                                            "process"), err
+            status, err, _, out = reproduce(f"killed-{attempt}", 0)
+        assert status == 0, err
+        assert files(out) == clean  # the results of the undisturbed sweep
+        if lines:
+            assert lines[0].startswith("famsec: warning: a local worker process"), err
+            return
+    pytest.fail("no kill broke a pool in 5 attempts")
+
+
+@pytest.mark.parametrize("method", ["fork", "forkserver", "spawn"])
+def test_every_start_method_runs_its_workers(method: str, monkeypatch: pytest.MonkeyPatch
+                                             ) -> None:
+    """A forkserver's workers are the server's children: they die with the server (which
+    dies with famsec), where they once exited at start for not being famsec's."""
+    import multiprocessing
+
+    if method not in multiprocessing.get_all_start_methods():
+        pytest.skip(f"no {method} here")
+    task = fc.create("task", "vip-escort")
+    solver = fc.create("solver", "value-iteration")
+    one = fc.simulate(task, solver, episodes=400, seed=5, workers=1)
+    monkeypatch.setenv("FAMSEC_START_METHOD", method)
+    two = fc.simulate(task, solver, episodes=400, seed=5, workers=2)
+    assert two.provenance["start_method"] == method
+    assert np.array_equal(one.samples, two.samples)
+
 # -- the one form of an input-file error ---------------------------------------------------------
 
 def test_input_file_error_has_one_form_and_pickles() -> None:

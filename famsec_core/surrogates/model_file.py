@@ -94,7 +94,7 @@ def read_model_file(path: str | os.PathLike[str]) -> ModelFile:
 CONTENT_KEYS: Mapping[str, type] = {"surrogate": str, "surrogate_version": str,
                                     "params": dict, "metadata": dict, "scalers": dict,
                                     "payload": dict}
-_KIND = {str: "a string", dict: "an object", list: "an array"}
+_KIND: dict[type, str] = {str: "a string", dict: "an object", list: "an array"}
 
 
 def _fail(path: Path, field: str, problem: str, expected: str) -> InputStoreError:
