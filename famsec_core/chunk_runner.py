@@ -52,6 +52,7 @@ __all__ = [
     "CHUNKS_PER_WORKER",
     "START_METHOD_ENV",
     "POOL_RESTARTS",
+    "MAX_CHUNK_EPISODES",
     "WorkerWarning",
 ]
 
@@ -62,6 +63,10 @@ MAX_AUTO_WORKERS = 16
 IN_PROCESS_BELOW_S = 0.1
 #: Chunks per worker process: balances load and gives the progress bar its steps.
 CHUNKS_PER_WORKER = 4
+#: The most episodes one chunk holds: the memory a chunk needs while it runs (its seeds'
+#: random-stream states, the compiled code's buffers: about 270 bytes per episode, on
+#: top of the 56 bytes per episode its table keeps) is bounded by the chunk, not the run.
+MAX_CHUNK_EPISODES = 250_000
 #: Overrides the start method of local worker processes (fork, forkserver or spawn).
 START_METHOD_ENV = "FAMSEC_START_METHOD"
 
@@ -276,9 +281,10 @@ def start_method() -> str:
 
 
 def _split(lo: int, hi: int, parts: int) -> list[tuple[int, int]]:
-    """``[lo, hi)`` cut into ``parts`` contiguous ranges of near-equal size, in order."""
+    """``[lo, hi)`` cut into ``parts`` contiguous ranges of near-equal size, in order
+    (more when a range would exceed :data:`MAX_CHUNK_EPISODES`)."""
     n = hi - lo
-    parts = max(1, min(parts, n))
+    parts = max(1, min(max(parts, -(-n // MAX_CHUNK_EPISODES)), n))
     bounds = [lo + (n * k) // parts for k in range(parts + 1)]
     return [(bounds[k], bounds[k + 1]) for k in range(parts) if bounds[k] < bounds[k + 1]]
 

@@ -21,10 +21,11 @@ WORKERS_PER_CPU = 4
 #: the task): the worker bound also keeps ``workers * WORKER_BYTES`` within the memory
 #: available.
 WORKER_BYTES = 100 * 2**20
-#: Memory one episode takes at the peak of a run (its record object, its reward in the
-#: sample array, its JSON in the store entry and on stdout): measured about 860 bytes as
-#: the peak-RSS difference of ``famsec simulate --episodes 200000`` and ``10000`` (vip-escort,
-#: value iteration, ``--workers 1 --json`` with a store), rounded up.
+#: Memory one episode takes at the peak of a run, rounded up from what the VIP escort with
+#: value iteration measured over 10 million episodes (peak RSS above the interpreter's):
+#: 141 bytes without a store, 330 with the store and ``--json`` (the store entry's JSON of
+#: every per-episode column is the peak), 630 with ``--record`` (per-step columns; more for
+#: tasks with longer episodes). docs/reliability.md has the measurements.
 EPISODE_BYTES = 1000
 
 

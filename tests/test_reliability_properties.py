@@ -99,3 +99,41 @@ def test_worker_limit_is_one_line_naming_the_limit() -> None:
     assert check_workers(limit) == limit
     with pytest.raises(ParameterError, match=f"at most {limit} worker"):
         check_workers(limit + 1)
+
+
+@given(lo=st.integers(0, 10**6), n=st.integers(1, 10**7), parts=st.integers(1, 64),
+       cap=st.integers(1, 10**6))
+def test_chunks_cover_the_run_in_order_and_never_exceed_the_cap(lo: int, n: int, parts: int,
+                                                                cap: int) -> None:
+    import famsec_core.chunk_runner as cr
+
+    old = cr.MAX_CHUNK_EPISODES
+    cr.MAX_CHUNK_EPISODES = cap
+    try:
+        ranges = cr._split(lo, lo + n, parts)
+    finally:
+        cr.MAX_CHUNK_EPISODES = old
+    assert ranges[0][0] == lo and ranges[-1][1] == lo + n
+    assert all(a[1] == b[0] for a, b in zip(ranges, ranges[1:]))
+    assert all(0 < hi - lo_ <= cap for lo_, hi in ranges)
+    assert len(ranges) >= min(parts, n)
+    sizes = [hi - lo_ for lo_, hi in ranges]
+    assert max(sizes) - min(sizes) <= 1  # near-equal
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_run_cut_into_many_chunks_gives_the_same_numbers(workers: int,
+                                                           monkeypatch: pytest.MonkeyPatch
+                                                           ) -> None:
+    """The chunk cap bounds memory only: cut into chunks of 7 episodes, a run is the
+    same, with and without its per-step record."""
+    import famsec_core.chunk_runner as cr
+
+    task = fc.create("task", "vip-escort")
+    solver = fc.create("solver", "value-iteration")
+    whole = fc.simulate(task, solver, episodes=300, seed=4, workers=workers, record=True)
+    monkeypatch.setattr(cr, "MAX_CHUNK_EPISODES", 7)
+    cut = fc.simulate(task, solver, episodes=300, seed=4, workers=workers, record=True)
+    assert sum(cut.provenance["chunks"].values()) >= 300 // 7
+    assert cut.samples.tolist() == whole.samples.tolist()
+    assert cut.table.to_json() == whole.table.to_json()
