@@ -405,6 +405,12 @@ class HistoryStore:
             raise InputStoreError(self.path, str(exc), field=f"runs[id={run_id}]",
                                   expected="a record famsec wrote") from None
 
+    def check(self) -> int:
+        """Read every row against the schema (docs/file-formats.md), before any work uses
+        the file: an InputStoreError names the first bad run and column. Returns the
+        number of runs."""
+        return len(self.records())
+
     def evidence(self, task: Task, solver: Solver | None = None, *,
                  same_task_name: bool = True) -> HistoryEvidence:
         """x_P evidence for a new ``task`` (and the solver to be used, if given)."""

@@ -546,6 +546,8 @@ SCHEMA_BINARY = [  # (id, file made by _schema_files, command, names)
      "{f}: runs[id=2].outcomes"),
     ("mission-history-row", "h-task.db", "mission --solver value-iteration --episodes 2 "
      "--no-store --history {f}", "{f}: runs[id=2].task_config"),
+    ("history-row-of-another-task", "h-other.db", "factor x_P --history {f} --task "
+     "vip-escort", "{f}: runs[id=3].features"),
 ]
 for _id, _name, _content, _argv, _names in SCHEMA_TEXT:
     CASES.append(case(f"schema-{_id}", _argv.replace("{f}", "{d}/" + _name), 2, FamsecError,
@@ -611,6 +613,11 @@ def _schema_files(d: Path) -> None:
             ("h-featlen.db", "UPDATE runs SET features = '[1]' WHERE id = 2", ()),
             ("h-task.db", "UPDATE runs SET task_config = '3' WHERE id = 2", ()),
             ("h-solver.db", "UPDATE runs SET solver_key = '[]' WHERE id = 1", ()),
+            ("h-other.db", "INSERT INTO runs (time, task_name, task_config, feature_names, "
+             "features, solver_name, solver_key, n_outcomes, outcomes, outcome_labels, "
+             "provenance) SELECT time, 'other-task', task_config, feature_names, '[1]', "
+             "solver_name, solver_key, n_outcomes, outcomes, outcome_labels, provenance "
+             "FROM runs WHERE id = 1", ()),
             ("h-nan.db", "UPDATE runs SET outcomes = ? WHERE id = 2",
              (np.array([np.nan, 1.0]).tobytes(),))):
         shutil.copy(d / "h.db", d / name)

@@ -89,7 +89,13 @@ def open_history(path: Path, record: bool) -> PastRuns:
     if path.is_dir():
         raise StoreError(f"history {str(path)!r} is a folder; expected a history file")
     if path.exists():
-        return PastRuns(path, HistoryStore(path, create=False), record)
+        store = HistoryStore(path, create=False)
+        try:
+            store.check()  # every row, also those of other tasks, before any run
+        except BaseException:
+            store.close()
+            raise
+        return PastRuns(path, store, record)
     if not record:
         raise StoreError(f"history file {str(path)!r} does not exist; to start a new history, "
                          "record into it (record = true)")

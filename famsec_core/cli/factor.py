@@ -189,6 +189,7 @@ def _past_performance(args: argparse.Namespace) -> HistoryEvidence:
     solver = build_component("solver", args.solver, args.solver_param) if args.solver else None
     store = HistoryStore(args.history, create=False)
     try:
+        store.check()  # every row, also those of other tasks
         return store.evidence(task, solver)
     finally:
         store.close()
