@@ -3,6 +3,7 @@ evidence minimums and the machine's limits (issue 19)."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 from pathlib import Path
@@ -114,7 +115,7 @@ def test_chunks_cover_the_run_in_order_and_never_exceed_the_cap(lo: int, n: int,
     finally:
         cr.MAX_CHUNK_EPISODES = old
     assert ranges[0][0] == lo and ranges[-1][1] == lo + n
-    assert all(a[1] == b[0] for a, b in zip(ranges, ranges[1:]))
+    assert all(a[1] == b[0] for a, b in itertools.pairwise(ranges))
     assert all(0 < hi - lo_ <= cap for lo_, hi in ranges)
     assert len(ranges) >= min(parts, n)
     sizes = [hi - lo_ for lo_, hi in ranges]
