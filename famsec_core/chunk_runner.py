@@ -20,8 +20,10 @@ import math
 import multiprocessing
 import os
 import pickle
+import shutil
 import signal
 import sys
+import tempfile
 import threading
 import time
 import uuid
@@ -87,6 +89,33 @@ class _PoolBroke(Exception):
         self.how = how
 
 
+#: The name of a local pool's folder of chunk tables starts so, then the owner's pid.
+_SPILL_PREFIX = "famsec-chunks-"
+
+
+def _spill_folder() -> str:
+    """A new folder for a pool's chunk tables in the temporary folder (``TMPDIR``); the
+    folders a killed famsec left there (their pid is no longer running) are removed."""
+    root = tempfile.gettempdir()
+    with contextlib.suppress(OSError):
+        for entry in os.scandir(root):
+            owner = entry.name[len(_SPILL_PREFIX):].split("-", 1)[0]
+            if entry.name.startswith(_SPILL_PREFIX) and owner.isdigit() \
+                    and not _running(int(owner)):
+                shutil.rmtree(entry.path, ignore_errors=True)
+    return tempfile.mkdtemp(prefix=f"{_SPILL_PREFIX}{os.getpid()}-", dir=root)
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        return True
+    return True
+
+
 def _death(processes: Sequence[Any]) -> str:
     """How the first dead worker of a broken pool ended, in words."""
     for proc in processes:
@@ -147,6 +176,8 @@ class _Job:
     max_steps: int
     record: bool
     components: bytes | None = None
+    #: A folder for the chunks' tables (local pools): see :func:`_run_chunk`.
+    spill: str | None = None
 
 
 #: Run states a parent registers before forking its pool; children find them here.
@@ -249,11 +280,21 @@ def _worker_init(parent_pid: int | None) -> None:
     die_with_parent(os.getppid() if parent_pid is None else parent_pid)
 
 
-def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, EpisodeTable, str]:
+def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, EpisodeTable | str, str]:
     """Entry point of a chunk in a worker (process or thread); the table travels back as
-    its arrays (pickling numpy arrays costs little, unlike one object per episode)."""
+    its arrays (pickling numpy arrays costs little, unlike one object per episode).
+
+    With ``job.spill`` (a local pool) the table is written to a file in that folder and
+    only its name travels: a message that small is written to the pool's pipe in one
+    atomic write, so a worker killed at any moment never leaves half a message, on which
+    the pool's reader thread would wait forever (its pipe stays open in this process)."""
     table, path = _simulate_range(_state_for(job), job, lo, hi)
-    return lo, table, path
+    if job.spill is None:
+        return lo, table, path
+    name = os.path.join(job.spill, f"{lo}.pickle")
+    with open(name, "wb") as fh:
+        pickle.dump(table, fh, protocol=pickle.HIGHEST_PROTOCOL)
+    return lo, name, path
 
 
 def default_workers() -> int:
@@ -307,8 +348,13 @@ class _Runner:
         self.paths.add(path)
         self.bar.update(table.n)
 
-    def _take_packed(self, result: tuple[int, EpisodeTable, str]) -> None:
+    def _take_packed(self, result: tuple[int, EpisodeTable | str, str]) -> None:
         lo, table, path = result
+        if isinstance(table, str):  # spilled by a local worker
+            with open(table, "rb") as fh:
+                table = pickle.load(fh)  # written by this run's own worker
+            os.unlink(result[1])
+        assert isinstance(table, EpisodeTable)
         self.chunks["worker"] += 1
         self._take(lo, table, path)
 
@@ -398,6 +444,8 @@ class _Runner:
                                                              self.local.solver)))
         # A forkserver's children are the server's: they die with it, and it with famsec.
         parent = None if method == "forkserver" else os.getpid()
+        spill = _spill_folder()
+        job = attrs.evolve(job, spill=spill)
         pool = ProcessPoolExecutor(max_workers=workers - 1,
                                    mp_context=multiprocessing.get_context(method),
                                    initializer=_worker_init, initargs=(parent,))
@@ -421,6 +469,7 @@ class _Runner:
         finally:
             gc.unfreeze()
             _INHERITED.pop(job.run_id, None)
+            shutil.rmtree(spill, ignore_errors=True)
         pool.shutdown(wait=True)
 
     def path(self) -> str:

@@ -909,22 +909,39 @@ _RUN = ["simulate", "--task", "vip-escort", "--solver", "value-iteration", "--ep
 
 def _famsec(argv: list[str], store: Path, kills: int = 0, delay: float = 0.5
             ) -> tuple[int, str, str, list[int]]:
-    """Run famsec; ``kills`` times, kill -9 a worker process once it has run ``delay`` s."""
+    """Run famsec; ``kills`` times, kill -9 a worker process once it has run ``delay`` s.
+    Its temporary files go to ``store/../tmp``."""
     famsec = Path(sys.executable).with_name("famsec")
+    tmp = store.parent / "tmp"
+    tmp.mkdir(exist_ok=True)
     proc = subprocess.Popen([str(famsec), *argv], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, env={**os.environ, "FAMSEC_STORE": str(store)})
+                            stderr=subprocess.PIPE, env={**os.environ, "FAMSEC_STORE": str(store),
+                                                         "TMPDIR": str(tmp)})
     killed: list[int] = []
     deadline = time.monotonic() + 240
     while len(killed) < kills and proc.poll() is None and time.monotonic() < deadline:
-        kids = [k for k in _children(proc.pid) if _alive(k) and k not in killed]
+        kids = [k for k in _children_now(proc.pid) if _alive(k) and k not in killed]
         if kids:
             time.sleep(delay)
             if proc.poll() is None and _alive(kids[0]):
                 os.kill(kids[0], signal.SIGKILL)
                 killed.append(kids[0])
-        time.sleep(0.05)
+        time.sleep(0.01)
     out, err = proc.communicate(timeout=600)
     return proc.returncode, out.decode(), err.decode(), killed
+
+
+def _children_now(pid: int) -> list[int]:
+    """Children of ``pid`` from /proc (faster than ps, for pools that live a moment)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(") ", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -939,7 +956,7 @@ def undisturbed(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="uses /proc and ps")
 def test_a_killed_local_worker_is_replaced_and_the_run_is_unchanged(
         tmp_path: Path, undisturbed: dict[str, Any]) -> None:
-    status, out, err, killed = _famsec([*_RUN, "--no-store"], tmp_path, kills=1)
+    status, out, err, killed = _famsec([*_RUN, "--no-store"], tmp_path / "st", kills=1)
     assert len(killed) == 1 and status == 0, err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("famsec: warning: a local worker process "
@@ -952,24 +969,37 @@ def test_a_killed_local_worker_is_replaced_and_the_run_is_unchanged(
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="uses /proc and ps")
 def test_workers_killed_in_every_pool_stop_the_run_and_a_rerun_resumes(
         tmp_path: Path, undisturbed: dict[str, Any]) -> None:
-    store, result = tmp_path / "store", tmp_path / "out" / "run.json"
-    result.parent.mkdir()
-    argv = [*_RUN, "--store", str(store), "--out", str(result)]
-    status, _, err, killed = _famsec(argv, tmp_path, kills=2)
-    assert len(killed) == 2, err
-    lines = err.strip().splitlines()
-    assert status == 2 and lines[-1].startswith("famsec: error: a local worker process"), err
-    assert f"(pid {killed[1]}) was killed by SIGKILL" in lines[-1]
-    assert len([x for x in lines if x.startswith("famsec: error:")]) == 1
-    assert all(x.startswith("famsec: warning:") for x in lines[:-1]), err
-    # nothing half-written: no output, no stored entry, no temporary file anywhere
-    assert not result.exists() and not list(tmp_path.rglob("*.tmp"))
-    assert not (store / "distributions").exists() or not [
-        p for p in (store / "distributions").rglob("*") if p.is_file()]
-    status, out, err, _ = _famsec(argv, tmp_path)  # the rerun
-    assert status == 0, err
-    assert json.loads(out)["samples"] == undisturbed["samples"]
-    assert json.loads(result.read_text())["samples"] == undisturbed["samples"]
+    """A worker of the first pool and one of its replacement are killed. A kill can land
+    on a pool whose chunks have all returned (the run then completes, unchanged), so the
+    attempt is repeated, each in a fresh folder, until the run stopped (at most 5)."""
+    for attempt in range(5):
+        root = tmp_path / str(attempt)
+        store, result = root / "store", root / "out" / "run.json"
+        result.parent.mkdir(parents=True)
+        argv = [*_RUN, "--store", str(store), "--out", str(result)]
+        status, out, err, killed = _famsec(argv, store, kills=2)
+        lines = err.strip().splitlines()
+        assert not list((root / "tmp").iterdir()), "chunk files left behind"
+        if status == 0:  # the second kill came after its pool's work: nothing lost
+            assert json.loads(out)["samples"] == undisturbed["samples"]
+            assert all(x.startswith("famsec: warning: a local worker") for x in lines), err
+            continue
+        assert len(killed) == 2, err
+        assert status == 2 and lines[-1].startswith("famsec: error: a local worker "
+                                                    "process"), err
+        assert f"(pid {killed[1]}) was killed by SIGKILL" in lines[-1]
+        assert len([x for x in lines if x.startswith("famsec: error:")]) == 1
+        assert all(x.startswith("famsec: warning:") for x in lines[:-1]), err
+        # nothing half-written: no output, no stored entry, no temporary file anywhere
+        assert not result.exists() and not list(root.rglob("*.tmp"))
+        assert not (store / "distributions").exists() or not [
+            p for p in (store / "distributions").rglob("*") if p.is_file()]
+        status, out, err, _ = _famsec(argv, store)  # the rerun
+        assert status == 0, err
+        assert json.loads(out)["samples"] == undisturbed["samples"]
+        assert json.loads(result.read_text())["samples"] == undisturbed["samples"]
+        return
+    pytest.fail("no run stopped in 5 attempts")
 
 
 @pytest.mark.slow
@@ -984,7 +1014,7 @@ def test_reproduce_with_a_killed_worker_gives_the_undisturbed_results(tmp_path: 
         status, _, err, killed = _famsec(["reproduce", "1", "--preset", "quick",
                                           "--workers", "2", "--quiet", "--out", str(out),
                                           "--store", str(tmp_path / f"{name}-store")],
-                                         tmp_path, kills=kills, delay=0.0)
+                                         tmp_path / f"{name}-store", kills=kills, delay=0.0)
         return status, err, killed, out
 
     def files(out: Path) -> dict[str, str]:
@@ -1026,6 +1056,33 @@ def test_every_start_method_runs_its_workers(method: str, monkeypatch: pytest.Mo
     two = fc.simulate(task, solver, episodes=400, seed=5, workers=2)
     assert two.provenance["start_method"] == method
     assert np.array_equal(one.samples, two.samples)
+
+
+def test_chunk_folders_of_a_killed_famsec_are_removed(tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """A local pool's chunk tables travel through files in a folder of its own; one that a
+    famsec killed with ``kill -9`` left is removed when the next pool starts."""
+    import tempfile
+
+    from famsec_core import chunk_runner
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    gone = subprocess.Popen(["true"])
+    gone.wait()
+    stale = tmp_path / f"famsec-chunks-{gone.pid}-abc"
+    stale.mkdir()
+    (stale / "0.pickle").write_bytes(b"a chunk")
+    alive = tmp_path / f"famsec-chunks-{os.getpid()}-def"
+    alive.mkdir()
+    other = tmp_path / "famsec-chunks-of-another-kind"
+    other.mkdir()
+    new = Path(chunk_runner._spill_folder())
+    assert not stale.exists() and alive.exists() and other.exists()
+    assert new.parent == tmp_path and new.name.startswith(f"famsec-chunks-{os.getpid()}-")
+    task = fc.create("task", "vip-escort")
+    fc.simulate(task, fc.create("solver", "value-iteration"), episodes=200, seed=1, workers=2)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([alive.name, other.name,
+                                                                new.name])
 
 # -- the one form of an input-file error ---------------------------------------------------------
 
