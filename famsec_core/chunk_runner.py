@@ -280,17 +280,20 @@ def _worker_init(parent_pid: int | None) -> None:
     die_with_parent(os.getppid() if parent_pid is None else parent_pid)
 
 
-def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, EpisodeTable | str, str]:
+def _run_chunk(job: _Job, lo: int, hi: int) -> tuple[int, EpisodeTable, str]:
     """Entry point of a chunk in a worker (process or thread); the table travels back as
-    its arrays (pickling numpy arrays costs little, unlike one object per episode).
-
-    With ``job.spill`` (a local pool) the table is written to a file in that folder and
-    only its name travels: a message that small is written to the pool's pipe in one
-    atomic write, so a worker killed at any moment never leaves half a message, on which
-    the pool's reader thread would wait forever (its pipe stays open in this process)."""
+    its arrays (pickling numpy arrays costs little, unlike one object per episode)."""
     table, path = _simulate_range(_state_for(job), job, lo, hi)
-    if job.spill is None:
-        return lo, table, path
+    return lo, table, path
+
+
+def _run_spilled_chunk(job: _Job, lo: int, hi: int) -> tuple[int, str, str]:
+    """A chunk in a local pool's worker: its table is written to a file in ``job.spill``
+    and only the file's name travels. A message that small is written to the pool's pipe
+    in one atomic write, so a worker killed at any moment never leaves half a message,
+    on which the pool's reader thread would wait forever (its pipe stays open here)."""
+    assert job.spill is not None
+    table, path = _simulate_range(_state_for(job), job, lo, hi)
     name = os.path.join(job.spill, f"{lo}.pickle")
     with open(name, "wb") as fh:
         pickle.dump(table, fh, protocol=pickle.HIGHEST_PROTOCOL)
@@ -350,10 +353,11 @@ class _Runner:
 
     def _take_packed(self, result: tuple[int, EpisodeTable | str, str]) -> None:
         lo, table, path = result
-        if isinstance(table, str):  # spilled by a local worker
+        if isinstance(table, str):  # the file a local worker wrote (_run_spilled_chunk)
             with open(table, "rb") as fh:
-                table = pickle.load(fh)  # written by this run's own worker
-            os.unlink(result[1])
+                loaded = pickle.load(fh)  # written by this run's own worker
+            os.unlink(table)
+            table = loaded
         assert isinstance(table, EpisodeTable)
         self.chunks["worker"] += 1
         self._take(lo, table, path)
@@ -381,7 +385,8 @@ class _Runner:
         worker has taken it) runs here instead, so the parent is one of the workers and
         the load balances itself.
         """
-        futures: list[Future[Any]] = [executor.submit(_run_chunk, job, lo, hi)
+        entry = _run_chunk if job.spill is None else _run_spilled_chunk
+        futures: list[Future[Any]] = [executor.submit(entry, job, lo, hi)
                                       for lo, hi in ranges]
         remaining = set(futures)
 

@@ -977,7 +977,7 @@ def test_workers_killed_in_every_pool_stop_the_run_and_a_rerun_resumes(
         store, result = root / "store", root / "out" / "run.json"
         result.parent.mkdir(parents=True)
         argv = [*_RUN, "--store", str(store), "--out", str(result)]
-        status, out, err, killed = _famsec(argv, store, kills=2)
+        status, out, err, killed = _famsec(argv, store, kills=2, delay=0.1)
         lines = err.strip().splitlines()
         assert not list((root / "tmp").iterdir()), "chunk files left behind"
         if status == 0:  # the second kill came after its pool's work: nothing lost
