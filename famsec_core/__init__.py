@@ -39,6 +39,7 @@ from .errors import (
     StoreError,
     UnknownComponentError,
     UnsupportedTaskError,
+    WorkerLostError,
 )
 from .evidence import (
     Evidence,
@@ -108,7 +109,8 @@ __all__ = [
     "Interpretation", "InterpretationEvidence", "ObservationEvidence", "ObservedEpisodes",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError", "ConformanceError",
-    "UnsupportedTaskError", "require_support", "support_refusal", "observability_refusal",
+    "UnsupportedTaskError", "WorkerLostError", "require_support", "support_refusal",
+    "observability_refusal",
     "hookimpl", "Registry", "Registrar", "get_registry", "load_registry", "reset_registry",
     "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",
