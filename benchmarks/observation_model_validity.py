@@ -17,10 +17,11 @@ steps). Per window, statistic and world, the script computes x_M as the factor d
 (the same functions: :mod:`famsec_model_validity.observation`; x_M = 2 * 0.95^(log p /
 log alpha) - 1 from the test's p-value, alpha = 0.04) and reports the median x_M and
 the detection rate, the share of windows with x_M below 0.9. At the model's own tp and
-fp that share is the false-alarm rate (at most alpha if calibrated). The smallest mismatch detected is, per side
-of the model's value, the smallest |world - model| on the grid whose detection rate is
-at least 80%. The factor is also run on a few windows of the correct model and of the
-world tp 0.6, to check that it gives the script's numbers.
+fp that share is the false-alarm rate (at most alpha if calibrated). The smallest
+mismatch detected is, per side of the model's value, the smallest |world - model| on
+the grid whose detection rate is at least 80%. The factor is also run on a few windows
+of the correct model and of the world tp 0.6, to check that it gives the script's
+numbers.
 
     .venv/bin/python benchmarks/observation_model_validity.py [--reps 400] [--quick]
         [--figure docs/images/observation_model_validity.png] [--null-reps N [--no-curve]]
