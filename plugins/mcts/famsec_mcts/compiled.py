@@ -10,6 +10,7 @@ import attrs
 import numpy as np
 
 from famsec_core import Policy, TabularMDP, Task
+from famsec_core.pcg64_state import pcg64_words, store_pcg64_words
 from famsec_core.seeding import stream_states
 from famsec_core.tabular_numba import cumulative_rows
 from famsec_core.values import EpisodeTable, as_column
@@ -17,7 +18,6 @@ from famsec_core.values import EpisodeTable, as_column
 from . import kernels
 from .config import Leaf, SearchConfig, decision_stats
 from .generic import GenericPolicy
-from .rngstate import pcg64_words, store_pcg64_words
 
 __all__ = ["CompiledModel", "TreeBuffers", "CompiledPolicy", "run_compiled_episodes"]
 

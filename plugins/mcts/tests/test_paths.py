@@ -8,12 +8,12 @@ import pytest
 from famsec_mcts import MCTSSolver
 from famsec_mcts.compiled import CompiledPolicy
 from famsec_mcts.generic import GenericPolicy
-from famsec_mcts.rngstate import pcg64_words, store_pcg64_words
 from hypothesis import given
 from hypothesis import strategies as st
 
 from famsec_core.engine import run_episode
 from famsec_core.pcg64_numba import next_double_from_words
+from famsec_core.pcg64_state import pcg64_words, store_pcg64_words
 from famsec_core.seeding import pcg64_states
 
 settings_space = st.fixed_dictionaries({
