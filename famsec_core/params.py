@@ -11,6 +11,7 @@ from __future__ import annotations
 import difflib
 import math
 from collections.abc import Callable, Iterable, Iterator, Mapping
+from pathlib import Path
 from typing import Any
 
 import attrs
@@ -18,7 +19,7 @@ import attrs
 from .errors import ParameterError
 from .values import FrozenMapping
 
-__all__ = ["Param", "ParamSpec", "suggest"]
+__all__ = ["Param", "ParamSpec", "suggest", "resolve_file_params"]
 
 _SCALAR_TYPES = (int, float, bool, str)
 _DECLARABLE = (int, float, bool, str, object)
@@ -44,6 +45,10 @@ class Param:
     value, such as a graph, checked by ``validator`` and written to cache keys by
     ``encode``). Numeric bounds are inclusive unless ``low_open``/``high_open``.
     ``choices`` restricts a value to a fixed set. ``nullable`` admits ``None``.
+    ``file_names`` marks a parameter whose text value names a file unless it is one of
+    these names (``()``: always a file), e.g. a road network given by name or as an
+    edge-list file: in an assessment file a relative file path is relative to that file's
+    folder, not to the working folder (:func:`resolve_file_params`).
     """
 
     name: str
@@ -58,6 +63,7 @@ class Param:
     nullable: bool = False
     validator: Callable[[Any], Any] | None = attrs.field(default=None, eq=False)
     encode: Callable[[Any], Any] | None = attrs.field(default=None, eq=False)
+    file_names: tuple[str, ...] | None = None
 
     def __attrs_post_init__(self) -> None:
         # Declaration mistakes surface when the component class is defined, not at use.
@@ -295,3 +301,19 @@ class ParamSpec:
             cells = (f"`{p.name}`", p.type.__name__, default, p.allowed(), p.doc)
             rows.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
         return "\n".join(rows)
+
+
+def resolve_file_params(spec: ParamSpec, values: Mapping[str, Any], base: Path
+                        ) -> dict[str, Any]:
+    """``values`` with every relative file path of a ``file_names`` parameter made
+    relative to ``base`` (an assessment file's folder); names, absolute paths and other
+    parameters are left as they are."""
+    out = dict(values)
+    for param in spec:
+        value = out.get(param.name)
+        if param.file_names is None or not isinstance(value, str) or not value \
+                or value in param.file_names:
+            continue
+        path = Path(value).expanduser()
+        out[param.name] = str(path if path.is_absolute() else base / path)
+    return out

@@ -121,6 +121,30 @@ def test_observed_episodes_source_is_read_and_written(tmp_path: Path) -> None:
     assert loads(a.to_toml()) == a
 
 
+def test_a_tasks_file_parameter_is_relative_to_the_file(tmp_path: Path, monkeypatch) -> None:
+    # The escort's network names a file unless it is a network's name: a relative path in
+    # the assessment file is the file's folder's, as in a sweep, whatever the working folder.
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "roads.txt").write_text("1 2\n2 3\n")
+    decoy = tmp_path / "elsewhere"
+    decoy.mkdir()
+    (decoy / "roads.txt").write_text("1 2\n")
+    monkeypatch.chdir(decoy)
+    f = tmp_path / "sub" / "a.toml"
+    f.write_text('schema = 1\n[task]\nname = "vip-escort"\n[task.params]\n'
+                 'network = "roads.txt"\n[[candidates]]\nsolver = "value-iteration"\n'
+                 '[sweep]\npoints = [{ "task.network" = "roads.txt" }, '
+                 '{ "task.network" = "original" }]\n')
+    a = load(f)
+    here = str(tmp_path / "sub" / "roads.txt")
+    assert a.task.params["network"] == here
+    assert [p.task["network"] for p in a.sweep.expand()] == [here, "original"]
+    g = tmp_path / "sub" / "b.toml"
+    g.write_text('schema = 1\n[task]\nname = "vip-escort"\n[task.params]\n'
+                 'network = "medium"\n[[candidates]]\nsolver = "value-iteration"\n')
+    assert load(g).task.params["network"] == "medium"  # a name stays a name
+
+
 BAD = [
     ("schema = 2\n[task]\nname='x'\n[[candidates]]\nsolver='m'",
      "a.toml: schema: got 2; this famsec reads schema 1 (the file is from a newer famsec)"),

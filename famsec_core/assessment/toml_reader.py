@@ -61,7 +61,7 @@ from typing import Any
 
 from ..errors import ParameterError
 from ..input_errors import InputParameterError
-from ..params import suggest
+from ..params import resolve_file_params, suggest
 from ..values import FACTOR_KINDS, RewardRange
 from .declaration import (
     AXIS_TARGETS,
@@ -161,6 +161,18 @@ class _Reader:
         return dict(self.table(value, key, allowed=list(value) if isinstance(value, dict)
                                else []))
 
+    def files(self, kind: str, name: str, params: dict[str, Any]) -> dict[str, Any]:
+        """``params`` of component ``name`` with its file parameters' relative paths made
+        relative to the file's folder (an unknown name is left to the plan to report)."""
+        from ..errors import FamsecError
+        from ..plugins import get_registry
+
+        try:
+            spec = get_registry().get(kind, name).params
+        except FamsecError:
+            return params
+        return resolve_file_params(spec, params, self.base)
+
     def path(self, value: Any, key: str) -> Path:
         text = self.string(value, key)
         path = Path(text).expanduser()
@@ -179,8 +191,9 @@ def _show(value: Any) -> str:
 
 def _task(r: _Reader, value: Any) -> ComponentChoice:
     t = r.table(value, "task", ("name", "params"), required=("name",))
-    return ComponentChoice(r.string(t["name"], "task.name"),
-                           r.params(t.get("params", {}), "task.params"))
+    name = r.string(t["name"], "task.name")
+    return ComponentChoice(name, r.files("task", name,
+                                         r.params(t.get("params", {}), "task.params")))
 
 
 def _candidates(r: _Reader, value: Any) -> tuple[Candidate, ...]:
@@ -198,7 +211,8 @@ def _candidates(r: _Reader, value: Any) -> tuple[Candidate, ...]:
             raise r.fail(f"{key}.label", f"{label!r} is already the label of "
                          f"candidates[{labels[label]}]; labels must be unique")
         labels[label] = i
-        out.append(Candidate(label, solver, r.params(c.get("params", {}), f"{key}.params")))
+        out.append(Candidate(label, solver, r.files(
+            "solver", solver, r.params(c.get("params", {}), f"{key}.params"))))
     return tuple(out)
 
 
@@ -217,8 +231,10 @@ def _trusted(r: _Reader, value: Any) -> Trusted:
     if "solver_inputs" in t:
         raise r.fail("trusted.solver_inputs", "are a surrogate's inputs; a trusted solver "
                      "takes params")
-    return SimulatedTrusted(r.string(t["solver"], "trusted.solver"),
-                            r.params(t.get("params", {}), "trusted.params"),
+    solver = r.string(t["solver"], "trusted.solver")
+    return SimulatedTrusted(solver,
+                            r.files("solver", solver,
+                                    r.params(t.get("params", {}), "trusted.params")),
                             r.string(t["label"], "trusted.label") if "label" in t
                             else "trusted",
                             r.integer(t["episodes"], "trusted.episodes", 1) if "episodes" in t
@@ -313,6 +329,18 @@ def _sweep(r: _Reader, value: Any) -> Sweep:
     return Sweep(grid, tuple(points))
 
 
+def _task_files(r: _Reader, task: str, sweep: Sweep) -> Sweep:
+    """The sweep with the task's file parameters' relative paths resolved as the task's."""
+    def resolve(values: Mapping[str, Any]) -> dict[str, Any]:
+        mine = {k[len("task."):]: v for k, v in values.items() if k.startswith("task.")}
+        done = r.files("task", task, mine)
+        return {k: done[k[len("task."):]] if k.startswith("task.") else v
+                for k, v in values.items()}
+
+    grid = {k: tuple(resolve({k: v})[k] for v in vs) for k, vs in sweep.grid.items()}
+    return Sweep(grid, tuple(resolve(p) for p in sweep.points))
+
+
 _TOP = ("schema", "title", "episodes", "seed", "reward_range", "task", "candidates", "trusted",
         "factors", "evidence", "sweep")
 
@@ -337,13 +365,14 @@ def _assessment(doc: dict[str, Any], r: _Reader) -> Assessment:
         raise r.fail("schema", f"got {_show(schema)}; this famsec reads schema "
                      f"{SCHEMA_VERSION}" + (" (the file is from a newer famsec)" if newer
                                             else ""))
+    task = _task(r, t["task"])
     return Assessment(
-        task=_task(r, t["task"]),
+        task=task,
         candidates=_candidates(r, t["candidates"]),
         trusted=_trusted(r, t["trusted"]) if "trusted" in t else None,
         factors=_factors(r, t.get("factors", {})),
         evidence=_evidence(r, t.get("evidence", {})),
-        sweep=_sweep(r, t["sweep"]) if "sweep" in t else None,
+        sweep=_task_files(r, task.name, _sweep(r, t["sweep"])) if "sweep" in t else None,
         episodes=r.integer(t.get("episodes", 250), "episodes", 1),
         seed=r.integer(t.get("seed", 0), "seed", 0),
         title=r.string(t["title"], "title") if "title" in t else None,

@@ -73,7 +73,8 @@ PARAMS = ParamSpec((
     Param("network", object, "original",
           "`original` (13 nodes), `medium` (45 nodes), `random` (see `generator`), a path "
           "to an edge-list or network JSON file, or (from Python) a networkx Graph on "
-          "nodes 1..N", validator=_check_network, encode=_encode_network),
+          "nodes 1..N", validator=_check_network, encode=_encode_network,
+          file_names=NETWORK_NAMES),
     Param("p_trans", float, 0.8, "probability that the UGV reaches the neighbour it heads "
           "for", low=0.0, high=1.0),
     Param("discount", float, 0.95, "discount factor solvers plan with", low=0.0, high=1.0,
