@@ -32,7 +32,7 @@ from ..errors import EvidenceError, ParameterError
 from ..integers import check_integer
 from ..observation_model import SensorObservationModel
 from ..tabular import FactoredLayout
-from .result import BeliefStatus, BeliefUpdate
+from .result import BeliefStatus, BeliefUpdate, bayes_correct
 
 __all__ = ["ExactBeliefFilter"]
 
@@ -120,15 +120,7 @@ class ExactBeliefFilter:
             joint[u_next, u_next] += moved
         pred = joint.sum(axis=0)
         alive = ~self.layout.terminal[u_next]
-        weights = alive * self.sensors.likelihood(o) * pred
-        total = weights.sum()
-        if total > 0.0:
-            return BeliefUpdate(weights / total, BeliefStatus.OK, float(np.log(total)))
-        restricted = alive * pred
-        if restricted.sum() > 0.0:
-            return BeliefUpdate(restricted / restricted.sum(),
-                                BeliefStatus.OBSERVATION_IMPOSSIBLE, -np.inf)
-        return BeliefUpdate(alive / alive.sum(), BeliefStatus.PREDICTION_IMPOSSIBLE, -np.inf)
+        return bayes_correct(pred, self.sensors.likelihood(o), alive)
 
     def _kernel(self) -> np.ndarray:
         """The hidden part's kernel as a dense ``T[p, p']`` (built once)."""

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..converters import float64_array
 
-__all__ = ["BeliefStatus", "BeliefUpdate"]
+__all__ = ["BeliefStatus", "BeliefUpdate", "bayes_correct"]
 
 
 class BeliefStatus(enum.IntEnum):
@@ -47,3 +47,22 @@ class BeliefUpdate:
     def flagged(self) -> bool:
         """Whether the update fell back (its status is not OK)."""
         return self.status is not BeliefStatus.OK
+
+
+def bayes_correct(prediction: np.ndarray, likelihood: np.ndarray, alive: np.ndarray
+                  ) -> BeliefUpdate:
+    """The posterior ``alive * likelihood * prediction``, normalised, with its log evidence.
+
+    If the observation is impossible (the normaliser is 0), the prediction restricted to
+    ``alive``, flagged ``OBSERVATION_IMPOSSIBLE``; if that has no mass either, uniform over
+    ``alive``, flagged ``PREDICTION_IMPOSSIBLE`` (both with log evidence ``-inf``).
+    """
+    weights = alive * likelihood * prediction
+    total = weights.sum()
+    if total > 0.0:
+        return BeliefUpdate(weights / total, BeliefStatus.OK, float(np.log(total)))
+    restricted = alive * prediction
+    if restricted.sum() > 0.0:
+        return BeliefUpdate(restricted / restricted.sum(),
+                            BeliefStatus.OBSERVATION_IMPOSSIBLE, -np.inf)
+    return BeliefUpdate(alive / alive.sum(), BeliefStatus.PREDICTION_IMPOSSIBLE, -np.inf)

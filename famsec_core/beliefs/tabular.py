@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import EvidenceError, ParameterError
 from ..tabular import TabularMDP
 from ..tabular_observations import TabularObservationModel
-from .result import BeliefStatus, BeliefUpdate
+from .result import BeliefStatus, BeliefUpdate, bayes_correct
 
 __all__ = ["TabularBeliefFilter", "belief_entropy"]
 
@@ -118,15 +118,7 @@ class TabularBeliefFilter:
         b = self._check_step(belief, action, observation)
         alive = ~self.mdp.terminal
         pred = (np.where(alive, b, 0.0)) @ self._matrices()[int(action)]
-        weights = alive * self.model.likelihood(int(action), int(observation)) * pred
-        total = weights.sum()
-        if total > 0.0:
-            return BeliefUpdate(weights / total, BeliefStatus.OK, float(np.log(total)))
-        restricted = alive * pred
-        if restricted.sum() > 0.0:
-            return BeliefUpdate(restricted / restricted.sum(),
-                                BeliefStatus.OBSERVATION_IMPOSSIBLE, -np.inf)
-        return BeliefUpdate(alive / alive.sum(), BeliefStatus.PREDICTION_IMPOSSIBLE, -np.inf)
+        return bayes_correct(pred, self.model.likelihood(int(action), int(observation)), alive)
 
     def _matrices(self) -> np.ndarray:
         """Dense ``P[a, s, s']`` (built once)."""
