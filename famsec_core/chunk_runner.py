@@ -29,7 +29,14 @@ import time
 import uuid
 import warnings
 from collections.abc import Iterator, Mapping, Sequence
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    Executor,
+    Future,
+    InvalidStateError,
+    ProcessPoolExecutor,
+    wait,
+)
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
@@ -132,21 +139,40 @@ def _death(processes: Sequence[Any]) -> str:
     return "died"
 
 
-def _keep_cancelled(future: Future[Any]) -> None:
-    """Let a cancelled future ignore the error a broken pool sets on it.
+def _tolerate_cancel(future: Future[Any]) -> None:
+    """Let a future this process may cancel ignore the error a broken pool sets on it.
 
     Python 3.11's pool, when a worker dies, sets a ``BrokenProcessPool`` on every pending
     future, and one this process cancelled (a chunk it took back to run itself) raises
     ``InvalidStateError`` there: the pool's manager thread dies with a traceback on
-    stderr before it stops the other workers and its queue threads, and the thread left
-    behind makes every later pool fall back from ``fork``. Python 3.12 ignores that error
-    itself."""
-    if sys.version_info < (3, 12):
-        setattr(future, "set_exception", _ignore)  # noqa: B010 - an instance attribute
+    stderr, the futures after it never finish (a run waiting on them would wait for
+    ever) and the thread left behind makes every later pool fall back from ``fork``.
+    The guard goes on at submission, before this process can cancel the future, so no
+    moment is left between a cancel and the guard; it ignores the error only for a
+    cancelled future. Python 3.12 ignores that error itself."""
+    if sys.version_info >= (3, 12):
+        return
+    set_exception = future.set_exception
+
+    def guarded(exception: BaseException | None) -> None:
+        try:
+            set_exception(exception)
+        except InvalidStateError:
+            if not future.cancelled():
+                raise
+
+    setattr(future, "set_exception", guarded)  # noqa: B010 - an instance attribute
 
 
-def _ignore(*_: Any) -> None:
-    return None
+def _manager_alive(executor: Executor) -> bool:
+    """False once a process pool's manager thread has ended while the pool still owes
+    results (it would never deliver them); True for any other executor."""
+    thread = getattr(executor, "_executor_manager_thread", None)
+    return thread is None or thread.is_alive()
+
+
+#: How often (seconds) a run waiting on its pool checks that the pool can still answer.
+_POOL_CHECK_S = 1.0
 
 
 # -- worker-side state ---------------------------------------------------------------------
@@ -394,6 +420,9 @@ class _Runner:
         entry = _run_chunk if job.spill is None else _run_spilled_chunk
         futures: list[Future[Any]] = [executor.submit(entry, job, lo, hi)
                                       for lo, hi in ranges]
+        if steal:
+            for fut in futures:
+                _tolerate_cancel(fut)
         remaining = set(futures)
 
         def harvest(done: Any) -> None:
@@ -406,10 +435,14 @@ class _Runner:
                 for (lo, hi), fut in zip(reversed(ranges), reversed(futures), strict=True):
                     harvest([f for f in remaining if f.done()])
                     if fut in remaining and fut.cancel():
-                        _keep_cancelled(fut)
                         remaining.discard(fut)
                         self.local_range(lo, hi)
-            harvest(as_completed(remaining))
+            while remaining:
+                done, _ = wait(remaining, timeout=_POOL_CHECK_S, return_when=FIRST_COMPLETED)
+                harvest(done)
+                if not done and not _manager_alive(executor):
+                    raise BrokenProcessPool("the pool's manager thread ended with "
+                                            f"{len(remaining)} chunk(s) not returned")
         except BaseException:
             for fut in futures:
                 fut.cancel()
