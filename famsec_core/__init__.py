@@ -40,6 +40,7 @@ from .errors import (
     UnknownComponentError,
     UnsupportedTaskError,
     WorkerLostError,
+    WorkerStartError,
 )
 from .evidence import (
     Evidence,
@@ -109,8 +110,8 @@ __all__ = [
     "Interpretation", "InterpretationEvidence", "ObservationEvidence", "ObservedEpisodes",
     "FamsecError", "ParameterError", "EvidenceError", "UnknownComponentError",
     "DuplicateComponentError", "PluginError", "StoreError", "ConformanceError",
-    "UnsupportedTaskError", "WorkerLostError", "require_support", "support_refusal",
-    "observability_refusal",
+    "UnsupportedTaskError", "WorkerLostError", "WorkerStartError", "require_support",
+    "support_refusal", "observability_refusal",
     "hookimpl", "Registry", "Registrar", "get_registry", "load_registry", "reset_registry",
     "create",
     "simulate", "run_episode", "episode_seeds", "simulation_key", "RunSink", "EpisodeSeeds",

@@ -30,12 +30,10 @@ import uuid
 import warnings
 from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import (
-    FIRST_COMPLETED,
     Executor,
     Future,
     InvalidStateError,
     ProcessPoolExecutor,
-    wait,
 )
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
@@ -47,6 +45,7 @@ from .components import Policy, Solver, Task
 from .episode_runner import run_python_episodes
 from .errors import EvidenceError, FamsecError, ParameterError, WorkerLostError
 from .parent_death import die_with_parent
+from .pool_start import completed, pool_thread_errors, start_pool, start_refused
 from .progress import Progress
 from .seeding import EpisodeSeeds
 from .values import EpisodeRecord, EpisodeStart, EpisodeTable
@@ -88,6 +87,14 @@ class WorkerWarning(UserWarning):
     """A local worker process died and its chunks were run again (the result unchanged)."""
 
 
+class _PoolRefused(Exception):
+    """The system refused to start the pool's process or thread ``cause``."""
+
+    def __init__(self, cause: BaseException) -> None:
+        super().__init__(cause)
+        self.cause = cause
+
+
 class _PoolBroke(Exception):
     """A worker of the pool died; ``how`` says how, in words."""
 
@@ -123,8 +130,9 @@ def _running(pid: int) -> bool:
     return True
 
 
-def _death(processes: Sequence[Any]) -> str:
-    """How the first dead worker of a broken pool ended, in words."""
+def _death(processes: Sequence[Any], thread_errors: Sequence[BaseException] = ()) -> str:
+    """How the first dead worker of a broken pool ended, in words (or the error that
+    ended the pool's manager thread)."""
     for proc in processes:
         code = getattr(proc, "exitcode", None)
         if code is not None and code != 0:
@@ -136,6 +144,8 @@ def _death(processes: Sequence[Any]) -> str:
                     name = f"signal {-code}"
                 return f"(pid {pid}) was killed by {name}"
             return f"(pid {pid}) exited with status {code}"
+    for exc in thread_errors:
+        return f"was lost: the pool's manager thread failed ({type(exc).__name__}: {exc})"
     return "died"
 
 
@@ -162,17 +172,6 @@ def _tolerate_cancel(future: Future[Any]) -> None:
                 raise
 
     setattr(future, "set_exception", guarded)  # noqa: B010 - an instance attribute
-
-
-def _manager_alive(executor: Executor) -> bool:
-    """False once a process pool's manager thread has ended while the pool still owes
-    results (it would never deliver them); True for any other executor."""
-    thread = getattr(executor, "_executor_manager_thread", None)
-    return thread is None or thread.is_alive()
-
-
-#: How often (seconds) a run waiting on its pool checks that the pool can still answer.
-_POOL_CHECK_S = 1.0
 
 
 # -- worker-side state ---------------------------------------------------------------------
@@ -437,12 +436,8 @@ class _Runner:
                     if fut in remaining and fut.cancel():
                         remaining.discard(fut)
                         self.local_range(lo, hi)
-            while remaining:
-                done, _ = wait(remaining, timeout=_POOL_CHECK_S, return_when=FIRST_COMPLETED)
+            for done in completed(list(remaining), executor):
                 harvest(done)
-                if not done and not _manager_alive(executor):
-                    raise BrokenProcessPool("the pool's manager thread ended with "
-                                            f"{len(remaining)} chunk(s) not returned")
         except BaseException:
             for fut in futures:
                 fut.cancel()
@@ -499,7 +494,14 @@ class _Runner:
         # (copy-on-write) and one in the parent would copy them back.
         gc.freeze()
         try:
-            self.submit_all(pool, job, ranges, steal=True)
+            with pool_thread_errors(pool) as thread_errors:
+                try:
+                    start_pool(pool)
+                except BrokenProcessPool:
+                    raise
+                except (OSError, RuntimeError) as exc:  # a fork or a thread refused
+                    raise _PoolRefused(exc) from None
+                self.submit_all(pool, job, ranges, steal=True)
         except BaseException as exc:
             processes = list((getattr(pool, "_processes", None) or {}).values())
             # Stop the other chunks now, and join the pool's threads, so this process
@@ -507,8 +509,12 @@ class _Runner:
             for proc in processes:
                 proc.terminate()
             pool.shutdown(wait=True, cancel_futures=True)
+            refused = exc.cause if isinstance(exc, _PoolRefused) else next(
+                (e for e in thread_errors if isinstance(e, OSError | RuntimeError)), None)
+            if refused is not None and isinstance(exc, _PoolRefused | BrokenProcessPool):
+                raise start_refused(workers, refused) from None
             if isinstance(exc, BrokenProcessPool):
-                raise _PoolBroke(_death(processes)) from None
+                raise _PoolBroke(_death(processes, thread_errors)) from None
             raise
         finally:
             gc.unfreeze()

@@ -14,6 +14,7 @@ __all__ = [
     "PluginError",
     "StoreError",
     "WorkerLostError",
+    "WorkerStartError",
     "ConformanceError",
 ]
 
@@ -68,6 +69,12 @@ class StoreError(FamsecError):
 class WorkerLostError(FamsecError):
     """Local worker processes kept dying (killed, or out of memory) and the run stopped;
     nothing of it was stored. The CLI exits with status 2, as for other resource limits."""
+
+
+class WorkerStartError(ParameterError):
+    """The system refused to start a local worker pool's process or thread (a limit on
+    processes, threads or memory was reached) before any of its work ran; the message
+    names ``--workers`` and the limit when known. The CLI exits with status 2."""
 
 
 class ConformanceError(AssertionError):

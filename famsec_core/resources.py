@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 
 from .errors import ParameterError
+from .process_limits import POOL_THREADS, process_room
 
 __all__ = ["usable_cpus", "available_memory", "WORKERS_PER_CPU", "WORKER_BYTES",
            "EPISODE_BYTES", "worker_limit", "check_workers", "check_fits", "describe_bytes"]
@@ -63,7 +64,9 @@ def describe_bytes(n: float) -> str:
 
 def worker_limit() -> tuple[int, str]:
     """The most worker processes allowed here, and why: :data:`WORKERS_PER_CPU` per usable
-    CPU, and no more than the available memory holds at :data:`WORKER_BYTES` each."""
+    CPU, no more than the available memory holds at :data:`WORKER_BYTES` each, and no
+    more than the limits on processes and threads leave room for
+    (:func:`~famsec_core.process_limits.process_room`)."""
     cpus = usable_cpus()
     limit, why = WORKERS_PER_CPU * cpus, f"{WORKERS_PER_CPU} per usable CPU, of {cpus}"
     memory = available_memory()
@@ -71,6 +74,12 @@ def worker_limit() -> tuple[int, str]:
         limit = max(1, memory // WORKER_BYTES)
         why = (f"{describe_bytes(WORKER_BYTES)} each in the {describe_bytes(memory)} of "
                "memory available")
+    room = process_room()
+    # This process is one of the workers; the others are processes, plus the pool's
+    # threads in this one.
+    if room is not None and room.free - POOL_THREADS + 1 < limit:
+        limit = max(1, room.free - POOL_THREADS + 1)
+        why = f"the room left for processes and threads: {room.limit}"
     return limit, why
 
 
