@@ -234,9 +234,10 @@ class ObservationEvidence(Evidence):
         for i, ep in enumerate(self.episodes.episodes):
             u = int(ep.controlled[0])
             if not (self.start_prior(u) * ~lay.terminal[u]).sum() > 0:
-                raise EvidenceError(f"{self.episodes.source}: episode {i}, step 0: the "
-                                    f"agent's prior gives the start 'controlled' {u} no "
-                                    "hidden node that lets the episode go on")
+                raise self.episodes.error(f"episodes[{i}].controlled[0]",
+                                          f"the agent's prior gives the start {u} no hidden "
+                                          "node that lets the episode go on",
+                                          "a start the prior gives a chance to go on")
 
     def start_prior(self, u: int) -> np.ndarray:
         """The agent's prior over the hidden part at a start with controlled index ``u``

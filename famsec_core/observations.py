@@ -72,16 +72,23 @@ class Observations:
     """A window of observed transitions and where it came from.
 
     ``locations`` (optional, one per transition) names each transition in error
-    messages, e.g. ``field.jsonl:12``.
+    messages, e.g. ``field.jsonl:12``. A window read from a file also keeps the file
+    (``path``) and each transition's line (``lines``), so that a transition the task
+    does not have is refused as an
+    :class:`~famsec_core.input_errors.InputEvidenceError` naming them.
     """
 
     transitions: tuple[Transition, ...] = attrs.field(converter=_transitions)
     source: str = "given"
     locations: tuple[str, ...] = attrs.field(default=(), converter=item_tuple)
+    path: str | None = None
+    lines: tuple[int, ...] = attrs.field(default=(), converter=item_tuple)
 
     def __attrs_post_init__(self) -> None:
         if self.locations and len(self.locations) != len(self.transitions):
             raise ValueError("Observations needs one location per transition (or none)")
+        if self.lines and len(self.lines) != len(self.transitions):
+            raise ValueError("Observations needs one line per transition (or none)")
 
     def __len__(self) -> int:
         return len(self.transitions)
@@ -151,6 +158,7 @@ def read_observations(path: str | os.PathLike[str]) -> Observations:
                                  expected="JSON Lines") from None
     out: list[Transition] = []
     where_list: list[str] = []
+    line_list: list[int] = []
     for lineno, line in enumerate(text.splitlines(), start=1):
         if not line.strip():
             continue
@@ -169,10 +177,12 @@ def read_observations(path: str | os.PathLike[str]) -> Observations:
                               _action(obj["action"], p, lineno),
                               _state(obj["next_state"], p, lineno, "next_state")))
         where_list.append(f"{p}:{lineno}")
+        line_list.append(lineno)
     if not out:
         raise InputEvidenceError(p, "holds no transitions",
                                  expected=f"one JSON object per line, e.g. {_EXAMPLE}")
-    return Observations(out, source=f"file {str(p)!r}", locations=where_list)
+    return Observations(out, source=f"file {str(p)!r}", locations=where_list, path=str(p),
+                        lines=line_list)
 
 
 def _json_state(state: Hashable) -> Any:
@@ -205,15 +215,34 @@ def writable_path(path: str | os.PathLike[str]) -> Path:
 
 
 def check_observations(observations: Observations, model: TabularTransitionModel) -> None:
-    """EvidenceError for the first transition whose states or action are not the task's."""
+    """Refuse the first transition whose states or action are not the task's: an
+    :class:`~famsec_core.input_errors.InputEvidenceError` naming the file, the line and
+    the field for a window read from a file, else an EvidenceError naming its location."""
+    n_actions = model.mdp.n_actions
     for i, t in enumerate(observations.transitions):
         for field, check, value in (("state", model.index, t.state),
                                     ("action", model.check_action, t.action),
                                     ("next_state", model.index, t.next_state)):
             try:
                 check(value)
-            except EvidenceError as exc:
-                raise EvidenceError(f"{observations.location(i)}: {field}: {exc}") from None
+            except EvidenceError:
+                if field == "action":
+                    problem = f"{value!r} is not an action of {model.label}"
+                    expected = f"an action index in 0 .. {n_actions - 1}"
+                else:
+                    problem = f"{_shown_state(value)} is not a state of {model.label}"
+                    expected = "one of its states"
+                if observations.path is not None and observations.lines:
+                    raise InputEvidenceError(observations.path, problem,
+                                             line=observations.lines[i], field=field,
+                                             expected=expected) from None
+                raise EvidenceError(f"{observations.location(i)}: {field}: {problem}; "
+                                    f"expected {expected}") from None
+
+
+def _shown_state(state: Hashable) -> str:
+    return json.dumps(_json_state(state)) if isinstance(state, (tuple, int, str)) \
+        else repr(state)
 
 
 # --------------------------------------------------------------------------- simulation

@@ -17,6 +17,7 @@ from famsec_core import (
     TabularTransitionModel,
     Transition,
 )
+from famsec_core.input_errors import InputEvidenceError, InputFileError
 from famsec_core.observations import (
     Observations,
     check_observations,
@@ -103,14 +104,25 @@ def test_missing_empty_and_folder_files(tmp_path: Path) -> None:
 
 
 def test_check_observations_names_the_offending_transition() -> None:
+    """A window from a file: an InputEvidenceError with the file, the line and the field;
+    the same window built in Python: an EvidenceError of the same line, its location
+    in place of the file and line."""
     model = TabularTransitionModel.from_task(fc.create("task", "vip-escort"))
     good = Transition((1, 4), 0, (2, 5))
     check_observations(Observations([good]), model)
-    for bad, match in [(Transition((0, 4), 0, (2, 5)), r"state: state \(0, 4\)"),
-                       (Transition((1, 4), 4, (2, 5)), "action: action 4"),
-                       (Transition((1, 4), 0, "exit"), "next_state: state 'exit'")]:
-        with pytest.raises(EvidenceError, match=rf"observation 2: {match}"):
-            check_observations(Observations([good, bad]), model)
+    for bad, field in [(Transition((0, 4), 0, (2, 5)), "state"),
+                       (Transition((1, 4), 4, (2, 5)), "action"),
+                       (Transition((1, 4), 0, "exit"), "next_state")]:
+        with pytest.raises(InputEvidenceError) as from_file:
+            check_observations(Observations([good, bad], locations=("f.jsonl:1", "f.jsonl:7"),
+                                            path="f.jsonl", lines=(1, 7)), model)
+        assert (from_file.value.path, from_file.value.line, from_file.value.field) == \
+            ("f.jsonl", 7, field)
+        with pytest.raises(EvidenceError) as built:
+            check_observations(Observations([good, bad], locations=("f.jsonl:1",
+                                                                    "f.jsonl:7")), model)
+        assert not isinstance(built.value, InputFileError)
+        assert str(built.value) == str(from_file.value)
 
 
 def _tasks(world_p: float) -> tuple[fc.Task, fc.Task]:

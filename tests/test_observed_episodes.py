@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import attrs
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -13,6 +14,7 @@ from hypothesis import strategies as st
 
 import famsec_core as fc
 from famsec_core import EvidenceError, FamsecError, ObservationEvidence
+from famsec_core.input_errors import InputEvidenceError, InputFileError
 from famsec_core.observation_model import SensorObservationModel
 from famsec_core.observed_episodes import (
     OBSERVED_EPISODES_FORMAT,
@@ -92,27 +94,53 @@ def test_bits_as_lists_or_strings_read_alike() -> None:
     assert a.episodes[0].bits.dtype == np.uint8
 
 
-@pytest.mark.parametrize(("data", "names"), [
-    ([], "expected a JSON object"),
-    ({"format": "other", "version": 1, "episodes": []}, "'format' is 'other'"),
-    ({"format": OBSERVED_EPISODES_FORMAT, "version": 7, "episodes": []}, "'version' is 7"),
-    ({"format": OBSERVED_EPISODES_FORMAT, "version": 1, "episodes": []}, "'episodes'"),
-    (doc(actions=[0, 1]), "episode 0: 'controlled' has 2 entries for 2 actions"),
-    (doc(actions=[0.5]), "episode 0, step 0: 'actions' holds 0.5"),
-    (doc(controlled=[0, "x"]), "episode 0, step 1: 'controlled' holds 'x'"),
-    (doc(bits=["01x000000"]), "episode 0, step 1: 'bits' '01x000000'"),
-    (doc(bits=[[0, 2]]), "episode 0, step 1: 'bits' [0, 2]"),
-    (doc(bits=[]), "episode 0: 'bits' has 0 entries; expected 1"),
-    (doc(ended="no"), "episode 0: 'ended' = 'no'"),
-    (doc(ended=True), "episode 0: 'bits' has 1 entries; expected 0"),
-    ({"format": OBSERVED_EPISODES_FORMAT, "version": 1,
-      "episodes": [{"actions": []}]}, "episode 0: missing 'controlled', 'ended', 'bits'"),
-])
-def test_bad_documents_name_episode_step_and_field(data: object, names: str) -> None:
-    with pytest.raises(EvidenceError) as err:
+def _refusals(data: object) -> tuple[InputEvidenceError, EvidenceError]:
+    """The refusal of ``data`` read from file ``f.json``, and of the same document
+    without a file (source ``f.json``)."""
+    with pytest.raises(InputEvidenceError) as from_file:
+        observed_episodes_from_json(data, "ignored", path="f.json")
+    with pytest.raises(EvidenceError) as given_data:
         observed_episodes_from_json(data, "f.json")
-    line = str(err.value)
-    assert "\n" not in line and line.startswith("f.json") and names in line, line
+    return from_file.value, given_data.value
+
+
+@pytest.mark.parametrize(("data", "field"), [
+    ([], None),
+    ({"format": "other", "version": 1, "episodes": []}, "format"),
+    ({"version": 1, "episodes": []}, "format"),
+    ({"format": OBSERVED_EPISODES_FORMAT, "version": 7, "episodes": []}, "version"),
+    ({"format": OBSERVED_EPISODES_FORMAT, "version": True, "episodes": []}, "version"),
+    ({"format": OBSERVED_EPISODES_FORMAT, "version": 1, "episodes": []}, "episodes"),
+    ({"format": OBSERVED_EPISODES_FORMAT, "version": 1, "task": 3, "episodes": []}, "task"),
+    ({"format": OBSERVED_EPISODES_FORMAT, "version": 1, "source": 3, "episodes": []},
+     "source"),
+    ({"format": OBSERVED_EPISODES_FORMAT, "version": 1, "episodes": [3]}, "episodes[0]"),
+    (doc(actions=[0, 1]), "episodes[0].controlled"),
+    (doc(actions=[0.5]), "episodes[0].actions[0]"),
+    (doc(actions=[-1]), "episodes[0].actions[0]"),
+    (doc(actions=[2**64]), "episodes[0].actions[0]"),
+    (doc(actions=3), "episodes[0].actions"),
+    (doc(controlled=[0, "x"]), "episodes[0].controlled[1]"),
+    (doc(bits=["01x000000"]), "episodes[0].bits[0]"),
+    (doc(bits=[[0, 2]]), "episodes[0].bits[0]"),
+    (doc(bits=[[0, True]]), "episodes[0].bits[0]"),
+    (doc(actions=[0, 0], controlled=[0, 1, 0], bits=["000000000", "0000"]),
+     "episodes[0].bits[1]"),
+    (doc(bits=[]), "episodes[0].bits"),
+    (doc(bits="000000000"), "episodes[0].bits"),
+    (doc(ended="no"), "episodes[0].ended"),
+    (doc(ended=True), "episodes[0].bits"),
+    (doc(actions=[], controlled=[0], ended=True, bits=[]), "episodes[0].ended"),
+    ({"format": OBSERVED_EPISODES_FORMAT, "version": 1,
+      "episodes": [{"actions": []}]}, "episodes[0].controlled"),
+])
+def test_bad_documents_name_the_file_and_the_key_path(data: object, field: str | None
+                                                      ) -> None:
+    from_file, given_data = _refusals(data)
+    assert (from_file.path, from_file.line, from_file.field) == ("f.json", None, field)
+    assert from_file.expected  # every refusal says what is allowed
+    assert not isinstance(given_data, InputFileError)  # built in Python: no file to name
+    assert str(given_data) == str(from_file) and "\n" not in str(from_file)
 
 
 @pytest.mark.parametrize("bits", [[[2, 0]], [[-1, 0]], [[0.5, 1]]])
@@ -125,9 +153,13 @@ def test_bits_of_two_widths_are_refused() -> None:
     data = doc()
     data["episodes"].append({"actions": [0], "controlled": [0, 1], "ended": False,
                              "bits": ["0000"]})
-    with pytest.raises(EvidenceError, match="episode 1, step 1: 'bits' has 4 sensors; "
-                                            "earlier episodes have 9"):
-        observed_episodes_from_json(data, "f.json")
+    from_file, _ = _refusals(data)
+    assert from_file.field == "episodes[1].bits[0]"
+    with pytest.raises(EvidenceError) as err:  # the same, built in Python
+        ObservedEpisodes([ObservedEpisode([0], [0, 1], [[0] * 9]),
+                          ObservedEpisode([0], [0, 1], [[0] * 4])], source="mine")
+    assert not isinstance(err.value, InputFileError)
+    assert str(err.value) == str(from_file).replace("f.json", "mine", 1)
 
 
 def test_file_errors_name_the_file(tmp_path: Path) -> None:
@@ -136,14 +168,25 @@ def test_file_errors_name_the_file(tmp_path: Path) -> None:
     with pytest.raises(FamsecError, match="is a folder"):
         read_observed_episodes(tmp_path)
     bad = tmp_path / "bad.json"
-    bad.write_text("{not json")
-    with pytest.raises(EvidenceError, match="bad.json.*not valid JSON"):
+    for text, line, field in (("{\n not json", 2, None), ('{"a": 1, "a": 2}', None, "a"),
+                              (json.dumps(doc(actions=[0, 0])), None,
+                               "episodes[0].controlled")):
+        bad.write_text(text)
+        with pytest.raises(InputEvidenceError) as err:
+            read_observed_episodes(bad)
+        assert (err.value.path, err.value.line, err.value.field) == (str(bad), line, field)
+    bad.write_bytes(b"\xff\xfe")
+    with pytest.raises(InputEvidenceError) as err:
         read_observed_episodes(bad)
-    bad.write_text(json.dumps(doc(actions=[0, 0])))
-    with pytest.raises(EvidenceError, match=r"bad\.json.*episode 0"):
-        read_observed_episodes(bad)
+    assert (err.value.path, err.value.field) == (str(bad), None)
     with pytest.raises(FamsecError, match="folder .* does not exist"):
         write_observed_episodes(tmp_path / "no" / "e.json", observed_episodes_from_json(doc()))
+
+
+def test_episodes_read_from_a_file_keep_its_path(tmp_path: Path) -> None:
+    path = write_observed_episodes(tmp_path / "e.json", observed_episodes_from_json(doc()))
+    assert read_observed_episodes(path).path == str(path)
+    assert observed_episodes_from_json(doc()).path is None
 
 
 # -- the model check ---------------------------------------------------------------------------
@@ -152,19 +195,26 @@ def test_walks_pass_the_model_check(mdp: fc.TabularMDP) -> None:
     episodes(mdp, 5).check_against(mdp.factored, sensors())
 
 
-@pytest.mark.parametrize(("episode", "names"), [
-    ({"controlled": [0, 20]}, "step 1: 'controlled' 20 is outside"),
-    ({"actions": [9]}, "step 0: 'actions' 9 is outside"),
-    ({"controlled": [0, 12]}, "step 1: 'controlled' 12 after 0 under action 0 is a move"),
-    ({"controlled": [12, 12]}, "step 0: 'controlled' 12 ends the episode"),
-    ({"bits": ["0000"]}, "step 1: 'bits' has 4 sensors; the task's field has 9"),
+@pytest.mark.parametrize(("episode", "field"), [
+    ({"controlled": [0, 20]}, "episodes[0].controlled[1]"),
+    ({"actions": [9]}, "episodes[0].actions[0]"),
+    ({"controlled": [0, 12]}, "episodes[0].controlled[1]"),  # a move K_0 cannot make
+    ({"controlled": [12, 12]}, "episodes[0].controlled[0]"),  # starts at the exit
+    ({"bits": ["0000"]}, "episodes[0].bits[0]"),
 ])
 def test_observations_the_model_cannot_produce(mdp: fc.TabularMDP, episode: dict,
-                                               names: str) -> None:
-    eps = observed_episodes_from_json(doc(**episode), "f.json")
-    with pytest.raises(EvidenceError) as err:
-        eps.check_against(mdp.factored, sensors())
-    assert names in str(err.value) and str(err.value).startswith("f.json: episode 0")
+                                               field: str) -> None:
+    """From a file: an InputEvidenceError naming it and the key path; the same episodes
+    built in Python: an EvidenceError of the same line, the source in place of the file."""
+    from_file = observed_episodes_from_json(doc(**episode), path="f.json")
+    with pytest.raises(InputEvidenceError) as err:
+        from_file.check_against(mdp.factored, sensors())
+    assert (err.value.path, err.value.line, err.value.field) == ("f.json", None, field)
+    built = ObservedEpisodes(from_file.episodes, source="f.json")
+    with pytest.raises(EvidenceError) as plain:
+        built.check_against(mdp.factored, sensors())
+    assert not isinstance(plain.value, InputFileError)
+    assert str(plain.value) == str(err.value)
 
 
 def test_a_step_to_the_exit_that_goes_on_is_refused(mdp: fc.TabularMDP) -> None:
@@ -199,13 +249,19 @@ def test_evidence_checks_prior_and_episodes(mdp: fc.TabularMDP) -> None:
         ObservationEvidence(eps, mdp.factored, sensors(), np.ones(5) / 5)
     with pytest.raises(EvidenceError, match="sum to 1"):
         ObservationEvidence(eps, mdp.factored, sensors(), np.full(13, 0.5))
-    bad = observed_episodes_from_json(doc(controlled=[0, 12]), "f.json")
-    with pytest.raises(EvidenceError, match="f.json: episode 0, step 1"):
+    bad = observed_episodes_from_json(doc(controlled=[0, 12]), path="f.json")
+    with pytest.raises(InputEvidenceError) as err:
         ObservationEvidence(bad, mdp.factored, sensors(), prior)
+    assert (err.value.path, err.value.field) == ("f.json", "episodes[0].controlled[1]")
     at_start = np.zeros(13)
     at_start[0] = 1.0  # the pursuer on the UGV's start node: the episode is over
-    with pytest.raises(EvidenceError, match="step 0: the agent's prior gives the start"):
+    with pytest.raises(EvidenceError) as plain:
         ObservationEvidence(eps, mdp.factored, sensors(), at_start)
+    assert not isinstance(plain.value, InputFileError)
+    with pytest.raises(InputEvidenceError) as err:
+        ObservationEvidence(attrs.evolve(eps, path="w.json"), mdp.factored, sensors(),
+                            at_start)
+    assert (err.value.path, err.value.field) == ("w.json", "episodes[0].controlled[0]")
 
 
 def test_from_task_needs_a_sensor_model() -> None:

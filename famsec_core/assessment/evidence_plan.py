@@ -10,6 +10,7 @@ import attrs
 from ..components import Task
 from ..errors import FamsecError
 from ..evidence import Interpretation, ObservationEvidence
+from ..input_errors import InputFileError
 from ..observations import Observations, check_observations, read_observations
 from ..observed_episodes import ObservedEpisodes, read_observed_episodes
 from ..params import suggest
@@ -106,6 +107,8 @@ def plan_field(c: Builder, a: Assessment, task: Task, window: Observations | Non
         assert observed is not None
         try:
             return Field(None, observed=ObservationEvidence.from_task(task, observed))
+        except InputFileError:
+            raise  # names the episodes file and the key path of the bad value
         except FamsecError as exc:
             raise c.fail("evidence.x_M.path", str(exc)) from None
     try:
@@ -116,6 +119,8 @@ def plan_field(c: Builder, a: Assessment, task: Task, window: Observations | Non
         assert window is not None
         try:
             check_observations(window, model)
+        except InputFileError:
+            raise  # names the observations file, the line and the field
         except FamsecError as exc:
             raise c.fail("evidence.x_M.path", str(exc)) from None
         return Field(model, window=window)
@@ -144,6 +149,8 @@ def read_window(c: Builder, a: Assessment) -> Observations | None:
         return None
     try:
         return read_observations(source.path)
+    except InputFileError:
+        raise  # names the file, the line or key path and the field
     except FamsecError as exc:
         raise c.fail("evidence.x_M.path", str(exc)) from None
 
@@ -155,6 +162,8 @@ def read_observed(c: Builder, a: Assessment) -> ObservedEpisodes | None:
         return None
     try:
         return read_observed_episodes(source.path)
+    except InputFileError:
+        raise  # names the file, the line or key path and the field
     except FamsecError as exc:
         raise c.fail("evidence.x_M.path", str(exc)) from None
 
@@ -166,5 +175,7 @@ def open_past_runs(c: Builder, a: Assessment) -> PastRuns | None:
         return None
     try:
         return open_history(source.path, source.record)
+    except InputFileError:
+        raise  # names the file, the line or key path and the field
     except FamsecError as exc:
         raise c.fail("evidence.x_P.path", str(exc)) from None

@@ -117,7 +117,7 @@ class GymEnvTask(Task):
         try:
             return gymnasium.make(env_id, **kwargs)
         except (TypeError, ValueError, KeyError, AssertionError, error.Error) as exc:
-            why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            why = " ".join(str(exc).split()) or type(exc).__name__  # Gymnasium's, on one line
             raise ParameterError(f"{self.label()} parameter 'kwargs': {env_id} rejects "
                                  f"{json.dumps(kwargs, sort_keys=True)}: {why}") from None
 

@@ -2,9 +2,11 @@
 
 A network is an undirected, connected, simple graph on the nodes ``1 .. N`` (N >= 2)
 with three roles: the UGV's start, the pursuer's start and the exit. Every function
-here raises ``ValueError`` with a message naming the offending value (for a file, an
-:class:`~famsec_core.input_errors.InputFileError` naming its line or key path and field);
-the task turns it into a ``ParameterError``.
+here raises ``ValueError`` with a message naming the offending value: a
+:class:`NetworkError` for a graph that is not a road network (its ``problem`` and
+``expected`` say what is wrong and what is allowed) and, for a file, an
+:class:`~famsec_core.input_errors.InputParameterError` naming its line or key path and
+field. The task turns the others into a ``ParameterError``.
 """
 
 from __future__ import annotations
@@ -22,13 +24,14 @@ import attrs
 import networkx as nx
 import numpy as np
 
-from famsec_core.input_errors import InputFileError
+from famsec_core.input_errors import InputParameterError
 from famsec_core.input_json import json_kind, load_json
 from famsec_core.params import suggest
 
 __all__ = [
     "NAMED_NETWORKS",
     "Network",
+    "NetworkError",
     "load_named",
     "load_file",
     "from_graph",
@@ -39,6 +42,19 @@ __all__ = [
     "middle_node",
     "graph_digest",
 ]
+
+class NetworkError(ValueError):
+    """A graph that is not a road network: ``where`` names it, ``problem`` says what is
+    wrong and ``expected`` what is allowed (the message is ``WHERE: PROBLEM; expected
+    EXPECTED``, one line)."""
+
+    def __init__(self, where: str, problem: str, expected: str) -> None:
+        self.where, self.problem, self.expected = where, problem, expected
+        super().__init__(f"{where}: {problem}; expected {expected}")
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (NetworkError, (self.where, self.problem, self.expected))
+
 
 #: Networks shipped as data files (``data/<name>.json``).
 NAMED_NETWORKS = ("original", "medium")
@@ -102,70 +118,72 @@ def _id(value: Any) -> bool:
 
 
 def _check_json(data: Any, path: str) -> None:
-    """An InputFileError for the first value of a network JSON document not in its schema."""
+    """An InputParameterError for the first value of a network JSON document not in its schema."""
     if not isinstance(data, dict):
-        raise InputFileError(path, f"the document is {json_kind(data)}",
-                             expected="a JSON object with an 'edges' array")
+        raise InputParameterError(path, f"the document is {json_kind(data)}",
+                                  expected="a JSON object with an 'edges' array")
     for key in data:
         if key not in JSON_KEYS:
-            raise InputFileError(path, f"unknown key{suggest(key, JSON_KEYS)}", field=key,
-                                 expected=f"one of {', '.join(JSON_KEYS)}")
+            raise InputParameterError(path, f"unknown key{suggest(key, JSON_KEYS)}", field=key,
+                                      expected=f"one of {', '.join(JSON_KEYS)}")
     if "edges" not in data:
-        raise InputFileError(path, "missing", field="edges",
-                             expected="an array of [u, v] node-id pairs")
+        raise InputParameterError(path, "missing", field="edges",
+                                  expected="an array of [u, v] node-id pairs")
     n = data.get("n_nodes")
     if n is not None and not (_id(n) and n >= 2):
-        raise InputFileError(path, f"{json.dumps(n)} is not an integer >= 2", field="n_nodes",
-                             expected="the number of nodes (the nodes are 1..n_nodes)")
+        raise InputParameterError(path, f"{json.dumps(n)} is not an integer >= 2", field="n_nodes",
+                                  expected="the number of nodes (the nodes are 1..n_nodes)")
     edges = data["edges"]
     if not isinstance(edges, list):
-        raise InputFileError(path, f"got {json_kind(edges)}", field="edges",
-                             expected="an array of [u, v] node-id pairs")
+        raise InputParameterError(path, f"got {json_kind(edges)}", field="edges",
+                                  expected="an array of [u, v] node-id pairs")
     for k, e in enumerate(edges):
         if not (isinstance(e, list) and len(e) == 2 and all(_id(v) and v >= 1 for v in e)):
-            raise InputFileError(path, f"got {json.dumps(e)[:40]}", field=f"edges[{k}]",
-                                 expected="a pair [u, v] of integer node ids >= 1")
+            raise InputParameterError(path, f"got {json.dumps(e)[:40]}", field=f"edges[{k}]",
+                                      expected="a pair [u, v] of integer node ids >= 1")
         if e[0] == e[1]:
-            raise InputFileError(path, f"a self-loop at node {e[0]}", field=f"edges[{k}]",
-                                 expected="an edge between two different nodes")
+            raise InputParameterError(path, f"a self-loop at node {e[0]}", field=f"edges[{k}]",
+                                      expected="an edge between two different nodes")
     for key in ("source", "name", "positions_method"):
         if key in data and not isinstance(data[key], str):
-            raise InputFileError(path, f"got {json_kind(data[key])}", field=key,
-                                 expected="a string")
+            raise InputParameterError(path, f"got {json_kind(data[key])}", field=key,
+                                      expected="a string")
     pos = data.get("positions")
     if pos is not None and not isinstance(pos, dict):
-        raise InputFileError(path, f"got {json_kind(pos)}", field="positions",
-                             expected='an object {"1": [x, y], ...} (or null)')
+        raise InputParameterError(path, f"got {json_kind(pos)}", field="positions",
+                                  expected='an object {"1": [x, y], ...} (or null)')
     for node, xy in (pos or {}).items():
         if not (node.isdigit() and isinstance(xy, list) and len(xy) == 2 and all(
                 isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c)
                 for c in xy)):
-            raise InputFileError(path, f"got {json.dumps(xy)[:40]}", field=f"positions.{node}",
-                                 expected="a node id mapped to [x, y], two finite numbers")
+            raise InputParameterError(path, f"got {json.dumps(xy)[:40]}", field=f"positions.{node}",
+                                      expected="a node id mapped to [x, y], two finite numbers")
 
 
 def _from_json(data: Any, path: str) -> Network:
     _check_json(data, path)
+    g = _graph_from_edges(data["edges"], data.get("n_nodes"), path)
     try:
-        g = _graph_from_edges(data["edges"], data.get("n_nodes"), path)
-        check_graph(g, f"network file {path!r}")
-    except ValueError as exc:
-        raise InputFileError(path, str(exc).split(": ", 1)[-1], field="edges",
-                             expected="a connected simple graph on the nodes 1..N") from None
+        check_graph(g, path)
+        check_connected(g, path, None, None)
+    except NetworkError as exc:
+        raise InputParameterError(path, exc.problem, field="edges",
+                                  expected=f"{exc.expected} (a road network is a connected "
+                                  "simple graph on the nodes 1..N)") from None
     roles: dict[str, int | None] = {}
     for k in ("start", "pursuer", "exit"):
         value = data.get(k)
         if value is not None and (not _id(value) or value not in g):
-            raise InputFileError(path, f"{json.dumps(value)} is not a node", field=k,
-                                 expected=f"a node id, an integer in 1..{g.number_of_nodes()}")
+            raise InputParameterError(path, f"{json.dumps(value)} is not a node", field=k,
+                                      expected=f"a node id, an integer in 1..{g.number_of_nodes()}")
         roles[k] = value
     positions = data.get("positions")
     if positions is not None:
         stray = sorted(set(map(int, positions)) - set(g.nodes))
         if stray:
-            raise InputFileError(path, f"node {stray[0]} is not in the graph",
-                                 field=f"positions.{stray[0]}",
-                                 expected=f"positions of nodes 1..{g.number_of_nodes()}")
+            raise InputParameterError(path, f"node {stray[0]} is not in the graph",
+                                      field=f"positions.{stray[0]}",
+                                      expected=f"positions of nodes 1..{g.number_of_nodes()}")
     return Network(g, str(data.get("source", path)), **roles,
                    positions=_positions(positions))
 
@@ -184,15 +202,15 @@ _FILE_FORMATS = ("UTF-8 text: a .json network or an edge list with one edge per 
 
 
 def _read_text(path: str) -> str:
-    """The file's text; an InputFileError naming the file if it is not UTF-8 text."""
+    """The file's text; an InputParameterError naming the file if it is not UTF-8 text."""
     with open(path, "rb") as f:
         raw = f.read()
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise InputFileError(path, f"not UTF-8 text (byte {exc.start} is "
-                             f"{raw[exc.start:exc.start + 1]!r})", expected=_FILE_FORMATS
-                             ) from None
+        raise InputParameterError(path, f"not UTF-8 text (byte {exc.start} is "
+                                  f"{raw[exc.start:exc.start + 1]!r})", expected=_FILE_FORMATS
+                                  ) from None
 
 
 def _read_edge_list(path: str) -> list[tuple[int, int]]:
@@ -204,15 +222,15 @@ def _read_edge_list(path: str) -> list[tuple[int, int]]:
         parts = text.split()
         if len(parts) != 2 or not all(p.isdigit() and int(p) >= 1 for p in parts):
             # (a third id would be dropped without a word; 1.0 would be read as 1)
-            raise InputFileError(path, f"got {line.strip()!r}", line=lineno, field="edge",
-                                 expected="exactly two integer node ids >= 1")
+            raise InputParameterError(path, f"got {line.strip()!r}", line=lineno, field="edge",
+                                      expected="exactly two integer node ids >= 1")
         u, v = int(parts[0]), int(parts[1])
         if u == v:
-            raise InputFileError(path, f"a self-loop at node {u}", line=lineno, field="edge",
-                                 expected="an edge between two different nodes")
+            raise InputParameterError(path, f"a self-loop at node {u}", line=lineno, field="edge",
+                                      expected="an edge between two different nodes")
         edges.append((u, v))
     if not edges:
-        raise InputFileError(path, "holds no edges", expected=_FILE_FORMATS)
+        raise InputParameterError(path, "holds no edges", expected=_FILE_FORMATS)
     return edges
 
 
@@ -222,17 +240,19 @@ def load_file(path: str) -> Network:
     An edge list has one edge per line, two integer node ids separated by whitespace
     or a comma; ``#`` starts a comment; an edge given twice (in either direction) is one
     edge. Roles come from :func:`default_roles`. The whole file is checked; an error
-    is an :class:`~famsec_core.input_errors.InputFileError` naming the file, the line
+    is an :class:`~famsec_core.input_errors.InputParameterError` naming the file, the line
     (edge lists) or the key path (JSON) and the field.
     """
     if path.lower().endswith(".json"):
         return _from_json(load_json(_read_text(path), path, "a network JSON object"), path)
     g = _graph_from_edges(_read_edge_list(path), None, path)
     try:
-        check_graph(g, f"network file {path!r}")
-    except ValueError as exc:
-        raise InputFileError(path, str(exc).split(": ", 1)[-1], expected="an edge list of a "
-                             "connected simple graph on the nodes 1..N") from None
+        check_graph(g, path)
+        check_connected(g, path, None, None)
+    except NetworkError as exc:
+        raise InputParameterError(path, exc.problem,
+                                  expected=f"{exc.expected} (a road network is a connected "
+                                  "simple graph on the nodes 1..N)") from None
     return Network(g, os.path.abspath(path))
 
 
@@ -253,36 +273,37 @@ def from_graph(graph: nx.Graph, source: str = "networkx graph") -> Network:
 
 
 def check_graph(g: nx.Graph, where: str = "network") -> None:
-    """Raise ValueError unless ``g`` is simple with nodes exactly 1..N, N >= 2."""
+    """Raise a :class:`NetworkError` unless ``g`` is simple with nodes exactly 1..N,
+    N >= 2."""
     n = g.number_of_nodes()
     if n < 2:
-        raise ValueError(f"{where} has {n} node(s); a road network needs at least 2")
+        raise NetworkError(where, f"{n} node(s)", "at least 2 nodes")
     bad = [v for v in g.nodes if not isinstance(v, (int, np.integer)) or isinstance(v, bool)]
     if bad:
-        raise ValueError(f"{where}: node {bad[0]!r} is not an integer; nodes must be "
-                         f"1..N (relabel with networkx.convert_node_labels_to_integers("
-                         f"G, first_label=1))")
+        raise NetworkError(where, f"node {bad[0]!r} is not an integer",
+                           "the nodes 1..N (relabel with networkx.convert_node_labels_to_"
+                           "integers(G, first_label=1))")
     missing = sorted(set(range(1, n + 1)) - {int(v) for v in g.nodes})
     if missing:
         extra = sorted({int(v) for v in g.nodes} - set(range(1, n + 1)))
-        raise ValueError(f"{where}: nodes must be exactly 1..{n}; node(s) {missing[:5]} are "
-                         f"missing and {extra[:5]} are out of range")
+        raise NetworkError(where, f"node(s) {missing[:5]} are missing and {extra[:5]} are "
+                           "out of range", f"the nodes exactly 1..{n}")
     loops = sorted(int(v) for v, _ in nx.selfloop_edges(g))
     if loops:
-        raise ValueError(f"{where} has a self-loop at node {loops[0]}; self-loops are not "
-                         f"allowed")
+        raise NetworkError(where, f"a self-loop at node {loops[0]}", "no self-loops")
 
 
 def check_connected(g: nx.Graph, where: str, start: int | None, exit: int | None) -> None:
-    """Raise ValueError if the exit cannot be reached from the start, or ``g`` is split."""
+    """Raise a :class:`NetworkError` if the exit cannot be reached from the start, or
+    ``g`` is split."""
     if start is not None and exit is not None and not nx.has_path(g, start, exit):
-        raise ValueError(f"{where}: the exit {exit} cannot be reached from the UGV start "
-                         f"{start}; the graph must be connected")
+        raise NetworkError(where, f"the exit {exit} cannot be reached from the UGV start "
+                           f"{start}", "a connected graph")
     if not nx.is_connected(g):
         comps = sorted((sorted(c) for c in nx.connected_components(g)), key=lambda c: c[0])
-        raise ValueError(f"{where} is not connected: {len(comps)} components (nodes "
-                         f"{comps[1][:5]} cannot be reached from node 1); the graph must be "
-                         f"connected")
+        raise NetworkError(where, f"not connected: {len(comps)} components (nodes "
+                           f"{comps[1][:5]} cannot be reached from node 1)",
+                           "a connected graph")
 
 
 def distance_matrix(g: nx.Graph) -> np.ndarray:
