@@ -37,6 +37,12 @@ from famsec_core.errors import (
     StoreError,
     UnknownComponentError,
 )
+from famsec_core.input_errors import (
+    InputEvidenceError,
+    InputFileError,
+    InputParameterError,
+    InputStoreError,
+)
 from famsec_core.store import ResultStore, StoreWarning
 
 OK = None
@@ -262,7 +268,7 @@ CASES += [
     case("xm-bad-episodes", "factor x_M --observed-episodes {d}/oe-bad.json --task "
          "vip-escort", 2, FamsecError, "oe-bad.json"),
     case("xm-episodes-version", "factor x_M --observed-episodes {d}/oe-version.json --task "
-         "vip-escort", 2, FamsecError, "'version' is 9"),
+         "vip-escort", 2, InputEvidenceError, "{d}/oe-version.json: version"),
     case("xm-missing-episodes", "factor x_M --observed-episodes {d}/oe-none.json --task "
          "vip-escort", 2, FamsecError, "oe-none.json"),
     case("xm-episodes-folder", "factor x_M --observed-episodes {d}/folder --task "
@@ -342,10 +348,11 @@ for name, names in (("garbage.npz", "garbage.npz"), ("array.npy", "array.npy"),
                       f"{{d}}/{name} --out {{d}}/fitted.json", 2, StoreError, names))
 for name in ("garbage.json", "other.json", "model-edited.json", "model-empty.json",
              "model-shape.json", "folder", "missing.json", "r.txt"):
-    CASES.append(case(f"show-model-{name}", f"surrogate show {{d}}/{name}", 2, StoreError,
-                      name))
+    in_file = name not in ("folder", "missing.json")  # a bad value in the file itself
+    CASES.append(case(f"show-model-{name}", f"surrogate show {{d}}/{name}", 2,
+                      InputStoreError if in_file else StoreError, name))
     CASES.append(case(f"assess-model-{name}", ASSESS.replace("model.json", name), 2,
-                      ParameterError, name))  # the model's StoreError, naming --surrogate
+                      InputStoreError if in_file else ParameterError, name))
 CASES.append(case("show-model-ok", "surrogate show {d}/model.json", 0, OK))
 
 # assessment files
@@ -592,11 +599,11 @@ SCHEMA_BINARY = [  # (id, file made by _schema_files, command, names)
      "vip-escort", "{f}: runs[id=3].features"),
 ]
 for _id, _name, _content, _argv, _names in SCHEMA_TEXT:
-    CASES.append(case(f"schema-{_id}", _argv.replace("{f}", "{d}/" + _name), 2, FamsecError,
-                      _names.replace("{f}", "{d}/" + _name)))
+    CASES.append(case(f"schema-{_id}", _argv.replace("{f}", "{d}/" + _name), 2,
+                      InputFileError, _names.replace("{f}", "{d}/" + _name)))
 for _id, _name, _argv, _names in SCHEMA_BINARY:
-    CASES.append(case(f"schema-{_id}", _argv.replace("{f}", "{d}/" + _name), 2, FamsecError,
-                      _names.replace("{f}", "{d}/" + _name)))
+    CASES.append(case(f"schema-{_id}", _argv.replace("{f}", "{d}/" + _name), 2,
+                      InputFileError, _names.replace("{f}", "{d}/" + _name)))
 
 
 def _schema_files(d: Path) -> None:

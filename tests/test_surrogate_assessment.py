@@ -245,7 +245,7 @@ def test_cli_dataset_fit_show_assess(tmp_path, capsys):
     (["assess", "--surrogate", "{t}", "--task", "toy-coin", "--solver", "risk-test",
       "--episodes", "5", "--seed", "0"], "modified since it was written"),
     (["assess", "--surrogate", "{d}", "--task", "toy-coin", "--solver", "risk-test",
-      "--episodes", "5", "--seed", "0"], "not a famsec surrogate model file"),
+      "--episodes", "5", "--seed", "0"], "expected a famsec surrogate model file"),
     (["assess", "--surrogate", "{m}", "--task", "toy-coin", "--solver", "risk-test",
       "--episodes", "5", "--seed", "0", "-F", "x_Q:resamples=lots"], "cannot parse 'lots'"),
     (["assess", "--surrogate", "{m}", "--task", "toy-coin", "--solver", "risk-test",

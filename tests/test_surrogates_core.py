@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 import famsec_core as fc
 from famsec_core.errors import EvidenceError, ParameterError, StoreError
+from famsec_core.input_errors import InputStoreError
 from famsec_core.surrogates import (
     COMMON_PARAMS,
     FORMAT_VERSION,
@@ -214,16 +215,18 @@ def test_tampered_file_is_refused(tmp_path):
     def bump(doc):
         doc["content"]["payload"]["mean"][0] += 1e-9
     _rewrite(path, bump)
-    with pytest.raises(StoreError, match="modified since it was written"):
+    with pytest.raises(InputStoreError) as err:
         LinearSurrogate.load(str(path))
+    assert (err.value.path, err.value.field) == (str(path), "sha256")
 
 
 def test_other_format_version_is_refused(tmp_path):
     path = tmp_path / "m.json"
     fitted_linear().save(str(path))
     _rewrite(path, lambda d: d.update(format_version=FORMAT_VERSION + 1))
-    with pytest.raises(StoreError, match=f"format version {FORMAT_VERSION + 1}"):
+    with pytest.raises(InputStoreError) as err:
         read_model_file(path)
+    assert (err.value.path, err.value.field) == (str(path), "format_version")
 
 
 def test_other_feature_names_are_refused(tmp_path):
@@ -236,12 +239,15 @@ def test_other_feature_names_are_refused(tmp_path):
 def test_foreign_and_missing_files_are_refused(tmp_path):
     with pytest.raises(StoreError, match="does not exist"):
         read_model_file(tmp_path / "nope.json")
-    (tmp_path / "x.json").write_text('{"hello": 1}')
-    with pytest.raises(StoreError, match="not a famsec surrogate model file"):
-        read_model_file(tmp_path / "x.json")
-    (tmp_path / "y.json").write_bytes(b"\x80\x04pickle")
-    with pytest.raises(StoreError, match="not a famsec surrogate model file"):
-        read_model_file(tmp_path / "y.json")
+    for name, content, line, field in (("x.json", b'{"hello": 1}', None, "format"),
+                                       ("y.json", b"\x80\x04pickle", None, None),
+                                       ("z.json", b'{"format":\n', 2, None),
+                                       ("w.json", b"[1]", None, None)):
+        (tmp_path / name).write_bytes(content)
+        with pytest.raises(InputStoreError) as err:
+            read_model_file(tmp_path / name)
+        assert (err.value.path, err.value.line, err.value.field) == (
+            str(tmp_path / name), line, field)
 
 
 def test_file_of_another_surrogate_or_version_is_refused(tmp_path, monkeypatch):

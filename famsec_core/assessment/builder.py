@@ -8,6 +8,7 @@ from typing import Any
 
 from ..components import Component
 from ..errors import FamsecError
+from ..input_errors import InputFileError
 from ..params import suggest
 from .toml_reader import AssessmentFileError
 
@@ -60,6 +61,8 @@ class Builder:
                 raise self.fail(where, str(exc)) from None
         try:
             return cls(**params)
+        except InputFileError:
+            raise  # a bad value in a file a parameter names (a road network): its own line
         except FamsecError as exc:
             raise self.fail(pkey, str(exc)) from None
 

@@ -16,6 +16,7 @@ import attrs
 
 from ..components import Factor, Solver, Task, support_refusal
 from ..errors import FamsecError
+from ..input_errors import InputFileError
 from ..evidence import (
     HistoryEvidence,
     Interpretation,
@@ -270,6 +271,8 @@ def _surrogate(c: Builder, trusted: SurrogateTrusted) -> Any:
         raise c.fail("trusted.surrogate", f"surrogate file {str(path)!r} {what}")
     try:
         surrogate = load_surrogate(path, registry=c.registry)
+    except InputFileError:
+        raise  # names the model file and the key path of the bad value
     except FamsecError as exc:
         raise c.fail("trusted.surrogate", str(exc)) from None
     if surrogate.metadata.reward_range is None:

@@ -6,7 +6,7 @@ import os
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from ..errors import StoreError, UnknownComponentError
+from ..errors import UnknownComponentError
 from ..input_errors import InputStoreError
 from .model_file import read_model_file
 from .template import SurrogateTemplate
@@ -28,6 +28,8 @@ def load_surrogate(path: str | os.PathLike[str], expect_features: Sequence[str] 
     except UnknownComponentError as exc:
         raise InputStoreError(path, str(exc), field="content.surrogate") from None
     if not issubclass(cls, SurrogateTemplate):
-        raise StoreError(f"surrogate {model.surrogate!r} does not use the famsec model file "
-                         "format; load it with its own class")
+        raise InputStoreError(path, f"surrogate {model.surrogate!r} does not use the famsec "
+                              "model file format", field="content.surrogate",
+                              expected="a surrogate that does (load this file with its own "
+                              "class)")
     return cls._from_model_file(model, path, expect_features)

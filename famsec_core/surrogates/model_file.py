@@ -16,7 +16,7 @@ import attrs
 from ..atomic_files import atomic_write_text
 from ..errors import StoreError
 from ..input_errors import InputStoreError
-from ..input_json import json_kind
+from ..input_json import json_kind, load_json
 from ..keys import canonical_json
 from .metadata import SurrogateMetadata
 
@@ -62,33 +62,51 @@ def write_model_file(path: str | os.PathLike[str], model: ModelFile) -> None:
 
 
 def read_model_file(path: str | os.PathLike[str]) -> ModelFile:
-    """Read and verify a model file: format tag, format version, then the sha256."""
+    """Read and verify a model file: format tag, format version, then the sha256, then
+    its content's schema. A bad value is an
+    :class:`~famsec_core.input_errors.InputStoreError` naming the file and its key path;
+    a missing file or a folder a StoreError."""
     p = Path(path)
     if p.is_dir():
         raise StoreError(f"surrogate model file {str(p)!r} is a folder; expected a model file "
                          "(famsec surrogate fit --out)")
     if not p.exists():
         raise StoreError(f"surrogate model file {str(p)!r} does not exist")
+    raw = p.read_bytes()
     try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise StoreError(f"{str(p)!r} is not a famsec surrogate model file (not JSON: "
-                         f"{exc})") from None
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise StoreError(f"{str(p)!r} is not a famsec surrogate model file (no "
-                         f"'format': {FORMAT!r} tag)")
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputStoreError(p, f"not UTF-8 text (byte {exc.start} is "
+                              f"{raw[exc.start:exc.start + 1]!r})",
+                              expected=f"a famsec surrogate model file ({_WRITER})") from None
+    doc = load_json(text, p, f"a famsec surrogate model file ({_WRITER})",
+                    error=InputStoreError)
+    if not isinstance(doc, dict):
+        raise InputStoreError(p, f"the document is {json_kind(doc)}",
+                              expected=f"a famsec surrogate model file ({_WRITER})")
+    if doc.get("format") != FORMAT:
+        raise InputStoreError(p, "missing" if "format" not in doc else
+                              f"{json.dumps(doc['format'])[:40]} is not this format's tag",
+                              field="format", expected=f"{json.dumps(FORMAT)}: a famsec "
+                              f"surrogate model file ({_WRITER})")
     version = doc.get("format_version")
-    if version != FORMAT_VERSION:
-        raise StoreError(f"{str(p)!r} was written in surrogate format version {version!r}; "
-                         f"this famsec reads version {FORMAT_VERSION} only: refit the "
-                         "surrogate with this version")
+    if isinstance(version, bool) or version != FORMAT_VERSION:
+        raise InputStoreError(p, f"version {json.dumps(version)[:40]} (written by another "
+                              "famsec)", field="format_version",
+                              expected=f"{FORMAT_VERSION}, the version this famsec reads "
+                              "(refit the surrogate with this version)")
     content: Any = doc.get("content")
     digest = hashlib.sha256(_hashed_text(content).encode("ascii")).hexdigest()
     if digest != doc.get("sha256"):
-        raise StoreError(f"{str(p)!r} has been modified since it was written (its sha256 "
-                         "does not match its content); refusing to load it")
+        raise InputStoreError(p, "does not match the content: the file has been modified "
+                              "since it was written", field="sha256",
+                              expected="the file as famsec surrogate fit wrote it (refit "
+                              "the surrogate)")
     return _checked_content(p, content)
 
+
+#: What writes a model file, for error messages.
+_WRITER = "famsec surrogate fit --out"
 
 #: The keys of a model file's ``content`` and the JSON type of each.
 CONTENT_KEYS: Mapping[str, type] = {"surrogate": str, "surrogate_version": str,

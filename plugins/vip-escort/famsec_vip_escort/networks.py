@@ -244,7 +244,8 @@ def load_file(path: str) -> Network:
     (edge lists) or the key path (JSON) and the field.
     """
     if path.lower().endswith(".json"):
-        return _from_json(load_json(_read_text(path), path, "a network JSON object"), path)
+        return _from_json(load_json(_read_text(path), path, "a network JSON object",
+                                    error=InputParameterError), path)
     g = _graph_from_edges(_read_edge_list(path), None, path)
     try:
         check_graph(g, path)
