@@ -40,6 +40,7 @@ from .converters import str_tuple
 from .designs import Axis, design_points
 from .errors import EvidenceError, FamsecError, ParameterError, StoreError
 from .input_errors import InputStoreError
+from .input_json import json_kind
 from .integers import check_integer
 from .params import suggest
 from .resources import check_fits
@@ -185,7 +186,9 @@ class Dataset:
 
         Whatever is wrong with the file (not an NPZ archive, an ``.npy`` array, truncated,
         arrays missing or of the wrong shape or type, metadata missing or malformed), the
-        refusal is one StoreError naming the file."""
+        refusal is one :class:`~famsec_core.input_errors.InputStoreError` naming the file
+        and, where there is one, the array or metadata key (a missing file or a folder: a
+        StoreError)."""
         p = Path(path)
         if p.is_dir():
             raise StoreError(f"dataset file {str(p)!r} is a folder; expected a dataset file "
@@ -198,28 +201,38 @@ class Dataset:
             raise
         except (OSError, EOFError, ValueError, KeyError, TypeError, AttributeError,
                 IndexError, zipfile.BadZipFile) as exc:
-            raise StoreError(f"{str(p)!r} is not a famsec dataset, or is damaged "
-                             f"({type(exc).__name__}: {exc})") from None
+            raise InputStoreError(p, f"not an NPZ archive, or damaged ({type(exc).__name__}: "
+                                  f"{exc})", expected=_DATASET) from None
 
     @classmethod
     def _load(cls, p: Path) -> Dataset:
         loaded = np.load(p, allow_pickle=False)
         if not isinstance(loaded, np.lib.npyio.NpzFile):
-            raise StoreError(f"{str(p)!r} is a single numpy array (.npy), not a famsec "
-                             "dataset (an NPZ archive from famsec surrogate dataset)")
+            raise InputStoreError(p, "a single numpy array (.npy)", expected=_DATASET)
         with loaded as z:
             data = {k: z[k] for k in z.files}
+        if "metadata" not in data:
+            raise InputStoreError(p, "missing", field="metadata", expected=_DATASET)
         try:
             meta = json.loads(str(data["metadata"]))
-        except (KeyError, json.JSONDecodeError):
-            raise StoreError(f"{str(p)!r} is not a famsec dataset (no metadata)") from None
-        if not isinstance(meta, dict) or meta.get("format") != DATASET_FORMAT:
-            raise StoreError(f"{str(p)!r} is not a famsec dataset (format "
-                             f"{meta.get('format') if isinstance(meta, dict) else meta!r})")
-        if meta.get("format_version") != DATASET_FORMAT_VERSION:
-            raise StoreError(f"{str(p)!r} is dataset format version "
-                             f"{meta.get('format_version')!r}; this famsec reads version "
-                             f"{DATASET_FORMAT_VERSION}: rebuild the dataset")
+        except json.JSONDecodeError as exc:
+            raise InputStoreError(p, f"not JSON ({exc.msg})", field="metadata",
+                                  expected=_DATASET) from None
+        if not isinstance(meta, dict):
+            raise InputStoreError(p, f"got {json_kind(meta)}", field="metadata",
+                                  expected=f"a JSON object with \"format\": "
+                                  f"\"{DATASET_FORMAT}\" ({_DATASET})")
+        if meta.get("format") != DATASET_FORMAT:
+            raise InputStoreError(p, "missing" if "format" not in meta else
+                                  f"{json.dumps(meta['format'])[:40]} is not this format's "
+                                  "tag", field="metadata.format",
+                                  expected=f"\"{DATASET_FORMAT}\" ({_DATASET})")
+        version = meta.get("format_version")
+        if isinstance(version, bool) or version != DATASET_FORMAT_VERSION:
+            raise InputStoreError(p, f"version {json.dumps(version)[:40]} (written by another "
+                                  "famsec)", field="metadata.format_version",
+                                  expected=f"{DATASET_FORMAT_VERSION}, the version this famsec "
+                                  "reads (rebuild the dataset)")
         return _DatasetFile(p, meta, data).read()
 
     def summary(self) -> str:
@@ -229,6 +242,10 @@ class Dataset:
                 f"{self.task.get('name')} ({axes}); means [{self.mean.min():.4g}, "
                 f"{self.mean.max():.4g}], stds [{self.std.min():.4g}, {self.std.max():.4g}], "
                 f"reward range r_L = {rr.low:g}, r_H = {rr.high:g}")
+
+
+#: What a dataset file is, for error messages.
+_DATASET = "a famsec dataset: an NPZ archive from famsec surrogate dataset --out"
 
 
 class _DatasetFile:

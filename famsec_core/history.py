@@ -52,6 +52,8 @@ APPLICATION_ID = 0x464D5348
 #: The schema this code writes and reads; a file with a larger ``user_version`` is refused.
 SCHEMA_VERSION = 1
 _HEADER = b"SQLite format 3\x00"
+#: What a history file is, for error messages.
+_HISTORY = "a famsec history (famsec mission --history FILE --record-history)"
 
 _SCHEMA = """
 CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -150,11 +152,11 @@ class HistoryStore:
         except OSError as exc:
             raise StoreError(f"cannot read history {str(p)!r}: {exc.strerror or exc}") from None
         if not head:
-            raise StoreError(f"history file {str(p)!r} is empty; it is not a famsec history "
-                             "(remove it, or give a new path to start one)")
+            raise InputStoreError(p, "the file is empty", expected=f"{_HISTORY}; remove it, or "
+                                  "give a new path to start one")
         if head != _HEADER:
-            raise StoreError(f"history file {str(p)!r} is not an SQLite database (corrupt, "
-                             "or another kind of file)")
+            raise InputStoreError(p, "not an SQLite database (corrupt, or another kind of "
+                                  "file)", expected=_HISTORY)
 
     def _connect(self) -> sqlite3.Connection:
         if self._conn is not None and self._pid == os.getpid():
@@ -169,29 +171,33 @@ class HistoryStore:
             app = conn.execute("PRAGMA application_id").fetchone()[0]
             version = conn.execute("PRAGMA user_version").fetchone()[0]
             if app != APPLICATION_ID:
-                raise StoreError(f"{str(self.path)!r} is an SQLite database but not a famsec "
-                                 "history (wrong application id)")
+                raise InputStoreError(self.path, f"{app:#x}: an SQLite database, but not a "
+                                      "famsec history", field="application_id",
+                                      expected=f"{APPLICATION_ID:#x}, the famsec history id")
             if version > SCHEMA_VERSION:
-                raise StoreError(
-                    f"history {str(self.path)!r} was written by a newer famsec (schema "
-                    f"version {version}); this famsec reads schema "
-                    f"versions up to {SCHEMA_VERSION}: upgrade it to read this file")
+                raise InputStoreError(self.path, f"schema version {version}, written by a "
+                                      "newer famsec", field="user_version",
+                                      expected=f"1..{SCHEMA_VERSION}, the versions this "
+                                      "famsec reads (upgrade it to read this file)")
             if version < 1:
-                raise StoreError(f"history {str(self.path)!r} has schema version {version}; "
-                                 f"expected 1..{SCHEMA_VERSION}")
+                raise InputStoreError(self.path, f"schema version {version}",
+                                      field="user_version", expected=f"1..{SCHEMA_VERSION}")
             tables = {r[0] for r in conn.execute(
                 "SELECT name FROM sqlite_master WHERE type = 'table'")}
             if not {"runs", "meta"} <= tables:
-                raise StoreError(f"history {str(self.path)!r} lacks its tables (corrupt)")
+                lost = sorted({"runs", "meta"} - tables)[0]
+                raise InputStoreError(self.path, "the table is missing (corrupt)", field=lost,
+                                      expected=f"the tables runs and meta ({_HISTORY})")
             conn.execute("PRAGMA journal_mode=WAL")
             conn.execute("PRAGMA synchronous=FULL")
             check = conn.execute("PRAGMA quick_check").fetchone()[0]
             if check != "ok":
-                raise StoreError(f"history {str(self.path)!r} is corrupt: {check}")
+                raise InputStoreError(self.path, f"corrupt (SQLite's quick_check: {check})",
+                                      expected=_HISTORY)
         except sqlite3.DatabaseError as exc:
             conn.close()
-            raise StoreError(f"history {str(self.path)!r} is corrupt or unreadable: {exc}"
-                             ) from None
+            raise InputStoreError(self.path, f"corrupt or unreadable ({exc})",
+                                  expected=_HISTORY) from None
         except StoreError:
             conn.close()
             raise

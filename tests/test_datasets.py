@@ -12,6 +12,7 @@ import famsec_core as fc
 from famsec_core.components import Policy, Solver
 from famsec_core.datasets import Dataset, build_dataset, point_seed
 from famsec_core.errors import ParameterError, StoreError
+from famsec_core.input_errors import InputStoreError
 from famsec_core.params import Param, ParamSpec
 from famsec_core.registry import Registry
 from famsec_core.store import ResultStore
@@ -162,11 +163,16 @@ def test_bad_dataset_files_are_refused(tmp_path):
     with pytest.raises(StoreError, match="does not exist"):
         Dataset.load(tmp_path / "none.npz")
     (tmp_path / "x.npz").write_text("hello")
-    with pytest.raises(StoreError, match="not a famsec dataset"):
-        Dataset.load(tmp_path / "x.npz")
     np.savez(tmp_path / "y.npz", X=np.zeros(3))
-    with pytest.raises(StoreError, match="no metadata"):
-        Dataset.load(tmp_path / "y.npz")
+    np.save(tmp_path / "a.npy", np.zeros(3))
+    np.savez(tmp_path / "z.npz", metadata=np.array('{"format": "other"}'))
+    np.savez(tmp_path / "v.npz", metadata=np.array(
+        '{"format": "famsec-dataset", "format_version": 99}'))
+    for name, field in (("x.npz", None), ("y.npz", "metadata"), ("a.npy", None),
+                        ("z.npz", "metadata.format"), ("v.npz", "metadata.format_version")):
+        with pytest.raises(InputStoreError) as err:
+            Dataset.load(tmp_path / name)
+        assert (err.value.path, err.value.field) == (str(tmp_path / name), field)
 
 
 def test_surrogate_fits_on_a_dataset_and_records_its_metadata(registry):

@@ -16,6 +16,7 @@ import pytest
 import famsec_core as fc
 from famsec_core import EvidenceError, HistoryRecord, HistoryStore, StoreError
 from famsec_core.history import APPLICATION_ID, SCHEMA_VERSION
+from famsec_core.input_errors import InputStoreError
 
 SOLVER = {"kind": "solver", "name": "mcts", "version": "1", "params": {"depth": 3}}
 
@@ -83,21 +84,20 @@ def test_newer_schema_is_refused(tmp_path: Path) -> None:
     conn = sqlite3.connect(p)
     conn.execute(f"PRAGMA user_version = {SCHEMA_VERSION + 1}")
     conn.close()
-    with pytest.raises(StoreError, match=r"newer famsec \(schema version 2\).*upgrade"):
+    with pytest.raises(InputStoreError) as err:
         HistoryStore(p)
+    assert (err.value.path, err.value.field) == (str(p), "user_version")
 
 
-@pytest.mark.parametrize("content, message", [
-    (b"", "is empty"),
-    (b"\x00" * 5000, "not an SQLite database"),
-    (b"SQLite format 3\x00" + os.urandom(3000), "corrupt"),
-    (b"x_P history, honest", "not an SQLite database"),
+@pytest.mark.parametrize("content", [
+    b"", b"\x00" * 5000, b"SQLite format 3\x00" + os.urandom(3000), b"x_P history, honest",
 ])
-def test_bad_files(tmp_path: Path, content: bytes, message: str) -> None:
+def test_bad_files(tmp_path: Path, content: bytes) -> None:
     p = tmp_path / "h.db"
     p.write_bytes(content)
-    with pytest.raises(StoreError, match=message):
+    with pytest.raises(InputStoreError) as err:
         HistoryStore(p)
+    assert (err.value.path, err.value.line, err.value.field) == (str(p), None, None)
 
 
 def test_truncated_and_foreign_files(tmp_path: Path) -> None:
@@ -112,8 +112,9 @@ def test_truncated_and_foreign_files(tmp_path: Path) -> None:
         HistoryStore(cut).records()
     other = tmp_path / "other.db"
     sqlite3.connect(other).execute("CREATE TABLE t (x)")
-    with pytest.raises(StoreError, match="not a famsec history"):
+    with pytest.raises(InputStoreError) as err:
         HistoryStore(other)
+    assert (err.value.path, err.value.field) == (str(other), "application_id")
     with pytest.raises(StoreError, match="does not exist"):
         HistoryStore(tmp_path / "missing.db", create=False)
     with pytest.raises(StoreError, match="folder"):

@@ -10,11 +10,18 @@ import networkx as nx
 import numpy as np
 import pytest
 from famsec_vip_escort import FEATURE_NAMES, VipEscortTask
-from famsec_vip_escort.networks import default_roles, load_named
+from famsec_vip_escort.networks import (
+    NetworkError,
+    check_connected,
+    check_graph,
+    default_roles,
+    load_named,
+)
 from hypothesis import given
 from hypothesis import strategies as st
 
 from famsec_core import ParameterError, create, get_registry
+from famsec_core.input_errors import InputFileError, InputParameterError
 
 ORIGINAL_EDGES = [(1, 2), (1, 10), (2, 3), (2, 9), (3, 4), (4, 5), (4, 7), (5, 6), (6, 7),
                   (6, 8), (7, 8), (7, 11), (8, 12), (8, 13), (9, 10), (9, 11), (10, 12),
@@ -162,6 +169,51 @@ def test_bad_edge_list_file(tmp_path) -> None:
     with pytest.raises(ParameterError) as err:
         VipEscortTask(network=str(path))
     assert f"{path}:2: edge: " in str(err.value)
+
+
+@pytest.mark.parametrize(("graph", "where"), [
+    (nx.empty_graph(range(1, 2)), "check_graph"), (nx.Graph([("a", "b")]), "check_graph"),
+    (nx.Graph([(0, 1), (1, 2)]), "check_graph"), (nx.Graph([(1, 2), (2, 2)]), "check_graph"),
+    (nx.Graph([(1, 2), (3, 4)]), "check_connected"),
+])
+def test_graph_checks_report_their_problem_in_parts(graph: nx.Graph, where: str) -> None:
+    """A NetworkError carries what is wrong and what is allowed, so a file reader builds
+    its own error from them (no message is cut up)."""
+    check = check_graph if where == "check_graph" else (
+        lambda g, w: check_connected(g, w, None, None))
+    with pytest.raises(NetworkError) as err:
+        check(graph, "g")
+    e = err.value
+    assert e.where == "g" and e.problem and e.expected
+    assert str(e) == f"g: {e.problem}; expected {e.expected}"
+
+
+@pytest.mark.parametrize(("name", "text", "line", "field"), [
+    ("bad.txt", "1 2\n2 x\n", 2, "edge"),
+    ("loop.txt", "1 2\n# c\n3 3\n", 3, "edge"),
+    ("split.txt", "1 2\n3 4\n", None, None),  # two components
+    ("gap.txt", "1 2\n2 4\n", None, None),  # node 3 missing: nodes are not 1..N
+    ("split.json", '{"edges": [[1, 2], [3, 4]]}', None, "edges"),
+    ("isolated.json", '{"n_nodes": 4, "edges": [[1, 2], [2, 3]]}', None, "edges"),
+    ("twice.json", '{"edges": [[1, 2]], "edges": [[1, 2], [2, 3]]}', None, "edges"),
+    ("exit.json", '{"edges": [[1, 2], [2, 3]], "exit": 7}', None, "exit"),
+    ("pair.json", '{"edges": [[1, 2], [2]]}', None, "edges[1]"),
+])
+def test_bad_network_files_name_the_file_line_and_field(tmp_path, name: str, text: str,
+                                                         line: int | None,
+                                                         field: str | None) -> None:
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(InputParameterError) as err:
+        VipEscortTask(network=str(path))
+    assert (err.value.path, err.value.line, err.value.field) == (str(path), line, field)
+    assert err.value.expected
+
+
+def test_a_graph_from_python_is_not_a_file_error() -> None:
+    with pytest.raises(ParameterError) as err:
+        VipEscortTask(network=nx.Graph([(1, 2), (3, 4)]))
+    assert not isinstance(err.value, InputFileError)
 
 
 def test_bad_action_in_step() -> None:
