@@ -266,7 +266,7 @@ CASES += [
     case("xm-episodes-without-task", "factor x_M --observed-episodes {d}/oe-good.json", 2,
          FamsecError, "--task"),
     case("xm-bad-episodes", "factor x_M --observed-episodes {d}/oe-bad.json --task "
-         "vip-escort", 2, FamsecError, "oe-bad.json"),
+         "vip-escort", 2, InputEvidenceError, "{d}/oe-bad.json: episodes[0].controlled"),
     case("xm-episodes-version", "factor x_M --observed-episodes {d}/oe-version.json --task "
          "vip-escort", 2, InputEvidenceError, "{d}/oe-version.json: version"),
     case("xm-missing-episodes", "factor x_M --observed-episodes {d}/oe-none.json --task "
@@ -281,7 +281,7 @@ CASES += [
     case("xm-episodes-on-a-fully-observed-task", "factor x_M --observed-episodes "
          "{d}/oe-good.json --task vip-escort", 2, EvidenceError, "vip-escort"),
     case("mission-bad-observed-episodes", f"{MISSION} --observed-episodes {{d}}/oe-bad.json",
-         2, FamsecError, "oe-bad.json"),
+         2, InputEvidenceError, "{d}/oe-bad.json: episodes[0].controlled"),
     case("mission-observed-episodes-and-transitions", f"{MISSION} --observed-episodes "
          "{d}/oe-good.json --observations {d}/obs-bad.jsonl", 2, USAGE),
     case("xq-with-observed-episodes", f"{XQ} --observed-episodes {{d}}/oe-good.json", 2,
@@ -337,7 +337,8 @@ for name, names in (("net-exit.json", "9"), ("net-noedges.json", "edges"),
                     ("garbage.json", "garbage.json"), ("binary.txt", "binary.txt"),
                     ("missing-net.txt", "missing-net.txt")):
     CASES.append(case(f"network-{name}", f"solve {VI} -t network={{d}}/{name}", 2,
-                      ParameterError, names))
+                      ParameterError if name.startswith("missing") else InputParameterError,
+                      names))
 
 # datasets and model files, tampered, truncated or of another kind
 for name, names in (("garbage.npz", "garbage.npz"), ("array.npy", "array.npy"),
@@ -475,6 +476,17 @@ CASES += [
 # histories, model files) are made by _schema_files.
 
 _OBS = '{"state": [1, 4], "action": 0, "next_state": [2, 5]}'
+_OE = "factor x_M --task vip-escort-sensors --observed-episodes {f}"
+
+
+def _oe(fmt: str = "famsec-observed-episodes", version: int = 1, drop: str | None = None,
+        **episode: str) -> str:
+    """An observed-episodes file of vip-escort-sensors (one step from its start, node 1:
+    controlled index 0, to index 1), with ``episode``'s keys replaced by JSON text."""
+    keys = {"actions": "[0]", "controlled": "[0, 1]", "ended": "false",
+            "bits": '["000000000"]', **episode}
+    body = ", ".join(f'"{k}": {v}' for k, v in keys.items() if k != drop)
+    return (f'{{"format": "{fmt}", "version": {version}, "episodes": [{{{body}}}]}}')
 _NET = "solve " + VI + " -t network={f}"
 SCHEMA_TEXT = [
     # reward files (CSV, JSON, one number per line): factor x_O / x_Q
@@ -560,6 +572,46 @@ SCHEMA_TEXT = [
     ("toml-observations-inside", "obs.toml", _TOML + '[evidence.x_M]\nsource = '
      '"observations-file"\npath = "obs-item.jsonl"\n', "run {f} --no-store",
      "obs-item.jsonl:1: state[1]"),
+    ("toml-network-inside", "net.toml", _TOML.replace('name = "vip-escort"\n',
+     'name = "vip-escort"\nparams = { network = "edges-split.txt" }\n'), "run {f} --no-store",
+     "edges-split.txt: "),
+    # a road network that is not one connected graph
+    ("edges-split", "edges-split.txt", "1 2\n3 4\n", _NET, "{f}: not connected"),
+    ("edges-gap", "edges-gap.txt", "1 2\n2 4\n", _NET, "{f}: node(s) [3]"),
+    ("net-isolated-node", "net-iso.json", '{"n_nodes": 4, "edges": [[1, 2], [2, 3]]}', _NET,
+     "{f}: edges"),
+    # observed episodes of a partially observed task (JSON): factor x_M, the mission, run
+    ("oe-format", "oe-f.json", _oe(fmt="famsec-observed-episode"), _OE, "{f}: format"),
+    ("oe-version", "oe-v.json", _oe(version=2), _OE, "{f}: version"),
+    ("oe-missing-key", "oe-m.json", _oe(drop="bits"), _OE, "{f}: episodes[0].bits"),
+    ("oe-ended", "oe-e.json", _oe(ended='"no"'), _OE, "{f}: episodes[0].ended"),
+    ("oe-action-float", "oe-af.json", _oe(actions="[0.5]"), _OE, "{f}: episodes[0].actions[0]"),
+    ("oe-bit-2", "oe-b2.json", _oe(bits='["000200000"]'), _OE, "{f}: episodes[0].bits[0]"),
+    ("oe-ragged-bits", "oe-r.json", _oe(actions="[0, 1]", controlled="[0, 1, 0]",
+                                        bits='["000000000", "00000000"]'), _OE,
+     "{f}: episodes[0].bits[1]"),
+    ("oe-counts", "oe-c.json", _oe(controlled="[0]"), _OE, "{f}: episodes[0].controlled"),
+    ("oe-key-twice", "oe-k.json", _oe().replace('"version": 1,', '"version": 1, "version": 1,'),
+     _OE, "{f}: version"),
+    ("oe-syntax", "oe-s.json", _oe().replace('"episodes"', '\n"episodes",'), _OE, "{f}:2"),
+    ("oe-cannot-follow", "oe-cf.json", _oe(controlled="[0, 5]"), _OE,
+     "{f}: episodes[0].controlled[1]"),
+    ("oe-action-range", "oe-ar.json", _oe(actions="[7]"), _OE, "{f}: episodes[0].actions[0]"),
+    ("oe-controlled-range", "oe-cr.json", _oe(controlled="[0, 13]"), _OE,
+     "{f}: episodes[0].controlled[1]"),
+    ("oe-sensor-count", "oe-sc.json", _oe(bits='["0000"]'), _OE, "{f}: episodes[0].bits[0]"),
+    ("oe-start-prior", "oe-sp.json", _oe(actions="[0]", controlled="[3, 2]"), _OE,
+     "{f}: episodes[0].controlled[0]"),
+    ("mission-oe-cannot-follow", "oe-cf2.json", _oe(controlled="[0, 5]"),
+     "mission --task vip-escort-sensors --solver qmdp --episodes 2 --no-store "
+     "--observed-episodes {f}", "{f}: episodes[0].controlled[1]"),
+    ("mission-oe-bit-2", "oe-b22.json", _oe(bits='[[0, 0, 2, 0, 0, 0, 0, 0, 0]]'),
+     "mission --task vip-escort-sensors --solver qmdp --episodes 2 --no-store "
+     "--observed-episodes {f}", "{f}: episodes[0].bits[0]"),
+    ("toml-oe-action-range", "oe-range.toml", _TOML.replace('"vip-escort"', '"vip-escort-sensors"')
+     .replace('"value-iteration"', '"qmdp"') + '[evidence.x_M]\nsource = '
+     '"observed-episodes-file"\npath = "oe-ar.json"\n', "run {f} --no-store",
+     "oe-ar.json: episodes[0].actions[0]"),
 ]
 SCHEMA_BINARY = [  # (id, file made by _schema_files, command, names)
     ("dataset-nan-sample", "ds-nan.npz", "surrogate fit --surrogate gp --dataset {f} --out "
@@ -598,12 +650,30 @@ SCHEMA_BINARY = [  # (id, file made by _schema_files, command, names)
     ("history-row-of-another-task", "h-other.db", "factor x_P --history {f} --task "
      "vip-escort", "{f}: runs[id=3].features"),
 ]
+#: The InputFileError subclass of each schema case, by the start of its id: evidence
+#: (rewards, transitions, observed episodes), files a parameter names (networks,
+#: assessment files), files famsec wrote (datasets, model files, histories).
+SCHEMA_ERRORS: dict[str, type[InputFileError]] = {
+    "csv-": InputEvidenceError, "lines-": InputEvidenceError, "json-": InputEvidenceError,
+    "obs-": InputEvidenceError, "mission-obs-": InputEvidenceError,
+    "oe-": InputEvidenceError, "mission-oe-": InputEvidenceError,
+    "toml-oe-": InputEvidenceError, "toml-observations-": InputEvidenceError,
+    "edges-": InputParameterError, "net-": InputParameterError, "toml-": InputParameterError,
+    "dataset-": InputStoreError, "model-": InputStoreError, "assess-model-": InputStoreError,
+    "history-": InputStoreError, "mission-history-": InputStoreError,
+}
+
+
+def _schema_error(case_id: str) -> type[InputFileError]:
+    return SCHEMA_ERRORS[max((k for k in SCHEMA_ERRORS if case_id.startswith(k)), key=len)]
+
+
 for _id, _name, _content, _argv, _names in SCHEMA_TEXT:
     CASES.append(case(f"schema-{_id}", _argv.replace("{f}", "{d}/" + _name), 2,
-                      InputFileError, _names.replace("{f}", "{d}/" + _name)))
+                      _schema_error(_id), _names.replace("{f}", "{d}/" + _name)))
 for _id, _name, _argv, _names in SCHEMA_BINARY:
     CASES.append(case(f"schema-{_id}", _argv.replace("{f}", "{d}/" + _name), 2,
-                      InputFileError, _names.replace("{f}", "{d}/" + _name)))
+                      _schema_error(_id), _names.replace("{f}", "{d}/" + _name)))
 
 
 def _schema_files(d: Path) -> None:
