@@ -23,6 +23,7 @@ from famsec_core.assessment import (
 )
 from famsec_core.assessment.result import AssessmentResult
 from famsec_core.engine import simulate
+from famsec_core.input_errors import InputEvidenceError
 from famsec_core.values import NOT_UNDERSTOOD
 
 TASK = ComponentChoice("vip-escort", {"network": "original", "p_trans": 0.8,
@@ -224,9 +225,9 @@ def test_x_m_file_errors_name_the_key(tmp_path: Any) -> None:
 
     bad = tmp_path / "obs.jsonl"
     bad.write_text('{"state": [1, 99], "action": 0, "next_state": [2, 5]}\n')
-    with pytest.raises(AssessmentFileError, match=r"^assessment: evidence\.x_M\.path: .*obs"
-                       r"\.jsonl:1"):
+    with pytest.raises(InputEvidenceError) as err:  # the file's own line, not nested
         _assessment(evidence={"x_M": ObservationsFile(bad)}).plan()
+    assert (err.value.path, err.value.line, err.value.field) == (str(bad), 1, "state")
     with pytest.raises(AssessmentFileError, match=r"evidence\.x_M\.world\.p_tran: task "
                        r"'vip-escort' has no parameter 'p_tran'; did you mean 'p_trans'"):
         _assessment(evidence={"x_M": SimulatedField({"p_tran": 0.5}, 10)}).plan()

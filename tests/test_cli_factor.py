@@ -120,7 +120,7 @@ BAD = [
     (["factor", "x_M", "--observations", "{obs}"],
      "needs --observations FILE and --task NAME"),
     (["factor", "x_M", "--observations", "{bad_obs}", "--task", "vip-escort"],
-     "bad.jsonl:2: state: state (14, 5) is not a state"),
+     "bad.jsonl:2: state: [14, 5] is not a state"),
     (["factor", "x_M", "--observations", "{missing}", "--task", "vip-escort"],
      "does not exist"),
     (["factor", "x_M", "--observations", "{obs}", "--task", "vip-escort", "-t", "p_trans=2"],

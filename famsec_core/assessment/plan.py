@@ -16,7 +16,6 @@ import attrs
 
 from ..components import Factor, Solver, Task, support_refusal
 from ..errors import FamsecError
-from ..input_errors import InputFileError
 from ..evidence import (
     HistoryEvidence,
     Interpretation,
@@ -26,6 +25,7 @@ from ..evidence import (
     SolverQualityEvidence,
     TransitionEvidence,
 )
+from ..input_errors import InputFileError
 from ..keys import canonical_json
 from ..params import suggest
 from ..values import FACTOR_KINDS, Flag
