@@ -32,8 +32,8 @@ after step 13; indices from 0) and what is allowed.
 :meth:`ObservedEpisodes.check_against` refuses observations a task's model cannot
 produce, the same way when the episodes came from a file (``path``); episodes built in
 Python are refused with an :class:`~famsec_core.errors.EvidenceError` naming ``source``
-and the same key path. :func:`observed_episodes_of` converts the recorded episodes of a run (their
-``observations`` column) into this form.
+and the same key path. :func:`observed_episodes_of` converts the recorded episodes of a
+run (their ``observations`` column) into this form.
 """
 
 from __future__ import annotations
@@ -58,7 +58,7 @@ from .values import FrozenMapping, to_jsonable
 
 __all__ = ["OBSERVED_EPISODES_FORMAT", "OBSERVED_EPISODES_VERSION", "ObservedEpisode",
            "ObservedEpisodes", "read_observed_episodes", "write_observed_episodes",
-           "observed_episodes_from_json", "observed_episodes_of", "split_by_state", "refusal"]
+           "observed_episodes_from_json", "observed_episodes_of", "split_by_state"]
 
 #: The ``format`` tag of an observed-episodes file.
 OBSERVED_EPISODES_FORMAT = "famsec-observed-episodes"
@@ -95,8 +95,8 @@ def _mapping(value: Mapping[str, Any] | None) -> FrozenMapping:
 _ONE_WIDTH = "one bit per sensor, the same count in every episode"
 
 
-def refusal(path: str | os.PathLike[str] | None, source: str, field: str | None,
-            problem: str, expected: str | None = None) -> EvidenceError:
+def _refusal(path: str | os.PathLike[str] | None, source: str, field: str | None,
+             problem: str, expected: str | None = None) -> EvidenceError:
     """The error for a bad value of observed episodes: an
     :class:`~famsec_core.input_errors.InputEvidenceError` naming the file when ``path``
     is given, else an EvidenceError ``SOURCE: FIELD: PROBLEM; expected ...``."""
@@ -177,8 +177,8 @@ class ObservedEpisodes:
 
     def error(self, field: str | None, problem: str, expected: str | None = None
               ) -> EvidenceError:
-        """The error for the value at key path ``field`` (see :func:`refusal`)."""
-        return refusal(self.path, self.source, field, problem, expected)
+        """The error for the value at key path ``field`` (see :func:`_refusal`)."""
+        return _refusal(self.path, self.source, field, problem, expected)
 
     def _width(self) -> int:
         return next((e.bits.shape[1] for e in self.episodes if e.n_observations), 0)
@@ -289,7 +289,7 @@ class _Check:
 
     def fail(self, field: str | None, problem: str, expected: str | None = None
              ) -> EvidenceError:
-        return refusal(self.path, self.source, field, problem, expected)
+        return _refusal(self.path, self.source, field, problem, expected)
 
     def int_list(self, value: Any, field: str) -> list[int]:
         if not isinstance(value, list):
@@ -324,8 +324,11 @@ class _Check:
 
 
 def _short(value: Any) -> str:
-    text = json.dumps(value) if isinstance(value, (list, dict, str, int, float, bool)) \
-        or value is None else repr(value)
+    """``value`` as the file spells it (JSON; repr for what JSON cannot say), cut to 60."""
+    try:
+        text = json.dumps(value)
+    except (TypeError, ValueError):
+        text = repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
 
