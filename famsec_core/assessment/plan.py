@@ -25,6 +25,7 @@ from ..evidence import (
     SolverQualityEvidence,
     TransitionEvidence,
 )
+from ..input_errors import InputFileError
 from ..keys import canonical_json
 from ..params import suggest
 from ..values import FACTOR_KINDS, Flag
@@ -270,6 +271,8 @@ def _surrogate(c: Builder, trusted: SurrogateTrusted) -> Any:
         raise c.fail("trusted.surrogate", f"surrogate file {str(path)!r} {what}")
     try:
         surrogate = load_surrogate(path, registry=c.registry)
+    except InputFileError:
+        raise  # names the model file and the key path of the bad value
     except FamsecError as exc:
         raise c.fail("trusted.surrogate", str(exc)) from None
     if surrogate.metadata.reward_range is None:
