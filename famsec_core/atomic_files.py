@@ -2,7 +2,9 @@
 
 Either the old file or the complete new one is visible at every moment, and a process
 killed midway leaves at most a stray temporary file (``.<name>.<random>.tmp``), which
-:func:`is_temporary_file` recognises.
+:func:`is_temporary_file` recognises. :func:`atomic_writer` gives the temporary file to
+write in pieces (a file too large to build in memory first); :func:`atomic_write_bytes`
+and :func:`atomic_write_text` write bytes or text held in memory.
 """
 
 from __future__ import annotations
@@ -11,9 +13,11 @@ import contextlib
 import functools
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
+from typing import BinaryIO
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "is_temporary_file"]
+__all__ = ["atomic_writer", "atomic_write_bytes", "atomic_write_text", "is_temporary_file"]
 
 _TMP_PREFIX = "."
 _TMP_SUFFIX = ".tmp"
@@ -53,13 +57,18 @@ def _new_file_mode() -> int:
     return 0o666 & ~_read_umask()
 
 
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (temp file in the same folder, fsync, rename).
+@contextlib.contextmanager
+def atomic_writer(path: str | os.PathLike[str]) -> Iterator[BinaryIO]:
+    """A binary file to write ``path``'s new content in, put in place when the block ends.
 
-    The folder must exist. Either the old file or the complete new one is visible at
-    every moment, and a process killed midway leaves no partial ``path``. The file gets
-    the permissions of an ordinarily created one (``0o666`` less the umask), not the
-    private ``0o600`` of a temporary file.
+    The file is a temporary one in ``path``'s folder (which must exist); when the block
+    ends normally it is flushed, fsynced and renamed over ``path``, and the folder is
+    fsynced. When the block raises (any exception, ``KeyboardInterrupt`` too) the
+    temporary file is removed and ``path`` is left as it was. Either the old file or the
+    complete new one is visible at every moment, and a process killed midway leaves no
+    partial ``path``, only a stray temporary file. The file gets the permissions of an
+    ordinarily created one (``0o666`` less the umask), not the private ``0o600`` of a
+    temporary file.
     """
     target = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f"{_TMP_PREFIX}{target.name}.", suffix=_TMP_SUFFIX,
@@ -68,7 +77,7 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
         if hasattr(os, "fchmod"):  # pragma: no branch - absent on Windows before 3.13
             os.fchmod(fd, _new_file_mode())
         with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
+            yield fh
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, target)
@@ -77,7 +86,14 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
             os.unlink(tmp)
         raise
     _fsync_dir(target.parent)
-    return target
+
+
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (:func:`atomic_writer`: temp file in the same
+    folder, fsync, rename); the folder must exist."""
+    with atomic_writer(path) as fh:
+        fh.write(data)
+    return Path(path)
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:

@@ -38,15 +38,16 @@ import re
 import sys
 import warnings
 import zlib
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 import attrs
 
-from .atomic_files import atomic_write_bytes, is_temporary_file
-from .entry_checksum import seal, unseal
+from .atomic_files import atomic_writer, is_temporary_file
+from .entry_checksum import EntryWriter, read_entry
 from .errors import StoreError
+from .json_arrays import ArraySplitter, iter_json, loads
 from .values import FrozenMapping, RewardDistribution, to_jsonable
 
 __all__ = [
@@ -64,8 +65,11 @@ __all__ = [
 STORE_ENV = "FAMSEC_STORE"
 #: The ``format`` recorded in each entry of the store.
 FORMAT = "famsec-store"
-#: 2: the payload is checksummed (entries of version 1 have no checksum and are misses).
-FORMAT_VERSION = 2
+#: 3: the checksum follows the payload, so entries are written as they are encoded, and
+#: numeric arrays are base64 of their bytes (:mod:`famsec_core.json_arrays`); entries of
+#: version 2 (checksum before the payload, arrays as JSON lists) are read as well; those of
+#: version 1 have no checksum and are misses.
+FORMAT_VERSION = 3
 #: Namespace of the simulation engine's reward distributions.
 DISTRIBUTIONS = "distributions"
 
@@ -96,6 +100,40 @@ def default_root() -> Path:
     else:
         base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     return base / "famsec" / "store"
+
+
+def _batched(pieces: Iterable[str], size: int = 1 << 20) -> Iterator[bytes]:
+    """``pieces`` joined into UTF-8 blocks of about ``size`` characters."""
+    block: list[str] = []
+    length = 0
+    for piece in pieces:
+        block.append(piece)
+        length += len(piece)
+        if length >= size:
+            yield "".join(block).encode("utf-8")
+            block, length = [], 0
+    if block:
+        yield "".join(block).encode("utf-8")
+
+
+class _PayloadReader:
+    """Takes an entry's payload bytes as they are read: a format-3 payload through an
+    :class:`ArraySplitter` (its arrays decoded as they come), a format-2 one as text."""
+
+    def __init__(self) -> None:
+        self._splitter: ArraySplitter | None = None
+        self._text = bytearray()
+
+    def consumer(self, header: Mapping[str, Any]) -> Callable[[bytes], None]:
+        if header.get("format_version") == FORMAT_VERSION:
+            self._splitter = ArraySplitter()
+            return self._splitter.feed
+        return self._text.extend
+
+    def value(self) -> Any:
+        if self._splitter is None:
+            return json.loads(self._text)
+        return loads(*self._splitter.finish())
 
 
 def _check_consistent(dist: RewardDistribution, payload: Any) -> None:
@@ -191,7 +229,7 @@ class ResultStore:
 
         numpy arrays and scalars, tuples and mappings are converted (:func:`to_jsonable`).
         """
-        return self._write(namespace, key, to_jsonable(payload))
+        return self._write(namespace, key, to_jsonable(payload, arrays=True))
 
     def _write(self, namespace: str, key: str, payload: Any) -> Path:
         target = self.path_for(namespace, key)
@@ -199,16 +237,19 @@ class ResultStore:
             "format": FORMAT, "format_version": FORMAT_VERSION, "namespace": namespace,
             "key": key, "written": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")}
         try:
-            body = json.dumps(payload, ensure_ascii=False, allow_nan=False,
-                              separators=(",", ":")).encode("utf-8")
+            target.parent.mkdir(parents=True, exist_ok=True)
+            with atomic_writer(target) as fh:
+                out: Any = (gzip.GzipFile(filename="", mode="wb", fileobj=fh, compresslevel=6,
+                                          mtime=0) if self.compress
+                            else contextlib.nullcontext(fh))
+                with out as sink:
+                    entry = EntryWriter(sink, header)
+                    for piece in _batched(iter_json(payload, ensure_ascii=False,
+                                                    arrays="base64")):
+                        entry.write(piece)
+                    entry.close()
         except (TypeError, ValueError) as exc:
             raise StoreError(f"payload for store key {key!r} is not JSON-able: {exc}") from None
-        data = seal(header, body)
-        if self.compress:
-            data = gzip.compress(data, compresslevel=6, mtime=0)
-        try:
-            target.parent.mkdir(parents=True, exist_ok=True)
-            atomic_write_bytes(target, data)
         except OSError as exc:
             raise StoreError(f"cannot write result store entry {str(target)!r}: "
                              f"{exc.strerror or exc}") from None
@@ -256,19 +297,21 @@ class ResultStore:
 
     def _read(self, path: Path, namespace: str, key: str) -> dict[str, Any] | None:
         try:
-            raw = path.read_bytes()
-            if path.name.endswith(".gz"):
-                raw = gzip.decompress(raw)
-            header, body = unseal(raw)
-            doc = {**header, "payload": json.loads(body.decode("utf-8"))}
-            if doc.get("format") != FORMAT:
+            with path.open("rb") as fh:
+                stream: Any = gzip.GzipFile(fileobj=fh, mode="rb") \
+                    if path.name.endswith(".gz") else fh
+                payload = _PayloadReader()
+                header = read_entry(stream, payload.consumer)
+            if header.get("format") != FORMAT:
                 raise ValueError("not a famsec store entry")
-            version = doc.get("format_version")
+            version = header.get("format_version")
             if not isinstance(version, int) or version > FORMAT_VERSION:
                 raise ValueError(f"format version {version!r} is newer than this famsec "
                                  f"reads ({FORMAT_VERSION})")
-            if doc.get("namespace") != namespace or doc.get("key") != key:
-                raise ValueError(f"it holds {doc.get('namespace')!r}/{doc.get('key')!r}")
+            if header.get("namespace") != namespace or header.get("key") != key:
+                raise ValueError(f"it holds {header.get('namespace')!r}/"
+                                 f"{header.get('key')!r}")
+            doc = {**header, "payload": payload.value()}
         except FileNotFoundError:
             return None
         except _READ_ERRORS as exc:
@@ -289,7 +332,8 @@ class ResultStore:
         The payload is ``distribution.to_json(episodes=True)``: the episodes as columns
         (``episode_table``).
         """
-        return self._write(DISTRIBUTIONS, key, distribution.to_json(episodes=True))
+        return self._write(DISTRIBUTIONS, key, distribution.to_json(episodes=True,
+                                                                     arrays=True))
 
     def get_distribution(self, key: str) -> RewardDistribution | None:
         """The distribution stored under ``key``, or None (a corrupt entry is a miss).

@@ -775,6 +775,7 @@ def _store_entry(root: Path) -> Path:
 @pytest.mark.parametrize("damage", ["edit-sample", "cut-samples", "truncate", "empty"])
 def test_corrupted_store_entry_is_reported_and_recomputed(tmp_path: Path, damage: str,
                                                           capsys: Any) -> None:
+    import base64
     import gzip
 
     root = tmp_path / "store"
@@ -784,14 +785,19 @@ def test_corrupted_store_entry_is_reported_and_recomputed(tmp_path: Path, damage
     first = json.loads(capsys.readouterr().out)
     entry = _store_entry(root)
     raw = gzip.decompress(entry.read_bytes())
+    # The entry is one JSON document whose samples are the base64 of their bytes, followed
+    # by the checksum of the payload.
+    mark = b'"samples":{"dtype":"<f8","n":20,"base64":"'
+    payload_at = raw.index(b',"payload":') + len(b',"payload":')
+    trailer_at = raw.rindex(b',"checksum":"sha256:')
     if damage == "edit-sample":
-        samples_at = raw.index(b'"samples":[') + len(b'"samples":[')
-        end = raw.index(b",", samples_at)
-        doc = raw[:samples_at] + b"1234.5" + raw[end:]  # one sample changed, still JSON
+        at = raw.index(mark) + len(mark)  # a bit of sample 0 changed, still valid base64
+        doc = raw[:at] + (b"B" if raw[at:at + 1] != b"B" else b"C") + raw[at + 1:]
     elif damage == "cut-samples":
-        payload = json.loads(raw[raw.index(b',"payload":') + 11:-1])
-        payload["samples"] = payload["samples"][:10]
-        doc = raw[:raw.index(b',"payload":') + 11] + json.dumps(payload).encode() + b"}"
+        payload = json.loads(raw[payload_at:trailer_at])
+        cut = base64.b64decode(payload["samples"]["base64"])[:10 * 8]
+        payload["samples"] = {"dtype": "<f8", "n": 10, "base64": base64.b64encode(cut).decode()}
+        doc = raw[:payload_at] + json.dumps(payload).encode() + raw[trailer_at:]
     elif damage == "truncate":
         doc = raw[: len(raw) // 2]
     else:

@@ -60,14 +60,21 @@ def test_payload_round_trip(tmp_path, compress):
     path = s.put("datasets", "k1", payload)
     assert path.name == "k1.json.gz" if compress else "k1.json"
     assert path.parent == tmp_path / "datasets" / "k1"[:2]
-    assert s.get("datasets", "k1") == {"a": [1, 2.5, None], "b": {"c": "d"}, "e": [0, 1, 2]}
+    back = s.get("datasets", "k1")
+    e = back.pop("e")  # a numpy array comes back as one, of its dtype (was: a list)
+    assert back == {"a": [1, 2.5, None], "b": {"c": "d"}}
+    assert e.dtype == np.arange(3).dtype and e.tolist() == [0, 1, 2] and not e.flags.writeable
     assert s.contains("datasets", "k1") and not s.contains("datasets", "k2")
     assert s.get("datasets", "missing", default="dflt") == "dflt"
     assert s.keys("datasets") == ["k1"]
     raw = path.read_bytes()
     doc = json.loads(gzip.decompress(raw) if compress else raw)
-    # Version 2 (was 1): entries carry a checksum of their payload (issue 19).
-    assert doc["format"] == "famsec-store" and doc["format_version"] == 2
+    # Version 2 (was 1): entries carry a checksum of their payload (issue 19); version 3:
+    # after the payload, which holds numeric arrays as base64 (still one JSON document).
+    assert doc["format"] == "famsec-store" and doc["format_version"] == 3
+    assert list(doc)[-2:] == ["payload", "checksum"]
+    assert doc["payload"]["e"] == {"dtype": "<i8", "n": 3,
+                                   "base64": "AAAAAAAAAAABAAAAAAAAAAIAAAAAAAAA"}
     assert doc["checksum"].startswith("sha256:")
     assert doc["namespace"] == "datasets" and doc["key"] == "k1"
 

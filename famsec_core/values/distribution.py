@@ -152,16 +152,18 @@ class RewardDistribution:
             out["outcomes"] = self.outcome_counts()
         return out
 
-    def to_json(self, *, episodes: bool = False) -> dict[str, Any]:
+    def to_json(self, *, episodes: bool = False, arrays: bool = False) -> dict[str, Any]:
         """Summary, samples, provenance, prediction; with ``episodes`` also the episode
-        table's columns (``episode_table``, :meth:`EpisodeTable.to_json`)."""
+        table's columns (``episode_table``, :meth:`EpisodeTable.to_json`). ``arrays``: the
+        samples and numeric columns stay numpy arrays (for the result store's writer)."""
         out = self.summary()
-        out["samples"] = None if self.samples is None else self.samples.tolist()
+        out["samples"] = None if self.samples is None else \
+            self.samples if arrays else self.samples.tolist()
         out["provenance"] = to_jsonable(self.provenance)
         if self.prediction is not None:
             out["prediction"] = self.prediction.to_json()
         if episodes and self.table is not None:
-            out["episode_table"] = self.table.to_json()
+            out["episode_table"] = self.table.to_json(arrays=arrays)
         return out
 
     @classmethod
@@ -175,8 +177,12 @@ class RewardDistribution:
             eps = EpisodeTable.from_json(table)
         elif episodes:
             eps = EpisodeTable.from_records(EpisodeRecord.from_json(e) for e in episodes)
-        if data.get("samples") is not None:
-            return cls.from_samples(data["samples"], provenance=data.get("provenance"),
+        samples = data.get("samples")
+        if samples is not None:
+            if isinstance(samples, np.ndarray) and samples.dtype != np.float64:
+                raise EvidenceError(f"reward samples have dtype {samples.dtype}; expected "
+                                    "float64")
+            return cls.from_samples(samples, provenance=data.get("provenance"),
                                     episodes=eps)
         pred = data.get("prediction")
         return cls.gaussian(data["mean"], data["std"], provenance=data.get("provenance"),

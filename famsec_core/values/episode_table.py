@@ -89,10 +89,21 @@ def _cell_values(col: np.ndarray) -> tuple[Any, ...]:
     return tuple(tuple(row) for row in col.tolist())
 
 
-def _column_json(col: np.ndarray) -> dict[str, Any]:
+def _column_json(col: np.ndarray, arrays: bool = False) -> dict[str, Any]:
     if col.dtype == object:
         return {"dtype": "object", "data": [to_jsonable(v) for v in col.tolist()]}
-    return {"dtype": str(col.dtype), "shape": list(col.shape), "data": col.ravel().tolist()}
+    flat = col.ravel()
+    return {"dtype": str(col.dtype), "shape": list(col.shape),
+            "data": flat if arrays else flat.tolist()}
+
+
+def _same_dtype(name: str, values: Any, dtype: Any) -> Any:
+    """``values``; when they are an array (as the result store gives them back), its
+    dtype must be ``dtype``: a column is never converted, so none loses digits."""
+    if isinstance(values, np.ndarray) and values.dtype != np.dtype(dtype):
+        raise EvidenceError(f"episode table column {name} has dtype {values.dtype}; "
+                            f"expected {np.dtype(dtype)}")
+    return values
 
 
 def _tuple_lists(v: Any) -> Any:
@@ -120,7 +131,8 @@ def _column_from_json(data: Mapping[str, Any]) -> np.ndarray:
     if dtype not in ("int64", "float64", "int32", "bool"):
         raise EvidenceError(f"episode table column dtype {dtype!r} is not one of int64, "
                             "float64, int32, bool, object")
-    return np.array(data["data"], dtype=dtype).reshape([int(s) for s in data["shape"]])
+    values = _same_dtype("data", data["data"], dtype)
+    return np.array(values, dtype=dtype).reshape([int(s) for s in data["shape"]])
 
 
 def _columns(value: Mapping[str, Any] | None) -> FrozenMapping:
@@ -398,23 +410,33 @@ class EpisodeTable:
     __hash__ = None  # type: ignore[assignment]
 
     # -- JSON ----------------------------------------------------------------------------
-    def to_json(self) -> dict[str, Any]:
-        """A JSON document of the columns (lists of numbers; object cells as JSON)."""
+    def to_json(self, *, arrays: bool = False) -> dict[str, Any]:
+        """A JSON document of the columns (lists of numbers; object cells as JSON).
+
+        ``arrays``: numeric columns stay numpy arrays (the flat values of a 2-D one), for
+        a writer that encodes them itself (the result store); :meth:`from_json` reads
+        either form.
+        """
+        def numbers(col: np.ndarray) -> Any:
+            return col if arrays else col.tolist()
+
         return {"format": TABLE_FORMAT, "version": 1, "n": self.n,
-                "index": self.index.tolist(), "reward": self.reward.tolist(),
-                "discounted_return": self.discounted_return.tolist(),
-                "steps": self.steps.tolist(), "outcome": self.outcome.tolist(),
+                "index": numbers(self.index), "reward": numbers(self.reward),
+                "discounted_return": numbers(self.discounted_return),
+                "steps": numbers(self.steps), "outcome": numbers(self.outcome),
                 "outcome_names": list(self.outcome_names),
-                "per_step": {k: _column_json(v) for k, v in self.per_step.items()},
-                "per_state": {k: _column_json(v) for k, v in self.per_state.items()}}
+                "per_step": {k: _column_json(v, arrays) for k, v in self.per_step.items()},
+                "per_state": {k: _column_json(v, arrays) for k, v in self.per_state.items()}}
 
     @classmethod
     def from_json(cls, data: Mapping[str, Any]) -> EpisodeTable:
         if data.get("format") != TABLE_FORMAT or data.get("version") != 1:
             raise EvidenceError(f"not an episode table of version 1 (format "
                                 f"{data.get('format')!r}, version {data.get('version')!r})")
-        return cls(data["index"], data["reward"], data["discounted_return"], data["steps"],
-                   data["outcome"], tuple(str(s) for s in data["outcome_names"]),
+        cols = [_same_dtype(name, data[name], dtype) for name, dtype in (
+            ("index", np.int64), ("reward", np.float64), ("discounted_return", np.float64),
+            ("steps", np.int64), ("outcome", np.int64))]
+        return cls(*cols, tuple(str(s) for s in data["outcome_names"]),
                    {k: _column_from_json(v) for k, v in data["per_step"].items()},
                    {k: _column_from_json(v) for k, v in data["per_state"].items()})
 

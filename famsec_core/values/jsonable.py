@@ -11,14 +11,20 @@ import numpy as np
 __all__ = ["to_jsonable"]
 
 
-def to_jsonable(value: Any) -> Any:
-    """Recursively turn numpy values, mappings and tuples into JSON-able values."""
+def to_jsonable(value: Any, *, arrays: bool = False) -> Any:
+    """Recursively turn numpy values, mappings and tuples into JSON-able values.
+
+    ``arrays``: keep numeric numpy arrays (booleans, integers, floats) as they are, for a
+    writer that encodes them itself (``famsec_core.json_arrays``).
+    """
     if isinstance(value, Mapping):
-        return {str(k): to_jsonable(v) for k, v in value.items()}
+        return {str(k): to_jsonable(v, arrays=arrays) for k, v in value.items()}
     if isinstance(value, np.ndarray):
+        if arrays and value.dtype.kind in "biuf":
+            return value
         return [to_jsonable(v) for v in value.tolist()]
     if isinstance(value, (list, tuple)):
-        return [to_jsonable(v) for v in value]
+        return [to_jsonable(v, arrays=arrays) for v in value]
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, float) and not math.isfinite(value):
