@@ -27,14 +27,15 @@ import binascii
 import json
 import math
 import re
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from typing import Any
 
 import numpy as np
 
 from .values import to_jsonable
 
-__all__ = ["ARRAY_DTYPES", "CHUNK", "ARRAY_KEY", "iter_json", "ArraySplitter", "loads"]
+__all__ = ["ARRAY_DTYPES", "CHUNK", "ARRAY_KEY", "iter_json", "batched", "ArraySplitter",
+           "loads"]
 
 #: The dtypes written as base64 (little-endian ``numpy`` dtype strings).
 ARRAY_DTYPES = ("<f8", "<f4", "<i8", "<i4", "<i2", "|i1", "<u8", "<u4", "<u2", "|u1", "|b1")
@@ -200,6 +201,21 @@ def iter_json(value: Any, *, indent: int | None = None, ensure_ascii: bool = Tru
     (``ValueError``) except inside base64 arrays, which hold any value exactly.
     """
     return _Writer(indent, ensure_ascii, arrays).value(value, 0)
+
+
+def batched(pieces: Iterable[str], size: int = 1 << 20) -> Iterator[bytes]:
+    """``pieces`` (e.g. :func:`iter_json`'s) joined into UTF-8 blocks of about ``size``
+    characters, to write with few calls."""
+    block: list[str] = []
+    length = 0
+    for piece in pieces:
+        block.append(piece)
+        length += len(piece)
+        if length >= size:
+            yield "".join(block).encode("utf-8")
+            block, length = [], 0
+    if block:
+        yield "".join(block).encode("utf-8")
 
 
 # -- reading ----------------------------------------------------------------------------

@@ -38,7 +38,7 @@ import re
 import sys
 import warnings
 import zlib
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -47,7 +47,7 @@ import attrs
 from .atomic_files import atomic_writer, is_temporary_file
 from .entry_checksum import EntryWriter, read_entry
 from .errors import StoreError
-from .json_arrays import ArraySplitter, iter_json, loads
+from .json_arrays import ArraySplitter, batched, iter_json, loads
 from .values import FrozenMapping, RewardDistribution, to_jsonable
 
 __all__ = [
@@ -100,20 +100,6 @@ def default_root() -> Path:
     else:
         base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     return base / "famsec" / "store"
-
-
-def _batched(pieces: Iterable[str], size: int = 1 << 20) -> Iterator[bytes]:
-    """``pieces`` joined into UTF-8 blocks of about ``size`` characters."""
-    block: list[str] = []
-    length = 0
-    for piece in pieces:
-        block.append(piece)
-        length += len(piece)
-        if length >= size:
-            yield "".join(block).encode("utf-8")
-            block, length = [], 0
-    if block:
-        yield "".join(block).encode("utf-8")
 
 
 class _PayloadReader:
@@ -244,7 +230,7 @@ class ResultStore:
                             else contextlib.nullcontext(fh))
                 with out as sink:
                     entry = EntryWriter(sink, header)
-                    for piece in _batched(iter_json(payload, ensure_ascii=False,
+                    for piece in batched(iter_json(payload, ensure_ascii=False,
                                                     arrays="base64")):
                         entry.write(piece)
                     entry.close()

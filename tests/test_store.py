@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 import gzip
 import json
 import signal
@@ -16,8 +17,10 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from famsec_core import store as store_mod
+from famsec_core.entry_checksum import payload_checksum, seal
 from famsec_core.errors import StoreError
 from famsec_core.store import (
     DISTRIBUTIONS,
@@ -176,6 +179,165 @@ def test_corrupt_distribution_is_a_miss(tmp_path):
     s.put(DISTRIBUTIONS, "e", {"samples": [1.0, float("inf")], "mean": 0, "std": 0})
     with pytest.warns(StoreWarning, match="not a reward distribution"):
         assert s.get_distribution("e") is None
+
+
+# -- format 3: arrays as base64, the checksum after the payload -----------------------------
+
+
+def _reseal(path: Path, edit, header_edit=None) -> None:
+    """Rewrite an entry with ``edit`` applied to its payload's JSON (a dict) and a valid
+    checksum over the result: what a deliberate edit would leave."""
+    raw = gzip.decompress(path.read_bytes())
+    at = raw.index(b',"payload":')
+    header = json.loads(raw[:at] + b"}")
+    payload = json.loads(raw[at + len(b',"payload":'):raw.rindex(b',"checksum":')])
+    edit(payload)
+    if header_edit is not None:
+        header_edit(header)
+    path.write_bytes(gzip.compress(seal(header, json.dumps(payload).encode())))
+
+
+def _b64(values, dtype="<f8") -> dict:
+    arr = np.asarray(values, dtype=dtype)
+    return {"dtype": dtype, "n": arr.size, "base64": base64.b64encode(arr.tobytes()).decode()}
+
+
+def _b64_values(obj: dict) -> np.ndarray:
+    return np.frombuffer(base64.b64decode(obj["base64"]), dtype=obj["dtype"]).copy()
+
+
+def test_distribution_entry_holds_base64_columns(tmp_path):
+    s = ResultStore(tmp_path)
+    d = _dist(6)
+    path = s.put_distribution("k", d)
+    doc = json.loads(gzip.decompress(path.read_bytes()))  # one JSON document
+    assert doc["format_version"] == 3 and doc["checksum"].startswith("sha256:")
+    payload = doc["payload"]
+    assert payload["samples"]["dtype"] == "<f8" and payload["samples"]["n"] == 6
+    assert _b64_values(payload["samples"]).tobytes() == d.samples.tobytes()
+    table = payload["episode_table"]
+    for name, dtype in (("index", "<i8"), ("reward", "<f8"), ("discounted_return", "<f8"),
+                        ("steps", "<i8"), ("outcome", "<i8")):
+        assert table[name]["dtype"] == dtype
+        assert _b64_values(table[name]).tolist() == getattr(d.table, name).tolist()
+
+
+def _edit_sample(p):
+    v = _b64_values(p["samples"])
+    v[2] += 1.0
+    p["samples"] = _b64(v)
+
+
+def _edit_outcome(p):
+    v = _b64_values(p["episode_table"]["outcome"])
+    v[0] = 1 - v[0]
+    p["episode_table"]["outcome"] = _b64(v, "<i8")
+
+
+def _edit_reward(p):
+    v = _b64_values(p["episode_table"]["reward"])
+    p["episode_table"]["reward"] = _b64(v[:-1])
+
+
+def _cut_samples(p):
+    p["samples"] = _b64(_b64_values(p["samples"])[:5])
+
+
+@pytest.mark.parametrize(("edit", "reason"), [
+    (_edit_sample, "its mean .* is not the mean of its samples"),
+    (_edit_outcome, "its outcome totals .* disagree with its episode records"),
+    (_edit_reward, "column index has shape \\(6,\\); expected \\(5,\\)"),
+    (_cut_samples, "the episode table has 6 episodes for 5 samples"),
+    (lambda p: p["samples"].update(n=7), "holds 48 bytes; expected 56"),
+    (lambda p: p["samples"].update(dtype="<c16"), "dtype '<c16' is not one of"),
+    (lambda p: p["samples"].update(dtype="<i8"), "reward samples have dtype int64"),
+    (lambda p: p["episode_table"]["steps"].update(dtype="<f8"),
+     "column steps has dtype float64; expected int64"),
+    (lambda p: p["samples"].update(base64="not base64!"), "Error"),
+])
+def test_edited_base64_column_with_its_checksum_redone_is_a_miss(tmp_path, edit, reason):
+    s = ResultStore(tmp_path)
+    path = s.put_distribution("k", _dist(6))
+    _reseal(path, edit)
+    with pytest.warns(StoreWarning, match=reason):
+        assert s.get_distribution("k") is None
+
+
+def test_entry_of_another_key_or_a_newer_version_is_a_miss(tmp_path):
+    s = ResultStore(tmp_path)
+    path = s.put("ns", "k", {"v": np.arange(4)})
+    _reseal(path, lambda p: None, lambda h: h.update(key="other"))
+    with pytest.warns(StoreWarning, match="it holds 'ns'/'other'"):
+        assert s.get("ns", "k") is None
+    _reseal(path, lambda p: None, lambda h: h.update(key="k", format_version=4))
+    with pytest.warns(StoreWarning, match="format version 4 is newer"):
+        assert s.get("ns", "k") is None
+
+
+def test_format_2_entries_are_still_read(tmp_path):
+    s = ResultStore(tmp_path)
+    d = _dist(5, record=True)
+    body = json.dumps(d.to_json(episodes=True), separators=(",", ":")).encode()
+    head = json.dumps({"format": "famsec-store", "format_version": 2,
+                       "namespace": DISTRIBUTIONS, "key": "old",
+                       "written": "2026-12-01T00:00:00Z",
+                       "checksum": payload_checksum(body)}, separators=(",", ":"))
+    path = s.path_for(DISTRIBUTIONS, "old")
+    path.parent.mkdir(parents=True)
+    raw = head[:-1].encode() + b',"payload":' + body + b"}"
+    path.write_bytes(gzip.compress(raw))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        back = s.get_distribution("old")
+    assert back == d and back.samples.tobytes() == d.samples.tobytes()
+    assert [e.to_json() for e in back.episodes] == [e.to_json() for e in d.episodes]
+    path.write_bytes(gzip.compress(raw.replace(b'"n":5', b'"n":6')))  # edited: caught
+    with pytest.warns(StoreWarning, match="fails its checksum"):
+        assert s.get_distribution("old") is None
+
+
+@given(samples=st.lists(st.floats(-1e150, 1e150), min_size=1, max_size=30))
+def test_distribution_samples_come_back_bit_for_bit(tmp_path_factory, samples):
+    samples += [-0.0, 5e-324, -2.2250738585072014e-308]
+    d = RewardDistribution.from_samples(samples, provenance={"episodes": len(samples)})
+    s = ResultStore(tmp_path_factory.getbasetemp() / "bits")
+    s.put_distribution("k", d)
+    back = s.get_distribution("k")
+    assert back.samples.tobytes() == d.samples.tobytes()
+    assert back.mean == d.mean and back.std == d.std
+
+
+@st.composite
+def _finite_arrays(draw):
+    dtype = np.dtype(draw(st.sampled_from([np.float64, np.int64, np.int32, np.bool_,
+                                           np.uint8, np.float32])))
+    elements = hnp.from_dtype(dtype, allow_nan=False, allow_infinity=False) \
+        if dtype.kind == "f" else None
+    return draw(hnp.arrays(dtype, hnp.array_shapes(min_dims=1, max_dims=2, min_side=0),
+                           elements=elements))
+
+
+@given(arrays=st.lists(_finite_arrays(), max_size=3))
+def test_generic_payload_arrays_round_trip(tmp_path_factory, arrays):
+    s = ResultStore(tmp_path_factory.getbasetemp() / "arrays")
+    s.put("ns", "a", {"arrays": arrays, "note": "x"})
+    back = s.get("ns", "a")
+    assert back["note"] == "x" and len(back["arrays"]) == len(arrays)
+    for a, b in zip(arrays, back["arrays"], strict=True):
+        assert a.dtype == b.dtype and a.shape == b.shape
+        assert a.tobytes() == b.tobytes()  # -0.0 and subnormals too
+
+
+def test_recorded_distribution_keeps_its_numeric_columns_compact(tmp_path):
+    s = ResultStore(tmp_path)
+    d = _dist(9, record=True)
+    path = s.put_distribution("r", d)
+    table = json.loads(gzip.decompress(path.read_bytes()))["payload"]["episode_table"]
+    assert table["per_state"]["states"]["data"]["dtype"] == "<i8"  # 2-D, flattened
+    assert table["per_step"]["rewards"]["data"]["dtype"] == "<f8"
+    assert table["per_step"]["decisions"]["dtype"] == "object"  # objects stay JSON lists
+    back = s.get_distribution("r")
+    assert [e.to_json() for e in back.episodes] == [e.to_json() for e in d.episodes]
 
 
 # -- atomicity -----------------------------------------------------------------------------

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import os
 import sys
 from collections.abc import Iterator, Mapping, Sequence
@@ -35,6 +34,7 @@ from typing import TYPE_CHECKING, Any, Literal, overload
 from ..components import Component, Factor, Interpreter, Solver, Surrogate, Task
 from ..errors import FamsecError, ParameterError, StoreError
 from ..integers import allowed_integers, check_integer
+from ..json_arrays import iter_json
 from ..resources import check_workers
 from ..scheduler import SCHEDULER_ENV, Execution, SchedulerAddress, connect
 from ..store import ResultStore, default_root
@@ -62,8 +62,12 @@ def fail(message: str, code: int = 2) -> int:
 
 
 def print_json(obj: Any) -> None:
-    """Print ``obj`` as indented JSON (numpy values converted; NaN refused)."""
-    print(json.dumps(to_jsonable(obj), indent=2, allow_nan=False))
+    """Print ``obj`` as indented JSON (numpy values converted; NaN refused), written as it
+    is encoded: a numpy array of millions of samples is never one string in memory."""
+    out = sys.stdout
+    for piece in iter_json(to_jsonable(obj, arrays=True), indent=2):
+        out.write(piece)
+    out.write("\n")
 
 
 def add_component_arguments(p: argparse.ArgumentParser) -> None:

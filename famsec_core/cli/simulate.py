@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import json
 from typing import Any
 
-from ..atomic_files import atomic_write_text
+from ..atomic_files import atomic_writer
 from ..components import Solver, Task
 from ..engine import MAX_EPISODES, outcome_counts, simulate
 from ..errors import ParameterError
+from ..json_arrays import batched, iter_json
 from ..values import RewardDistribution, to_jsonable
 from .helpers import (
     add_component_arguments,
@@ -53,7 +53,7 @@ def result_json(dist: RewardDistribution, task: Task) -> dict[str, Any]:
     prov = dist.provenance
     out = dist.summary()
     out["outcomes"] = outcome_counts(dist, task)
-    out["samples"] = dist.samples.tolist() if dist.samples is not None else None
+    out["samples"] = dist.samples  # an array: print_json writes it a chunk at a time
     for key in ("task", "solver", "seed", "episodes", "max_steps", "record", "wall_time_s",
                 "workers", "start_method", "path"):
         out[key] = to_jsonable(prov.get(key))
@@ -102,10 +102,12 @@ def run(args: argparse.Namespace) -> int:
         dist = simulate(task, solver, episodes=episodes, seed=seed, workers=where.workers,
                         scheduler=where.client, record=args.record, store=store)
     if out is not None:
-        doc = dist.to_json(episodes=True)
+        doc = dist.to_json(episodes=True, arrays=True)
         doc["outcomes"] = outcome_counts(dist, task)
-        try:
-            atomic_write_text(out, json.dumps(to_jsonable(doc), indent=1, allow_nan=False))
+        try:  # written as it is encoded: the columns a chunk of values at a time
+            with atomic_writer(out) as fh:
+                for block in batched(iter_json(to_jsonable(doc, arrays=True), indent=1)):
+                    fh.write(block)
         except OSError as exc:
             raise ParameterError(f"cannot write --out {args.out!r}: "
                                  f"{exc.strerror or exc}") from None
