@@ -38,7 +38,7 @@ from .errors import ParameterError
 from .integers import check_integer
 from .keys import make_key
 from .progress import Progress, ProgressSpec
-from .resources import EPISODE_BYTES, check_fits, check_workers
+from .resources import EPISODE_BYTES, RECORD_EPISODE_BYTES, check_fits, check_workers
 from .scheduler import check_scheduler, connect
 from .simulation_keys import key_is_stable, simulation_key, simulation_spec
 from .store import ResultStore
@@ -137,10 +137,11 @@ def _check_run(task: Any, solver: Any, episodes: Any, seed: Any, record: Any
     if not isinstance(solver, Solver):
         raise ParameterError(f"solver {solver!r} must be a famsec Solver")
     episodes = check_integer(episodes, "episodes", 1, MAX_EPISODES)
-    check_fits(episodes * EPISODE_BYTES, f"a run of episodes={episodes}")
-    seed = check_integer(seed, "seed")
     if not isinstance(record, bool):
         raise ParameterError(f"record {record!r} must be true or false")
+    check_fits(episodes * (RECORD_EPISODE_BYTES if record else EPISODE_BYTES),
+               f"a run of episodes={episodes}" + (" with record" if record else ""))
+    seed = check_integer(seed, "seed")
     max_steps = check_integer(task.max_steps, f"{task.label()} max_steps", 1)
     require_support(solver, task)
     return episodes, seed, max_steps

@@ -160,7 +160,7 @@ class _Writer:
         yield head + f'"{ARRAY_KEY}":"'
         for start in range(0, flat.size, CHUNK):
             chunk = np.ascontiguousarray(flat[start:start + CHUNK], dtype=dtype)
-            yield binascii.b2a_base64(chunk.view(np.uint8), newline=False).decode("ascii")
+            yield binascii.b2a_base64(chunk.data.cast("B"), newline=False).decode("ascii")
         yield '"}'
 
 

@@ -13,7 +13,8 @@ import os
 from .errors import ParameterError
 
 __all__ = ["usable_cpus", "available_memory", "WORKERS_PER_CPU", "WORKER_BYTES",
-           "EPISODE_BYTES", "worker_limit", "check_workers", "check_fits", "describe_bytes"]
+           "EPISODE_BYTES", "RECORD_EPISODE_BYTES", "worker_limit", "check_workers",
+           "check_fits", "describe_bytes"]
 
 #: Worker processes allowed per usable CPU (more only queue for the same cores).
 WORKERS_PER_CPU = 4
@@ -21,13 +22,17 @@ WORKERS_PER_CPU = 4
 #: the task): the worker bound also keeps ``workers * WORKER_BYTES`` within the memory
 #: available.
 WORKER_BYTES = 100 * 2**20
-#: Memory one episode takes at the peak of a run, rounded up from what the VIP escort with
-#: value iteration measured over 10 million episodes (peak RSS above the interpreter's):
-#: 141 bytes without a store, 330 with the store and ``--json`` (the store entry's JSON of
-#: every per-episode column is the peak), 630 with ``--record`` (per-step columns; more for
-#: tasks with longer episodes). docs/reliability.md has the measurements.
-EPISODE_BYTES = 1000
-
+#: Memory one episode is assumed to take at the peak of a run: about twice the most the
+#: VIP escort with value iteration measured over 10 million episodes (peak RSS above the
+#: interpreter's), 145 bytes, whether the run is not stored, written to the store with
+#: ``--json`` or served from it (97 bytes): the store's entries are written and read as
+#: streams, so the peak is the run's own episode table. docs/reliability.md has the
+#: measurements.
+EPISODE_BYTES = 300
+#: The same for a run with ``record``: about twice the 661 bytes measured with the store
+#: and ``--json`` (the per-step and per-state columns; more for tasks with longer
+#: episodes than the VIP escort's, whose steps the estimate does not know beforehand).
+RECORD_EPISODE_BYTES = 1400
 
 def usable_cpus() -> int:
     """The CPUs this process may run on (its affinity mask where the OS has one)."""

@@ -3,28 +3,40 @@
 Entries live under ``<root>/<namespace>/<key[:2]>/<key>.json.gz`` (or ``.json`` when
 written uncompressed). A key is normally :func:`~famsec_core.keys.make_key` of the full
 description of the work (configuration, seed, sizes, code versions), so any change to any
-of them is a different entry. The simulation engine keeps reward distributions in the
-``distributions`` namespace; other parts of famsec (surrogate datasets, resumable
-experiments) keep their own JSON payloads in namespaces of their own.
+of them is a different entry; the key is of the work, not of the encoding. The simulation
+engine keeps reward distributions in the ``distributions`` namespace; other parts of
+famsec (surrogate datasets, resumable experiments) keep their own JSON payloads in
+namespaces of their own.
 
-Each entry is one JSON document, an envelope around the payload, with a sha256 of the
+Each entry is one JSON document, an envelope around the payload, closed by a sha256 of the
 payload's bytes (:mod:`famsec_core.entry_checksum`)::
 
-    {"format": "famsec-store", "format_version": 2, "namespace": ..., "key": ...,
-     "written": "2026-01-01T00:00:00Z", "checksum": "sha256:...", "payload": ...}
+    {"format": "famsec-store", "format_version": 3, "namespace": ..., "key": ...,
+     "written": "2026-01-01T00:00:00Z", "payload": ..., "checksum": "sha256:..."}
 
-Writes are atomic (:mod:`famsec_core.atomic_files`): the bytes go to a temporary file in
-the entry's folder, are flushed and fsynced, and the file is renamed over the entry
-(``os.replace``), so readers see the old entry or the new one, never a mixture, and a
-killed writer leaves at most a stray temporary file (removed by
-:meth:`ResultStore.clear`). An entry that cannot be read (truncated by a disk fault,
-edited by hand so its payload fails the checksum, written by an earlier famsec without a
-checksum or by a newer one) is a miss, and so is a reward distribution whose contents
-disagree with themselves (samples, episode records, outcome totals and the episode count
-of its provenance): it is reported with one :class:`StoreWarning` and listed in
-:attr:`ResultStore.problems`, and the next write replaces it. Nothing is ever pickled.
-A distribution keeps every column of its episode table (a partially observed run's
-observations and beliefs too); entries from before those columns read as before.
+Entries are streamed both ways. Writing, the payload is encoded a piece at a time
+(:func:`~famsec_core.json_arrays.iter_json`; a numeric numpy array as
+``{"dtype": "<f8", "n": N, "base64": "..."}``, the base64 of its little-endian bytes, a
+chunk at a time), each piece going into the checksum and the gzip stream of the entry's
+temporary file, the checksum last. Reading, the file is decompressed a piece at a time
+into the checksum and an :class:`~famsec_core.json_arrays.ArraySplitter`, which decodes
+each base64 text as it comes; arrays come back as read-only numpy arrays over their bytes,
+bit for bit, without a Python object per value. Entries of format 2 (checksum before the
+payload, arrays as JSON lists) are read too.
+
+Writes are atomic (:func:`~famsec_core.atomic_files.atomic_writer`): the bytes go to a
+temporary file in the entry's folder, are flushed and fsynced, and the file is renamed
+over the entry (``os.replace``), so readers see the old entry or the new one, never a
+mixture; a write that fails removes its temporary file, and a killed writer leaves at most
+a stray one (removed by :meth:`ResultStore.clear`). An entry that cannot be read
+(truncated by a disk fault, edited by hand so its payload fails the checksum, an array
+object that is malformed, written by an earlier famsec without a checksum or by a newer
+one) is a miss, and so is a reward distribution whose contents disagree with themselves
+(samples, episode records, outcome totals and the episode count of its provenance): it is
+reported with one :class:`StoreWarning` and listed in :attr:`ResultStore.problems`, and
+the next write replaces it. Nothing is ever pickled. A distribution keeps every column of
+its episode table (a partially observed run's observations and beliefs too); entries from
+before those columns read as before.
 """
 
 from __future__ import annotations

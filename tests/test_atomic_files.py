@@ -8,7 +8,12 @@ from pathlib import Path
 import pytest
 
 from famsec_core import atomic_files
-from famsec_core.atomic_files import atomic_write_bytes, atomic_write_text, is_temporary_file
+from famsec_core.atomic_files import (
+    atomic_write_bytes,
+    atomic_write_text,
+    atomic_writer,
+    is_temporary_file,
+)
 from famsec_core.store import ResultStore
 
 
@@ -59,3 +64,30 @@ def test_temporary_files_are_recognised(tmp_path, monkeypatch):
         atomic_write_bytes(tmp_path / "other.json", b"{}")
     assert failed.value.errno == 28
     assert sorted(p.name for p in tmp_path.iterdir()) == ["entry.json"]
+
+
+def test_atomic_writer_puts_the_file_in_place_only_when_the_block_ends(tmp_path):
+    target = tmp_path / "big.bin"
+    atomic_write_bytes(target, b"old")
+    with atomic_writer(target) as fh:
+        for i in range(4):
+            fh.write(bytes([i]) * 1000)
+            assert target.read_bytes() == b"old"  # the old file until the end
+        (temp,) = [p for p in tmp_path.iterdir() if is_temporary_file(p.name)]
+    assert target.read_bytes() == b"".join(bytes([i]) * 1000 for i in range(4))
+    assert not temp.exists() and [p.name for p in tmp_path.iterdir()] == ["big.bin"]
+
+
+@pytest.mark.parametrize("error", [ValueError("encoding failed"), KeyboardInterrupt()])
+def test_atomic_writer_leaves_nothing_half_written(tmp_path, error):
+    target = tmp_path / "out.json"
+    atomic_write_text(target, "old")
+    with pytest.raises(type(error)), atomic_writer(target) as fh:
+        fh.write(b"half of it")
+        raise error
+    assert target.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
+    with pytest.raises(RuntimeError), atomic_writer(tmp_path / "new.json") as fh:
+        fh.write(b"x")
+        raise RuntimeError
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]  # no new file at all

@@ -117,3 +117,11 @@ def test_an_unsplit_document_reads_too():
     assert back["v"].dtype == np.int32 and back["v"].tolist() == [1, 2]
     with pytest.raises(ValueError, match="out of place"):
         loads(b'{"v":{"dtype":"<i4","n":0,"base64":"#0"}}', [])
+
+
+def test_a_long_array_is_written_in_pieces():
+    arr = np.linspace(0.0, 1.0, CHUNK * 3 + 1)
+    for mode, bound in (("base64", 4 * CHUNK * 8 // 3 + 4), ("list", 25 * CHUNK)):
+        pieces = list(iter_json({"a": arr, "b": [1, 2]}, arrays=mode))
+        assert len(pieces) > 4 and max(map(len, pieces)) <= bound
+        assert np.array_equal(np.asarray(_read("".join(pieces), 1 << 16)["a"]), arr)

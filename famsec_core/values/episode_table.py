@@ -433,10 +433,13 @@ class EpisodeTable:
         if data.get("format") != TABLE_FORMAT or data.get("version") != 1:
             raise EvidenceError(f"not an episode table of version 1 (format "
                                 f"{data.get('format')!r}, version {data.get('version')!r})")
-        cols = [_same_dtype(name, data[name], dtype) for name, dtype in (
-            ("index", np.int64), ("reward", np.float64), ("discounted_return", np.float64),
-            ("steps", np.int64), ("outcome", np.int64))]
-        return cls(*cols, tuple(str(s) for s in data["outcome_names"]),
+        index, reward, discounted, steps, outcome = (
+            _same_dtype(name, data[name], dtype) for name, dtype in (
+                ("index", np.int64), ("reward", np.float64),
+                ("discounted_return", np.float64), ("steps", np.int64),
+                ("outcome", np.int64)))
+        return cls(index, reward, discounted, steps, outcome,
+                   tuple(str(s) for s in data["outcome_names"]),
                    {k: _column_from_json(v) for k, v in data["per_step"].items()},
                    {k: _column_from_json(v) for k, v in data["per_state"].items()})
 
