@@ -34,8 +34,8 @@ from famsec_core.versions import code_versions, component_fingerprint, package_f
 json_values = st.recursive(
     st.none() | st.booleans() | st.integers(-2**60, 2**60)
     | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=20),
-    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner,
-                                                                  max_size=4),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(
+        st.text(max_size=8).filter(lambda k: k != "base64"), inner, max_size=4),
     max_leaves=20)
 
 
@@ -71,6 +71,8 @@ def test_payload_round_trip(tmp_path, compress):
     assert s.get("datasets", "missing", default="dflt") == "dflt"
     assert s.keys("datasets") == ["k1"]
     raw = path.read_bytes()
+    if compress:
+        assert raw[3] == 0  # gzip flags: no file name (not the temporary file's), mtime 0
     doc = json.loads(gzip.decompress(raw) if compress else raw)
     # Version 2 (was 1): entries carry a checksum of their payload (issue 19); version 3:
     # after the payload, which holds numeric arrays as base64 (still one JSON document).
@@ -130,7 +132,10 @@ def test_root_that_is_a_file(tmp_path):
 def test_not_json_able_payload(tmp_path):
     with pytest.raises(StoreError, match="not JSON-able"):
         ResultStore(tmp_path).put("ns", "k", {"x": object()})
-    assert list(tmp_path.rglob("*.tmp")) == []
+    # the key of an array's base64 text is reserved: the payload is refused, not garbled
+    with pytest.raises(StoreError, match="'base64' is reserved for arrays"):
+        ResultStore(tmp_path).put("ns", "k", {"a": [np.arange(9), {"base64": "AAAA"}]})
+    assert list(tmp_path.rglob("*.tmp")) == [] and not ResultStore(tmp_path).keys("ns")
 
 
 def test_default_root(monkeypatch, tmp_path):
