@@ -225,7 +225,10 @@ class ResultStore:
     def put(self, namespace: str, key: str, payload: Any) -> Path:
         """Store a JSON-able ``payload`` under ``(namespace, key)``, replacing any entry.
 
-        numpy arrays and scalars, tuples and mappings are converted (:func:`to_jsonable`).
+        Numeric numpy arrays (of finite values) are written as the base64 of their bytes
+        and :meth:`get` gives them back as read-only arrays of their dtype and shape; other
+        numpy values, tuples and mappings are converted (:func:`to_jsonable`). A mapping
+        key ``"base64"`` is reserved (StoreError).
         """
         return self._write(namespace, key, to_jsonable(payload, arrays=True))
 
@@ -258,7 +261,8 @@ class ResultStore:
         return target
 
     def get(self, namespace: str, key: str, default: Any = None) -> Any:
-        """The payload stored under ``(namespace, key)``, or ``default`` on a miss.
+        """The payload stored under ``(namespace, key)``, or ``default`` on a miss; its
+        arrays as read-only numpy arrays.
 
         An unreadable entry is a miss, reported with a :class:`StoreWarning`.
         """
@@ -327,8 +331,9 @@ class ResultStore:
     def put_distribution(self, key: str, distribution: RewardDistribution) -> Path:
         """Store a distribution with its samples, provenance and episode table.
 
-        The payload is ``distribution.to_json(episodes=True)``: the episodes as columns
-        (``episode_table``).
+        The payload is ``distribution.to_json(episodes=True, arrays=True)``: the episodes
+        as columns (``episode_table``), the samples and numeric columns written as the
+        base64 of their bytes, a chunk at a time.
         """
         return self._write(DISTRIBUTIONS, key, distribution.to_json(episodes=True,
                                                                      arrays=True))
@@ -336,9 +341,9 @@ class ResultStore:
     def get_distribution(self, key: str) -> RewardDistribution | None:
         """The distribution stored under ``key``, or None (a corrupt entry is a miss).
 
-        Entries written before store format 2 (no checksum; their episodes a list of
-        records) are misses, recomputed once; any entry that cannot be read is reported in
-        one warning line as a miss to be recomputed.
+        Entries of formats 3 and 2 are read; those written before store format 2 (no
+        checksum; their episodes a list of records) are misses, recomputed once; any entry
+        that cannot be read is reported in one warning line as a miss to be recomputed.
         """
         for path in self._existing(DISTRIBUTIONS, key):
             doc = self._read(path, DISTRIBUTIONS, key)
