@@ -138,3 +138,16 @@ def test_a_run_cut_into_many_chunks_gives_the_same_numbers(workers: int,
     assert sum(cut.provenance["chunks"].values()) >= 300 // 7
     assert cut.samples.tolist() == whole.samples.tolist()
     assert cut.table.to_json() == whole.table.to_json()
+
+
+def test_a_recorded_run_is_estimated_to_need_more_memory(monkeypatch) -> None:
+    from famsec_core import resources
+
+    episodes = 10_000
+    monkeypatch.setattr(resources, "available_memory",
+                        lambda: (resources.EPISODE_BYTES + resources.RECORD_EPISODE_BYTES)
+                        * episodes // 2)
+    task, solver = fc.create("task", "vip-escort"), fc.create("solver", "value-iteration")
+    with pytest.raises(ParameterError, match="episodes=10000 with record needs about"):
+        fc.simulate(task, solver, episodes=episodes, seed=1, record=True, progress=False)
+    assert fc.simulate(task, solver, episodes=episodes, seed=1, progress=False).n == episodes
