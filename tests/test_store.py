@@ -22,6 +22,7 @@ from hypothesis.extra import numpy as hnp
 from famsec_core import store as store_mod
 from famsec_core.entry_checksum import payload_checksum, seal
 from famsec_core.errors import StoreError
+from famsec_core.json_arrays import CHUNK
 from famsec_core.store import (
     DISTRIBUTIONS,
     ResultStore,
@@ -136,6 +137,16 @@ def test_not_json_able_payload(tmp_path):
     with pytest.raises(StoreError, match="'base64' is reserved for arrays"):
         ResultStore(tmp_path).put("ns", "k", {"a": [np.arange(9), {"base64": "AAAA"}]})
     assert list(tmp_path.rglob("*.tmp")) == [] and not ResultStore(tmp_path).keys("ns")
+
+
+def test_write_failing_midway_keeps_the_old_entry(tmp_path):
+    s = ResultStore(tmp_path)
+    s.put("ns", "k", {"old": np.arange(5)})
+    big = np.arange(3 * CHUNK)  # written in pieces before the failing value is reached
+    with pytest.raises(StoreError, match="not JSON-able"):
+        s.put("ns", "k", {"a": big, "b": [object()]})
+    assert s.get("ns", "k")["old"].tolist() == [0, 1, 2, 3, 4]
+    assert [p.name for p in tmp_path.rglob("*") if p.is_file()] == ["k.json.gz"]
 
 
 def test_default_root(monkeypatch, tmp_path):
