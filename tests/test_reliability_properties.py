@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 import famsec_core as fc
 from famsec_core.cli.paths import NamedPath, PathClashError, check_distinct
-from famsec_core.entry_checksum import ChecksumError, seal, unseal
+from famsec_core.entry_checksum import ChecksumError, read_entry, seal, unseal
 from famsec_core.errors import EvidenceError, ParameterError
 from famsec_core.evidence_minimums import MIN_SAMPLES, RANGE_EXCLUDES_REWARDS
 from famsec_core.resources import check_workers, worker_limit
@@ -151,3 +151,27 @@ def test_a_recorded_run_is_estimated_to_need_more_memory(monkeypatch) -> None:
     with pytest.raises(ParameterError, match="episodes=10000 with record needs about"):
         fc.simulate(task, solver, episodes=episodes, seed=1, record=True, progress=False)
     assert fc.simulate(task, solver, episodes=episodes, seed=1, progress=False).n == episodes
+
+
+class _Trickle:
+    """A stream that returns at most ``k`` bytes per read (as a pipe or gzip might)."""
+
+    def __init__(self, data: bytes, k: int) -> None:
+        self.data, self.k, self.at = data, k, 0
+
+    def read(self, n: int = -1) -> bytes:
+        piece = self.data[self.at:self.at + min(self.k, n if n >= 0 else self.k)]
+        self.at += len(piece)
+        return piece
+
+
+@given(payload=json_values, k=st.integers(1, 200))
+def test_a_streamed_entry_reads_back_whatever_the_read_sizes(payload: object, k: int) -> None:
+    body = json.dumps(payload, separators=(",", ":")).encode()
+    pieces: list[bytes] = []
+    header = read_entry(_Trickle(seal(HEADER, body), k), lambda _h: pieces.append)
+    assert b"".join(pieces) == body and {n: header[n] for n in HEADER} == HEADER
+    damaged = seal(HEADER, body)[:-3] + b"0\"}"  # the trailer's last hex digit changed
+    if damaged != seal(HEADER, body):
+        with pytest.raises(ChecksumError):
+            read_entry(_Trickle(damaged, k), lambda _h: pieces.append)
