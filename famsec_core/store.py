@@ -3,28 +3,40 @@
 Entries live under ``<root>/<namespace>/<key[:2]>/<key>.json.gz`` (or ``.json`` when
 written uncompressed). A key is normally :func:`~famsec_core.keys.make_key` of the full
 description of the work (configuration, seed, sizes, code versions), so any change to any
-of them is a different entry. The simulation engine keeps reward distributions in the
-``distributions`` namespace; other parts of famsec (surrogate datasets, resumable
-experiments) keep their own JSON payloads in namespaces of their own.
+of them is a different entry; the key is of the work, not of the encoding. The simulation
+engine keeps reward distributions in the ``distributions`` namespace; other parts of
+famsec (surrogate datasets, resumable experiments) keep their own JSON payloads in
+namespaces of their own.
 
-Each entry is one JSON document, an envelope around the payload, with a sha256 of the
+Each entry is one JSON document, an envelope around the payload, closed by a sha256 of the
 payload's bytes (:mod:`famsec_core.entry_checksum`)::
 
-    {"format": "famsec-store", "format_version": 2, "namespace": ..., "key": ...,
-     "written": "2026-01-01T00:00:00Z", "checksum": "sha256:...", "payload": ...}
+    {"format": "famsec-store", "format_version": 3, "namespace": ..., "key": ...,
+     "written": "2026-01-01T00:00:00Z", "payload": ..., "checksum": "sha256:..."}
 
-Writes are atomic (:mod:`famsec_core.atomic_files`): the bytes go to a temporary file in
-the entry's folder, are flushed and fsynced, and the file is renamed over the entry
-(``os.replace``), so readers see the old entry or the new one, never a mixture, and a
-killed writer leaves at most a stray temporary file (removed by
-:meth:`ResultStore.clear`). An entry that cannot be read (truncated by a disk fault,
-edited by hand so its payload fails the checksum, written by an earlier famsec without a
-checksum or by a newer one) is a miss, and so is a reward distribution whose contents
-disagree with themselves (samples, episode records, outcome totals and the episode count
-of its provenance): it is reported with one :class:`StoreWarning` and listed in
-:attr:`ResultStore.problems`, and the next write replaces it. Nothing is ever pickled.
-A distribution keeps every column of its episode table (a partially observed run's
-observations and beliefs too); entries from before those columns read as before.
+Entries are streamed both ways. Writing, the payload is encoded a piece at a time
+(:func:`~famsec_core.json_arrays.iter_json`; a numeric numpy array as
+``{"dtype": "<f8", "n": N, "base64": "..."}``, the base64 of its little-endian bytes, a
+chunk at a time), each piece going into the checksum and the gzip stream of the entry's
+temporary file, the checksum last. Reading, the file is decompressed a piece at a time
+into the checksum and an :class:`~famsec_core.json_arrays.ArraySplitter`, which decodes
+each base64 text as it comes; arrays come back as read-only numpy arrays over their bytes,
+bit for bit, without a Python object per value. Entries of format 2 (checksum before the
+payload, arrays as JSON lists) are read too.
+
+Writes are atomic (:func:`~famsec_core.atomic_files.atomic_writer`): the bytes go to a
+temporary file in the entry's folder, are flushed and fsynced, and the file is renamed
+over the entry (``os.replace``), so readers see the old entry or the new one, never a
+mixture; a write that fails removes its temporary file, and a killed writer leaves at most
+a stray one (removed by :meth:`ResultStore.clear`). An entry that cannot be read
+(truncated by a disk fault, edited by hand so its payload fails the checksum, an array
+object that is malformed, written by an earlier famsec without a checksum or by a newer
+one) is a miss, and so is a reward distribution whose contents disagree with themselves
+(samples, episode records, outcome totals and the episode count of its provenance): it is
+reported with one :class:`StoreWarning` and listed in :attr:`ResultStore.problems`, and
+the next write replaces it. Nothing is ever pickled. A distribution keeps every column of
+its episode table (a partially observed run's observations and beliefs too); entries from
+before those columns read as before.
 """
 
 from __future__ import annotations
@@ -38,15 +50,16 @@ import re
 import sys
 import warnings
 import zlib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
 import attrs
 
-from .atomic_files import atomic_write_bytes, is_temporary_file
-from .entry_checksum import seal, unseal
+from .atomic_files import atomic_writer, is_temporary_file
+from .entry_checksum import EntryWriter, read_entry
 from .errors import StoreError
+from .json_arrays import ArraySplitter, batched, iter_json, loads
 from .values import FrozenMapping, RewardDistribution, to_jsonable
 
 __all__ = [
@@ -64,8 +77,11 @@ __all__ = [
 STORE_ENV = "FAMSEC_STORE"
 #: The ``format`` recorded in each entry of the store.
 FORMAT = "famsec-store"
-#: 2: the payload is checksummed (entries of version 1 have no checksum and are misses).
-FORMAT_VERSION = 2
+#: 3: the checksum follows the payload, so entries are written as they are encoded, and
+#: numeric arrays are base64 of their bytes (:mod:`famsec_core.json_arrays`); entries of
+#: version 2 (checksum before the payload, arrays as JSON lists) are read as well; those of
+#: version 1 have no checksum and are misses.
+FORMAT_VERSION = 3
 #: Namespace of the simulation engine's reward distributions.
 DISTRIBUTIONS = "distributions"
 
@@ -96,6 +112,26 @@ def default_root() -> Path:
     else:
         base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     return base / "famsec" / "store"
+
+
+class _PayloadReader:
+    """Takes an entry's payload bytes as they are read: a format-3 payload through an
+    :class:`ArraySplitter` (its arrays decoded as they come), a format-2 one as text."""
+
+    def __init__(self) -> None:
+        self._splitter: ArraySplitter | None = None
+        self._text = bytearray()
+
+    def consumer(self, header: Mapping[str, Any]) -> Callable[[bytes], None]:
+        if header.get("format_version") == FORMAT_VERSION:
+            self._splitter = ArraySplitter()
+            return self._splitter.feed
+        return self._text.extend
+
+    def value(self) -> Any:
+        if self._splitter is None:
+            return json.loads(self._text)
+        return loads(*self._splitter.finish())
 
 
 def _check_consistent(dist: RewardDistribution, payload: Any) -> None:
@@ -189,9 +225,12 @@ class ResultStore:
     def put(self, namespace: str, key: str, payload: Any) -> Path:
         """Store a JSON-able ``payload`` under ``(namespace, key)``, replacing any entry.
 
-        numpy arrays and scalars, tuples and mappings are converted (:func:`to_jsonable`).
+        Numeric numpy arrays (of finite values) are written as the base64 of their bytes
+        and :meth:`get` gives them back as read-only arrays of their dtype and shape; other
+        numpy values, tuples and mappings are converted (:func:`to_jsonable`). A mapping
+        key ``"base64"`` is reserved (StoreError).
         """
-        return self._write(namespace, key, to_jsonable(payload))
+        return self._write(namespace, key, to_jsonable(payload, arrays=True))
 
     def _write(self, namespace: str, key: str, payload: Any) -> Path:
         target = self.path_for(namespace, key)
@@ -199,16 +238,19 @@ class ResultStore:
             "format": FORMAT, "format_version": FORMAT_VERSION, "namespace": namespace,
             "key": key, "written": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")}
         try:
-            body = json.dumps(payload, ensure_ascii=False, allow_nan=False,
-                              separators=(",", ":")).encode("utf-8")
+            target.parent.mkdir(parents=True, exist_ok=True)
+            with atomic_writer(target) as fh:
+                out: Any = (gzip.GzipFile(filename="", mode="wb", fileobj=fh, compresslevel=6,
+                                          mtime=0) if self.compress
+                            else contextlib.nullcontext(fh))
+                with out as sink:
+                    entry = EntryWriter(sink, header)
+                    for piece in batched(iter_json(payload, ensure_ascii=False,
+                                                    arrays="base64")):
+                        entry.write(piece)
+                    entry.close()
         except (TypeError, ValueError) as exc:
             raise StoreError(f"payload for store key {key!r} is not JSON-able: {exc}") from None
-        data = seal(header, body)
-        if self.compress:
-            data = gzip.compress(data, compresslevel=6, mtime=0)
-        try:
-            target.parent.mkdir(parents=True, exist_ok=True)
-            atomic_write_bytes(target, data)
         except OSError as exc:
             raise StoreError(f"cannot write result store entry {str(target)!r}: "
                              f"{exc.strerror or exc}") from None
@@ -219,7 +261,8 @@ class ResultStore:
         return target
 
     def get(self, namespace: str, key: str, default: Any = None) -> Any:
-        """The payload stored under ``(namespace, key)``, or ``default`` on a miss.
+        """The payload stored under ``(namespace, key)``, or ``default`` on a miss; its
+        arrays as read-only numpy arrays.
 
         An unreadable entry is a miss, reported with a :class:`StoreWarning`.
         """
@@ -256,19 +299,21 @@ class ResultStore:
 
     def _read(self, path: Path, namespace: str, key: str) -> dict[str, Any] | None:
         try:
-            raw = path.read_bytes()
-            if path.name.endswith(".gz"):
-                raw = gzip.decompress(raw)
-            header, body = unseal(raw)
-            doc = {**header, "payload": json.loads(body.decode("utf-8"))}
-            if doc.get("format") != FORMAT:
+            with path.open("rb") as fh:
+                stream: Any = gzip.GzipFile(fileobj=fh, mode="rb") \
+                    if path.name.endswith(".gz") else fh
+                payload = _PayloadReader()
+                header = read_entry(stream, payload.consumer)
+            if header.get("format") != FORMAT:
                 raise ValueError("not a famsec store entry")
-            version = doc.get("format_version")
+            version = header.get("format_version")
             if not isinstance(version, int) or version > FORMAT_VERSION:
                 raise ValueError(f"format version {version!r} is newer than this famsec "
                                  f"reads ({FORMAT_VERSION})")
-            if doc.get("namespace") != namespace or doc.get("key") != key:
-                raise ValueError(f"it holds {doc.get('namespace')!r}/{doc.get('key')!r}")
+            if header.get("namespace") != namespace or header.get("key") != key:
+                raise ValueError(f"it holds {header.get('namespace')!r}/"
+                                 f"{header.get('key')!r}")
+            doc = {**header, "payload": payload.value()}
         except FileNotFoundError:
             return None
         except _READ_ERRORS as exc:
@@ -286,17 +331,19 @@ class ResultStore:
     def put_distribution(self, key: str, distribution: RewardDistribution) -> Path:
         """Store a distribution with its samples, provenance and episode table.
 
-        The payload is ``distribution.to_json(episodes=True)``: the episodes as columns
-        (``episode_table``).
+        The payload is ``distribution.to_json(episodes=True, arrays=True)``: the episodes
+        as columns (``episode_table``), the samples and numeric columns written as the
+        base64 of their bytes, a chunk at a time.
         """
-        return self._write(DISTRIBUTIONS, key, distribution.to_json(episodes=True))
+        return self._write(DISTRIBUTIONS, key, distribution.to_json(episodes=True,
+                                                                     arrays=True))
 
     def get_distribution(self, key: str) -> RewardDistribution | None:
         """The distribution stored under ``key``, or None (a corrupt entry is a miss).
 
-        Entries written before store format 2 (no checksum; their episodes a list of
-        records) are misses, recomputed once; any entry that cannot be read is reported in
-        one warning line as a miss to be recomputed.
+        Entries of formats 3 and 2 are read; those written before store format 2 (no
+        checksum; their episodes a list of records) are misses, recomputed once; any entry
+        that cannot be read is reported in one warning line as a miss to be recomputed.
         """
         for path in self._existing(DISTRIBUTIONS, key):
             doc = self._read(path, DISTRIBUTIONS, key)
