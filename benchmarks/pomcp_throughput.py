@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 
 import famsec_core as fc
+from famsec_core.observation_model import SensorObservationModel
 
 SETTINGS: dict[str, dict[str, Any]] = {
     "escort": {"task": "vip-escort-sensors",
@@ -143,7 +144,7 @@ def pomdp_py_run(setting: str, sims: int) -> Any:
                      mdp.reward[lo:hi].tolist()))
     terminal = mdp.terminal.tolist()
     sensors = getattr(mdp, "observation_model", None)
-    if sensors is not None:  # the escort: code u' * 2**K + bits, as famsec's kernels
+    if isinstance(sensors, SensorObservationModel):  # the escort: code u' * 2**K + bits, as famsec's kernels
         n_hidden = mdp.factored.n_uncontrolled
         sensor_nodes = sensors.sensor_index.tolist()
         tp, fp = float(sensors.tp), float(sensors.fp)
