@@ -144,7 +144,8 @@ def pomdp_py_run(setting: str, sims: int) -> Any:
                      mdp.reward[lo:hi].tolist()))
     terminal = mdp.terminal.tolist()
     sensors = getattr(mdp, "observation_model", None)
-    if isinstance(sensors, SensorObservationModel):  # the escort: code u' * 2**K + bits, as famsec's kernels
+    # the escort: code u' * 2**K + bits, as famsec's kernels
+    if isinstance(sensors, SensorObservationModel):
         n_hidden = mdp.factored.n_uncontrolled
         sensor_nodes = sensors.sensor_index.tolist()
         tp, fp = float(sensors.tp), float(sensors.fp)

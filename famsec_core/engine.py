@@ -35,7 +35,7 @@ from .cluster_runs import ClusterRun, run_on_cluster
 from .components import Solver, Task, require_support
 from .episode_runner import run_episode
 from .errors import ParameterError
-from .integers import check_integer
+from .integers import MAX_EPISODES, check_integer
 from .keys import make_key
 from .progress import Progress, ProgressSpec
 from .resources import EPISODE_BYTES, check_fits, check_workers
@@ -57,10 +57,7 @@ __all__ = [
     "MAX_EPISODES",
 ]
 
-#: Upper bound on the episodes of one run (or seeds of :func:`episode_seeds`): a run keeps
-#: every episode's columns in memory (some tens of bytes each), so far larger counts are
-#: typing slips that would only end in a memory error.
-MAX_EPISODES = 10**9
+# MAX_EPISODES (re-exported): the bound on the episodes of one run, from famsec_core.integers.
 
 
 @runtime_checkable

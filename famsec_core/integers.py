@@ -11,7 +11,14 @@ import numpy as np
 
 from .errors import FamsecError, ParameterError
 
-__all__ = ["check_integer", "allowed_integers"]
+__all__ = ["check_integer", "allowed_integers", "MAX_EPISODES"]
+
+#: Upper bound on the episodes of one run (or seeds of an episode seed list): a run keeps
+#: every episode's columns in memory (some tens of bytes each), so far larger counts are
+#: typing slips that would only end in a memory error. The engine checks its runs against
+#: it (``famsec_core.engine.MAX_EPISODES`` is this one) and so do adaptive episode counts,
+#: which do not import the engine.
+MAX_EPISODES = 10**9
 
 
 def allowed_integers(low: int | None = 0, high: int | None = None) -> str:

@@ -11,7 +11,7 @@ import math
 from typing import Any
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from famsec_core import engine
@@ -137,6 +137,38 @@ def test_join_batches_refuses_gaps() -> None:
     assert [e.to_json() for e in joined.episodes] == [e.to_json() for e in whole.episodes]
     assert joined.provenance["episodes"] == 7
     assert [b["first_episode"] for b in joined.provenance["batches"]] == [0, 3, 4]
+
+
+_BATCH_ONLY = ("first_episode", "episodes", "wall_time_s", "store", "chunks", "batches")
+
+
+@settings(max_examples=25, deadline=None)
+@given(sizes=st.lists(st.integers(1, 5), min_size=1, max_size=8), seed=st.integers(0, 2**32),
+       record=st.booleans())
+def test_joining_k_batches_equals_the_one_run_of_those_episodes(sizes: list[int], seed: int,
+                                                                record: bool) -> None:
+    """join_batches' contract: consecutive batches from episode 0 joined give the samples,
+    the episode table and the summary of one run of as many episodes, with the first
+    batch's provenance, the total episodes, the summed wall time and every batch listed."""
+    from famsec_core.testing import ChainTask, EpsilonSolver
+
+    t, s = ChainTask(), EpsilonSolver()
+    firsts = list(itertools.accumulate([0, *sizes[:-1]]))
+    parts = [engine.simulate(t, s, episodes=n, seed=seed, workers=1, record=record,
+                             first_episode=f) for f, n in zip(firsts, sizes, strict=True)]
+    whole = engine.simulate(t, s, episodes=sum(sizes), seed=seed, workers=1, record=record)
+    joined = join_batches(parts)
+    assert joined.samples.tobytes() == whole.samples.tobytes()
+    assert (joined.mean, joined.std) == (whole.mean, whole.std)
+    assert joined.table.to_json() == whole.table.to_json()
+    head = {k: v for k, v in parts[0].provenance.items() if k not in _BATCH_ONLY}
+    assert {k: v for k, v in joined.provenance.items() if k not in _BATCH_ONLY} == head
+    assert joined.provenance["episodes"] == sum(sizes) == joined.n
+    assert joined.provenance["wall_time_s"] == round(
+        sum(p.provenance["wall_time_s"] for p in parts), 6)
+    assert joined.provenance["batches"] == [
+        {"first_episode": f, "episodes": n, "store_hit": False}
+        for f, n in zip(firsts, sizes, strict=True)]
 
 
 # -- running an assessment adaptively ----------------------------------------------------------

@@ -288,3 +288,26 @@ def test_experiment_3_x_q_at_quarter_and_three_quarters(surrogate, monkeypatch, 
             xq = rep["x_Q"]
             assert xq.inputs["surrogate"]["in_domain"], xq.flags
             assert 0 < xq.value < 2 and xq.interval.low <= xq.value <= xq.interval.high
+
+
+def test_adaptive_counts_against_a_surrogate_give_the_fixed_count_report(coin_gp_file):
+    # The report reuses the last batch's x_Q and surrogate prediction: the same numbers,
+    # drill-down and flags as a fixed-count run of the episodes the batches stopped at.
+    import attrs
+
+    from famsec_core.assessment import AdaptiveEpisodes
+    from famsec_core.assessment.adaptive import EPISODE_CAP
+
+    declared = Assessment(task=ComponentChoice("toy-coin", {"p": 0.5}),
+                          candidates=(Candidate("candidate", "risk-test", {"risk": 0.6}),),
+                          trusted=SurrogateTrusted(coin_gp_file), episodes=10, seed=1)
+    adaptive = declared.run(workers=1, progress=False, store=None,
+                            adaptive=AdaptiveEpisodes(1e-4, batch=20, cap=60))
+    assert (adaptive.adaptive.episodes, adaptive.adaptive.stopped_by) == (60, "cap")
+    fixed = attrs.evolve(declared, episodes=60).run(workers=1, progress=False, store=None)
+    a, f = adaptive["candidate"]["x_Q"], fixed["candidate"]["x_Q"]
+    assert (a.value, a.interval) == (f.value, f.interval)
+    assert {k: v for k, v in a.inputs.items() if k != "adaptive"} == f.inputs
+    assert [x for x in a.flags if x.code != EPISODE_CAP] == list(f.flags)
+    assert [t.run for t in adaptive.trusted] == [t.run for t in fixed.trusted]
+    assert adaptive.candidates[0].report.flags == fixed.candidates[0].report.flags

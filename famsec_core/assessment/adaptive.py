@@ -25,7 +25,7 @@ import numpy as np
 
 from ..converters import item_tuple
 from ..errors import ParameterError
-from ..integers import check_integer
+from ..integers import MAX_EPISODES, check_integer
 from ..values import EpisodeTable, FactorResult, RewardDistribution
 
 __all__ = [
@@ -42,8 +42,6 @@ STOPPED_BY = ("target", "cap")
 DEFAULT_BATCH = 100
 #: At most this many episodes per run unless given.
 DEFAULT_CAP = 10_000
-#: The engine's bound on the episodes of one run (``famsec_core.engine.MAX_EPISODES``).
-_MAX_EPISODES = 10**9
 
 
 def _as_float(value: Any) -> Any:
@@ -62,8 +60,8 @@ def check_rule(target: Any, batch: Any, cap: Any, *,
         raise ParameterError(f"{t_name} {target!r} must be a finite number > 0: the largest "
                              "x_Q interval half-width to stop at (x_Q lies in (0, 2); e.g. "
                              "0.05)")
-    check_integer(batch, b_name, 2, _MAX_EPISODES, reason="episodes per batch; a std needs 2")
-    check_integer(cap, c_name, int(batch), _MAX_EPISODES,
+    check_integer(batch, b_name, 2, MAX_EPISODES, reason="episodes per batch; a std needs 2")
+    check_integer(cap, c_name, int(batch), MAX_EPISODES,
                   reason=f"the most episodes per run: at least one batch of {batch}")
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Mapping
 from concurrent.futures import Executor
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import attrs
 import numpy as np
@@ -48,6 +48,9 @@ from .adaptive import (
 from .declaration import Assessment, SimulatedTrusted, SurrogateTrusted
 from .plan import Plan, PlannedCandidate, TaskPoint, build_plan
 from .result import AssessmentResult, CandidateResult, TrustedResult
+
+if TYPE_CHECKING:
+    from ..trusted_prediction import TrustedPrediction
 
 __all__ = ["run_assessment", "run_summary", "check_adaptive"]
 
@@ -149,8 +152,8 @@ def run_assessment(assessment: Assessment | Plan, *, workers: int | None = None,
         if adaptive is None:
             return _assess(plan, _simulate(plan, runner), None)
         check_adaptive(plan)
-        simulated, outcome = _simulate_adaptive(plan, runner, adaptive)
-        return _assess(plan, simulated, outcome)
+        simulated, outcome, last = _simulate_adaptive(plan, runner, adaptive)
+        return _assess(plan, simulated, outcome, last)
     finally:
         plan.close()
 
@@ -197,15 +200,24 @@ def check_adaptive(plan: Plan) -> None:
                              "resamples = 0 in factors.x_Q.params)")
 
 
+#: The x_Q results and surrogate predictions of the last adaptive batch, by (point index,
+#: candidate index); the report reuses them rather than computing them again.
+_LastBatch = tuple[dict[tuple[int, int], FactorResult],
+                   dict[tuple[int, int], "TrustedPrediction"]]
+
+
 def _simulate_adaptive(plan: Plan, runner: _Runner, rule: AdaptiveEpisodes
-                       ) -> tuple[_Simulated, AdaptiveOutcome]:
-    """Every run in batches of the same seed, all runs in step, until ``rule`` stops."""
+                       ) -> tuple[_Simulated, AdaptiveOutcome, _LastBatch]:
+    """Every run in batches of the same seed, all runs in step, until ``rule`` stops;
+    also the last batch's x_Q results and surrogate predictions (the report's own: the
+    same evidence, so the same numbers)."""
     a = plan.assessment
     trusted_parts: list[list[RewardDistribution]] = [[] for _ in plan.points]
     cand_parts: list[list[list[RewardDistribution]]] = [[[] for _ in p.candidates]
                                                         for p in plan.points]
-    predicted: dict[tuple[int, int], RewardDistribution | None] = {}
+    predicted: dict[tuple[int, int], TrustedPrediction | None] = {}
     current: list[_Simulated] = [[]]
+    last_xq: dict[tuple[int, int], FactorResult] = {}
 
     def simulate_batch(first: int, size: int) -> list[float | None]:
         batch = _simulate(plan, runner, size, first, announce=False)
@@ -223,13 +235,21 @@ def _simulate_adaptive(plan: Plan, runner: _Runner, rule: AdaptiveEpisodes
         current[0] = simulated
         rr = _reward_range(plan, _all_runs(simulated))
         widths: list[float | None] = []
+        last_xq.clear()
         for i, (point, trusted, cands) in enumerate(simulated):
             for j, (cand, run) in enumerate(cands):
-                reference = trusted if trusted is not None else \
-                    _predicted_trusted(plan, point, cand.solver, predicted, (i, j))
-                widths.append(None if rr is None or reference is None else half_width(
-                    plan.factors["x_Q"].assess(SolverQualityEvidence(
-                        candidate=run, trusted=reference, reward_range=rr))))
+                reference = trusted
+                if reference is None:
+                    prediction = _predicted_trusted(plan, point, cand.solver, predicted,
+                                                    (i, j))
+                    reference = None if prediction is None else prediction.distribution()
+                if rr is None or reference is None:
+                    widths.append(None)
+                    continue
+                xq = plan.factors["x_Q"].assess(SolverQualityEvidence(
+                    candidate=run, trusted=reference, reward_range=rr))
+                last_xq[(i, j)] = xq
+                widths.append(half_width(xq))
         return widths
 
     checks, stopped_by = run_batches(rule, simulate_batch)
@@ -244,12 +264,14 @@ def _simulate_adaptive(plan: Plan, runner: _Runner, rule: AdaptiveEpisodes
     precisions = tuple(
         XQPrecision(cand.label, point.label, episodes, w, w is not None and w <= rule.target)
         for (point, cand), w in zip(pairs, checks[-1].half_widths, strict=True))
-    return simulated, AdaptiveOutcome(rule, episodes, stopped_by, precisions, checks)
+    outcome = AdaptiveOutcome(rule, episodes, stopped_by, precisions, checks)
+    found = {k: p for k, p in predicted.items() if p is not None}
+    return simulated, outcome, (dict(last_xq), found)
 
 
 def _predicted_trusted(plan: Plan, point: TaskPoint, solver: Solver,
-                       cache: dict[tuple[int, int], RewardDistribution | None],
-                       key: tuple[int, int]) -> RewardDistribution | None:
+                       cache: dict[tuple[int, int], TrustedPrediction | None],
+                       key: tuple[int, int]) -> TrustedPrediction | None:
     """The surrogate's prediction of the trusted distribution for one candidate (once)."""
     declared = plan.assessment.trusted
     if plan.surrogate is None or not isinstance(declared, SurrogateTrusted):
@@ -258,12 +280,14 @@ def _predicted_trusted(plan: Plan, point: TaskPoint, solver: Solver,
         from ..trusted_prediction import predict_trusted
 
         cache[key] = predict_trusted(plan.surrogate, point.task, solver,
-                                     declared.solver_inputs).distribution()
+                                     declared.solver_inputs)
     return cache[key]
 
 
-def _assess(plan: Plan, simulated: _Simulated, adaptive: AdaptiveOutcome | None
-            ) -> AssessmentResult:
+def _assess(plan: Plan, simulated: _Simulated, adaptive: AdaptiveOutcome | None,
+            last: _LastBatch | None = None) -> AssessmentResult:
+    """The result of the simulated runs; ``last`` (an adaptive run's last batch) gives
+    x_Q results and surrogate predictions already computed on these very runs."""
     a = plan.assessment
     notes = list(plan.notes)
     reading = plan.interpretation
@@ -295,15 +319,16 @@ def _assess(plan: Plan, simulated: _Simulated, adaptive: AdaptiveOutcome | None
         shared_x_m = _model_validity(plan, point, None, a.seed, notes) \
             if point.field is not None and (point.field.window is not None
                                             or point.field.observed is not None) else None
-        for cand, run in cands:
+        for j, (cand, run) in enumerate(cands):
             factors: dict[str, FactorResult] = {}
             if x_i is not None:
                 factors["x_I"] = x_i
             if point.field is not None:
                 factors["x_M"] = shared_x_m or _model_validity(plan, point, cand.solver, a.seed,
                                                                notes, cand.label)
+            done = None if last is None else (last[0].get((i, j)), last[1].get((i, j)))
             quality, flags = _quality_and_outcome(plan, point, cand.solver, run, trusted, rr,
-                                                  trusted_results)
+                                                  trusted_results, done)
             factors.update(quality)
             if adaptive is not None and "x_Q" in factors:
                 factors["x_Q"] = _with_precision(factors["x_Q"], adaptive, cand.label,
@@ -385,14 +410,20 @@ def _model_validity(plan: Plan, point: TaskPoint, solver: Solver | None, seed: i
 
 def _quality_and_outcome(plan: Plan, point: TaskPoint, solver: Solver,
                          run: RewardDistribution, trusted: RewardDistribution | None,
-                         rr: RewardRange | None, trusted_results: list[TrustedResult]
-                         ) -> tuple[Mapping[str, FactorResult], tuple[Flag, ...]]:
-    """x_O, and x_Q against the trusted run or the surrogate; the report's own flags."""
+                         rr: RewardRange | None, trusted_results: list[TrustedResult],
+                         done: tuple[FactorResult | None, TrustedPrediction | None] | None
+                         = None) -> tuple[Mapping[str, FactorResult], tuple[Flag, ...]]:
+    """x_O, and x_Q against the trusted run or the surrogate; the report's own flags.
+
+    ``done``: x_Q's result and the surrogate's prediction already computed on these very
+    runs and this range (an adaptive run's last batch), used instead of computing them
+    again (each ``None`` where not computed)."""
+    xq_done, prediction_done = done if done is not None else (None, None)
     out = {"x_O": plan.factors["x_O"].assess(OutcomeEvidence(run))}
     if rr is None:
         return out, ()
     if trusted is not None:
-        xq = plan.factors["x_Q"].assess(
+        xq = xq_done if xq_done is not None else plan.factors["x_Q"].assess(
             SolverQualityEvidence(candidate=run, trusted=trusted, reward_range=rr))
         out["x_Q"] = attrs.evolve(xq, inputs={
             **xq.inputs, "trusted_solver": point.trusted.config() if point.trusted else None,
@@ -402,11 +433,12 @@ def _quality_and_outcome(plan: Plan, point: TaskPoint, solver: Solver,
     if plan.surrogate is not None and isinstance(declared, SurrogateTrusted):
         from ..trusted_prediction import predict_trusted
 
-        prediction = predict_trusted(plan.surrogate, point.task, solver, declared.solver_inputs)
+        prediction = prediction_done if prediction_done is not None else predict_trusted(
+            plan.surrogate, point.task, solver, declared.solver_inputs)
         dist = prediction.distribution()
         trusted_results.append(TrustedResult(f"surrogate {plan.surrogate.name!r}",
                                              point.label, dist))
-        xq = plan.factors["x_Q"].assess(
+        xq = xq_done if xq_done is not None else plan.factors["x_Q"].assess(
             SolverQualityEvidence(candidate=run, trusted=dist, reward_range=rr))
         flags = xq.flags
         if not prediction.in_domain:
