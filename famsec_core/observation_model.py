@@ -124,7 +124,15 @@ class SensorObservationModel:
 
     def log_likelihood(self, bits: Any) -> np.ndarray:
         """``log P(bits | p')`` for every node (``-inf`` where impossible), without the
-        underflow of :meth:`likelihood`'s product on large sensor fields."""
+        underflow of :meth:`likelihood`'s product on large sensor fields.
+
+        The exact belief's compiled update has its own twin of this formula
+        (:func:`famsec_core.beliefs.exact_numba.sensor_log_likelihood_kernel`): numpy sums
+        the sensors' logs pairwise, the kernel left to right, so with nine or more sensors
+        they can differ in the last bit, and each keeps the numbers its callers' seeds
+        produced. ``tests/test_beliefs_exact.py::
+        test_the_compiled_log_likelihood_agrees_with_the_model`` checks they agree.
+        """
         o = self.check_bits(bits).astype(bool)
         with np.errstate(divide="ignore"):
             off = np.log(np.where(o, self.fp, 1.0 - self.fp))  # sensor s, hidden part elsewhere

@@ -196,3 +196,24 @@ def test_bad_steps_are_refused() -> None:
         filt.update(b, 0, 1, bits[:3])
     with pytest.raises(ParameterError, match="covers 5 nodes"):
         ExactBeliefFilter(task.tabular().factored, SensorObservationModel(5, [0]))
+
+
+@settings(max_examples=200)
+@given(st.integers(1, 60), st.data())
+def test_the_compiled_log_likelihood_agrees_with_the_model(n: int, data: st.DataObject) -> None:
+    """The kernel's log-likelihood (summed left to right) and the model's numpy one (summed
+    pairwise) are two implementations of one formula: the same impossible nodes and values
+    within rounding, for any field, with exact 0 and 1 probabilities too."""
+    from famsec_core.beliefs.exact_numba import sensor_log_likelihood_kernel
+
+    sensors = sorted(data.draw(st.sets(st.integers(0, n - 1))))
+    prob = st.one_of(st.sampled_from([0.0, 1.0, 0.85, 0.15]), st.floats(0.0, 1.0))
+    model = SensorObservationModel(n, sensors, data.draw(prob), data.draw(prob),
+                                   allow_inverted=True)
+    bits = np.array(data.draw(st.lists(st.integers(0, 1), min_size=len(sensors),
+                                       max_size=len(sensors))), dtype=np.uint8)
+    compiled = sensor_log_likelihood_kernel(bits, model.sensor_index, float(model.tp),
+                                            float(model.fp), n)
+    reference = model.log_likelihood(bits)
+    np.testing.assert_array_equal(np.isneginf(compiled), np.isneginf(reference))
+    np.testing.assert_allclose(compiled, reference, rtol=1e-12, atol=1e-12)

@@ -1,13 +1,21 @@
 """The compiled exact belief update (numba); :mod:`famsec_core.beliefs.exact` calls it.
 
 Import this module only from compiled code paths (it imports numba). The kernel works in
-log space for the sensor likelihood: with ``f_s = P(o_s | hidden elsewhere)`` and
-``g_s = P(o_s | hidden at s)``, ``log P(o | p') = sum_s log f_s`` off the sensors and
-``sum_s log f_s - log f_{p'} + log g_{p'}`` on one, so an update costs
-``O(nnz(T) + N + |S|)`` and no product underflows on large sensor fields; the weights
-are scaled by the largest log-likelihood on the prediction's support before
+log space for the sensor likelihood (:func:`sensor_log_likelihood_kernel`): with ``f_s =
+P(o_s | hidden elsewhere)`` and ``g_s = P(o_s | hidden at s)``, ``log P(o | p') = sum_s
+log f_s`` off the sensors and ``sum_s log f_s - log f_{p'} + log g_{p'}`` on one, so an
+update costs ``O(nnz(T) + N + |S|)`` and no product underflows on large sensor fields; the
+weights are scaled by the largest log-likelihood on the prediction's support before
 exponentiating. A sensor with ``f_s = 0`` is counted, not logged (``-inf`` minus
 ``-inf`` would be NaN).
+
+The same formula in numpy is
+:meth:`famsec_core.observation_model.SensorObservationModel.log_likelihood` (the particle
+filter's and the model-validity factor's). The two are kept apart on purpose: this one
+sums ``log f_s`` left to right, numpy sums pairwise, so with nine or more sensors they can
+differ in the last bit, and each side's numbers are fixed by the seeds that produced them.
+``tests/test_beliefs_exact.py::test_the_compiled_log_likelihood_agrees_with_the_model``
+checks that they agree (to 1e-12, with the same impossible nodes).
 """
 
 from __future__ import annotations
@@ -17,27 +25,15 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["exact_update_kernel"]
+__all__ = ["exact_update_kernel", "sensor_log_likelihood_kernel"]
 
 
 @numba.njit(cache=True)
-def exact_update_kernel(belief: np.ndarray, u: int, u_next: int, bits: np.ndarray,
-                        ptr: np.ndarray, nxt: np.ndarray, prob: np.ndarray,
-                        terminal: np.ndarray, swap: bool, sensors: np.ndarray, tp: float,
-                        fp: float, out: np.ndarray) -> tuple[int, float]:
-    """Write the updated belief into ``out``; return (status code, log evidence)."""
-    n = belief.shape[0]
-    pred = np.zeros(n)
-    for p in range(n):
-        b = belief[p]
-        if b == 0.0 or terminal[u, p]:
-            continue
-        for j in range(ptr[p], ptr[p + 1]):
-            q = nxt[j]
-            if swap and p == u_next and q == u:
-                q = u_next
-            pred[q] += b * prob[j]
-    # log-likelihood of the bits at every hidden node
+def sensor_log_likelihood_kernel(bits: np.ndarray, sensors: np.ndarray, tp: float,
+                                 fp: float, n: int) -> np.ndarray:
+    """``log P(bits | p')`` for every hidden node ``p'`` in ``0 .. n - 1`` (``-inf`` where
+    impossible): ``sensors`` ascending node indices, one bit each. The compiled twin of
+    ``SensorObservationModel.log_likelihood`` (module docstring: why there are two)."""
     base = 0.0
     n_zero = 0
     k = sensors.shape[0]
@@ -60,6 +56,27 @@ def exact_update_kernel(belief: np.ndarray, u: int, u_next: int, bits: np.ndarra
             ll[s] = base + on[i] if n_zero == 1 else -math.inf
         else:
             ll[s] = base - off[i] + on[i] if n_zero == 0 else -math.inf
+    return ll
+
+
+@numba.njit(cache=True)
+def exact_update_kernel(belief: np.ndarray, u: int, u_next: int, bits: np.ndarray,
+                        ptr: np.ndarray, nxt: np.ndarray, prob: np.ndarray,
+                        terminal: np.ndarray, swap: bool, sensors: np.ndarray, tp: float,
+                        fp: float, out: np.ndarray) -> tuple[int, float]:
+    """Write the updated belief into ``out``; return (status code, log evidence)."""
+    n = belief.shape[0]
+    pred = np.zeros(n)
+    for p in range(n):
+        b = belief[p]
+        if b == 0.0 or terminal[u, p]:
+            continue
+        for j in range(ptr[p], ptr[p + 1]):
+            q = nxt[j]
+            if swap and p == u_next and q == u:
+                q = u_next
+            pred[q] += b * prob[j]
+    ll = sensor_log_likelihood_kernel(bits, sensors, tp, fp, n)
     top = -math.inf
     restricted = 0.0
     for q in range(n):

@@ -119,7 +119,10 @@ class SensorPredictor:
         In ``O(n (N + |S|))``: with ``f_k = P(o_k | hidden elsewhere)`` and ``g_k =
         P(o_k | hidden at s_k)``, it is ``sum_k log f_k`` off the sensors and that sum
         with ``log f_k`` replaced by ``log g_k`` at ``s_k``; sensors with ``f_k = 0`` are
-        counted, not logged, so an impossible reading gives ``-inf``, never NaN.
+        counted, not logged, so an impossible reading gives ``-inf``, never NaN. The
+        formula of ``SensorObservationModel.log_likelihood`` (one bit vector) over many
+        rows at once; ``tests/test_observation.py::test_log_likelihood_equals_the_core_model``
+        checks they agree.
         """
         s = self.sensors
         o = np.asarray(bits).astype(bool)
