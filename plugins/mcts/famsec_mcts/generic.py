@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from famsec_core import Policy, Task
+from famsec_core.tree_search import argmax_q, back_up, random_rollout
 
 from .config import Leaf, SearchConfig, decision_stats
 
@@ -49,18 +50,12 @@ class GenericTree:
         return k
 
 
-def _argmax_q(q: list[float]) -> int:
-    best, best_q = 0, q[0]
-    for a in range(1, len(q)):
-        if q[a] > best_q:
-            best_q, best = q[a], a
-    return best
-
-
 def _select(tree: GenericTree, node: int, c: float) -> int:
+    # MCTS.jl's conventions (plain Q while N(s) <= 1 or c = 0), not POMCP's (untried
+    # actions first), so the selection is each search's own.
     q, visits, sn = tree.q[node], tree.visits[node], tree.total[node]
     if c == 0.0 or sn <= 1:
-        return _argmax_q(q)
+        return argmax_q(q)
     for a, n in enumerate(visits):
         if n == 0:
             return a
@@ -90,18 +85,8 @@ class GenericPolicy(Policy):
 
     # -- leaf estimates -------------------------------------------------------------------
     def _rollout(self, state: Hashable, steps: int, rng: np.random.Generator) -> float:
-        task, n_actions, discount = self.task, self.n_actions, self.discount
-        value, disc = 0.0, 1.0
-        for _ in range(steps):
-            if task.is_terminal(state):
-                break
-            a = int(rng.random() * n_actions)
-            if a >= n_actions:
-                a = n_actions - 1
-            state, r, _ = task.step(state, a, rng)
-            self._steps += 1
-            value += disc * float(r)
-            disc *= discount
+        value, n = random_rollout(self.task, state, steps, self.n_actions, self.discount, rng)
+        self._steps += n
         return value
 
     def _estimate(self, state: Hashable, steps: int, rng: np.random.Generator) -> float:
@@ -140,19 +125,14 @@ class GenericPolicy(Policy):
                     break
                 node, state, left = child, nxt, left - 1
             self._steps += len(path)
-            g = leaf
-            for nd, a, r in reversed(path):
-                g = r + discount * g
-                tree.total[nd] += 1
-                tree.visits[nd][a] += 1
-                tree.q[nd][a] += (g - tree.q[nd][a]) / tree.visits[nd][a]
+            back_up(path, leaf, discount, tree.total, tree.visits, tree.q)
         return root
 
     def act(self, state: Hashable, rng: np.random.Generator) -> int:
         if not self.config.reuse_tree:
             self.tree.clear()
         root = self.search(state, rng)
-        a = _argmax_q(self.tree.q[root])
+        a = argmax_q(self.tree.q[root])
         self._last = decision_stats(a, self.tree.q[root], self.tree.visits[root],
                                     len(self.tree), self._steps)
         return a

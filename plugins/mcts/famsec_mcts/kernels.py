@@ -44,6 +44,7 @@ import numpy as np
 # numba; global ints are compile-time constants in the kernels).
 from famsec_core.pcg64_numba import next_double_from_words
 from famsec_core.tabular_numba import sample_index, sample_transition
+from famsec_core.tree_search_numba import back_up, random_rollout
 
 from .config import LEAF_ROLLOUT, LEAF_VALUES, LEAF_ZERO
 
@@ -127,6 +128,9 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
         while left > 0 and not terminal[_ix(s)]:
             # UCB1 with MCTS.jl's conventions (docs/mcts.md): plain Q while N(s) <= 1 or
             # c = 0; else the lowest untried action (score +inf), else the best score.
+            # Not POMCP's selection (famsec_pomcp.kernels), which tries untried actions
+            # first whatever N(h) and c: after one visit this one may repeat the action
+            # tried if its Q > 0, so the two stay apart.
             base = node * A
             sn = total[_ix(node)]
             a = 0
@@ -172,33 +176,16 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
                 q[_ix(n_nodes * A + b)] = 0.0
             n_nodes += 1
             if leaf_mode == LEAF_ROLLOUT:
-                disc = 1.0
-                x = s2
-                for _step in range(left - 1):
-                    if terminal[_ix(x)]:
-                        break
-                    hi, lo, u = next_double_from_words(hi, lo, inc_hi, inc_lo)
-                    b = int(u * A)
-                    if b >= A:
-                        b = A - 1
-                    hi, lo, u = next_double_from_words(hi, lo, inc_hi, inc_lo)
-                    j = sample_transition(row_ptr, cdf, x * A + b, u)
-                    leaf += disc * reward[_ix(j)]
-                    n_steps += 1
-                    disc *= discount
-                    x = next_state[_ix(j)]
+                # The rollout POMCP's search makes too (the core's, same draws).
+                hi, lo, leaf, rolled = random_rollout(
+                    hi, lo, inc_hi, inc_lo, row_ptr, next_state, cdf, reward, terminal, A,
+                    discount, s2, left - 1)
+                n_steps += rolled
             elif leaf_mode == LEAF_VALUES and not terminal[_ix(s2)]:
                 leaf = leaf_values[_ix(s2)]
             break
-        # Back up q = r + d * q' along the path, innermost first.
-        g = leaf
-        for i in range(k - 1, -1, -1):
-            g = path_rew[_ix(i)] + discount * g
-            nd = path_node[_ix(i)]
-            idx = nd * A + path_act[_ix(i)]
-            total[_ix(nd)] += 1
-            visits[_ix(idx)] += 1.0
-            q[_ix(idx)] += (g - q[_ix(idx)]) / visits[_ix(idx)]
+        # Back up q = r + d * q' along the path, innermost first (the core's, as POMCP's).
+        back_up(path_node, path_act, path_rew, k, leaf, discount, A, total, visits, q)
     rng[0] = hi
     rng[1] = lo
     meta[0] = n_nodes

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from famsec_core import Policy, Task
+from famsec_core.tree_search import argmax_q, back_up, random_rollout
 
 from .beliefs import BeliefTracker
 from .config import SearchConfig, decision_stats
@@ -104,18 +105,10 @@ class HistoryTree:
         return k
 
 
-def argmax_q(q: list[float]) -> int:
-    """The highest Q, ties to the lowest action."""
-    best, best_q = 0, q[0]
-    for a in range(1, len(q)):
-        if q[a] > best_q:
-            best_q, best = q[a], a
-    return best
-
-
 def select(tree: HistoryTree, node: int, c: float) -> int:
     """UCB1: the lowest untried action, else the highest Q + c sqrt(ln N(h) / N(h, a))
-    (plain Q with c = 0), ties to the lowest."""
+    (plain Q with c = 0), ties to the lowest. Not MCTS's selection (MCTS.jl's plain Q
+    while N(s) <= 1), so each search keeps its own."""
     q, visits = tree.q[node], tree.visits[node]
     for a, n in enumerate(visits):
         if n == 0:
@@ -146,18 +139,8 @@ class GenericPolicy(BeliefPolicy):
         return self.task.observe(state, action, nxt, rng)  # type: ignore[attr-defined]
 
     def _rollout(self, state: Hashable, steps: int, rng: np.random.Generator) -> float:
-        task, n_actions, discount = self.task, self.n_actions, self.discount
-        value, disc = 0.0, 1.0
-        for _ in range(steps):
-            if task.is_terminal(state):
-                break
-            a = int(rng.random() * n_actions)
-            if a >= n_actions:
-                a = n_actions - 1
-            state, r, _ = task.step(state, a, rng)
-            self._steps += 1
-            value += disc * float(r)
-            disc *= discount
+        value, n = random_rollout(self.task, state, steps, self.n_actions, self.discount, rng)
+        self._steps += n
         return value
 
     def search(self, rng: np.random.Generator) -> None:
@@ -187,12 +170,7 @@ class GenericPolicy(BeliefPolicy):
                 tree.children[(node, a, o)] = tree.add()
                 leaf = self._rollout(nxt, left, rng)
                 break
-            g = leaf
-            for nd, a, r in reversed(path):
-                g = r + discount * g
-                tree.total[nd] += 1
-                tree.visits[nd][a] += 1
-                tree.q[nd][a] += (g - tree.q[nd][a]) / tree.visits[nd][a]
+            back_up(path, leaf, discount, tree.total, tree.visits, tree.q)
 
     def decide(self, observation: Hashable, rng: np.random.Generator) -> int:
         entropy = self.tracker.entropy()

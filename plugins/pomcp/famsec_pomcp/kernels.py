@@ -41,6 +41,7 @@ from famsec_core.beliefs.exact_numba import exact_update_kernel
 from famsec_core.beliefs.tabular_numba import tabular_start_kernel, tabular_update_kernel
 from famsec_core.pcg64_numba import next_double_from_words
 from famsec_core.tabular_numba import sample_index, sample_transition
+from famsec_core.tree_search_numba import back_up, random_rollout
 
 from .config import OBS_SENSORS, OBS_TABULAR
 
@@ -110,9 +111,12 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
         node = 0
         left = depth
         leaf = 0.0
+        expanded = -1
         while left > 0 and not terminal[_ix(s)]:
             # UCB1: the lowest untried action first; else the highest
             # Q + c sqrt(ln N(h) / N(h, a)) (plain Q with c = 0), ties to the lowest.
+            # Not MCTS's selection (famsec_mcts.kernels: MCTS.jl's plain Q while
+            # N(s) <= 1 or c = 0, before any untried action), so the two stay apart.
             base = node * A
             a = -1
             for b in range(A):
@@ -187,32 +191,18 @@ def search(rng, row_ptr, next_state, cdf, reward, terminal, n_actions, discount,
                 visits[_ix(n_nodes * A + b)] = 0.0
                 q[_ix(n_nodes * A + b)] = 0.0
             n_nodes += 1
-            # A uniformly random rollout of the remaining depth.
-            disc = 1.0
-            x2 = s2
-            for _step in range(left):
-                if terminal[_ix(x2)]:
-                    break
-                hi, lo, u = next_double_from_words(hi, lo, inc_hi, inc_lo)
-                b = int(u * A)
-                if b >= A:
-                    b = A - 1
-                hi, lo, u = next_double_from_words(hi, lo, inc_hi, inc_lo)
-                j = sample_transition(row_ptr, cdf, x2 * A + b, u)
-                leaf += disc * reward[_ix(j)]
-                n_steps += 1
-                disc *= discount
-                x2 = next_state[_ix(j)]
+            expanded = s2
             break
-        # Back up q = r + d q' along the path, innermost first; running-mean Q.
-        g = leaf
-        for i in range(k - 1, -1, -1):
-            g = path_rew[_ix(i)] + discount * g
-            nd = path_node[_ix(i)]
-            idx = nd * A + path_act[_ix(i)]
-            total[_ix(nd)] += 1
-            visits[_ix(idx)] += 1.0
-            q[_ix(idx)] += (g - q[_ix(idx)]) / visits[_ix(idx)]
+        if expanded >= 0:
+            # A uniformly random rollout of the remaining depth from the new node (the
+            # core's, as MCTS's; called here, after the descent, where inlining it costs
+            # the loop nothing).
+            hi, lo, leaf, rolled = random_rollout(
+                hi, lo, inc_hi, inc_lo, row_ptr, next_state, cdf, reward, terminal, A,
+                discount, expanded, left)
+            n_steps += rolled
+        # Back up q = r + d q' along the path, innermost first; running-mean Q (the core's).
+        back_up(path_node, path_act, path_rew, k, leaf, discount, A, total, visits, q)
     rng[0] = hi
     rng[1] = lo
     meta[0] = n_nodes
