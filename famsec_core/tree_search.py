@@ -9,6 +9,7 @@ and its compiled kernel decide alike on a tabular task:
   ``state``, stopping at a terminal state; per step one ``rng.random()`` for the action
   (``int(u * A)``, ``A - 1`` if it rounds up to ``A``), then whatever ``task.step`` draws;
   the value ``sum_t discount^t r_t``, accumulated left to right from 0.0;
+- :func:`decision_stats`: what a policy's ``last_decision()`` reports of one search;
 - :func:`back_up`: the returns ``g = r + discount * g'`` along a path of (node, action,
   reward), innermost first from the leaf's value, each adding one visit to N(h) and
   N(h, a) and moving Q(h, a) to the running mean ``Q += (g - Q) / N(h, a)``.
@@ -20,14 +21,16 @@ The tree policies and the trees stay with each search (module docstring of
 from __future__ import annotations
 
 from collections.abc import Hashable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from .values import FrozenMapping
 
 if TYPE_CHECKING:
     from .components import Task
 
-__all__ = ["argmax_q", "random_rollout", "back_up"]
+__all__ = ["argmax_q", "random_rollout", "back_up", "decision_stats"]
 
 
 def argmax_q(q: Sequence[float]) -> int:
@@ -67,3 +70,21 @@ def back_up(path: Sequence[tuple[int, int, float]], leaf: float, discount: float
         total[nd] += 1
         visits[nd][a] += 1
         q[nd][a] += (g - q[nd][a]) / visits[nd][a]
+
+
+def decision_stats(action: int, q: Any, visits: Any, tree_size: int, steps: int,
+                   entropy: float | None = None) -> FrozenMapping:
+    """The statistics of one decision: the action, the root's Q and visit counts per
+    action, the tree's size (nodes, the root included), the transitions the search
+    sampled (tree and rollout steps) and, for a search from a belief, the belief's entropy
+    (nats)."""
+    stats: dict[str, Any] = {
+        "action": int(action),
+        "q": tuple(float(x) for x in q),
+        "visits": tuple(int(x) for x in visits),
+        "tree_size": int(tree_size),
+        "steps": int(steps),
+    }
+    if entropy is not None:
+        stats["entropy"] = float(entropy)
+    return FrozenMapping(stats)

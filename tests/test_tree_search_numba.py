@@ -1,6 +1,7 @@
 """The compiled searches' shared pieces: the random rollout draws as a numpy generator would
 (action, then transition, per step; stopping at terminal states or after ``steps``) and
-the backup is the running-mean update of the returns along the path."""
+the backup is the running-mean update of the returns along the path; the Python
+twins (famsec_core.tree_search) agree."""
 
 from __future__ import annotations
 
@@ -111,3 +112,15 @@ def test_the_backup_is_the_running_mean_of_the_returns(n_actions: int, path: lis
     back_up_python(list(zip(nodes, acts, rews, strict=True)), leaf, discount, *rows)
     assert rows == (total.tolist(), visits.reshape(4, n_actions).tolist(),
                     q.reshape(4, n_actions).tolist())
+
+
+def test_decision_stats_are_plain_numbers_with_the_entropy_only_from_a_belief() -> None:
+    from famsec_core.tree_search import argmax_q, decision_stats
+
+    q, visits = np.array([1.5, 2.5, 2.5]), np.array([3.0, 4.0, 4.0])
+    stats = decision_stats(np.int64(argmax_q(q)), q, visits, np.int64(7), 40)
+    assert dict(stats) == {"action": 1, "q": (1.5, 2.5, 2.5), "visits": (3, 4, 4),
+                           "tree_size": 7, "steps": 40}
+    assert all(type(v) is int for k, v in stats.items() if k in ("action", "tree_size"))
+    assert decision_stats(0, [0.0], [1], 1, 1, np.float64(0.5))["entropy"] == 0.5
+    assert type(decision_stats(0, [0.0], [1], 1, 1, 0.5)["entropy"]) is float

@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Hashable
-from typing import Any
 
 import attrs
 import numpy as np
 
-from famsec_core.values import FrozenMapping
+from famsec_core.tree_search import decision_stats
 
 __all__ = ["LEAF_CODES", "LEAF_ROLLOUT", "LEAF_VALUES", "LEAF_ZERO", "Leaf", "SearchConfig",
            "decision_stats"]
@@ -48,16 +47,3 @@ class SearchConfig:
     iterations: int
     exploration: float
     reuse_tree: bool
-
-
-def decision_stats(action: int, q: Any, visits: Any, tree_size: int, steps: int
-                   ) -> FrozenMapping:
-    """The statistics of one decision: root Q and N(s, a) per action, the tree's size and
-    the transitions the search sampled (tree and rollout steps)."""
-    return FrozenMapping({
-        "action": int(action),
-        "q": tuple(float(x) for x in q),
-        "visits": tuple(int(x) for x in visits),
-        "tree_size": int(tree_size),
-        "steps": int(steps),
-    })

@@ -6,11 +6,9 @@ Here, not in :mod:`.kernels`, so that the Python path and plugin loading import 
 
 from __future__ import annotations
 
-from typing import Any
-
 import attrs
 
-from famsec_core.values import FrozenMapping
+from famsec_core.tree_search import decision_stats
 
 __all__ = ["OBS_STATE", "OBS_TABULAR", "OBS_SENSORS", "SearchConfig", "decision_stats"]
 
@@ -30,18 +28,3 @@ class SearchConfig:
     depth: int
     iterations: int
     exploration: float
-
-
-def decision_stats(action: int, q: Any, visits: Any, tree_size: int, steps: int,
-                   entropy: float) -> FrozenMapping:
-    """The statistics of one decision: root Q and N(h, a) per action, the tree's size
-    (history nodes, the root included), the transitions the search sampled (tree and
-    rollout steps) and the entropy of the belief it started from (nats)."""
-    return FrozenMapping({
-        "action": int(action),
-        "q": tuple(float(x) for x in q),
-        "visits": tuple(int(x) for x in visits),
-        "tree_size": int(tree_size),
-        "steps": int(steps),
-        "entropy": float(entropy),
-    })
