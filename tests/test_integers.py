@@ -45,3 +45,18 @@ def test_allowed_integers_wording() -> None:
     assert [allowed_integers(), allowed_integers(1, 9), allowed_integers(None, 9),
             allowed_integers(None)] == ["an integer >= 0", "an integer from 1 to 9",
                                         "an integer <= 9", "an integer"]
+
+
+def test_one_episode_bound_for_the_engine_and_adaptive_counts() -> None:
+    from famsec_core import engine
+    from famsec_core.assessment import AdaptiveEpisodes
+    from famsec_core.integers import MAX_EPISODES
+
+    assert engine.MAX_EPISODES is MAX_EPISODES == 10**9
+    assert AdaptiveEpisodes(0.1, 2, MAX_EPISODES).cap == MAX_EPISODES
+    with pytest.raises(ParameterError, match="adaptive cap 1000000001 must be an integer "
+                                             "from 2 to 1000000000"):
+        AdaptiveEpisodes(0.1, 2, MAX_EPISODES + 1)
+    with pytest.raises(ParameterError, match="number of episodes 1000000001 must be an "
+                                             "integer from 0 to 1000000000"):
+        engine.episode_seeds(0, MAX_EPISODES + 1)
