@@ -28,6 +28,7 @@ from famsec_core import (
     Policy,
     Solver,
     Task,
+    chunk_runner,
     hookimpl,
     load_registry,
 )
@@ -318,6 +319,12 @@ def test_a_contract_broken_in_a_worker_process_is_reported_the_same(
             famsec_register_tasks=_hook("task", Line),
             famsec_register_solvers=_hook("solver", BreaksInWorkers)))])
     monkeypatch.setattr(famsec_core.plugins, "_default", reg)
+    # Without stealing every chunk of the pool runs in a worker: the parent could take all
+    # of them (chunks of this task are shorter than a thread's turn at the interpreter).
+    submit_all = chunk_runner._Runner.submit_all
+    monkeypatch.setattr(chunk_runner._Runner, "submit_all",
+                        lambda self, ex, job, ranges, steal=False: submit_all(self, ex, job,
+                                                                               ranges))
     with pytest.raises(PluginError, match=r"^plugin 'worker-kit': solver 'breaks-in-workers': "
                        r"its policy \(_BreaksInWorkers\) chose action -1") as info:
         simulate(Line(), BreaksInWorkers(), episodes=400, seed=0, workers=2)
