@@ -40,7 +40,7 @@ from .converters import str_tuple
 from .designs import Axis, design_points
 from .errors import EvidenceError, FamsecError, ParameterError, StoreError
 from .input_errors import InputStoreError
-from .input_json import json_kind
+from .input_json import check_format_tag, json_kind
 from .integers import check_integer
 from .params import suggest
 from .resources import check_fits
@@ -222,17 +222,8 @@ class Dataset:
             raise InputStoreError(p, f"got {json_kind(meta)}", field="metadata",
                                   expected=f"a JSON object with \"format\": "
                                   f"\"{DATASET_FORMAT}\" ({_DATASET})")
-        if meta.get("format") != DATASET_FORMAT:
-            raise InputStoreError(p, "missing" if "format" not in meta else
-                                  f"{json.dumps(meta['format'])[:40]} is not this format's "
-                                  "tag", field="metadata.format",
-                                  expected=f"\"{DATASET_FORMAT}\" ({_DATASET})")
-        version = meta.get("format_version")
-        if isinstance(version, bool) or version != DATASET_FORMAT_VERSION:
-            raise InputStoreError(p, f"version {json.dumps(version)[:40]} (written by another "
-                                  "famsec)", field="metadata.format_version",
-                                  expected=f"{DATASET_FORMAT_VERSION}, the version this famsec "
-                                  "reads (rebuild the dataset)")
+        check_format_tag(meta, p, tag=DATASET_FORMAT, version=DATASET_FORMAT_VERSION,
+                         what=_DATASET, remedy="rebuild the dataset", at="metadata.")
         return _DatasetFile(p, meta, data).read()
 
     def summary(self) -> str:

@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Mapping
 from typing import Any
 
-from .input_errors import InputFileError
+from .input_errors import InputFileError, InputStoreError
 
-__all__ = ["load_json", "json_kind"]
+__all__ = ["load_json", "json_kind", "check_format_tag"]
 
 
 class _RepeatedKey(Exception):
@@ -51,6 +52,25 @@ def load_json(text: str, path: str | os.PathLike[str], expected: str, *,
     except RecursionError:
         raise error(path, "nested too deeply", line=line, expected=expected) from None
 
+
+def check_format_tag(doc: Mapping[str, Any], path: str | os.PathLike[str], *, tag: str,
+                     version: int, what: str, remedy: str, at: str = "") -> None:
+    """Refuse a file famsec wrote whose ``format`` is not ``tag`` or whose
+    ``format_version`` is not ``version``, with an InputStoreError naming the key.
+
+    ``what`` says what the file is and which command writes it; ``remedy`` what to do
+    with a file of another version; ``at`` prefixes the keys (``metadata.``).
+    """
+    if doc.get("format") != tag:
+        raise InputStoreError(path, "missing" if "format" not in doc else
+                              f"{json.dumps(doc['format'])[:40]} is not this format's tag",
+                              field=f"{at}format", expected=f"{json.dumps(tag)} ({what})")
+    found = doc.get("format_version")
+    if isinstance(found, bool) or found != version:
+        raise InputStoreError(path, "missing" if "format_version" not in doc else
+                              f"version {json.dumps(found)[:40]} (written by another famsec)",
+                              field=f"{at}format_version",
+                              expected=f"{version}, the version this famsec reads ({remedy})")
 
 
 def json_kind(value: Any) -> str:

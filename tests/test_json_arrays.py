@@ -12,13 +12,9 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from famsec_core.json_arrays import ARRAY_DTYPES, CHUNK, ArraySplitter, iter_json, loads
+from famsec_core.testing.strategies import store_payloads
 
-json_values = st.recursive(
-    st.none() | st.booleans() | st.integers(-2**60, 2**60)
-    | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=8),
-    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(
-        st.text(max_size=8).filter(lambda k: k != "base64"), inner, max_size=4),
-    max_leaves=20)
+json_values = store_payloads()
 
 numeric_dtypes = st.sampled_from([np.dtype(d) for d in ARRAY_DTYPES] +
                                  [np.dtype(">f8"), np.dtype(">i4")])

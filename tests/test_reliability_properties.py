@@ -18,13 +18,9 @@ from famsec_core.entry_checksum import ChecksumError, read_entry, seal, unseal
 from famsec_core.errors import EvidenceError, ParameterError
 from famsec_core.evidence_minimums import MIN_SAMPLES, RANGE_EXCLUDES_REWARDS
 from famsec_core.resources import check_workers, worker_limit
+from famsec_core.testing.strategies import store_payloads
 
-json_values = st.recursive(
-    st.none() | st.booleans() | st.integers(-10**6, 10**6)
-    | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=8),
-    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=4), inner,
-                                                                max_size=4),
-    max_leaves=12)
+json_values = store_payloads(max_leaves=12)
 HEADER = {"format": "famsec-store", "format_version": 2, "namespace": "ns", "key": "k"}
 
 

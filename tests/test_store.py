@@ -29,15 +29,11 @@ from famsec_core.store import (
     StoreWarning,
     default_root,
 )
+from famsec_core.testing.strategies import store_payloads
 from famsec_core.values import EpisodeRecord, RewardDistribution
 from famsec_core.versions import code_versions, component_fingerprint, package_fingerprint
 
-json_values = st.recursive(
-    st.none() | st.booleans() | st.integers(-2**60, 2**60)
-    | st.floats(allow_nan=False, allow_infinity=False) | st.text(max_size=20),
-    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(
-        st.text(max_size=8).filter(lambda k: k != "base64"), inner, max_size=4),
-    max_leaves=20)
+json_values = store_payloads(max_text=20)
 
 
 def _dist(n: int = 5, record: bool = False) -> RewardDistribution:

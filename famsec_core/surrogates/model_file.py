@@ -16,7 +16,7 @@ import attrs
 from ..atomic_files import atomic_write_text
 from ..errors import StoreError
 from ..input_errors import InputStoreError
-from ..input_json import json_kind, load_json
+from ..input_json import check_format_tag, json_kind, load_json
 from ..keys import canonical_json
 from .metadata import SurrogateMetadata
 
@@ -84,17 +84,9 @@ def read_model_file(path: str | os.PathLike[str]) -> ModelFile:
     if not isinstance(doc, dict):
         raise InputStoreError(p, f"the document is {json_kind(doc)}",
                               expected=f"a famsec surrogate model file ({_WRITER})")
-    if doc.get("format") != FORMAT:
-        raise InputStoreError(p, "missing" if "format" not in doc else
-                              f"{json.dumps(doc['format'])[:40]} is not this format's tag",
-                              field="format", expected=f"{json.dumps(FORMAT)}: a famsec "
-                              f"surrogate model file ({_WRITER})")
-    version = doc.get("format_version")
-    if isinstance(version, bool) or version != FORMAT_VERSION:
-        raise InputStoreError(p, f"version {json.dumps(version)[:40]} (written by another "
-                              "famsec)", field="format_version",
-                              expected=f"{FORMAT_VERSION}, the version this famsec reads "
-                              "(refit the surrogate with this version)")
+    check_format_tag(doc, p, tag=FORMAT, version=FORMAT_VERSION,
+                     what=f"a famsec surrogate model file ({_WRITER})",
+                     remedy="refit the surrogate with this version")
     content: Any = doc.get("content")
     digest = hashlib.sha256(_hashed_text(content).encode("ascii")).hexdigest()
     if digest != doc.get("sha256"):

@@ -2,7 +2,8 @@
 
 - rewards: :func:`reward_samples`, :func:`reward_distributions`;
 - evidence of every factor kind: :func:`evidence_for` and one strategy per class;
-- parameters from a component's ParamSpec: :func:`valid_params`, :func:`invalid_params`.
+- parameters from a component's ParamSpec: :func:`valid_params`, :func:`invalid_params`;
+- result-store payloads: :func:`store_payloads`.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from .params import (
     param_values,
     valid_params,
 )
+from .payloads import store_payloads
 from .rewards import SAMPLE_SHAPES, SCALES, reward_distributions, reward_samples
 
 __all__ = [
@@ -36,5 +38,5 @@ __all__ = [
     "outcome_evidence", "transition_evidence", "gaussian_prediction_evidence",
     "history_evidence", "interpretation_evidence", "observation_evidence",
     "InvalidParams", "ParamCoverage", "component_strategies", "param_coverage",
-    "param_values", "valid_params", "invalid_params",
+    "param_values", "valid_params", "invalid_params", "store_payloads",
 ]
