@@ -40,7 +40,7 @@ from .keys import make_key
 from .progress import Progress, ProgressSpec
 from .resources import EPISODE_BYTES, RECORD_EPISODE_BYTES, check_fits, check_workers
 from .scheduler import check_scheduler, connect
-from .simulation_keys import key_is_stable, simulation_key, simulation_spec
+from .simulation_keys import expected_provenance, key_is_stable, simulation_key, simulation_spec
 from .store import ResultStore
 from .values import EpisodeStart, RewardDistribution
 
@@ -215,7 +215,7 @@ def _lookup(result_store: ResultStore | None, spec: dict[str, Any]
     if result_store is None or not key_is_stable(spec):
         return None, None
     key = make_key(spec)
-    cached = result_store.get_distribution(key)
+    cached = result_store.get_distribution(key, expect=expected_provenance(spec))
     return key, (None if cached is None else _provenance_store(cached, result_store, key,
                                                                hit=True))
 

@@ -11,7 +11,10 @@ from .keys import canonical_json, make_key
 from .values import EpisodeStart
 from .versions import code_versions
 
-__all__ = ["simulation_spec", "simulation_key", "key_is_stable"]
+__all__ = ["simulation_spec", "simulation_key", "key_is_stable", "expected_provenance"]
+
+#: Spec entries present only when they differ from a plain run's.
+OPTIONAL_SPEC_KEYS = ("first_episode", "begin")
 
 
 def simulation_spec(task: Task, solver: Solver, *, seed: int, episodes: int,
@@ -49,3 +52,10 @@ def key_is_stable(spec: Mapping[str, Any]) -> bool:
     would give a different key in every process; such runs are not stored.
     """
     return " at 0x" not in canonical_json(spec)
+
+
+def expected_provenance(spec: Mapping[str, Any]) -> dict[str, Any]:
+    """What a stored run of ``spec`` must record in its provenance: every spec entry, and
+    no optional one the spec leaves out (None), so an entry filed under the key of
+    ``spec`` is that run's (:meth:`~famsec_core.store.ResultStore.get_distribution`)."""
+    return {**dict.fromkeys(OPTIONAL_SPEC_KEYS), **spec}

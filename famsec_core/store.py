@@ -60,6 +60,7 @@ from .atomic_files import atomic_writer, is_temporary_file
 from .entry_checksum import EntryWriter, read_entry
 from .errors import StoreError
 from .json_arrays import ArraySplitter, batched, iter_json, loads
+from .keys import canonical_json
 from .values import FrozenMapping, RewardDistribution, to_jsonable
 
 __all__ = [
@@ -152,6 +153,17 @@ def _check_consistent(dist: RewardDistribution, payload: Any) -> None:
     if dist.samples is not None and isinstance(mean, int | float) and not \
             abs(mean - dist.mean) <= 1e-9 * max(1.0, abs(dist.mean)):
         raise ValueError(f"its mean {mean!r} is not the mean of its samples ({dist.mean!r})")
+
+
+def _check_provenance(dist: RewardDistribution, expect: Mapping[str, Any]) -> None:
+    """ValueError naming the first provenance entry of ``dist`` that is not as expected."""
+    for name, wanted in expect.items():
+        found = dist.provenance.get(name)
+        if canonical_json(found) != canonical_json(wanted):
+            brief = "" if isinstance(wanted, Mapping | list) or \
+                isinstance(found, Mapping | list) else f": {found!r}, not {wanted!r}"
+            raise ValueError(f"its provenance records another run than its key "
+                             f"({name}{brief})")
 
 
 @attrs.frozen
@@ -338,12 +350,16 @@ class ResultStore:
         return self._write(DISTRIBUTIONS, key, distribution.to_json(episodes=True,
                                                                      arrays=True))
 
-    def get_distribution(self, key: str) -> RewardDistribution | None:
+    def get_distribution(self, key: str, expect: Mapping[str, Any] | None = None
+                         ) -> RewardDistribution | None:
         """The distribution stored under ``key``, or None (a corrupt entry is a miss).
 
         Entries of formats 3 and 2 are read; those written before store format 2 (no
         checksum; their episodes a list of records) are misses, recomputed once; any entry
         that cannot be read is reported in one warning line as a miss to be recomputed.
+        ``expect``: provenance entries the run must record (the simulation's spec, a key
+        that must be absent as None); an entry whose provenance differs in any (another
+        run's entry filed under this key, or its episode count edited) is such a miss.
         """
         for path in self._existing(DISTRIBUTIONS, key):
             doc = self._read(path, DISTRIBUTIONS, key)
@@ -352,6 +368,8 @@ class ResultStore:
             try:
                 dist = RewardDistribution.from_json(doc["payload"])
                 _check_consistent(dist, doc["payload"])
+                if expect is not None:
+                    _check_provenance(dist, expect)
                 return dist
             except _READ_ERRORS as exc:
                 self._problem(path, f"not a reward distribution: {type(exc).__name__}: {exc}")

@@ -575,6 +575,36 @@ def test_corrupt_store_entry_is_recomputed(tmp_path):
                     store=store).provenance["store"]["hit"]
 
 
+
+@pytest.mark.parametrize("other", [dict(episodes=3, seed=1), dict(episodes=20, seed=6),
+                                   dict(episodes=10, seed=5)])
+def test_another_runs_entry_under_a_key_is_recomputed(tmp_path, other):
+    """An entry that agrees with itself but holds another run (re-sealed under this key:
+    another seed, or samples and provenance cut alike) is a miss, reported once."""
+    store = ResultStore(tmp_path)
+    wanted = dict(episodes=20, seed=5)
+    first = simulate(ChainTask(), RandomSolver(), **wanted, store=store)
+    key = first.provenance["store"]["key"]
+    foreign = simulate(ChainTask(), RandomSolver(), **other)
+    store.put_distribution(key, foreign)
+    with pytest.warns(UserWarning, match="another run than its key") as caught:
+        again = simulate(ChainTask(), RandomSolver(), **wanted, store=store)
+    assert len(caught) == 1 and again.provenance["store"]["hit"] is False
+    assert _samples(again) == _samples(first)
+    assert simulate(ChainTask(), RandomSolver(), **wanted, store=store).provenance[
+        "store"]["hit"]
+
+
+def test_an_entry_of_a_batch_under_a_whole_runs_key_is_recomputed(tmp_path):
+    """A run from episode 0 keys no first_episode; an entry recording one is another run."""
+    store = ResultStore(tmp_path)
+    first = simulate(ChainTask(), RandomSolver(), episodes=4, seed=2, store=store)
+    batch = simulate(ChainTask(), RandomSolver(), episodes=4, seed=2, first_episode=4)
+    store.put_distribution(first.provenance["store"]["key"], batch)
+    with pytest.warns(UserWarning, match=r"another run than its key \(first_episode"):
+        again = simulate(ChainTask(), RandomSolver(), episodes=4, seed=2, store=store)
+    assert _samples(again) == _samples(first)
+
 # -- the VIP escort with value iteration ---------------------------------------------------
 
 VIP = {"network": "original", "p_trans": 0.8, "discount": 0.95, "rwd_exit": 2000,
