@@ -385,6 +385,10 @@ CASES += [
          PathClashError, "st"),
     case("clash-simulate-out-store", f"simulate {VI} --episodes 2 --seed 0 --store "
          "{d}/st --out {d}/st", 2, PathClashError, "st"),
+    case("clash-simulate-out-inside-store", f"simulate {VI} --episodes 2 --seed 0 --store "
+         "{d}/st --out {d}/st/distributions/00/entry.json.gz", 2, PathClashError, "st"),
+    case("clash-reproduce-rerun-inside-store", "reproduce 1 --out {d}/rep --rerun "
+         "{d}/st/traces/t.rrd --store {d}/st", 2, PathClashError, "st"),
     case("clash-dataset-out-store", f"surrogate dataset {VI} --vary p_trans=0.6:0.9 --points 2 "
          "--episodes 2 --store {d}/st --out {d}/st", 2, PathClashError, "st"),
     case("clash-assess-store-surrogate", f"assess --surrogate {{d}}/model.json {VI} "
@@ -812,6 +816,25 @@ def test_fault(c: Case, files: Path, famsec: Any) -> None:
         [x for x in err.splitlines() if x.startswith("famsec: warning:")]), err
     if c.names is not None:
         assert c.names.replace("{d}", str(files)) in lines[0], lines[0]
+
+
+@pytest.mark.parametrize("command", [
+    f"simulate {VI} --episodes 2 --seed 0", "surrogate dataset " + VI + " --vary "
+    "p_trans=0.6:0.9 --points 2 --episodes 2"])
+def test_an_output_inside_the_default_store_is_refused(tmp_path: Path, famsec: Any,
+                                                      command: str) -> None:
+    """The store of $FAMSEC_STORE (no --store given) is checked like a declared one;
+    with --no-store the folder is the user's."""
+    store = tmp_path / "env-store"
+    (store / "distributions").mkdir(parents=True)
+    out = store / "distributions" / "x.json"
+    status, error, err = famsec([*command.split(), "--out", str(out)],
+                                (("FAMSEC_STORE", str(store)),))
+    assert (status, error) == (2, PathClashError) and "$FAMSEC_STORE" in err, err
+    assert not out.exists()
+    status, _, err = famsec([*command.split(), "--no-store", "--out", str(out)],
+                            (("FAMSEC_STORE", str(store)),))
+    assert status == 0 and out.exists(), err
 
 
 # -- outputs of the successful cases ------------------------------------------------------------

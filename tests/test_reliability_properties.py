@@ -68,6 +68,29 @@ def test_same_file_by_link_or_hard_link_clashes(tmp_path: Path) -> None:
                     NamedPath("--html", str(tmp_path / "y"), "output")])
 
 
+
+@given(parts=st.lists(st.sampled_from(["a", "distributions", "..", "."]), max_size=4),
+       role=st.sampled_from(["input", "output", "update"]), store_first=st.booleans())
+def test_a_written_path_in_the_stores_folders_clashes(parts: list[str], role: str,
+                                                      store_first: bool) -> None:
+    """Refused exactly when a written path resolves two or more levels inside the store
+    (ROOT/namespace/...), or names the store (which is written), in either order."""
+    root = Path("/famsec-no-such-folder/store")
+    target = os.path.join(str(root), *parts) if parts else str(root)
+    rel = os.path.relpath(os.path.realpath(target), os.path.realpath(root))
+    inside = not rel.startswith("..") and rel.count(os.sep) >= 1
+    same = rel == "."
+    paths = [NamedPath("--store", str(root), "update", managed=True),
+             NamedPath("--out", target, role)]  # type: ignore[arg-type]
+    if not store_first:
+        paths.reverse()
+    if same or (inside and role != "input"):
+        with pytest.raises(PathClashError):
+            check_distinct(paths)
+    else:
+        check_distinct(paths)
+
+
 @given(n=st.integers(1, MIN_SAMPLES - 1 + 3), m=st.integers(MIN_SAMPLES, 6))
 def test_x_q_refuses_exactly_below_the_minimum(n: int, m: int) -> None:
     t = fc.RewardDistribution.from_samples([float(i) for i in range(n)])

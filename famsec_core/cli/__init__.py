@@ -23,7 +23,7 @@ from .. import contracts
 from ..errors import FamsecError, PluginError
 from ..plugins import get_registry
 from .helpers import fail
-from .paths import check_distinct, check_writable, declared_paths
+from .paths import check_distinct, check_writable, declared_paths, implicit_paths
 from .signals import Terminated, one_line_warnings, sigterm_as_interrupt
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_FAILED", "EXIT_BAD_INPUT", "EXIT_BUG",
@@ -104,7 +104,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             parser = build_parser()
             args = parser.parse_args(argv)
             command = f"famsec {args.command}"
-            args._paths = declared_paths(args, parser)  # for a command that adds more
+            # kept for a command that adds more
+            args._paths = [*declared_paths(args, parser), *implicit_paths(args)]
             check_distinct(args._paths)
             check_writable(args._paths)
             return int(args._run(args) or 0)

@@ -39,7 +39,7 @@ from ..resources import check_workers
 from ..scheduler import SCHEDULER_ENV, Execution, SchedulerAddress, connect
 from ..store import ResultStore, default_root
 from ..values import to_jsonable
-from .paths import update_path
+from .paths import store_folder
 from .reward_files import read_rewards
 
 if TYPE_CHECKING:
@@ -83,7 +83,7 @@ def add_component_arguments(p: argparse.ArgumentParser) -> None:
 def add_store_arguments(p: argparse.ArgumentParser) -> None:
     """``--store DIR`` or ``--no-store`` (read by :func:`result_store`)."""
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--store", type=update_path, metavar="DIR",
+    where.add_argument("--store", type=store_folder, metavar="DIR",
                        help=f"the result store folder (default: $FAMSEC_STORE or "
                             f"{default_root()})")
     where.add_argument("--no-store", action="store_true",

@@ -12,7 +12,11 @@ inode (so hard links are caught too). ``famsec`` leaves the declared paths in
 ``args._paths``; a command that learns more paths later (the files named inside ``famsec
 run``'s assessment) checks them together with those, before any work.
 
-Two inputs naming the same file are allowed (reading a file twice harms nothing).
+Two inputs naming the same file are allowed (reading a file twice harms nothing). The
+result store's folders (the subfolders of :func:`store_folder`'s path, and of the
+default store a command with a ``--store`` option uses when none is given:
+:func:`implicit_paths`) are famsec's alone: no other written path may lie inside them,
+where it would replace an entry.
 :func:`check_writable`, also run before the command, refuses a written path whose folder
 cannot be written (read-only, ``/proc``) or that lies under a regular file, so such an
 error comes before the work, not after it.
@@ -28,10 +32,12 @@ from typing import Literal
 import attrs
 
 from ..errors import FamsecError
+from ..store import STORE_ENV, default_root
 
-__all__ = ["PathRole", "InputPath", "OutputPath", "UpdatePath", "input_path", "output_path",
-           "update_path", "NamedPath", "PathClashError", "declared_paths", "check_distinct",
-           "check_writable", "UnwritablePathError"]
+__all__ = ["PathRole", "InputPath", "OutputPath", "UpdatePath", "StoreFolder", "input_path",
+           "output_path", "update_path", "store_folder", "NamedPath", "PathClashError",
+           "declared_paths", "implicit_paths", "check_distinct", "check_writable",
+           "UnwritablePathError"]
 
 #: What a command does with a path: reads it, writes it, or both.
 PathRole = Literal["input", "output", "update"]
@@ -55,6 +61,12 @@ class UpdatePath(str):
     role: PathRole = "update"
 
 
+class StoreFolder(UpdatePath):
+    """The result store's folder: read and written in place, and famsec's alone."""
+
+    managed = True
+
+
 def input_path(text: str) -> InputPath:
     """argparse ``type=`` of an option naming a file or folder the command reads."""
     return InputPath(text)
@@ -68,6 +80,11 @@ def output_path(text: str) -> OutputPath:
 def update_path(text: str) -> UpdatePath:
     """argparse ``type=`` of an option naming a file or folder read and written in place."""
     return UpdatePath(text)
+
+
+def store_folder(text: str) -> StoreFolder:
+    """argparse ``type=`` of a ``--store`` option: the result store's folder."""
+    return StoreFolder(text)
 
 
 class PathClashError(FamsecError):
@@ -85,6 +102,10 @@ class NamedPath:
     option: str
     path: str
     role: PathRole
+    #: The result store's folder: nothing else is written inside its subfolders.
+    managed: bool = False
+    #: Given on the command line (False: a default the command uses, such as the store).
+    declared: bool = True
 
 
 def _option_name(parser: argparse.ArgumentParser, dest: str) -> str:
@@ -113,8 +134,19 @@ def declared_paths(args: argparse.Namespace, parser: argparse.ArgumentParser | N
         for item in values:
             if isinstance(item, InputPath | OutputPath | UpdatePath):
                 option = _option_name(parser, dest) if parser is not None else dest
-                out.append(NamedPath(option, str(item), item.role))
+                out.append(NamedPath(option, str(item), item.role,
+                                     managed=isinstance(item, StoreFolder)))
     return out
+
+
+def implicit_paths(args: argparse.Namespace) -> list[NamedPath]:
+    """The default result store of a command with a ``--store`` option given none (and
+    not ``--no-store``), to be checked with the declared paths by :func:`check_distinct`."""
+    if not hasattr(args, "store") or args.store is not None or getattr(args, "no_store",
+                                                                        False):
+        return []
+    source = f"${STORE_ENV}" if os.environ.get(STORE_ENV) else "the default store"
+    return [NamedPath(source, str(default_root()), "update", managed=True, declared=False)]
 
 
 def _identity(path: str) -> tuple[str, tuple[int, int] | None]:
@@ -143,8 +175,24 @@ def check_distinct(paths: Iterable[NamedPath]) -> None:
                 raise PathClashError(
                     f"{q.option} {q.path!r} and {p.option} {p.path!r} name the same file "
                     f"({ident[0]}), and {written.option} writes it: give each its own file")
+            _check_outside((p, ident[0]), (q, q_ident[0]))
+            _check_outside((q, q_ident[0]), (p, ident[0]))
         seen.append((p, ident))
 
+
+def _check_outside(inner: tuple[NamedPath, str], folder: tuple[NamedPath, str]) -> None:
+    """PathClashError if ``inner`` (a path, its resolved form) is written inside a folder
+    of the managed ``folder`` (where the store keeps its entries: ``ROOT/namespace/..``;
+    a file beside those folders harms nothing)."""
+    (p, real), (f, f_real) = inner, folder
+    if not f.managed or p.role == "input":
+        return
+    rel = os.path.relpath(real, f_real)
+    if rel != os.curdir and not rel.startswith(os.pardir) and os.sep in rel:
+        shown = "" if os.path.abspath(f.path) == f_real else f" ({f_real})"
+        raise PathClashError(f"{p.option} {p.path!r} lies inside the folders of {f.option} "
+                             f"{f.path!r}{shown}, where the result store keeps its entries: "
+                             "write it elsewhere")
 
 
 def check_writable(paths: Iterable[NamedPath]) -> None:
@@ -152,7 +200,7 @@ def check_writable(paths: Iterable[NamedPath]) -> None:
     nearest existing ancestor is a regular file, or a folder this process may not write.
     """
     for p in paths:
-        if p.role == "input":
+        if p.role == "input" or not p.declared:
             continue
         target = os.path.abspath(os.path.expanduser(p.path))
         here = target if os.path.isdir(target) else os.path.dirname(target)

@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from famsec_core.cli.helpers import add_workers_arguments, execution, parse_int
-from famsec_core.cli.paths import output_path, update_path
+from famsec_core.cli.paths import output_path, store_folder
 from famsec_core.extras import missing_modules
 
 from .presets import EXPERIMENTS, PRESETS
@@ -28,7 +28,7 @@ def add_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", default="0", metavar="S", help="run seed (default 0)")
     p.add_argument("--rerun", default=None, type=output_path, metavar="FILE",
                    help="also write a rerun recording (open it with `rerun FILE`)")
-    p.add_argument("--store", default=None, type=update_path, metavar="DIR",
+    p.add_argument("--store", default=None, type=store_folder, metavar="DIR",
                    help="result store folder (default: $FAMSEC_STORE or the user cache)")
     p.add_argument("--surrogate", default=None, metavar="NAME",
                    help="surrogate for experiments 3 and 4 (default gp; also mlp, xgboost)")
