@@ -38,7 +38,13 @@ from .errors import ParameterError
 from .integers import MAX_EPISODES, check_integer
 from .keys import make_key
 from .progress import Progress, ProgressSpec
-from .resources import EPISODE_BYTES, RECORD_EPISODE_BYTES, check_fits, check_workers
+from .resources import (
+    EPISODE_BYTES,
+    RECORD_EPISODE_BYTES,
+    batch_bytes,
+    check_fits,
+    check_workers,
+)
 from .scheduler import check_scheduler, connect
 from .simulation_keys import expected_provenance, key_is_stable, simulation_key, simulation_spec
 from .store import ResultStore
@@ -298,6 +304,12 @@ def simulate_many(requests: Sequence[SimulationRequest], *, workers: int | None 
             raise ParameterError(f"request {r!r} must be a famsec SimulationRequest")
     checked_runs = [_check_run(r.task, r.solver, r.episodes, r.seed, r.record)
                     for r in requests]
+    if len(requests) > 1:
+        total = sum(episodes for episodes, _, _ in checked_runs)
+        check_fits(batch_bytes([(e, r.record) for r, (e, _, _) in
+                                zip(requests, checked_runs, strict=True)]),
+                   f"a batch of {len(requests)} runs of {total} episodes in all (each run "
+                   "kept until the batch ends)")
     firsts = [_check_first(r.first_episode, episodes)
               for r, (episodes, _, _) in zip(requests, checked_runs, strict=True)]
     begins = [_check_begin(r.begin, r.task, max_steps)

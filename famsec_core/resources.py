@@ -9,12 +9,14 @@ CPUs, or a run whose episode records would not fit in the memory available.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 
 from .errors import ParameterError
 from .process_limits import POOL_THREADS, process_room
 
 __all__ = ["usable_cpus", "available_memory", "WORKERS_PER_CPU", "WORKER_BYTES",
-           "EPISODE_BYTES", "RECORD_EPISODE_BYTES", "worker_limit", "check_workers",
+           "EPISODE_BYTES", "RECORD_EPISODE_BYTES", "KEPT_EPISODE_BYTES",
+           "RECORD_KEPT_EPISODE_BYTES", "batch_bytes", "worker_limit", "check_workers",
            "check_fits", "describe_bytes"]
 
 #: Worker processes allowed per usable CPU (more only queue for the same cores).
@@ -34,6 +36,12 @@ EPISODE_BYTES = 300
 #: and ``--json`` (the per-step and per-state columns; more for tasks with longer
 #: episodes than the VIP escort's, whose steps the estimate does not know beforehand).
 RECORD_EPISODE_BYTES = 1400
+#: Memory a finished run keeps per episode while later runs of its batch go on (its
+#: episode table: 56 bytes measured, reward, discounted return, steps, outcome, index and
+#: seed stream), about twice what was measured, as above.
+KEPT_EPISODE_BYTES = 120
+#: The same for a recorded run (589 bytes measured for the VIP escort's recorded table).
+RECORD_KEPT_EPISODE_BYTES = 1200
 
 def usable_cpus() -> int:
     """The CPUs this process may run on (its affinity mask where the OS has one)."""
@@ -95,6 +103,16 @@ def check_workers(workers: int, option: str = "--workers") -> int:
         raise ParameterError(f"{option} {workers}: at most {limit} worker processes on this "
                              f"machine ({why})")
     return workers
+
+
+def batch_bytes(runs: Sequence[tuple[int, bool]]) -> float:
+    """The memory estimated for a batch of runs ``(episodes, record)`` done one after
+    another, every finished run kept until the batch ends: all the runs' kept tables,
+    plus the largest peak of one run above its own kept table."""
+    kept = [n * (RECORD_KEPT_EPISODE_BYTES if rec else KEPT_EPISODE_BYTES) for n, rec in runs]
+    peaks = [n * (RECORD_EPISODE_BYTES if rec else EPISODE_BYTES) for n, rec in runs]
+    return float(sum(kept) + max((p - k for p, k in zip(peaks, kept, strict=True)),
+                                 default=0))
 
 
 def check_fits(needed: float, what: str) -> None:

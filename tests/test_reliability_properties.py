@@ -194,3 +194,37 @@ def test_a_streamed_entry_reads_back_whatever_the_read_sizes(payload: object, k:
     if damaged != seal(HEADER, body):
         with pytest.raises(ChecksumError):
             read_entry(_Trickle(damaged, k), lambda _h: pieces.append)
+
+
+@given(runs=st.lists(st.tuples(st.integers(1, 10**9), st.booleans()), min_size=1, max_size=6))
+def test_a_batch_needs_its_kept_tables_and_its_largest_peak(runs: list[tuple[int, bool]]
+                                                             ) -> None:
+    from famsec_core import resources as r
+
+    need = r.batch_bytes(runs)
+    peak = [n * (r.RECORD_EPISODE_BYTES if rec else r.EPISODE_BYTES) for n, rec in runs]
+    kept = [n * (r.RECORD_KEPT_EPISODE_BYTES if rec else r.KEPT_EPISODE_BYTES)
+            for n, rec in runs]
+    assert need >= max(peak) and need >= sum(kept) and need <= sum(peak)
+    if len(runs) == 1:
+        assert need == peak[0]
+
+
+def test_a_batch_that_fits_run_by_run_but_not_whole_is_refused_first(monkeypatch) -> None:
+    """Two runs that each fit, but not with the first one's table kept: one line before any
+    episode, naming the batch."""
+    from famsec_core import engine, resources
+    from famsec_core.testing import ChainTask, EpsilonSolver
+
+    n = 10**6
+    room = int(resources.batch_bytes([(n, False)]) * 1.2)  # one run fits, two do not
+    assert resources.batch_bytes([(n, False)] * 2) > room
+    monkeypatch.setattr(resources, "available_memory", lambda: room)
+    ran: list[int] = []
+    monkeypatch.setattr(engine, "simulate", lambda *a, **k: ran.append(1))
+    requests = [engine.SimulationRequest(ChainTask(), EpsilonSolver(), n, seed)
+                for seed in (0, 1)]
+    with pytest.raises(ParameterError, match="a batch of 2 runs of 2000000 episodes"):
+        engine.simulate_many(requests)
+    assert not ran
+    engine.check_fits(n * resources.EPISODE_BYTES, "one run")  # alone, each fits
