@@ -39,7 +39,7 @@ from .components import Component, Solver, Task
 from .converters import str_tuple
 from .designs import Axis, design_points
 from .errors import EvidenceError, FamsecError, ParameterError, StoreError
-from .input_errors import InputStoreError
+from .input_errors import InputStoreError, shown
 from .input_json import check_format_tag, json_kind
 from .integers import check_integer
 from .params import suggest
@@ -206,6 +206,13 @@ class Dataset:
 
     @classmethod
     def _load(cls, p: Path) -> Dataset:
+        with p.open("rb") as f:
+            head = f.read(len(_NPY_MAGIC))
+        if head.startswith(_NPY_MAGIC):
+            raise InputStoreError(p, "a single numpy array (.npy)", expected=_DATASET)
+        if not head.startswith(_ZIP_MAGIC):
+            raise InputStoreError(p, "not an NPZ archive (it does not start as a ZIP file "
+                                  "does)" if head else "empty", expected=_DATASET)
         loaded = np.load(p, allow_pickle=False)
         if not isinstance(loaded, np.lib.npyio.NpzFile):
             raise InputStoreError(p, "a single numpy array (.npy)", expected=_DATASET)
@@ -234,6 +241,12 @@ class Dataset:
                 f"{self.mean.max():.4g}], stds [{self.std.min():.4g}, {self.std.max():.4g}], "
                 f"reward range r_L = {rr.low:g}, r_H = {rr.high:g}")
 
+
+#: How an NPZ archive (a ZIP file: a local file header or an empty archive's end record)
+#: and a ``.npy`` array start; any other file is refused before numpy reads it, whose
+#: errors for text would advise loading it as a pickle.
+_ZIP_MAGIC = (b"PK\x03\x04", b"PK\x05\x06")
+_NPY_MAGIC = b"\x93NUMPY"
 
 #: What a dataset file is, for error messages.
 _DATASET = "a famsec dataset: an NPZ archive from famsec surrogate dataset --out"
@@ -284,7 +297,7 @@ class _DatasetFile:
             raise self.fail(name, f"shape {tuple(a.shape)}", f"shape {_shape(shape)}")
         if not integer and not np.isfinite(a).all():
             bad = tuple(int(i) for i in np.argwhere(~np.isfinite(a))[0])
-            raise self.fail(f"{name}{list(bad)}", f"{float(a[bad])!r} is not finite",
+            raise self.fail(f"{name}{list(bad)}", f"{shown(a[bad])} is not finite",
                             "finite numbers")
         return a
 
@@ -344,8 +357,8 @@ class _DatasetFile:
                 if not np.allclose(stored, derived, rtol=1e-9, atol=1e-9):
                     i = int(np.flatnonzero(~np.isclose(stored, derived, rtol=1e-9,
                                                        atol=1e-9))[0])
-                    raise self.fail(f"{name}[{i}]", f"{stored[i]!r}, but the samples give "
-                                    f"{derived[i]!r}", f"the {name} of each point's "
+                    raise self.fail(f"{name}[{i}]", f"{shown(stored[i])}, but the samples "
+                                    f"give {shown(derived[i])}", f"the {name} of each point's "
                                     "samples (a file whose samples were edited is refused)")
         return Dataset(feature_names=names, X=X.astype(float), samples=samples.astype(float),
                        design=design.astype(float), seeds=seeds.astype(np.uint64), axes=axes,

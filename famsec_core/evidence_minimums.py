@@ -8,6 +8,11 @@ to every factor, whoever implements it.
 - x_Q with a reward range that excludes every reward of a solver is reported with the
   :data:`RANGE_EXCLUDES_REWARDS` flag: ``f = |dmu| / r`` then compares means outside the
   range, and x_Q's value says nothing about capability.
+- x_Q or x_O from samples without spread (:data:`MIN_SAMPLES` or more, all equal: a
+  solver's rewards for x_Q, the outcomes for x_O) is reported with the :data:`NO_SPREAD`
+  flag: their std is 0, so x_Q rests on the sigma floor put in its place rather than on
+  the data, and a bootstrap of equal samples gives a zero-width interval, a certainty a
+  few equal episodes cannot give.
 - x_O from fewer than :data:`MIN_SAMPLES` episodes is reported (one sample has a defined
   value: the sign of its reward, as Aitken's reference values have it) with the
   ``too-little-evidence`` flag and without an interval (a bootstrap of one sample has zero
@@ -30,13 +35,15 @@ from .values import TOO_LITTLE_EVIDENCE, Flag, RewardDistribution, RewardRange
 if TYPE_CHECKING:
     from .values import FactorResult
 
-__all__ = ["MIN_SAMPLES", "RANGE_EXCLUDES_REWARDS", "refuse_too_little", "minimum_flags",
-           "apply_minimums"]
+__all__ = ["MIN_SAMPLES", "RANGE_EXCLUDES_REWARDS", "NO_SPREAD", "no_spread",
+           "refuse_too_little", "minimum_flags", "apply_minimums"]
 
 #: The fewest samples a sampled distribution may have for x_Q (and for x_O's interval).
 MIN_SAMPLES = 2
 #: Flag code: x_Q's reward range contains none of a solver's rewards.
 RANGE_EXCLUDES_REWARDS = "range-excludes-rewards"
+#: Flag code: a factor's samples (at least :data:`MIN_SAMPLES`) are all equal.
+NO_SPREAD = "no-spread"
 
 
 def _where(d: RewardDistribution) -> str:
@@ -66,6 +73,20 @@ def _excluded(d: RewardDistribution, rr: RewardRange) -> bool:
     return not bool(((d.samples >= rr.low) & (d.samples <= rr.high)).any())
 
 
+def no_spread(d: RewardDistribution) -> bool:
+    """True when ``d`` has :data:`MIN_SAMPLES` or more samples, all equal (the
+    :data:`NO_SPREAD` rule)."""
+    return d.samples is not None and d.n >= MIN_SAMPLES and bool(
+        d.samples.min() == d.samples.max())
+
+
+def _no_spread_flag(what: str, d: RewardDistribution, consequence: str) -> Flag:
+    assert d.samples is not None
+    return Flag(NO_SPREAD, (
+        f"the {d.n} {what}{_where(d)} are all {float(d.samples[0]):g}: with no spread "
+        f"(std 0) {consequence}; simulate more episodes or check the rewards"))
+
+
 def minimum_flags(evidence: Evidence) -> tuple[Flag, ...]:
     """The flags of evidence that is thin but still reported."""
     flags: list[Flag] = []
@@ -79,12 +100,23 @@ def minimum_flags(evidence: Evidence) -> tuple[Flag, ...]:
                     f"{who} reward ([{float(d.samples.min()):g}, {float(d.samples.max()):g}]"
                     f"{_where(d)}): x_Q says nothing about capability; give a range that "
                     "covers the rewards")))
+        for who, d in _solvers(evidence):
+            if no_spread(d):
+                flags.append(_no_spread_flag(
+                    f"{who} rewards", d, "x_Q rests on the sigma floor put in place of "
+                    "their std, not on the data, and resampling them adds no width to its "
+                    "interval (zero width when both solvers' rewards are constant)"))
     if isinstance(evidence, OutcomeEvidence):
         d = evidence.outcomes
         if d.n < MIN_SAMPLES:
             flags.append(Flag(TOO_LITTLE_EVIDENCE, (
                 f"x_O from {d.n} episode{_where(d)}: the value describes that episode alone, "
                 f"and there is no interval (it needs {MIN_SAMPLES} or more)")))
+        elif no_spread(d):
+            flags.append(_no_spread_flag(
+                "outcome samples", d, "x_O describes that one value alone, and its "
+                "bootstrap interval has zero width, a certainty a few equal episodes cannot "
+                "give"))
     return tuple(flags)
 
 

@@ -16,11 +16,19 @@ or :class:`InputStoreError` (files famsec wrote: datasets, model files, historie
 from __future__ import annotations
 
 import os
+from typing import Any
 
 from .errors import EvidenceError, FamsecError, ParameterError, StoreError
 
 __all__ = ["InputFileError", "InputEvidenceError", "InputParameterError", "InputStoreError",
-           "place"]
+           "place", "shown"]
+
+
+def shown(value: Any) -> str:
+    """``value`` as a message shows it: the repr of a plain Python value, so a numpy scalar
+    reads ``1500.0``, not ``np.float64(1500.0)`` (arrays as lists)."""
+    item = getattr(value, "tolist", None)
+    return repr(item() if callable(item) else value)
 
 
 def place(path: str | os.PathLike[str], line: int | None = None,

@@ -81,7 +81,7 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
         "ragged.csv": "episode,reward\n0,1,7\n1,2\n",
         "nocol.csv": "episode,score\n0,1\n1,2\n", "empty.txt": "", "nan.txt": "1\nnan\n3\n",
         "inf.txt": "1\ninf\n", "words.txt": "hello\nworld\n", "huge.txt": "1e308\n-1e308\n",
-        "neg.txt": "-5\n-6\n-7\n",
+        "neg.txt": "-5\n-6\n-7\n", **THIN_FILES,
         "garbage.npz": "not an archive", "garbage.json": "{not json",
         "other.json": '{"a": 1}', "obs-bad.jsonl": "not json\n",
         "obs-keys.jsonl": '{"state": [1, 1], "act": 0}\n', "hist.db": "not a database",
@@ -243,6 +243,37 @@ CASES += [
          "--trusted-episodes"),
     case("mission-one-episode-x-o-only", "mission --solver value-iteration --episodes 1 "
          "--no-store", 0, OK),
+]
+
+# thin evidence and misleading messages: no spread, an undefined std, overflowing sums,
+# a text file named .npz, a folder as a network, -nan as a reward range bound
+THIN_FILES = {
+    "same.txt": "reward\n100\n100\n", "same2.txt": "reward\n100\n100\n",
+    "huge-sum.txt": "1e308\n1e308\n", "huge-sum.json": '{"samples": [1e308, 1e308], '
+    '"mean": 1e308}', "text.npz": "1\n2\n3\n",
+}
+CASES += [
+    case("xq-no-spread", "factor x_Q --trusted {d}/same.txt --candidate {d}/same2.txt "
+         "--reward-range 0 1000", 0, OK),
+    case("xo-no-spread", "factor x_O --samples {d}/same.txt", 0, OK),
+    case("simulate-one-episode-std", f"{SIM.replace('--episodes 5', '--episodes 1')} --json",
+         0, OK),
+    case("xo-sum-overflows", "factor x_O --samples {d}/huge-sum.txt", 2, InputEvidenceError,
+         "huge-sum.txt"),
+    case("xo-sum-overflows-json", "factor x_O --samples {d}/huge-sum.json", 2,
+         InputEvidenceError, "huge-sum.json"),
+    case("xq-sum-overflows", "factor x_Q --trusted {d}/r.txt --candidate {d}/huge-sum.txt",
+         2, InputEvidenceError, "huge-sum.txt"),
+    case("xo-spread-overflows", "factor x_O --samples {d}/huge.txt", 2, EvidenceError,
+         "huge.txt"),
+    case("fit-dataset-text.npz", "surrogate fit --surrogate gp --dataset {d}/text.npz --out "
+         "{d}/fitted.json", 2, InputStoreError, "text.npz"),
+    case("network-folder", f"solve {VI} -t network={{d}}/folder", 2, ParameterError,
+         "folder"),
+    *(case(f"reward-range-bad-{spelling}", f"{XQ} --reward-range {spelling}", 2,
+           FamsecError, names)
+      for spelling, names in (("-nan 1", "-nan"), ("-nan,1", "-nan"), ("0 -nan", "-nan"),
+                              ("-inf,1", "-inf"), ("0 -NaN", "-NaN"))),
 ]
 
 # factor options of another kind, and the evidence each kind needs
@@ -842,6 +873,48 @@ def test_one_outcome_episode_is_flagged_and_has_no_interval(files: Path) -> None
     assert result.has_flag(fc.values.TOO_LITTLE_EVIDENCE) and result.interval is None
 
 
+def test_no_spread_is_flagged_in_the_table_and_json(files: Path, famsec: Any) -> None:
+    for argv in (["factor", "x_Q", "--trusted", f"{files}/same.txt", "--candidate",
+                  f"{files}/same2.txt", "--reward-range", "0", "1000"],
+                 ["factor", "x_O", "--samples", f"{files}/same.txt"]):
+        assert famsec(argv)[0] == 0
+        text = famsec.out
+        assert famsec([*argv, "--json"])[0] == 0
+        flags = json.loads(famsec.out)["flags"]
+        codes = [f["code"] for f in flags]
+        assert codes.count("no-spread") == (2 if "x_Q" in argv else 1), codes
+        for flag in flags:
+            assert f"warning: {flag['message']}" in text.splitlines(), text
+
+
+def test_one_episode_std_is_undefined_in_text_and_json(famsec: Any) -> None:
+    base = SIM.replace("--episodes 5", "--episodes {n}")
+    assert famsec(base.format(n=1).split())[0] == 0
+    assert "std n/a" in famsec.out, famsec.out
+    assert famsec([*base.format(n=1).split(), "--json"])[0] == 0
+    assert json.loads(famsec.out)["std"] is None
+    assert famsec([*base.format(n=2).split(), "--json"])[0] == 0
+    doc = json.loads(famsec.out)
+    assert doc["std"] == float(np.std(doc["samples"], ddof=1))
+
+
+def test_dataset_and_npz_errors_show_plain_values(files: Path, famsec: Any) -> None:
+    """Numbers as Python writes them, not numpy reprs; a text file named .npz is said not
+    to be an archive, without numpy's advice to load it as a pickle."""
+    _, _, err = famsec(["surrogate", "fit", "--surrogate", "gp", "--dataset",
+                        f"{files}/ds-mean.npz", "--out", f"{files}/fit.json"])
+    assert "np." not in err and "float64" not in err, err
+    _, _, err = famsec(["surrogate", "fit", "--surrogate", "gp", "--dataset",
+                        f"{files}/text.npz", "--out", f"{files}/fit.json"])
+    assert "pickle" not in err.lower() and "NPZ" in err, err
+
+
+def test_overflowing_samples_give_no_numpy_warning(files: Path, famsec: Any) -> None:
+    for name in ("huge-sum.txt", "huge.txt"):
+        _, _, err = famsec(["factor", "x_O", "--samples", f"{files}/{name}"])
+        assert err.count("famsec: error:") == 1 and "warning" not in err, err
+
+
 # -- the result store: a corrupted entry is reported, recomputed, never used -----------------
 
 def _store_entry(root: Path) -> Path:
@@ -940,7 +1013,8 @@ def test_warnings_print_one_line_through_the_console_script(tmp_path: Path) -> N
 
 # -- negative numbers: argparse's rule, widened ----------------------------------------------
 
-@pytest.mark.parametrize("token", ["-2000", "-1e4", "-.5", "-inf", "-2000,2000", "-1E+3"])
+@pytest.mark.parametrize("token", ["-2000", "-1e4", "-.5", "-inf", "-2000,2000", "-1E+3",
+                                   "-nan", "-NaN", "-inf,5"])
 def test_negative_numbers_are_values_not_options(token: str) -> None:
     parser = cli.build_parser()
     args = parser.parse_args(["factor", "x_Q", "--trusted", "a", "--candidate", "b",

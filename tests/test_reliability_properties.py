@@ -16,7 +16,11 @@ import famsec_core as fc
 from famsec_core.cli.paths import NamedPath, PathClashError, check_distinct
 from famsec_core.entry_checksum import ChecksumError, read_entry, seal, unseal
 from famsec_core.errors import EvidenceError, ParameterError
-from famsec_core.evidence_minimums import MIN_SAMPLES, RANGE_EXCLUDES_REWARDS
+from famsec_core.evidence_minimums import (
+    MIN_SAMPLES,
+    NO_SPREAD,
+    RANGE_EXCLUDES_REWARDS,
+)
 from famsec_core.resources import check_workers, worker_limit
 from famsec_core.testing.strategies import store_payloads
 
@@ -88,6 +92,41 @@ def test_a_range_excluding_every_reward_is_always_flagged(shift: float) -> None:
     for name in ("solver-quality", "solver-quality-empirical"):
         assert fc.create("factor", name, resamples=0).assess(ev).has_flag(
             RANGE_EXCLUDES_REWARDS)
+
+
+@given(values=st.lists(st.sampled_from([-3.0, 0.0, 2.5, 1e6]), min_size=1, max_size=6))
+def test_no_spread_is_flagged_exactly_when_samples_are_equal(values: list[float]) -> None:
+    """The no-spread rule: 2 or more samples, all equal (x_O: its outcomes; x_Q: either
+    solver's rewards), for every implementation."""
+    d = fc.RewardDistribution.from_samples(values)
+    equal = len(values) >= MIN_SAMPLES and len(set(values)) == 1
+    for name in ("upm-lpm", "goa"):
+        result = fc.create("factor", name, resamples=50).assess(fc.OutcomeEvidence(d))
+        assert result.has_flag(NO_SPREAD) == equal, (name, values)
+    if len(values) >= MIN_SAMPLES:
+        other = fc.RewardDistribution.from_samples([1.0, 2.0, 4.0])
+        ev = fc.SolverQualityEvidence(other, d, fc.RewardRange(-10.0, 1e6 + 1))
+        for name in ("solver-quality", "solver-quality-empirical"):
+            result = fc.create("factor", name, resamples=0).assess(ev)
+            assert result.has_flag(NO_SPREAD) == equal, (name, values)
+
+
+@given(x=st.floats(-1e9, 1e9), more=st.lists(st.floats(-1e9, 1e9), min_size=1, max_size=5))
+def test_one_sample_has_no_std(x: float, more: list[float]) -> None:
+    """One sample: std None (JSON null), read back as None; two or more: numpy's ddof-1
+    std, unchanged, and the JSON of either reads back equal."""
+    import numpy as np
+
+    one = fc.RewardDistribution.from_samples([x])
+    assert one.std is None and one.summary()["std"] is None
+    assert fc.RewardDistribution.from_json(json.loads(json.dumps(one.to_json()))) == one
+    many = fc.RewardDistribution.from_samples([x, *more])
+    assert many.std == float(np.std([x, *more], ddof=1))
+    assert fc.RewardDistribution.from_json(json.loads(json.dumps(many.to_json()))) == many
+    old = {**one.to_json(), "std": 0.0}  # written before std was None for one sample
+    assert fc.RewardDistribution.from_json(old).std is None
+    with pytest.raises(EvidenceError):
+        fc.RewardDistribution(x, None)  # a summary without samples needs its std
 
 
 def test_worker_limit_is_one_line_naming_the_limit() -> None:

@@ -41,7 +41,7 @@ def test_std_uses_n_minus_one() -> None:
     assert d.mean == 2.5
     assert d.std == pytest.approx(math.sqrt(5 / 3))  # sum of squares 5, over n - 1 = 3
     assert d.n == 4
-    assert RewardDistribution.from_samples([7.0]).std == 0.0
+    assert RewardDistribution.from_samples([7.0]).std is None  # one sample has none
 
 
 @given(samples)
@@ -49,8 +49,10 @@ def test_from_samples_matches_numpy(xs: list[float]) -> None:
     d = RewardDistribution.from_samples(xs)
     arr = np.asarray(xs)
     assert d.mean == pytest.approx(arr.mean(), rel=1e-12, abs=1e-6)
-    expected = arr.std(ddof=1) if len(xs) > 1 else 0.0
-    assert d.std == pytest.approx(expected, rel=1e-9, abs=1e-6)
+    if len(xs) > 1:
+        assert d.std == pytest.approx(arr.std(ddof=1), rel=1e-9, abs=1e-6)
+    else:
+        assert d.std is None  # a single sample has no sample standard deviation
     assert d.samples is not None and not d.samples.flags.writeable
 
 

@@ -75,8 +75,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 #: What argparse takes for a negative number rather than an option: ``-2000``, ``-1e4``,
-#: ``-.5``, ``-inf``, ``-2000,2000`` (no famsec option starts with a digit).
-_NEGATIVE_NUMBER = re.compile(r"^-(\.?\d|inf$|infinity$)", re.IGNORECASE)
+#: ``-.5``, ``-inf``, ``-nan``, ``-2000,2000``, ``-inf,0`` (no famsec option starts with a
+#: digit or is spelt ``inf`` or ``nan``); the option's own check then refuses what it must.
+_NEGATIVE_NUMBER = re.compile(r"^-(\.?\d|(inf|infinity|nan)(,|$))", re.IGNORECASE)
 
 
 def _accept_negative_numbers(parser: argparse.ArgumentParser) -> None:

@@ -23,6 +23,7 @@ error.
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Mapping
 
 from ..components import Factor
@@ -170,6 +171,10 @@ def _range_bounds(values: list[str]) -> tuple[float, float]:
                           "LO HI or LO,HI (e.g. -2000 2000)")
     low, high = (_number(v.strip(), f"--reward-range {w}")
                  for v, w in zip(parts, ("LO", "HI"), strict=True))
+    for value, text, what in ((low, parts[0], "LO"), (high, parts[1], "HI")):
+        if not math.isfinite(value):
+            raise FamsecError(f"--reward-range {what} {text.strip()!r} is not a finite "
+                              "number; LO and HI must be finite numbers, LO < HI")
     return low, high
 
 

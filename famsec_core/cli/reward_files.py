@@ -14,7 +14,8 @@ Three formats, told apart by their content (docs/file-formats.md has the schema)
 - **one number per line**, without a header.
 
 The file is UTF-8 (a byte-order mark is allowed). Blank lines and lines starting with
-``#`` are skipped. Every reward must be a finite number. The whole file is checked before
+``#`` are skipped. Every reward must be a finite number, and their sum too (so that their
+mean is one). The whole file is checked before
 any work; an error names the file, the line (or the JSON key path) and the field
 (:class:`~famsec_core.input_errors.InputEvidenceError`).
 """
@@ -62,7 +63,22 @@ def read_rewards(path: str) -> list[float]:
     out = _json(path, text) if text.lstrip()[:1] in ("{", "[") else _table(path, text)
     if not out:
         raise _E(path, "holds no rewards", expected=REWARD_FILE_FORMATS)
+    _check_sum(path, out)
     return out
+
+
+def _check_sum(path: str, samples: list[float]) -> None:
+    """The samples' sum, so their mean, must be a finite float."""
+    try:
+        total = math.fsum(samples)
+    except OverflowError:
+        total = math.inf
+    if not math.isfinite(total):
+        raise _E(path, f"the {len(samples)} rewards (largest magnitude "
+                 f"{max(abs(s) for s in samples):g}) overflow: their sum is beyond the "
+                 "largest float, so their mean cannot be computed",
+                 expected="finite rewards whose sum is a finite float (magnitudes well "
+                          "below 1e308)")
 
 
 def _text_number(cell: str, path: str, line: int, field: str | None) -> float:
@@ -98,6 +114,8 @@ def _json(path: str, text: str) -> list[float]:
         raise _E(path, "the JSON object has no 'samples' array", field="samples",
                  expected=REWARD_FILE_FORMATS)
     out = [_json_number(v, path, f"samples[{i}]") for i, v in enumerate(samples)]
+    if out:
+        _check_sum(path, out)
     _check_summary(doc, out, path)
     return out
 

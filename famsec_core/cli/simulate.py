@@ -10,7 +10,7 @@ from ..components import Solver, Task
 from ..engine import MAX_EPISODES, outcome_counts, simulate
 from ..errors import ParameterError
 from ..json_arrays import batched, iter_json
-from ..values import RewardDistribution, to_jsonable
+from ..values import RewardDistribution, std_text, to_jsonable
 from .helpers import (
     add_component_arguments,
     add_store_arguments,
@@ -73,7 +73,7 @@ def _print_text(dist: RewardDistribution, task: Task, solver: Solver) -> None:
     print(f"{dist.n} episodes, seed {prov['seed']}, at most {prov['max_steps']} steps each")
     samples = dist.samples
     assert samples is not None  # a simulated run has its samples
-    print(f"  mean {dist.mean:.4g}   std {dist.std:.4g}   min {samples.min():.4g}"
+    print(f"  mean {dist.mean:.4g}   std {std_text(dist.std)}   min {samples.min():.4g}"
           f"   max {samples.max():.4g}")
     qs = "   ".join(f"{float(q) * 100:g}% {v:.4g}" for q, v in dist.quantiles().items())
     print(f"  quantiles  {qs}")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from ..values import FACTOR_KINDS, FACTOR_RANGES, FactorResult, to_jsonable
+from ..values import FACTOR_KINDS, FACTOR_RANGES, FactorResult, std_text, to_jsonable
 from .figures import IntervalPanel, IntervalRow, interval_chart
 from .page import bullet_list, details, escape, page, table
 
@@ -55,7 +55,7 @@ def _drilldown(label: str, c: Any) -> str:
     run = c.run.summary()
     inner = (f"<p>solver {escape(json.dumps(to_jsonable(c.report.solver)))}<br>"
              f"task {escape(json.dumps(to_jsonable(c.report.task)))}<br>"
-             f"run: {run['n']} episodes, mean {run['mean']:.4g}, std {run['std']:.4g}</p>"
+             f"run: {run['n']} episodes, mean {run['mean']:.4g}, std {std_text(run['std'])}</p>"
              + table(["factor", "implementation", "value", "label", "interval", "flags"],
                      rows, left=["factor", "implementation", "label", "interval", "flags"])
              + details("inputs of each factor (JSON)",
@@ -98,7 +98,8 @@ def assessment_page(result: Any) -> str:
                     f"{rr.width:g} ({escape(rr.source)}).</p>")
     if result.trusted:
         trows = [{"trusted": t.label, "point": t.point, "n": t.run.n, "mean": t.run.mean,
-                  "std": t.run.std} for t in result.trusted]
+                  "std": std_text(None) if t.run.std is None else t.run.std}
+                 for t in result.trusted]
         body.append(table(["trusted", "point", "n", "mean", "std"], trows,
                           left=["trusted", "point"]))
     warnings = result.warnings()

@@ -7,7 +7,7 @@ concept; every public name is re-exported here (``from famsec_core.values import
 
 from __future__ import annotations
 
-from .distribution import RewardDistribution
+from .distribution import RewardDistribution, std_text
 from .episode import EpisodeRecord, EpisodeStart
 from .episode_table import EpisodeRecords, EpisodeTable, EpisodeTableBuilder, as_column
 from .factor_kinds import FACTOR_KINDS, FACTOR_RANGES, FactorRange
@@ -35,6 +35,7 @@ __all__ = [
     "EpisodeRecords",
     "as_column",
     "RewardDistribution",
+    "std_text",
     "SurrogateEstimate",
     "VerbalScale",
     "Flag",

@@ -16,7 +16,15 @@ from .frozen import frozen_array, frozen_mapping
 from .jsonable import to_jsonable
 from .surrogate_estimate import SurrogateEstimate
 
-__all__ = ["RewardDistribution"]
+__all__ = ["RewardDistribution", "std_text"]
+
+#: How a text or HTML table shows an undefined std (a single sample's).
+UNDEFINED_STD = "n/a"
+
+
+def std_text(std: float | None, spec: str = ".4g") -> str:
+    """``std`` formatted with ``spec``, or ``n/a`` when it is undefined (None: one sample)."""
+    return UNDEFINED_STD if std is None else format(std, spec)
 
 
 def _array_eq(a: Any, b: Any) -> bool:
@@ -59,7 +67,8 @@ class RewardDistribution:
     """A distribution of episode rewards: samples (when simulated) or a Gaussian summary.
 
     ``std`` is the sample standard deviation with ``n - 1`` in the denominator (as the
-    authors' Julia code computes it); a single sample has std 0. Surrogate predictions
+    authors' Julia code computes it); a single sample has none, so its ``std`` is None
+    (``null`` in JSON; :func:`std_text` shows it as ``n/a``). Surrogate predictions
     carry no samples, only ``mean`` and ``std``, and ``prediction``: the surrogate's own
     uncertainty and domain (:class:`SurrogateEstimate`). ``provenance`` says where it
     came from (task and solver configuration, seed, package versions).
@@ -71,7 +80,7 @@ class RewardDistribution:
     """
 
     mean: float
-    std: float
+    std: float | None
     samples: np.ndarray | None = attrs.field(default=None, eq=attrs.cmp_using(eq=_array_eq))
     provenance: Mapping[str, Any] = attrs.field(factory=dict, converter=frozen_mapping,
                                                 eq=False)
@@ -83,7 +92,15 @@ class RewardDistribution:
     def __attrs_post_init__(self) -> None:
         if not math.isfinite(self.mean):
             raise EvidenceError(f"distribution mean {self.mean!r} must be a finite number")
-        if not math.isfinite(self.std) or self.std < 0:
+        one = self.samples is not None and self.samples.size == 1
+        if self.std is None:
+            if not one:
+                raise EvidenceError(f"distribution std is None for {self.n} samples; only a "
+                                    "single sample has no std")
+        elif one:
+            raise EvidenceError(f"distribution std {self.std!r} given for a single sample, "
+                                "which has none; expected None")
+        elif not math.isfinite(self.std) or self.std < 0:
             raise EvidenceError(
                 f"distribution std {self.std!r} must be a finite number >= 0")
         if self.table is not None and self.table.n != self.n:
@@ -99,8 +116,19 @@ class RewardDistribution:
         ``episodes``: one :class:`EpisodeRecord` per sample, or an :class:`EpisodeTable`.
         """
         arr = _check_samples(list(samples) if not isinstance(samples, np.ndarray) else samples)
-        std = float(arr.std(ddof=1)) if arr.size > 1 else 0.0
-        return cls(float(arr.mean()), std, arr, provenance or {}, _as_table(episodes))
+        with np.errstate(over="ignore", invalid="ignore"):
+            mean = float(arr.mean())
+            std = float(arr.std(ddof=1)) if arr.size > 1 else None
+        if not math.isfinite(mean) or (std is not None and not math.isfinite(std)):
+            file = (provenance or {}).get("file")
+            where = f" in {file}" if isinstance(file, str) else ""
+            what = "mean" if not math.isfinite(mean) else "standard deviation"
+            raise EvidenceError(
+                f"the {arr.size} reward samples{where} (largest magnitude "
+                f"{float(np.abs(arr).max()):g}) overflow: their {what} is beyond the largest "
+                "float; rewards must be finite numbers whose mean and spread are finite "
+                "floats too (magnitudes well below 1e308)")
+        return cls(mean, std, arr, provenance or {}, _as_table(episodes))
 
     @classmethod
     def from_table(cls, table: EpisodeTable, *, provenance: Mapping[str, Any] | None = None
@@ -142,7 +170,7 @@ class RewardDistribution:
         return {} if self.table is None else self.table.outcome_counts()
 
     def summary(self) -> dict[str, Any]:
-        """Mean, std, n and quantiles, JSON-able."""
+        """Mean, std (None for a single sample), n and quantiles, JSON-able."""
         out: dict[str, Any] = {"n": self.n, "mean": self.mean, "std": self.std}
         if self.samples is not None:
             out["quantiles"] = {str(k): v for k, v in self.quantiles().items()}

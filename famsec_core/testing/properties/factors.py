@@ -143,7 +143,8 @@ def _check_scale(factor: Factor) -> Callable[[tuple[SolverQualityEvidence, int]]
     def check(example: tuple[SolverQualityEvidence, int]) -> None:
         ev, power = example
         r = ev.reward_range.width
-        if min(ev.candidate.std, ev.trusted.std) <= 1000 * floor * r:
+        stds = (ev.candidate.std, ev.trusted.std)
+        if any(s is None or s <= 1000 * floor * r for s in stds):  # None: one sample
             reject()
         c = 2.0 ** power
         rr = ev.reward_range

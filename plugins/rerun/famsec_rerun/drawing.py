@@ -13,6 +13,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import rerun as rr
 
+from famsec_core.values import std_text
+
 from .columns import bar_chart_column
 from .geometry import ViewFrame, agent_offset
 from .inputs import EpisodeInput, GraphInput, HistogramInput, SweepInput, format_value
@@ -151,7 +153,7 @@ class Painter:
         outside = dist.n - int(counts.sum())
         rows = "\n".join(f"| {lo:g} | {hi:g} | {c} |"
                          for lo, hi, c in zip(edges[:-1], edges[1:], counts, strict=True))
-        doc = (f"**{path}**: n = {dist.n}, mean = {dist.mean:g}, std = {dist.std:g} "
+        doc = (f"**{path}**: n = {dist.n}, mean = {dist.mean:g}, std = {std_text(dist.std, 'g')} "
                f"(ddof 1), min = {dist.samples.min():g}, max = {dist.samples.max():g}; "
                f"samples outside the bins: {outside}\n\n"
                f"| from | to | count |\n|---|---|---|\n{rows}\n\n"

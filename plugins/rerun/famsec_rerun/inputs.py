@@ -18,7 +18,7 @@ import numpy as np
 
 from famsec_core.errors import EvidenceError, ParameterError
 from famsec_core.recorder import StateToAgents
-from famsec_core.values import EpisodeRecord, RewardDistribution
+from famsec_core.values import EpisodeRecord, RewardDistribution, std_text
 
 from .entities import check_timeline
 from .geometry import check_color, check_positions, node_key
@@ -285,7 +285,7 @@ def check_histogram(entity: str, samples: RewardDistribution | Iterable[float],
     if dist.samples is None:
         raise EvidenceError(
             f"histogram {entity!r} needs reward samples; this distribution is a summary "
-            f"(mean {dist.mean:g}, std {dist.std:g}) only")
+            f"(mean {dist.mean:g}, std {std_text(dist.std, 'g')}) only")
     edges_arg: int | np.ndarray
     if isinstance(bins, numbers.Integral) and not isinstance(bins, bool):
         if bins < 1:

@@ -49,6 +49,10 @@ def _check_network(value: Any) -> Any:
                          f"'medium', 'random', a path to an edge-list file or a networkx Graph")
     if value in NETWORK_NAMES or os.path.isfile(value):
         return value
+    if os.path.isdir(value):
+        raise ValueError(f"got {value!r}, which is a folder; expected a network name "
+                         f"('original', 'medium', 'random') or a network file (an edge "
+                         f"list or network JSON), not a folder")
     raise ValueError(f"got {value!r}: no such network name or file"
                      f"{suggest(value, NETWORK_NAMES)}; expected 'original', 'medium', "
                      f"'random', a path to an edge-list (or network JSON) file, or a "
