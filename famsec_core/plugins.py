@@ -6,8 +6,8 @@ a plugin that fails at any stage is recorded in ``Registry.failures`` with its
 distribution name and skipped, and the others still load. A plugin's registrations are
 all-or-nothing. Set ``FAMSEC_DISABLE_PLUGINS=name,other`` (entry-point or distribution
 names) to skip plugins: a name there that is no installed plugin is reported with one
-warning (:class:`PluginWarning`, with a did-you-mean), and a component of a disabled
-plugin is reported as disabled, not unknown.
+warning (:class:`PluginWarning`, with a did-you-mean), and a component or subcommand of
+a disabled plugin is reported as disabled, not unknown.
 """
 
 from __future__ import annotations
@@ -24,15 +24,13 @@ from . import hookspecs
 from .compat import PLUGIN_API_ATTRIBUTE, check_plugin_api
 from .errors import FamsecError, PluginError
 from .params import suggest
-from .registry import PluginFailure, Registrar, Registry
+from .registry import DISABLE_ENV, DisabledPlugin, PluginFailure, Registrar, Registry
 
 __all__ = ["ENTRY_POINT_GROUP", "DISABLE_ENV", "PluginWarning", "load_registry",
            "get_registry", "reset_registry", "disabled_plugins"]
 
 #: The entry-point group a plugin registers in (``[project.entry-points.famsec]``).
 ENTRY_POINT_GROUP = "famsec"
-#: Environment variable: the names of plugins not to load (comma or space separated).
-DISABLE_ENV = "FAMSEC_DISABLE_PLUGINS"
 
 _default: Registry | None = None
 
@@ -112,9 +110,10 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
             dist = ep.dist.name if ep.dist is not None else None
             version = ep.dist.version if ep.dist is not None else None
             known.update(n for n in (ep.name, dist) if n)
-            if ep.name in skip or (dist and dist in skip):
+            named = tuple(n for n in (ep.name, dist) if n and n in skip)
+            if named:
                 registry.disabled.append(ep.name)
-                held_back[ep.name] = (ep.load, dist, version)
+                held_back[ep.name] = (ep.load, dist, version, named)
                 continue
             try:
                 module = ep.load()
@@ -127,7 +126,7 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
         known.add(name)
         if name in skip:
             registry.disabled.append(name)
-            held_back[name] = (lambda plugin=plugin: plugin, None, None)
+            held_back[name] = (lambda plugin=plugin: plugin, None, None, (name,))
         else:
             pending.append((name, plugin, None, None))
     if held_back:
@@ -147,25 +146,31 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
 
 
 class _DisabledOwner:
-    """Which disabled plugin supplies a component: asked only when a lookup fails, it
-    loads the disabled plugins into a registry of their own (a failure there is ignored:
-    the answer is then "unknown")."""
+    """Which disabled plugin supplies a component or a subcommand (kind ``"command"``):
+    asked only when a lookup fails, it loads the disabled plugins into a registry of their
+    own, running their registration hooks only (a command's ``add_parser`` and ``run`` are
+    recorded, never called; a failure there is ignored: the answer is then "unknown")."""
 
     def __init__(self, held_back: dict[str, Any]) -> None:
         self._held_back = held_back
         self._shadow: Registry | None = None
 
-    def __call__(self, kind: str, name: str) -> str | None:
+    def __call__(self, kind: str, name: str) -> DisabledPlugin | None:
         if self._shadow is None:
             self._shadow = Registry()
-            for plugin_name, (load, dist, version) in self._held_back.items():
+            for plugin_name, (load, dist, version, _) in self._held_back.items():
                 try:
                     _register_one(self._shadow, plugin_name, load(), dist, version)
                 except Exception:
                     continue
-        table = self._shadow._entries.get(kind, {})
-        entry = table.get(name)
-        return entry.plugin if entry is not None else None
+        if kind == "command":
+            found: Any = self._shadow._commands.get(name)
+        else:
+            found = self._shadow._entries.get(kind, {}).get(name)
+        if found is None:
+            return None
+        _, dist, _, named = self._held_back[found.plugin]
+        return DisabledPlugin(found.plugin, dist, named)
 
 
 def get_registry() -> Registry:

@@ -14,7 +14,12 @@ from .evidence import Evidence
 from .params import suggest
 from .values import FACTOR_KINDS
 
-__all__ = ["Entry", "Command", "PluginFailure", "Registry", "Registrar"]
+__all__ = ["Entry", "Command", "PluginFailure", "DisabledPlugin", "Registry", "Registrar",
+           "DISABLE_ENV"]
+
+#: Environment variable: the names of plugins not to load (comma or space separated; read
+#: by :mod:`famsec_core.plugins`, which re-exports it).
+DISABLE_ENV = "FAMSEC_DISABLE_PLUGINS"
 
 
 @attrs.frozen
@@ -68,6 +73,26 @@ class PluginFailure:
         return attrs.asdict(self)
 
 
+@attrs.frozen
+class DisabledPlugin:
+    """A plugin skipped because ``FAMSEC_DISABLE_PLUGINS`` names it: ``named`` holds the
+    names given there that matched it (its own, its distribution's, or both)."""
+
+    plugin: str
+    distribution: str | None
+    named: tuple[str, ...]
+
+    def reason(self) -> str:
+        """Why it is disabled and how to enable it, for a one-line error."""
+        names = " and ".join(repr(n) for n in self.named)
+        if self.named == (self.plugin,):
+            why = f"its plugin {self.plugin!r} is named in {DISABLE_ENV}"
+        else:
+            why = (f"its plugin {self.plugin!r} (distribution {self.distribution!r}) is "
+                   f"disabled by {names} in {DISABLE_ENV}")
+        return f"{why}; remove {names} from {DISABLE_ENV} to enable it"
+
+
 #: The base class of each component kind below the registry's layer: a registered class
 #: of that kind subclasses it, so :meth:`Registry.get` and :meth:`Registry.create` are
 #: typed by kind (a recorder, from a higher layer, is typed as a Component).
@@ -91,8 +116,9 @@ class Registry:
         #: Plugins skipped because ``FAMSEC_DISABLE_PLUGINS`` names them.
         self.disabled: list[str] = []
         #: Asked, on a failed lookup, which disabled plugin would supply ``(kind, name)``
-        #: (set by :func:`famsec_core.plugins.load_registry`; None: no plugin is disabled).
-        self.disabled_owner: Callable[[str, str], str | None] | None = None
+        #: (kind ``"command"`` for a subcommand; set by
+        #: :func:`famsec_core.plugins.load_registry`; None: no plugin is disabled).
+        self.disabled_owner: Callable[[str, str], DisabledPlugin | None] | None = None
 
     # -- adding -------------------------------------------------------------------------
     def add(self, component: type[Component], *, plugin: str = "<direct>",
@@ -158,8 +184,7 @@ class Registry:
             return self.default_factor(name)
         owner = self.disabled_owner(kind, name) if self.disabled_owner is not None else None
         if owner is not None:
-            raise UnknownComponentError(f"{kind} {name!r} is disabled: its plugin {owner!r} "
-                                        "is named in FAMSEC_DISABLE_PLUGINS")
+            raise UnknownComponentError(f"{kind} {name!r} is disabled: {owner.reason()}")
         pool = list(table) + (list(FACTOR_KINDS) if kind == "factor" else [])
         known = ", ".join(sorted(table)) or "none installed"
         raise UnknownComponentError(f"no {kind} named {name!r}{suggest(name, pool)} "
@@ -221,6 +246,12 @@ class Registry:
 
     def commands(self) -> list[Command]:
         return [self._commands[k] for k in sorted(self._commands)]
+
+    def disabled_command(self, name: str) -> DisabledPlugin | None:
+        """The disabled plugin that would supply the subcommand ``name``, if any."""
+        if name in self._commands or self.disabled_owner is None:
+            return None
+        return self.disabled_owner("command", name)
 
     def origin(self, component: type[Component]) -> Entry | None:
         """The entry that registered exactly the class ``component``, if any."""

@@ -293,7 +293,7 @@ def test_an_assessment_without_x_q_intervals_is_refused_before_any_work(
     monkeypatch.setattr(engine, "run_chunks", no_simulation)
     rule = AdaptiveEpisodes(0.05)
     with pytest.raises(ParameterError, match="no trusted reference, so it has no x_Q"):
-        _assessment(trusted=None).run(store=None, progress=False, adaptive=rule)
+        _assessment(trusted=None, factors={}).run(store=None, progress=False, adaptive=rule)
     with pytest.raises(ParameterError, match="the x_Q factor 'solver-quality' as declared "
                                              "gives none"):
         _assessment(factors={"x_Q": FactorChoice(None, {"resamples": 0})}).run(

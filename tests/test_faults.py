@@ -105,6 +105,8 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
                            'path = "oe-none.json"\n',
         "oe-fully-observed.toml": _TOML + '[evidence.x_M]\nsource = '
                                   '"observed-episodes-file"\npath = "oe-good.json"\n',
+        "unassessed-x-q.toml": _TOML + "[factors.x_Q]\nparams = {resamples = 10}\n",
+        "unassessed-x-p.toml": _TOML + '[factors.x_P]\nname = "past-performance"\n',
         "oe-wrong-factor.toml": _TOML + '[factors.x_M]\nname = "surprise-index"\n'
                                 '[evidence.x_M]\nsource = "observed-episodes-file"\n'
                                 'path = "oe-good.json"\n',
@@ -438,6 +440,21 @@ CASES += [
          FAMSEC_DISABLE_PLUGINS="mctz"),
     case("disabled-by-distribution-name", "factor x_O --samples {d}/r.txt", 2,
          UnknownComponentError, "x_O", FAMSEC_DISABLE_PLUGINS="famsec"),
+    case("disabled-task-by-distribution-name", f"solve {VI}", 2, UnknownComponentError,
+         "disabled by 'famsec'", FAMSEC_DISABLE_PLUGINS="famsec"),
+    case("disabled-command", "mission --solver mcts", 2, UnknownComponentError,
+         "command 'mission' is disabled", FAMSEC_DISABLE_PLUGINS="mission"),
+    case("disabled-command-of-paper", "reproduce 1", 2, UnknownComponentError,
+         "plugin 'paper'", FAMSEC_DISABLE_PLUGINS="paper"),
+    case("disabled-command-by-distribution-name", "reproduce 1", 2, UnknownComponentError,
+         "disabled by 'famsec'", FAMSEC_DISABLE_PLUGINS="famsec"),
+    case("disabled-command-after-an-option", "--traceback mission --solver mcts", 2,
+         UnknownComponentError, "'mission'", FAMSEC_DISABLE_PLUGINS="mission",
+         FAMSEC_DEBUG="0"),
+    case("disabled-plugin-unknown-command", "mision --solver mcts", 2, USAGE,
+         FAMSEC_DISABLE_PLUGINS="mission"),
+    case("disabled-plugin-other-command-runs", "factor x_O --samples {d}/r.txt", 0, OK,
+         FAMSEC_DISABLE_PLUGINS="mission"),
 ]
 
 # usage errors and the rest of the commands
@@ -463,6 +480,26 @@ CASES += [
          "epsilon=0.1 --no-store", 2, ParameterError, "--trusted-param"),
     case("mission-bad-simulated-observations", f"{MISSION} --simulate-observations -4", 2,
          ParameterError, "-4"),
+    # a factor option for a kind the options leave out is refused, not ignored
+    case("mission-factor-param-without-trusted", "mission --solver value-iteration "
+         "--episodes 3 --no-store -F x_Q:resamples=10", 2, ParameterError,
+         "x_Q:resamples=10"),
+    case("mission-factor-param-without-history", f"{MISSION} -F x_P:min_ess=3", 2,
+         ParameterError, "x_P:min_ess=3"),
+    case("mission-factor-without-observations", f"{MISSION} --factor x_M=surprise-index", 2,
+         ParameterError, "x_M=surprise-index"),
+    case("mission-factor-without-command", f"{MISSION} --factor x_I=profile-sharpness", 2,
+         ParameterError, "x_I=profile-sharpness"),
+    case("mission-factor-options-unassessed-toml", "mission --solver value-iteration "
+         "--episodes 3 -F x_Q:resamples=10 --toml", 2, ParameterError, "x_Q:resamples=10"),
+    case("mission-factor-options-assessed", f"{MISSION} -F x_Q:resamples=10 --factor "
+         "x_M=surprise-index --simulate-observations 20 -F x_O:resamples=10", 0, OK),
+    case("mission-x-p-param-with-history", f"{MISSION} --history {{d}}/h.db "
+         "-F x_P:min_ess=3", 0, OK),
+    case("run-factor-without-trusted", "run {d}/unassessed-x-q.toml --no-store", 2,
+         FamsecError, "factors.x_Q"),
+    case("run-factor-without-history", "run {d}/unassessed-x-p.toml --no-store", 2,
+         FamsecError, "factors.x_P"),
     case("assess-unknown-solver-input", f"{ASSESS} --solver-input bogus=1", 2,
          FamsecError, "bogus"),
     case("solve-bad-seed", f"solve {VI} --seed x", 2, ParameterError, "x"),

@@ -170,6 +170,25 @@ def test_component_of_a_disabled_plugin_is_reported_as_disabled(
         reg.get("task", "no-such-task")
 
 
+def test_command_of_a_disabled_plugin_is_reported_as_disabled(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    ran: list[str] = []
+
+    @hookimpl
+    def famsec_register_commands(registry: Registrar) -> None:
+        registry.add_command("greet", lambda p: ran.append("add_parser"),
+                             lambda a: ran.append("run") or 0, help="say hello")
+
+    monkeypatch.setenv(DISABLE_ENV, "cmds")
+    reg = load(plugin("cmds", famsec_register_commands=famsec_register_commands))
+    assert reg.commands() == []
+    owner = reg.disabled_command("greet")
+    assert owner is not None and owner.plugin == "cmds" and owner.named == ("cmds",)
+    assert "remove 'cmds' from FAMSEC_DISABLE_PLUGINS" in owner.reason()
+    assert reg.disabled_command("no-such-command") is None
+    assert ran == []  # only registered, never built or run
+
+
 def test_failures_warn_when_asked() -> None:
     with pytest.warns(RuntimeWarning, match="plugin 'boom' failed to register"):
         load_registry(entry_points=False, warn=True, plugins=[

@@ -22,8 +22,14 @@ __all__ = [
     "ComponentChoice", "Candidate", "SimulatedTrusted", "SurrogateTrusted", "Trusted",
     "FactorChoice", "ObservationsFile", "ObservedEpisodesFile", "SimulatedField",
     "HistoryFile", "Command",
-    "EvidenceSource", "Sweep", "SweepPoint", "Assessment", "AXIS_TARGETS",
+    "EvidenceSource", "Sweep", "SweepPoint", "Assessment", "AXIS_TARGETS", "NEEDED_KEYS",
 ]
+
+#: The factor kinds that need more than the candidates' runs: the key path that supplies
+#: each one's evidence, and what its absence is called in notes and errors.
+NEEDED_KEYS: Mapping[str, tuple[str, str]] = {
+    "x_I": ("evidence.x_I", "no command"), "x_M": ("evidence.x_M", "no observations"),
+    "x_Q": ("trusted", "no trusted reference"), "x_P": ("evidence.x_P", "no history")}
 
 #: What a sweep axis may vary: ``task.NAME`` or ``solver.NAME``.
 AXIS_TARGETS = ("task", "solver")
@@ -236,6 +242,17 @@ class Assessment:
     def factor_kinds(self) -> tuple[str, ...]:
         """The kinds this assessment computes, in the report's order."""
         return tuple(FACTOR_KINDS)
+
+    def missing_evidence(self, kind: str) -> tuple[str, str] | None:
+        """``(key path, what is missing)`` that leaves the factor ``kind`` out of the
+        report, known before anything runs (:data:`NEEDED_KEYS`); None: it is assessed."""
+        needed = NEEDED_KEYS.get(kind)
+        if needed is None:
+            return None
+        key = needed[0]
+        declared = self.trusted is not None if key == "trusted" \
+            else key.split(".", 1)[1] in self.evidence
+        return None if declared else needed
 
     def plan(self, *, registry: Any = None, source: str = "assessment") -> Any:
         """Check every input and build every component; no episode is simulated.

@@ -217,6 +217,10 @@ def _factors(c: Builder, a: Assessment) -> dict[str, Factor]:
         name = choice.name if choice is not None and choice.name is not None else kind
         params = dict(choice.params) if choice is not None else {}
         key = f"factors.{kind}"
+        missing = a.missing_evidence(kind)
+        if choice is not None and missing is not None:  # an unused choice is never ignored
+            raise c.fail(key, f"{kind} is not assessed: {missing[1]} is declared; declare "
+                         f"{missing[0]} to assess it, or remove {key}")
         supplied = EVIDENCE_OF_KIND[kind]
         if kind == "x_M" and isinstance(a.evidence.get("x_M"), ObservedEpisodesFile):
             supplied = ObservationEvidence
@@ -316,8 +320,9 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
                     raise c.fail("trusted.solver_inputs", str(exc)) from None
         points.append(TaskPoint(label, params, task, trusted, candidates,
                                 plan_field(c, a, task, window, observed)))
-    if a.trusted is None:
-        notes.append("x_Q is left out: no trusted reference is declared")
+    missing = a.missing_evidence("x_Q")
+    if missing is not None:
+        notes.append(f"x_Q is left out: {missing[1]} is declared")
     else:
         _check_x_q_minimum(c, a)
     path = a.trusted.path if isinstance(a.trusted, SurrogateTrusted) else None

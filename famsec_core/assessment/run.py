@@ -293,10 +293,10 @@ def _assess(plan: Plan, simulated: _Simulated, adaptive: AdaptiveOutcome | None,
     reading = plan.interpretation
     x_i = plan.factors["x_I"].assess(InterpretationEvidence(reading)) \
         if reading is not None else None
-    for kind, what in (("x_I", "no command"), ("x_M", "no observations"),
-                       ("x_P", "no history")):
-        if kind not in a.evidence:
-            notes.append(f"{kind} is left out: {what} is declared")
+    for kind in ("x_I", "x_M", "x_P"):
+        missing = a.missing_evidence(kind)
+        if missing is not None:
+            notes.append(f"{kind} is left out: {missing[1]} is declared")
     if adaptive is not None:
         notes.append(adaptive.describe())
         declared = [f"episodes = {a.episodes}"]

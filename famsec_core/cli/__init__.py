@@ -20,7 +20,7 @@ import traceback
 from collections.abc import Sequence
 
 from .. import contracts
-from ..errors import FamsecError, PluginError
+from ..errors import FamsecError, PluginError, UnknownComponentError
 from ..plugins import get_registry
 from .helpers import fail
 from .paths import check_distinct, check_writable, declared_paths
@@ -90,6 +90,17 @@ def _accept_negative_numbers(parser: argparse.ArgumentParser) -> None:
                 _accept_negative_numbers(sub)
 
 
+def _refuse_disabled_command(argv: Sequence[str]) -> None:
+    """A subcommand of a plugin ``FAMSEC_DISABLE_PLUGINS`` names is refused as disabled
+    (argparse would call it an invalid choice); any other unknown one is left to argparse.
+    The command is the first argument that is not an option (``famsec``'s own options take
+    no value)."""
+    name = next((a for a in argv if not a.startswith("-")), None)
+    owner = get_registry().disabled_command(name) if name is not None else None
+    if owner is not None:
+        raise UnknownComponentError(f"command {name!r} is disabled: {owner.reason()}")
+
+
 def _debug(args: argparse.Namespace | None) -> bool:
     return os.environ.get(DEBUG_ENV, "") not in ("", "0") or bool(
         getattr(args, "traceback", False))
@@ -102,6 +113,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with one_line_warnings(), sigterm_as_interrupt():
             parser = build_parser()
+            _refuse_disabled_command(sys.argv[1:] if argv is None else argv)
             args = parser.parse_args(argv)
             command = f"famsec {args.command}"
             args._paths = declared_paths(args, parser)  # for a command that adds more

@@ -181,6 +181,25 @@ def _factors(chosen_items: Sequence[str], param_items: Sequence[str]
             for kind in FACTOR_KINDS if kind in chosen or kind in params}
 
 
+#: The options that supply what a factor kind needs (keyed as
+#: :meth:`Assessment.missing_evidence` names it).
+_SUPPLIED_BY: Mapping[str, str] = {
+    "trusted": "--trusted-solver or --surrogate", "evidence.x_I": "--command TEXT",
+    "evidence.x_M": "--observations, --observed-episodes or --simulate-observations",
+    "evidence.x_P": "--history"}
+
+
+def _check_assessed(args: argparse.Namespace, assessment: Assessment) -> None:
+    """A ``--factor`` or ``-F`` for a kind the options leave out is refused, not ignored."""
+    given = [(f"--factor {item}", item.partition("=")[0]) for item in args.factor]
+    given += [(f"-F {item}", item.partition(":")[0]) for item in args.factor_param]
+    for option, kind in given:
+        missing = assessment.missing_evidence(kind)
+        if missing is not None:
+            raise ParameterError(f"{option}: {kind} is not assessed: {missing[1]} is "
+                                 f"declared; give {_SUPPLIED_BY[missing[0]]} to assess it")
+
+
 def _trusted(args: argparse.Namespace, episodes: int | None) -> Trusted | None:
     if args.trusted_solver:
         return SimulatedTrusted(args.trusted_solver,
@@ -218,7 +237,7 @@ def assessment_of(args: argparse.Namespace) -> Assessment:
     episodes = parse_int(args.episodes, "--episodes", low=1)
     trusted_episodes = (parse_int(args.trusted_episodes, "--trusted-episodes", low=1)
                         if args.trusted_episodes is not None else None)
-    return Assessment(
+    assessment = Assessment(
         task=ComponentChoice(args.task, parse_component_params("task", args.task,
                                                                args.task_param)),
         candidates=(Candidate(args.solver, args.solver,
@@ -229,6 +248,8 @@ def assessment_of(args: argparse.Namespace) -> Assessment:
         evidence=_evidence(args),
         episodes=episodes,
         seed=parse_int(args.seed, "--seed", low=0))
+    _check_assessed(args, assessment)
+    return assessment
 
 
 def run(args: argparse.Namespace) -> int:

@@ -29,7 +29,10 @@ from .conftest import CAUTIOUS, small_mcts
 BASE = ["mission", "--solver", "mcts", "-s", "depth=3", "-s", "iterations=60",
         "-s", "exploration=1000", "--trusted-solver", "value-iteration",
         "--episodes", "20", "--seed", "1", "--workers", "1", "--no-store",
-        "-F", "x_Q:resamples=100", "-F", "x_O:resamples=100", "-F", "x_P:resamples=100"]
+        "-F", "x_Q:resamples=100", "-F", "x_O:resamples=100"]
+#: x_P's parameter, given with --history only (without it, x_P is not assessed and the
+#: option is refused).
+X_P = ["-F", "x_P:resamples=100"]
 
 
 def test_command_is_registered() -> None:
@@ -41,7 +44,8 @@ def test_table_then_json_from_an_observations_file(tmp_path, capsys, command,
     history = tmp_path / "past.db"
     shutil.copy(history_file, history)
     rc = main([*BASE, "--command", command, "--simulate-observations", "200",
-               "--world-param", "p_trans=0.7", "--history", str(history), "--record-history"])
+               "--world-param", "p_trans=0.7", "--history", str(history), "--record-history",
+               *X_P])
     out = capsys.readouterr().out
     assert rc == 0
     lines = out.splitlines()
@@ -57,7 +61,7 @@ def test_table_then_json_from_an_observations_file(tmp_path, capsys, command,
     write_observations(obs, simulate_observations(model, world, small_mcts(), transitions=200,
                                                   seed=1))
     rc = main([*BASE, "--command", command, "--observations", str(obs),
-               "--history", str(history), "--json"])
+               "--history", str(history), *X_P, "--json"])
     doc = json.loads(capsys.readouterr().out)
     assert rc == 0
     report = SelfConfidenceReport.from_json(doc)
@@ -78,7 +82,7 @@ def test_table_then_json_from_an_observations_file(tmp_path, capsys, command,
 def test_rerun_with_record_history_is_not_its_own_past(tmp_path, capsys, command) -> None:
     # the README's `famsec mission ... --history past.db --record-history`, twice
     history = tmp_path / "past.db"
-    args = [*BASE, "--command", command, "--history", str(history), "--record-history",
+    args = [*BASE, *X_P, "--command", command, "--history", str(history), "--record-history",
             "--json"]
     reports = []
     for _ in range(2):
@@ -143,9 +147,9 @@ def test_errors_are_one_line_exit_2(tmp_path, monkeypatch, capsys, extra, match)
 
 def test_the_options_declare_one_assessment(tmp_path, capsys, command) -> None:
     history = tmp_path / "past.db"
-    args = [*BASE, "--command", command, "--trusted-episodes", "40", "--simulate-observations",
-            "300", "--world-param", "p_trans=0.7", "--history", str(history),
-            "--record-history", "-t", "p_trans=0.8"]
+    args = [*BASE, *X_P, "--command", command, "--trusted-episodes", "40",
+            "--simulate-observations", "300", "--world-param", "p_trans=0.7", "--history",
+            str(history), "--record-history", "-t", "p_trans=0.8"]
     assert main([*args, "--toml"]) == 0
     declared = loads(capsys.readouterr().out)
     assert declared == Assessment(
@@ -183,7 +187,7 @@ def test_any_task(capsys) -> None:
 def test_unreadable_history_is_one_line(tmp_path: Path, capsys) -> None:
     bad = tmp_path / "bad.db"
     bad.write_text("not a database")
-    assert main([*BASE, "--command", "go", "--history", str(bad)]) == 2
+    assert main([*BASE, *X_P, "--command", "go", "--history", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "not an SQLite database" in err
 
