@@ -120,7 +120,7 @@ def test_a_run_shares_one_trusted_run_and_one_reward_range() -> None:
         assert c.report["x_Q"].inputs["bootstrap"]["paired"] is True
         assert [f.kind for f in c.report.factors] == ["x_Q", "x_O"]
     assert result.labels() == ("shallow", "deep")
-    assert "x_I is left out: no command is declared" in result.notes
+    assert "x_I is left out: no command declared" in result.notes
 
 
 def test_a_solver_sweep_shares_the_trusted_run_and_a_task_sweep_does_not() -> None:

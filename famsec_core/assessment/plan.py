@@ -219,7 +219,7 @@ def _factors(c: Builder, a: Assessment) -> dict[str, Factor]:
         key = f"factors.{kind}"
         missing = a.missing_evidence(kind)
         if choice is not None and missing is not None:  # an unused choice is never ignored
-            raise c.fail(key, f"{kind} is not assessed: {missing[1]} is declared; declare "
+            raise c.fail(key, f"{kind} is not assessed: {missing[1]} declared; declare "
                          f"{missing[0]} to assess it, or remove {key}")
         supplied = EVIDENCE_OF_KIND[kind]
         if kind == "x_M" and isinstance(a.evidence.get("x_M"), ObservedEpisodesFile):
@@ -322,7 +322,7 @@ def build_plan(assessment: Assessment, *, registry: Any = None,
                                 plan_field(c, a, task, window, observed)))
     missing = a.missing_evidence("x_Q")
     if missing is not None:
-        notes.append(f"x_Q is left out: {missing[1]} is declared")
+        notes.append(f"x_Q is left out: {missing[1]} declared")
     else:
         _check_x_q_minimum(c, a)
     path = a.trusted.path if isinstance(a.trusted, SurrogateTrusted) else None

@@ -296,7 +296,7 @@ def _assess(plan: Plan, simulated: _Simulated, adaptive: AdaptiveOutcome | None,
     for kind in ("x_I", "x_M", "x_P"):
         missing = a.missing_evidence(kind)
         if missing is not None:
-            notes.append(f"{kind} is left out: {missing[1]} is declared")
+            notes.append(f"{kind} is left out: {missing[1]} declared")
     if adaptive is not None:
         notes.append(adaptive.describe())
         declared = [f"episodes = {a.episodes}"]

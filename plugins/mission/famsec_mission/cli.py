@@ -196,7 +196,7 @@ def _check_assessed(args: argparse.Namespace, assessment: Assessment) -> None:
     for option, kind in given:
         missing = assessment.missing_evidence(kind)
         if missing is not None:
-            raise ParameterError(f"{option}: {kind} is not assessed: {missing[1]} is "
+            raise ParameterError(f"{option}: {kind} is not assessed: {missing[1]} "
                                  f"declared; give {_SUPPLIED_BY[missing[0]]} to assess it")
 
 

@@ -104,8 +104,8 @@ def test_surrogate_and_missing_evidence(capsys, command, surrogate_file) -> None
     assert rc == 0
     assert [f.kind for f in report.factors] == ["x_I", "x_Q", "x_O"]
     assert report["x_Q"].inputs["surrogate"]["file"] == str(surrogate_file)
-    assert "x_M is left out: no observations is declared" in report.notes
-    assert "x_P is left out: no history is declared" in report.notes
+    assert "x_M is left out: no observations declared" in report.notes
+    assert "x_P is left out: no history declared" in report.notes
 
 
 @pytest.mark.parametrize("extra, match", [
@@ -171,7 +171,7 @@ def test_trusted_episodes_and_no_command(capsys) -> None:
     assert [f.kind for f in report.factors] == ["x_Q", "x_O"]
     assert report["x_Q"].inputs["trusted_run"]["n"] == 30
     assert report["x_Q"].inputs["candidate_run"]["n"] == 20
-    assert "x_I is left out: no command is declared" in report.notes
+    assert "x_I is left out: no command declared" in report.notes
 
 
 def test_any_task(capsys) -> None:
@@ -181,7 +181,7 @@ def test_any_task(capsys) -> None:
                  "20", "--no-store", "--workers", "1", "--json"]) == 0
     report = SelfConfidenceReport.from_json(json.loads(capsys.readouterr().out))
     assert report.task["name"] == "bandit" and [f.kind for f in report.factors] == ["x_O"]
-    assert "x_Q is left out: no trusted reference is declared" in report.notes
+    assert "x_Q is left out: no trusted reference declared" in report.notes
 
 
 def test_unreadable_history_is_one_line(tmp_path: Path, capsys) -> None:
