@@ -29,7 +29,9 @@ _FALSE = {"false", "no", "0", "off"}
 
 def suggest(name: str, candidates: Iterable[str]) -> str:
     """Return ``"; did you mean 'x'?"`` for the closest candidate, or ``""``."""
-    close = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    pool = list(candidates)
+    same_but_case = [c for c in pool if c.lower() == name.lower()]
+    close = same_but_case or difflib.get_close_matches(name, pool, n=1, cutoff=0.6)
     return f"; did you mean {close[0]!r}?" if close else ""
 
 

@@ -252,7 +252,7 @@ CASES += [
 THIN_FILES = {
     "same.txt": "reward\n100\n100\n", "same2.txt": "reward\n100\n100\n",
     "huge-sum.txt": "1e308\n1e308\n", "huge-sum.json": '{"samples": [1e308, 1e308], '
-    '"mean": 1e308}', "text.npz": "1\n2\n3\n",
+    '"mean": 1e308}', "text.npz": "1\n2\n3\n", "spaced.txt": "-100 200\n",
 }
 CASES += [
     case("xq-no-spread", "factor x_Q --trusted {d}/same.txt --candidate {d}/same2.txt "
@@ -272,6 +272,10 @@ CASES += [
          "{d}/fitted.json", 2, InputStoreError, "text.npz"),
     case("network-folder", f"solve {VI} -t network={{d}}/folder", 2, ParameterError,
          "folder"),
+    case("xo-numbers-split-by-spaces", "factor x_O --samples {d}/spaced.txt", 2,
+         InputEvidenceError, "spaced.txt:1"),
+    case("solver-name-in-the-wrong-case", "solve --task vip-escort --solver MCTS", 2,
+         UnknownComponentError, "did you mean 'mcts'"),
     *(case(f"reward-range-bad-{spelling}", f"{XQ} --reward-range {spelling}", 2,
            FamsecError, names)
       for spelling, names in (("-nan 1", "-nan"), ("-nan,1", "-nan"), ("0 -nan", "-nan"),

@@ -169,6 +169,12 @@ def _table(path: str, text: str) -> list[float]:
             raise _E(path, f"{len(first)} numbers and no header", line=first_line,
                      expected=f"one number per line in a file without a header (or name the "
                               f"rewards column {REWARD_COLUMN!r} in a header line)")
+    elif all(c.split() and all(_is_number(w) for w in c.split()) for c in first):
+        # no header but numbers split by spaces, not commas: a header they are not
+        words = sum(len(c.split()) for c in first)
+        raise _E(path, f"{words} numbers separated by spaces and no header", line=first_line,
+                 expected="one number per line in a file without a header, or a CSV file "
+                          f"(comma-separated) with a {REWARD_COLUMN!r} column")
     else:
         header, body, field = first, rows[1:], REWARD_COLUMN
         names = [c.lower() for c in header]
