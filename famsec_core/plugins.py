@@ -27,6 +27,7 @@ from .params import suggest
 from .registry import DISABLE_ENV, DisabledPlugin, PluginFailure, Registrar, Registry
 
 __all__ = ["ENTRY_POINT_GROUP", "DISABLE_ENV", "PluginWarning", "load_registry",
+           "loaded_plugin_of",
            "get_registry", "reset_registry", "disabled_plugins"]
 
 #: The entry-point group a plugin registers in (``[project.entry-points.famsec]``).
@@ -179,6 +180,17 @@ def get_registry() -> Registry:
     if _default is None:
         _default = load_registry(warn=False)
     return _default
+
+
+def loaded_plugin_of(package: str) -> str | None:
+    """The plugin, in the registry already loaded, whose components live in the top-level
+    package ``package``; None when none does or no registry is loaded (never loads one)."""
+    if _default is None or not package:
+        return None
+    for entry in _default:
+        if entry.component.__module__.split(".")[0] == package:
+            return entry.plugin
+    return None
 
 
 def reset_registry() -> None:

@@ -368,3 +368,24 @@ def test_in_process_cli_json(capsys: pytest.CaptureFixture[str],
     rows = json.loads(capsys.readouterr().out)
     assert rows == [{"kind": "task", "name": "toy-chain", "plugin": "good", "distribution": None,
                      "version": None, "summary": DotTask.summary, "component_version": "1"}]
+
+
+def test_a_plugins_warning_names_the_plugin(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A warning raised in a third-party plugin's package names the plugin (when the
+    registry is loaded); one from any other package names the package."""
+    from famsec_core import plugins
+    from famsec_core.cli.signals import warning_line
+
+    class AcmeTask(ChainTask):
+        name = "acme-chain"
+
+    AcmeTask.__module__ = "acme_tasks.chain"
+    monkeypatch.setattr(plugins, "_default", load(plugin("acme", famsec_register_tasks=
+                                                          registers(AcmeTask))))
+    assert plugins.loaded_plugin_of("acme_tasks") == "acme"
+    assert warning_line("w", UserWarning, "/v/site-packages/acme_tasks/chain.py") == \
+        "famsec: warning: w (UserWarning from plugin 'acme')"
+    assert warning_line("w", UserWarning, "/v/site-packages/other/x.py") == \
+        "famsec: warning: w (UserWarning from other)"
+    monkeypatch.setattr(plugins, "_default", None)
+    assert plugins.loaded_plugin_of("acme_tasks") is None  # never loads a registry

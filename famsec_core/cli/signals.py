@@ -20,6 +20,8 @@ from collections.abc import Iterator
 from types import FrameType
 from typing import TextIO
 
+from ..plugins import loaded_plugin_of
+
 __all__ = ["Terminated", "sigterm_as_interrupt", "one_line_warnings", "warning_line"]
 
 _DEFAULT_IMPL = getattr(warnings, "_showwarnmsg_impl", None)
@@ -49,12 +51,15 @@ def sigterm_as_interrupt() -> Iterator[None]:
 
 def warning_line(message: Warning | str, category: type[Warning], filename: str) -> str:
     """The one line a warning is printed as: ``famsec: warning: MESSAGE``; a warning from
-    outside famsec also names its category and package (``(RuntimeWarning from numpy)``)."""
+    outside famsec also names its category and package (``(RuntimeWarning from numpy)``),
+    or the plugin whose package it is (``(UserWarning from plugin 'bandit')``)."""
     text = " ".join(str(message).split())
     package = _package_of(filename)
     if package in ("famsec_core", "") or package.startswith("famsec_"):
         return f"famsec: warning: {text}"
-    return f"famsec: warning: {text} ({category.__name__} from {package})"
+    plugin = loaded_plugin_of(package)
+    source = package if plugin is None else f"plugin {plugin!r}"
+    return f"famsec: warning: {text} ({category.__name__} from {source})"
 
 
 def _package_of(filename: str) -> str:
