@@ -151,6 +151,13 @@ def _model_files(d: Path) -> None:
         damaged["sha256"] = hashlib.sha256(
             _hashed_text(damaged["content"]).encode("ascii")).hexdigest()
         (d / name).write_text(json.dumps(damaged))
+    for name, scalers in (("model-no-scaler.json", lambda sc: sc.pop("x")),
+                          ("model-bad-scaler.json", lambda sc: sc.update(mean={"loc": 1}))):
+        damaged = json.loads(json.dumps(doc))
+        scalers(damaged["content"]["scalers"])
+        damaged["sha256"] = hashlib.sha256(
+            _hashed_text(damaged["content"]).encode("ascii")).hexdigest()
+        (d / name).write_text(json.dumps(damaged))
 
 
 # -- the table ---------------------------------------------------------------------------------
@@ -402,6 +409,12 @@ for name, names in (("oe.toml", "oe-bad.json"), ("oe-missing.toml", "oe-none.jso
                     ("oe-fully-observed.toml", "evidence.x_M.path"),
                     ("oe-wrong-factor.toml", "factors.x_M.name")):
     CASES.append(case(f"run-{name}", f"run {{d}}/{name} --no-store", 2, FamsecError, names))
+
+# a model file whose scalers passed the checksum but are missing or malformed: the key named
+CASES += [case("show-model-model-no-scaler.json", "surrogate show {d}/model-no-scaler.json", 2,
+               InputStoreError, "content.scalers.x: missing"),
+          case("show-model-model-bad-scaler.json", "surrogate show {d}/model-bad-scaler.json",
+               2, InputStoreError, "content.scalers.mean")]
 
 # no command writes over its own input or another of its outputs (links resolved)
 CASES += [

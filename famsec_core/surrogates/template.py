@@ -177,6 +177,14 @@ class SurrogateTemplate(Surrogate):
         except FamsecError as exc:
             raise InputStoreError(path, f"{exc} (refit the surrogate)",
                                   field="content.params") from None
+        for name in _SCALERS:  # each scaler checked on its own, so its key is named
+            try:
+                Standardizer.from_json(model.scalers[name])
+            except Exception as exc:
+                raise InputStoreError(path, "missing" if name not in model.scalers else
+                                      f"not a scaler ({type(exc).__name__}: {exc})",
+                                      field=f"content.scalers.{name}", expected="the "
+                                      "scalers famsec surrogate fit writes (refit it)") from None
         try:
             obj._restore(model.metadata, model.scalers, model.payload)
             obj._probe()
@@ -214,6 +222,10 @@ class SurrogateTemplate(Surrogate):
         if self._fitted is None:
             raise EvidenceError(f"{self.label()} is not fitted; call fit() or load() first")
         return self._fitted
+
+
+#: The scalers a model file holds: of the features, the means and the stds.
+_SCALERS = ("x", "mean", "std")
 
 
 @attrs.frozen
