@@ -147,9 +147,9 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
 
 
 class _DisabledOwner:
-    """Which disabled plugin supplies a component or a subcommand (kind ``"command"``):
-    asked only when a lookup fails, it loads the disabled plugins into a registry of their
-    own, running their registration hooks only (a command's ``add_parser`` and ``run`` are
+    """Which disabled plugin supplies a component, a subcommand (kind ``"command"``) or a
+    factor kind (kind ``"factor-kind"``, ``x_O``): asked only when a lookup fails, it loads
+    the disabled plugins into a registry of their own, running their registration hooks only (a command's ``add_parser`` and ``run`` are
     recorded, never called; a failure there is ignored: the answer is then "unknown")."""
 
     def __init__(self, held_back: dict[str, Any]) -> None:
@@ -166,6 +166,11 @@ class _DisabledOwner:
                     continue
         if kind == "command":
             found: Any = self._shadow._commands.get(name)
+        elif kind == "factor-kind":  # the implementation a bare kind such as x_O would pick
+            of_kind = [e for e in self._shadow._entries.get("factor", {}).values()
+                       if getattr(e.component, "factor_kind", None) == name]
+            found = next((e for e in of_kind if getattr(e.component, "default", False)),
+                         of_kind[0] if of_kind else None)
         else:
             found = self._shadow._entries.get(kind, {}).get(name)
         if found is None:

@@ -230,6 +230,11 @@ class Registry:
         cands = [e for e in self._entries["factor"].values()
                  if _factor_class(e).factor_kind == factor_kind]
         if not cands:
+            owner = self.disabled_owner("factor-kind", factor_kind) \
+                if self.disabled_owner is not None else None
+            if owner is not None:
+                raise UnknownComponentError(f"factor kind {factor_kind!r} is disabled: "
+                                            f"{owner.reason()}")
             raise UnknownComponentError(f"no factor of kind {factor_kind!r} is installed"
                                         f"{self._failure_note()}")
         defaults = [e for e in cands if _factor_class(e).default]

@@ -484,6 +484,10 @@ CASES.append(case("simulate-episodes-beyond-memory", f"simulate {VI} --episodes 
 
 # plugins disabled, or named wrongly in FAMSEC_DISABLE_PLUGINS
 CASES += [
+    case("disabled-factor-kind", "factor x_O --samples {d}/r.txt", 2, UnknownComponentError,
+         "factor kind 'x_O' is disabled", FAMSEC_DISABLE_PLUGINS="outcome-assessment"),
+    case("disabled-factor-kind-by-distribution", "factor x_O --samples {d}/r.txt", 2,
+         UnknownComponentError, "disabled by 'famsec'", FAMSEC_DISABLE_PLUGINS="famsec"),
     case("disabled-solver", "solve --task vip-escort --solver mcts", 2,
          UnknownComponentError, "mcts", FAMSEC_DISABLE_PLUGINS="mcts"),
     case("disabled-task", f"solve {VI}", 2, UnknownComponentError, "vip-escort",
