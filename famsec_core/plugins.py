@@ -149,8 +149,9 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
 class _DisabledOwner:
     """Which disabled plugin supplies a component, a subcommand (kind ``"command"``) or a
     factor kind (kind ``"factor-kind"``, ``x_O``): asked only when a lookup fails, it loads
-    the disabled plugins into a registry of their own, running their registration hooks only (a command's ``add_parser`` and ``run`` are
-    recorded, never called; a failure there is ignored: the answer is then "unknown")."""
+    the disabled plugins into a registry of their own, running their registration hooks
+    only (a command's ``add_parser`` and ``run`` are recorded, never called; a failure
+    there is ignored: the answer is then "unknown")."""
 
     def __init__(self, held_back: dict[str, Any]) -> None:
         self._held_back = held_back
