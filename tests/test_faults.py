@@ -152,7 +152,9 @@ def _model_files(d: Path) -> None:
             _hashed_text(damaged["content"]).encode("ascii")).hexdigest()
         (d / name).write_text(json.dumps(damaged))
     for name, scalers in (("model-no-scaler.json", lambda sc: sc.pop("x")),
-                          ("model-bad-scaler.json", lambda sc: sc.update(mean={"loc": 1}))):
+                          ("model-bad-scaler.json", lambda sc: sc.update(mean={"loc": 1})),
+                          ("model-zero-scale.json", lambda sc: sc["x"].update(
+                              scale=[0.0] * len(sc["x"]["scale"])))):
         damaged = json.loads(json.dumps(doc))
         scalers(damaged["content"]["scalers"])
         damaged["sha256"] = hashlib.sha256(
@@ -414,7 +416,9 @@ for name, names in (("oe.toml", "oe-bad.json"), ("oe-missing.toml", "oe-none.jso
 CASES += [case("show-model-model-no-scaler.json", "surrogate show {d}/model-no-scaler.json", 2,
                InputStoreError, "content.scalers.x: missing"),
           case("show-model-model-bad-scaler.json", "surrogate show {d}/model-bad-scaler.json",
-               2, InputStoreError, "content.scalers.mean")]
+               2, InputStoreError, "content.scalers.mean"),
+          case("show-model-model-zero-scale.json", "surrogate show {d}/model-zero-scale.json",
+               2, InputStoreError, "content.scalers.x")]
 
 # no command writes over its own input or another of its outputs (links resolved)
 CASES += [

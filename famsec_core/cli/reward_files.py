@@ -172,7 +172,8 @@ def _table(path: str, text: str) -> list[float]:
     elif all(c.split() and all(_is_number(w) for w in c.split()) for c in first):
         # no header but numbers split by spaces, not commas: a header they are not
         words = sum(len(c.split()) for c in first)
-        raise _E(path, f"{words} numbers separated by spaces and no header", line=first_line,
+        raise _E(path, f"{words} numbers separated by spaces or tabs and no header",
+                 line=first_line,
                  expected="one number per line in a file without a header, or a CSV file "
                           f"(comma-separated) with a {REWARD_COLUMN!r} column")
     else:

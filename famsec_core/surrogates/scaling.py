@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -19,6 +20,15 @@ class Standardizer:
 
     loc: tuple[float, ...] = attrs.field(converter=float_tuple)
     scale: tuple[float, ...] = attrs.field(converter=float_tuple)
+
+    def __attrs_post_init__(self) -> None:
+        if not self.loc or len(self.loc) != len(self.scale):
+            raise ValueError(f"{len(self.loc)} locations and {len(self.scale)} scales; "
+                             "expected one of each per column, at least one column")
+        if not all(math.isfinite(v) for v in self.loc) or \
+                not all(math.isfinite(v) and v > 0 for v in self.scale):
+            raise ValueError("a location that is not finite or a scale that is not a "
+                             "finite number > 0")
 
     @classmethod
     def fit(cls, values: np.ndarray) -> Standardizer:

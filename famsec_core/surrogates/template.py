@@ -178,11 +178,15 @@ class SurrogateTemplate(Surrogate):
             raise InputStoreError(path, f"{exc} (refit the surrogate)",
                                   field="content.params") from None
         for name in _SCALERS:  # each scaler checked on its own, so its key is named
+            width = len(model.metadata.feature_names) if name == "x" else 1
             try:
-                Standardizer.from_json(model.scalers[name])
+                scaler = Standardizer.from_json(model.scalers[name])
+                if len(scaler.loc) != width:
+                    raise ValueError(f"{len(scaler.loc)} columns for {width}")
             except Exception as exc:
                 raise InputStoreError(path, "missing" if name not in model.scalers else
-                                      f"not a scaler ({type(exc).__name__}: {exc})",
+                                      f"not a scaler of {width} column(s) "
+                                      f"({type(exc).__name__}: {exc})",
                                       field=f"content.scalers.{name}", expected="the "
                                       "scalers famsec surrogate fit writes (refit it)") from None
         try:
