@@ -111,7 +111,7 @@ def load_registry(*, entry_points: bool = True, plugins: Iterable[tuple[str, Any
             dist = ep.dist.name if ep.dist is not None else None
             version = ep.dist.version if ep.dist is not None else None
             known.update(n for n in (ep.name, dist) if n)
-            named = tuple(n for n in (ep.name, dist) if n and n in skip)
+            named = tuple(dict.fromkeys(n for n in (ep.name, dist) if n and n in skip))
             if named:
                 registry.disabled.append(ep.name)
                 held_back[ep.name] = (ep.load, dist, version, named)

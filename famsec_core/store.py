@@ -72,6 +72,7 @@ __all__ = [
     "StoreInfo",
     "ResultStore",
     "default_root",
+    "entry_folders",
 ]
 
 #: Environment variable naming the store's root folder.
@@ -87,6 +88,27 @@ FORMAT_VERSION = 3
 DISTRIBUTIONS = "distributions"
 
 _NAMESPACE_RE = re.compile(r"^[a-z0-9][a-z0-9_.-]{0,63}$")
+
+
+def entry_folders(root: str | os.PathLike[str]) -> set[str]:
+    """The names of the folders directly under a store's ``root`` that are the store's:
+    the engine's namespace (:data:`DISTRIBUTIONS`), whether it exists yet or not, and every
+    namespace folder that holds an entry. Other folders there (a user's) are not."""
+    names = {DISTRIBUTIONS}
+    with contextlib.suppress(OSError):
+        for p in Path(root).iterdir():
+            if p.is_dir() and _NAMESPACE_RE.match(p.name) and _holds_entries(p):
+                names.add(p.name)
+    return names
+
+
+def _holds_entries(folder: Path) -> bool:
+    """Whether ``folder`` holds a store entry in one of its subfolders (``xx/KEY.json.gz``)."""
+    try:
+        return any(q.name.endswith(_SUFFIXES) for sub in folder.iterdir() if sub.is_dir()
+                   for q in sub.iterdir())
+    except OSError:
+        return False
 _KEY_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,127}$")
 _SUFFIXES = (".json.gz", ".json")
 _READ_ERRORS = (OSError, EOFError, zlib.error, UnicodeDecodeError, ValueError, KeyError,

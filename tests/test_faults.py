@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -442,7 +443,11 @@ CASES += [
     case("clash-simulate-out-inside-store", f"simulate {VI} --episodes 2 --seed 0 --store "
          "{d}/st --out {d}/st/distributions/00/entry.json.gz", 2, PathClashError, "st"),
     case("clash-reproduce-rerun-inside-store", "reproduce 1 --out {d}/rep --rerun "
-         "{d}/st/traces/t.rrd --store {d}/st", 2, PathClashError, "st"),
+         "{d}/st/distributions/t.rrd --store {d}/st", 2, PathClashError, "st"),
+    case("clash-reproduce-out-folder-in-store", "reproduce 1 --out {d}/st/distributions "
+         "--store {d}/st", 2, PathClashError, "distributions"),
+    case("store-beside-a-users-folder-ok", f"simulate {VI} --episodes 2 --seed 0 --store "
+         "{d} --out {d}/folder/beside-the-store.json", 0, OK),
     case("clash-dataset-out-store", f"surrogate dataset {VI} --vary p_trans=0.6:0.9 --points 2 "
          "--episodes 2 --store {d}/st --out {d}/st", 2, PathClashError, "st"),
     case("clash-assess-store-surrogate", f"assess --surrogate {{d}}/model.json {VI} "
@@ -986,12 +991,15 @@ def test_one_episode_std_is_undefined_in_text_and_json(famsec: Any) -> None:
 def test_dataset_and_npz_errors_show_plain_values(files: Path, famsec: Any) -> None:
     """Numbers as Python writes them, not numpy reprs; a text file named .npz is said not
     to be an archive, without numpy's advice to load it as a pickle."""
-    _, _, err = famsec(["surrogate", "fit", "--surrogate", "gp", "--dataset",
-                        f"{files}/ds-mean.npz", "--out", f"{files}/fit.json"])
+    status, _, err = famsec(["surrogate", "fit", "--surrogate", "gp", "--dataset",
+                             f"{files}/ds-mean.npz", "--out", f"{files}/fit.json"])
+    assert status == 2 and re.search(r"mean\[1\]: -?\d+(\.\d+)?, but the samples give "
+                                     r"-?\d+(\.\d+)?", err), err
     assert "np." not in err and "float64" not in err, err
-    _, _, err = famsec(["surrogate", "fit", "--surrogate", "gp", "--dataset",
-                        f"{files}/text.npz", "--out", f"{files}/fit.json"])
-    assert "pickle" not in err.lower() and "NPZ" in err, err
+    status, _, err = famsec(["surrogate", "fit", "--surrogate", "gp", "--dataset",
+                             f"{files}/text.npz", "--out", f"{files}/fit.json"])
+    assert status == 2 and "text.npz: not an NPZ archive" in err, err
+    assert "pickle" not in err.lower(), err
 
 
 def test_overflowing_samples_give_no_numpy_warning(files: Path, famsec: Any) -> None:

@@ -189,6 +189,38 @@ def test_command_of_a_disabled_plugin_is_reported_as_disabled(
     assert ran == []  # only registered, never built or run
 
 
+def test_a_built_in_command_is_never_refused_for_a_disabled_plugins_command(
+        monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A disabled plugin that would register a command under a built-in's name (the clash
+    a user disables it to fix) leaves the built-in alone, and is not even looked at."""
+    from famsec_core import plugins
+
+    looked: list[str] = []
+
+    @hookimpl
+    def famsec_register_commands(registry: Registrar) -> None:
+        looked.append("clash")
+        registry.add_command("check", lambda p: None, lambda a: 0, help="a clash")
+
+    monkeypatch.setenv(DISABLE_ENV, "clash")
+    monkeypatch.setattr(plugins, "_default", load(plugin(
+        "clash", famsec_register_commands=famsec_register_commands)))
+    with pytest.raises(SystemExit) as exit_info:
+        main(["check", "--help"])
+    assert exit_info.value.code == 0 and "usage: famsec check" in capsys.readouterr().out
+    assert looked == []
+
+
+def test_a_built_in_command_imports_no_disabled_plugin() -> None:
+    code = ("import sys\nfrom famsec_core.cli import main\n"
+            "main(['solve', '--task', 'vip-escort', '--solver', 'value-iteration'])\n"
+            "print('famsec_paper' in sys.modules, 'famsec_mission' in sys.modules)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False,
+                          env={**os.environ, DISABLE_ENV: "paper,mission"}, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[-1] == "False False", proc.stdout
+
+
 def test_failures_warn_when_asked() -> None:
     with pytest.warns(RuntimeWarning, match="plugin 'boom' failed to register"):
         load_registry(entry_points=False, warn=True, plugins=[

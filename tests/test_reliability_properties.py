@@ -9,7 +9,7 @@ import os
 from pathlib import Path
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import famsec_core as fc
@@ -73,17 +73,22 @@ def test_same_file_by_link_or_hard_link_clashes(tmp_path: Path) -> None:
 
 
 
-@given(parts=st.lists(st.sampled_from(["a", "distributions", "..", "."]), max_size=4),
+@given(parts=st.lists(st.sampled_from(["a", "distributions", "..", ".", "..odd", "done"]),
+                      max_size=4),
        role=st.sampled_from(["input", "output", "update"]), store_first=st.booleans())
-def test_a_written_path_in_the_stores_folders_clashes(parts: list[str], role: str,
+@settings(max_examples=200)
+def test_a_written_path_in_the_stores_folders_clashes(store_with_entries: Path,
+                                                      parts: list[str], role: str,
                                                       store_first: bool) -> None:
-    """Refused exactly when a written path resolves two or more levels inside the store
-    (ROOT/namespace/...), or names the store (which is written), in either order."""
-    root = Path("/famsec-no-such-folder/store")
+    """Refused exactly when a written path (a file or a folder) names the store or lies in
+    one of its own folders: ``distributions``, and ``done`` that holds an entry; never in
+    the user's folder ``a`` beside them, nor outside the store, in either order."""
+    root = store_with_entries
     target = os.path.join(str(root), *parts) if parts else str(root)
-    rel = os.path.relpath(os.path.realpath(target), os.path.realpath(root))
-    inside = not rel.startswith("..") and rel.count(os.sep) >= 1
-    same = rel == "."
+    real = Path(os.path.realpath(target))
+    same = real == root
+    inside = real.is_relative_to(root) and not same and \
+        real.relative_to(root).parts[0] in {"distributions", "done"}
     paths = [NamedPath("--store", str(root), "update", managed=True),
              NamedPath("--out", target, role)]  # type: ignore[arg-type]
     if not store_first:
@@ -93,6 +98,17 @@ def test_a_written_path_in_the_stores_folders_clashes(parts: list[str], role: st
             check_distinct(paths)
     else:
         check_distinct(paths)
+
+
+@pytest.fixture(scope="module")
+def store_with_entries(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A store root holding the user's folder ``a`` and a namespace ``done`` with an entry."""
+    root = Path(os.path.realpath(tmp_path_factory.mktemp("store")))
+    (root / "a" / "b").mkdir(parents=True)
+    (root / "a" / "b" / "notes.txt").write_text("the user's")
+    (root / "done" / "ab").mkdir(parents=True)
+    (root / "done" / "ab" / "abc.json.gz").write_bytes(b"")
+    return root
 
 
 @given(n=st.integers(1, MIN_SAMPLES - 1 + 3), m=st.integers(MIN_SAMPLES, 6))

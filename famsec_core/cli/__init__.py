@@ -91,13 +91,18 @@ def _accept_negative_numbers(parser: argparse.ArgumentParser) -> None:
                 _accept_negative_numbers(sub)
 
 
-def _refuse_disabled_command(argv: Sequence[str]) -> None:
+def _refuse_disabled_command(parser: argparse.ArgumentParser, argv: Sequence[str]) -> None:
     """A subcommand of a plugin ``FAMSEC_DISABLE_PLUGINS`` names is refused as disabled
-    (argparse would call it an invalid choice); any other unknown one is left to argparse.
-    The command is the first argument that is not an option (``famsec``'s own options take
-    no value)."""
+    (argparse would call it an invalid choice); a command the parser has, and any other
+    unknown one, are left to argparse, so the disabled plugins are looked at only for a
+    name no installed command has. The command is the first argument that is not an
+    option (``famsec``'s own options take no value)."""
     name = next((a for a in argv if not a.startswith("-")), None)
-    owner = get_registry().disabled_command(name) if name is not None else None
+    known = {n for action in parser._actions if isinstance(action, argparse._SubParsersAction)
+             for n in action.choices}
+    if name is None or name in known:
+        return
+    owner = get_registry().disabled_command(name)
     if owner is not None:
         raise UnknownComponentError(f"command {name!r} is disabled: {owner.reason()}")
 
@@ -114,7 +119,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with one_line_warnings(), sigterm_as_interrupt():
             parser = build_parser()
-            _refuse_disabled_command(sys.argv[1:] if argv is None else argv)
+            _refuse_disabled_command(parser, sys.argv[1:] if argv is None else argv)
             args = parser.parse_args(argv)
             command = f"famsec {args.command}"
             # kept for a command that adds more

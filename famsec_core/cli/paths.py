@@ -13,10 +13,10 @@ inode (so hard links are caught too). ``famsec`` leaves the declared paths in
 run``'s assessment) checks them together with those, before any work.
 
 Two inputs naming the same file are allowed (reading a file twice harms nothing). The
-result store's folders (the subfolders of :func:`store_folder`'s path, and of the
-default store a command with a ``--store`` option uses when none is given:
-:func:`implicit_paths`) are famsec's alone: no other written path may lie inside them,
-where it would replace an entry.
+result store's own folders (:func:`~famsec_core.store.entry_folders` of
+:func:`store_folder`'s path, or of the default store a command with a ``--store`` option
+uses when none is given: :func:`implicit_paths`) are famsec's alone: no other written
+path, file or folder, may lie in them, where it would replace an entry.
 :func:`check_writable`, also run before the command, refuses a written path whose folder
 cannot be written (read-only, ``/proc``) or that lies under a regular file, so such an
 error comes before the work, not after it.
@@ -27,12 +27,13 @@ from __future__ import annotations
 import argparse
 import os
 from collections.abc import Iterable, Iterator
+from pathlib import Path
 from typing import Literal
 
 import attrs
 
 from ..errors import FamsecError
-from ..store import STORE_ENV, default_root
+from ..store import STORE_ENV, default_root, entry_folders
 
 __all__ = ["PathRole", "InputPath", "OutputPath", "UpdatePath", "StoreFolder", "input_path",
            "output_path", "update_path", "store_folder", "NamedPath", "PathClashError",
@@ -102,7 +103,7 @@ class NamedPath:
     option: str
     path: str
     role: PathRole
-    #: The result store's folder: nothing else is written inside its subfolders.
+    #: The result store's folder: nothing else is written in its own folders.
     managed: bool = False
     #: Given on the command line (False: a default the command uses, such as the store).
     declared: bool = True
@@ -181,18 +182,21 @@ def check_distinct(paths: Iterable[NamedPath]) -> None:
 
 
 def _check_outside(inner: tuple[NamedPath, str], folder: tuple[NamedPath, str]) -> None:
-    """PathClashError if ``inner`` (a path, its resolved form) is written inside a folder
-    of the managed ``folder`` (where the store keeps its entries: ``ROOT/namespace/..``;
-    a file beside those folders harms nothing)."""
+    """PathClashError if ``inner`` (a path, its resolved form), a file or a folder, is
+    written in one of the managed ``folder``'s own folders (:func:`entry_folders`: where the
+    store keeps its entries); a path beside them, or in a user's folder there, is left."""
     (p, real), (f, f_real) = inner, folder
     if not f.managed or p.role == "input":
         return
-    rel = os.path.relpath(real, f_real)
-    if rel != os.curdir and not rel.startswith(os.pardir) and os.sep in rel:
+    here, root = Path(real), Path(f_real)
+    if here == root or not here.is_relative_to(root):
+        return
+    top = here.relative_to(root).parts[0]
+    if top in entry_folders(root):
         shown = "" if os.path.abspath(f.path) == f_real else f" ({f_real})"
-        raise PathClashError(f"{p.option} {p.path!r} lies inside the folders of {f.option} "
-                             f"{f.path!r}{shown}, where the result store keeps its entries: "
-                             "write it elsewhere")
+        raise PathClashError(f"{p.option} {p.path!r} lies in {top!r} of {f.option} "
+                             f"{f.path!r}{shown}, a folder where the result store keeps its "
+                             "entries: write it elsewhere")
 
 
 def check_writable(paths: Iterable[NamedPath]) -> None:

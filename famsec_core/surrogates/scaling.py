@@ -23,12 +23,14 @@ class Standardizer:
 
     def __attrs_post_init__(self) -> None:
         if not self.loc or len(self.loc) != len(self.scale):
-            raise ValueError(f"{len(self.loc)} locations and {len(self.scale)} scales; "
-                             "expected one of each per column, at least one column")
-        if not all(math.isfinite(v) for v in self.loc) or \
-                not all(math.isfinite(v) and v > 0 for v in self.scale):
-            raise ValueError("a location that is not finite or a scale that is not a "
-                             "finite number > 0")
+            raise ValueError(f"{len(self.loc)} locations and {len(self.scale)} scales, not "
+                             "one of each per column (at least one column)")
+        for i, v in enumerate(self.loc):
+            if not math.isfinite(v):
+                raise ValueError(f"loc[{i}] is {v!r}, not a finite number")
+        for i, v in enumerate(self.scale):
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"scale[{i}] is {v!r}, not a finite number > 0")
 
     @classmethod
     def fit(cls, values: np.ndarray) -> Standardizer:

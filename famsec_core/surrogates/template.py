@@ -182,11 +182,12 @@ class SurrogateTemplate(Surrogate):
             try:
                 scaler = Standardizer.from_json(model.scalers[name])
                 if len(scaler.loc) != width:
-                    raise ValueError(f"{len(scaler.loc)} columns for {width}")
+                    raise ValueError(f"{len(scaler.loc)} columns, not {width} (one per "
+                                     f"{'feature' if name == 'x' else 'target'})")
             except Exception as exc:
                 raise InputStoreError(path, "missing" if name not in model.scalers else
-                                      f"not a scaler of {width} column(s) "
-                                      f"({type(exc).__name__}: {exc})",
+                                      f"{exc}" if isinstance(exc, ValueError) else
+                                      f"not a scaler ({type(exc).__name__}: {exc})",
                                       field=f"content.scalers.{name}", expected="the "
                                       "scalers famsec surrogate fit writes (refit it)") from None
         try:

@@ -140,6 +140,9 @@ class RewardDistribution:
     def gaussian(cls, mean: float, std: float, *, provenance: Mapping[str, Any] | None = None,
                  prediction: SurrogateEstimate | None = None) -> RewardDistribution:
         """A summary-only distribution (e.g. a surrogate's prediction)."""
+        if std is None:
+            raise EvidenceError("distribution std is None for a summary without samples; "
+                                "expected a finite number >= 0")
         return cls(float(mean), float(std), None, provenance or {}, prediction=prediction)
 
     @property
