@@ -40,17 +40,15 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
-import random
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
-from bisect import bisect_right
 from typing import Any
 
 import numpy as np
+from pomdp_py_bridge import conditions, paired_rates, planner_run, version
 
 import famsec_core as fc
 from famsec_core.engine import simulate
@@ -167,110 +165,17 @@ def first_call(cold: bool) -> dict[str, float]:
 
 def pomdp_py_run(setting: str, sims: int) -> Any:
     """A callable that plans once with POUCT on the same tabular MDP; returns sims/s."""
-    import pomdp_py
-
-    task = _task(setting)
-    mdp = task.tabular()
     s = SETTINGS[setting]
-    n_actions = mdp.n_actions
-    rows = []
-    for r in range(mdp.n_states * n_actions):
-        lo, hi = int(mdp.row_ptr[r]), int(mdp.row_ptr[r + 1])
-        rows.append((np.cumsum(mdp.prob[lo:hi]).tolist(), mdp.next_state[lo:hi].tolist(),
-                     mdp.reward[lo:hi].tolist()))
-
-    class S(pomdp_py.State):
-        __slots__ = ("i",)
-
-        def __init__(self, i: int) -> None:
-            self.i = i
-
-        def __hash__(self) -> int:
-            return self.i
-
-        def __eq__(self, other: object) -> bool:
-            return isinstance(other, S) and other.i == self.i
-
-    class A(pomdp_py.Action):
-        def __init__(self, k: int) -> None:
-            self.k = k
-
-        def __hash__(self) -> int:
-            return self.k
-
-        def __eq__(self, other: object) -> bool:
-            return isinstance(other, A) and other.k == self.k
-
-    class Obs(pomdp_py.Observation):
-        def __init__(self, i: int) -> None:
-            self.i = i
-
-        def __hash__(self) -> int:
-            return self.i
-
-        def __eq__(self, other: object) -> bool:
-            return isinstance(other, Obs) and other.i == self.i
-
-    states = [S(i) for i in range(mdp.n_states)]
-    actions = [A(k) for k in range(n_actions)]
-    last: dict[str, float] = {"r": 0.0}
-
-    class Transition(pomdp_py.TransitionModel):
-        def sample(self, state: S, action: A) -> S:
-            cdf, nxt, rew = rows[state.i * n_actions + action.k]
-            j = min(bisect_right(cdf, random.random()), len(cdf) - 1)
-            last["r"] = rew[j]  # the reward of this very transition
-            return states[nxt[j]]
-
-    class Observe(pomdp_py.ObservationModel):
-        def sample(self, next_state: S, action: A) -> Obs:
-            return Obs(next_state.i)
-
-    class Reward(pomdp_py.RewardModel):
-        def sample(self, state: S, action: A, next_state: S) -> float:
-            return last["r"]
-
-    class Rollout(pomdp_py.RandomRollout):
-        def get_all_actions(self, state: Any = None, history: Any = None) -> list[A]:
-            return actions
-
-        def rollout(self, state: Any, history: Any = None) -> A:
-            return random.choice(actions)
-
-    def agent() -> Any:
-        belief = pomdp_py.Particles([states[mdp.initial_state]])
-        return pomdp_py.Agent(belief, Rollout(), Transition(), Observe(), Reward())
-
-    def planner() -> Any:
-        return pomdp_py.POUCT(max_depth=s["depth"] - 1, planning_time=-1.0, num_sims=sims,
-                              discount_factor=mdp.discount,
-                              exploration_const=s["exploration"], num_visits_init=1,
-                              value_init=0, rollout_policy=Rollout())
-
-    random.seed(0)
-
-    def run() -> float:
-        p, ag = planner(), agent()
-        c0 = time.thread_time()
-        p.plan(ag)
-        elapsed = time.thread_time() - c0
-        assert p.last_num_sims == sims
-        return sims / elapsed
-
-    return run
+    mdp = _task(setting).tabular()
+    return planner_run(mdp, sims=sims, depth=s["depth"], exploration=s["exploration"],
+                       planner="POUCT", support=[mdp.initial_state])
 
 
 def measure(setting: str, iterations: int, repeats: int, pomdp_sims: int,
             pomdp_repeats: int) -> tuple[dict[str, Any], dict[str, Any]]:
-    """famsec and pomdp_py rates; each POUCT run is paired with the famsec run before it,
-    so a ratio compares runs taken under the same machine load."""
+    """famsec and pomdp_py rates, paired run by run (:func:`paired_rates`)."""
     ours, theirs = FamsecRun(setting, iterations), pomdp_py_run(setting, pomdp_sims)
-    pomdp_rates, ratios = [], []
-    for r in range(max(repeats, pomdp_repeats)):
-        rate = ours()
-        if r < pomdp_repeats:
-            pomdp_rates.append(theirs())
-            ratios.append(rate / pomdp_rates[-1])
+    pomdp_rates, ratios = paired_rates(ours, theirs, repeats, pomdp_repeats)
     famsec = ours.summary()
     famsec["speedup_vs_pomdp_py"] = statistics.median(ratios)
     famsec["speedup_vs_pomdp_py_runs"] = ratios
@@ -278,14 +183,8 @@ def measure(setting: str, iterations: int, repeats: int, pomdp_sims: int,
                               and famsec["speedup_vs_pomdp_py"] >= TARGET_SPEEDUP)
     pomdp = {"setting": setting, "sims": pomdp_sims, "repeats": pomdp_repeats,
              "sims_per_s": statistics.median(pomdp_rates), "runs": pomdp_rates,
-             "notes": POUCT_NOTES, "version": _version("pomdp-py")}
+             "notes": POUCT_NOTES, "version": version("pomdp-py")}
     return famsec, pomdp
-
-
-def _version(dist: str) -> str:
-    from importlib.metadata import version
-
-    return version(dist)
 
 
 # -- episodes -------------------------------------------------------------------------------
@@ -310,20 +209,6 @@ def _cpu_seconds() -> float:
     """CPU time of this process and its reaped children (the engine's workers)."""
     t = os.times()
     return t.user + t.system + t.children_user + t.children_system
-
-
-def conditions() -> dict[str, Any]:
-    model = ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            model = next((ln.split(":", 1)[1].strip() for ln in f if "model name" in ln), "")
-    except OSError:
-        pass
-    return {"load_average": list(os.getloadavg()), "cpus": os.cpu_count(), "cpu": model,
-            "python": platform.python_version(), "numba": _version("numba"),
-            "numpy": np.__version__,
-            "note": "the machine is shared with other engineers; figures under load are "
-                    "pessimistic medians"}
 
 
 def main(argv: list[str] | None = None) -> int:

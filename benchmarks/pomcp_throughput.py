@@ -31,8 +31,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import random
 import statistics
 import sys
@@ -41,6 +39,7 @@ from bisect import bisect_right
 from typing import Any
 
 import numpy as np
+from pomdp_py_bridge import conditions, paired_rates, planner_run, version
 
 import famsec_core as fc
 from famsec_core.observation_model import SensorObservationModel
@@ -131,17 +130,9 @@ class FamsecRun:
 
 def pomdp_py_run(setting: str, sims: int) -> Any:
     """A callable that plans once with pomdp_py's POMCP on the same model; returns sims/s."""
-    import pomdp_py
-
     s = SETTINGS[setting]
     task = _task(setting)
     mdp = task.tabular()
-    n_actions = mdp.n_actions
-    rows = []
-    for r in range(mdp.n_states * n_actions):
-        lo, hi = int(mdp.row_ptr[r]), int(mdp.row_ptr[r + 1])
-        rows.append((np.cumsum(mdp.prob[lo:hi]).tolist(), mdp.next_state[lo:hi].tolist(),
-                     mdp.reward[lo:hi].tolist()))
     terminal = mdp.terminal.tolist()
     sensors = getattr(mdp, "observation_model", None)
     # the escort: code u' * 2**K + bits, as famsec's kernels
@@ -167,127 +158,22 @@ def pomdp_py_run(setting: str, sims: int) -> Any:
             return min(bisect_right(row, random.random()), len(row) - 1)
 
         support = [int(i) for i in np.flatnonzero(mdp.initial_distribution > 0)]
-
-    class S(pomdp_py.State):
-        def __init__(self, i: int) -> None:
-            self.i = i
-
-        def __deepcopy__(self, memo: Any) -> S:  # immutable: POMCP copies particles
-            return self
-
-        def __hash__(self) -> int:
-            return self.i
-
-        def __eq__(self, other: object) -> bool:
-            return isinstance(other, S) and other.i == self.i
-
-    class A(pomdp_py.Action):
-        def __init__(self, k: int) -> None:
-            self.k = k
-
-        def __hash__(self) -> int:
-            return self.k
-
-        def __eq__(self, other: object) -> bool:
-            return isinstance(other, A) and other.k == self.k
-
-    class Obs(pomdp_py.Observation):
-        def __init__(self, code: int) -> None:
-            self.code = code
-
-        def __hash__(self) -> int:
-            return hash(self.code)
-
-        def __eq__(self, other: object) -> bool:
-            return isinstance(other, Obs) and other.code == self.code
-
-    states = [S(i) for i in range(mdp.n_states)]
-    actions = [A(k) for k in range(n_actions)]
-    last: dict[str, float] = {"r": 0.0}
-
-    class Transition(pomdp_py.TransitionModel):
-        def sample(self, state: S, action: A) -> S:
-            cdf, nxt, rew = rows[state.i * n_actions + action.k]
-            j = min(bisect_right(cdf, random.random()), len(cdf) - 1)
-            last["r"] = rew[j]  # the reward of this very transition
-            return states[nxt[j]]
-
-    class Observe(pomdp_py.ObservationModel):
-        def sample(self, next_state: S, action: A) -> Obs:
-            return Obs(observe(next_state.i, action.k))
-
-    class Reward(pomdp_py.RewardModel):
-        def sample(self, state: S, action: A, next_state: S) -> float:
-            return last["r"]
-
-    class Rollout(pomdp_py.RandomRollout):
-        def get_all_actions(self, state: Any = None, history: Any = None) -> list[A]:
-            return actions
-
-        def rollout(self, state: Any, history: Any = None) -> A:
-            return random.choice(actions)
-
-    def agent() -> Any:
-        belief = pomdp_py.Particles([states[i] for i in support])
-        return pomdp_py.Agent(belief, Rollout(), Transition(), Observe(), Reward())
-
-    def planner() -> Any:
-        return pomdp_py.POMCP(max_depth=s["depth"] - 1, planning_time=-1.0, num_sims=sims,
-                              discount_factor=mdp.discount,
-                              exploration_const=s["exploration"], num_visits_init=1,
-                              value_init=0, rollout_policy=Rollout(), show_progress=False)
-
-    random.seed(0)
-
-    def run() -> float:
-        p, ag = planner(), agent()
-        c0 = time.thread_time()
-        p.plan(ag)
-        elapsed = time.thread_time() - c0
-        assert p.last_num_sims == sims
-        return sims / elapsed
-
-    return run
+    return planner_run(mdp, sims=sims, depth=s["depth"], exploration=s["exploration"],
+                       planner="POMCP", support=support, observe=observe)
 
 
 def measure(setting: str, sims: int, repeats: int, pomdp_repeats: int
             ) -> tuple[dict[str, Any], dict[str, Any]]:
-    """famsec and pomdp_py rates; each pomdp_py run is paired with the famsec run before
-    it, so a ratio compares runs taken under the same machine load."""
+    """famsec and pomdp_py rates, paired run by run (:func:`paired_rates`)."""
     ours, theirs = FamsecRun(setting, sims), pomdp_py_run(setting, sims)
-    pomdp_rates, ratios = [], []
-    for r in range(max(repeats, pomdp_repeats)):
-        rate = ours()
-        if r < pomdp_repeats:
-            pomdp_rates.append(theirs())
-            ratios.append(rate / pomdp_rates[-1])
+    pomdp_rates, ratios = paired_rates(ours, theirs, repeats, pomdp_repeats)
     famsec = ours.summary()
     famsec["speedup_vs_pomdp_py"] = statistics.median(ratios)
     famsec["speedup_vs_pomdp_py_runs"] = ratios
     pomdp = {"setting": setting, "sims": sims, "repeats": pomdp_repeats,
              "sims_per_s": statistics.median(pomdp_rates), "runs": pomdp_rates,
-             "notes": POMCP_NOTES, "version": _version("pomdp-py")}
+             "notes": POMCP_NOTES, "version": version("pomdp-py")}
     return famsec, pomdp
-
-
-def _version(dist: str) -> str:
-    from importlib.metadata import version
-
-    return version(dist)
-
-
-def conditions() -> dict[str, Any]:
-    model = ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            model = next((ln.split(":", 1)[1].strip() for ln in f if "model name" in ln), "")
-    except OSError:
-        pass
-    return {"load_average": list(os.getloadavg()), "cpus": os.cpu_count(), "cpu": model,
-            "python": platform.python_version(), "numba": _version("numba"),
-            "numpy": np.__version__,
-            "note": "the machine is shared with other engineers; figures under load are "
-                    "pessimistic medians"}
 
 
 def main(argv: list[str] | None = None) -> int:
