@@ -217,3 +217,29 @@ def test_the_compiled_log_likelihood_agrees_with_the_model(n: int, data: st.Data
     reference = model.log_likelihood(bits)
     np.testing.assert_array_equal(np.isneginf(compiled), np.isneginf(reference))
     np.testing.assert_allclose(compiled, reference, rtol=1e-12, atol=1e-12)
+
+
+@given(n_c=st.integers(1, 4), n_h=st.integers(1, 6), seed=st.integers(0, 2**32 - 1),
+       empty=st.booleans())
+def test_the_start_block_is_the_prior_restricted_or_uniform(n_c: int, n_h: int, seed: int,
+                                                            empty: bool) -> None:
+    """``start_block_kernel`` (QMDP's and POMCP's start): the prior's block at ``u`` off
+    the terminal states, normalised; uniform over those states when it has no mass there."""
+    from famsec_core.beliefs.exact_numba import start_block_kernel
+
+    rng = np.random.default_rng(seed)
+    terminal = rng.random(n_c * n_h) < 0.3
+    prior = rng.random(n_c * n_h) * (rng.random(n_c * n_h) < 0.7)
+    u = int(rng.integers(n_c))
+    block = slice(u * n_h, (u + 1) * n_h)
+    if empty:
+        prior[block] = 0.0
+    out = np.empty(n_h)
+    ok = start_block_kernel(prior, u, n_h, terminal, out)
+    kept = np.where(terminal[block], 0.0, prior[block])
+    alive = ~terminal[block]
+    if kept.sum() > 0:
+        assert ok and np.allclose(out, kept / kept.sum(), rtol=1e-15, atol=0)
+    else:
+        assert not ok
+        assert np.array_equal(out, np.where(alive, 1.0 / max(1, alive.sum()), 0.0))

@@ -25,7 +25,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["exact_update_kernel", "sensor_log_likelihood_kernel"]
+__all__ = ["exact_update_kernel", "sensor_log_likelihood_kernel", "start_block_kernel"]
 
 
 @numba.njit(cache=True)
@@ -106,3 +106,30 @@ def exact_update_kernel(belief: np.ndarray, u: int, u_next: int, bits: np.ndarra
     for q in range(n):
         out[q] = 0.0 if terminal[u_next, q] else 1.0 / alive
     return 2, -math.inf
+
+
+@numba.njit(cache=True)
+def start_block_kernel(prior: np.ndarray, u: int, n_hidden: int, terminal: np.ndarray,
+                       out: np.ndarray) -> bool:
+    """The start belief over the hidden part at controlled index ``u``, into ``out``: the
+    prior's block ``prior[u * n_hidden + p]``, zero where state ``u * n_hidden + p`` is
+    terminal (``terminal``: the mask over states), divided by its sum (summed in node
+    order). If that sum is 0 (the prior puts no mass on a hidden node the episode can
+    start from), ``out`` is uniform over the non-terminal ``p`` and the result is False.
+    QMDP's and POMCP's compiled and Python paths all start from it."""
+    total = 0.0
+    for p in range(n_hidden):
+        w = 0.0 if terminal[u * n_hidden + p] else prior[u * n_hidden + p]
+        out[p] = w
+        total += w
+    if total > 0.0:
+        for p in range(n_hidden):
+            out[p] /= total
+        return True
+    alive = 0
+    for p in range(n_hidden):
+        if not terminal[u * n_hidden + p]:
+            alive += 1
+    for p in range(n_hidden):
+        out[p] = 0.0 if terminal[u * n_hidden + p] or alive == 0 else 1.0 / alive
+    return False

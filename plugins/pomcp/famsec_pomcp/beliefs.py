@@ -186,12 +186,12 @@ class SensorTracker(BeliefTracker):
         return int(self.mdp.encode((u, self._hidden0))) // self.n
 
     def start(self, observation: Hashable, rng: np.random.Generator) -> None:
-        from .kernels import start_block
+        from famsec_core.beliefs.exact_numba import start_block_kernel
 
         u_obs, _bits = observation  # type: ignore[misc]
         self.u = self._controlled(u_obs)
         out = np.empty(self.n)
-        start_block(self.prior, self.u, self.n, self.mdp.terminal, out)
+        start_block_kernel(self.prior, self.u, self.n, self.mdp.terminal, out)
         self.belief = out
 
     def update(self, action: int, observation: Hashable, rng: np.random.Generator) -> None:

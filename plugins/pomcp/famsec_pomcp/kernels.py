@@ -37,7 +37,7 @@ import math
 import numba as nb
 import numpy as np
 
-from famsec_core.beliefs.exact_numba import exact_update_kernel
+from famsec_core.beliefs.exact_numba import exact_update_kernel, start_block_kernel
 from famsec_core.beliefs.tabular_numba import tabular_start_kernel, tabular_update_kernel
 from famsec_core.pcg64_numba import next_double_from_words
 from famsec_core.tabular_numba import sample_index, sample_transition
@@ -45,8 +45,7 @@ from famsec_core.tree_search_numba import back_up, random_rollout
 
 from .config import OBS_SENSORS, OBS_TABULAR
 
-__all__ = ["search", "best_q_action", "run_episode", "run_sensor_episode", "belief_cdf",
-           "start_block"]
+__all__ = ["search", "best_q_action", "run_episode", "run_sensor_episode", "belief_cdf"]
 
 #: Index cast: every index in the search is >= 0, and unsigned indices spare numba its
 #: negative-index wraparound.
@@ -309,29 +308,6 @@ def run_episode(streams, row_ptr, next_state, cdf, prob, reward, terminal, n_act
 
 
 @nb.njit(cache=True)
-def start_block(prior, u, n_hidden, terminal, out):
-    """The start belief over the hidden part at controlled index ``u``: the prior's block
-    ``prior[u * n_hidden + p]``, zero where ``(u, p)`` is terminal, divided by its sum (in
-    node order); uniform over the non-terminal ``p`` if that sum is 0 (returns False)."""
-    total = 0.0
-    for p in range(n_hidden):
-        w = 0.0 if terminal[u * n_hidden + p] else prior[u * n_hidden + p]
-        out[p] = w
-        total += w
-    if total > 0.0:
-        for p in range(n_hidden):
-            out[p] /= total
-        return True
-    alive = 0
-    for p in range(n_hidden):
-        if not terminal[u * n_hidden + p]:
-            alive += 1
-    for p in range(n_hidden):
-        out[p] = 0.0 if terminal[u * n_hidden + p] or alive == 0 else 1.0 / alive
-    return False
-
-
-@nb.njit(cache=True)
 def run_sensor_episode(streams, row_ptr, next_state, cdf, reward, terminal, n_actions,
                        discount, n_hidden, sensors, tp, fp, hidden_ptr, hidden_next,
                        hidden_prob, terminal2d, swap, prior, starts, start_cdf, max_steps,
@@ -343,7 +319,8 @@ def run_sensor_episode(streams, row_ptr, next_state, cdf, reward, terminal, n_ac
     escort with sensors): as :func:`run_episode`, the observation one world draw per
     sensor in ascending order and the belief over the hidden part
     (:func:`famsec_core.beliefs.exact_numba.exact_update_kernel`); the start belief is
-    the prior's block at the observed start (:func:`start_block`)."""
+    the prior's block at the observed start
+    (:func:`famsec_core.beliefs.exact_numba.start_block_kernel`)."""
     env = streams[0]
     world = streams[1]
     rng = streams[2]
@@ -357,7 +334,7 @@ def run_sensor_episode(streams, row_ptr, next_state, cdf, reward, terminal, n_ac
     root_cdf = np.empty(n_hidden)
     bits = np.zeros(K, dtype=np.uint8)
     ctrl = s // n_hidden
-    start_block(prior, ctrl, n_hidden, terminal, belief)
+    start_block_kernel(prior, ctrl, n_hidden, terminal, belief)
     steps = 0
     total_reward = 0.0
     discounted = 0.0

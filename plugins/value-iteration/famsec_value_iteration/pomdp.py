@@ -92,7 +92,9 @@ class QmdpPolicy(Policy):
         return int(self._encode((u, self._hidden0))) // self._n
 
     def act(self, observation: Any, rng: np.random.Generator) -> int:
-        from .sensor_episodes import belief_action, start_belief
+        from famsec_core.beliefs.exact_numba import start_block_kernel
+
+        from .sensor_episodes import belief_action
 
         u_obs, bits = observation
         u = self._controlled(u_obs)
@@ -101,7 +103,8 @@ class QmdpPolicy(Policy):
                 belief = self._given
             else:
                 belief = np.empty(self._n)
-                if not start_belief(self.prior, u, self.layout.terminal, belief):
+                if not start_block_kernel(self.prior, u, self._n,
+                                          self.layout.terminal.reshape(-1), belief):
                     self.flagged += 1
         else:
             if self._belief is None:

@@ -15,8 +15,9 @@ steps its own PCG64 streams (row ``i`` of ``famsec_core.seeding.stream_states(se
 
 QMDP (``use_belief``) keeps the exact belief over ``p``: at the start the agent's prior
 at the observed ``u0`` restricted to the hidden nodes that do not end the episode
-(:func:`start_belief`), then the core's compiled exact update
-(:func:`famsec_core.beliefs.exact_numba.exact_update_kernel`) after each observation, and
+(:func:`famsec_core.beliefs.exact_numba.start_block_kernel`), then the core's compiled
+exact update (:func:`famsec_core.beliefs.exact_numba.exact_update_kernel`) after each
+observation, and
 acts by :func:`belief_action`. Otherwise the fixed ``policy`` acts on the true state (the
 clairvoyant policy). The Python policies call the same compiled helpers, so both paths
 give the same actions bit for bit.
@@ -27,39 +28,13 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from famsec_core.beliefs.exact_numba import exact_update_kernel
+from famsec_core.beliefs.exact_numba import exact_update_kernel, start_block_kernel
 from famsec_core.pcg64_numba import next_double_in_place
 from famsec_core.tabular_numba import sample_index, sample_transition
 
 from .kernels import TIE_RTOL
 
-__all__ = ["start_belief", "belief_action", "run_sensor_episodes"]
-
-
-@numba.njit(cache=True)
-def start_belief(prior: np.ndarray, u: int, terminal: np.ndarray, out: np.ndarray) -> bool:
-    """Write the start belief at controlled index ``u`` into ``out``: the prior over
-    states (``prior[u * n + p]``) at ``u``, zero where ``(u, p)`` is terminal, divided by
-    its sum (summed in node order). If that sum is 0 (the prior puts no mass on a
-    hidden node the episode can start from), ``out`` is uniform over the non-terminal
-    ``p`` and the result is False."""
-    n = out.shape[0]
-    total = 0.0
-    for p in range(n):
-        w = 0.0 if terminal[u, p] else prior[u * n + p]
-        out[p] = w
-        total += w
-    if total > 0.0:
-        for p in range(n):
-            out[p] /= total
-        return True
-    alive = 0
-    for p in range(n):
-        if not terminal[u, p]:
-            alive += 1
-    for p in range(n):
-        out[p] = 0.0 if terminal[u, p] or alive == 0 else 1.0 / alive
-    return False
+__all__ = ["belief_action", "run_sensor_episodes"]
 
 
 @numba.njit(cache=True)
@@ -132,7 +107,7 @@ def run_sensor_episodes(row_ptr, next_state, cdf, reward, terminal, n_actions, p
         world = rng_states[e, 1]
         s = initial_states[sample_index(initial_cdf, next_double_in_place(world))]
         u = s // n_u
-        if use_belief and not start_belief(prior, u, terminal2, belief):
+        if use_belief and not start_block_kernel(prior, u, n_u, terminal, belief):
             flagged[e] += 1
         g = 0.0
         weight = 1.0
