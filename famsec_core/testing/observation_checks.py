@@ -196,15 +196,23 @@ def _frequency_problems(task: Task, mdp: TabularMDP, model: SensorObservationMod
             hits += np.asarray(bits[1], dtype=np.float64)
         q = model.detection_probabilities(j)
         freq = hits / draws
-        slack = FREQUENCY_SE * np.sqrt(q * (1 - q) / draws) + 1.0 / draws
-        bad = np.flatnonzero(np.abs(freq - q) > slack)
-        if bad.size:
-            k = int(bad[0])
+        off = _first_off(freq, q, draws)
+        if off is not None:
+            k, slack = off
             p.add(f"observe({s!r}, {a}, {s2!r}): sensor {model.sensors[k]} detected in "
                   f"{freq[k]:.4f} of {draws} draws; the export's observation model says "
-                  f"{q[k]:.4f} (allowed: within {slack[k]:.4f}, {FREQUENCY_SE:g} standard "
+                  f"{q[k]:.4f} (allowed: within {slack:.4f}, {FREQUENCY_SE:g} standard "
                   "errors)")
             return
+
+
+def _first_off(freq: np.ndarray, q: np.ndarray, draws: int) -> tuple[int, float] | None:
+    """The first entry whose frequency ``freq`` over ``draws`` draws is off its
+    probability ``q`` by more than :data:`FREQUENCY_SE` standard errors plus one draw,
+    with that allowance; None when every entry is within it."""
+    slack = FREQUENCY_SE * np.sqrt(q * (1 - q) / draws) + 1.0 / draws
+    bad = np.flatnonzero(np.abs(freq - q) > slack)
+    return None if bad.size == 0 else (int(bad[0]), float(slack[int(bad[0])]))
 
 
 def _dense_problems(task: Task, mdp: TabularMDP, model: TabularObservationModel,
@@ -229,13 +237,12 @@ def _dense_problems(task: Task, mdp: TabularMDP, model: TabularObservationModel,
                 return
         q = model.probabilities[int(a), j]
         freq = counts / frequency_draws
-        slack = FREQUENCY_SE * np.sqrt(q * (1 - q) / frequency_draws) + 1.0 / frequency_draws
-        bad = np.flatnonzero(np.abs(freq - q) > slack)
-        if bad.size:
-            k = int(bad[0])
+        off = _first_off(freq, q, frequency_draws)
+        if off is not None:
+            k, slack = off
             p.add(f"observe({s!r}, {a}, {s2!r}) gave {model.labels[k]!r} in {freq[k]:.4f} of "
                   f"{frequency_draws} draws; the export's observation model says {q[k]:.4f} "
-                  f"(allowed: within {slack[k]:.4f}, {FREQUENCY_SE:g} standard errors)")
+                  f"(allowed: within {slack:.4f}, {FREQUENCY_SE:g} standard errors)")
             return
     for s, a, s2 in steps:
         j = int(mdp.encode(s2))
